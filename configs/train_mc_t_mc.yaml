@@ -1,0 +1,1 @@
+# Section file merged by configs/default.yaml (see README "Configuration").

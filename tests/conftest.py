@@ -1,0 +1,40 @@
+"""Shared fixtures. The test tree mirrors the package."""
+
+from __future__ import annotations
+
+import os
+import socket
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+THIRD_PARTY = ROOT.parent / "shared" / "traces" / "third-party"
+
+
+def have_socketcan() -> bool:
+    try:
+        s = socket.socket(socket.AF_CAN, socket.SOCK_RAW, socket.CAN_RAW)  # type: ignore[attr-defined]
+    except (OSError, AttributeError):
+        return False
+    try:
+        s.bind(("vcan0",))
+    except OSError:
+        return False
+    finally:
+        s.close()
+    return True
+
+
+def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
+    if have_socketcan():
+        return
+    skip = pytest.mark.skip(reason="no SocketCAN with vcan0 on this kernel (run via scripts/vcan-vm)")
+    for item in items:
+        if "socketcan" in item.keywords:
+            item.add_marker(skip)
+
+
+@pytest.fixture
+def repo_root() -> Path:
+    return ROOT
