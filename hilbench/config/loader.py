@@ -28,7 +28,7 @@ from hilbench.errors import ConfigError
 
 T = TypeVar("T")
 
-__all__ = ["param", "load_yaml", "build", "load_config_file", "ConfigError", "Origins"]
+__all__ = ["param", "load_yaml", "build", "load_config_file", "load_section", "ConfigError", "Origins"]
 
 _MISSING = dataclasses.MISSING
 
@@ -285,3 +285,15 @@ def field_docs(cls: type) -> list[tuple[str, str, str, str]]:
         else:
             out.append((f.name, f.metadata.get("unit", ""), f.metadata.get("source", ""), f.metadata.get("doc", "")))
     return out
+
+
+def load_section(cls: type[T], path: str | Path, key: str) -> T:
+    """Load the top-level section ``key`` of config ``path`` (with ``extends:``) into ``cls``.
+
+    Used by each subsystem for its own section; :mod:`hilbench.config.schema`
+    assembles the whole file strictly (unknown top-level keys refused).
+    """
+    data, origins = load_yaml(path)
+    if key not in data:
+        raise origins.error(key, f"missing section (expected a mapping for {cls.__name__})")
+    return build(cls, data[key], key, origins)
