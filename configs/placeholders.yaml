@@ -4,11 +4,16 @@
 # Sections are merged into configs/default.yaml together with the sourced values.
 
 ep_brake:
-  # Bench EP unit (2 × 2 L rigid BCs).  [C] = calibrated here to the PWM valve test of
-  # physics.md §2.3 (hilbench valve-test configs/scenarios/pwm_valve_test.yaml): V1 jumps to
-  # ~600 kPa(g) within ~0.2 s while V2 is at 30–80 kPa(g); ~90 kPa per 0.4 s pulse; 8–12 kPa
-  # sag per 1.2 s hold.  Start values were physics.md §2.3 (A_in 2.0, A_t 2.5, A_ex 2.5 mm,
-  # C_d 0.8 for one 2 L BC), scaled for 4 L (areas ×2), then tuned on the test.
+  # Bench EP unit (2 × 2 L rigid BCs).  [C] = calibrated here against the PWM valve test
+  # of physics.md §2.3 (`hilbench valve-test configs/scenarios/pwm_valve_test.yaml`).
+  # Start: physics.md §2.3 values for one 2 L BC (A_in 2.0, A_t 2.5, A_ex 2.5 mm, C_d 0.8,
+  # V1 0.1 L, p_s 900 kPa abs) with areas ×2 for 4 L.  Order (physics.md §8.5):
+  #  1. inlet Ø sets the per-pulse V2 step (~90 kPa), tube Ø sets the V1 plateau (~600 kPa(g)),
+  #     which is the inlet/tube flow balance (inlet subsonic at r ≈ 0.78 with b = 0.5);
+  #  2. the BC wall h·A sets the hold sag (8–12 kPa / 1.2 s): compression heating in V2 does
+  #     most of it, V1 cooling barely matters.
+  # Result: V1 588 kPa(g) at 0.2 s with V2 37 kPa(g); steps 92/87/85/82 kPa, then smaller
+  # near supply; sag 8.4–12.2 kPa; 12 pulses to 95 % of supply.
   supply:
     mode: recharged               #            [G] the bench reservoir is topped up from the compressor
     initial_pressure_pa: 900000.0 # Pa abs     [G] p_s = 900 kPa(abs), physics.md §2.3
@@ -43,7 +48,7 @@ ep_brake:
     critical_pressure_ratio: 0.5  # -          [G]
   brake_cylinder:
     wall_area_m2: 0.08            # m2         [C] per 2 L BC (geometric ≈ 0.08–0.09); with h sets the hold sag
-    heat_transfer_w_m2k: 18.0     # W/(m2·K)   [C] h ≈ 20 (physics.md §2.2); 8–12 kPa sag per 1.2 s hold
+    heat_transfer_w_m2k: 16.0     # W/(m2·K)   [C] h ≈ 20 (physics.md §2.2) → 16 for the 8–12 kPa sag
     piston:                       #            used only with brake_cylinder.mode: vehicle (§2.4)
       dead_volume_m3: 0.0005      # m3         [G]
       piston_area_m2: 0.0324      # m2         [G] 8" (203 mm) BC
@@ -51,3 +56,82 @@ ep_brake:
       return_spring_stiffness_n_m: 20000.0 # N/m [G]
       slack_stroke_m: 0.010       # m          [G] 5–15 mm
   ambient_temperature_k: 293.15   # K          [G] bench room; also the wall temperature
+
+train:
+  # Three-car unit Mc–T–Mc; sourced values are in train_mc_t_mc.yaml.  Damping values
+  # were chosen for realistic modal damping (stated per line; ζ from the §4 stiffnesses).
+  car_types:
+    T:
+      body:
+        aw0: {pitch_inertia_kg_m2: 0.90e+6, cg_height_m: 1.60}  # kg·m2, m [G] J scaled from AW2; Hc 1.5–1.7
+        aw1: {mass_kg: 24500.0, pitch_inertia_kg_m2: 0.98e+6, cg_height_m: 1.62}  # kg, kg·m2, m [G] AW0 + ~42 seated × 60 kg
+        aw2: {cg_height_m: 1.68}          # m          [G] Hc, payload above floor (1.10 m)
+        aw3: {cg_height_m: 1.70}          # m          [G] Hc AW3 1.6–1.8
+      bogie:
+        frame_cg_height_m: 0.55           # m          [G] Hb 0.55–0.65
+      geometry:
+        traction_link_height_front_m: 0.20  # m        [G] Hbc 0.1–0.5; ≈8 % AW0 spread as in [S1]
+        traction_link_height_rear_m: 0.20   # m        [G]
+      primary:
+        long_damping_n_s_m: 10.0e+3        # N·s/m      [G] per box; rubber-bush hysteresis, ζ ≈ 7 % (96 rad/s)
+      secondary:
+        air_spring_vert_stiffness_n_m: 0.35e+6  # N/m   [G] per spring (0.25–0.6); body bounce ≈ 1.3 Hz at AW0
+        air_spring_effective_area_m2: 0.16     # m2    [G] per spring; AW0 ≈ 340, AW3 ≈ 630 kPa(g)
+        vert_dampers_per_bogie: 2              # 1     [G]
+        vert_damping_n_s_m: 20.0e+3             # N·s/m [G] per damper (10–40); body bounce ζ ≈ 23 %
+        traction_rod_stiffness_n_m: 8.0e+6      # N/m   [G] 5–10 MN/m
+        traction_rod_damping_n_s_m: 40.0e+3     # N·s/m [G] rod bushes; body–bogie longitudinal ζ ≈ 10 %
+      brake:                                   # one tread brake unit per wheel
+        bc_piston_area_m2: 0.0324         # m2         [G] 8" (203 mm) BC, same as ep_brake piston
+        return_spring_force_n: 1000.0     # N          [G] threshold ≈ 31 kPa(g), same as ep_brake
+        lever_ratio: 1.5                  # 1          [G] i_r 1.0–1.5 (§4 calibration check)
+        lever_efficiency: 0.9             # 1          [G] η_r
+        units_per_wheelset: 2             # 1          [G] 1 tread unit per wheel
+        friction_speed_kmh: [0.0, 40.0, 80.0, 120.0]  # km/h [G] 40/80 km/h points are [S19]
+        friction_coefficient: [0.33, 0.31, 0.29, 0.28]  # 1  [G] composite shoe; 0.31@40, 0.29@80 [S19]
+    Mc:
+      body:
+        aw0: {pitch_inertia_kg_m2: 0.90e+6, cg_height_m: 1.60}  # kg·m2, m [G]
+        aw1: {mass_kg: 24900.0, pitch_inertia_kg_m2: 0.98e+6, cg_height_m: 1.62}  # kg, kg·m2, m [G]
+        aw2: {cg_height_m: 1.68}          # m          [G]
+        aw3: {cg_height_m: 1.70}          # m          [G]
+      bogie:
+        frame_cg_height_m: 0.55           # m          [G]
+      geometry:
+        traction_link_height_front_m: 0.20  # m        [G]
+        traction_link_height_rear_m: 0.20   # m        [G]
+      primary:
+        long_damping_n_s_m: 12.0e+3        # N·s/m      [G] per box, ζ ≈ 7 %
+      secondary:
+        air_spring_vert_stiffness_n_m: 0.35e+6  # N/m   [G]
+        air_spring_effective_area_m2: 0.16     # m2    [G]
+        vert_dampers_per_bogie: 2              # 1     [G]
+        vert_damping_n_s_m: 20.0e+3             # N·s/m [G]
+        traction_rod_stiffness_n_m: 8.0e+6      # N/m   [G]
+        traction_rod_damping_n_s_m: 40.0e+3     # N·s/m [G]
+      brake:
+        bc_piston_area_m2: 0.0324         # m2         [G]
+        return_spring_force_n: 1000.0     # N          [G]
+        lever_ratio: 1.5                  # 1          [G]
+        lever_efficiency: 0.9             # 1          [G]
+        units_per_wheelset: 2             # 1          [G]
+        friction_speed_kmh: [0.0, 40.0, 80.0, 120.0]  # km/h [G] 40/80 km/h points are [S19]
+        friction_coefficient: [0.33, 0.31, 0.29, 0.28]  # 1  [G]
+      drive:
+        rotor_inertia_kg_m2: 2.0          # kg·m2      [G] 1.5–2.5; J_eff = J_w + i_g²·J_rotor
+      electric_brake:
+        dead_time_s: 0.15                 # s          [G] 0.1–0.2 incl. TCU↔BCU bus cycle
+        lag_s: 0.30                       # s          [G] 0.2–0.4
+        max_force_n: 70.0e+3               # N          [G] per motor car at the rail (60–90 kN)
+        max_power_w: 1.5e+6                # W          [G] per motor car (1.2–1.8 MW)
+        fade_start_speed_kmh: 10.0        # km/h       [G] v_f1
+        fade_end_speed_kmh: 3.0           # km/h       [G] v_f0
+  coupler:
+    stiffness_n_m: 10.0e+6                 # N/m        [G] draft gear 5–20 MN/m
+    damping_n_s_m: 100.0e+3                # N·s/m      [G] 50–200; coupler mode ζ ≈ 12 %
+  resistance:                             # whole unit, R = A + B·v + C·v² (v in m/s)
+    davis_a_n: 2000.0                     # N          [G] ≈ 20 N/t mechanical
+    davis_b_n_s_m: 40.0                   # N·s/m      [G]
+    davis_c_n_s2_m2: 6.0                  # N·s²/m²    [G] ≈ 2.9 kN at 80 km/h
+  adhesion:
+    wet_scale: 0.45                       # 1          [G] wet ≈ 0.15 → 0.10 (0 → 80 km/h)

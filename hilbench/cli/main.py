@@ -21,6 +21,7 @@ from hilbench.errors import HilbenchError
 VERBS: tuple[str, ...] = (
     "sim",
     "bench",
+    "valve_test",  # verb "valve-test"
 )
 
 
