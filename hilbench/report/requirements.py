@@ -1,0 +1,196 @@
+"""Requirements file (YAML) → pass / marginal / fail per criterion.
+
+File layout (strict: unknown keys refused, every error one line naming file + key)::
+
+    settings:                         # optional
+      nominal_initial_speed_m_s: 22.22
+      reference_stopping_distance_m: 180.0
+    criteria:
+      - id: service_mean_deceleration   # optional, default "<metric>"
+        metric: mean_deceleration_m_s2  # a name in hilbench.report.metrics.METRICS
+        mode: [service]                 # brake modes (summary.json "mode"); omitted = all
+        load_case: [AW0, AW3]           # omitted = all
+        scenario: ["stop_*"]            # fnmatch patterns on summary.json "scenario"
+        min_demand_m_s2: 0.95           # applies only if the commanded deceleration reaches this
+        index: [1, 2]                   # per-bogie/per-car metrics: which instances (default all)
+        min: 0.8                        # and/or max, or max_abs (|value| ≤ max_abs)
+        marginal: 0.05                  # band inside the limit that gives "marginal" (metric unit)
+        required: true                  # metric not computable → fail (default: skipped)
+        source: "[M] ..."               # where the limit comes from
+
+Verdict: ``fail`` outside a limit; ``marginal`` inside but closer than ``marginal`` to
+it; ``pass`` otherwise; ``skipped`` when the metric could not be computed (``fail``
+if ``required``).  Margin = distance to the nearest limit in the metric's unit,
+positive inside.
+"""
+
+from __future__ import annotations
+
+import fnmatch
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Literal
+
+import numpy as np
+
+from hilbench.config.loader import build, load_yaml, param
+from hilbench.errors import ConfigError
+from hilbench.report.metrics import METRICS, MetricValue
+from hilbench.report.recording import EvalSettings, Recording
+
+__all__ = ["Criterion", "Requirements", "Verdict", "load_requirements", "judge", "applicable"]
+
+Status = Literal["pass", "marginal", "fail", "skipped"]
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class Settings:
+    nominal_initial_speed_m_s: float | None = param(None, unit="m/s", gt=0, doc="v_nom for the corrected distance")
+    reference_stopping_distance_m: float | None = param(None, unit="m", gt=0, doc="reference s for the WSP penalty")
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class Criterion:
+    metric: str
+    id: str = ""
+    mode: tuple[str, ...] | str = ()
+    load_case: tuple[str, ...] | str = ()
+    scenario: tuple[str, ...] | str = ()
+    min_demand_m_s2: float | None = param(None, unit="m/s²", ge=0)
+    index: tuple[int, ...] = ()
+    min: float | None = None
+    max: float | None = None
+    max_abs: float | None = param(None, ge=0)
+    marginal: float = param(0.0, ge=0)
+    required: bool = False
+    source: str = ""
+
+    def __post_init__(self) -> None:
+        for f in ("mode", "load_case", "scenario"):
+            v = getattr(self, f)
+            if isinstance(v, str):
+                object.__setattr__(self, f, (v,))
+        if self.min is None and self.max is None and self.max_abs is None:
+            raise ValueError("expected at least one limit (min, max or max_abs)")
+        if self.max_abs is not None and (self.min is not None or self.max is not None):
+            raise ValueError("max_abs cannot be combined with min/max")
+        if self.min is not None and self.max is not None and self.min > self.max:
+            raise ValueError(f"min ({self.min:g}) > max ({self.max:g})")
+        if not self.id:
+            object.__setattr__(self, "id", self.metric)
+
+    def limit_text(self, unit: str) -> str:
+        if self.max_abs is not None:
+            return f"|x| ≤ {self.max_abs:g} {unit}"
+        parts = []
+        if self.min is not None:
+            parts.append(f"≥ {self.min:g}")
+        if self.max is not None:
+            parts.append(f"≤ {self.max:g}")
+        return " and ".join(parts) + f" {unit}"
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class Requirements:
+    criteria: tuple[Criterion, ...]
+    settings: Settings = Settings()
+    path: str = ""
+
+    def eval_settings(self, **extra: object) -> EvalSettings:
+        return EvalSettings(nominal_initial_speed_m_s=self.settings.nominal_initial_speed_m_s,
+                            reference_stopping_distance_m=self.settings.reference_stopping_distance_m,
+                            **extra)  # type: ignore[arg-type]
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class _File:
+    criteria: tuple[Criterion, ...]
+    settings: Settings = Settings()
+
+
+def load_requirements(path: str | Path) -> Requirements:
+    """Load and check a requirements file; unknown metric names are refused."""
+    data, origins = load_yaml(path)
+    f = build(_File, data, "", origins)
+    for i, c in enumerate(f.criteria):
+        if c.metric not in METRICS:
+            raise origins.error(f"criteria[{i}].metric",
+                                f"unknown metric {c.metric!r} (known: {', '.join(sorted(METRICS))})")
+    ids = [c.id for c in f.criteria]
+    dup = sorted({x for x in ids if ids.count(x) > 1})
+    if dup:
+        raise ConfigError(f"{path}: criteria: duplicate id {dup[0]!r} (give each criterion a unique id)")
+    return Requirements(criteria=f.criteria, settings=f.settings, path=str(path))
+
+
+@dataclass(frozen=True, slots=True)
+class Verdict:
+    criterion: str       # criterion id (+ "_<index>" for per-index metrics)
+    metric: str          # full metric name
+    unit: str
+    limit: str
+    value: float | None
+    margin: float | None
+    status: Status
+    message: str
+    source: str
+
+
+def applicable(c: Criterion, rec: Recording) -> bool:
+    """Does criterion ``c`` apply to this recording (mode, load case, scenario, demand)?"""
+    if c.mode and rec.mode.lower() not in {m.lower() for m in c.mode}:
+        return False
+    if c.load_case and rec.load_case.upper() not in {x.upper() for x in c.load_case}:
+        return False
+    if c.scenario and not any(fnmatch.fnmatchcase(rec.scenario, pat) for pat in c.scenario):
+        return False
+    if c.min_demand_m_s2 is not None:
+        if not rec.has("brake_demand_m_s2"):
+            return False
+        if float(np.max(rec.col("brake_demand_m_s2"))) < c.min_demand_m_s2 - 1e-9:
+            return False
+    return True
+
+
+def _judge_value(c: Criterion, v: float) -> tuple[Status, float]:
+    if c.max_abs is not None:
+        margin = c.max_abs - abs(v)
+    else:
+        margins = []
+        if c.min is not None:
+            margins.append(v - c.min)
+        if c.max is not None:
+            margins.append(c.max - v)
+        margin = min(margins)
+    if margin < 0:
+        return "fail", margin
+    if margin < c.marginal:
+        return "marginal", margin
+    return "pass", margin
+
+
+def judge(reqs: Requirements, rec: Recording, values: list[MetricValue]) -> list[Verdict]:
+    """One verdict per applicable criterion (per index for per-bogie metrics)."""
+    by_metric: dict[str, list[MetricValue]] = {}
+    for mv in values:
+        by_metric.setdefault(mv.metric, []).append(mv)
+    out: list[Verdict] = []
+    for c in reqs.criteria:
+        if not applicable(c, rec):
+            continue
+        unit = METRICS[c.metric].unit
+        limit = c.limit_text(unit)
+        mvs = [mv for mv in by_metric.get(c.metric, []) if not c.index or mv.index in c.index]
+        if not mvs:
+            mvs = [MetricValue(c.metric, c.metric, None, None, unit, "not evaluated")]
+        for mv in mvs:
+            cid = c.id if mv.index is None else f"{c.id}_{mv.index}"
+            if mv.value is None:
+                st: Status = "fail" if c.required else "skipped"
+                out.append(Verdict(cid, mv.name, unit, limit, None, None, st,
+                                   f"not computed: {mv.reason}", c.source))
+                continue
+            status, margin = _judge_value(c, mv.value)
+            msg = f"measured {mv.value:.4g} {unit}, limit {limit}, margin {margin:+.3g} {unit}"
+            out.append(Verdict(cid, mv.name, unit, limit, mv.value, margin, status, msg, c.source))
+    return out
