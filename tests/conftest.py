@@ -38,3 +38,15 @@ def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item
 @pytest.fixture
 def repo_root() -> Path:
     return ROOT
+
+
+@pytest.fixture
+def can_leak_check():
+    """Fails the test if it leaves a python-can virtual channel open (use via a dir's autouse fixture)."""
+    from can.interfaces import virtual
+
+    before = {k: len(v) for k, v in virtual.channels.items()}
+    yield
+    after = {k: len(v) for k, v in virtual.channels.items()}
+    leaked = {k: n - before.get(k, 0) for k, n in after.items() if n > before.get(k, 0)}
+    assert not leaked, f"virtual CAN buses left open: {leaked}"
