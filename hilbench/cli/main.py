@@ -22,6 +22,7 @@ VERBS: tuple[str, ...] = (
     "sim",
     "bench",
     "valve_test",  # verb "valve-test"
+    "replay",
 )
 
 

@@ -1,0 +1,235 @@
+"""``hilbench replay TRACE --to CHANNEL`` (play onto a bus) / ``--decode --out FILE`` (signals CSV)."""
+
+from __future__ import annotations
+
+import argparse
+import logging
+from pathlib import Path
+from typing import Any
+
+import can
+
+from hilbench.errors import ConfigError, DbcError, TransportError
+from hilbench.replay.badinput import BadInput
+from hilbench.replay.dbcfile import default_dbc, ids_sent_by, load_dbc
+from hilbench.replay.decode import DecodeStats, decode_trace
+from hilbench.replay.lateness import format_ns
+from hilbench.replay.player import MonotonicClock, ReplayOptions, ReplayStats, replay_to_bus
+from hilbench.replay.selection import Selection, SelectionCounts, parse_id_rules
+from hilbench.replay.traces import FORMATS, open_trace
+from hilbench.transport.bus import open_bus
+from hilbench.transport.config import BusConfig
+
+logger = logging.getLogger(__name__)
+
+_DESCRIPTION = f"""\
+Play a CAN trace onto a bus with its original timing, or decode it into signals.
+
+Trace formats by suffix: {", ".join(sorted(FORMATS))} (candump -L, Vector ASC/BLF,
+PEAK TRC 1.0-2.1, python-can CSV/SQLite, MF4 with asammdf), each also as .gz.
+
+--to CHANNEL: frames are sent on absolute deadlines start + (t_i - t_0)/speed
+(no drift over long traces); at the end the lateness percentiles are printed.
+Error frames are not sent unless --error-frames.  --exclude-node NODE drops the
+frames the DBC says NODE sends, so the replay never fights the device under
+test on the bus.
+
+--decode --out FILE: CSV with a column time_s (seconds from the first frame of
+the file) and one column per DBC signal named <Message>.<Signal>.  Default
+rows: one per decoded frame, only that message's cells filled (lossless);
+--hold fills the other cells with their last value; --period S writes one row
+every S seconds holding the last value received at or before that time.
+Numbers are physical values (scale/offset applied, value tables not applied).
+Frames whose ID is not in the DBC are counted and listed, never an error.
+
+Bad input (cut-off files, malformed lines, timestamps going backwards, a DBC
+that does not fit the frames) stops with one line naming the file and line
+(or byte offset); --skip-bad skips such input and prints what was skipped.
+"""
+
+
+def add_parser(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
+    p = subparsers.add_parser(
+        "replay",
+        help="play a CAN trace onto a bus, or decode it into a signal CSV",
+        description=_DESCRIPTION,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    p.add_argument("trace", type=Path, metavar="TRACE", help="trace file (.log .asc .blf .trc .csv .db .mf4 [.gz])")
+    mode = p.add_mutually_exclusive_group(required=True)
+    mode.add_argument("--to", metavar="CHANNEL", help="send the frames on this bus channel (e.g. vcan0, can0)")
+    mode.add_argument("--decode", action="store_true", help="decode with a DBC into --out CSV")
+
+    bus = p.add_argument_group("bus replay (--to)")
+    bus.add_argument("--interface", default="virtual",
+                     help="python-can interface: virtual (in process, default), socketcan on a bench, ...")
+    bus.add_argument("--bitrate", type=int, default=500_000, help="bit/s (checked on socketcan, default 500000)")
+    bus.add_argument("--fd", action="store_true", help="open the bus in CAN FD mode (for traces with FD frames)")
+    bus.add_argument("--speed", type=_positive, default=1.0, help="time factor: 2 = twice as fast (default 1)")
+    bus.add_argument("--loop", type=int, default=1, metavar="N", help="play N times (0 = until Ctrl-C; default 1)")
+    bus.add_argument("--loop-gap", type=_non_negative, default=None, metavar="S",
+                     help="trace seconds between passes (default: the mean frame spacing)")
+    bus.add_argument("--error-frames", action="store_true", help="also send error frames")
+    bus.add_argument("--spin-us", type=_non_negative, default=0.0, metavar="US",
+                     help="busy-wait the last US microseconds before each deadline (less lateness, more CPU)")
+
+    dec = p.add_argument_group("decode (--decode)")
+    dec.add_argument("--out", type=Path, metavar="FILE", help="signal CSV to write")
+    dec.add_argument("--period", type=_positive, default=None, metavar="S",
+                     help="one row every S seconds with last-value hold (default: one row per frame)")
+    dec.add_argument("--hold", action="store_true", help="frame rows: repeat the last value in the other cells")
+
+    sel = p.add_argument_group("selection (both modes)")
+    sel.add_argument("--dbc", type=Path, default=None,
+                     help="DBC file (default: dbc/hilbench.dbc of the checkout when it exists)")
+    sel.add_argument("--start", type=_non_negative, default=0.0, metavar="S",
+                     help="skip the first S seconds of the trace")
+    sel.add_argument("--stop", type=_non_negative, default=None, metavar="S",
+                     help="stop at S seconds from the first frame")
+    sel.add_argument("--channel", action="append", default=[], metavar="CH",
+                     help="only frames of these trace channels (as the reader names them: can0, 0, 1 ...)")
+    sel.add_argument("--id", action="append", default=[], metavar="RULES", dest="ids",
+                     help="only these IDs: 0x123, 0x100-0x1FF, 0x100/0x700 (value/mask), comma-separated")
+    sel.add_argument("--exclude-id", action="append", default=[], metavar="RULES",
+                     help="drop these IDs (same syntax as --id)")
+    sel.add_argument("--exclude-node", action="append", default=[], metavar="NODE",
+                     help="drop every frame the DBC says NODE sends (the device under test), e.g. BCU3")
+    sel.add_argument("--skip-bad", action="store_true", help="skip and count bad input instead of stopping")
+    p.set_defaults(func=_handle)
+
+
+def _positive(text: str) -> float:
+    value = float(text)
+    if not value > 0:
+        raise argparse.ArgumentTypeError(f"expected a number > 0, got {text!r}")
+    return value
+
+
+def _non_negative(text: str) -> float:
+    value = float(text)
+    if not value >= 0:
+        raise argparse.ArgumentTypeError(f"expected a number >= 0, got {text!r}")
+    return value
+
+
+def _handle(args: argparse.Namespace) -> int:
+    trace = open_trace(args.trace)
+    dbc_path: Path | None = args.dbc or default_dbc()
+    db = None
+    if args.decode or args.exclude_node:
+        if dbc_path is None:
+            what = "--decode" if args.decode else "--exclude-node"
+            raise DbcError(f"{what} needs a DBC: pass --dbc FILE (dbc/hilbench.dbc does not exist)")
+        db = load_dbc(dbc_path)
+    selection = _selection(args, db, dbc_path)
+    bad = BadInput(skip_bad=args.skip_bad)
+    if args.decode:
+        if args.out is None:
+            raise ConfigError("--decode needs --out FILE (the signal CSV to write)")
+        assert db is not None and dbc_path is not None
+        stats = DecodeStats()
+        decode_trace(trace, db, args.out, dbc_path=dbc_path, selection=selection, period_s=args.period,
+                     hold=args.hold, bad=bad, stats=stats)
+        _print_decode(trace.path, dbc_path, args.out, stats, bad, args.exclude_node)
+        return 0
+    return _replay(args, trace, selection, bad)
+
+
+def _selection(args: argparse.Namespace, db: Any, dbc_path: Path | None) -> Selection:
+    try:
+        include = tuple(r for text in args.ids for r in parse_id_rules(text))
+        exclude = tuple(r for text in args.exclude_id for r in parse_id_rules(text))
+        channels = frozenset(c.strip() for text in args.channel for c in text.split(",") if c.strip())
+        excluded = ids_sent_by(db, args.exclude_node, dbc_path or "") if args.exclude_node else frozenset()
+        return Selection(start_s=args.start, stop_s=args.stop, channels=channels, include=include,
+                         exclude=exclude, exclude_ids=excluded)
+    except ValueError as e:
+        raise ConfigError(str(e).replace("start_s", "--start").replace("stop_s", "--stop")) from e
+
+
+def _replay(args: argparse.Namespace, trace: Any, selection: Selection, bad: BadInput) -> int:
+    try:
+        options = ReplayOptions(speed=args.speed, loops=args.loop, loop_gap_s=args.loop_gap,
+                                send_error_frames=args.error_frames)
+    except ValueError as e:
+        raise ConfigError(str(e).replace("loops", "--loop")) from e
+    bus = _open(args)
+    stats = ReplayStats()
+    interrupted = False
+    try:
+        replay_to_bus(trace, bus, selection=selection, options=options,
+                      clock=MonotonicClock(spin_s=args.spin_us * 1e-6), bad=bad, stats=stats)
+    except KeyboardInterrupt:
+        interrupted = True
+    finally:
+        bus.shutdown()
+    _print_replay(trace.path, f"{args.interface}:{args.to}", args, stats, bad, interrupted)
+    return 130 if interrupted else 0
+
+
+def _open(args: argparse.Namespace) -> can.BusABC:
+    if not args.fd:
+        try:
+            cfg = BusConfig(interface=args.interface, channel=args.to, bitrate=args.bitrate)
+        except ValueError as e:
+            raise ConfigError(f"--to/--interface/--bitrate: {e}") from e
+        return open_bus(cfg)
+    # hilbench.transport.open_bus has no CAN FD option yet: open an FD bus the same way it does.
+    try:
+        return can.Bus(interface=args.interface, channel=args.to, fd=True, ignore_config=True)
+    except Exception as e:  # backends raise CanError, OSError, ImportError
+        reason = str(e).strip().splitlines()[0] if str(e).strip() else type(e).__name__
+        raise TransportError(f"cannot open CAN FD channel {args.to!r} with interface {args.interface!r}: {reason}") from e
+
+
+def _selection_line(counts: SelectionCounts, nodes: list[str]) -> str | None:
+    parts = []
+    if counts.outside_time:
+        parts.append(f"{counts.outside_time} outside --start/--stop")
+    if counts.other_channel:
+        parts.append(f"{counts.other_channel} of other channels")
+    if counts.id_filtered:
+        parts.append(f"{counts.id_filtered} by --id/--exclude-id")
+    if counts.excluded_id:
+        parts.append(f"{counts.excluded_id} sent by {', '.join(nodes)} (--exclude-node)")
+    return "filtered out: " + ", ".join(parts) if parts else None
+
+
+def _print_bad(bad: BadInput) -> None:
+    if bad.skip_bad:
+        print(f"skipped bad input: {bad.total}")
+        for line in bad.summary_lines():
+            print(f"  {line}")
+
+
+def _print_replay(path: Path, target: str, args: argparse.Namespace, stats: ReplayStats, bad: BadInput,
+                  interrupted: bool) -> None:
+    late = stats.lateness
+    passes = f"{stats.loops_done} pass" + ("" if stats.loops_done == 1 else "es")
+    print(f"replay {path} -> {target}: {stats.sent} frames sent in {stats.elapsed_s:.3f} s "
+          f"(speed {args.speed:g}, {passes}){' - interrupted' if interrupted else ''}")
+    if late.n:
+        print(f"lateness: p50 {format_ns(late.percentile_ns(0.50))}, p90 {format_ns(late.percentile_ns(0.90))}, "
+              f"p99 {format_ns(late.percentile_ns(0.99))}, max {format_ns(late.max_ns)} ({late.n} frames)")
+    if (line := _selection_line(stats.selection, args.exclude_node)) is not None:
+        print(line)
+    if stats.error_frames_not_sent:
+        print(f"error frames not sent: {stats.error_frames_not_sent} (--error-frames sends them)")
+    _print_bad(bad)
+
+
+def _print_decode(path: Path, dbc_path: Path, out: Path, stats: DecodeStats, bad: BadInput,
+                  nodes: list[str]) -> None:
+    print(f"decode {path} with {dbc_path} -> {out}: {stats.frames} frames, {stats.decoded} decoded, "
+          f"{stats.rows} rows")
+    if stats.unknown_total:
+        top = ", ".join(f"{i}: {n}" for i, n in stats.unknown.most_common(8))
+        more = f", ... ({len(stats.unknown)} IDs)" if len(stats.unknown) > 8 else ""
+        print(f"not in the DBC: {stats.unknown_total} frames ({top}{more})")
+    others = [("remote frames", stats.remote), ("error frames", stats.error),
+              ("frames of messages without signals", stats.no_signals)]
+    if any(n for _, n in others):
+        print("not decoded: " + ", ".join(f"{what} {n}" for what, n in others if n))
+    if (line := _selection_line(stats.selection, nodes)) is not None:
+        print(line)
+    _print_bad(bad)

@@ -1,0 +1,64 @@
+"""Load any DBC for trace work, and the IDs a node sends (for ``--exclude-node``)."""
+
+from __future__ import annotations
+
+import logging
+from pathlib import Path
+
+import cantools
+from cantools.database.can.database import Database
+
+from hilbench.errors import DbcError
+from hilbench.paths import DEFAULT_DBC
+
+LOG = logging.getLogger(__name__)
+
+
+def default_dbc() -> Path | None:
+    """The bench DBC (``dbc/hilbench.dbc``) when the checkout has one."""
+    return DEFAULT_DBC if DEFAULT_DBC.is_file() else None
+
+
+def load_dbc(path: Path | str) -> Database:
+    """A cantools CAN database from ``path`` (any DBC/KCD/SYM/ARXML cantools reads).
+
+    Loads strictly first; a file that only fails cantools' strict checks (e.g.
+    overlapping signals) is loaded again non-strictly with a warning.
+
+    :raises DbcError: ``FILE: reason`` when it cannot be read or parsed.
+    """
+    p = Path(path)
+    if not p.is_file():
+        raise DbcError(f"{p}: no such DBC file")
+    try:
+        db = cantools.database.load_file(p, strict=True)
+    except Exception as strict_error:  # cantools raises ParseError, ValueError, UnsupportedDatabaseFormatError...
+        try:
+            db = cantools.database.load_file(p, strict=False)
+        except Exception:
+            raise DbcError(f"{p}: cannot load DBC: {_one_line(strict_error)}") from strict_error
+        LOG.warning("%s: loaded non-strictly: %s", p, _one_line(strict_error))
+    if not isinstance(db, Database):
+        raise DbcError(f"{p}: not a CAN database (diagnostics file?)")
+    return db
+
+
+def _one_line(error: Exception) -> str:
+    return " ".join(str(error).split()) or type(error).__name__
+
+
+def ids_sent_by(db: Database, nodes: list[str], dbc_path: Path | str) -> frozenset[tuple[int, bool]]:
+    """(frame id, is extended) of every message whose DBC senders include one of ``nodes``.
+
+    :raises DbcError: a node the DBC does not know, or one that sends nothing.
+    """
+    known = {n.name for n in db.nodes} | {s for m in db.messages for s in m.senders}
+    ids: set[tuple[int, bool]] = set()
+    for node in nodes:
+        if node not in known:
+            raise DbcError(f"{dbc_path}: no node {node!r} (nodes: {', '.join(sorted(known)) or 'none'})")
+        sent = {(m.frame_id, m.is_extended_frame) for m in db.messages if node in m.senders}
+        if not sent:
+            raise DbcError(f"{dbc_path}: node {node!r} sends no message (no BO_ with it as sender)")
+        ids |= sent
+    return frozenset(ids)

@@ -1,0 +1,283 @@
+"""Decode a trace with a DBC into a signal CSV, streaming, in bounded memory.
+
+Columns: ``time_s`` (seconds from the first frame of the file), then one column
+per DBC signal named ``<Message>.<Signal>``, in DBC order.  The column set comes
+from the DBC, so rows are written as frames arrive (in batches) and nothing of
+the trace is kept.  Two row layouts:
+
+- frame rows (default): one row per decoded frame at its own time; the cells of
+  that frame's message are filled, all others empty (lossless, no resampling).
+  With ``hold=True`` every other cell repeats the last value seen (empty until
+  the first one).
+- ``period_s``: one row per grid time ``k * period_s``; every cell holds the last
+  value received at or before that time (last-value hold; empty until the first).
+
+Frames that cannot be decoded by ID (no DBC message with that ID and frame
+format) are counted per ID and never fail the run; remote and error frames are
+counted.  A frame whose ID is in the DBC but whose payload is shorter than the
+DBC length, or whose multiplexer value the DBC does not define, means the DBC
+does not match the trace: reported with file and line through :class:`BadInput`.
+If the DBC matches none of the data frames, :func:`decode_trace` fails.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from collections import Counter
+from collections.abc import Iterator
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import TextIO
+
+from cantools.database.can.database import Database
+from cantools.database.errors import DecodeError
+
+from hilbench.errors import ReplayError
+from hilbench.replay.badinput import BadInput
+from hilbench.replay.fastdecode import CellsFn, cells_function
+from hilbench.replay.frames import FLAG_ERROR, FLAG_REMOTE, Frame, id_text
+from hilbench.replay.selection import Selection, SelectionCounts, select
+from hilbench.replay.traces import Trace
+
+_BATCH_ROWS = 4096
+
+
+@dataclass(frozen=True, slots=True)
+class _Entry:
+    index: int  # message index among messages with signals
+    name: str
+    length: int
+    cells: CellsFn
+    prefix: str  # commas before this message's cells (after time_s)
+    suffix: str  # commas after them
+    empty: str  # this message's cells when nothing was received yet
+
+
+class SignalTable:
+    """Columns and per-ID decode entries of a DBC (messages without signals are skipped)."""
+
+    def __init__(self, db: Database) -> None:
+        messages = [m for m in db.messages if m.signals]
+        #: (frame id, extended) of DBC messages without signals: known, nothing to decode
+        self.no_signals = {(m.frame_id, m.is_extended_frame) for m in db.messages if not m.signals}
+        self.columns: list[str] = ["time_s"]
+        self.standard: dict[int, _Entry] = {}
+        self.extended: dict[int, _Entry] = {}
+        n_signals = sum(len(m.signals) for m in messages)
+        before = 0
+        for index, msg in enumerate(messages):
+            k = len(msg.signals)
+            self.columns += [f"{msg.name}.{s.name}" for s in msg.signals]
+            entry = _Entry(
+                index=index,
+                name=msg.name,
+                length=msg.length,
+                cells=cells_function(msg),
+                prefix="," * (before + 1),
+                suffix="," * (n_signals - before - k),
+                empty="," * (k - 1),
+            )
+            (self.extended if msg.is_extended_frame else self.standard)[msg.frame_id] = entry
+            before += k
+        self.n_messages = len(messages)
+
+    def empty_cells(self) -> list[str]:
+        """Per message (by index), the cells before anything was received."""
+        held = [""] * self.n_messages
+        for entry in (*self.standard.values(), *self.extended.values()):
+            held[entry.index] = entry.empty
+        return held
+
+
+@dataclass(slots=True)
+class DecodeStats:
+    frames: int = 0  # frames after the selection
+    decoded: int = 0
+    rows: int = 0
+    remote: int = 0
+    error: int = 0
+    no_signals: int = 0  # frames of DBC messages that define no signal
+    unknown: Counter[str] = field(default_factory=Counter)
+    t_first_s: float | None = None
+    selection: SelectionCounts = field(default_factory=SelectionCounts)
+
+    @property
+    def unknown_total(self) -> int:
+        return sum(self.unknown.values())
+
+
+class _Rows:
+    """Batches CSV rows and writes them in one call per batch."""
+
+    def __init__(self, out: TextIO) -> None:
+        self.out = out
+        self.buf: list[str] = []
+        self.n = 0
+
+    def flush(self) -> None:
+        self.out.write("".join(self.buf))
+        self.n += len(self.buf)
+        self.buf.clear()
+
+
+def decode_trace(
+    trace: Trace,
+    db: Database,
+    out_path: Path,
+    *,
+    dbc_path: Path | str,
+    selection: Selection | None = None,
+    period_s: float | None = None,
+    hold: bool = False,
+    bad: BadInput | None = None,
+    stats: DecodeStats | None = None,
+) -> DecodeStats:
+    """Decode ``trace`` with ``db`` into ``out_path`` (written to a temporary file, renamed at the end).
+
+    :raises ReplayError: bad input (strict mode), or a DBC that matches no frame.
+    """
+    if period_s is not None and not (period_s >= 1e-6 and math.isfinite(period_s)):
+        raise ReplayError(f"--period: expected >= 1e-6 s, got {period_s}")
+    bad = bad or BadInput()
+    stats = stats or DecodeStats()
+    table = SignalTable(db)
+    tmp = out_path.with_name(out_path.name + ".partial")
+    try:
+        with open(tmp, "w", encoding="utf-8", newline="", buffering=1 << 20) as out:
+            out.write(",".join(table.columns) + "\n")
+            stats.t_first_s, frames = select(trace.frames(bad), selection, stats.selection)
+            rows = _Rows(out)
+            run = _Run(table, trace, bad, stats, rows)
+            if period_s is not None:
+                run.grid_rows(frames, period_s)
+            else:
+                run.frame_rows(frames, hold)
+            rows.flush()
+            stats.rows = rows.n
+        if stats.decoded == 0:
+            data_frames = stats.frames - stats.remote - stats.error - stats.no_signals
+            if data_frames > 0:
+                some = ", ".join(i for i, _ in stats.unknown.most_common(5))
+                raise ReplayError(
+                    f"{dbc_path}: the DBC matches none of the {data_frames} data frames of "
+                    f"{trace.path} (IDs such as {some}): wrong DBC for this trace?"
+                )
+        os.replace(tmp, out_path)
+    finally:
+        if tmp.exists():
+            tmp.unlink()
+    return stats
+
+
+class _Run:
+    """One decode pass: the table, the trace, the bad-input policy, the stats and the rows."""
+
+    def __init__(self, table: SignalTable, trace: Trace, bad: BadInput, stats: DecodeStats, rows: _Rows) -> None:
+        self.table, self.trace, self.bad, self.stats, self.rows = table, trace, bad, stats, rows
+
+    def entry_for(self, frame: Frame) -> tuple[_Entry, bytes] | None:
+        """Slow path of both row layouts: classify a frame; (entry, payload) when decodable."""
+        t, aid, ext, flags, data, _dlc, _ch, pos = frame
+        stats, table = self.stats, self.table
+        if flags & FLAG_REMOTE:
+            stats.remote += 1
+            return None
+        if flags & FLAG_ERROR:
+            stats.error += 1
+            return None
+        entry = (table.extended if ext else table.standard).get(aid)
+        if entry is None:
+            if (aid, ext) in table.no_signals:
+                stats.no_signals += 1
+            else:
+                stats.unknown[id_text(aid, ext)] += 1
+            return None
+        if len(data) < entry.length:
+            self.bad.bad(
+                self.trace.path,
+                self.trace.where(pos),
+                "DBC mismatch",
+                f"frame {id_text(aid, ext)} has {len(data)} data bytes, DBC message "
+                f"{entry.name} has {entry.length}",
+            )
+            return None
+        return entry, data[: entry.length] if len(data) > entry.length else data
+
+    def cells(self, entry: _Entry, data: bytes, frame: Frame) -> str | None:
+        try:
+            return entry.cells(data)
+        except DecodeError as e:
+            self.bad.bad(
+                self.trace.path,
+                self.trace.where(frame[7]),
+                "DBC mismatch",
+                f"frame {id_text(frame[1], frame[2])} does not decode as {entry.name}: {e}",
+            )
+            return None
+
+    def frame_rows(self, frames: Iterator[Frame], hold: bool) -> None:
+        t0 = self.stats.t_first_s or 0.0
+        held = self.table.empty_cells()
+        rows = self.rows
+        buf = rows.buf
+        append = buf.append
+        standard, extended = self.table.standard, self.table.extended
+        n = decoded = 0
+        for frame in frames:
+            n += 1
+            # fast path: a plain data frame of a known ID with the DBC length
+            entry = (extended if frame[2] else standard).get(frame[1])
+            data = frame[4]
+            if entry is None or frame[3] & (FLAG_REMOTE | FLAG_ERROR) or len(data) != entry.length:
+                found = self.entry_for(frame)
+                if found is None:
+                    continue
+                entry, data = found
+            try:
+                cells = entry.cells(data)
+            except DecodeError:
+                cells = self.cells(entry, data, frame)
+                if cells is None:
+                    continue
+            decoded += 1
+            if hold:
+                held[entry.index] = cells
+                append(f"{frame[0] - t0:.6f},{','.join(held)}\n")
+            else:
+                append(f"{frame[0] - t0:.6f}{entry.prefix}{cells}{entry.suffix}\n")
+            if len(buf) >= _BATCH_ROWS:
+                rows.flush()
+        self.stats.frames += n
+        self.stats.decoded += decoded
+
+    def grid_rows(self, frames: Iterator[Frame], period_s: float) -> None:
+        t0 = self.stats.t_first_s or 0.0
+        held = self.table.empty_cells()
+        rows, stats = self.rows, self.stats
+        append = rows.buf.append
+        k: int | None = None
+        r = 0.0
+        for frame in frames:
+            stats.frames += 1
+            found = self.entry_for(frame)
+            if found is None:
+                continue
+            entry, data = found
+            cells = self.cells(entry, data, frame)
+            if cells is None:
+                continue
+            r = frame[0] - t0
+            if k is None:
+                k = math.ceil(r / period_s - 1e-9)
+            while k * period_s < r:
+                append(f"{k * period_s:.6f},{','.join(held)}\n")
+                k += 1
+                if len(rows.buf) >= _BATCH_ROWS:
+                    rows.flush()
+            held[entry.index] = cells
+            stats.decoded += 1
+        if k is not None:
+            while k * period_s <= r + 1e-9:
+                append(f"{k * period_s:.6f},{','.join(held)}\n")
+                k += 1

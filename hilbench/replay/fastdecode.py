@@ -1,0 +1,123 @@
+"""Per-message decode callables for any DBC: payload bytes -> ``"v1,v2,..."`` CSV cells.
+
+cantools' ``Message.decode`` costs ~2 µs per frame and returns a dict; the trace
+decoder wants the values of one message as CSV text, 10^5 times per second.  For
+every plain (non-multiplexed) message this module generates, once, a small
+Python function with the bit positions, masks, sign bits and scale/offset
+constants inlined (the technique of ``collections.namedtuple``): one
+``int.from_bytes`` per byte order, shifts and masks, the same ``raw * scale +
+offset`` arithmetic as cantools (so values are bit-identical to
+``decode(decode_choices=False)``), and one f-string.  Only numbers are inlined;
+names never enter the generated source.  Multiplexed messages (and anything
+unusual) use cantools' ``decode_simple``; signals absent in a multiplexer branch
+give empty cells.
+
+Value tables (choices) are not applied: cells hold physical numbers.
+"""
+
+from __future__ import annotations
+
+import math
+import struct
+from collections.abc import Callable
+from typing import Any
+
+from cantools.database.can.message import Message as DbcMessage
+from cantools.database.can.signal import Signal
+from cantools.database.conversion import (
+    IdentityConversion,
+    LinearConversion,
+    LinearIntegerConversion,
+)
+
+CellsFn = Callable[[bytes], str]
+
+_FLOAT32 = struct.Struct(">f").unpack
+_FLOAT64 = struct.Struct(">d").unpack
+
+
+def cells_function(msg: DbcMessage) -> CellsFn:
+    """A callable ``f(data) -> "v1,...,vk"`` for the signals of ``msg`` in ``msg.signals`` order.
+
+    ``data`` must be exactly ``msg.length`` bytes (the caller trims longer payloads,
+    as cantools does, and rejects shorter ones).  Raises cantools' ``DecodeError``
+    for a multiplexer value the DBC does not define.
+    """
+    if not msg.is_multiplexed() and not msg.is_container:
+        fn = _generated(msg)
+        if fn is not None:
+            return fn
+    return _generic(msg)
+
+
+def _generic(msg: DbcMessage) -> CellsFn:
+    names = [s.name for s in msg.signals]
+    decode = msg.decode_simple
+
+    def cells(data: bytes) -> str:
+        values = decode(data, decode_choices=False)
+        return ",".join([str(values[n]) if n in values else "" for n in names])
+
+    return cells
+
+
+def _const(value: Any, name: str, namespace: dict[str, Any]) -> str:
+    """Source text for a constant: inlined repr for plain finite numbers, else a name."""
+    if type(value) in (int, float) and math.isfinite(value):
+        return repr(value)
+    namespace[name] = value
+    return name
+
+
+def _scaled(signal: Signal, raw: str, i: int, namespace: dict[str, Any]) -> str | None:
+    conversion = signal.conversion
+    base = getattr(conversion, "_conversion", conversion)  # NamedSignalConversion wraps one
+    if isinstance(base, IdentityConversion):
+        return raw
+    if isinstance(base, (LinearIntegerConversion, LinearConversion)):
+        scale = _const(base.scale, f"S{i}", namespace)
+        offset = _const(base.offset, f"O{i}", namespace)
+        return f"{raw} * {scale} + {offset}"
+    return None
+
+
+def _generated(msg: DbcMessage) -> CellsFn | None:
+    n_bits = 8 * msg.length
+    namespace: dict[str, Any] = {"_from_bytes": int.from_bytes, "_f32": _FLOAT32, "_f64": _FLOAT64}
+    body: list[str] = []
+    uses_le = uses_be = False
+    cells: list[str] = []
+    for i, sig in enumerate(msg.signals):
+        if sig.byte_order == "little_endian":
+            shift, src = sig.start, "le"
+            uses_le = True
+        else:
+            msb = 8 * (sig.start // 8) + (7 - sig.start % 8)  # network bit number of the MSB
+            shift, src = n_bits - msb - sig.length, "be"
+            uses_be = True
+        if shift < 0 or shift + sig.length > n_bits:
+            return None
+        mask = (1 << sig.length) - 1
+        extract = f"({src} >> {shift}) & {mask}" if shift else f"{src} & {mask}"
+        if sig.is_float:
+            if sig.length not in (32, 64):
+                return None
+            unpack = "_f32" if sig.length == 32 else "_f64"
+            body.append(f"    v{i} = {unpack}(({extract}).to_bytes({sig.length // 8}, 'big'))[0]")
+        else:
+            body.append(f"    v{i} = {extract}")
+            if sig.is_signed:
+                body.append(f"    if v{i} & {1 << (sig.length - 1)}: v{i} -= {1 << sig.length}")
+        scaled = _scaled(sig, f"v{i}", i, namespace)
+        if scaled is None:
+            return None
+        cells.append("{" + scaled + "}")
+    head = ["def cells(data):"]
+    if uses_le:
+        head.append("    le = _from_bytes(data, 'little')")
+    if uses_be:
+        head.append("    be = _from_bytes(data, 'big')")
+    source = "\n".join([*head, *body, '    return f"' + ",".join(cells) + '"', ""])
+    exec(compile(source, f"<hilbench cells {msg.frame_id:#x}>", "exec"), namespace)  # noqa: S102
+    fn: CellsFn = namespace["cells"]
+    return fn

@@ -1,0 +1,97 @@
+"""The frame record every trace reader yields, and its conversion to ``can.Message``.
+
+A frame is a plain tuple (tuples are the cheapest record in CPython, and the
+decode path handles ~10^5 of them per second):
+
+``(t_s, arbitration_id, is_extended_id, flags, data, dlc, channel, pos)``
+
+- ``t_s``: timestamp in seconds as the trace gives it (epoch or relative).
+- ``flags``: bit set of ``FLAG_*`` below.
+- ``data``: payload bytes (empty for remote frames).
+- ``dlc``: ``len(data)`` for data and error frames (readers normalise python-can's
+  mix of DLC codes and lengths); for remote frames the requested length.
+- ``channel``: as the reader reports it (candump interface name, ASC/BLF 0-based
+  channel number, TRC bus number), or ``None``.
+- ``pos``: where the frame is in the file (line number for text formats, byte
+  offset for BLF); the reader's ``where(pos)`` turns it into words.
+"""
+
+from __future__ import annotations
+
+from typing import TypeAlias
+
+import can
+
+T_S = 0
+ARB_ID = 1
+IS_EXT = 2
+FLAGS = 3
+DATA = 4
+DLC = 5
+CHANNEL = 6
+POS = 7
+
+FLAG_FD = 0x01
+FLAG_BRS = 0x02
+FLAG_ESI = 0x04
+FLAG_REMOTE = 0x08
+FLAG_ERROR = 0x10
+FLAG_RX = 0x20
+
+Channel: TypeAlias = str | int | None
+Frame: TypeAlias = tuple[float, int, bool, int, bytes, int, Channel, int]
+
+#: Valid CAN FD payload lengths.
+FD_LENGTHS = frozenset((0, 1, 2, 3, 4, 5, 6, 7, 8, 12, 16, 20, 24, 32, 48, 64))
+
+
+def from_message(msg: can.Message, pos: int) -> Frame:
+    flags = (
+        (FLAG_FD if msg.is_fd else 0)
+        | (FLAG_BRS if msg.bitrate_switch else 0)
+        | (FLAG_ESI if msg.error_state_indicator else 0)
+        | (FLAG_REMOTE if msg.is_remote_frame else 0)
+        | (FLAG_ERROR if msg.is_error_frame else 0)
+        | (FLAG_RX if msg.is_rx else 0)
+    )
+    data = b"" if msg.is_remote_frame else bytes(msg.data)
+    dlc = msg.dlc if msg.is_remote_frame else len(data)
+    return (
+        float(msg.timestamp),
+        msg.arbitration_id,
+        msg.is_extended_id,
+        flags,
+        data,
+        dlc,
+        msg.channel,
+        pos,
+    )
+
+
+def to_message(frame: Frame, timestamp_s: float) -> can.Message:
+    """A ``can.Message`` for sending ``frame``, stamped ``timestamp_s``."""
+    flags = frame[FLAGS]
+    remote = bool(flags & FLAG_REMOTE)
+    return can.Message(
+        timestamp=timestamp_s,
+        arbitration_id=frame[ARB_ID],
+        is_extended_id=frame[IS_EXT],
+        is_remote_frame=remote,
+        is_error_frame=bool(flags & FLAG_ERROR),
+        is_fd=bool(flags & FLAG_FD),
+        bitrate_switch=bool(flags & FLAG_BRS),
+        error_state_indicator=bool(flags & FLAG_ESI),
+        is_rx=False,
+        dlc=frame[DLC],
+        data=None if remote else frame[DATA],
+        check=False,
+    )
+
+
+def describe(frame: Frame) -> str:
+    """``0x123``/``0x1ABCDEF0x`` style ID text used in messages and summaries."""
+    return id_text(frame[ARB_ID], frame[IS_EXT])
+
+
+def id_text(arbitration_id: int, is_extended: bool) -> str:
+    return f"0x{arbitration_id:08X}x" if is_extended else f"0x{arbitration_id:03X}"

@@ -1,0 +1,185 @@
+"""Open any trace python-can reads, by suffix, as a stream of checked frames.
+
+``.log`` (candump -L, fast parser), ``.asc`` (Vector), ``.blf`` (Vector), ``.trc``
+(PEAK, versions 1.0-2.1), ``.csv`` (python-can), ``.db`` (python-can SQLite),
+``.mf4`` (needs asammdf); each also gzip-compressed as ``<name>.<suffix>.gz``.
+Every stream is checked the same way: cut-off files, malformed lines/objects,
+timestamps going backwards and data shorter than the DLC are reported through
+:class:`BadInput` with the file and the line (or byte offset) - strict by
+default, counted and skipped with ``--skip-bad``.  Nothing is held in memory:
+each call of :meth:`Trace.frames` streams the file again.
+"""
+
+from __future__ import annotations
+
+import gzip
+import io
+import sqlite3
+import zlib
+from collections.abc import Callable, Iterator
+from contextlib import ExitStack
+from dataclasses import dataclass
+from pathlib import Path
+from typing import BinaryIO
+
+import can
+from can.util import dlc2len
+
+from hilbench.errors import ReplayError
+from hilbench.replay.badinput import BadInput
+from hilbench.replay.blf import CheckedBLFReader
+from hilbench.replay.candump import iter_candump
+from hilbench.replay.frames import Frame, from_message
+from hilbench.replay.textformats import (
+    CheckedASCReader,
+    CheckedCSVReader,
+    CheckedTRCReader,
+    CountingLines,
+)
+
+#: suffix -> format name
+FORMATS: dict[str, str] = {
+    ".log": "candump",
+    ".asc": "asc",
+    ".blf": "blf",
+    ".trc": "trc",
+    ".csv": "csv",
+    ".db": "sqlite",
+    ".mf4": "mf4",
+}
+_TEXT_READERS = {"asc": CheckedASCReader, "trc": CheckedTRCReader, "csv": CheckedCSVReader}
+_BUFFER_BYTES = 1 << 20
+
+
+@dataclass(frozen=True, slots=True)
+class Trace:
+    """A trace file whose format is known from its suffix."""
+
+    path: Path
+    fmt: str
+    compressed: bool
+
+    def where(self, pos: int) -> str:
+        """Position words for messages: ``line 12`` / ``byte offset 4096`` / ``frame 7``."""
+        if self.fmt == "blf":
+            return f"byte offset {pos}"
+        if self.fmt in ("sqlite", "mf4"):
+            return f"frame {pos}"
+        return f"line {pos}"
+
+    def frames(self, bad: BadInput) -> Iterator[Frame]:
+        """Stream the checked frames in file order."""
+        with ExitStack() as stack:
+            try:
+                raw: BinaryIO = stack.enter_context(open(self.path, "rb", buffering=_BUFFER_BYTES))
+            except OSError as e:
+                raise ReplayError(f"{self.path}: cannot read trace: {e.strerror or e}") from e
+            stream: BinaryIO = raw
+            if self.compressed:
+                stream = stack.enter_context(gzip.GzipFile(fileobj=raw, mode="rb"))  # type: ignore[assignment]
+            try:
+                if self.fmt == "candump":
+                    text = io.TextIOWrapper(stream, encoding="utf-8", errors="surrogateescape")
+                    yield from iter_candump(text, self.path, bad)
+                else:
+                    yield from self._pycan_frames(stream, bad)
+            except (EOFError, zlib.error, gzip.BadGzipFile) as e:
+                where = f"byte offset {raw.tell()}" + (" (compressed)" if self.compressed else "")
+                bad.bad(self.path, where, "truncated", f"compressed stream: {e}")
+
+    def _pycan_frames(self, stream: BinaryIO, bad: BadInput) -> Iterator[Frame]:
+        lines: CountingLines | None = None
+        if self.fmt in _TEXT_READERS:
+            text = io.TextIOWrapper(stream, encoding="utf-8", errors="surrogateescape")
+            lines = CountingLines(text)
+            reader: can.io.generic.MessageReader = _TEXT_READERS[self.fmt](
+                lines, path=self.path, bad=bad
+            )
+            pos_of: Callable[[], int] = lambda: lines.lineno  # noqa: E731
+        elif self.fmt == "blf":
+            blf = CheckedBLFReader(stream, path=self.path, bad=bad)
+            reader, pos_of = blf, lambda: blf.container_offset
+        else:
+            reader = _open_other(self.path, self.fmt, stream)
+            counter = iter(range(1, 1 << 62))
+            pos_of = lambda: next(counter)  # noqa: E731
+        prev_t = float("-inf")
+        pos = 0
+        try:
+            for msg in reader:
+                pos = pos_of()
+                if lines is not None:
+                    if lines.cut_line == pos and self.fmt != "trc":  # PEAK omits the last EOL
+                        bad.bad(self.path, f"line {pos}", "truncated", "last line has no end of line")
+                        continue
+                    if (reason := _length_problem(msg)) is not None:
+                        bad.bad(self.path, f"line {pos}", "truncated frame", reason)
+                        continue
+                frame = from_message(msg, pos)
+                if frame[0] < prev_t:
+                    bad.bad(
+                        self.path,
+                        self.where(pos),
+                        "timestamp backwards",
+                        f"{frame[0]:.6f} s is before the previous frame's {prev_t:.6f} s",
+                    )
+                    continue
+                prev_t = frame[0]
+                yield frame
+        except (ReplayError, EOFError, zlib.error, gzip.BadGzipFile):
+            raise
+        except Exception as e:  # python-can parser failure outside the per-line hooks
+            bad.bad(self.path, self.where(pos), "unreadable", f"{type(e).__name__}: {e}; rest skipped")
+        finally:
+            reader.stop()
+        if self.fmt == "asc" and lines is not None and lines.saw_begin_block and not lines.saw_end_block:
+            bad.bad(self.path, f"line {lines.lineno}", "truncated", "no 'End TriggerBlock' (file cut off?)")
+
+
+def _length_problem(msg: can.Message) -> str | None:
+    """Text readers take whatever bytes a cut-off line has: compare with the DLC."""
+    if msg.is_remote_frame or msg.is_error_frame:
+        return None
+    n = len(msg.data)
+    if msg.is_fd:
+        if n == msg.dlc or (msg.dlc <= 15 and n == dlc2len(msg.dlc)):
+            return None
+    elif n == min(msg.dlc, 8):
+        return None
+    return f"{n} data bytes but DLC {msg.dlc}"
+
+
+def _open_other(path: Path, fmt: str, stream: BinaryIO) -> can.io.generic.MessageReader:
+    if fmt == "sqlite":
+        try:
+            return can.SqliteReader(path)
+        except sqlite3.DatabaseError as e:
+            raise ReplayError(f"{path}: not a python-can SQLite trace: {e}") from e
+    try:
+        return can.MF4Reader(stream)
+    except NotImplementedError as e:
+        raise ReplayError(f"{path}: reading .mf4 needs asammdf (pip install 'python-can[mf4]')") from e
+
+
+def open_trace(path: Path | str) -> Trace:
+    """A :class:`Trace` for ``path``; the format comes from the suffix.
+
+    :raises ReplayError: missing file or unknown suffix.
+    """
+    p = Path(path)
+    suffixes = [s.lower() for s in p.suffixes]
+    compressed = bool(suffixes) and suffixes[-1] == ".gz"
+    if compressed:
+        suffixes = suffixes[:-1]
+    suffix = suffixes[-1] if suffixes else ""
+    if suffix not in FORMATS:
+        known = ", ".join(sorted(FORMATS))
+        raise ReplayError(f"{p}: unknown trace format {suffix or p.name!r} (known: {known}, each also .gz)")
+    if compressed and FORMATS[suffix] == "sqlite":
+        raise ReplayError(f"{p}: compressed SQLite traces are not supported")
+    if not p.is_file():
+        raise ReplayError(f"{p}: no such trace file")
+    return Trace(p, FORMATS[suffix], compressed)
+
+
+__all__ = ["FORMATS", "Trace", "open_trace"]
