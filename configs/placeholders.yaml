@@ -135,3 +135,54 @@ train:
     davis_c_n_s2_m2: 6.0                  # N·s²/m²    [G] ≈ 2.9 kN at 80 km/h
   adhesion:
     wet_scale: 0.45                       # 1          [G] wet ≈ 0.15 → 0.10 (0 → 80 km/h)
+
+control:
+  # Brake-control logic (hilbench/control); physics.md §3.  Sourced values: control.yaml.
+  cycle_s: 0.01                   # s      [G] controller cycle 10–20 ms (§3.7)
+  load:
+    rotating_mass_factor_trailer: 0.07  # 1 [G] 1+ρ ≈ 1.06–1.08 (§3.2)
+    rotating_mass_factor_motor: 0.12    # 1 [G] 1+ρ ≈ 1.10–1.15 (§3.2)
+    filter_s: 1.0                 # s      [G] air-spring signal filter (body pitch while braking)
+    implausible_margin_kpa: 100.0 # kPa    [G] load signal outside AW0−m..AW3+m is a fault
+    fallback_load: AW3            #        [G] mass assumed on a faulty load signal (safe stop)
+  blending:
+    design_adhesion: 0.16         # 1      [G] design braking adhesion 0.15–0.18 (§4)
+    trailer_cover_fraction: 0.5   # 1      [G] to calibrate: trailer ≈160 kPa at speed, blended (§3.3)
+    fade_start_kmh: 10.0          # km/h   [G] v_f1, as the electric brake's fade (§3.4)
+    fade_end_kmh: 3.0             # km/h   [G] v_f0
+    prefill_lead_time_s: 0.75     # s      [G] pre-fill 0.5–1 s before the fade (§3.4)
+    prefill_margin_kpa: 0.0       # kPa    [G] pre-fill to the return-spring pressure (zero force)
+  pressure:
+    bc_max_kpa_g: 450.0           # kPa(g) [G] BC max, emergency AW3 400–450 (§4)
+  valves:
+    lap_band_kpa: 4.0             # kPa    [G] ε_h < ε (§3.7)
+    error_band_kpa: 8.0           # kPa    [G] ε 5–10 (§3.7)
+    pwm_period_s: 0.1             # s      [G] PWM period 50–200 ms (§3.7)
+    min_pulse_s: 0.02             # s      [G] > valve dead time (ep_brake 10 ms)
+    max_pulse_s: 1.0              # s      [G] V1 re-read at least this often while filling
+    settle_s: 0.08                # s      [G] V1↔BC equalisation after closing (V1 0.1 L, 2.85 mm tube)
+    pulse_gain: 0.8               # 1      [G] approach the target from one side
+    fill_rate_kpa_s: 220.0        # kPa/s  [G] bench: ~90 kPa per 0.4 s inlet pulse (ep_brake calibration)
+    vent_rate_kpa_s: 300.0        # kPa/s  [G]
+    valve_lag_s: 0.012            # s      [G] ep_brake dead time 10 ms + opening ramp
+    rate_adapt_gain: 0.5          # 1      [G]
+    release_band_kpa: 3.0         # kPa    [G]
+  wsp:
+    speed_diff_abs_kmh: 2.5       # km/h   [G] Δv > 2–3 km/h + 5–10 % v_ref (§3.8)
+    speed_diff_rel: 0.075         # 1      [G]
+    slip_max: 0.12                # 1      [G] slip > 10–15 %
+    wheel_decel_max_m_s2: 3.0     # m/s²   [G] 2.5–4
+    reaccel_m_s2: 0.75            # m/s²   [G] re-acceleration > 0.5–1
+    reapply_speed_diff_kmh: 1.5   # km/h   [G] Δv < 1–2 km/h
+    reapply_pulse_s: 0.03         # s      [G]
+    reapply_period_s: 0.25        # s      [G]
+    min_speed_kmh: 4.0            # km/h   [G] WSP inactive below 3–5 km/h
+    ref_decel_limit_m_s2: 1.8     # m/s²   [G] 1.5 × a_emergency (§3.8)
+    ref_accel_limit_m_s2: 1.5     # m/s²   [G]
+    decel_filter_s: 0.02          # s      [G]
+  fallback:
+    stale_hold_s: 0.3             # s      [G] keep the last command for 0.3 s (30 cycles)
+    stale_action: emergency       #        [G] then emergency
+    latch_emergency: true         #        [G] until a valid release command
+  valve_test:
+    max_speed_kmh: 3.0            # km/h   [G] valve tests only at standstill

@@ -1,0 +1,300 @@
+"""Three-car train mechanics: ``train_step`` (numba), the contract kernel of CONTRACTS.md §1.
+
+Model (physics.md §1): per car a body (x, z, θ), two bogie frames (x, z, θ) and four wheelsets
+(x_w, ẋ_w, Ω) on a rigid rail; primary (x, z) and secondary (x, z) spring–dampers, two
+couplers; friction-brake torque per wheelset from its bogie's BC pressure, electric torque per
+motor car through a dead-time + first-order-lag actuator capped by its availability curve;
+Davis running resistance, gradient, speed-dependent adhesion with stick/slide/lock (see
+:mod:`hilbench.physics.wheelset`).  Every brake torque acts on the wheelset (−T) and, as
+reaction, on its bogie frame (+T).  z and θ are measured from static equilibrium; the static
+preloads enter only the rail loads N and the air-spring pressure.
+
+Integrator: semi-implicit (symplectic) Euler — all forces from the state on entry, then the
+velocities, then the positions with the new velocities.  One force evaluation per step; stable
+for ω·dt < 2 (the stiffest mode, primary longitudinal, has ω·dt ≈ 0.1 at 1 ms); bounded energy
+error (no drift); the stick/slide/lock events are resolved exactly inside the step.  The step
+allocates nothing.
+
+Index constants (X_*, P_*, C_*, Y_*, N_Y) live in :mod:`train_layout` and are re-exported here;
+``pack_train`` / ``train_initial_state`` are re-exported from :mod:`train_pack`.
+"""
+
+from __future__ import annotations
+
+import math
+
+from numba import njit
+
+from hilbench.physics.train_forces import adhesion_limit, brake_torque_capacity, ebrake_available
+from hilbench.physics.train_layout import *  # noqa: F403  (the index constants are public API)
+from hilbench.physics.wheelset import wheelset_step
+
+
+@njit(cache=True)
+def _ebrake_actuators(x, p, ebrake_cmd_n, dt, y):  # type: ignore[no-untyped-def]
+    """F_ebr = e^(−τ_d s)/(T_e s + 1)·F_cmd, capped by F_avail(v) (§1.6); exact ZOH discretisation."""
+    cap = int(p[P_RING_CAP])
+    pos = int(x[X_RING_POS])
+    for k in range(N_CARS):
+        c = P_CAR0 + k * P_CAR_STRIDE
+        if p[c + C_MOTORED] == 0.0:
+            x[X_EF0 + k] = 0.0
+            y[Y_EBRAKE_ACHIEVED0 + k] = 0.0
+            y[Y_EBRAKE_AVAILABLE0 + k] = 0.0
+            continue
+        v = 0.0
+        for a in range(4 * k, 4 * k + 4):
+            v += x[X_WOM0 + a]
+        v = max(v * p[c + C_RW] * 0.25, 0.0)
+        avail = ebrake_available(p, c, v)
+        ring = X_RING0 + k * cap
+        x[ring + pos] = max(ebrake_cmd_n[k], 0.0)
+        nd = int(p[c + C_E_DEAD] / dt + 0.5)
+        if nd > cap - 1:
+            nd = cap - 1
+        target = min(x[ring + (pos - nd) % cap], avail)
+        f = x[X_EF0 + k]
+        f += (1.0 - math.exp(-dt / p[c + C_E_LAG])) * (target - f)
+        f = min(max(f, 0.0), avail)
+        x[X_EF0 + k] = f
+        y[Y_EBRAKE_ACHIEVED0 + k] = f
+        y[Y_EBRAKE_AVAILABLE0 + k] = avail
+    x[X_RING_POS] = (pos + 1) % cap
+
+
+@njit(cache=True)
+def _couplers(x, p, dt, y):  # type: ignore[no-untyped-def]
+    """Coupler forces F_cp = k·Δ + c·Δ̇ (tension > 0, §1.2); returns (elastic energy, damper power·dt)."""
+    pe = 0.0
+    wd = 0.0
+    for k in range(N_CARS - 1):
+        ca = P_CAR0 + k * P_CAR_STRIDE
+        cb = ca + P_CAR_STRIDE
+        qa = DOF_PER_CAR * k
+        qb = qa + DOF_PER_CAR
+        ha = p[ca + C_HCP] - p[ca + C_HC]
+        hb = p[cb + C_HCP] - p[cb + C_HC]
+        d = (x[X_Q0 + qa + D_XC] + ha * x[X_Q0 + qa + D_TC]) - (x[X_Q0 + qb + D_XC] + hb * x[X_Q0 + qb + D_TC])
+        dd = (x[X_QD0 + qa + D_XC] + ha * x[X_QD0 + qa + D_TC]) - (
+            x[X_QD0 + qb + D_XC] + hb * x[X_QD0 + qb + D_TC]
+        )
+        y[Y_COUPLER_FORCE0 + k] = p[P_K_CP] * d + p[P_C_CP] * dd
+        pe += 0.5 * p[P_K_CP] * d * d
+        wd += p[P_C_CP] * dd * dd * dt
+    return pe, wd
+
+
+@njit(cache=True)
+def train_step(x, p, bc_pressure_pa, ebrake_cmd_n, dt_s, y):  # type: ignore[no-untyped-def]
+    """Advance the train state ``x`` in place by ``dt_s`` and fill the outputs ``y``.
+
+    ``bc_pressure_pa[6]``: brake-cylinder pressure per bogie (Pa abs); ``ebrake_cmd_n[3]``:
+    electric brake force demand per car at the rail (N, ignored for trailers).
+    """
+    dt = dt_s
+    gsin = p[P_G_SIN]
+    gcos = p[P_G_COS]
+    _ebrake_actuators(x, p, ebrake_cmd_n, dt, y)
+    pe, w_damp = _couplers(x, p, dt, y)
+    ke = 0.0
+    w_shoe = 0.0
+    w_eb = 0.0
+    w_slide = 0.0
+    w_res = 0.0
+    e_grav = 0.0
+    sum_mdv = 0.0
+    f_brake = 0.0
+    f_rail = 0.0
+    f_adh = 0.0
+    stopped = 1.0
+    lead_accel = 0.0
+    for k in range(N_CARS):
+        c = P_CAR0 + k * P_CAR_STRIDE
+        q = X_Q0 + DOF_PER_CAR * k
+        v = X_QD0 + DOF_PER_CAR * k
+        g = Y_GEN_FORCE0 + DOF_PER_CAR * k
+        mc = p[c + C_MC]
+        jc = p[c + C_JC]
+        hc = p[c + C_HC]
+        mb = p[c + C_MB]
+        jb = p[c + C_JB]
+        hb = p[c + C_HB]
+        mw = p[c + C_MW]
+        jw = p[c + C_JW]
+        rw = p[c + C_RW]
+        lc = p[c + C_LC]
+        lb = p[c + C_LB]
+        kpx = p[c + C_KPX]
+        cpx = p[c + C_CPX]
+        kpz = p[c + C_KPZ]
+        cpz = p[c + C_CPZ]
+        ksx = p[c + C_KSX]
+        csx = p[c + C_CSX]
+        ksz = p[c + C_KSZ]
+        csz = p[c + C_CSZ]
+        te_axle = x[X_EF0 + k] * 0.25 * p[c + C_REBR]
+        res_share = p[c + C_RES_SHARE]
+        xc = x[q + D_XC]
+        zc = x[q + D_ZC]
+        tc = x[q + D_TC]
+        vxc = x[v + D_XC]
+        vzc = x[v + D_ZC]
+        vtc = x[v + D_TC]
+        x_front = y[Y_COUPLER_FORCE0 + k - 1] if k > 0 else 0.0
+        x_rear = -y[Y_COUPLER_FORCE0 + k] if k < N_CARS - 1 else 0.0
+        fxc = x_front + x_rear - mc * gsin
+        fzc = 0.0
+        mtc = (p[c + C_HCP] - hc) * (x_front + x_rear)
+        support = 0.0
+        for i in range(2):
+            ob = 3 * i
+            hbc = p[c + C_HBC1] if i == 0 else p[c + C_HBC2]
+            xi = lc if i == 0 else -lc
+            xb = x[q + D_XB + ob]
+            zb = x[q + D_ZB + ob]
+            tb = x[q + D_TB + ob]
+            vxb = x[v + D_XB + ob]
+            vzb = x[v + D_ZB + ob]
+            vtb = x[v + D_TB + ob]
+            # secondary suspension (forces on the body, + forward / up)
+            dx = (xc + (hbc - hc) * tc) - (xb + (hbc - hb) * tb)
+            ddx = (vxc + (hbc - hc) * vtc) - (vxb + (hbc - hb) * vtb)
+            fsx = -ksx * dx - csx * ddx
+            dz = (zc - xi * tc) - zb
+            ddz = (vzc - xi * vtc) - vzb
+            fsz = -ksz * dz - csz * ddz
+            pe += 0.5 * (ksx * dx * dx + ksz * dz * dz)
+            w_damp += (csx * ddx * ddx + csz * ddz * ddz) * dt
+            fxc += fsx
+            fzc += fsz
+            mtc += (hbc - hc) * fsx - xi * fsz
+            support += fsz
+            fxb = -fsx - mb * gsin
+            fzb = -fsz
+            mtb = -(hbc - hb) * fsx
+            t_frame_b = 0.0
+            t_frame_e = 0.0
+            p_bc = bc_pressure_pa[2 * k + i]
+            for jj in range(2):
+                a = 4 * k + 2 * i + jj
+                eta = lb if jj == 0 else -lb
+                xd = x[X_WV0 + a]
+                om = x[X_WOM0 + a]
+                # primary suspension (forces on the frame); rigid rail contact z_w = 0
+                dpx = (xb + (rw - hb) * tb) - x[X_WX0 + a]
+                ddpx = (vxb + (rw - hb) * vtb) - xd
+                fpx = -kpx * dpx - cpx * ddpx
+                dpz = zb - eta * tb
+                ddpz = vzb - eta * vtb
+                fpz = -kpz * dpz - cpz * ddpz
+                pe += 0.5 * (kpx * dpx * dpx + kpz * dpz * dpz)
+                w_damp += (cpx * ddpx * ddpx + cpz * ddpz * ddpz) * dt
+                fxb += fpx
+                fzb += fpz
+                mtb += (rw - hb) * fpx - eta * fpz
+                n_load = mw * gcos + p[c + C_FPZ0] + fpz
+                n_pos = n_load if n_load > 0.0 else 0.0
+                fe = -fpx - mw * gsin
+                vw = abs(om) * rw
+                mu0 = adhesion_limit(p, xd)
+                tb_cap = brake_torque_capacity(p, c, p_bc, vw)
+                tr = res_share * (p[P_DAVIS_A] + (p[P_DAVIS_B] + p[P_DAVIS_C] * vw) * vw) * rw
+                xd1, om1, mode1, fr, tba, tea, tra = wheelset_step(
+                    p, xd, om, x[X_WMODE0 + a], fe, n_pos, mu0, tb_cap, te_axle, tr, mw, jw, rw, dt
+                )
+                # energy: the torques' work on the wheel; the rail contact takes the rest
+                xdm = 0.5 * (xd + xd1)
+                omm = 0.5 * (om + om1)
+                ke += 0.5 * (mw * xd * xd + jw * om * om)
+                dke = 0.5 * (mw * (xd1 * xd1 - xd * xd) + jw * (om1 * om1 - om * om))
+                w_shoe += tba * omm * dt
+                w_eb += tea * omm * dt
+                w_res += tra * omm * dt
+                w_slide += (fe * xdm - (tba + tea + tra) * omm) * dt - dke
+                e_grav += mw * gsin * xdm * dt
+                sum_mdv += mw * (xd1 - xd)
+                t_frame_b += tba
+                t_frame_e += tea
+                x[X_WV0 + a] = xd1
+                x[X_WOM0 + a] = om1
+                x[X_WMODE0 + a] = mode1
+                x[X_WX0 + a] += xd1 * dt
+                if xd1 != 0.0 or om1 != 0.0:
+                    stopped = 0.0
+                f_brake += (tba + tea) / rw
+                f_rail += fr
+                f_adh += mu0 * n_pos
+                y[Y_AXLE_SPEED0 + a] = om1 * rw
+                y[Y_AXLE_LOAD0 + a] = n_load
+                y[Y_SLIP0 + a] = (xd1 - om1 * rw) / xd1 if abs(xd1) > 1e-3 else 0.0
+                y[Y_RAIL_FORCE0 + a] = fr
+                y[Y_MU_LIMIT0 + a] = mu0
+                y[Y_BRAKE_TORQUE0 + a] = tba
+                y[Y_ETORQUE0 + a] = tea
+                y[Y_SLIDING0 + a] = mode1
+            # brake-torque reaction on the frame (+T, §1.4)
+            mtb += t_frame_b + t_frame_e
+            y[g + D_XB + ob] = fxb
+            y[g + D_ZB + ob] = fzb
+            y[g + D_TB + ob] = mtb
+            ke += 0.5 * (mb * (vxb * vxb + vzb * vzb) + jb * vtb * vtb)
+            nvxb = vxb + fxb / mb * dt
+            nvzb = vzb + fzb / mb * dt
+            nvtb = vtb + mtb / jb * dt
+            e_grav += mb * gsin * 0.5 * (vxb + nvxb) * dt
+            w_shoe -= t_frame_b * 0.5 * (vtb + nvtb) * dt
+            w_eb -= t_frame_e * 0.5 * (vtb + nvtb) * dt
+            sum_mdv += mb * (nvxb - vxb)
+            x[v + D_XB + ob] = nvxb
+            x[v + D_ZB + ob] = nvzb
+            x[v + D_TB + ob] = nvtb
+            x[q + D_XB + ob] = xb + nvxb * dt
+            x[q + D_ZB + ob] = zb + nvzb * dt
+            x[q + D_TB + ob] = tb + nvtb * dt
+        y[g + D_XC] = fxc
+        y[g + D_ZC] = fzc
+        y[g + D_TC] = mtc
+        ke += 0.5 * (mc * (vxc * vxc + vzc * vzc) + jc * vtc * vtc)
+        nvxc = vxc + fxc / mc * dt
+        nvzc = vzc + fzc / mc * dt
+        nvtc = vtc + mtc / jc * dt
+        e_grav += mc * gsin * 0.5 * (vxc + nvxc) * dt
+        sum_mdv += mc * (nvxc - vxc)
+        if k == 0:
+            lead_accel = (nvxc - vxc) / dt
+        x[v + D_XC] = nvxc
+        x[v + D_ZC] = nvzc
+        x[v + D_TC] = nvtc
+        x[q + D_XC] = xc + nvxc * dt
+        x[q + D_ZC] = zc + nvzc * dt
+        x[q + D_TC] = tc + nvtc * dt
+        y[Y_AIR_SPRING_P0 + k] = p[P_P_ATM] + (mc * gcos + support) / p[c + C_AS_AREA]
+        y[Y_CAR_MASS0 + k] = p[c + C_MCAR]
+    # energy snapshot on entry (before this step's increments), then accumulate
+    y[Y_E_KINETIC] = ke
+    y[Y_E_SPRING] = pe
+    y[Y_W_SHOE] = x[X_W_SHOE]
+    y[Y_W_EBRAKE] = x[X_W_EBRAKE]
+    y[Y_W_SLIDE] = x[X_W_SLIDE]
+    y[Y_W_DAMPER] = x[X_W_DAMPER]
+    y[Y_W_RESIST] = x[X_W_RESIST]
+    y[Y_E_GRAVITY] = x[X_E_GRAVITY]
+    x[X_W_SHOE] += w_shoe
+    x[X_W_EBRAKE] += w_eb
+    x[X_W_SLIDE] += w_slide
+    x[X_W_DAMPER] += w_damp
+    x[X_W_RESIST] += w_res
+    x[X_E_GRAVITY] += e_grav
+    x[X_TIME] += dt
+    y[Y_SPEED] = x[X_QD0 + D_XC]
+    y[Y_ACCEL] = lead_accel
+    y[Y_DISTANCE] = x[X_Q0 + D_XC]
+    y[Y_TIME] = x[X_TIME]
+    y[Y_ACCEL_COM] = sum_mdv / (p[P_M_TOTAL] * dt)
+    y[Y_BRAKE_FORCE] = f_brake
+    y[Y_RAIL_FORCE] = f_rail
+    y[Y_ADHESION_FORCE] = f_adh
+    y[Y_STOPPED] = stopped
+
+
+from hilbench.physics.train_pack import pack_train, train_initial_state  # noqa: E402  (re-export)

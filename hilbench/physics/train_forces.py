@@ -1,0 +1,103 @@
+"""Force laws of the train model (njit, scalar): adhesion, shoe friction, brake chain, e-brake cap.
+
+All functions read the packed parameter vector ``p`` (see :mod:`train_layout`); ``c`` is the
+offset of a car block (``P_CAR0 + k*P_CAR_STRIDE``).  Equations: physics.md §1.5, §1.6.
+"""
+
+from __future__ import annotations
+
+import math
+
+from numba import njit
+
+from hilbench.physics.train_layout import (
+    C_BC_AREA,
+    C_BC_FRS,
+    C_BC_GAIN,
+    C_BC_UNITS,
+    C_E_F0,
+    C_E_P,
+    C_E_VF0,
+    C_E_VF1,
+    C_MU0,
+    C_MU_N,
+    C_MU_V0,
+    C_RBR,
+    P_ADH_FIXED,
+    P_ADH_SCALE,
+    P_P_ATM,
+    P_POLACH_A,
+    P_POLACH_B,
+)
+
+
+@njit(cache=True)
+def adhesion_limit(p, speed_m_s):  # type: ignore[no-untyped-def]
+    """μ_max(v): fixed μ, or scaled Curtius–Kniffler 0.161 + 7.5/(v_kmh + 44) (§1.5)."""
+    if p[P_ADH_FIXED] > 0.0:
+        return p[P_ADH_FIXED]
+    return p[P_ADH_SCALE] * (0.161 + 7.5 / (abs(speed_m_s) * 3.6 + 44.0))
+
+
+@njit(cache=True)
+def slide_friction(p, mu0, slip_m_s):  # type: ignore[no-untyped-def]
+    """Polach-type decay μ_k = μ0[(1−A)e^(−B|v_s|) + A] (§1.5)."""
+    a = p[P_POLACH_A]
+    return mu0 * ((1.0 - a) * math.exp(-p[P_POLACH_B] * abs(slip_m_s)) + a)
+
+
+@njit(cache=True)
+def shoe_mu(p, c, speed_m_s):  # type: ignore[no-untyped-def]
+    """Shoe/pad friction μ_s(v), piecewise linear in the car's table, flat beyond its ends."""
+    n = int(p[c + C_MU_N])
+    v = abs(speed_m_s)
+    if v <= p[c + C_MU_V0]:
+        return p[c + C_MU0]
+    for i in range(1, n):
+        v1 = p[c + C_MU_V0 + i]
+        if v <= v1:
+            v0 = p[c + C_MU_V0 + i - 1]
+            m0 = p[c + C_MU0 + i - 1]
+            return m0 + (p[c + C_MU0 + i] - m0) * (v - v0) / (v1 - v0)
+    return p[c + C_MU0 + n - 1]
+
+
+@njit(cache=True)
+def shoe_force(p, c, bc_pressure_pa):  # type: ignore[no-untyped-def]
+    """Shoe force of one brake unit F_s = η_r·i_r·[(p_bc − p_a)·A_p − F_rs]₊ (N, §1.6)."""
+    f = (bc_pressure_pa - p[P_P_ATM]) * p[c + C_BC_AREA] - p[c + C_BC_FRS]
+    return p[c + C_BC_GAIN] * f if f > 0.0 else 0.0
+
+
+@njit(cache=True)
+def brake_torque_capacity(p, c, bc_pressure_pa, speed_m_s):  # type: ignore[no-untyped-def]
+    """Friction-brake torque per wheelset T_p = n_u·μ_s(v)·F_s·Rbr (N·m, §1.6)."""
+    return p[c + C_BC_UNITS] * shoe_mu(p, c, speed_m_s) * shoe_force(p, c, bc_pressure_pa) * p[c + C_RBR]
+
+
+@njit(cache=True)
+def bc_pressure_for_torque(p, c, torque_n_m, speed_m_s):  # type: ignore[no-untyped-def]
+    """Inverse of :func:`brake_torque_capacity`: the BC pressure (Pa abs) that gives ``torque_n_m``.
+
+    Below the return-spring threshold the shoe force is zero, so zero torque maps to p_a.
+    """
+    if torque_n_m <= 0.0:
+        return p[P_P_ATM]
+    fs = torque_n_m / (p[c + C_BC_UNITS] * shoe_mu(p, c, speed_m_s) * p[c + C_RBR])
+    return p[P_P_ATM] + (fs / p[c + C_BC_GAIN] + p[c + C_BC_FRS]) / p[c + C_BC_AREA]
+
+
+@njit(cache=True)
+def ebrake_available(p, c, speed_m_s):  # type: ignore[no-untyped-def]
+    """F_avail(v) = min(F_e0, P_e/v)·φ_fade(v) per motor car at the rail (N, §1.6)."""
+    v = abs(speed_m_s)
+    vf1 = p[c + C_E_VF1]
+    vf0 = p[c + C_E_VF0]
+    if v <= vf0:
+        return 0.0
+    f = p[c + C_E_F0]
+    if v * f > p[c + C_E_P]:
+        f = p[c + C_E_P] / v
+    if v < vf1:
+        f *= (v - vf0) / (vf1 - vf0)
+    return f
