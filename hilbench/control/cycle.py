@@ -1,0 +1,49 @@
+"""All bogie controllers of a train plus blending, in one njit call (for ``hilbench sim``)."""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from hilbench.control.bcu import bcu_control, bcu_demand
+from hilbench.control.blending import blend
+from hilbench.control.layout import (
+    U_AIR_FORCE_N,
+    U_BLEND_VALID,
+    Y_ADHESION_CAP_N,
+    Y_ELECTRIC_OK,
+    Y_FORCE_DEMAND_N,
+)
+from hilbench.control.pack import PC_IS_MOTOR, car_base
+
+__all__ = ["control_cycle"]
+
+
+@njit(cache=True)
+def control_cycle(s: np.ndarray, p: np.ndarray, u: np.ndarray, y: np.ndarray,
+                  ebrake_available_n: np.ndarray, ebrake_achieved_n: np.ndarray, speed_m_s: float,
+                  out_air_force_n: np.ndarray, out_ebrake_demand_n: np.ndarray, dt_s: float) -> None:
+    """One controller cycle of every bogie: s, u, y are (n_bogies, N_S/N_U/N_Y) arrays.
+
+    The caller fills every u row except U_AIR_FORCE_N/U_BLEND_VALID (set here from the
+    blending result); ``out_ebrake_demand_n`` (per car) goes to the electric actuators.
+    """
+    n_bogies = s.shape[0]
+    n_cars = n_bogies // 2
+    demand = np.empty(n_bogies)
+    cap = np.empty(n_bogies)
+    ok = np.empty(n_bogies)
+    motor = np.empty(n_cars)
+    for b in range(n_bogies):
+        bcu_demand(s[b], p, u[b], y[b], dt_s)
+        demand[b] = y[b, Y_FORCE_DEMAND_N]
+        cap[b] = y[b, Y_ADHESION_CAP_N]
+        ok[b] = y[b, Y_ELECTRIC_OK]
+    for k in range(n_cars):
+        motor[k] = p[car_base(p, k) + PC_IS_MOTOR]
+    blend(demand, cap, ok, motor, ebrake_available_n, ebrake_achieved_n, speed_m_s, p,
+          out_air_force_n, out_ebrake_demand_n)
+    for b in range(n_bogies):
+        u[b, U_AIR_FORCE_N] = out_air_force_n[b]
+        u[b, U_BLEND_VALID] = 1.0
+        bcu_control(s[b], p, u[b], y[b], dt_s)
