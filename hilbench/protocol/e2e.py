@@ -17,8 +17,8 @@ lost frame costs one discarded frame, not an alarm (alarms are
 :mod:`hilbench.protocol.supervision`'s job).
 
 Fault injection (CANoe ``ILNodeDisturbCounter``/``ILNodeDisturbChecksum`` style) is on
-the sender: :meth:`E2eSender.inject` with ``freeze`` (counter stays), ``skip`` (counter
-advances by 2) or ``corrupt_crc`` (CRC byte inverted), for ``count`` frames (-1: until
+the sender: :meth:`E2eSender.inject` with ``freeze`` (the previous counter repeats), ``skip``
+(one counter value left out) or ``corrupt_crc`` (CRC byte inverted), for ``count`` frames (-1: until
 cleared).
 """
 
@@ -119,24 +119,32 @@ class E2eSender:
         self._disturb = None
 
     def protect(self, data: bytearray) -> None:
-        """Set counter and CRC of ``data`` in place, then advance the counter."""
+        """Set counter and CRC of ``data`` in place, then advance the counter.
+
+        Under ``freeze`` the frame repeats the previous frame's counter, under ``skip``
+        one counter value is left out, under ``corrupt_crc`` the CRC byte is inverted.
+        """
+        c = self.counter
+        nxt = c + 1
         d = self._disturb
-        data[1] = (data[1] & 0xF0) | self.counter
-        crc = frame_crc(self.data_id, data)
-        step = 1
+        corrupt = False
         if d is not None:
             if d.mode == "freeze":
-                step = 0
+                c = (c - 1) % COUNTER_MODULO
+                nxt = self.counter
             elif d.mode == "skip":
-                step = 2
+                c = (c + 1) % COUNTER_MODULO
+                nxt = c + 1
             else:
-                crc ^= 0xFF
+                corrupt = True
             if d.count > 0:
                 d.count -= 1
                 if d.count == 0:
                     self._disturb = None
-        data[0] = crc
-        self.counter = (self.counter + step) % COUNTER_MODULO
+        data[1] = (data[1] & 0xF0) | c
+        crc = frame_crc(self.data_id, data)
+        data[0] = crc ^ 0xFF if corrupt else crc
+        self.counter = nxt % COUNTER_MODULO
 
 
 class E2eChecker:
