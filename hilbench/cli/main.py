@@ -23,6 +23,7 @@ VERBS: tuple[str, ...] = (
     "bench",
     "valve_test",  # verb "valve-test"
     "replay",
+    "report",
 )
 
 

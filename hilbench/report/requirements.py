@@ -80,6 +80,7 @@ class Criterion:
             object.__setattr__(self, "id", self.metric)
 
     def limit_text(self, unit: str) -> str:
+        unit = "" if unit == "1" else unit
         if self.max_abs is not None:
             return f"|x| ≤ {self.max_abs:g} {unit}"
         parts = []
@@ -87,7 +88,7 @@ class Criterion:
             parts.append(f"≥ {self.min:g}")
         if self.max is not None:
             parts.append(f"≤ {self.max:g}")
-        return " and ".join(parts) + f" {unit}"
+        return (" and ".join(parts) + f" {unit}").rstrip()
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -191,6 +192,7 @@ def judge(reqs: Requirements, rec: Recording, values: list[MetricValue]) -> list
                                    f"not computed: {mv.reason}", c.source))
                 continue
             status, margin = _judge_value(c, mv.value)
-            msg = f"measured {mv.value:.4g} {unit}, limit {limit}, margin {margin:+.3g} {unit}"
+            u = "" if unit == "1" else f" {unit}"
+            msg = f"measured {mv.value:.4g}{u}, limit {limit}, margin {margin:+.3g}{u}"
             out.append(Verdict(cid, mv.name, unit, limit, mv.value, margin, status, msg, c.source))
     return out

@@ -1,0 +1,50 @@
+"""Verdicts as JUnit XML (the common Jenkins/GitLab schema).
+
+``<testsuites>`` → one ``<testsuite name tests failures errors skipped time>`` →
+one ``<testcase classname name time>`` per criterion.  ``fail`` → ``<failure>``,
+``skipped`` → ``<skipped>``; ``pass`` and ``marginal`` pass, with the measured value,
+limit, margin and (for marginal) the word "MARGINAL" in ``<system-out>``.
+"""
+
+from __future__ import annotations
+
+import xml.etree.ElementTree as ET
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+
+from hilbench.report.requirements import Verdict
+
+__all__ = ["junit_tree", "write_junit"]
+
+
+def junit_tree(verdicts: Sequence[Verdict], suite: str, properties: Mapping[str, str] | None = None) -> ET.ElementTree:
+    fails = sum(v.status == "fail" for v in verdicts)
+    skipped = sum(v.status == "skipped" for v in verdicts)
+    root = ET.Element("testsuites", name="hilbench report", tests=str(len(verdicts)), failures=str(fails),
+                      errors="0", skipped=str(skipped), time="0")
+    ts = ET.SubElement(root, "testsuite", name=suite, tests=str(len(verdicts)), failures=str(fails), errors="0",
+                       skipped=str(skipped), time="0")
+    if properties:
+        props = ET.SubElement(ts, "properties")
+        for k, v in properties.items():
+            ET.SubElement(props, "property", name=k, value=str(v))
+    for v in verdicts:
+        tc = ET.SubElement(ts, "testcase", classname=f"{suite}.{v.metric}", name=v.criterion, time="0")
+        if v.status == "fail":
+            f = ET.SubElement(tc, "failure", message=v.message, type="LimitViolation" if v.value is not None
+                              else "NotComputed")
+            f.text = f"{v.message}\nsource: {v.source}"
+        elif v.status == "skipped":
+            ET.SubElement(tc, "skipped", message=v.message)
+        else:
+            out = ET.SubElement(tc, "system-out")
+            out.text = f"{'MARGINAL: ' if v.status == 'marginal' else ''}{v.message}\nsource: {v.source}"
+    ET.indent(root)
+    return ET.ElementTree(root)
+
+
+def write_junit(path: str | Path, verdicts: Sequence[Verdict], suite: str,
+                properties: Mapping[str, str] | None = None) -> Path:
+    p = Path(path)
+    junit_tree(verdicts, suite, properties).write(p, encoding="utf-8", xml_declaration=True)
+    return p
