@@ -219,18 +219,20 @@ def ep_initial_state(p: np.ndarray, n_units: int) -> np.ndarray:
 
 @njit(cache=True)
 def _valve(x: np.ndarray, v: int, cmd: float, h: float, dead_s: float, alpha: float) -> float:
-    """Dead time + first-order area ramp; a command reverted within the dead time is lost.
+    """Dead time + first-order area ramp; a command reverted within the dead time is lost
+    (a pulse shorter than the pull-in time does not move the armature).
 
-    Slots at ``v``: OPEN, TARGET, PENDING, TIMER.  Returns the opening fraction.
+    Opening after a command edge at t0: s = 1 − exp(−(t − t0 − dead)/τ_v) on the sub-step
+    grid.  Slots at ``v``: OPEN, TARGET, PENDING, TIMER.  Returns the opening fraction.
     """
     c = 1.0 if cmd >= 0.5 else 0.0
     if c != x[v + 2]:
         x[v + 2] = c
         x[v + 3] = 0.0
     if x[v + 2] != x[v + 1]:
-        x[v + 3] += h
-        if x[v + 3] >= dead_s - 1e-12:
+        if x[v + 3] >= dead_s - 1e-12:  # the dead time ends at the start of this sub-step
             x[v + 1] = x[v + 2]
+        x[v + 3] += h
     target = x[v + 1]
     s = x[v] + (target - x[v]) * alpha
     if abs(target - s) < 1e-6:
