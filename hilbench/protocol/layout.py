@@ -72,7 +72,7 @@ REQUIRED_SIGNALS: dict[str, dict[str, str]] = {
     **{load(k): {"AirSpringPressure": "kPa"} for k in range(1, 4)},
     **{valve_test(b): {"Period": "s", "OnTime": "s", "Valve": ""} for b in range(1, 7)},
     **{sim_pressure(b): {"V1Pressure": "kPa", "BcPressure": "kPa"} for b in range(1, 7)},
-    **{demand(b): {"ForceDemand": "N"} for b in range(1, 7)},
+    **{demand(b): {"ForceDemand": "N", "AdhesionCap": "N", "ElectricOk": ""} for b in range(1, 7)},
     AIR_FORCE[0]: {f"AirForce_B{b}": "N" for b in (1, 2, 3)},
     AIR_FORCE[1]: {f"AirForce_B{b}": "N" for b in (4, 5, 6)},
     **{ebrake_demand(k): {"EBrakeDemand": "N"} for k in range(1, 4)},

@@ -99,7 +99,7 @@ def test_default_set_bus_load_within_half_of_500k():
     load = active_bus_load(dbc, DEFAULT, 500_000)
     # independent sum: frames per 10 ms window of the default set, bits from the literature formula
     per_10ms = (1 * frame_bits(5) + 6 * frame_bits(7) + 6 * frame_bits(8)            # 10 ms
-                + (2 * frame_bits(5) + 6 * frame_bits(4) + 2 * frame_bits(7) + 2 * frame_bits(4)) / 2  # 20 ms
+                + (2 * frame_bits(5) + 6 * frame_bits(6) + 2 * frame_bits(7) + 2 * frame_bits(4)) / 2  # 20 ms
                 + 3 * frame_bits(4) / 10)                                           # 100 ms
     assert load.bits_per_s == pytest.approx(per_10ms * 100)
     assert load.load <= 0.50
