@@ -14,7 +14,7 @@ from hilbench.replay.badinput import BadInput
 from hilbench.replay.dbcfile import default_dbc, ids_sent_by, load_dbc
 from hilbench.replay.decode import DecodeStats, decode_trace
 from hilbench.replay.lateness import format_ns
-from hilbench.replay.player import MonotonicClock, ReplayOptions, ReplayStats, replay_to_bus
+from hilbench.replay.player import ReplayOptions, ReplayStats, replay_to_bus
 from hilbench.replay.selection import Selection, SelectionCounts, parse_id_rules
 from hilbench.replay.traces import FORMATS, open_trace
 from hilbench.transport.bus import open_bus
@@ -70,8 +70,6 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[
     bus.add_argument("--loop-gap", type=_non_negative, default=None, metavar="S",
                      help="trace seconds between passes (default: the mean frame spacing)")
     bus.add_argument("--error-frames", action="store_true", help="also send error frames")
-    bus.add_argument("--spin-us", type=_non_negative, default=0.0, metavar="US",
-                     help="busy-wait the last US microseconds before each deadline (less lateness, more CPU)")
 
     dec = p.add_argument_group("decode (--decode)")
     dec.add_argument("--out", type=Path, metavar="FILE", help="signal CSV to write")
@@ -157,8 +155,7 @@ def _replay(args: argparse.Namespace, trace: Any, selection: Selection, bad: Bad
     stats = ReplayStats()
     interrupted = False
     try:
-        replay_to_bus(trace, bus, selection=selection, options=options,
-                      clock=MonotonicClock(spin_s=args.spin_us * 1e-6), bad=bad, stats=stats)
+        replay_to_bus(trace, bus, selection=selection, options=options, bad=bad, stats=stats)
     except KeyboardInterrupt:
         interrupted = True
     finally:

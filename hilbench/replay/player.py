@@ -5,8 +5,9 @@ Frame ``i`` of loop ``k`` is due at ``start + (k * loop_period + t_i - t_0) / sp
 adding gaps, so there is no cumulative drift however long the trace: a late
 frame makes only itself late, and the following frames go out back to back
 until the schedule is met again.  ``t_0`` is the first frame of the file plus
-``start_s``.  Lateness (send completion minus deadline) goes into a
-constant-memory histogram.
+``start_s``.  The clock is :mod:`hilbench.runtime.clock` (absolute
+``clock_nanosleep`` in real time; a virtual clock in tests).  Lateness (send
+completion minus deadline) goes into a constant-memory histogram.
 
 Error frames are not sent unless asked (as ``can_player``; most controllers
 cannot transmit them).  Every frame that is sent is stamped with its send time
@@ -16,10 +17,8 @@ cannot transmit them).  Every frame that is sent is stamped with its send time
 
 from __future__ import annotations
 
-import time
 from dataclasses import dataclass, field
 from itertools import count
-from typing import Protocol
 
 import can
 
@@ -29,28 +28,7 @@ from hilbench.replay.frames import FLAG_ERROR, describe, to_message
 from hilbench.replay.lateness import LatenessHistogram
 from hilbench.replay.selection import Selection, SelectionCounts, select
 from hilbench.replay.traces import Trace
-
-
-class Clock(Protocol):
-    """Monotonic integer-ns clock that can wait for an absolute time."""
-
-    def now_ns(self) -> int: ...
-
-    def sleep_until_ns(self, t_ns: int) -> None: ...
-
-
-class MonotonicClock:
-    """``perf_counter_ns`` with ``time.sleep``; optionally spins the last ``spin_s`` before a deadline."""
-
-    def __init__(self, spin_s: float = 0.0) -> None:
-        self._spin_ns = int(spin_s * 1e9)
-        self.now_ns = time.perf_counter_ns
-
-    def sleep_until_ns(self, t_ns: int) -> None:
-        now = time.perf_counter_ns
-        while (remaining := t_ns - now()) > 0:
-            if remaining > self._spin_ns:
-                time.sleep((remaining - self._spin_ns) / 1e9)
+from hilbench.runtime.clock import Clock, MonotonicClock
 
 
 @dataclass(slots=True)

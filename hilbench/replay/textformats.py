@@ -98,7 +98,10 @@ class CheckedTRCReader(_LineErrors, can.TRCReader):
 
 
 class CheckedCSVReader(_LineErrors, can.CSVReader):
-    """python-can's CSV format (header + ``timestamp,arbitration_id,extended,remote,error,dlc,data``)."""
+    """python-can's CSV format (header + ``timestamp,arbitration_id,extended,remote,error,dlc,data``).
+
+    The format has no CAN FD flag: frames with more than 8 data bytes are marked FD.
+    """
 
     def __init__(self, file: CountingLines, *, path: Path, bad: BadInput, **kwargs: Any) -> None:
         super().__init__(file, **kwargs)  # type: ignore[arg-type]
@@ -115,6 +118,7 @@ class CheckedCSVReader(_LineErrors, can.CSVReader):
                 continue
             try:
                 timestamp, arbitration_id, extended, remote, error, dlc, data = line.split(",")
+                payload = b64decode(data.strip(), validate=True)
                 msg = can.Message(
                     timestamp=float(timestamp),
                     is_remote_frame=(remote == "1"),
@@ -122,7 +126,8 @@ class CheckedCSVReader(_LineErrors, can.CSVReader):
                     is_error_frame=(error == "1"),
                     arbitration_id=int(arbitration_id, base=16),
                     dlc=int(dlc),
-                    data=b64decode(data.strip(), validate=True),
+                    data=payload,
+                    is_fd=len(payload) > 8,  # the format has no FD flag; only FD frames are longer
                 )
             except (ValueError, IndexError) as e:
                 self._line_failed(line, e)
