@@ -145,9 +145,9 @@ def applicable(c: Criterion, rec: Recording) -> bool:
         return False
     if c.scenario and not any(fnmatch.fnmatchcase(rec.scenario, pat) for pat in c.scenario):
         return False
-    if c.min_demand_m_s2 is not None:
-        if not rec.has("brake_demand_m_s2"):
-            return False
+    # Without the command signal the demand cannot be shown to be below the threshold:
+    # the criterion applies (and a required one then fails for lack of data).
+    if c.min_demand_m_s2 is not None and rec.has("brake_demand_m_s2"):
         if float(np.max(rec.col("brake_demand_m_s2"))) < c.min_demand_m_s2 - 1e-9:
             return False
     return True

@@ -104,7 +104,7 @@ class Stop:
         h = (t > end) & (t <= plateau_end)
         p[h] = pf + self.ripple_kpa * np.sin(2 * np.pi * (t[h] - end) / 0.08)
         if self.t_release is not None:
-            p_r = float(np.interp(self.t_release, t, p))
+            p_r = pf + self.ripple_kpa * math.sin(2 * math.pi * (self.t_release - end) / 0.08)
             f = t > self.t_release
             p[f] = np.maximum(0.0, p_r * (1.0 - (t[f] - self.t_release) / self.fall_s))
         return p
