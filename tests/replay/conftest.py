@@ -1,0 +1,30 @@
+"""Fixtures for the replay tests: fixture traces, the CLI with only the replay verb, leak check."""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterator
+
+import pytest
+
+import hilbench.cli.main as cli_main
+
+
+@pytest.fixture(autouse=True)
+def _no_open_virtual_buses(can_leak_check: None) -> Iterator[None]:
+    yield
+
+
+CliRunner = Callable[..., tuple[int, str, str]]
+
+
+@pytest.fixture
+def cli(monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]) -> CliRunner:
+    """``cli("replay", ...) -> (exit code, stdout, stderr)`` through the real ``main``."""
+    monkeypatch.setattr(cli_main, "VERBS", ("replay",))
+
+    def run(*args: object) -> tuple[int, str, str]:
+        rc = cli_main.main([str(a) for a in args])
+        out, err = capsys.readouterr()
+        return rc, out, err
+
+    return run
