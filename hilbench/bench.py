@@ -1,0 +1,87 @@
+"""Benchmark registry for ``hilbench bench``: each entry times one kernel and reports figures.
+
+A benchmark is a function ``(sim_seconds: float) -> BenchResult`` registered in
+:data:`BENCHMARKS` as ``"module:function"`` (imported lazily; add a line for a new one).  It
+reports its JIT warm-up (first call: compile or on-disk cache load) separately from the
+timed runs.  Figures are printed, never asserted (machine timing is noisy).
+"""
+
+from __future__ import annotations
+
+import os
+import platform
+import time
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
+from dataclasses import dataclass, field
+
+__all__ = ["BENCHMARKS", "BenchResult", "Figure", "time_best", "pinned_to_one_core", "machine_line"]
+
+BENCHMARKS: dict[str, str] = {
+    "train.step": "hilbench.sim.bench_train:bench_train_step",
+    "train.sim": "hilbench.sim.bench_train:bench_train_sim",
+}
+
+
+@dataclass(frozen=True, slots=True)
+class Figure:
+    label: str
+    value: float
+    unit: str
+    fmt: str = ".3g"
+
+    def __str__(self) -> str:
+        value = f"{format(self.value, self.fmt)}{self.unit}"
+        return f"{self.label} {value}" if self.label else value
+
+
+@dataclass(frozen=True, slots=True)
+class BenchResult:
+    name: str
+    warmup_s: float
+    """First call (JIT compile or cache load), s."""
+    what: str
+    """What was timed, e.g. '60 s simulated, best of 3'."""
+    figures: list[Figure] = field(default_factory=list)
+
+    def line(self) -> str:
+        figs = ", ".join(str(f) for f in self.figures)
+        return f"{self.name:<12} warm-up {self.warmup_s:.2f} s | {self.what}: {figs}"
+
+
+def time_best(fn: Callable[[], object], repeats: int) -> float:
+    """Best wall time of ``repeats`` calls of ``fn`` (s)."""
+    best = float("inf")
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        fn()
+        best = min(best, time.perf_counter() - t0)
+    return best
+
+
+@contextmanager
+def pinned_to_one_core() -> Iterator[int | None]:
+    """Run the block on one CPU (the first allowed one); yields it, or None if not supported."""
+    if not hasattr(os, "sched_getaffinity"):
+        yield None
+        return
+    old = os.sched_getaffinity(0)
+    cpu = min(old)
+    os.sched_setaffinity(0, {cpu})
+    try:
+        yield cpu
+    finally:
+        os.sched_setaffinity(0, old)
+
+
+def machine_line() -> str:
+    cpu = platform.processor() or platform.machine()
+    try:
+        with open("/proc/cpuinfo", encoding="utf-8") as f:
+            for line in f:
+                if line.startswith("model name"):
+                    cpu = line.split(":", 1)[1].strip()
+                    break
+    except OSError:
+        pass
+    return f"{cpu}, {os.cpu_count()} CPUs, Python {platform.python_version()}"

@@ -1,0 +1,38 @@
+"""``hilbench sim SCENARIO.yaml --out DIR``: offline simulation, faster than real time."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+from typing import Any
+
+__all__ = ["add_parser"]
+
+
+def add_parser(subparsers: Any) -> None:
+    p = subparsers.add_parser(
+        "sim",
+        help="simulate a scenario offline and write a session folder",
+        description="Run SCENARIO.yaml with a fixed-step integrator until standstill or its time limit; "
+        "write DIR/signals.csv, DIR/summary.json and DIR/config.resolved.yaml.",
+    )
+    p.add_argument("scenario", type=Path, metavar="SCENARIO.yaml")
+    p.add_argument("--out", type=Path, required=True, metavar="DIR", help="session folder (created)")
+    p.add_argument("--debug", action="store_true", default=argparse.SUPPRESS, help="show tracebacks")
+    p.set_defaults(func=_run)
+
+
+def _fmt(v: Any, spec: str) -> str:
+    return "n/a" if v is None else format(v, spec)
+
+
+def _run(args: argparse.Namespace) -> int:
+    from hilbench.sim.session import run_scenario
+
+    s = run_scenario(args.scenario, args.out)
+    stop = (f"stop {_fmt(s['stopping_distance_m'], '.1f')} m in {_fmt(s['stopping_time_s'], '.2f')} s"
+            if s["stopped"] else f"no standstill within {s['time_limit_s']:g} s")
+    print(f"{s['scenario']}: {s['mode']} {s['load_case']}, v0 {_fmt(s['initial_speed_m_s'], '.2f')} m/s, {stop}, "
+          f"a_m {_fmt(s['mean_deceleration_m_s2'], '.3f')} m/s², t_e {_fmt(s['equivalent_response_time_s'], '.2f')} s, "
+          f"jerk {_fmt(s['max_jerk_m_s3'], '.2f')} m/s³ -> {args.out}")
+    return 0
