@@ -10,5 +10,6 @@ ep_brake:
     count: 2                    # -     [S1] 12 analog BCs for 6 EP units
     volume_m3: 0.002            # m3    [S1] 2 L each
   laminar_pressure_ratio: 0.999 # -     [S3] ISO 6358 laminar regularisation β_lam 0.995–0.999
-  substeps: 2                   # -     numerics: 0.5 ms pneumatic sub-steps per 1 ms step
-                                #       (linearly-implicit; V1 error < 4 kPa vs 50 sub-steps)
+  substeps: 2                   # -     numerics: at least 2 pneumatic sub-steps per 1 ms step
+                                #       (linearly-implicit; V2 within 0.5 kPa of 20 sub-steps;
+                                #       raised automatically when V1 fills in < 10 sub-steps)

@@ -156,7 +156,9 @@ class EpBrakeParams:
     brake_cylinder: BrakeCylinderParams
     ambient_temperature_k: float = param(unit="K", ge=200.0, le=350.0, doc="also the wall temperature")
     laminar_pressure_ratio: float = param(unit="-", gt=0.9, lt=1.0, doc="ISO 6358 β_lam regularisation")
-    substeps: int = param(unit="-", ge=1, le=200, doc="pneumatic sub-steps per ep_step call")
+    substeps: int = param(unit="-", ge=1, le=200,
+                          doc="minimum pneumatic sub-steps per ep_step call (raised automatically "
+                              "for chambers that fill in less than 10 sub-steps)")
 
     def __post_init__(self) -> None:
         orifices = [("inlet_valve.orifice", self.inlet_valve.orifice),

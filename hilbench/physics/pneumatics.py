@@ -20,6 +20,7 @@ Unit i is fed by reservoir ``i // units_per_reservoir``.
 
 from __future__ import annotations
 
+import logging
 import math
 
 import numpy as np
@@ -28,6 +29,8 @@ from numba import njit
 from hilbench.physics.orifice import iso6358_flow, orifice_consts
 from hilbench.physics.pneumatic_params import GAMMA_AIR, R_AIR_J_KG_K, EpBrakeParams, OrificeParams
 from hilbench.units import P_ATM_PA
+
+logger = logging.getLogger(__name__)
 
 __all__ = [
     "pack_ep", "ep_initial_state", "ep_step", "ep_reservoir_base", "ep_state_size",
@@ -107,6 +110,7 @@ P_IN_DEAD = 21
 P_IN_TAU = 22
 P_EX_DEAD = 23
 P_EX_TAU = 24
+P_H_MAX = 25         # s, longest sub-step that resolves the fastest chamber (see _max_substep_s)
 P_ORI_IN = 28        # 4 orifice constants each: k, b, 1/(1-b), laminar slope
 P_ORI_TUBE = 32
 P_ORI_EX = 36
@@ -173,7 +177,27 @@ def pack_ep(params: EpBrakeParams, n_units: int, units_per_reservoir: int) -> np
     _pack_orifice(p, P_ORI_EX, params.exhaust_valve.orifice, beta, 1.0)
     if s.charging_choke is not None:
         _pack_orifice(p, P_ORI_CHOKE, s.charging_choke, beta, share)
+    p[P_H_MAX] = _max_substep_s(p)
+    if 1e-3 / p[P_H_MAX] > params.substeps:
+        logger.info("ep_brake: %d sub-steps per 1 ms needed (configured %d): V1 fills in %.3g ms",
+                    math.ceil(1e-3 / p[P_H_MAX]), params.substeps, p[P_H_MAX] * SUBSTEPS_PER_FILL * 1e3)
     return p
+
+
+SUBSTEPS_PER_FILL = 10
+"""Sub-steps per fastest fill time: h ≤ τ_fill/10 keeps the linearly-implicit step from
+overshooting when a choked flow (zero Jacobian) fills a small chamber."""
+
+
+def _max_substep_s(p: np.ndarray) -> float:
+    """τ_fill/10 of V1 and V2: time to go from atmosphere to supply at the choked flow of
+    every open restriction, τ = (p_s − p_a)/(γ·R·T/V · ṁ_choked(p_s))."""
+    t = p[P_T_AMB]
+    p_s = max(p[P_SUPPLY_P0], p[P_PIPE_P])
+    k_in, k_t, k_ex = p[P_ORI_IN], p[P_ORI_TUBE], p[P_ORI_EX]
+    rate_1 = GAMMA * R_GAS * t / p[P_V1] * (k_in + k_t + k_ex) * p_s / math.sqrt(t)
+    rate_2 = GAMMA * R_GAS * t / p[P_V2_DEAD] * k_t * p_s / math.sqrt(t)
+    return (p_s - P_ATM_PA) / max(rate_1, rate_2) / SUBSTEPS_PER_FILL
 
 
 @njit(cache=True)
@@ -377,10 +401,11 @@ def _ramp_alpha(h: float, tau: float) -> float:
 @njit(cache=True)
 def ep_step(x: np.ndarray, p: np.ndarray, n_units: int, inlet_cmd: np.ndarray,
             exhaust_cmd: np.ndarray, dt_s: float) -> None:
-    """Advance all units by dt_s in ``substeps`` sub-steps (valve commands 0.0/1.0)."""
+    """Advance all units by dt_s (valve commands 0.0/1.0) in ``substeps`` sub-steps, or
+    more if the configuration has a faster chamber (``P_H_MAX``)."""
     if n_units != int(p[P_N_UNITS]):
         raise ValueError("ep_step: n_units differs from the packed parameters")
-    nsub = int(p[P_SUBSTEPS])
+    nsub = max(int(p[P_SUBSTEPS]), int(math.ceil(dt_s / p[P_H_MAX] - 1e-9)))
     h = dt_s / nsub
     upr = int(p[P_UNITS_PER_RES])
     n_res = int(p[P_N_RES])

@@ -6,6 +6,8 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from hilbench.config.loader import load_section
 from hilbench.paths import DEFAULT_CONFIG
@@ -174,3 +176,38 @@ def test_isolated_reservoir_sag_matches_isothermal_estimate() -> None:
     p_s = prm.supply.initial_pressure_pa
     # isothermal mass balance: p_s·V_r + p_a·V_units = p_r·V_r + p_bc·V_units
     assert p_r == pytest.approx((p_s * v_r + 101325.0 * v_units - p_bc * v_units) / v_r, rel=1e-4)
+
+
+@settings(max_examples=25, deadline=None)
+@given(v1_m3=st.floats(1e-6, 1e-3), d_in_m=st.floats(0.5e-3, 8e-3), d_tube_m=st.floats(0.5e-3, 10e-3),
+       d_ex_m=st.floats(0.5e-3, 8e-3), v2_m3=st.floats(0.1e-3, 5e-3),
+       mode=st.sampled_from(["bench", "vehicle"]), substeps=st.integers(1, 3))
+def test_any_geometry_stays_between_atmosphere_and_supply(v1_m3: float, d_in_m: float, d_tube_m: float,
+                                                          d_ex_m: float, v2_m3: float, mode: str,
+                                                          substeps: int) -> None:
+    """Engineers tune diameters and volumes freely: no overshoot, no NaN, mass conserved."""
+    prm = default_params()
+    prm = replace(
+        prm, substeps=substeps,
+        output_chamber=replace(prm.output_chamber, volume_m3=v1_m3),
+        inlet_valve=replace(prm.inlet_valve, orifice=replace(prm.inlet_valve.orifice, diameter_m=d_in_m)),
+        exhaust_valve=replace(prm.exhaust_valve, orifice=replace(prm.exhaust_valve.orifice, diameter_m=d_ex_m)),
+        tube=replace(prm.tube, diameter_m=d_tube_m),
+        brake_cylinder=replace(prm.brake_cylinder, mode=mode, volume_m3=v2_m3))
+    p = pn.pack_ep(prm, 2, 2)
+    x = pn.ep_initial_state(p, 2)
+    m0 = pn.ep_mass_inventory_kg(x, p, 2)[0]
+    p_s = prm.supply.initial_pressure_pa
+    lo, hi = np.inf, 0.0
+    for k in range(2000):
+        ph = (k * DT) % 1.0
+        ic = np.array([1.0 if ph < 0.3 else 0.0, 1.0 if ph < 0.05 else 0.0])
+        ec = np.array([1.0 if 0.6 < ph < 0.8 else 0.0, 0.0])
+        pn.ep_step(x, p, 2, ic, ec, DT)
+        for i in range(2):
+            lo = min(lo, pn.ep_v1_pressure_pa(x, i), pn.ep_bc_pressure_pa(x, i))
+            hi = max(hi, pn.ep_v1_pressure_pa(x, i), pn.ep_bc_pressure_pa(x, i))
+    assert np.all(np.isfinite(x))
+    assert 101325.0 * (1 - 1e-6) <= lo and hi <= p_s * (1 + 1e-6)
+    inside, supplied, exhausted = pn.ep_mass_inventory_kg(x, p, 2)
+    assert inside - supplied + exhausted == pytest.approx(m0, rel=1e-9)
