@@ -159,14 +159,17 @@ control:
     error_band_kpa: 8.0           # kPa    [G] ε 5–10 (§3.7)
     pwm_period_s: 0.1             # s      [G] PWM period 50–200 ms (§3.7)
     min_pulse_s: 0.02             # s      [G] > valve dead time (ep_brake 10 ms)
-    max_pulse_s: 1.0              # s      [G] V1 re-read at least this often while filling
+    max_pulse_s: 1.5              # s      [G] V1 re-read at least this often while filling
     settle_s: 0.08                # s      [G] V1↔BC equalisation after closing (V1 0.1 L, 2.85 mm tube)
+    settle_rate_kpa_s: 100.0      # kPa/s  [G] V1 settled once it moves slower (hold sag ≈ 10 kPa/s)
+    settle_max_s: 0.4             # s      [G] longest wait for V1 to settle
     pulse_gain: 0.8               # 1      [G] approach the target from one side
     fill_rate_kpa_s: 220.0        # kPa/s  [G] bench: ~90 kPa per 0.4 s inlet pulse (ep_brake calibration)
-    vent_rate_kpa_s: 300.0        # kPa/s  [G]
-    valve_lag_s: 0.012            # s      [G] ep_brake dead time 10 ms + opening ramp
+    vent_rate_kpa_s: 150.0        # kPa/s  [G] bench: tube-limited vent ≈ 110–150 kPa/s at 100–250 kPa(g)
+    valve_lag_s: 0.004            # s      [G] opening ramp (ep_brake τ 5 ms); dead time delays open and close alike
     rate_adapt_gain: 0.5          # 1      [G]
     release_band_kpa: 3.0         # kPa    [G]
+    release_tail_s: 1.0           # s      [G] keep venting after V1 reads vented (V1 lags the BC)
   wsp:
     speed_diff_abs_kmh: 2.5       # km/h   [G] Δv > 2–3 km/h + 5–10 % v_ref (§3.8)
     speed_diff_rel: 0.075         # 1      [G]

@@ -196,7 +196,7 @@ def _command(s: np.ndarray, p: np.ndarray, u: np.ndarray, dt_s: float) -> int:
     else:
         faults |= FAULT_STALE_COMMAND if not valid else FAULT_BAD_COMMAND
         s[S_STALE_T] += dt_s
-        if s[S_STALE_T] > p[P_STALE_HOLD_S] and p[P_STALE_EMERGENCY] > 0.5:
+        if s[S_STALE_T] > p[P_STALE_HOLD_S] + 1e-9 and p[P_STALE_EMERGENCY] > 0.5:  # 1e-9: sum of dt
             fallback = True
             if p[P_LATCH_EMERGENCY] > 0.5:
                 s[S_LATCHED] = 1.0

@@ -65,7 +65,7 @@ WSP_TIMEOUT = 4
 VS_LAP = 0
 VS_PULSE_FILL = 1      # inlet pulse, then lap (settle) until the period ends
 VS_PULSE_VENT = 2
-VS_RELEASE_VENT = 3    # full release: exhaust open to near atmosphere
+VS_RELEASE_VENT = 3    # full release: exhaust open to near atmosphere (+ tail)
 VS_SETTLE = 4          # reported in y while a pulse period is in its lap part
 
 FAULT_STALE_COMMAND = 1
@@ -149,7 +149,8 @@ S_VALVE_P_START = 31   # V1 when the pulse was decided, Pa
 S_VALVE_ADAPT = 32     # 1 if the coming rate measurement is usable
 S_RATE_FILL = 33       # BC rate estimate with the inlet open, Pa/s
 S_RATE_VENT = 34       # BC rate estimate with the exhaust open, Pa/s
-N_S = 35
+S_V1_PREV = 35         # V1 of the previous cycle (settle detection), Pa
+N_S = 36
 
 U_NAMES = ("mode", "demand_m_s2", "blended", "inputs_valid", "air_spring_pa", "ref_speed_m_s",
            "axle_speed0_m_s", "axle_speed1_m_s", "v1_pressure_pa", "air_force_n", "blend_valid",

@@ -64,7 +64,10 @@ P_FILL_RATE_PA_S = 44
 P_VENT_RATE_PA_S = 45
 P_VALVE_LAG_S = 46
 P_RATE_ADAPT = 47
-P_BLOCKS = 48
+P_SETTLE_STEP_PA = 48
+P_SETTLE_MAX_K = 49
+P_RELEASE_TAIL_K = 50
+P_BLOCKS = 51
 
 PC_IS_MOTOR = 0
 PC_MASS_AW0 = 1
@@ -117,6 +120,8 @@ def pack_control(params: ControlParams, rigging: BrakeChain) -> np.ndarray:
         P_SETTLE_K: float(round(v.settle_s / c)), P_RELEASE_BAND_PA: v.release_band_kpa * kpa,
         P_FILL_RATE_PA_S: v.fill_rate_kpa_s * kpa, P_VENT_RATE_PA_S: v.vent_rate_kpa_s * kpa,
         P_VALVE_LAG_S: v.valve_lag_s, P_RATE_ADAPT: v.rate_adapt_gain,
+        P_SETTLE_STEP_PA: v.settle_rate_kpa_s * kpa * c, P_SETTLE_MAX_K: float(round(v.settle_max_s / c)),
+        P_RELEASE_TAIL_K: float(round(v.release_tail_s / c)),
         P_WSP_DV_ABS_M_S: kmh_to_m_s(w.speed_diff_abs_kmh), P_WSP_DV_REL: w.speed_diff_rel,
         P_WSP_SLIP_MAX: w.slip_max, P_WSP_DECEL_MAX: w.wheel_decel_max_m_s2, P_WSP_REACCEL: w.reaccel_m_s2,
         P_WSP_REAPPLY_DV_M_S: kmh_to_m_s(w.reapply_speed_diff_kmh),

@@ -110,17 +110,23 @@ class ValveParams:
     max_pulse_s: float = param(unit="s", source="[G]", gt=0, le=10,
                                doc="longest pulse before V1 is read again")
     settle_s: float = param(unit="s", source="[G]", ge=0, le=2,
-                            doc="lap after a pulse before V1 is trusted (V1 overshoots while charging)")
+                            doc="minimum lap after a pulse before V1 is trusted (V1 overshoots while charging)")
+    settle_rate_kpa_s: float = param(unit="kPa/s", source="[G]", gt=0,
+                                     doc="V1 counts as settled once it changes slower than this")
+    settle_max_s: float = param(unit="s", source="[G]", gt=0, le=5,
+                                doc="longest wait for V1 to settle after a pulse")
     pulse_gain: float = param(unit="1", source="[G]", gt=0, le=1,
                               doc="share of the estimated pulse applied (< 1 approaches from one side)")
     fill_rate_kpa_s: float = param(unit="kPa/s", source="[G]", gt=0, doc="initial BC rate estimate, inlet open")
     vent_rate_kpa_s: float = param(unit="kPa/s", source="[G]", gt=0, doc="initial BC rate estimate, exhaust open")
     valve_lag_s: float = param(unit="s", source="[G]", ge=0, le=0.2,
-                               doc="valve dead time + opening added to every pulse")
+                               doc="opening/closing asymmetry (ramp) added to every pulse; a dead time shifts both edges")
     rate_adapt_gain: float = param(unit="1", source="[G]", ge=0, le=1,
                                    doc="per-pulse update of the rate estimates from the measured step (0 = off)")
     release_band_kpa: float = param(unit="kPa", source="[G]", gt=0,
-                                    doc="full release: vent until V1 is within this of atmosphere")
+                                    doc="full release: vent until V1 is within this of atmosphere ...")
+    release_tail_s: float = param(unit="s", source="[G]", ge=0, le=10,
+                                  doc="... and for this long after (V1 reads low while venting)")
 
     def __post_init__(self) -> None:
         if self.lap_band_kpa >= self.error_band_kpa:
@@ -128,6 +134,8 @@ class ValveParams:
                              f"got {self.lap_band_kpa}")
         if self.min_pulse_s > self.max_pulse_s:
             raise ValueError(f"min_pulse_s: expected <= max_pulse_s ({self.max_pulse_s}), got {self.min_pulse_s}")
+        if self.settle_max_s < self.settle_s:
+            raise ValueError(f"settle_max_s: expected >= settle_s ({self.settle_s}), got {self.settle_max_s}")
         if self.min_pulse_s > self.pwm_period_s:
             raise ValueError(f"min_pulse_s: expected <= pwm_period_s ({self.pwm_period_s}), got {self.min_pulse_s}")
 

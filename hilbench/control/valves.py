@@ -24,6 +24,7 @@ from hilbench.control.layout import (
     S_RATE_FILL,
     S_RATE_VENT,
     S_TARGET_REF,
+    S_V1_PREV,
     S_VALVE_ADAPT,
     S_VALVE_DIR,
     S_VALVE_K,
@@ -49,7 +50,10 @@ from hilbench.control.pack import (
     P_PWM_PERIOD_K,
     P_RATE_ADAPT,
     P_RELEASE_BAND_PA,
+    P_RELEASE_TAIL_K,
     P_SETTLE_K,
+    P_SETTLE_MAX_K,
+    P_SETTLE_STEP_PA,
     P_VALVE_LAG_S,
     P_VENT_RATE_PA_S,
     PB_AREA_M2,
@@ -97,11 +101,13 @@ def _pulse_cycles(s: np.ndarray, p: np.ndarray, error_pa: float, direction: floa
 
 @njit(cache=True)
 def _adapt(s: np.ndarray, p: np.ndarray, meas_pa: float) -> None:
-    """Move the rate estimate of the last pulse's valve towards the measured |Δp|/(t_on − lag)."""
+    """Move the rate estimate of the last pulse's valve towards the measured |Δp|/(t_on − lag),
+    for pulses of at least half a PWM period, within [1/4, 4]× the configured rate."""
     direction = s[S_VALVE_DIR]
     effective_s = s[S_VALVE_ON_K] * p[P_CYCLE_S] - p[P_VALVE_LAG_S]
     gained = (meas_pa - s[S_VALVE_P_START]) * direction
-    if s[S_VALVE_ADAPT] < 0.5 or effective_s < p[P_CYCLE_S] or gained <= 0.0:
+    # short pulses are skipped: V1's own charge makes them look faster than the cylinder fills
+    if s[S_VALVE_ADAPT] < 0.5 or s[S_VALVE_ON_K] < 0.5 * p[P_PWM_PERIOD_K] or gained <= 0.0 or effective_s <= 0.0:
         return
     i, nominal = (S_RATE_FILL, p[P_FILL_RATE_PA_S]) if direction > 0 else (S_RATE_VENT, p[P_VENT_RATE_PA_S])
     rate = s[i] + p[P_RATE_ADAPT] * (gained / effective_s - s[i])
@@ -151,14 +157,22 @@ def _follow_target(s: np.ndarray, p: np.ndarray, target_pa: float) -> None:
 
 @njit(cache=True)
 def _release_step(s: np.ndarray, p: np.ndarray, meas_pa: float) -> tuple[bool, bool]:
-    """Full release: vent continuously to within release_band of atmosphere, re-vent above ε."""
+    """Full release: vent until V1 has been within release_band of atmosphere for
+    ``release_tail`` cycles (V1 reads low while venting); a released unit re-vents above ε."""
     over = meas_pa - p[P_P_ATM]
     st = int(s[S_VALVE_STATE])
-    venting = over > p[P_RELEASE_BAND_PA] if st == VS_RELEASE_VENT else over > p[P_ERROR_BAND_PA]
-    s[S_VALVE_STATE] = VS_RELEASE_VENT if venting else VS_LAP
     s[S_VALVE_DIR] = 0.0
-    s[S_VALVE_K] = 0.0
-    return False, venting
+    if st != VS_RELEASE_VENT:
+        s[S_VALVE_K] = 0.0
+        st = VS_RELEASE_VENT if over > p[P_ERROR_BAND_PA] else VS_LAP
+    elif over > p[P_RELEASE_BAND_PA]:
+        s[S_VALVE_K] = 0.0
+    else:
+        s[S_VALVE_K] += 1.0
+        if s[S_VALVE_K] > p[P_RELEASE_TAIL_K]:
+            st = VS_LAP
+    s[S_VALVE_STATE] = st
+    return False, st == VS_RELEASE_VENT
 
 
 @njit(cache=True)
@@ -170,13 +184,17 @@ def valve_step(s: np.ndarray, p: np.ndarray, target_pa: float, meas_pa: float,
     st = int(s[S_VALVE_STATE])
     if st == VS_PULSE_FILL or st == VS_PULSE_VENT:
         s[S_VALVE_K] += 1.0
-        if s[S_VALVE_K] >= s[S_VALVE_PERIOD_K]:
+        k = s[S_VALVE_K]
+        settled = abs(meas_pa - s[S_V1_PREV]) <= p[P_SETTLE_STEP_PA]
+        waited_out = k >= np.ceil(s[S_VALVE_ON_K]) + p[P_SETTLE_MAX_K]
+        if k >= s[S_VALVE_PERIOD_K] and (settled or waited_out):
             _adapt(s, p, meas_pa)
             _decide(s, p, target_pa, meas_pa)
         else:
             _follow_target(s, p, target_pa)
     else:
         _decide(s, p, target_pa, meas_pa)
+    s[S_V1_PREV] = meas_pa
     st = int(s[S_VALVE_STATE])
     on = s[S_VALVE_K] < s[S_VALVE_ON_K]
     return on and st == VS_PULSE_FILL, on and st == VS_PULSE_VENT
