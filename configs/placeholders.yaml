@@ -177,8 +177,8 @@ control:
     wheel_decel_max_m_s2: 3.0     # m/s²   [G] 2.5–4
     reaccel_m_s2: 0.75            # m/s²   [G] re-acceleration > 0.5–1
     reapply_speed_diff_kmh: 1.5   # km/h   [G] Δv < 1–2 km/h
-    reapply_pulse_s: 0.03         # s      [G]
-    reapply_period_s: 0.25        # s      [G]
+    reapply_pulse_s: 0.05         # s      [G] ≈ 10 kPa per pulse on the bench unit
+    reapply_period_s: 0.2         # s      [G] ≈ 50 kPa/s re-application
     min_speed_kmh: 4.0            # km/h   [G] WSP inactive below 3–5 km/h
     ref_decel_limit_m_s2: 1.8     # m/s²   [G] 1.5 × a_emergency (§3.8)
     ref_accel_limit_m_s2: 1.5     # m/s²   [G]
