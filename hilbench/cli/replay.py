@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import logging
+import sys
 from pathlib import Path
 from typing import Any
 
@@ -223,6 +224,9 @@ def _print_decode(path: Path, dbc_path: Path, out: Path, stats: DecodeStats, bad
         top = ", ".join(f"{i}: {n}" for i, n in stats.unknown.most_common(8))
         more = f", ... ({len(stats.unknown)} IDs)" if len(stats.unknown) > 8 else ""
         print(f"not in the DBC: {stats.unknown_total} frames ({top}{more})")
+    if stats.matched_nothing:
+        print(f"hilbench: warning: {dbc_path} matches none of the frames of {path}: wrong DBC for this trace?",
+              file=sys.stderr)
     others = [("remote frames", stats.remote), ("error frames", stats.error),
               ("frames of messages without signals", stats.no_signals)]
     if any(n for _, n in others):

@@ -8,16 +8,19 @@ the trace is kept.  Two row layouts:
 - frame rows (default): one row per decoded frame at its own time; the cells of
   that frame's message are filled, all others empty (lossless, no resampling).
   With ``hold=True`` every other cell repeats the last value seen (empty until
-  the first one).
-- ``period_s``: one row per grid time ``k * period_s``; every cell holds the last
-  value received at or before that time (last-value hold; empty until the first).
+  the first one; per signal, also across multiplexer branches).
+- ``period_s``: one row per grid time ``k * period_s`` from the first decoded
+  frame to the last; every cell holds the last value received at or before that
+  time (last-value hold, per signal; empty until the first).  Frame and grid
+  times are compared at the 1 µs resolution of the time column.
 
 Frames that cannot be decoded by ID (no DBC message with that ID and frame
 format) are counted per ID and never fail the run; remote and error frames are
 counted.  A frame whose ID is in the DBC but whose payload is shorter than the
 DBC length, or whose multiplexer value the DBC does not define, means the DBC
 does not match the trace: reported with file and line through :class:`BadInput`.
-If the DBC matches none of the data frames, :func:`decode_trace` fails.
+A DBC that matches none of the frames is not an error (unknown IDs never
+are); the caller says so (:attr:`DecodeStats.matched_nothing`).
 """
 
 from __future__ import annotations
@@ -52,6 +55,12 @@ class _Entry:
     prefix: str  # commas before this message's cells (after time_s)
     suffix: str  # commas after them
     empty: str  # this message's cells when nothing was received yet
+    multiplexed: bool  # frames fill only the signals of their multiplexer branch
+
+
+def _merge(held: str, cells: str) -> str:
+    """Per-signal hold for multiplexed messages: new cells where given, else the held ones."""
+    return ",".join([new or old for new, old in zip(cells.split(","), held.split(","), strict=True)])
 
 
 class SignalTable:
@@ -77,6 +86,7 @@ class SignalTable:
                 prefix="," * (before + 1),
                 suffix="," * (n_signals - before - k),
                 empty="," * (k - 1),
+                multiplexed=msg.is_multiplexed(),
             )
             (self.extended if msg.is_extended_frame else self.standard)[msg.frame_id] = entry
             before += k
@@ -105,6 +115,11 @@ class DecodeStats:
     @property
     def unknown_total(self) -> int:
         return sum(self.unknown.values())
+
+    @property
+    def matched_nothing(self) -> bool:
+        """Data frames were read but none has an ID of the DBC."""
+        return self.decoded == 0 and self.no_signals == 0 and self.unknown_total > 0
 
 
 class _Rows:
@@ -135,7 +150,7 @@ def decode_trace(
 ) -> DecodeStats:
     """Decode ``trace`` with ``db`` into ``out_path`` (written to a temporary file, renamed at the end).
 
-    :raises ReplayError: bad input (strict mode), or a DBC that matches no frame.
+    :raises ReplayError: bad input (strict mode).
     """
     if period_s is not None and not (period_s >= 1e-6 and math.isfinite(period_s)):
         raise ReplayError(f"--period: expected >= 1e-6 s, got {period_s}")
@@ -155,14 +170,6 @@ def decode_trace(
                 run.frame_rows(frames, hold)
             rows.flush()
             stats.rows = rows.n
-        if stats.decoded == 0:
-            data_frames = stats.frames - stats.remote - stats.error - stats.no_signals
-            if data_frames > 0:
-                some = ", ".join(i for i, _ in stats.unknown.most_common(5))
-                raise ReplayError(
-                    f"{dbc_path}: the DBC matches none of the {data_frames} data frames of "
-                    f"{trace.path} (IDs such as {some}): wrong DBC for this trace?"
-                )
         os.replace(tmp, out_path)
     finally:
         if tmp.exists():
@@ -242,7 +249,7 @@ class _Run:
                     continue
             decoded += 1
             if hold:
-                held[entry.index] = cells
+                held[entry.index] = _merge(held[entry.index], cells) if entry.multiplexed else cells
                 append(f"{frame[0] - t0:.6f},{','.join(held)}\n")
             else:
                 append(f"{frame[0] - t0:.6f}{entry.prefix}{cells}{entry.suffix}\n")
@@ -267,17 +274,19 @@ class _Run:
             cells = self.cells(entry, data, frame)
             if cells is None:
                 continue
-            r = frame[0] - t0
-            if k is None:
-                k = math.ceil(r / period_s - 1e-9)
-            while k * period_s < r:
-                append(f"{k * period_s:.6f},{','.join(held)}\n")
+            r = round(frame[0] - t0, 6)  # the time column's resolution (1 µs)
+            if k is None:  # first row: the first grid time at or after the first value
+                k = max(0, math.floor(r / period_s) - 1)
+                while round(k * period_s, 6) < r:
+                    k += 1
+            while (g := round(k * period_s, 6)) < r:
+                append(f"{g:.6f},{','.join(held)}\n")
                 k += 1
                 if len(rows.buf) >= _BATCH_ROWS:
                     rows.flush()
-            held[entry.index] = cells
+            held[entry.index] = _merge(held[entry.index], cells) if entry.multiplexed else cells
             stats.decoded += 1
         if k is not None:
-            while k * period_s <= r + 1e-9:
-                append(f"{k * period_s:.6f},{','.join(held)}\n")
+            while (g := round(k * period_s, 6)) <= r:
+                append(f"{g:.6f},{','.join(held)}\n")
                 k += 1

@@ -1,0 +1,218 @@
+"""Bad input: one line naming file and line (or byte offset), exit 2; --skip-bad counts what it skips.
+
+Every bad file is made here from the committed fixtures, so the expected line
+numbers and offsets are known by construction.
+"""
+
+from __future__ import annotations
+
+import gzip
+from pathlib import Path
+
+import pytest
+
+from .helpers import DATA, FIXTURE_DBC
+
+SKIP_HINT = " (use --skip-bad to skip and count such input)"
+
+
+def _lines(name: str) -> list[str]:
+    return (DATA / name).read_text().splitlines(True)
+
+
+def _decode(cli, path: Path, *extra: object) -> tuple[int, str, str]:
+    return cli("replay", path, "--decode", "--dbc", FIXTURE_DBC, "--out", path.with_suffix(".out.csv"), *extra)
+
+
+BLF_CONTAINER = 144  # python-can's BLFWriter: a 144-byte file header, then the first log container
+
+
+CASES = {
+    # case: (file name, content builder, expected message after "hilbench: error: PATH: ")
+    "candump malformed line": (
+        "bad.log",
+        lambda: "".join(_lines("trace.log")[:2] + ["garbage here\n"] + _lines("trace.log")[2:]),
+        "line 3: malformed line: expected '(<seconds>)' at the start: 'garbage here'" + SKIP_HINT,
+    ),
+    "candump bad hex": (
+        "hex.log",
+        lambda: "".join(_lines("trace.log")[:3] + ["(1700000000.002500) can0 123#0G\n"] + _lines("trace.log")[3:]),
+        "line 4: malformed line: expected '(<seconds>) <interface> <id>#<hex data>': "
+        "'(1700000000.002500) can0 123#0G'" + SKIP_HINT,
+    ),
+    "candump classic frame too long": (
+        "long.log",
+        lambda: "".join(_lines("trace.log")[:1] + ["(1700000000.000500) can0 123#112233445566778899\n"]),
+        "line 2: malformed line: 9 data bytes in a classic CAN frame (use '##' for CAN FD): "
+        "'(1700000000.000500) can0 123#112233445566778899'" + SKIP_HINT,
+    ),
+    "candump cut off": (
+        "cut.log",
+        lambda: "".join(_lines("trace.log"))[:-10],
+        "line 70: truncated: last line has no end of line" + SKIP_HINT,
+    ),
+    "timestamps backwards": (
+        "back.log",
+        lambda: "".join(_lines("trace.log")[:5] + [_lines("trace.log")[2]] + _lines("trace.log")[5:]),
+        "line 6: timestamp backwards: 1700000000.002000 s is before the previous frame's "
+        "1700000000.004000 s" + SKIP_HINT,
+    ),
+    "gzip cut off": (
+        "cut.log.gz",
+        lambda: gzip.compress((DATA / "trace.log").read_bytes(), mtime=0)[:400],
+        None,  # offset depends on zlib; checked by the prefix below
+    ),
+    "ASC without End TriggerBlock": (
+        "noend.asc",
+        lambda: "".join(_lines("trace.asc")[:-1]),
+        f"line {len(_lines('trace.asc')) - 1}: truncated: no 'End TriggerBlock' (file cut off?)" + SKIP_HINT,
+    ),
+    "ASC line cut inside the data": (
+        "cutdata.asc",
+        lambda: "".join(_lines("trace.asc")[:7]) + _lines("trace.asc")[7][:-12],
+        "line 8: truncated: last line has no end of line" + SKIP_HINT,
+    ),
+    "ASC bad data byte": (
+        "hex.asc",
+        lambda: "".join(_lines("trace.asc")[:8] + [_lines("trace.asc")[8].replace(" d 8 ", " d 8 ZZ ")]
+                        + _lines("trace.asc")[9:]),
+        "line 9: malformed line: ValueError: invalid literal for int() with base 16: 'ZZ': "
+        "'200             Rx   d 8 ZZ DB 0F 49 40 00 00 A0 BF'" + SKIP_HINT,
+    ),
+    "BLF cut off": (
+        "cut.blf",
+        lambda: (DATA / "trace.blf").read_bytes()[:446],
+        f"byte offset {BLF_CONTAINER}: truncated: object of 1036 bytes, file ends after 302" + SKIP_HINT,
+    ),
+    "BLF corrupt container": (
+        "corrupt.blf",
+        lambda: _flip((DATA / "trace.blf").read_bytes(), 400),
+        f"byte offset {BLF_CONTAINER}: corrupt: log container zlib data: "
+        "Error -3 while decompressing data: incorrect data check" + SKIP_HINT,
+    ),
+    "not a BLF file": (
+        "text.blf",
+        lambda: "hello world\n" * 20,
+        "byte offset 0: not a BLF file (no valid 'LOGG' header: Unexpected file format)",
+    ),
+    "TRC data shorter than DLC": (
+        "short.trc",
+        lambda: _short_trc_line(),
+        "line 22: truncated frame: 3 data bytes but DLC 8" + SKIP_HINT,
+    ),
+    "CSV wrong number of fields": (
+        "bad.csv",
+        lambda: "".join(_lines("trace.csv")[:4] + ["1700000000.0,0x100,0,0\n"] + _lines("trace.csv")[4:]),
+        "line 5: malformed line: ValueError: not enough values to unpack (expected 7, got 4): "
+        "'1700000000.0,0x100,0,0'" + SKIP_HINT,
+    ),
+    "DBC length does not match": (
+        "short.log",
+        lambda: "".join(_lines("trace.log")[:3] + ["(1700000000.002500) can0 100#0102\n"] + _lines("trace.log")[3:]),
+        "line 4: DBC mismatch: frame 0x100 has 2 data bytes, DBC message A_Status has 8" + SKIP_HINT,
+    ),
+    "DBC multiplexer value unknown": (
+        "mux.log",
+        lambda: "".join(_lines("trace.log")[:3] + ["(1700000000.002500) can0 101#0700000000000000\n"]
+                        + _lines("trace.log")[3:]),
+        "line 4: DBC mismatch: frame 0x101 does not decode as A_Mux: expected multiplexer id 0 or 1, "
+        "but got 7" + SKIP_HINT,
+    ),
+}
+
+
+def _flip(data: bytes, at: int) -> bytes:
+    b = bytearray(data)
+    b[at] ^= 0xFF
+    b[at + 1] ^= 0xFF
+    return bytes(b)
+
+
+def _short_trc_line() -> str:
+    lines = _lines("trace.trc")
+    assert lines[21].split()[2] == "DT"  # line 22: an 8-byte data frame
+    lines[21] = lines[21].rsplit(" ", 5)[0] + "\n"
+    return "".join(lines)
+
+
+def _write(path: Path, content: str | bytes) -> None:
+    if isinstance(content, bytes):
+        path.write_bytes(content)
+    else:
+        path.write_text(content)
+
+
+@pytest.mark.parametrize("case", list(CASES), ids=list(CASES))
+def test_bad_input_gives_one_line_with_file_and_position(cli, tmp_path: Path, case: str) -> None:
+    name, build, expected = CASES[case]
+    path = tmp_path / name
+    _write(path, build())
+    rc, out, err = _decode(cli, path)
+    assert rc == 2
+    assert err.count("\n") == 1, err
+    if expected is None:
+        assert err.startswith(f"hilbench: error: {path}: byte offset ") and "(compressed): truncated" in err
+    else:
+        assert err == f"hilbench: error: {path}: {expected}\n"
+    assert not path.with_suffix(".out.csv").exists(), "no partial result left behind"
+    # the same file replayed onto a bus stops the same way (decode-only checks aside)
+    if "DBC" not in case:
+        rc, _, err2 = cli("replay", path, "--to", f"bad-{name}", "--speed", "1e9")
+        assert rc == 2 and err2 == err
+
+
+def test_unknown_suffix_and_missing_file(cli, tmp_path: Path) -> None:
+    (tmp_path / "x.xyz").write_text("")
+    rc, _, err = _decode(cli, tmp_path / "x.xyz")
+    assert rc == 2 and err == (f"hilbench: error: {tmp_path / 'x.xyz'}: unknown trace format '.xyz' "
+                               "(known: .asc, .blf, .csv, .db, .log, .mf4, .trc, each also .gz)\n")
+    rc, _, err = _decode(cli, tmp_path / "none.log")
+    assert rc == 2 and err == f"hilbench: error: {tmp_path / 'none.log'}: no such trace file\n"
+
+
+def test_bad_dbc_file_is_one_line(cli, tmp_path: Path) -> None:
+    dbc = tmp_path / "broken.dbc"
+    dbc.write_text('VERSION ""\nBO_ 256 M: 8 X\n SG_ S : 0|8@1+ (1,0) [0|255] ""\nnonsense here\n')
+    rc, _, err = cli("replay", DATA / "trace.log", "--decode", "--dbc", dbc, "--out", tmp_path / "o.csv")
+    assert rc == 2
+    assert err.startswith(f"hilbench: error: {dbc}: cannot load DBC: ") and err.count("\n") == 1
+
+
+def test_exclude_node_unknown_node(cli) -> None:
+    rc, _, err = cli("replay", DATA / "trace.log", "--to", "x", "--dbc", FIXTURE_DBC, "--exclude-node", "NODE_C")
+    assert rc == 2 and err == f"hilbench: error: {FIXTURE_DBC}: no node 'NODE_C' (nodes: NODE_A, NODE_B)\n"
+
+
+def test_skip_bad_counts_every_kind(cli, tmp_path: Path) -> None:
+    log = _lines("trace.log")
+    # 2 malformed lines, 1 frame going backwards (line 7), 1 DBC length mismatch, 1 cut-off last line
+    content = (log[:2] + ["garbage\n"] + log[2:5] + [log[1]] + log[5:9] + ["not a frame either\n"]
+               + ["(1700000000.016500) can0 100#0102\n"] + log[9:] + ["(1700000000.300000) can0 1"])
+    path = tmp_path / "combo.log"
+    path.write_text("".join(content))
+    rc, out, err = _decode(cli, path, "--skip-bad")
+    assert rc == 0, err
+    assert "skipped bad input: 5" in out
+    assert "skipped 2 x malformed line (first: " in out and f"{path}: line 3: malformed line" in out
+    assert "skipped 1 x timestamp backwards (first: " in out and f"{path}: line 7: timestamp backwards" in out
+    assert "skipped 1 x DBC mismatch (first: " in out and f"{path}: line 13: DBC mismatch" in out
+    assert "skipped 1 x truncated (first: " in out and f"{path}: line {len(content)}: truncated" in out
+    # every good frame is still decoded: the fixture's 70 frames + the mismatching one read,
+    # the fixture's 56 decodable frames decoded
+    assert ": 71 frames, 56 decoded, 56 rows" in out
+
+
+def test_skip_bad_resumes_after_a_corrupt_blf_container(tmp_path: Path) -> None:
+    from hilbench.replay.badinput import BadInput
+    from hilbench.replay.traces import open_trace
+
+    # two containers: the first corrupt, the second intact -> the second's frames survive
+    blf = (DATA / "trace.blf").read_bytes()
+    header, container = blf[:BLF_CONTAINER], blf[BLF_CONTAINER:]
+    assert container[:4] == b"LOBJ" and len(container) % 4 == 0
+    path = tmp_path / "two.blf"
+    path.write_bytes(header + _flip(container, 400 - BLF_CONTAINER) + container)
+    bad = BadInput(skip_bad=True)
+    frames = list(open_trace(path).frames(bad))
+    assert bad.counts == {"corrupt": 1}
+    assert len(frames) == len(list(open_trace(DATA / "trace.blf").frames(BadInput())))
