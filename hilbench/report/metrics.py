@@ -4,13 +4,16 @@ Definitions (EN 14531-1 / UIC 544-1 / IEEE 1698 conventions, physics.md §5):
 
 * t0 = brake initiation, the first sample with commanded deceleration
   ``brake_demand_m_s2 > 0.01 m/s²``; v0 = speed at t0.
-* Stopping distance s = distance travelled from t0 to standstill (speed ≤ 0.01 m/s).
+* Stopping distance s = distance travelled from t0 to standstill (speed reaches 0, or
+  ≤ 0.01 m/s if the recorded speed never gets to 0).
 * Mean deceleration a_m = v0²/(2 s) (distance-based, includes the response time).
-* Response times of a signal x (BC pressure, or the train deceleration): x0 = x at
+* Response times of a signal x (BC pressure; the total brake force ``brake_force_kn``
+  when recorded, else the train deceleration, for t_e): x0 = x at
   t0, x_f = level of the first plateau after the application (see
   :func:`~hilbench.report.signal_ops.settled_segment`); t10/t90 are the first times x
   reaches x0 + 10 % / 90 % of (x_f − x0).  Delay t_a = t10 − t0, build-up
-  t_b = t90 − t10, equivalent response time t_e = t_a + t_b/2 (on the deceleration).
+  t_b = t90 − t10, equivalent response time t_e = t_a + t_b/2 (on the brake effort).
+  Plateaus are searched up to standstill (or the release command / end of record).
 * Corrected distance (EN 14531 step method in mean-value form): the fully developed
   part s − v0·t_e scales with v², so s_corr = v_nom·t_e + (s − v0·t_e)·(v_nom/v0)².
   This equals s + (v_nom − v0)·t_e + (v_nom² − v0²)/(2 a_e) with the measured
@@ -46,6 +49,9 @@ __all__ = [
 #: Plateau band / minimum application for BC pressures, kPa [G] (≈ hysteresis ε, physics.md §3.7).
 BC_BAND_KPA = 10.0
 BC_DEPART_KPA = 20.0
+#: Plateau band / departure for the total brake force, as fractions of its peak [G].
+FORCE_BAND_FRACTION = 0.03
+FORCE_DEPART_FRACTION = 0.10
 #: Plateau band / minimum application for the train deceleration, m/s² [G].
 DECEL_BAND_M_S2 = 0.03
 DECEL_DEPART_M_S2 = 0.1
@@ -232,19 +238,28 @@ def _mean_decel(r: Recording) -> float:
     return mean_deceleration_m_s2(r.v0_m_s, s)
 
 
-def _decel_response(r: Recording) -> ResponseTimes:
+def _effort_response(r: Recording) -> ResponseTimes:
+    """Response of the total brake effort: ``brake_force_kn`` (Σ retarding brake force) when
+    recorded (plateau band 3 %, departure 10 % of its peak), else the train deceleration."""
     def f() -> ResponseTimes:
-        end = min(r.t_applied_end_s, _jerk_end(r))
-        rt = response_times(r.t, r.decel_m_s2, r.t0_s, band=DECEL_BAND_M_S2, depart=DECEL_DEPART_M_S2,
-                            t_to_s=end, smooth_s=0.3)
+        end = r.t_response_end_s
+        if r.has("brake_force_kn"):
+            force = r.col("brake_force_kn")
+            win = (r.t >= r.t0_s) & (r.t <= end)
+            peak = float(np.max(force[win])) if np.any(win) else 0.0
+            rt = None if peak <= 0 else response_times(
+                r.t, force, r.t0_s, band=FORCE_BAND_FRACTION * peak, depart=FORCE_DEPART_FRACTION * peak, t_to_s=end)
+        else:
+            rt = response_times(r.t, r.decel_m_s2, r.t0_s, band=DECEL_BAND_M_S2, depart=DECEL_DEPART_M_S2,
+                                t_to_s=min(end, _jerk_end(r)), smooth_s=0.3)
         if rt is None or not np.isfinite(rt.t90_s):
-            raise MetricUnavailable("the deceleration never settles (no fully developed braking)")
+            raise MetricUnavailable("the brake effort never settles (no fully developed braking)")
         return rt
-    return r.cached("decel_rt", f)  # type: ignore[no-any-return]
+    return r.cached("effort_rt", f)  # type: ignore[no-any-return]
 
 
 def _t_e(r: Recording) -> float:
-    rt = _decel_response(r)
+    rt = _effort_response(r)
     return equivalent_response_time_s(rt.delay_s, rt.build_up_s)
 
 
@@ -269,7 +284,7 @@ def _bc_response(r: Recording) -> dict[int, ResponseTimes | NA]:
     def f() -> dict[int, ResponseTimes | NA]:
         out: dict[int, ResponseTimes | NA] = {}
         for b, p in r.indexed("bc_pressure_kpa").items():
-            rt = response_times(r.t, p, r.t0_s, band=BC_BAND_KPA, depart=BC_DEPART_KPA, t_to_s=r.t_applied_end_s)
+            rt = response_times(r.t, p, r.t0_s, band=BC_BAND_KPA, depart=BC_DEPART_KPA, t_to_s=r.t_response_end_s)
             if rt is None or not np.isfinite(rt.t90_s):
                 out[b] = NA(f"bogie {b}: BC pressure never settles ≥ {BC_DEPART_KPA:g} kPa above its initial value")
             else:
@@ -383,14 +398,14 @@ METRICS: dict[str, Metric] = {
     "brake_initiation_time_s": Metric(lambda r: r.t0_s, "s",
         "t0: first sample with commanded deceleration > 0.01 m/s²"),
     "initial_speed_m_s": Metric(lambda r: r.v0_m_s, "m/s", "v0: train speed at brake initiation"),
-    "stopping_time_s": Metric(lambda r: r.t_stop_s - r.t0_s, "s", "t0 → standstill (speed ≤ 0.01 m/s)"),
+    "stopping_time_s": Metric(lambda r: r.t_stop_s - r.t0_s, "s", "t0 → standstill (speed reaches 0, or ≤ 0.01 m/s)"),
     "stopping_distance_m": Metric(_stopping_distance, "m", "distance from t0 to standstill"),
     "mean_deceleration_m_s2": Metric(_mean_decel, "m/s²", "v0²/(2 s), distance-based from t0"),
     "peak_deceleration_m_s2": Metric(
         lambda r: float(np.max(r.decel_m_s2[(r.t >= r.t0_s) & (r.t <= _jerk_end(r))])), "m/s²",
         "max deceleration (0.2 s moving average) from t0 until speed < 0.5 m/s"),
     "equivalent_response_time_s": Metric(_t_e, "s",
-        "t_e = t_a + t_b/2 on the train deceleration (10 % / 90 % of its first plateau)"),
+        "t_e = t_a + t_b/2 on the total brake force (brake_force_kn; else the deceleration), 10/90 % of its first plateau"),
     "equivalent_deceleration_m_s2": Metric(
         lambda r: equivalent_deceleration_m_s2(_stopping_distance(r), r.v0_m_s, _t_e(r)), "m/s²",
         "a_e = v0²/[2 (s − v0·t_e)]"),

@@ -125,16 +125,18 @@ class Recording:
     # --- shared events -----------------------------------------------------------
     @property
     def t0_s(self) -> float:
-        """Brake initiation: first sample with ``brake_demand_m_s2 > DEMAND_ON_M_S2`` (else summary's)."""
+        """Brake initiation: summary.json ``brake_initiation_time_s`` when the session wrote it
+        (it knows the command instant; the record only brackets it within one output
+        period), else the first sample with ``brake_demand_m_s2 > DEMAND_ON_M_S2``."""
         def f() -> float:
+            v = self.summary.get("brake_initiation_time_s")
+            if isinstance(v, (int, float)) and not isinstance(v, bool) and np.isfinite(v):
+                return float(v)
             if self.has("brake_demand_m_s2"):
                 on = np.flatnonzero(self.col("brake_demand_m_s2") > DEMAND_ON_M_S2)
                 if on.size == 0:
                     raise MetricUnavailable("brake_demand_m_s2 never rises above 0.01 m/s² (no brake applied)")
                 return float(self.t[on[0]])  # a command is a discrete event: first sample, no interpolation
-            v = self.summary.get("brake_initiation_time_s")
-            if isinstance(v, (int, float)):
-                return float(v)
             raise MetricUnavailable("no brake_demand_m_s2 column and no brake_initiation_time_s in summary.json")
         return float(self.cached("t0", f))
 
@@ -144,9 +146,14 @@ class Recording:
 
     @property
     def t_stop_s(self) -> float:
-        """First time after initiation with speed ≤ ``STANDSTILL_M_S`` (interpolated)."""
+        """Standstill: where the speed reaches 0 after initiation (interpolated between the last
+        moving and the first stopped sample); if the recorded speed never gets to 0 (sensor
+        noise), the first time it is ≤ ``STANDSTILL_M_S``."""
         def f() -> float:
-            ts = crossing_time(self.t, self.col("speed_m_s"), STANDSTILL_M_S, self.t0_s, rising=False)
+            v = self.col("speed_m_s")
+            i0 = int(np.searchsorted(self.t, self.t0_s))
+            level = 0.0 if i0 < len(v) and float(np.min(v[i0:])) <= 0.0 else STANDSTILL_M_S
+            ts = crossing_time(self.t, v, level, self.t0_s, rising=False)
             if np.isnan(ts):
                 raise MetricUnavailable("the train does not reach standstill before the end of the record")
             return ts
@@ -169,6 +176,14 @@ class Recording:
             return self.t_release_s
         except MetricUnavailable:
             return float(self.t[-1])
+
+    @property
+    def t_response_end_s(self) -> float:
+        """Where response-time plateaus are searched up to: standstill, else end of the applied phase."""
+        try:
+            return min(self.t_stop_s, self.t_applied_end_s)
+        except MetricUnavailable:
+            return self.t_applied_end_s
 
     @property
     def decel_m_s2(self) -> Array:

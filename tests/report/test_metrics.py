@@ -74,11 +74,11 @@ def test_constant_deceleration_gives_v0_squared_over_2a() -> None:
     stop = Stop(v0=15.0, ta=0.0, tr=DT, a_f=1.25)
     v = values(rec_of(stop), "stopping_distance_m", "mean_deceleration_m_s2", "stopping_time_s", "initial_speed_m_s")
     s_exact = 15.0**2 / (2 * 1.25) + 15.0 * DT / 2 - 1.25 * DT**2 / 24
-    # standstill is detected at 0.01 m/s: 0.01²/(2a) = 4e-5 m short of the exact stop
-    assert v["stopping_distance_m"] == pytest.approx(s_exact, abs=1e-4)
+    assert v["stopping_distance_m"] == pytest.approx(s_exact, abs=1e-6)
     assert v["mean_deceleration_m_s2"] == pytest.approx(15.0**2 / (2 * s_exact), rel=1e-6)
     assert v["mean_deceleration_m_s2"] == pytest.approx(1.25, rel=1e-3)
-    assert v["stopping_time_s"] == pytest.approx(15.0 / 1.25 + DT / 2, abs=0.01 / 1.25 + 1e-6)
+    # standstill = where the speed reaches 0: exact for a linear speed fall
+    assert v["stopping_time_s"] == pytest.approx(15.0 / 1.25 + DT / 2, abs=1e-6)
     assert v["initial_speed_m_s"] == pytest.approx(15.0)
 
 
