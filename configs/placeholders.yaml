@@ -147,7 +147,7 @@ control:
     fallback_load: AW3            #        [G] mass assumed on a faulty load signal (safe stop)
   blending:
     design_adhesion: 0.16         # 1      [G] design braking adhesion 0.15–0.18 (§4)
-    trailer_cover_fraction: 0.5   # 1      [G] to calibrate: trailer ≈160 kPa at speed, blended (§3.3)
+    trailer_cover_fraction: 0.55  # 1      [G] to calibrate: trailer ≈160 of 320 kPa at speed (§3.3); 1−129/289 with the 31 kPa spring
     fade_start_kmh: 10.0          # km/h   [G] v_f1, as the electric brake's fade (§3.4)
     fade_end_kmh: 3.0             # km/h   [G] v_f0
     prefill_lead_time_s: 0.75     # s      [G] pre-fill 0.5–1 s before the fade (§3.4)

@@ -228,8 +228,8 @@ def _jerk_limited_decel(s: np.ndarray, p: np.ndarray, dt_s: float) -> None:
 def bcu_demand(s: np.ndarray, p: np.ndarray, u: np.ndarray, y: np.ndarray, dt_s: float) -> None:
     """Stage 1: command + fallback, load weighing, jerk-limited force demand, WSP detection."""
     car = int(s[S_CAR])
-    wsp_reference(s, p, u, dt_s)
-    faults = _load(s, p, u, dt_s)
+    faults = wsp_reference(s, p, u, dt_s)
+    faults |= _load(s, p, u, dt_s)
     s[S_INIT] = 1.0
     faults |= _command(s, p, u, dt_s)
     _jerk_limited_decel(s, p, dt_s)
@@ -240,7 +240,7 @@ def bcu_demand(s: np.ndarray, p: np.ndarray, u: np.ndarray, y: np.ndarray, dt_s:
     blendable = mode == MODE_SERVICE or mode == MODE_RELEASE
     s[S_ELECTRIC_OK] = 1.0 if (blendable and s[S_LAST_BLENDED] > 0.5) else 0.0
     braking = (mode == MODE_SERVICE or mode == MODE_EMERGENCY) and s[S_A_CMD] > 0.0
-    wsp_detect(s, p, u, dt_s, braking)
+    wsp_detect(s, p, dt_s, braking)
     s[S_FAULTS] = faults
     y[Y_FORCE_DEMAND_N] = s[S_FORCE_DEMAND]
     y[Y_ADHESION_CAP_N] = p[P_MU_DESIGN] * m * p[P_G] / 2.0

@@ -57,7 +57,8 @@ def blend(demand_n: np.ndarray, adhesion_cap_n: np.ndarray, electric_ok: np.ndar
             cap_sum += out_ebrake_demand_n[k]
         elif ok:
             want += p[P_COVER_TRAILER] * dem_k
-    request = min(want * fade_factor(p, speed_m_s), cap_sum)
+    phi = fade_factor(p, speed_m_s) if np.isfinite(speed_m_s) else 0.0  # no speed: no electric brake
+    request = min(want * phi, cap_sum)
     achieved = 0.0
     for k in range(n_cars):
         if out_ebrake_demand_n[k] > 0.0:

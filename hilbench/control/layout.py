@@ -76,6 +76,7 @@ FAULT_WSP_TIMEOUT = 16
 FAULT_SENSOR = 32
 FAULT_TARGET_CLAMPED = 64
 FAULT_BLEND_STALE = 128
+FAULT_SPEED_SIGNAL = 256
 
 # --- inputs u -----------------------------------------------------------------------------
 U_MODE = 0

@@ -37,6 +37,7 @@ import numpy as np
 from numba import njit
 
 from hilbench.control.layout import (
+    FAULT_SPEED_SIGNAL,
     S_AXLE_PREV0,
     S_DECEL0,
     S_INIT,
@@ -77,35 +78,45 @@ CRIT_DECEL = 4
 
 
 @njit(cache=True)
-def wsp_reference(s: np.ndarray, p: np.ndarray, u: np.ndarray, dt_s: float) -> None:
-    """Reference speed and filtered wheel decelerations (call once per cycle, first)."""
-    cand = max(u[U_REF_SPEED_M_S], max(u[U_AXLE_SPEED0_M_S], u[U_AXLE_SPEED0_M_S + 1]))
+def wsp_reference(s: np.ndarray, p: np.ndarray, u: np.ndarray, dt_s: float) -> int:
+    """Reference speed and filtered wheel decelerations (call once per cycle, first).
+
+    A non-finite speed input is not used (the reference counts as 0, an axle as the
+    reference) and FAULT_SPEED_SIGNAL is returned; the axle speeds used are kept in
+    S_AXLE_PREV0/1 for ``wsp_detect``.
+    """
+    ref = u[U_REF_SPEED_M_S]
+    v0, v1 = u[U_AXLE_SPEED0_M_S], u[U_AXLE_SPEED0_M_S + 1]
+    faults = 0 if (np.isfinite(ref) and np.isfinite(v0) and np.isfinite(v1)) else FAULT_SPEED_SIGNAL
+    ref = ref if np.isfinite(ref) else 0.0
+    v0 = v0 if np.isfinite(v0) else ref
+    v1 = v1 if np.isfinite(v1) else ref
+    cand = max(ref, max(v0, v1))
     if s[S_INIT] == 0.0:
         s[S_VREF] = cand
-        for j in range(2):
-            s[S_AXLE_PREV0 + j] = u[U_AXLE_SPEED0_M_S + j]
-            s[S_DECEL0 + j] = 0.0
-        return
+        s[S_AXLE_PREV0], s[S_AXLE_PREV0 + 1] = v0, v1
+        s[S_DECEL0], s[S_DECEL0 + 1] = 0.0, 0.0
+        return faults
     lo = s[S_VREF] - p[P_WSP_REF_DECEL] * dt_s
     hi = s[S_VREF] + p[P_WSP_REF_ACCEL] * dt_s
     s[S_VREF] = max(0.0, min(max(cand, lo), hi))
     k = dt_s / (p[P_WSP_DECEL_FILTER_S] + dt_s)
-    for j in range(2):
-        v = u[U_AXLE_SPEED0_M_S + j]
+    for j, v in ((0, v0), (1, v1)):
         raw = (s[S_AXLE_PREV0 + j] - v) / dt_s
         s[S_DECEL0 + j] += k * (raw - s[S_DECEL0 + j])
         s[S_AXLE_PREV0 + j] = v
+    return faults
 
 
 @njit(cache=True)
-def wsp_detect(s: np.ndarray, p: np.ndarray, u: np.ndarray, dt_s: float, braking: bool) -> None:
+def wsp_detect(s: np.ndarray, p: np.ndarray, dt_s: float, braking: bool) -> None:
     """Criteria and state transitions; ``braking`` = a brake demand is being applied."""
     vref = s[S_VREF]
     crit = 0
     worst, worst_dv = 0, -1e300
     all_close = True
     for j in range(2):
-        dv = vref - u[U_AXLE_SPEED0_M_S + j]
+        dv = vref - s[S_AXLE_PREV0 + j]  # this cycle's axle speed (set by wsp_reference)
         if dv > p[P_WSP_DV_ABS_M_S] + p[P_WSP_DV_REL] * vref:
             crit |= CRIT_DV
         if vref > 0.0 and dv / vref > p[P_WSP_SLIP_MAX]:

@@ -9,6 +9,7 @@ import pytest
 
 from hilbench.control import bcu_control, bcu_demand, bcu_init
 from hilbench.control.layout import (
+    FAULT_SPEED_SIGNAL,
     FAULT_WSP_TIMEOUT,
     MODE_RELEASE,
     MODE_SERVICE,
@@ -198,3 +199,13 @@ def test_inactive_below_minimum_speed_and_without_brake_demand(packed, inputs, c
         v -= A_TRAIN * DT
     assert any(st == WSP_DUMP for vv, st in states if vv > v_min)
     assert all(st == WSP_IDLE for vv, st in states if vv < v_min - A_TRAIN * DT)
+
+
+def test_missing_speed_signal_is_flagged_and_not_taken_for_a_slide(packed, inputs):
+    b = Bogie(packed(), inputs)
+    v = b.roll(kmh_to_m_s(50.0), 1.5)
+    for _ in range(50):
+        assert b.cycle(v, float("nan")) == WSP_IDLE
+        assert int(b.y[Y_FAULTS]) & FAULT_SPEED_SIGNAL
+        v -= A_TRAIN * DT
+    assert b.cycle(v, v) == WSP_IDLE and int(b.y[Y_FAULTS]) & FAULT_SPEED_SIGNAL == 0
