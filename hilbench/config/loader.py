@@ -17,6 +17,7 @@ Every error is one line: ``FILE: key.path: what was expected, got what``.
 from __future__ import annotations
 
 import dataclasses
+import re
 import types
 import typing
 from pathlib import Path
@@ -31,6 +32,7 @@ T = TypeVar("T")
 __all__ = ["param", "load_yaml", "build", "load_config_file", "load_section", "ConfigError", "Origins"]
 
 _MISSING = dataclasses.MISSING
+_FIELD_PATH = re.compile(r"[A-Za-z_]\w*(\[\d+\])*(\.[A-Za-z_]\w*(\[\d+\])*)*")
 
 
 def param(
@@ -265,7 +267,13 @@ def build(cls: type[T], data: Any, path: str = "", origins: Origins | None = Non
     try:
         return cls(**kwargs)
     except (ValueError, TypeError) as e:
-        raise origins.error(path, str(e)) from None
+        # a cross-field message starts with the offending field ("sub.key: ..."): blame its file
+        msg = str(e)
+        key = msg.split(":", 1)[0]
+        if ":" in msg and _FIELD_PATH.fullmatch(key):
+            blame = origins.file_of(f"{path}.{key}" if path else key)
+            raise ConfigError(f"{blame}: {path + ': ' if path else ''}{msg}") from None
+        raise origins.error(path, msg) from None
 
 
 def load_config_file(cls: type[T], path: str | Path) -> T:
