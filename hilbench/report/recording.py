@@ -146,14 +146,19 @@ class Recording:
 
     @property
     def t_stop_s(self) -> float:
-        """Standstill: where the speed reaches 0 after initiation (interpolated between the last
-        moving and the first stopped sample); if the recorded speed never gets to 0 (sensor
-        noise), the first time it is ≤ ``STANDSTILL_M_S``."""
+        """Standstill: where the speed reaches 0 after initiation (the last two moving samples
+        extrapolated to 0, not later than the first stopped sample); if the recorded speed
+        never gets to 0 (sensor noise), the first time it is ≤ ``STANDSTILL_M_S``."""
         def f() -> float:
             v = self.col("speed_m_s")
             i0 = int(np.searchsorted(self.t, self.t0_s))
             level = 0.0 if i0 < len(v) and float(np.min(v[i0:])) <= 0.0 else STANDSTILL_M_S
             ts = crossing_time(self.t, v, level, self.t0_s, rising=False)
+            j = int(np.searchsorted(self.t, ts))
+            if level == 0.0 and i0 + 2 <= j < len(v) and v[j - 2] > v[j - 1] > 0.0:
+                # the speed has a kink at the stop: extrapolate the last two moving samples to 0
+                t = self.t
+                ts = min(float(t[j]), float(t[j - 1] + v[j - 1] * (t[j - 1] - t[j - 2]) / (v[j - 2] - v[j - 1])))
             if np.isnan(ts):
                 raise MetricUnavailable("the train does not reach standstill before the end of the record")
             return ts

@@ -74,7 +74,8 @@ def test_constant_deceleration_gives_v0_squared_over_2a() -> None:
     stop = Stop(v0=15.0, ta=0.0, tr=DT, a_f=1.25)
     v = values(rec_of(stop), "stopping_distance_m", "mean_deceleration_m_s2", "stopping_time_s", "initial_speed_m_s")
     s_exact = 15.0**2 / (2 * 1.25) + 15.0 * DT / 2 - 1.25 * DT**2 / 24
-    assert v["stopping_distance_m"] == pytest.approx(s_exact, abs=1e-6)
+    # distance is interpolated linearly within the last 10 ms: error ≤ a·dt²/8 = 1.6e-5 m
+    assert v["stopping_distance_m"] == pytest.approx(s_exact, abs=2e-5)
     assert v["mean_deceleration_m_s2"] == pytest.approx(15.0**2 / (2 * s_exact), rel=1e-6)
     assert v["mean_deceleration_m_s2"] == pytest.approx(1.25, rel=1e-3)
     # standstill = where the speed reaches 0: exact for a linear speed fall

@@ -5,8 +5,6 @@ from __future__ import annotations
 import base64
 import io
 import json
-import subprocess
-import sys
 from pathlib import Path
 
 import matplotlib.image as mpimg
@@ -22,10 +20,10 @@ SCENARIO = SCENARIO_DIR / "axle_load_80kmh.yaml"
 
 @pytest.fixture(scope="module")
 def sim_session(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    from hilbench.sim.session import run_scenario  # what `hilbench sim SCENARIO --out DIR` runs
+
     out = tmp_path_factory.mktemp("sim") / "session"
-    r = subprocess.run([sys.executable, "-m", "hilbench", "sim", str(SCENARIO), "--out", str(out)],
-                       capture_output=True, text=True, timeout=600, check=False)
-    assert r.returncode == 0, r.stderr[-3000:]
+    run_scenario(SCENARIO, out)
     return out
 
 
