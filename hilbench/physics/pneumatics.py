@@ -10,12 +10,10 @@ behind three orifices) are advanced with a linearly-implicit Euler step on the 2
 pressure system (V1, V2) of each unit; the large reservoir is explicit apart from its
 charging choke.  ``substeps`` sub-steps per ``ep_step`` call.
 
-Layout of the state ``x`` (``ep_initial_state``)::
-
-    [ACC_* accumulators, X_TIME_S][unit 0 .. n-1: UX_N each][reservoir 0 .. g-1: RX_N each]
-
-unit i starts at ``X_UNIT0 + i*UX_N``; reservoir k at ``ep_reservoir_base(n_units) + k*RX_N``.
-Unit i is fed by reservoir ``i // units_per_reservoir``.
+The index constants of ``x`` and ``p`` (re-exported here) are in
+:mod:`hilbench.physics.pneumatics_layout`, the sub-step kernels in
+:mod:`hilbench.physics.pneumatics_substep`.  Unit i is fed by reservoir
+``i // units_per_reservoir``.
 """
 
 from __future__ import annotations
@@ -26,97 +24,23 @@ import math
 import numpy as np
 from numba import njit
 
-from hilbench.physics.orifice import iso6358_flow, orifice_consts
-from hilbench.physics.pneumatic_params import GAMMA_AIR, R_AIR_J_KG_K, EpBrakeParams, OrificeParams
+from hilbench.physics import pneumatics_layout as _layout
+from hilbench.physics.orifice import orifice_consts
+from hilbench.physics.pneumatic_params import EpBrakeParams, OrificeParams
+from hilbench.physics.pneumatics_layout import *  # noqa: F403  (index constants are part of this API)
+from hilbench.physics.pneumatics_substep import ramp_alpha, reservoir_substep, unit_substep, valve_update
 from hilbench.units import P_ATM_PA
 
 logger = logging.getLogger(__name__)
 
+_BIG_PA = 1.0e30  # piston thresholds of a rigid (bench) cylinder: never reached
+
 __all__ = [
-    "pack_ep", "ep_initial_state", "ep_step", "ep_reservoir_base", "ep_state_size",
-    "ep_v1_pressure_pa", "ep_bc_pressure_pa", "ep_bc_pressures_pa", "ep_pressures_kpa_g",
+    "pack_ep", "ep_initial_state", "ep_step",
+    "ep_v1_pressure_pa", "ep_bc_pressure_pa", "ep_bc_pressures_pa", "ep_v1_pressures_pa", "ep_pressures_kpa_g",
     "ep_reservoir_pressure_pa", "ep_mass_inventory_kg", "ep_energy_inventory_j",
+    *_layout.__all__,
 ]
-
-GAMMA = GAMMA_AIR
-R_GAS = R_AIR_J_KG_K
-CV = R_GAS / (GAMMA - 1.0)
-CP = GAMMA * CV
-
-# --- state: accumulators (whole model, since ep_initial_state) -----------------------
-ACC_M_SUPPLY = 0     # kg entered from the main-reservoir pipe / fixed supply
-ACC_M_ATM = 1        # kg net exhausted to atmosphere
-ACC_H_SUPPLY = 2     # J enthalpy entered with ACC_M_SUPPLY
-ACC_H_ATM = 3        # J enthalpy left with ACC_M_ATM
-ACC_Q_WALL = 4       # J heat from the walls into the gas
-ACC_W_PISTON = 5     # J work done by the gas on the pistons (∫p dV)
-X_TIME_S = 6         # s simulated time
-X_UNIT0 = 8
-
-# --- state: per unit (offsets from X_UNIT0 + i*UX_N) ---------------------------------
-U_M1 = 0             # kg, output chamber V1
-U_E1 = 1             # J internal energy of V1
-U_P1 = 2             # Pa abs (sensor pressure)
-U_T1 = 3             # K
-U_M2 = 4             # kg, brake cylinder(s) V2
-U_E2 = 5             # J
-U_P2 = 6             # Pa abs (brake-cylinder pressure)
-U_T2 = 7             # K
-U_V2 = 8             # m³, total cylinder volume (varies in vehicle mode)
-U_XP = 9             # m, piston stroke (vehicle mode; 0 on the bench)
-U_IN_OPEN = 10       # inlet valve opening fraction 0..1
-U_IN_TARGET = 11     # inlet valve latched command (after the dead time)
-U_IN_PENDING = 12    # last inlet command seen
-U_IN_TIMER = 13      # s since the pending inlet command differs from the target
-U_EX_OPEN = 14
-U_EX_TARGET = 15
-U_EX_PENDING = 16
-U_EX_TIMER = 17
-U_MDOT_IN = 18       # kg/s, last sub-step: supply → V1
-U_MDOT_TUBE = 19     # kg/s, V1 → V2
-U_MDOT_EX = 20       # kg/s, V1 → atmosphere
-UX_N = 24
-
-# --- state: per reservoir -----------------------------------------------------------
-R_M = 0
-R_E = 1
-R_P = 2
-R_T = 3
-RX_N = 4
-
-# --- parameters p (pack_ep) ---------------------------------------------------------
-P_N_UNITS = 0
-P_UNITS_PER_RES = 1
-P_N_RES = 2
-P_SUBSTEPS = 3
-P_T_AMB = 4
-P_SUPPLY_FIXED = 5   # 1.0: reservoir held at P_SUPPLY_P0
-P_SUPPLY_P0 = 6
-P_PIPE_P = 7
-P_VR = 8             # m³, reservoir share of one modelled group
-P_HA_R = 9           # W/K, reservoir h·A_w (same share)
-P_V1 = 10
-P_HA_1 = 11
-P_HA_2 = 12          # W/K, all cylinders of a unit
-P_VEHICLE = 13       # 1.0: piston cylinders
-P_V2_DEAD = 14       # m³, rigid volume (bench) / dead volume (vehicle), all cylinders
-P_KAPPA = 15         # m³/Pa, dV/dp on the stroke, all cylinders
-P_P_THR = 16         # Pa abs, piston starts moving
-P_P_CONTACT = 17     # Pa abs, slack taken up
-P_V2_MAX = 18        # m³
-P_AREA_TOTAL = 19    # m², piston area of all cylinders
-P_BETA_LAM = 20
-P_IN_DEAD = 21
-P_IN_TAU = 22
-P_EX_DEAD = 23
-P_EX_TAU = 24
-P_H_MAX = 25         # s, longest sub-step that resolves the fastest chamber (see _max_substep_s)
-P_ORI_IN = 28        # 4 orifice constants each: k, b, 1/(1-b), laminar slope
-P_ORI_TUBE = 32
-P_ORI_EX = 36
-P_ORI_CHOKE = 40     # k already scaled by the reservoir share
-P_N = 44
-_BIG_PA = 1.0e30
 
 
 def _pack_orifice(p: np.ndarray, base: int, o: OrificeParams, beta: float, scale: float) -> None:
@@ -201,17 +125,6 @@ def _max_substep_s(p: np.ndarray) -> float:
 
 
 @njit(cache=True)
-def ep_reservoir_base(n_units: int) -> int:
-    """Index of reservoir 0 in ``x``."""
-    return X_UNIT0 + n_units * UX_N
-
-
-@njit(cache=True)
-def ep_state_size(p: np.ndarray, n_units: int) -> int:
-    return X_UNIT0 + n_units * UX_N + int(p[P_N_RES]) * RX_N
-
-
-@njit(cache=True)
 def ep_initial_state(p: np.ndarray, n_units: int) -> np.ndarray:
     """All units vented (atmosphere, ambient temperature), valves closed, reservoirs full."""
     x = np.zeros(ep_state_size(p, n_units))
@@ -242,163 +155,6 @@ def ep_initial_state(p: np.ndarray, n_units: int) -> np.ndarray:
 
 
 @njit(cache=True)
-def _valve(x: np.ndarray, v: int, cmd: float, h: float, dead_s: float, alpha: float) -> float:
-    """Dead time + first-order area ramp; a command reverted within the dead time is lost
-    (a pulse shorter than the pull-in time does not move the armature).
-
-    Opening after a command edge at t0: s = 1 − exp(−(t − t0 − dead)/τ_v) on the sub-step
-    grid.  Slots at ``v``: OPEN, TARGET, PENDING, TIMER.  Returns the opening fraction.
-    """
-    c = 1.0 if cmd >= 0.5 else 0.0
-    if c != x[v + 2]:
-        x[v + 2] = c
-        x[v + 3] = 0.0
-    if x[v + 2] != x[v + 1]:
-        if x[v + 3] >= dead_s - 1e-12:  # the dead time ends at the start of this sub-step
-            x[v + 1] = x[v + 2]
-        x[v + 3] += h
-    target = x[v + 1]
-    s = x[v] + (target - x[v]) * alpha
-    if abs(target - s) < 1e-6:
-        s = target
-    x[v] = s
-    return s
-
-
-@njit(cache=True)
-def _heat(m: float, e: float, kq: float, t_w: float) -> float:
-    """Implicit wall heat exchange over a sub-step: new internal energy (kq = h·hA/c_v)."""
-    a = kq / m
-    t = (e / (m * CV) + a * t_w) / (1.0 + a)
-    return m * CV * t
-
-
-@njit(cache=True)
-def _cylinder_pressure(e_star: float, v_old: float, p: np.ndarray) -> tuple[float, float]:
-    """(p, V) of the cylinders after a sub-step, work −p·ΔV taken implicitly.
-
-    Solves p·(γ·V(p) − (γ−1)·V_old) = (γ−1)·E*, V(p) = quasi-static piston (§2.4).
-    """
-    gm1 = GAMMA - 1.0
-    rhs = gm1 * e_star
-    v_d = p[P_V2_DEAD]
-    if p[P_VEHICLE] == 0.0:
-        return rhs / (GAMMA * v_d - gm1 * v_old), v_d
-    p_thr = p[P_P_THR]
-    p_c = p[P_P_CONTACT]
-    v_max = p[P_V2_MAX]
-    if rhs <= p_thr * (GAMMA * v_d - gm1 * v_old):
-        return rhs / (GAMMA * v_d - gm1 * v_old), v_d
-    if rhs >= p_c * (GAMMA * v_max - gm1 * v_old):
-        return rhs / (GAMMA * v_max - gm1 * v_old), v_max
-    kap = p[P_KAPPA]
-    qa = GAMMA * kap
-    qb = GAMMA * (v_d - kap * p_thr) - gm1 * v_old
-    pr = 2.0 * rhs / (qb + math.sqrt(qb * qb + 4.0 * qa * rhs))
-    return pr, v_d + kap * (pr - p_thr)
-
-
-@njit(cache=True)
-def _unit_substep(x: np.ndarray, p: np.ndarray, u: int, p_r: float, t_r: float,
-                  s_in: float, s_ex: float, h: float, c1: float, kq1: float, kq2: float) -> tuple[float, float]:
-    """Advance one unit by h; returns (mass, energy) taken from its reservoir."""
-    t_w = p[P_T_AMB]
-    beta = p[P_BETA_LAM]
-    p1 = x[u + U_P1]
-    t1 = x[u + U_T1]
-    p2 = x[u + U_P2]
-    t2 = x[u + U_T2]
-    mi, _, di1 = iso6358_flow(p_r, t_r, p1, t1, p[P_ORI_IN] * s_in, p[P_ORI_IN + 1],
-                              p[P_ORI_IN + 2], beta, p[P_ORI_IN + 3])
-    mt, dt1, dt2 = iso6358_flow(p1, t1, p2, t2, p[P_ORI_TUBE], p[P_ORI_TUBE + 1],
-                                p[P_ORI_TUBE + 2], beta, p[P_ORI_TUBE + 3])
-    me, de1, _ = iso6358_flow(p1, t1, P_ATM_PA, t_w, p[P_ORI_EX] * s_ex, p[P_ORI_EX + 1],
-                              p[P_ORI_EX + 2], beta, p[P_ORI_EX + 3])
-    ti = t_r if p_r >= p1 else t1
-    tt = t1 if p1 >= p2 else t2
-    te = t1 if p1 >= P_ATM_PA else t_w
-    v2 = x[u + U_V2]
-    dvdp = p[P_KAPPA] if p[P_P_THR] < p2 < p[P_P_CONTACT] else 0.0
-    c2 = GAMMA * R_GAS * h / (v2 + GAMMA * p2 * dvdp)
-    # linearly-implicit Euler: flows at the end-of-step pressures p + δ (T frozen)
-    a11 = 1.0 - c1 * (ti * di1 - tt * dt1 - te * de1)
-    a12 = c1 * tt * dt2
-    a21 = -c2 * tt * dt1
-    a22 = 1.0 - c2 * tt * dt2
-    r1 = c1 * (ti * mi - tt * mt - te * me)
-    r2 = c2 * tt * mt
-    det = a11 * a22 - a12 * a21
-    d1 = (r1 * a22 - a12 * r2) / det
-    d2 = (a11 * r2 - a21 * r1) / det
-    mi += di1 * d1
-    mt += dt1 * d1 + dt2 * d2
-    me += de1 * d1
-    x[u + U_MDOT_IN] = mi
-    x[u + U_MDOT_TUBE] = mt
-    x[u + U_MDOT_EX] = me
-    # conservative update
-    m1 = x[u + U_M1] + h * (mi - mt - me)
-    e1 = x[u + U_E1] + h * CP * (ti * mi - tt * mt - te * me)
-    m2 = x[u + U_M2] + h * mt
-    e2 = x[u + U_E2] + h * CP * tt * mt
-    x[ACC_M_ATM] += h * me
-    x[ACC_H_ATM] += h * CP * te * me
-    e1q = _heat(m1, e1, kq1, t_w)
-    e2q = _heat(m2, e2, kq2, t_w)
-    x[ACC_Q_WALL] += (e1q - e1) + (e2q - e2)
-    p2n, v2n = _cylinder_pressure(e2q, v2, p)
-    work = p2n * (v2n - v2)
-    e2n = e2q - work
-    x[ACC_W_PISTON] += work
-    x[u + U_M1] = m1
-    x[u + U_E1] = e1q
-    x[u + U_P1] = (GAMMA - 1.0) * e1q / p[P_V1]
-    x[u + U_T1] = e1q / (m1 * CV)
-    x[u + U_M2] = m2
-    x[u + U_E2] = e2n
-    x[u + U_P2] = p2n
-    x[u + U_T2] = e2n / (m2 * CV)
-    x[u + U_V2] = v2n
-    x[u + U_XP] = (v2n - p[P_V2_DEAD]) / p[P_AREA_TOTAL]
-    return -h * mi, -h * CP * ti * mi
-
-
-
-@njit(cache=True)
-def _reservoir_substep(x: np.ndarray, p: np.ndarray, r: int, dm: float, de: float,
-                       h: float, kq: float) -> None:
-    """Reservoir: units' draw (dm, de) + check-valve charging choke, or held fixed."""
-    if p[P_SUPPLY_FIXED] != 0.0:
-        x[ACC_M_SUPPLY] -= dm
-        x[ACC_H_SUPPLY] -= de
-        return
-    t_w = p[P_T_AMB]
-    pr = x[r + R_P]
-    mc, _, dcr = iso6358_flow(p[P_PIPE_P], t_w, pr, x[r + R_T], p[P_ORI_CHOKE], p[P_ORI_CHOKE + 1],
-                              p[P_ORI_CHOKE + 2], p[P_BETA_LAM], p[P_ORI_CHOKE + 3])
-    if mc < 0.0:  # check valve
-        mc = 0.0
-        dcr = 0.0
-    vr = p[P_VR]
-    mc = mc / (1.0 - GAMMA * R_GAS * h / vr * t_w * dcr)
-    m = x[r + R_M] + dm + h * mc
-    e = x[r + R_E] + de + h * CP * t_w * mc
-    x[ACC_M_SUPPLY] += h * mc
-    x[ACC_H_SUPPLY] += h * CP * t_w * mc
-    eq = _heat(m, e, kq, t_w)
-    x[ACC_Q_WALL] += eq - e
-    x[r + R_M] = m
-    x[r + R_E] = eq
-    x[r + R_P] = (GAMMA - 1.0) * eq / vr
-    x[r + R_T] = eq / (m * CV)
-
-
-@njit(cache=True)
-def _ramp_alpha(h: float, tau: float) -> float:
-    return 1.0 if tau <= 0.0 else 1.0 - math.exp(-h / tau)
-
-
-@njit(cache=True)
 def ep_step(x: np.ndarray, p: np.ndarray, n_units: int, inlet_cmd: np.ndarray,
             exhaust_cmd: np.ndarray, dt_s: float) -> None:
     """Advance all units by dt_s (valve commands 0.0/1.0) in ``substeps`` sub-steps, or
@@ -414,8 +170,8 @@ def ep_step(x: np.ndarray, p: np.ndarray, n_units: int, inlet_cmd: np.ndarray,
     kq1 = h * p[P_HA_1] / CV
     kq2 = h * p[P_HA_2] / CV
     kqr = h * p[P_HA_R] / CV
-    a_in = _ramp_alpha(h, p[P_IN_TAU])
-    a_ex = _ramp_alpha(h, p[P_EX_TAU])
+    a_in = ramp_alpha(h, p[P_IN_TAU])
+    a_ex = ramp_alpha(h, p[P_EX_TAU])
     dead_in = p[P_IN_DEAD]
     dead_ex = p[P_EX_DEAD]
     for _ in range(nsub):
@@ -427,12 +183,12 @@ def ep_step(x: np.ndarray, p: np.ndarray, n_units: int, inlet_cmd: np.ndarray,
             de = 0.0
             for i in range(g * upr, min((g + 1) * upr, n_units)):
                 u = X_UNIT0 + i * UX_N
-                s_in = _valve(x, u + U_IN_OPEN, inlet_cmd[i], h, dead_in, a_in)
-                s_ex = _valve(x, u + U_EX_OPEN, exhaust_cmd[i], h, dead_ex, a_ex)
-                dmi, dei = _unit_substep(x, p, u, p_r, t_r, s_in, s_ex, h, c1, kq1, kq2)
+                s_in = valve_update(x, u + U_IN_OPEN, inlet_cmd[i], h, dead_in, a_in)
+                s_ex = valve_update(x, u + U_EX_OPEN, exhaust_cmd[i], h, dead_ex, a_ex)
+                dmi, dei = unit_substep(x, p, u, p_r, t_r, s_in, s_ex, h, c1, kq1, kq2)
                 dm += dmi
                 de += dei
-            _reservoir_substep(x, p, r, dm, de, h, kqr)
+            reservoir_substep(x, p, r, dm, de, h, kqr)
     x[X_TIME_S] += dt_s
 
 
@@ -455,6 +211,13 @@ def ep_bc_pressures_pa(x: np.ndarray, n_units: int, out: np.ndarray) -> None:
     """Fill ``out[i]`` with the brake-cylinder pressure of every unit [Pa abs]."""
     for i in range(n_units):
         out[i] = x[X_UNIT0 + i * UX_N + U_P2]
+
+
+@njit(cache=True)
+def ep_v1_pressures_pa(x: np.ndarray, n_units: int, out: np.ndarray) -> None:
+    """Fill ``out[i]`` with the output-chamber (sensor) pressure of every unit [Pa abs]."""
+    for i in range(n_units):
+        out[i] = x[X_UNIT0 + i * UX_N + U_P1]
 
 
 @njit(cache=True)
