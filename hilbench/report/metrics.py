@@ -37,7 +37,7 @@ import numpy as np
 
 from hilbench.report import timing
 from hilbench.report.recording import NA, Metric, MetricResult, MetricUnavailable, Recording
-from hilbench.report.signal_ops import Array, Settled, crossing_time, moving_average, settled_segment, true_runs, window_slope
+from hilbench.report.signal_ops import Array, Settled, crossing_time, settled_segment, true_runs, window_slope
 
 __all__ = [
     "Metric", "METRICS", "MetricValue", "evaluate", "ResponseTimes",
