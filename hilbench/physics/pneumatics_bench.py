@@ -7,7 +7,8 @@ Two load cases, both in one njit loop (no Python in the timed part):
   case; the closed loop near its target looks like this);
 * ``hold``: all valves closed (only the tube orifice and the walls are computed).
 
-JIT compilation is done and timed separately (``warmup_s``).
+JIT compilation is done and timed separately (``warmup_s``).  ``us_per_step_*`` is the
+process CPU time (robust on a shared machine); ``wall_us_per_step_*`` the elapsed time.
 """
 
 from __future__ import annotations
@@ -60,14 +61,17 @@ def bench_pneumatics(n_steps: int = 200_000, params: EpBrakeParams | None = None
         x = pn.ep_initial_state(p, N_UNITS)
         if not pwm:  # hold from a charged state
             _loop(x, p, 3000, dt, True)
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         _loop(x, p, n_steps, dt, pwm)
-        out[f"us_per_step_{case}"] = (time.perf_counter() - t0) / n_steps * 1e6
+        c1, t1 = time.process_time(), time.perf_counter()
+        out[f"us_per_step_{case}"] = (c1 - c0) / n_steps * 1e6
+        out[f"wall_us_per_step_{case}"] = (t1 - t0) / n_steps * 1e6
     out["us_per_step"] = out["us_per_step_pwm"]
     if verbose:
         print(f"{BENCH_NAME}: {out['us_per_step_pwm']:.2f} (PWM on all units), "
-              f"{out['us_per_step_hold']:.2f} (all valves closed); {prm.substeps} sub-steps, "
-              f"JIT warm-up {warmup_s:.2f} s")
+              f"{out['us_per_step_hold']:.2f} (all valves closed) CPU; wall "
+              f"{out['wall_us_per_step_pwm']:.2f} / {out['wall_us_per_step_hold']:.2f}; "
+              f"{prm.substeps} sub-steps, JIT warm-up {warmup_s:.2f} s")
     return out
 
 
