@@ -37,6 +37,7 @@ __all__ = [
 BRAKE_KINDS: dict[str, str] = {
     "constant_deceleration": "hilbench.sim.scenario:ConstantDeceleration",
     "pressure_profile": "hilbench.sim.scenario:PressureProfile",
+    "driver_demand": "hilbench.sim.driver_demand:DriverDemand",
 }
 """Registered ``brake.kind`` values → ``"module:Class"`` of their frozen spec dataclass."""
 

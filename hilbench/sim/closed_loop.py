@@ -1,0 +1,281 @@
+"""Closed-loop virtual prototype: train + six EP brakes + six BCUs + train-level blending.
+
+Everything runs inside one njit loop per chunk of simulated time (no Python per step):
+
+* every controller cycle (10 ms): the BCUs read what a real BCU reads — the train command
+  (driver profile), their car's air-spring pressure, the two axle speeds of their bogie, the
+  train reference speed (the highest axle surface speed: the BCUs share their axle speeds
+  over their intercommunication), the V1 sensor pressure, and the electric brake force the
+  TCUs report (achieved, available); :func:`~hilbench.control.cycle.control_cycle` runs
+  demand → blending → valve control and returns valve commands and the electric demand;
+* every mechanics step (1 ms): ``ep_step`` (pneumatic sub-steps inside) with the latched
+  valve commands → brake-cylinder pressures → ``train_step`` with those pressures and the
+  electric demand (actuator lag, dead time and availability inside the train model).
+
+The same controller kernels run in the CAN emulators (:mod:`hilbench.emulation`).
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+from collections.abc import Callable
+
+import numpy as np
+from numba import njit
+
+from hilbench.control import layout as cl
+from hilbench.control.bcu import bcu_init
+from hilbench.control.cycle import control_cycle
+from hilbench.errors import ConfigError
+from hilbench.physics import train as tr
+from hilbench.physics.pneumatics import ep_bc_pressures_pa, ep_initial_state, ep_step, ep_v1_pressures_pa
+from hilbench.physics.train import train_initial_state, train_step
+from hilbench.sim.columns import train_columns
+from hilbench.sim.driver_demand import MODE_CODES, DriverDemand
+from hilbench.sim.recording import (
+    EV_INITIATED, EV_STOPPED, EV_T_INIT, EV_T_STOP, EV_V0, EV_X_INIT, EV_X_STOP, N_EV, SimRecording,
+)
+from hilbench.sim.scenario import Scenario
+from hilbench.system import SystemParams, load_system, pack_system
+from hilbench.units import P_ATM_PA, kmh_to_m_s
+
+__all__ = ["ClosedLoopRun", "closed_loop_columns"]
+
+log = logging.getLogger(__name__)
+
+NB = tr.N_BOGIES
+NC = tr.N_CARS
+CHUNK_S = 5.0
+
+# --- per-row record of the brake side (besides the train's y) -----------------------------
+R_V1 = 0            # V1 sensor pressure per bogie, Pa abs (6)
+R_BC = R_V1 + NB    # brake-cylinder pressure per bogie, Pa abs (6)
+R_TARGET = R_BC + NB
+R_INLET = R_TARGET + NB
+R_EXHAUST = R_INLET + NB
+R_WSP = R_EXHAUST + NB
+R_FDEM = R_WSP + NB       # bogie force demand, N
+R_FAIR = R_FDEM + NB      # air force allocated by blending, N
+R_EDEM = R_FAIR + NB      # electric demand per car, N (3)
+R_DRIVER = R_EDEM + NC    # driver's demand m/s² (service demand, emergency decel, 0 release)
+R_MODE = R_DRIVER + 1
+R_RES = R_MODE + 1        # supply reservoir pressure per car, Pa abs (3)
+N_R = R_RES + NC
+
+
+@njit(cache=True)
+def _driver(t_rel, prof_t, prof_mode, prof_dem):  # type: ignore[no-untyped-def]
+    """(mode, demand m/s²) of the driver's profile at t_rel (release before initiation)."""
+    if t_rel < 0.0:
+        return 0.0, 0.0
+    i = np.searchsorted(prof_t, t_rel, side="right") - 1
+    if i < 0:
+        return 0.0, 0.0
+    return prof_mode[i], prof_dem[i]
+
+
+@njit(cache=True)
+def _bcu_inputs(x, y, xe, u, mode, demand, blended, v1):  # type: ignore[no-untyped-def]
+    ep_v1_pressures_pa(xe, NB, v1)
+    vref = 0.0
+    for a in range(tr.N_AXLES):
+        vref = max(vref, y[tr.Y_AXLE_SPEED0 + a])
+    for b in range(NB):
+        u[b, cl.U_MODE] = mode
+        u[b, cl.U_DEMAND_M_S2] = demand
+        u[b, cl.U_BLENDED] = blended
+        u[b, cl.U_INPUTS_VALID] = 1.0
+        u[b, cl.U_AIR_SPRING_PA] = y[tr.Y_AIR_SPRING_P0 + b // 2]
+        u[b, cl.U_REF_SPEED_M_S] = vref
+        u[b, cl.U_AXLE_SPEED0_M_S] = y[tr.Y_AXLE_SPEED0 + 2 * b]
+        u[b, cl.U_AXLE_SPEED1_M_S] = y[tr.Y_AXLE_SPEED0 + 2 * b + 1]
+        u[b, cl.U_V1_PRESSURE_PA] = v1[b]
+    return vref
+
+
+@njit(cache=True)
+def _run_rows(x, p, y, xe, pe, s, pc, u, yc, inlet, exhaust, bc, v1, air_force, edem,  # type: ignore[no-untyped-def]
+              t_init, prof_t, prof_mode, prof_dem, blended, dt, n_sub, cycle_s, row, row_end,
+              out_y, out_r, ev):
+    """Simulate rows [row, row_end) of one controller cycle (``n_sub`` steps) each."""
+    avail = np.empty(NC)
+    ach = np.empty(NC)
+    mode, dem = 0.0, 0.0
+    while row < row_end:
+        # --- controller cycle at the start of the row
+        t_rel = x[tr.X_TIME] - t_init
+        mode, dem = _driver(t_rel, prof_t, prof_mode, prof_dem)
+        if t_rel >= -0.5 * dt and ev[EV_INITIATED] == 0.0:
+            ev[EV_INITIATED] = 1.0
+            ev[EV_T_INIT] = x[tr.X_TIME]
+            ev[EV_V0] = x[tr.X_QD0 + tr.D_XC]
+            ev[EV_X_INIT] = x[tr.X_Q0 + tr.D_XC]
+        vref = _bcu_inputs(x, y, xe, u, mode, dem, blended, v1)
+        for k in range(NC):
+            avail[k] = y[tr.Y_EBRAKE_AVAILABLE0 + k]
+            ach[k] = y[tr.Y_EBRAKE_ACHIEVED0 + k]
+        control_cycle(s, pc, u, yc, avail, ach, vref, air_force, edem, cycle_s)
+        for b in range(NB):
+            inlet[b] = yc[b, cl.Y_INLET]
+            exhaust[b] = yc[b, cl.Y_EXHAUST]
+        # --- mechanics + pneumatics for the cycle
+        stopped = False
+        for _ in range(n_sub):
+            ep_step(xe, pe, NB, inlet, exhaust, dt)
+            ep_bc_pressures_pa(xe, NB, bc)
+            train_step(x, p, bc, edem, dt, y)
+            if ev[EV_INITIATED] == 1.0 and y[tr.Y_STOPPED] == 1.0:
+                ev[EV_STOPPED] = 1.0
+                ev[EV_T_STOP] = y[tr.Y_TIME]
+                ev[EV_X_STOP] = y[tr.Y_DISTANCE]
+                stopped = True
+                break
+        # --- record
+        out_y[row, :] = y
+        r = out_r[row]
+        for b in range(NB):
+            r[R_V1 + b] = v1[b]
+            r[R_BC + b] = bc[b]
+            r[R_TARGET + b] = yc[b, cl.Y_TARGET_PA]
+            r[R_INLET + b] = inlet[b]
+            r[R_EXHAUST + b] = exhaust[b]
+            r[R_WSP + b] = yc[b, cl.Y_WSP_ACTIVE]
+            r[R_FDEM + b] = yc[b, cl.Y_FORCE_DEMAND_N]
+            r[R_FAIR + b] = air_force[b]
+        for k in range(NC):
+            r[R_EDEM + k] = edem[k]
+        r[R_DRIVER] = dem
+        r[R_MODE] = mode
+        row += 1
+        if stopped:
+            return row
+    return row
+
+
+def closed_loop_columns(y: np.ndarray, r: np.ndarray) -> tuple[tuple[str, ...], np.ndarray]:
+    """signals.csv columns of a closed-loop run (CONTRACTS.md §5)."""
+    kpa = 1e-3
+
+    def block(base: str, a: np.ndarray) -> list[tuple[str, np.ndarray]]:
+        return [(f"{base}_{i + 1}", a[:, i]) for i in range(a.shape[1])]
+
+    cols = train_columns(y)
+    cols[4:4] = block("bc_pressure_kpa", (r[:, R_BC : R_BC + NB] - P_ATM_PA) * kpa)
+    cols += block("output_chamber_pressure_kpa", (r[:, R_V1 : R_V1 + NB] - P_ATM_PA) * kpa)
+    cols += block("bc_target_kpa", (r[:, R_TARGET : R_TARGET + NB] - P_ATM_PA) * kpa)
+    cols += block("inlet_valve", r[:, R_INLET : R_INLET + NB])
+    cols += block("exhaust_valve", r[:, R_EXHAUST : R_EXHAUST + NB])
+    cols += block("ebrake_demand_kn", r[:, R_EDEM : R_EDEM + NC] * 1e-3)
+    cols += block("wsp_active", r[:, R_WSP : R_WSP + NB])
+    cols += block("force_demand_kn", r[:, R_FDEM : R_FDEM + NB] * 1e-3)
+    cols += block("air_force_kn", r[:, R_FAIR : R_FAIR + NB] * 1e-3)
+    cols += [("brake_demand_m_s2", r[:, R_DRIVER]), ("brake_mode", r[:, R_MODE])]
+    names = tuple(n for n, _ in cols)
+    data = np.column_stack([c for _, c in cols]) if y.shape[0] else np.zeros((0, len(cols)))
+    return names, data
+
+
+def _profile(spec: DriverDemand, a_step: Callable[[int], float]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    t = np.array([s.time_s for s in spec.steps], dtype=np.float64)
+    mode = np.array([float(MODE_CODES[s.mode]) for s in spec.steps])
+    dem = np.array([
+        (s.demand_m_s2 if s.demand_m_s2 is not None else a_step(int(s.service_step or 0))) if s.mode == "service"
+        else 0.0
+        for s in spec.steps
+    ])
+    return t, mode, dem
+
+
+class ClosedLoopRun:
+    """Runner of ``brake: {kind: driver_demand}`` scenarios (see module docstring)."""
+
+    mode = "closed_loop"
+
+    def __init__(self, scenario: Scenario, system: SystemParams | None = None) -> None:
+        """:raises ConfigError: bad config sections, or a mode the formation cannot do."""
+        from hilbench.control.pack import service_step_decel
+
+        self.scenario = sc = scenario
+        spec = sc.brake
+        if not isinstance(spec, DriverDemand):
+            raise TypeError(f"ClosedLoopRun cannot run brake kind {type(spec).__name__}")
+        self.system = system if system is not None else load_system(sc.config_path)
+        train = self.system.train
+        if spec.uses_electric_brake and not any(train.car(k).motored for k in range(NC)):
+            raise ConfigError(
+                f"scenario {sc.name!r}: brake.blending: 'ep_compound' needs a motor car with an electric brake, "
+                f"but formation {'-'.join(train.formation)} has none (use blending: pure_air)")
+        self.spec = spec
+        cycle_s = self.system.control.cycle_s
+        n = cycle_s / sc.step_s
+        if abs(n - round(n)) > 1e-6 or abs(sc.output_period_s - cycle_s) > 1e-9:
+            raise ConfigError(
+                f"scenario {sc.name!r}: output_period_s: a closed-loop run samples once per controller cycle "
+                f"({cycle_s:g} s, a whole multiple of step_s), got {sc.output_period_s:g}")
+        self.n_sub = int(round(n))
+        self.cycle_s = cycle_s
+        packed = pack_system(self.system, sc.load_case, sc.track, sc.step_s)
+        self.p, self.pe, self.pc = packed.p_train, packed.p_ep, packed.p_control
+        self.x = train_initial_state(self.p, kmh_to_m_s(sc.initial_speed_kmh))
+        self.xe = ep_initial_state(self.pe, NB)
+        self.s = np.stack([bcu_init(self.pc, b) for b in range(NB)])
+        self.u = np.zeros((NB, cl.N_U))
+        self.yc = np.zeros((NB, cl.N_Y))
+        self.y = np.zeros(tr.N_Y)
+        self.inlet, self.exhaust = np.zeros(NB), np.zeros(NB)
+        self.bc, self.v1 = np.zeros(NB), np.zeros(NB)
+        ep_bc_pressures_pa(self.xe, NB, self.bc)
+        ep_v1_pressures_pa(self.xe, NB, self.v1)
+        self.air_force, self.edem = np.zeros(NB), np.zeros(NC)
+        self.prof_t, self.prof_mode, self.prof_dem = _profile(
+            spec, lambda step: service_step_decel(step, self.system.control))
+        self.blended = 1.0 if spec.blending == "ep_compound" else 0.0
+        self.events = np.zeros(N_EV)
+        n_max = int(math.ceil(sc.time_limit_s / cycle_s - 1e-9)) + 1
+        self.out_y = np.zeros((n_max, tr.N_Y))
+        self.out_r = np.zeros((n_max, N_R))
+        self.rows = 0
+
+    def _first_row(self) -> None:
+        # Row 0 is the state at t = 0: a zero-length train step fills y (speeds, loads).
+        xc = self.x.copy()
+        train_step(xc, self.p, self.bc, self.edem, 1e-9, self.y)
+        self.y[tr.Y_TIME] = 0.0
+        self.out_y[0] = self.y
+        self.out_r[0, R_V1 : R_V1 + NB] = self.v1
+        self.out_r[0, R_BC : R_BC + NB] = self.bc
+        self.out_r[0, R_TARGET : R_TARGET + NB] = P_ATM_PA
+        self.rows = 1
+
+    def run(self, stop: Callable[[], bool] = lambda: False) -> None:
+        """Run until standstill, the time limit, or ``stop()`` (checked every chunk)."""
+        sc = self.scenario
+        if self.rows == 0:
+            self._first_row()
+        chunk = max(1, int(round(CHUNK_S / self.cycle_s)))
+        n_max = self.out_y.shape[0]
+        while self.rows < n_max and not self.events[EV_STOPPED]:
+            if stop():
+                log.warning("%s: stopped on request at t = %.2f s", sc.name, self.x[tr.X_TIME])
+                break
+            end = min(self.rows + chunk, n_max)
+            self.rows = int(_run_rows(
+                self.x, self.p, self.y, self.xe, self.pe, self.s, self.pc, self.u, self.yc, self.inlet,
+                self.exhaust, self.bc, self.v1, self.air_force, self.edem, sc.brake_initiation_time_s,
+                self.prof_t, self.prof_mode, self.prof_dem, self.blended, sc.step_s, self.n_sub, self.cycle_s,
+                self.rows, end, self.out_y, self.out_r, self.events))
+
+    def recording(self) -> SimRecording:
+        names, data = closed_loop_columns(self.out_y[: self.rows], self.out_r[: self.rows])
+        rec = SimRecording(names=names, data=data, n_rows=self.rows, events=self.events.copy())
+        rec.meta.update(mode=self.mode, load_case=self.scenario.load_case, blending=self.spec.blending,
+                        brake_mode=_main_mode(self.spec))
+        return rec
+
+
+def _main_mode(spec: DriverDemand) -> str:
+    modes = [s.mode for s in spec.steps if s.mode != "release"]
+    if "emergency" in modes:
+        return "emergency"
+    return "service" if modes else "release"
