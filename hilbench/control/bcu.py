@@ -52,6 +52,7 @@ from hilbench.control.layout import (
     S_MASS,
     S_MODE_EFF,
     S_STALE_T,
+    S_VALVE_ADAPT,
     S_VREF,
     S_VT_K,
     S_WSP_STATE,
@@ -316,8 +317,10 @@ def bcu_control(s: np.ndarray, p: np.ndarray, u: np.ndarray, y: np.ndarray, dt_s
             inlet, exhaust = valve_step(s, p, target, meas, release)
             need_more = not release and target - meas > p[P_ERROR_BAND_PA]
             inlet, exhaust, overriding = wsp_valves(s, p, inlet, exhaust, need_more)
-            if overriding and int(s[S_WSP_STATE]) != WSP_HOLD:
-                valve_reset(s, p)
+            if overriding:  # WSP has the valves: nothing to learn from this pulse
+                s[S_VALVE_ADAPT] = 0.0
+                if int(s[S_WSP_STATE]) != WSP_HOLD:
+                    valve_reset(s, p)
     wsp = int(s[S_WSP_STATE])
     if wsp == WSP_TIMEOUT:
         faults |= FAULT_WSP_TIMEOUT

@@ -173,8 +173,10 @@ def wsp_valves(s: np.ndarray, p: np.ndarray, inlet: bool, exhaust: bool,
                need_more: bool) -> tuple[bool, bool, bool]:
     """Overlay WSP on the normal valve commands → (inlet, exhaust, overriding).
 
-    ``need_more`` = the normal controller is still short of its target (REAPPLY pulses
-    only then; once it is not, REAPPLY ends and the bogie is back to IDLE).
+    ``need_more`` = the normal controller is still short of its target by more than ε.
+    REAPPLY pulses the inlet at the start of each re-apply period and ends (back to IDLE)
+    at a period start where ``need_more`` is false, i.e. on a V1 reading taken after the
+    off-part of the period (V1 overshoots the cylinder during a pulse).
     """
     st = int(s[S_WSP_STATE])
     if st == WSP_HOLD:
@@ -182,10 +184,10 @@ def wsp_valves(s: np.ndarray, p: np.ndarray, inlet: bool, exhaust: bool,
     if st == WSP_DUMP:
         return False, True, True
     if st == WSP_REAPPLY:
-        if not need_more:
+        k = int(s[S_WSP_PULSE_K])
+        if k == 0 and not need_more:  # judged at a period start: V1 has settled after the last pulse
             s[S_WSP_STATE] = WSP_IDLE
             return inlet, exhaust, False
-        k = int(s[S_WSP_PULSE_K])
         s[S_WSP_PULSE_K] = (k + 1) % int(p[P_WSP_PERIOD_K])
         return k < int(p[P_WSP_PULSE_K]), False, True
     return inlet, exhaust, False

@@ -149,8 +149,9 @@ def test_dump_then_hold_then_pulsed_reapply_then_idle(packed, inputs, control_pa
     period_k = round(w.reapply_period_s / DT)
     expected = (np.arange(len(re)) % period_k < pulse_k).astype(float)
     assert len(re) > period_k and np.array_equal(inlet, expected)
-    # after re-apply the normal controller restores the target
-    assert abs(b.bc - target) < 2 * control_params.valves.error_band_kpa * 1e3
+    # after re-apply the normal controller restores the target, without overshooting it
+    eps = control_params.valves.error_band_kpa * 1e3
+    assert abs(b.bc - target) < 2 * eps and log[:, 3].max() <= target + eps
 
 
 def test_safety_timer_gives_authority_back(packed, inputs, control_params):
@@ -175,7 +176,8 @@ def test_safety_timer_gives_authority_back(packed, inputs, control_params):
     # authority released: the exhaust shuts and the normal controller refills to its target
     after = log[first_timeout + 1:]
     assert after[0, 2] == 0.0 and after[0, 1] == 1.0
-    assert abs(after[-1, 3] - after[-1, 4]) <= control_params.valves.error_band_kpa * 1e3
+    eps = control_params.valves.error_band_kpa * 1e3
+    assert abs(after[-1, 3] - after[-1, 4]) <= eps and after[:, 3].max() <= after[-1, 4] + eps
     # the axle turns again: WSP re-arms
     assert b.cycle(v, v) == WSP_IDLE
 
