@@ -2,17 +2,19 @@
 
 The controller acts on the V1 sensor pressure.  V1 leads the brake cylinder by
 hundreds of kPa while charging (and lags it while venting), so V1 is read only when
-the valves have been shut for ``settle`` cycles.  From that settled error e = p* − p_V1
-it sizes one pulse of the right valve, t_on = gain·|e|/rate + lag (rate = estimated BC
-pressure rate of that valve, lag = valve dead time), then laps for the rest of a period
-of at least max(pwm_period, t_on + settle) and decides again.  Far from the target the
+the valves have been shut for at least ``settle`` and V1 moves slower than
+``settle_rate`` (at most ``settle_max``).  From that settled error e = p* − p_V1 it sizes
+one pulse of the right valve, t_on = gain·|e|/rate + lag (rate = estimated BC pressure
+rate of that valve, lag = valve opening/closing asymmetry), then laps for the rest of a
+period of at least max(pwm_period, t_on + settle) and decides again.  Far from the target the
 pulse is ``max_pulse`` long (a continuous fill with a V1 check every max_pulse); near it
 this is PWM at ``pwm_period`` with a duty ∝ |e|.  After each period the rate estimate
 moves towards the measured |Δp|/(t_on − lag) by ``rate_adapt_gain``.  A target that moves
 during a pulse in the pulse's direction lengthens the pulse; one that moves against it by
 more than ε ends the pulse.  Hysteresis: a lapped controller acts when |e| > ε; a
 controller approaching the target continues until |e| <= ε_h; an overshoot within ε is
-accepted.  Full release vents continuously to within ``release_band`` of atmosphere.
+accepted.  Full release vents until V1 has read within ``release_band`` of atmosphere for
+``release_tail`` (V1 reads low while venting).
 """
 
 from __future__ import annotations
