@@ -297,4 +297,9 @@ def train_step(x, p, bc_pressure_pa, ebrake_cmd_n, dt_s, y):  # type: ignore[no-
     y[Y_STOPPED] = stopped
 
 
-from hilbench.physics.train_pack import pack_train, train_initial_state  # noqa: E402  (re-export)
+from hilbench.physics.train_pack import (  # noqa: E402  (re-export)
+    car_mass_kg,
+    pack_train,
+    static_air_spring_pressure_pa,
+    train_initial_state,
+)

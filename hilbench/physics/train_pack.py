@@ -24,7 +24,8 @@ from hilbench.physics.train_layout import (
 from hilbench.physics.train_params import LOAD_CASES, CarTypeParams, Track, TrainParams
 from hilbench.units import G_M_S2, P_ATM_PA, kmh_to_m_s
 
-__all__ = ["pack_train", "train_initial_state", "effective_wheelset_inertia"]
+__all__ = ["pack_train", "train_initial_state", "effective_wheelset_inertia", "car_mass_kg",
+           "static_air_spring_pressure_pa"]
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -37,6 +38,20 @@ def effective_wheelset_inertia(car: CarTypeParams) -> float:
     return j
 
 
+def car_mass_kg(car: CarTypeParams, load_case: str) -> float:
+    """Car mass: body (with payload) + 2 frames + 4 wheelsets (kg) — ``Y_CAR_MASS0 + k``."""
+    bg = car.bogie
+    return car.body.for_load_case(load_case).mass_kg + 2.0 * bg.frame_mass_kg + 4.0 * bg.wheelset_mass_kg
+
+
+def static_air_spring_pressure_pa(car: CarTypeParams, load_case: str) -> float:
+    """Air-spring pressure at rest on level track (Pa abs) — ``Y_AIR_SPRING_P0 + k`` in equilibrium,
+    the load-weighing calibration point of that load case."""
+    sec = car.secondary
+    area = 2.0 * sec.air_springs_per_bogie * sec.air_spring_effective_area_m2
+    return P_ATM_PA + car.body.for_load_case(load_case).mass_kg * G_M_S2 / area
+
+
 def _pack_car(p: FloatArray, c: int, car: CarTypeParams, load_case: str, g_cos: float) -> None:
     body = car.body.for_load_case(load_case)
     bg = car.bogie
@@ -45,7 +60,7 @@ def _pack_car(p: FloatArray, c: int, car: CarTypeParams, load_case: str, g_cos: 
     sec = car.secondary
     pri = car.primary
     br = car.brake
-    m_car = body.mass_kg + 2.0 * bg.frame_mass_kg + 4.0 * bg.wheelset_mass_kg
+    m_car = car_mass_kg(car, load_case)
     values = {
         C_MOTORED: 1.0 if car.motored else 0.0,
         C_MC: body.mass_kg,

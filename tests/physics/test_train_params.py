@@ -77,6 +77,8 @@ def test_packed_model_starts_in_static_equilibrium():
             n_springs = 2 * car.secondary.air_springs_per_bogie
             p_as = P_ATM_PA + mc * G_M_S2 / (n_springs * car.secondary.air_spring_effective_area_m2)
             assert y[tr.Y_AIR_SPRING_P0 + k] == pytest.approx(p_as, rel=1e-9)
+            assert tr.static_air_spring_pressure_pa(car, load_case) == pytest.approx(p_as, rel=1e-12)
+            assert tr.car_mass_kg(car, load_case) == pytest.approx(m_car, rel=1e-12)
             for a in range(4 * k, 4 * k + 4):
                 assert y[tr.Y_AXLE_LOAD0 + a] == pytest.approx(static_axle_load(car, load_case), rel=1e-9)
         assert np.sum(y[tr.Y_AXLE_LOAD0 : tr.Y_AXLE_LOAD0 + 12]) == pytest.approx(total * G_M_S2, rel=1e-12)
