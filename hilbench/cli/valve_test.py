@@ -16,7 +16,7 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[
         "valve-test",
         help="PWM valve test of one EP brake unit (bench mode, no train motion)",
         description="Run a PWM valve test (e.g. configs/scenarios/pwm_valve_test.yaml) and write "
-                    "DIR/signals.csv, DIR/summary.json and DIR/valve_test.png.",
+                    "DIR/signals.csv, DIR/summary.json, DIR/config.resolved.yaml and DIR/valve_test.png.",
     )
     p.add_argument("scenario", type=Path, help="valve-test scenario YAML")
     p.add_argument("--out", type=Path, required=True, metavar="DIR", help="output directory")
@@ -25,9 +25,9 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[
 
 
 def _handle(args: argparse.Namespace) -> int:
-    scenario, params, config_hash = load_scenario(args.scenario)
+    scenario, params, resolved = load_scenario(args.scenario)
     result = run_valve_test(scenario, params)
-    paths = write_outputs(result, args.out, config_hash, plot=not args.no_plot)
+    paths = write_outputs(result, args.out, resolved, plot=not args.no_plot)
     s = result.summary
     first = s["pulses"][0] if s["pulses"] else None
     print(f"{s['scenario']}: {s['n_pulses']} pulses, final BC {s['final_bc_pressure_kpa']:.0f} kPa(g), "

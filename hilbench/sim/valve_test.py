@@ -1,16 +1,14 @@
 """Bench PWM valve test of one EP brake unit, no train motion (issue 3, physics.md §2.3).
 
 A PWM on the inlet valve (period, on-time) from a vented cylinder until the cylinder nears
-the supply pressure.  Writes ``signals.csv`` (1 row per ``sample_period_s``),
-``summary.json`` (per-pulse V2 step, hold sag, V1 jump, time to 90 % of supply) and a PNG
-plot of V1 and V2, so the response can be compared with bench data.
+the supply pressure.  Writes the session files of CONTRACTS.md §5 (``signals.csv`` with 1 row
+per ``sample_period_s``, ``summary.json`` with the per-pulse V2 step, hold sag, V1 jump and
+the time to 90 % of supply, ``config.resolved.yaml``) and a PNG plot of V1 and V2, so the
+response can be compared with bench data.
 """
 
 from __future__ import annotations
 
-import csv
-import hashlib
-import json
 import logging
 from dataclasses import dataclass
 from pathlib import Path
@@ -20,10 +18,12 @@ import numpy as np
 from numba import njit
 
 from hilbench import __version__
-from hilbench.config.loader import build, load_config_file, load_yaml, param
-from hilbench.errors import ConfigError
+from hilbench.config.loader import build, load_config_file, param
+from hilbench.config.resolved import ResolvedConfig, resolve_config
+from hilbench.errors import HilbenchError
 from hilbench.physics import pneumatics as pn
 from hilbench.physics.pneumatic_params import EpBrakeParams
+from hilbench.sim.outputs import write_session
 from hilbench.units import P_ATM_PA
 
 __all__ = ["ValveTestScenario", "ValveTestResult", "load_scenario", "run_valve_test", "write_outputs"]
@@ -76,18 +76,18 @@ COLUMNS = (
 _T, _V1, _V2, _CIN, _CEX, _T1, _T2, _PS, _TS, _OIN, _OEX = range(len(COLUMNS))
 
 
-def load_scenario(path: str | Path) -> tuple[ValveTestScenario, EpBrakeParams, str]:
-    """Scenario, the unit parameters of its config, and the config hash (sha256 of the
-    resolved configuration)."""
+def load_scenario(path: str | Path) -> tuple[ValveTestScenario, EpBrakeParams, ResolvedConfig]:
+    """Scenario, the unit parameters of its config and the resolved config (text, hash).
+
+    :raises ConfigError: bad scenario or configuration (one line with file and key).
+    """
     path = Path(path)
     sc = load_config_file(ValveTestScenario, path)
-    cfg = (path.parent / sc.config).resolve()
-    data, origins = load_yaml(cfg)
-    if "ep_brake" not in data:
-        raise origins.error("ep_brake", "missing section (expected a mapping for EpBrakeParams)")
-    params = build(EpBrakeParams, data["ep_brake"], "ep_brake", origins)
-    digest = hashlib.sha256(json.dumps(data, sort_keys=True, default=str).encode()).hexdigest()
-    return sc, params, digest
+    resolved = resolve_config(path.parent / sc.config)
+    if "ep_brake" not in resolved.data:
+        raise resolved.origins.error("ep_brake", "missing section (expected a mapping for EpBrakeParams)")
+    params = build(EpBrakeParams, resolved.data["ep_brake"], "ep_brake", resolved.origins)
+    return sc, params, resolved
 
 
 @njit(cache=True)
@@ -203,23 +203,21 @@ def _summary(sc: ValveTestScenario, params: EpBrakeParams, data: np.ndarray, sta
     }
 
 
-def write_outputs(result: ValveTestResult, out_dir: str | Path, config_hash: str, plot: bool = True) -> list[Path]:
-    """signals.csv, summary.json and valve_test.png in ``out_dir``; returns the paths."""
-    out = Path(out_dir)
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-    except OSError as e:
-        raise ConfigError(f"{out}: cannot create the output directory ({e.strerror})") from None
-    paths = [out / "signals.csv", out / "summary.json"]
-    rows = result.data[::result.sample_every]
-    with paths[0].open("w", newline="", encoding="utf-8") as f:
-        w = csv.writer(f)
-        w.writerow(result.columns)
-        w.writerows([f"{v:.6g}" for v in r] for r in rows)
-    summary = dict(result.summary, config_hash=config_hash)
-    paths[1].write_text(json.dumps(summary, indent=2) + "\n", encoding="utf-8")
+def write_outputs(result: ValveTestResult, out_dir: str | Path, resolved: ResolvedConfig,
+                  plot: bool = True) -> list[Path]:
+    """signals.csv, summary.json, config.resolved.yaml (CONTRACTS.md §5) and valve_test.png.
+
+    :raises HilbenchError: the folder or a file cannot be written.
+    """
+    summary = dict(result.summary, config_hash=resolved.sha256)
+    paths = write_session(out_dir, names=result.columns, data=result.data[::result.sample_every],
+                          summary=summary, resolved_config=resolved.text)
     if plot:
-        paths.append(_plot(result, out / "valve_test.png"))
+        png = Path(out_dir) / "valve_test.png"
+        try:
+            paths.append(_plot(result, png))
+        except OSError as e:
+            raise HilbenchError(f"{png}: cannot write the plot ({e.strerror})") from e
     return paths
 
 

@@ -46,6 +46,7 @@ def test_writes_signals_summary_and_plot(tmp_path: Path, only_valve_test: None,
         assert all(key in q for q in summary["pulses"])
     assert "time_to_90pct_supply_s" in summary
     assert (out / "valve_test.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert "ep_brake:" in (out / "config.resolved.yaml").read_text()
 
 
 @pytest.mark.parametrize(
