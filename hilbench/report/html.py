@@ -141,12 +141,13 @@ def _figures(plots: Sequence[Plot]) -> str:
 
 def _messages_table(msgs: list[MessageTiming]) -> str:
     rows = ['<table id="cycle-times"><tr><th>message</th><th>count</th><th>mean [ms]</th><th>min [ms]</th>'
-            "<th>max [ms]</th><th>DBC cycle [ms]</th><th>deviation [%]</th></tr>"]
+            "<th>max [ms]</th><th>DBC cycle [ms]</th><th>deviation [%]</th><th>violations</th></tr>"]
     ms = lambda x: _fmt(None if x is None else x * 1e3)  # noqa: E731
     for m in msgs:
         rows.append(f"<tr><td>{_e(m.name)}</td><td class=num>{_fmt(m.count)}</td><td class=num>{ms(m.mean_s)}</td>"
                     f"<td class=num>{ms(m.min_s)}</td><td class=num>{ms(m.max_s)}</td>"
-                    f"<td class=num>{ms(m.dbc_cycle_s)}</td><td class=num>{_fmt(m.deviation_pct)}</td></tr>")
+                    f"<td class=num>{ms(m.dbc_cycle_s)}</td><td class=num>{_fmt(m.deviation_pct)}</td>"
+                    f"<td class=num>{_fmt(m.violations)}</td></tr>")
     return "".join(rows) + "</table>"
 
 

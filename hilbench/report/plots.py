@@ -162,17 +162,22 @@ def plot_lateness(_sig: Signals | None, timing: dict[str, Any] | None) -> Plot:
     if timing is None:
         raise PlotUnavailable("no timing.json")
     h = timing_mod.histogram(timing)
-    if h is None:
-        raise PlotUnavailable("timing.json has no usable lateness_histogram")
-    edges, counts = h
+    pct = timing_mod.lateness_percentiles(timing)
+    if h is None and not pct:
+        raise PlotUnavailable("timing.json has neither a lateness histogram nor lateness percentiles")
     fig = Figure(figsize=(11, 3.2), layout="constrained")
     ax = fig.subplots()
-    ax.bar(edges[:-1] * 1e3, np.maximum(counts, 0.5), width=np.diff(edges) * 1e3, align="edge", color="C0")
-    ax.set_yscale("log")
-    ax.set_xlabel("loop lateness [ms]")
-    ax.set_ylabel("cycles")
     ax.grid(True, alpha=0.3)
-    return Plot("Loop lateness histogram", png_bytes(fig))
+    if h is not None:
+        edges, counts = h
+        ax.bar(edges[:-1] * 1e3, np.maximum(counts, 0.5), width=np.diff(edges) * 1e3, align="edge", color="C0")
+        ax.set_yscale("log")
+        ax.set_xlabel("loop lateness [ms]")
+        ax.set_ylabel("cycles")
+        return Plot("Loop lateness histogram", png_bytes(fig))
+    ax.bar([k for k, _ in pct], [v * 1e3 for _, v in pct], color="C0")
+    ax.set_ylabel("loop lateness [ms]")
+    return Plot("Loop lateness percentiles", png_bytes(fig))
 
 
 PLOTS: tuple[tuple[str, Callable[[Signals | None, Any], Plot]], ...] = (

@@ -11,6 +11,11 @@ Schema read (written by the real-time session; all keys optional)::
 ``messages`` may also be a list of such objects with a ``"name"`` key.  A message
 without ``dbc_cycle_s`` takes the cycle time from the DBC
 (:func:`dbc_cycle_times`, ``GenMsgCycleTime``) when one is known.
+
+The form ``hilbench run`` writes (hilbench/runtime/session.py) is read as well:
+``"lateness_us": {"p50", "p90", "p99", "p99.9", "max", "mean"}`` in µs and
+``"message_cycle_times": {NAME: {"frames", "dbc_cycle_ms", "mean_ms", "min_ms", "max_ms",
+"violations"}}`` in ms.
 """
 
 from __future__ import annotations
@@ -23,7 +28,8 @@ import numpy as np
 
 from hilbench.report.recording import Metric, MetricUnavailable, Recording
 
-__all__ = ["MessageTiming", "message_table", "lateness", "histogram", "dbc_cycle_times", "TIMING_METRICS"]
+__all__ = ["MessageTiming", "message_table", "lateness", "lateness_percentiles", "histogram", "dbc_cycle_times",
+           "TIMING_METRICS"]
 
 
 class MessageTiming(NamedTuple):
@@ -33,6 +39,7 @@ class MessageTiming(NamedTuple):
     min_s: float | None
     max_s: float | None
     dbc_cycle_s: float | None
+    violations: int | None = None
 
     @property
     def deviation_pct(self) -> float | None:
@@ -48,25 +55,45 @@ def _num(v: Any) -> float | None:
 
 def message_table(timing: dict[str, Any], dbc_cycle_s: dict[str, float] | None = None) -> list[MessageTiming]:
     """Per-message cycle-time statistics, with the DBC cycle time filled in."""
-    raw = timing.get("messages") or {}
+    raw = timing.get("messages") or timing.get("message_cycle_times") or {}
     items = raw.items() if isinstance(raw, dict) else ((m.get("name", "?"), m) for m in raw if isinstance(m, dict))
     out: list[MessageTiming] = []
     for name, m in items:
         if not isinstance(m, dict):
             continue
-        cyc = _num(m.get("dbc_cycle_s"))
+        cyc = _sec(m, "dbc_cycle")
         if cyc is None and dbc_cycle_s:
             cyc = dbc_cycle_s.get(str(name))
-        cnt = _num(m.get("count"))
-        out.append(MessageTiming(str(name), None if cnt is None else int(cnt), _num(m.get("mean_s")),
-                                 _num(m.get("min_s")), _num(m.get("max_s")), cyc))
+        cnt = _num(m.get("count", m.get("frames")))
+        viol = _num(m.get("violations"))
+        out.append(MessageTiming(str(name), None if cnt is None else int(cnt), _sec(m, "mean"), _sec(m, "min"),
+                                 _sec(m, "max"), cyc, None if viol is None else int(viol)))
     return out
 
 
+def _sec(m: dict[str, Any], key: str) -> float | None:
+    """``key_s`` in seconds, else ``key_ms`` converted."""
+    v = _num(m.get(f"{key}_s"))
+    if v is None and (ms := _num(m.get(f"{key}_ms"))) is not None:
+        v = ms / 1e3
+    return v
+
+
 def lateness(timing: dict[str, Any], key: str) -> float | None:
-    """A loop lateness percentile (``p50``, ``p99``, ``max``, ...) in seconds."""
+    """A loop lateness percentile (``p50``, ``p99``, ``p99.9``, ``max``, ...) in seconds."""
     lat = timing.get("lateness_s")
-    return _num(lat.get(key)) if isinstance(lat, dict) else None
+    if isinstance(lat, dict):
+        return _num(lat.get(key, lat.get(key.replace(".", "_"))))
+    lat = timing.get("lateness_us")
+    if isinstance(lat, dict) and (us := _num(lat.get(key))) is not None:
+        return us * 1e-6
+    return None
+
+
+def lateness_percentiles(timing: dict[str, Any]) -> list[tuple[str, float]]:
+    """(label, seconds) for the percentiles present, in order."""
+    keys = ("p50", "p90", "p99", "p99.9", "max")
+    return [(k, v) for k in keys if (v := lateness(timing, k)) is not None]
 
 
 def histogram(timing: dict[str, Any]) -> tuple[np.ndarray, np.ndarray] | None:

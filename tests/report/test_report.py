@@ -274,3 +274,25 @@ def test_cli_golden_errors(tmp_path: Path, cli, capsys: pytest.CaptureFixture[st
     assert err.startswith(f"hilbench: error: {req}: criteria[0].metric: unknown metric 'stoping_distance_m' "
                           "(known: bc_build_up_time_s, bc_delay_time_s, ")
     assert err.count("\n") == 1 and "stopping_distance_m" in err
+
+
+def test_timing_json_as_written_by_hilbench_run(tmp_path: Path) -> None:
+    # the runtime's form: lateness in µs, per-message statistics in ms, no histogram
+    timing = {
+        "clock": "monotonic (real time)", "period_s": 0.01, "cycles": 2000, "overruns": 0,
+        "lateness_us": {"p50": 80.0, "p90": 150.0, "p99": 900.0, "p99.9": 2500.0, "max": 4100.0, "mean": 95.0},
+        "message_cycle_times": {"BCU1_Status": {"frames": 2000, "dbc_cycle_ms": 10.0, "mean_ms": 10.5,
+                                                "min_ms": 9.1, "max_ms": 14.0, "violations": 3}},
+    }
+    write_session(tmp_path, Stop(tr=1.6), timing=timing)
+    res = write_report(tmp_path)
+    got = {mv.name: mv.value for mv in res.values}
+    assert got["loop_lateness_p99_s"] == pytest.approx(900e-6)
+    assert got["loop_lateness_max_s"] == pytest.approx(4.1e-3)
+    assert got["cycle_time_max_deviation_pct"] == pytest.approx(5.0)
+    by = {v.criterion: v.status for v in res.verdicts}
+    assert by["loop_overruns"] == "pass" and by["cycle_time"] == "pass"  # 5 % vs ≤ 10 % (band 2 %)
+    text = res.html_path.read_text()
+    assert "Loop lateness percentiles" in text and len(parse(text).imgs) == 7
+    assert re.search(r"<td>BCU1_Status</td><td class=num>2000</td><td class=num>10.5</td>.*?<td class=num>3</td>",
+                     text)
