@@ -2,8 +2,12 @@
 
 * :class:`TxFrame` encodes one message from a sequence of physical values in
   :attr:`MessageInfo.signals` order: values are clamped to the DBC range (validated
-  once at load, so ``cantools`` runs with ``strict=False``), then counter and CRC are
-  written by the shared :class:`~hilbench.protocol.e2e.E2eSender`.
+  once at load, so nothing is range-checked per frame), then counter and CRC are
+  written by the shared :class:`~hilbench.protocol.e2e.E2eSender`.  Messages of
+  little-endian integer signals (every bench message) use an :class:`IntelLayout`
+  compiled from the cantools message at load time (~4× faster than
+  ``encode(strict=False)``, bit-identical, tested); any other message uses cantools
+  ``encode(strict=False)``/``decode``.
 * :class:`RxFrame` checks E2E, decodes usable frames into a fixed float64 array
   ``values`` (same order) and keeps ``last_valid_ns`` for freshness/supervision.  A
   frame with a bad CRC, frozen/skipped counter, wrong DLC or rejected by the
@@ -40,16 +44,65 @@ FAULT_TEXT = {
 }
 
 
+class IntelLayout:
+    """Precompiled packing of a message whose signals are all little-endian integers.
+
+    Built once from the cantools message; packs/unpacks the whole payload as one
+    little-endian integer (bit-identical to ``cantools`` ``encode(strict=False)`` /
+    ``decode(scaling=True)`` for values inside the DBC ranges — tested against it).
+    ``None`` from :meth:`build` when a message needs cantools (big-endian, float,
+    multiplexed signals).
+    """
+
+    __slots__ = ("dlc", "fields", "e2e_fields")
+
+    def __init__(self, dlc: int, fields: tuple[tuple[int, int, float, float, int], ...],
+                 e2e_fields: tuple[tuple[int, int], ...]) -> None:
+        self.dlc = dlc
+        self.fields = fields
+        self.e2e_fields = e2e_fields
+
+    @classmethod
+    def build(cls, msg: Any, signals: Sequence[str]) -> IntelLayout | None:
+        if msg.is_multiplexed() or msg.is_container:
+            return None
+        fields = []
+        for name in signals:
+            sig = msg.get_signal_by_name(name)
+            if sig.byte_order != "little_endian" or sig.is_float:
+                return None
+            fields.append((sig.start, sig.length, float(sig.scale), float(sig.offset), 1 if sig.is_signed else 0))
+        e2e = tuple((s.start, s.length) for s in msg.signals if s.name in (CRC_SIGNAL, COUNTER_SIGNAL))
+        return cls(msg.length, tuple(fields), e2e)
+
+    def pack(self, values: Sequence[float]) -> bytearray:
+        word = 0
+        for (start, length, scale, offset, _signed), v in zip(self.fields, values):
+            word |= (round((v - offset) / scale) & ((1 << length) - 1)) << start
+        return bytearray(word.to_bytes(self.dlc, "little"))
+
+    def unpack(self, data: bytes | bytearray, out: np.ndarray) -> None:
+        word = int.from_bytes(data, "little")
+        for i, (start, length, scale, offset, signed) in enumerate(self.fields):
+            raw = (word >> start) & ((1 << length) - 1)
+            if signed and raw >> (length - 1):
+                raw -= 1 << length
+            out[i] = raw * scale + offset
+
+
 class TxFrame:
     """Encoder for one DBC message (hot path: :meth:`encode`)."""
 
-    __slots__ = ("info", "frame_id", "_encode", "_items", "_data", "e2e", "sent")
+    __slots__ = ("info", "frame_id", "_encode", "_items", "_data", "e2e", "sent", "_layout", "_clamped")
 
-    def __init__(self, dbc: BenchDbc, name: str, *, first_counter: int = 0) -> None:
+    def __init__(self, dbc: BenchDbc, name: str, *, first_counter: int = 0, use_cantools: bool = False) -> None:
         info = dbc.message(name)
         self.info: MessageInfo = info
         self.frame_id = info.frame_id
-        self._encode = dbc.cantools_message(name).encode
+        msg = dbc.cantools_message(name)
+        self._encode = msg.encode
+        self._layout = None if use_cantools else IntelLayout.build(msg, info.signals)
+        self._clamped = [0.0] * len(info.signals)
         self._items = tuple(zip(info.signals, info.minimum, info.maximum))
         self._data: dict[str, float] = {s: 0.0 for s in info.signals}
         if info.protected:
@@ -60,14 +113,18 @@ class TxFrame:
 
     def encode(self, values: Sequence[float]) -> bytearray:
         """Frame bytes for ``values`` (physical, in ``info.signals`` order), E2E applied."""
-        d = self._data
-        for (name, lo, hi), v in zip(self._items, values):
-            if not v >= lo:  # also catches NaN
-                v = lo
-            elif v > hi:
-                v = hi
-            d[name] = v
-        data = bytearray(self._encode(d, scaling=True, padding=False, strict=False))
+        layout = self._layout
+        if layout is not None:
+            c = self._clamped
+            for i, ((_, lo, hi), v) in enumerate(zip(self._items, values)):
+                v = float(v)  # numpy scalars make round() 5× slower
+                c[i] = lo if not v >= lo else (hi if v > hi else v)  # NaN → lo
+            data = layout.pack(c)
+        else:
+            d = self._data
+            for (name, lo, hi), v in zip(self._items, values):
+                d[name] = lo if not v >= lo else (hi if v > hi else v)
+            data = bytearray(self._encode(d, scaling=True, padding=False, strict=False))
         if self.e2e is not None:
             self.e2e.protect(data)
         self.sent += 1
@@ -82,14 +139,16 @@ class RxFrame:
 
     __slots__ = ("info", "frame_id", "_decode", "_names", "values", "_stage", "checker", "freshness",
                  "validator", "last_valid_ns", "last_fault", "frames", "usable", "faults", "rejected",
-                 "decode_errors")
+                 "decode_errors", "_layout")
 
     def __init__(self, dbc: BenchDbc, name: str, *, stale_after_cycles: int = 3,
-                 validator: Validator | None = None, max_delta: int = 1) -> None:
+                 validator: Validator | None = None, max_delta: int = 1, use_cantools: bool = False) -> None:
         info = dbc.message(name)
         self.info: MessageInfo = info
         self.frame_id = info.frame_id
-        self._decode = dbc.cantools_message(name).decode
+        msg = dbc.cantools_message(name)
+        self._decode = msg.decode
+        self._layout = None if use_cantools else IntelLayout.build(msg, info.signals)
         self._names = info.signals
         self.values = np.full(len(info.signals), math.nan)
         self._stage = np.zeros(len(info.signals))
@@ -118,15 +177,18 @@ class RxFrame:
             self.faults["wrong DLC"] += 1
             self.last_fault = "wrong DLC"
             return False
-        try:
-            d = self._decode(data, decode_choices=False, scaling=True)
-        except Exception:  # cantools DecodeError and friends: count, never raise in the loop
-            self.decode_errors += 1
-            self.last_fault = "undecodable"
-            return False
         stage = self._stage
-        for i, n in enumerate(self._names):
-            stage[i] = d[n]
+        if self._layout is not None:
+            self._layout.unpack(data, stage)
+        else:
+            try:
+                d = self._decode(data, decode_choices=False, scaling=True)
+            except Exception:  # cantools DecodeError and friends: count, never raise in the loop
+                self.decode_errors += 1
+                self.last_fault = "undecodable"
+                return False
+            for i, n in enumerate(self._names):
+                stage[i] = d[n]
         if self.validator is not None:
             reason = self.validator(stage)
             if reason is not None:

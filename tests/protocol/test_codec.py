@@ -15,13 +15,18 @@ from hilbench.protocol.dbc import load_dbc
 DBC = load_dbc(DEFAULT_DBC)
 
 
+def draw_values(data, info):
+    """One value per data signal of ``info``, anywhere in its DBC range."""
+    return [data.draw(st.floats(lo, hi, allow_nan=False), label=sig)
+            for sig, lo, hi in zip(info.signals, info.minimum, info.maximum)]
+
+
 @pytest.mark.parametrize("name", sorted(DBC.messages))
 @settings(max_examples=60, deadline=None)
 @given(data=st.data())
 def test_round_trip_within_resolution(name, data):
     info = DBC.message(name)
-    values = [data.draw(st.floats(lo, hi, allow_nan=False), label=sig)
-              for sig, lo, hi in zip(info.signals, info.minimum, info.maximum)]
+    values = draw_values(data, info)
     tx, rx = TxFrame(DBC, name), RxFrame(DBC, name)
     frame = tx.encode(values)
     assert len(frame) == info.dlc
@@ -71,3 +76,21 @@ def test_validator_rejects_frames():
     assert rx.last_fault == "delayed" and math.isnan(rx.values[0])
     assert rx.accept(tx.encode([1, 1, 1, 0, 0, 0, 0, 5]), 2)
     assert rx.last_fault is None and rx.values[-1] == 5
+
+
+@pytest.mark.parametrize("name", sorted(DBC.messages))
+@settings(max_examples=40, deadline=None)
+@given(data=st.data())
+def test_compiled_layout_is_bit_identical_to_cantools(name, data):
+    info = DBC.message(name)
+    values = draw_values(data, info)
+    fast, slow = TxFrame(DBC, name), TxFrame(DBC, name, use_cantools=True)
+    assert fast._layout is not None  # every bench message is little-endian integers
+    frame = fast.encode(values)
+    assert frame == slow.encode(values)
+    a, b = RxFrame(DBC, name), RxFrame(DBC, name, use_cantools=True)
+    assert a.accept(frame, 0) and b.accept(frame, 0)
+    assert list(a.values) == list(b.values)
+    # and against a plain cantools decode of the same bytes
+    plain = DBC.cantools_message(name).decode(bytes(frame), decode_choices=False)
+    assert [plain[s] for s in info.signals] == list(a.values)

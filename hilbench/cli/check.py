@@ -1,0 +1,52 @@
+"""``hilbench check [CONFIG]``: validate the bench DBC against the config, print the bus load."""
+
+from __future__ import annotations
+
+import argparse
+from dataclasses import replace
+from pathlib import Path
+
+from hilbench.paths import DEFAULT_CONFIG
+from hilbench.protocol import layout as lay
+from hilbench.runtime.bench import load_bench
+from hilbench.transport.config import BCU_NAMES
+
+
+def add_parser(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
+    p = subparsers.add_parser(
+        "check",
+        help="validate the bench DBC against the config and print the bus load",
+        description="Check nodes, required messages and signals, units, E2E protection, senders and value "
+                    "ranges (against the model's physical ranges) of the configured DBC, then print the "
+                    "worst-case bus load of the session's frame set at the configured bitrate.",
+    )
+    p.add_argument("config", type=Path, nargs="?", default=DEFAULT_CONFIG,
+                   help="configuration YAML (default: the embedded configs/default.yaml)")
+    p.add_argument("--max-speed-kmh", type=float, default=None, metavar="V",
+                   help="also check the axle-speed signals cover 0..V km/h")
+    p.set_defaults(func=_handle)
+
+
+def _handle(args: argparse.Namespace) -> int:
+    v = None if args.max_speed_kmh is None else args.max_speed_kmh / 3.6
+    bench = load_bench(args.config, max_speed_m_s=v)
+    cfg = bench.bus
+    dbc = bench.dbc
+    roles = " ".join(f"{n}={'master+' if n == cfg.blending_master else ''}{cfg.role(n)}"
+                     f"{'+controller-only' if n in cfg.controller_only else ''}" for n in BCU_NAMES)
+    print(f"{args.config}: OK")
+    print(f"DBC {dbc.path} (sha256 {dbc.sha256[:12]}): {len(dbc.messages)} messages, nodes {' '.join(dbc.nodes)}")
+    print(f"bus: {cfg.interface} {cfg.channel} at {cfg.bitrate} bit/s; {roles}")
+    print(f"motor cars {', '.join(map(str, bench.motor_cars))}; command source {cfg.command_source}; "
+          f"safe state {cfg.safe_state}; stale after {cfg.stale_after_cycles} cycle times")
+    for title, layout in (("session frame set", bench.layout),
+                          ("with the valve test", _with_valve_test(bench.layout))):
+        load = lay.active_bus_load(dbc, layout, cfg.bitrate)
+        print(f"bus load, {title}: {load.load * 100:.1f} % worst case "
+              f"({load.load_no_stuffing * 100:.1f} % without stuff bits), {load.frames_per_s:.0f} frames/s, "
+              f"{load.bits_per_s / 1e3:.1f} kbit/s of {cfg.bitrate / 1e3:g}")
+    return 0
+
+
+def _with_valve_test(layout: lay.BenchLayout) -> lay.BenchLayout:
+    return replace(layout, valve_test=True)

@@ -1,0 +1,281 @@
+"""One emulated BCU behind the DBC: controller kernels + one EP pneumatic unit.
+
+The node is driven by the PC's ``PC_TrainCmd`` frame (the cycle/sync frame): every
+frame received before it is already applied, then :meth:`EmulatedBcu.step` runs one
+controller cycle and returns the frames to send.  Per cycle:
+
+1. inputs ``u`` from the latest usable frames (stale data: load → NaN so the kernel
+   falls back, others hold their last value and set ``Faults`` bit 0);
+2. ``bcu_demand`` → ``BCUn_Demand`` (every 20 ms);
+3. the blending master runs ``blend`` on its own fresh demand and the others' latest
+   (stale → not blended) and sends ``BCU_AirForce_A/B`` and ``BCU_EBrakeDemand_Cn``;
+   the other BCUs take their allocation from the master's last ``BCU_AirForce``
+   frame (stale → pure air on their own demand);
+4. ``bcu_control`` → valve commands; the EP unit (1 unit, half a reservoir) advances
+   10 × 1 ms with them (controller-only option: pressures from ``PC_SimPressure``);
+5. ``BCUn_Status`` with the pressures at the end of the cycle and the echoed cycle.
+
+The node's clock is its cycle count (``n × cycle``), so lock-step runs are
+deterministic.  Fault injection for tests and demos: :meth:`silence`,
+:meth:`delay` and E2E disturbances on any outgoing message (:meth:`disturb`).
+"""
+
+from __future__ import annotations
+
+import math
+from collections import deque
+
+import numpy as np
+from numba import njit
+
+from hilbench.control import Bcu, blend
+from hilbench.control.layout import (
+    FAULT_BAD_COMMAND,
+    FAULT_BLEND_STALE,
+    FAULT_FALLBACK_EMERGENCY,
+    FAULT_LOAD_SIGNAL,
+    FAULT_SENSOR,
+    FAULT_STALE_COMMAND,
+    FAULT_TARGET_CLAMPED,
+    FAULT_WSP_TIMEOUT,
+    U_AIR_SPRING_PA,
+    U_AXLE_SPEED0_M_S,
+    U_AXLE_SPEED1_M_S,
+    U_BLENDED,
+    U_DEMAND_M_S2,
+    U_INPUTS_VALID,
+    U_MODE,
+    U_PWM_ON_S,
+    U_PWM_PERIOD_S,
+    U_PWM_VALVE,
+    U_REF_SPEED_M_S,
+    U_V1_PRESSURE_PA,
+    Y_ADHESION_CAP_N,
+    Y_ELECTRIC_OK,
+    Y_EXHAUST,
+    Y_FAULTS,
+    Y_FORCE_DEMAND_N,
+    Y_INLET,
+    Y_TARGET_PA,
+    Y_WSP_STATE,
+)
+from hilbench.control.pack import PC_IS_MOTOR, car_base
+from hilbench.physics import pneumatics as pn
+from hilbench.physics.pneumatic_params import EpBrakeParams
+from hilbench.protocol import layout as lay
+from hilbench.protocol.codec import RxFrame, RxTable, TxFrame
+from hilbench.protocol.dbc import BenchDbc
+from hilbench.units import P_ATM_PA
+
+__all__ = ["EmulatedBcu", "ep_cycle", "status_faults"]
+
+_KPA = 1000.0
+_INPUT_FAULTS = FAULT_STALE_COMMAND | FAULT_BAD_COMMAND | FAULT_FALLBACK_EMERGENCY | FAULT_BLEND_STALE
+
+
+def status_faults(control_faults: int, inputs_stale: bool) -> int:
+    """Map the kernel's FAULT_* bits (and stale inputs) to the 4 ``Faults`` bits of the status."""
+    bits = 1 if (control_faults & _INPUT_FAULTS) or inputs_stale else 0
+    if control_faults & FAULT_LOAD_SIGNAL:
+        bits |= 2
+    if control_faults & FAULT_WSP_TIMEOUT:
+        bits |= 4
+    if control_faults & (FAULT_SENSOR | FAULT_TARGET_CLAMPED):
+        bits |= 8
+    return bits
+
+
+@njit(cache=True)
+def ep_cycle(x: np.ndarray, p: np.ndarray, n_units: int, inlet: np.ndarray, exhaust: np.ndarray,
+             n_steps: int, dt_s: float) -> None:
+    """``n_steps`` EP steps of ``dt_s`` with constant valve commands (one call per cycle)."""
+    for _ in range(n_steps):
+        pn.ep_step(x, p, n_units, inlet, exhaust, dt_s)
+
+
+class EmulatedBcu:
+    """BCU ``bogie`` (1..6) as a CAN node; see the module docstring for the cycle."""
+
+    def __init__(self, dbc: BenchDbc, bogie: int, control_p: np.ndarray, ep_params: EpBrakeParams | None, *,
+                 master: bool, motor_cars: tuple[int, ...], cycle_s: float, mechanics_dt_s: float,
+                 stale_after_cycles: int = 3) -> None:
+        if not 1 <= bogie <= 6:
+            raise ValueError(f"bogie: expected 1..6, got {bogie}")
+        self.bogie = bogie
+        self.name = f"BCU{bogie}"
+        self.car = (bogie + 1) // 2
+        self.master = master
+        self.motor_cars = motor_cars
+        self.cycle_ns = round(cycle_s * 1e9)
+        self.ep_steps = round(cycle_s / mechanics_dt_s)
+        self.ep_dt_s = mechanics_dt_s
+        self.ctrl = Bcu(control_p, bogie - 1)
+        self.controller_only = ep_params is None
+        if ep_params is not None:
+            self.ep_p = pn.pack_ep(ep_params, 1, 1)
+            self.ep_x = pn.ep_initial_state(self.ep_p, 1)
+        self._inlet = np.zeros(1)
+        self._exhaust = np.zeros(1)
+        self.v1_pa = P_ATM_PA
+        self.bc_pa = P_ATM_PA
+        n = stale_after_cycles
+
+        def rx(name: str) -> RxFrame:
+            return RxFrame(dbc, name, stale_after_cycles=n)
+
+        self.rx_cmd = rx(lay.TRAIN_CMD)
+        self.rx_axle = rx(lay.axle_speed(bogie))
+        self.rx_load = rx(lay.load(self.car))
+        self.rx_vt = rx(lay.valve_test(bogie))
+        frames = [self.rx_cmd, self.rx_axle, self.rx_load, self.rx_vt]
+        self.rx_sim = rx(lay.sim_pressure(bogie)) if self.controller_only else None
+        if self.rx_sim is not None:
+            frames.append(self.rx_sim)
+        self.rx_demand: dict[int, RxFrame] = {}
+        self.rx_ebrake: dict[int, RxFrame] = {}
+        if master:
+            self.rx_demand = {b: rx(lay.demand(b)) for b in range(1, 7) if b != bogie}
+            self.rx_ebrake = {k: rx(lay.ebrake(k)) for k in motor_cars}
+            frames += [*self.rx_demand.values(), *self.rx_ebrake.values()]
+            self.rx_air = None
+        else:
+            self.rx_air = rx(lay.air_force_message(bogie))
+            frames.append(self.rx_air)
+            self._air_index = self.rx_air.info.index(f"AirForce_B{bogie}")
+        self.table = RxTable(dbc, frames)
+        self.tx_status = TxFrame(dbc, lay.status(bogie))
+        self.tx_demand = TxFrame(dbc, lay.demand(bogie))
+        self.tx: dict[str, TxFrame] = {f.info.name: f for f in (self.tx_status, self.tx_demand)}
+        if master:
+            self.tx_air = [TxFrame(dbc, n_) for n_ in lay.AIR_FORCE]
+            self.tx_ebd = {k: TxFrame(dbc, lay.ebrake_demand(k)) for k in motor_cars}
+            self.tx.update({f.info.name: f for f in (*self.tx_air, *self.tx_ebd.values())})
+            self._is_motor = np.array([control_p[car_base(control_p, k) + PC_IS_MOTOR] for k in range(3)])
+            self._dem = np.zeros(6)
+            self._cap = np.zeros(6)
+            self._ok = np.zeros(6)
+            self._avail = np.zeros(3)
+            self._ach = np.zeros(3)
+            self.air_force_n = np.zeros(6)
+            self.ebrake_demand_n = np.zeros(3)
+        self._every_demand = max(1, round(self.tx_demand.info.cycle_s * 1e9 / self.cycle_ns))
+        self.n = 0
+        self.last_echo = -1
+        self.silenced = False
+        self.delay_cycles = 0
+        self._delayed: deque[tuple[int, int, bytes]] = deque()
+
+    # --- fault injection ------------------------------------------------------------------
+    def silence(self, on: bool = True) -> None:
+        """Stop (or resume) sending anything — a BCU that died or lost its bus."""
+        self.silenced = on
+
+    def delay(self, cycles: int) -> None:
+        """Send every frame ``cycles`` cycles late (0: on time)."""
+        self.delay_cycles = max(0, cycles)
+
+    def disturb(self, message: str, mode: str, count: int = -1) -> None:
+        """E2E disturbance on outgoing ``message``: freeze, skip or corrupt_crc."""
+        tx = self.tx[message]
+        assert tx.e2e is not None
+        tx.e2e.inject(mode, count)
+
+    # --- one cycle ------------------------------------------------------------------------
+    @property
+    def now_ns(self) -> int:
+        return self.n * self.cycle_ns
+
+    def step(self, cmd_usable: bool) -> list[tuple[int, bytes]]:
+        """One controller cycle, triggered by a ``PC_TrainCmd`` frame; returns frames to send."""
+        now = self.now_ns
+        c = self.ctrl
+        u = c.u
+        cmd = self.rx_cmd.values
+        echo = int(cmd[3]) if cmd_usable else (self.last_echo + 1) % 256
+        self.last_echo = echo
+        u[U_MODE] = cmd[0]
+        u[U_DEMAND_M_S2] = cmd[2]
+        u[U_BLENDED] = cmd[4]
+        u[U_INPUTS_VALID] = 1.0 if cmd_usable else 0.0
+        stale = not self.rx_axle.fresh(now)
+        ax = self.rx_axle.values
+        u[U_AXLE_SPEED0_M_S], u[U_AXLE_SPEED1_M_S], u[U_REF_SPEED_M_S] = ax[0], ax[1], ax[2]
+        u[U_AIR_SPRING_PA] = (self.rx_load.values[0] * _KPA + P_ATM_PA) if self.rx_load.fresh(now) else math.nan
+        if self.rx_vt.fresh(now):
+            vt = self.rx_vt.values
+            u[U_PWM_PERIOD_S], u[U_PWM_ON_S], u[U_PWM_VALVE] = vt[0], vt[1], vt[2]
+        else:
+            u[U_PWM_PERIOD_S] = u[U_PWM_ON_S] = u[U_PWM_VALVE] = 0.0
+        if self.rx_sim is not None:
+            if self.rx_sim.fresh(now):
+                self.v1_pa = self.rx_sim.values[0] * _KPA + P_ATM_PA
+                self.bc_pa = self.rx_sim.values[1] * _KPA + P_ATM_PA
+            else:
+                stale = True
+        u[U_V1_PRESSURE_PA] = self.v1_pa
+        if any(math.isnan(v) for v in (u[U_AXLE_SPEED0_M_S], u[U_AXLE_SPEED1_M_S], u[U_REF_SPEED_M_S])):
+            u[U_AXLE_SPEED0_M_S] = u[U_AXLE_SPEED1_M_S] = u[U_REF_SPEED_M_S] = 0.0
+        c.demand()
+        y = c.y
+        out: list[tuple[int, bytes]] = []
+        if self.n % self._every_demand == 0:
+            out.append(self._encode(self.tx_demand, (y[Y_FORCE_DEMAND_N], y[Y_ADHESION_CAP_N], y[Y_ELECTRIC_OK])))
+        if self.master:
+            air = self._blend(now, y, out)
+        else:
+            air = float(self.rx_air.values[self._air_index]) if self.rx_air.fresh(now) else None  # type: ignore[union-attr]
+        c.control(air)
+        if not self.controller_only:
+            self._inlet[0] = y[Y_INLET]
+            self._exhaust[0] = y[Y_EXHAUST]
+            ep_cycle(self.ep_x, self.ep_p, 1, self._inlet, self._exhaust, self.ep_steps, self.ep_dt_s)
+            self.v1_pa = pn.ep_v1_pressure_pa(self.ep_x, 0)
+            self.bc_pa = pn.ep_bc_pressure_pa(self.ep_x, 0)
+        faults = status_faults(int(y[Y_FAULTS]), stale)
+        out.append(self._encode(self.tx_status, (
+            (self.v1_pa - P_ATM_PA) / _KPA, (self.bc_pa - P_ATM_PA) / _KPA, (y[Y_TARGET_PA] - P_ATM_PA) / _KPA,
+            y[Y_INLET], y[Y_EXHAUST], y[Y_WSP_STATE], faults, echo)))
+        self.n += 1
+        return self._release(out)
+
+    def _blend(self, now: int, y: np.ndarray, out: list[tuple[int, bytes]]) -> float:
+        me = self.bogie - 1
+        dem, cap, ok = self._dem, self._cap, self._ok
+        dem[me], cap[me], ok[me] = y[Y_FORCE_DEMAND_N], y[Y_ADHESION_CAP_N], y[Y_ELECTRIC_OK]
+        for b, rx in self.rx_demand.items():
+            if rx.fresh(now):
+                dem[b - 1], cap[b - 1], ok[b - 1] = rx.values[0], rx.values[1], rx.values[2]
+            else:
+                dem[b - 1] = cap[b - 1] = ok[b - 1] = 0.0
+        self._avail[:] = 0.0
+        self._ach[:] = 0.0
+        for k, rx in self.rx_ebrake.items():
+            if rx.fresh(now):
+                self._ach[k - 1], self._avail[k - 1] = rx.values[0], rx.values[1]
+        speed = self.rx_axle.values[2]
+        blend(dem, cap, ok, self._is_motor, self._avail, self._ach, 0.0 if math.isnan(speed) else speed,
+              self.ctrl.p, self.air_force_n, self.ebrake_demand_n)
+        if self.n % self._every_demand == 0:
+            a = self.air_force_n
+            out.append(self._encode(self.tx_air[0], (a[0], a[1], a[2])))
+            out.append(self._encode(self.tx_air[1], (a[3], a[4], a[5])))
+            for k, tx in self.tx_ebd.items():
+                out.append(self._encode(tx, (self.ebrake_demand_n[k - 1],)))
+        return float(self.air_force_n[me])
+
+    @staticmethod
+    def _encode(tx: TxFrame, values: tuple[float, ...]) -> tuple[int, bytes]:
+        return tx.frame_id, bytes(tx.encode(values))
+
+    def _release(self, out: list[tuple[int, bytes]]) -> list[tuple[int, bytes]]:
+        if self.silenced:
+            return []
+        if self.delay_cycles == 0 and not self._delayed:
+            return out
+        due = self.n + self.delay_cycles
+        self._delayed.extend((due, fid, data) for fid, data in out)
+        ready = []
+        while self._delayed and self._delayed[0][0] <= self.n:
+            _, fid, data = self._delayed.popleft()
+            ready.append((fid, data))
+        return ready

@@ -1,0 +1,344 @@
+"""``hilbench run``: one CAN session — PC side, emulated BCUs, recorder, session folder.
+
+Modes:
+
+* **lock-step** (virtual time, CI): the PC advances one cycle only when every BCU that
+  is not in fault has answered it (``BCUn_Status.Cycle`` = the cycle of the last
+  ``PC_TrainCmd``).  In-process emulators are driven from the PC's wait loop (no
+  threads: deterministic); external BCUs are waited for up to
+  ``bus.lockstep_timeout_s`` of wall time.
+* **real time**: the PC loop runs on absolute deadlines (``MonotonicClock``), never
+  waits for answers; in-process emulators serve the bus from their own thread.
+
+Per cycle: drain the bus → supervision (alarm → safe state) → mechanics → sample row →
+send the PC's frames (``PC_TrainCmd`` last) → (lock-step) wait for the answers.  The
+trace is written as frames pass; ``signals.csv``, ``summary.json``,
+``config.resolved.yaml`` and ``timing.json`` are written in ``finally``, so Ctrl-C,
+SIGTERM or an error still leave a complete, readable session folder.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+import threading
+import time
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import can
+import numpy as np
+
+from hilbench import __version__
+from hilbench.emulation.bank import EmulatorBank
+from hilbench.emulation.node import EmulatedBcu
+from hilbench.physics import train as tr
+from hilbench.physics.train_params import Track
+from hilbench.protocol.supervision import Alarm
+from hilbench.runtime.bench import Bench
+from hilbench.runtime.clock import Clock, MonotonicClock, VirtualClock
+from hilbench.runtime.interrupt import StopFlag, stop_on_signals
+from hilbench.runtime.pc import MODE_EMERGENCY, S_EXHAUST, S_INLET, S_TARGET, S_V1, S_WSP, Command, PcNode
+from hilbench.runtime.recorder import TRACE_SUFFIX, TraceRecorder
+from hilbench.runtime.rtsetup import realtime_setup
+from hilbench.runtime.scheduler import Scheduler, TickLog
+from hilbench.runtime.timing import CycleTimeStats
+from hilbench.sim.columns import train_columns
+from hilbench.sim.outputs import write_session, write_summary_json
+from hilbench.sim.recording import SimRecording
+from hilbench.sim.summary import summarize
+from hilbench.transport.bus import frame_filters, open_bus
+from hilbench.transport.config import BCU_NAMES
+
+__all__ = ["RunSpec", "Session", "TIMING_JSON", "build_emulators", "FaultPlan"]
+
+log = logging.getLogger(__name__)
+
+TIMING_JSON = "timing.json"
+FaultPlan = Callable[[int, Mapping[str, EmulatedBcu]], None]
+"""Called at the start of every cycle k with the in-process emulators (fault injection)."""
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class RunSpec:
+    """What to run: initial state, track, time base and the brake command profile."""
+
+    name: str
+    initial_speed_m_s: float
+    load_case: str = "AW0"
+    track: Track = field(default_factory=Track)
+    time_limit_s: float = 120.0
+    brake_initiation_time_s: float = 1.0
+    command: Command
+    """session time (s) → (mode, demand m/s², blended 0/1)."""
+    mode: str = ""
+    """Brake mode recorded in summary.json (e.g. ``service, blended``)."""
+    valve_test: tuple[tuple[float, float, float], ...] | None = None
+    """Per bogie (period s, on-time s, valve 0/1/2) in mode ValveTest."""
+    scenario_file: str = ""
+    stop_at_standstill: bool = True
+
+
+def build_emulators(bench: Bench, names: tuple[str, ...]) -> list[EmulatedBcu]:
+    cfg = bench.bus
+    return [EmulatedBcu(bench.dbc, BCU_NAMES.index(n) + 1, bench.control_p,
+                        None if n in cfg.controller_only else bench.ep,
+                        master=n == cfg.blending_master, motor_cars=bench.motor_cars, cycle_s=cfg.cycle_s,
+                        mechanics_dt_s=cfg.mechanics_dt_s, stale_after_cycles=cfg.stale_after_cycles)
+            for n in names]
+
+
+class _Samples:
+    """Preallocated sample rows: train outputs y and the BCU-side columns."""
+
+    N_EXTRA = 6 * 6 + 3 + 1
+
+    def __init__(self, rows: int) -> None:
+        self.y = np.zeros((max(rows, 16), tr.N_Y))
+        self.extra = np.zeros((max(rows, 16), self.N_EXTRA))
+        self.n = 0
+
+    def add(self, pc: PcNode, emergency_decel: float) -> None:
+        if self.n == self.y.shape[0]:
+            self.y = np.concatenate([self.y, np.zeros_like(self.y)])
+            self.extra = np.concatenate([self.extra, np.zeros_like(self.extra)])
+        i = self.n
+        self.y[i] = pc.y
+        e = self.extra[i]
+        st = pc.status
+        e[0:6] = (pc.bc_prev - 101_325.0) / 1e3
+        e[6:12] = st[:, S_V1]
+        e[12:18] = st[:, S_TARGET]
+        e[18:24] = st[:, S_INLET]
+        e[24:30] = st[:, S_EXHAUST]
+        e[30:36] = (st[:, S_WSP] >= 1) & (st[:, S_WSP] <= 3)
+        e[36:39] = pc.ebrake_cmd / 1e3
+        mode, demand, _ = pc.command
+        e[39] = emergency_decel if mode == MODE_EMERGENCY else demand
+        self.n = i + 1
+
+    def columns(self) -> tuple[tuple[str, ...], np.ndarray]:
+        n = self.n
+        cols = train_columns(self.y[:n])
+        ex = self.extra[:n]
+
+        def block(base: str, j: int, count: int = 6) -> list[tuple[str, np.ndarray]]:
+            return [(f"{base}_{i + 1}", ex[:, j + i]) for i in range(count)]
+
+        cols[4:4] = block("bc_pressure_kpa", 0)
+        cols += block("output_chamber_pressure_kpa", 6) + block("bc_target_kpa", 12)
+        cols += block("inlet_valve", 18) + block("exhaust_valve", 24) + block("wsp_active", 30)
+        cols += block("ebrake_demand_kn", 36, 3) + [("brake_demand_m_s2", ex[:, 39])]
+        names = tuple(c for c, _ in cols)
+        data = np.column_stack([v for _, v in cols]) if n else np.zeros((0, len(cols)))
+        return names, data
+
+
+class Session:
+    """One run of ``spec`` on ``bench``; :meth:`run` returns the summary."""
+
+    def __init__(self, bench: Bench, spec: RunSpec, *, lockstep: bool, out_dir: str | Path,
+                 fault_plan: FaultPlan | None = None, trace_format: str | None = None) -> None:
+        self.bench = bench
+        self.spec = spec
+        self.lockstep = lockstep
+        self.out = Path(out_dir)
+        self.fault_plan = fault_plan
+        self.trace_format = trace_format or bench.bus.trace_format
+        self.flag = StopFlag()
+        cfg = bench.bus
+        self.cycle_ns = round(cfg.cycle_s * 1e9)
+        self.pc = PcNode(bench, initial_speed_m_s=spec.initial_speed_m_s, load_case=spec.load_case,
+                         track=spec.track, lockstep=lockstep)
+        self.pc.valve_test = list(spec.valve_test) if spec.valve_test is not None else None
+        self.emulators = {b.name: b for b in build_emulators(bench, cfg.emulated)}
+        self.clock: Clock = VirtualClock() if lockstep else MonotonicClock()
+        self.ticks = TickLog(int(spec.time_limit_s / cfg.cycle_s) + 2)
+        self.cycle_times = CycleTimeStats(bench.dbc)
+        self.samples = _Samples(int(spec.time_limit_s / cfg.cycle_s) + 2)
+        self.alarms: list[Alarm] = []
+        self.bus: can.BusABC | None = None
+        self.bank: EmulatorBank | None = None
+        self.recorder: TraceRecorder | None = None
+        self._epoch = time.time()
+        self._t0_ns = 0
+        self.rt_notes: list[str] = []
+        self.wall_s = 0.0
+        self.cycles = 0
+
+    # --- frames ---------------------------------------------------------------------------
+    def _stamp(self, t_ns: int) -> float:
+        return self._epoch + (t_ns - self._t0_ns) / 1e9
+
+    def _on_msg(self, msg: can.Message, now_ns: int) -> None:
+        if self.lockstep:
+            msg.timestamp = self._stamp(now_ns)
+        assert self.recorder is not None
+        self.recorder.on_message_received(msg)
+        self.cycle_times.note(msg.arbitration_id, now_ns)
+        self.pc.on_frame(msg.arbitration_id, msg.data, now_ns, extended=msg.is_extended_id,
+                         remote=msg.is_remote_frame, error=msg.is_error_frame)
+
+    def _drain(self, now_ns: int) -> int:
+        assert self.bus is not None
+        n = 0
+        recv = self.bus.recv
+        while (msg := recv(0.0)) is not None:
+            self._on_msg(msg, now_ns)
+            n += 1
+        return n
+
+    def _send(self, frames: list[tuple[int, bytes]], now_ns: int) -> None:
+        assert self.bus is not None and self.recorder is not None
+        channel = self.bench.bus.channel
+        for fid, data in frames:
+            ts = self._stamp(now_ns) if self.lockstep else time.time()
+            msg = can.Message(arbitration_id=fid, data=data, is_extended_id=False, timestamp=ts, is_rx=False,
+                              channel=channel)
+            try:
+                self.bus.send(msg)
+            except can.CanError as e:
+                log.warning("send of %03X failed: %s", fid, e)
+                continue
+            self.recorder.on_message_received(msg)
+            self.cycle_times.note(fid, now_ns)
+
+    def _wait_answers(self, now_ns: int) -> None:
+        """Lock-step: until every BCU not in fault echoed this cycle (or cannot any more)."""
+        assert self.bus is not None
+        pc = self.pc
+        failed = {BCU_NAMES.index(n) for n in pc.supervisor.failed if n in BCU_NAMES}
+        in_process = {BCU_NAMES.index(n) for n in self.emulators}
+        deadline = time.perf_counter() + self.bench.bus.lockstep_timeout_s
+        while True:
+            progressed = self.bank.poll() if self.bank is not None else 0
+            progressed += self._drain(now_ns)
+            pending = pc.pending(failed)
+            if not pending:
+                return
+            if set(pending) <= in_process:
+                if progressed == 0:
+                    return  # in-process BCUs that do not answer (silenced, delayed)
+                continue
+            remaining = deadline - time.perf_counter()
+            if remaining <= 0 or self.flag.requested:
+                return
+            msg = self.bus.recv(min(remaining, 0.001 if self.bank is not None else 0.05))
+            if msg is not None:
+                self._on_msg(msg, now_ns)
+
+    def _supervise(self, k: int, now_ns: int) -> None:
+        new = self.pc.supervisor.check(now_ns, k)
+        for a in new:
+            log.warning("supervision alarm: %s", a.text())
+            self.alarms.append(a)
+            if self.bench.bus.safe_state == "emergency":
+                self.pc.enter_safe_state(a.t_s)
+
+    # --- the cycle --------------------------------------------------------------------------
+    def _step(self, k: int, deadline_ns: int) -> bool:
+        pc = self.pc
+        now = self.clock.now_ns()
+        if self.fault_plan is not None:
+            self.fault_plan(k, self.emulators)
+        if not self.lockstep:
+            self._drain(now)
+            self._supervise(k, now)
+        pc.mechanics(now)
+        self.samples.add(pc, self.bench.control.demand.emergency_decel_m_s2)
+        t_s = pc.time_s
+        self._send(pc.frames(k, self.spec.command), now)
+        if self.lockstep:
+            self._wait_answers(now)
+            self._supervise(k, now)
+        assert self.recorder is not None
+        self.recorder.end_batch()
+        self.cycles = k + 1
+        if self.spec.stop_at_standstill and pc.stopped:
+            return False
+        return t_s < self.spec.time_limit_s - 1e-9
+
+    def run(self) -> dict[str, Any]:
+        """Run to standstill, the time limit, Ctrl-C/SIGTERM or an error; write the folder."""
+        cfg = self.bench.bus
+        self.out.mkdir(parents=True, exist_ok=True)
+        error: str | None = None
+        thread: threading.Thread | None = None
+        emu_bus: can.BusABC | None = None
+        start = time.perf_counter()
+        try:
+            self.bus = open_bus(cfg)
+            if self.emulators:
+                ids = sorted({fid for b in self.emulators.values() for fid in b.table.by_id})
+                # kernel filters on SocketCAN only: python-can's software filtering makes recv(0)
+                # return None at the first filtered frame, which would stall the lock-step poll
+                filters = frame_filters(ids) if cfg.interface == "socketcan" else None
+                emu_bus = open_bus(cfg, can_filters=filters)
+                self.bank = EmulatorBank(self.bench.dbc, emu_bus, list(self.emulators.values()))
+            self.recorder = TraceRecorder(self.out / f"trace{TRACE_SUFFIX[self.trace_format]}", self.trace_format,
+                                          channel=cfg.channel, flush_every=cfg.flush_every_cycles)
+            if self.bank is not None and not self.lockstep:
+                bank = self.bank
+                stop_emulators = threading.Event()
+                thread = threading.Thread(target=bank.serve, args=(stop_emulators.is_set, 0.05),
+                                          name="emulators", daemon=True)
+                thread.start()
+            with stop_on_signals(self.flag), realtime_setup(cfg.realtime) as notes:
+                self.rt_notes = notes
+                self._t0_ns = self.clock.now_ns()
+                self.pc.supervisor.arm(self._t0_ns)
+                sched = Scheduler(self.clock, self.cycle_ns, self.ticks, self.flag)
+                sched.run(self._step)
+        except BaseException as e:
+            error = f"{type(e).__name__}: {e}"
+            raise
+        finally:
+            self.wall_s = time.perf_counter() - start
+            if thread is not None:
+                stop_emulators.set()
+                thread.join(timeout=2.0)
+            if self.recorder is not None:
+                self.recorder.stop()
+            for b in (self.bus, emu_bus):
+                if b is not None:
+                    b.shutdown()
+            summary = self._write(error)
+        return summary
+
+    # --- outputs ----------------------------------------------------------------------------
+    def _write(self, error: str | None) -> dict[str, Any]:
+        names, data = self.samples.columns()
+        pc = self.pc
+        rec = SimRecording(names=names, data=data, n_rows=self.samples.n, events=pc.ev.copy())
+        summary = summarize(rec)
+        first = self.alarms[0] if self.alarms else None
+        verdict = "pass" if first is None and error is None else (
+            f"fault: {first.text()}" + (f"; safe state {self.bench.bus.safe_state}" if pc.safe_state else "")
+            if first is not None else f"error: {error}")
+        summary.update(
+            scenario=self.spec.name, scenario_file=self.spec.scenario_file, load_case=self.spec.load_case,
+            mode=self.spec.mode, session="lockstep" if self.lockstep else "realtime",
+            gradient_permille=self.spec.track.gradient_permille, adhesion=self.spec.track.adhesion,
+            time_limit_s=self.spec.time_limit_s,
+            complete=error is None and not self.flag.requested, interrupted=self.flag.reason, error=error,
+            config_file=str(self.bench.resolved.path), config_hash=self.bench.resolved.sha256,
+            dbc_file=str(self.bench.dbc.path), dbc_hash=self.bench.dbc.sha256, hilbench_version=__version__,
+            verdict=verdict,
+            supervision={"alarms": [a.as_dict() for a in self.alarms], "safe_state": self.bench.bus.safe_state,
+                         "safe_state_applied": pc.safe_state, "safe_state_time_s": pc.safe_state_t_s},
+            bus={"interface": self.bench.bus.interface, "channel": self.bench.bus.channel,
+                 "bitrate": self.bench.bus.bitrate, "bus_load_worst_case": self.bench.bus_load().load,
+                 "emulated": sorted(self.emulators), "frames": pc.table.stats(),
+                 "emulator_frames": self.bank.stats() if self.bank is not None else None},
+            trace=f"trace{TRACE_SUFFIX[self.trace_format]}", trace_frames=self.recorder.frames if self.recorder else 0)
+        timing = self.ticks.summary(self.bench.bus.cycle_s, self.lockstep)
+        sim_s = self.cycles * self.bench.bus.cycle_s
+        timing.update(
+            wall_time_s=self.wall_s, simulated_time_s=sim_s,
+            real_time_factor=sim_s / self.wall_s if self.wall_s > 0 else math.nan,
+            realtime_setup=self.rt_notes, message_cycle_times=self.cycle_times.summary())
+        write_session(self.out, names=names, data=data, summary=summary, resolved_config=self.bench.resolved.text)
+        write_summary_json(self.out / TIMING_JSON, timing)
+        return summary
