@@ -9,7 +9,8 @@
 # response-time requirements and EN 14531-1 gives the calculation methods, but their clause text
 # was not available (physics.md §5): every [G] limit below is to be checked against them.
 #
-# Modes are summary.json "mode" values (release / service / emergency / valve-test).
+# Modes are matched against summary.json "mode" (release / service / emergency / valve-test, e.g.
+# "service, blended"): a criterion applies when every word of its mode is in the session's.
 settings:
   # Nominal initial speed for corrected_stopping_distance_m: 80 km/h, the top speed of a B-type
   # metro used in the emergency cross-checks of physics.md §4 [S14].

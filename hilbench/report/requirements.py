@@ -8,7 +8,8 @@ File layout (strict: unknown keys refused, every error one line naming file + ke
     criteria:
       - id: service_mean_deceleration   # optional, default "<metric>"
         metric: mean_deceleration_m_s2  # a name in hilbench.report.metrics.METRICS
-        mode: [service]                 # brake modes (summary.json "mode"); omitted = all
+        mode: [service]                 # brake modes: every word must be in summary.json "mode"
+                                        # ("service" matches "service, blended"); omitted = all
         load_case: [AW0, AW3]           # omitted = all
         scenario: ["stop_*"]            # fnmatch patterns on summary.json "scenario"
         min_demand_m_s2: 0.95           # applies only if the commanded deceleration reaches this
@@ -27,6 +28,7 @@ positive inside.
 from __future__ import annotations
 
 import fnmatch
+import re
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Literal
@@ -137,9 +139,19 @@ class Verdict:
     source: str
 
 
+def _tokens(mode: str) -> set[str]:
+    return {w for w in re.split(r"[\s,;+/]+", mode.lower()) if w}
+
+
+def _mode_matches(want: str, mode: str) -> bool:
+    """``want`` matches a session mode such as "service, blended" if all its words are in it."""
+    w = _tokens(want)
+    return bool(w) and w <= _tokens(mode)
+
+
 def applicable(c: Criterion, rec: Recording) -> bool:
     """Does criterion ``c`` apply to this recording (mode, load case, scenario, demand)?"""
-    if c.mode and rec.mode.lower() not in {m.lower() for m in c.mode}:
+    if c.mode and not any(_mode_matches(m, rec.mode) for m in c.mode):
         return False
     if c.load_case and rec.load_case.upper() not in {x.upper() for x in c.load_case}:
         return False

@@ -98,6 +98,9 @@ criteria:
     assert ids(rec()) == {"svc", "scen", "full"}
     assert ids(rec(mode="emergency", load_case="AW3")) == {"eb", "crush", "scen", "full"}
     assert ids(rec(a_f=0.5)) == {"svc", "scen"}  # a B3-like step is not full service
+    # the runtime records modes like "service, blended": every word of the criterion's mode must be there
+    assert ids(rec(mode="service, blended")) == {"svc", "scen", "full"}
+    assert ids(rec(mode="model_only")) == {"scen", "full"}
 
 
 def test_missing_metric_is_skipped_unless_required(tmp_path: Path) -> None:
