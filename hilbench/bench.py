@@ -20,6 +20,7 @@ __all__ = ["BENCHMARKS", "BenchResult", "Figure", "time_best", "pinned_to_one_co
 BENCHMARKS: dict[str, str] = {
     "train.step": "hilbench.sim.bench_train:bench_train_step",
     "train.sim": "hilbench.sim.bench_train:bench_train_sim",
+    "ep_brakes": "hilbench.sim.bench_ep:bench_ep_brakes",  # 6 units, µs per 1 ms step
 }
 
 

@@ -1,0 +1,62 @@
+"""EP brake benchmark for :data:`hilbench.bench.BENCHMARKS` (``ep_brakes``): µs of compute
+per 1 ms step of ``ep_step`` for 6 units (2 per reservoir), in one njit loop.
+
+Two load cases:
+
+* PWM: the six units charge/hold/vent with staggered 1.6 s patterns, so the inlet or exhaust
+  valve of some unit is moving or open most of the time (the closed loop near its target);
+* hold: all valves closed, from a charged state (only the tube and the walls are computed).
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+from numba import njit
+
+from hilbench.bench import BenchResult, Figure, time_best
+from hilbench.config.loader import load_section
+from hilbench.paths import DEFAULT_CONFIG
+from hilbench.physics import pneumatics as pn
+from hilbench.physics.pneumatic_params import EpBrakeParams
+
+__all__ = ["bench_ep_brakes", "NAME"]
+
+NAME = "ep_brakes"
+N_UNITS = 6
+UNITS_PER_RESERVOIR = 2
+STEP_S = 0.001
+REPEATS = 3
+
+
+@njit(cache=True)
+def _loop(x: np.ndarray, p: np.ndarray, n_steps: int, dt_s: float, pwm: bool) -> float:
+    ic = np.zeros(N_UNITS)
+    ec = np.zeros(N_UNITS)
+    for k in range(n_steps):
+        if pwm:
+            t = k * dt_s
+            for i in range(N_UNITS):
+                phase = (t + 0.27 * i) % 1.6
+                ic[i] = 1.0 if phase < 0.4 else 0.0
+                ec[i] = 1.0 if 1.2 < phase < 1.3 else 0.0
+        pn.ep_step(x, p, N_UNITS, ic, ec, dt_s)
+    return x[pn.X_UNIT0 + pn.U_P2]
+
+
+def bench_ep_brakes(sim_seconds: float, params: EpBrakeParams | None = None) -> BenchResult:
+    """Time ``sim_seconds`` of 1 ms steps, best of 3, per load case."""
+    prm = params or load_section(EpBrakeParams, DEFAULT_CONFIG, "ep_brake")
+    p = pn.pack_ep(prm, N_UNITS, UNITS_PER_RESERVOIR)
+    t0 = time.perf_counter()
+    _loop(pn.ep_initial_state(p, N_UNITS), p, 10, STEP_S, True)
+    warm = time.perf_counter() - t0
+    n = max(1, int(round(sim_seconds / STEP_S)))
+    charged = pn.ep_initial_state(p, N_UNITS)
+    _loop(charged, p, 3000, STEP_S, True)
+    pwm = time_best(lambda: _loop(pn.ep_initial_state(p, N_UNITS), p, n, STEP_S, True), REPEATS)
+    hold = time_best(lambda: _loop(charged.copy(), p, n, STEP_S, False), REPEATS)
+    return BenchResult(NAME, warm, f"6 units, {n * STEP_S:g} s simulated, {prm.substeps} sub-steps (best of {REPEATS})",
+                       [Figure("µs per 1 ms step: PWM", pwm / n * 1e6, "", ".2f"),
+                        Figure("all valves closed", hold / n * 1e6, "", ".2f")])

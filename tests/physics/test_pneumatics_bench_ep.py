@@ -1,0 +1,16 @@
+"""The EP brake benchmark is registered, runs and reports its figures (speed is not asserted)."""
+
+from __future__ import annotations
+
+from hilbench.bench import BENCHMARKS
+from hilbench.sim.bench_ep import NAME, bench_ep_brakes
+from hilbench.sim.scenario import resolve_object
+
+
+def test_registered_and_reports_per_step_cost() -> None:
+    assert resolve_object(BENCHMARKS[NAME]) is bench_ep_brakes
+    r = bench_ep_brakes(0.5)
+    assert r.name == NAME and r.warmup_s >= 0.0
+    assert [f.label for f in r.figures] == ["µs per 1 ms step: PWM", "all valves closed"]
+    assert all(f.value > 0.0 for f in r.figures)
+    assert "µs per 1 ms step" in r.line()
