@@ -21,6 +21,7 @@ BENCHMARKS: dict[str, str] = {
     "train.step": "hilbench.sim.bench_train:bench_train_step",
     "train.sim": "hilbench.sim.bench_train:bench_train_sim",
     "ep_brakes": "hilbench.sim.bench_ep:bench_ep_brakes",  # 6 units, µs per 1 ms step
+    "replay.decode": "hilbench.replay.bench:bench_decode",
 }
 
 

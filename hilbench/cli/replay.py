@@ -33,7 +33,8 @@ PEAK TRC 1.0-2.1, python-can CSV/SQLite, MF4 with asammdf), each also as .gz.
 (no drift over long traces); at the end the lateness percentiles are printed.
 Error frames are not sent unless --error-frames.  --exclude-node NODE drops the
 frames the DBC says NODE sends, so the replay never fights the device under
-test on the bus.
+test on the bus; messages the DBC lists other senders for too are dropped as
+well (listed) unless --keep-shared.
 
 --decode --out FILE: CSV with a column time_s (seconds from the first frame of
 the file) and one column per DBC signal named <Message>.<Signal>.  Default
@@ -93,6 +94,8 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[
                      help="drop these IDs (same syntax as --id)")
     sel.add_argument("--exclude-node", action="append", default=[], metavar="NODE",
                      help="drop every frame the DBC says NODE sends (the device under test), e.g. BCU3")
+    sel.add_argument("--keep-shared", action="store_true",
+                     help="with --exclude-node: keep messages the DBC also lists other senders for")
     sel.add_argument("--skip-bad", action="store_true", help="skip and count bad input instead of stopping")
     p.set_defaults(func=_handle)
 
@@ -139,7 +142,12 @@ def _selection(args: argparse.Namespace, db: Any, dbc_path: Path | None) -> Sele
         include = tuple(r for text in args.ids for r in parse_id_rules(text))
         exclude = tuple(r for text in args.exclude_id for r in parse_id_rules(text))
         channels = frozenset(c.strip() for text in args.channel for c in text.split(",") if c.strip())
-        excluded = ids_sent_by(db, args.exclude_node, dbc_path or "") if args.exclude_node else frozenset()
+        excluded: frozenset[tuple[int, bool]] = frozenset()
+        if args.exclude_node:
+            excluded, shared = ids_sent_by(db, args.exclude_node, dbc_path or "", keep_shared=args.keep_shared)
+            if shared:
+                print(f"--exclude-node also drops messages other nodes may send: {', '.join(shared)} "
+                      "(--keep-shared keeps them)")
         return Selection(start_s=args.start, stop_s=args.stop, channels=channels, include=include,
                          exclude=exclude, exclude_ids=excluded)
     except ValueError as e:

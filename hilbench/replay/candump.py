@@ -114,7 +114,12 @@ def iter_candump(lines: Iterable[str], path: Path | str, bad: BadInput) -> Itera
             hid, sep, payload = parts[1].partition("#")
             if not sep or not hid:
                 raise _Malformed("frame is not '<id>#<data>'")
-            aid, ext, err = _parse_id(hid)
+            if len(hid) == 3:  # the common 11-bit case inline
+                aid, ext, err = int(hid, 16), False, 0
+                if aid > CAN_SFF_MASK:
+                    raise _Malformed(f"11-bit ID {hid} out of range")
+            else:
+                aid, ext, err = _parse_id(hid)
             if payload[:1] in ("#", "R", "r") or "_" in payload:
                 extra, data, dlc = _special(payload)
                 flags |= extra

@@ -223,58 +223,57 @@ class _Run:
             )
             return None
 
-    def frame_rows(self, frames: Iterator[Frame], hold: bool) -> None:
+    def decoded(self, frames: Iterator[Frame]) -> Iterator[tuple[float, _Entry, str]]:
+        """(time from the first frame, entry, cells) of every decodable frame; counts the rest."""
         t0 = self.stats.t_first_s or 0.0
+        standard, extended = self.table.standard, self.table.extended
+        n = decoded = 0
+        try:
+            for frame in frames:
+                n += 1
+                # fast path: a plain data frame of a known ID with the DBC length
+                entry = (extended if frame[2] else standard).get(frame[1])
+                data = frame[4]
+                if entry is None or frame[3] & (FLAG_REMOTE | FLAG_ERROR) or len(data) != entry.length:
+                    found = self.entry_for(frame)
+                    if found is None:
+                        continue
+                    entry, data = found
+                try:
+                    cells = entry.cells(data)
+                except DecodeError:
+                    cells = self.cells(entry, data, frame)
+                    if cells is None:
+                        continue
+                decoded += 1
+                yield frame[0] - t0, entry, cells
+        finally:
+            self.stats.frames += n
+            self.stats.decoded += decoded
+
+    def frame_rows(self, frames: Iterator[Frame], hold: bool) -> None:
         held = self.table.empty_cells()
         rows = self.rows
         buf = rows.buf
         append = buf.append
-        standard, extended = self.table.standard, self.table.extended
-        n = decoded = 0
-        for frame in frames:
-            n += 1
-            # fast path: a plain data frame of a known ID with the DBC length
-            entry = (extended if frame[2] else standard).get(frame[1])
-            data = frame[4]
-            if entry is None or frame[3] & (FLAG_REMOTE | FLAG_ERROR) or len(data) != entry.length:
-                found = self.entry_for(frame)
-                if found is None:
-                    continue
-                entry, data = found
-            try:
-                cells = entry.cells(data)
-            except DecodeError:
-                cells = self.cells(entry, data, frame)
-                if cells is None:
-                    continue
-            decoded += 1
+        for r, entry, cells in self.decoded(frames):
             if hold:
                 held[entry.index] = _merge(held[entry.index], cells) if entry.multiplexed else cells
-                append(f"{frame[0] - t0:.6f},{','.join(held)}\n")
+                append(f"{r:.6f},{','.join(held)}\n")
             else:
-                append(f"{frame[0] - t0:.6f}{entry.prefix}{cells}{entry.suffix}\n")
+                append(f"{r:.6f}{entry.prefix}{cells}{entry.suffix}\n")
             if len(buf) >= _BATCH_ROWS:
                 rows.flush()
-        self.stats.frames += n
-        self.stats.decoded += decoded
 
     def grid_rows(self, frames: Iterator[Frame], period_s: float) -> None:
-        t0 = self.stats.t_first_s or 0.0
         held = self.table.empty_cells()
-        rows, stats = self.rows, self.stats
-        append = rows.buf.append
+        rows = self.rows
+        buf = rows.buf
+        append = buf.append
         k: int | None = None
         r = 0.0
-        for frame in frames:
-            stats.frames += 1
-            found = self.entry_for(frame)
-            if found is None:
-                continue
-            entry, data = found
-            cells = self.cells(entry, data, frame)
-            if cells is None:
-                continue
-            r = round(frame[0] - t0, 6)  # the time column's resolution (1 µs)
+        for t, entry, cells in self.decoded(frames):
+            r = round(t, 6)  # the time column's resolution (1 µs)
             if k is None:  # first row: the first grid time at or after the first value
                 k = max(0, math.floor(r / period_s) - 1)
                 while round(k * period_s, 6) < r:
@@ -282,10 +281,9 @@ class _Run:
             while (g := round(k * period_s, 6)) < r:
                 append(f"{g:.6f},{','.join(held)}\n")
                 k += 1
-                if len(rows.buf) >= _BATCH_ROWS:
+                if len(buf) >= _BATCH_ROWS:
                     rows.flush()
             held[entry.index] = _merge(held[entry.index], cells) if entry.multiplexed else cells
-            stats.decoded += 1
         if k is not None:
             while (g := round(k * period_s, 6)) <= r:
                 append(f"{g:.6f},{','.join(held)}\n")

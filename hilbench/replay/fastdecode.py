@@ -6,13 +6,18 @@ every plain (non-multiplexed) message this module generates, once, a small
 Python function with the bit positions, masks, sign bits and scale/offset
 constants inlined (the technique of ``collections.namedtuple``): one
 ``int.from_bytes`` per byte order, shifts and masks, the same ``raw * scale +
-offset`` arithmetic as cantools (so values are bit-identical to
+offset`` arithmetic as cantools (the same floats as
 ``decode(decode_choices=False)``), and one f-string.  Only numbers are inlined;
 names never enter the generated source.  Multiplexed messages (and anything
 unusual) use cantools' ``decode_simple``; signals absent in a multiplexer branch
 give empty cells.
 
-Value tables (choices) are not applied: cells hold physical numbers.
+Number text: a scaled signal whose scale and offset are short decimals is printed
+with their number of decimals (``0.01`` -> ``12.34``), which is the exact decimal
+value of ``raw * scale + offset`` (cantools' float ``12.340000000000002`` has
+rounding noise below the signal's resolution, and its shortest repr costs ~1 µs);
+integer conversions print as integers; IEEE float signals and other scales in
+shortest repr.  Value tables (choices) are not applied: cells hold numbers.
 """
 
 from __future__ import annotations
@@ -51,12 +56,12 @@ def cells_function(msg: DbcMessage) -> CellsFn:
 
 
 def _generic(msg: DbcMessage) -> CellsFn:
-    names = [s.name for s in msg.signals]
+    fields = [(s.name, format_spec(s)) for s in msg.signals]
     decode = msg.decode_simple
 
     def cells(data: bytes) -> str:
         values = decode(data, decode_choices=False)
-        return ",".join([str(values[n]) if n in values else "" for n in names])
+        return ",".join([format(values[n], spec) if n in values else "" for n, spec in fields])
 
     return cells
 
@@ -69,16 +74,36 @@ def _const(value: Any, name: str, namespace: dict[str, Any]) -> str:
     return name
 
 
-def _scaled(signal: Signal, raw: str, i: int, namespace: dict[str, Any]) -> str | None:
-    conversion = signal.conversion
-    base = getattr(conversion, "_conversion", conversion)  # NamedSignalConversion wraps one
-    if isinstance(base, IdentityConversion):
-        return raw
-    if isinstance(base, (LinearIntegerConversion, LinearConversion)):
-        scale = _const(base.scale, f"S{i}", namespace)
-        offset = _const(base.offset, f"O{i}", namespace)
-        return f"{raw} * {scale} + {offset}"
+def decimals(value: float) -> int | None:
+    """Digits after the point that write ``value`` exactly (0..9), None if it is no short decimal."""
+    for d in range(10):
+        if float(f"{value:.{d}f}") == value:
+            return d
     return None
+
+
+def format_spec(signal: Signal) -> str:
+    """Format spec of the signal's cells: ``.Nf`` for short-decimal scaled values, else ``""``."""
+    base = getattr(signal.conversion, "_conversion", signal.conversion)  # NamedSignalConversion wraps one
+    if signal.is_float or not isinstance(base, LinearConversion):
+        return ""
+    d_scale, d_offset = decimals(float(base.scale)), decimals(float(base.offset))
+    if d_scale is None or d_offset is None:
+        return ""
+    return f".{max(d_scale, d_offset)}f"
+
+
+def _scaled(signal: Signal, raw: str, i: int, namespace: dict[str, Any]) -> str | None:
+    """f-string field for the physical value, or None when the conversion is unknown here."""
+    base = getattr(signal.conversion, "_conversion", signal.conversion)
+    if isinstance(base, IdentityConversion):
+        return "{" + raw + "}"
+    if not isinstance(base, (LinearIntegerConversion, LinearConversion)):
+        return None
+    scale = _const(base.scale, f"S{i}", namespace)
+    offset = _const(base.offset, f"O{i}", namespace)
+    spec = format_spec(signal)
+    return "{" + f"{raw} * {scale} + {offset}" + (f":{spec}" if spec else "") + "}"
 
 
 def _generated(msg: DbcMessage) -> CellsFn | None:
@@ -111,7 +136,7 @@ def _generated(msg: DbcMessage) -> CellsFn | None:
         scaled = _scaled(sig, f"v{i}", i, namespace)
         if scaled is None:
             return None
-        cells.append("{" + scaled + "}")
+        cells.append(scaled)
     head = ["def cells(data):"]
     if uses_le:
         head.append("    le = _from_bytes(data, 'little')")

@@ -52,6 +52,16 @@ def filled(row: dict[str, str]) -> dict[str, str]:
     return {k: v for k, v in row.items() if v != ""}
 
 
+def assert_rows(rows: list[dict[str, str]], expected: list[dict[str, str]]) -> None:
+    """Same filled cells; numbers equal to 1e-12 (cells are printed at the signal resolution)."""
+    assert len(rows) == len(expected)
+    for row, ref in zip(rows, expected, strict=True):
+        got = filled(row)
+        assert got.keys() == ref.keys(), (got, ref)
+        for key, value in ref.items():
+            assert float(got[key]) == pytest.approx(float(value), rel=1e-12, abs=1e-12), (key, got, ref)
+
+
 def test_columns_come_from_the_dbc(cli, tmp_path: Path) -> None:
     rc, out, err = cli("replay", DATA / "trace.log", "--decode", "--dbc", FIXTURE_DBC, "--out", tmp_path / "s.csv")
     assert rc == 0, err
@@ -65,7 +75,7 @@ def test_frame_rows_equal_cantools_decode_of_each_frame(cli, tmp_path: Path) -> 
     assert rc == 0, err
     _, rows = read_csv(tmp_path / "s.csv")
     expected = reference_rows(DATA / "trace.log", cantools.database.load_file(FIXTURE_DBC))
-    assert [filled(r) for r in rows] == expected
+    assert_rows(rows, expected)
     # value tables are not applied: A_Status.Mode stays a number
     assert {r["A_Status.Mode"] for r in rows if r["A_Status.Mode"]} == {"1", "2"}
 
@@ -116,7 +126,7 @@ def test_period_rows_hold_the_last_value_at_or_before_each_time(cli, tmp_path: P
     assert rc == 0, err
     _, rows = read_csv(tmp_path / "p.csv")
     db = cantools.database.load_file(FIXTURE_DBC)
-    assert [filled(r) for r in rows] == _held_reference(DATA / "trace.log", db, 0.025)
+    assert_rows(rows, _held_reference(DATA / "trace.log", db, 0.025))
     assert len(rows) == 8  # 0, 0.025, ..., 0.175 s: the last frame is at 0.197 s
 
 
@@ -126,10 +136,11 @@ def test_hold_fills_every_cell_with_its_last_value(cli, tmp_path: Path) -> None:
     assert rc == 0, err
     _, rows = read_csv(tmp_path / "h.csv")
     held: dict[str, str] = {}
-    for row, ref in zip(rows, reference_rows(DATA / "trace.log", cantools.database.load_file(FIXTURE_DBC)),
-                        strict=True):
+    expected = []
+    for ref in reference_rows(DATA / "trace.log", cantools.database.load_file(FIXTURE_DBC)):
         held.update({c: v for c, v in ref.items() if c != "time_s"})
-        assert filled(row) == {"time_s": ref["time_s"], **held}
+        expected.append({"time_s": ref["time_s"], **held})
+    assert_rows(rows, expected)
 
 
 def _payloads(msg: Message, rng: random.Random, want: int = 4) -> list[bytes]:
@@ -163,7 +174,7 @@ def test_third_party_dbc_loads_and_decodes(cli, tmp_path: Path, dbc: Path) -> No
     rc, out, err = cli("replay", tmp_path / "t.log", "--decode", "--dbc", dbc, "--out", tmp_path / "s.csv")
     assert rc == 0, err
     _, rows = read_csv(tmp_path / "s.csv")
-    assert [filled(r) for r in rows] == reference_rows(tmp_path / "t.log", cantools.database.load_file(dbc))
+    assert_rows(rows, reference_rows(tmp_path / "t.log", cantools.database.load_file(dbc)))
 
 
 def _dbc_for_ids(trace: Path) -> Database:
@@ -204,15 +215,16 @@ def test_third_party_trace_decodes_with_counts_of_python_can(tmp_path: Path, pat
 
 
 _MEMORY_PROBE = """
-import resource, sys
+import sys
 from pathlib import Path
+from hilbench.replay.bench import peak_rss_kib
 from hilbench.replay.dbcfile import load_dbc
 from hilbench.replay.decode import decode_trace
 from hilbench.replay.traces import open_trace
 db = load_dbc(sys.argv[2])
-before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+before = peak_rss_kib()
 stats = decode_trace(open_trace(sys.argv[1]), db, Path(sys.argv[1] + ".csv"), dbc_path=sys.argv[2])
-after = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+after = peak_rss_kib()
 print(stats.decoded, before, after)
 """
 
@@ -226,4 +238,4 @@ def test_decode_streams_in_bounded_memory(tmp_path: Path) -> None:
                          check=True, capture_output=True, text=True).stdout.split()
     decoded, before_kib, after_kib = map(int, out)
     assert decoded == 400_000
-    assert after_kib - before_kib < 20 * 1024, f"max RSS grew by {(after_kib - before_kib) / 1024:.0f} MiB"
+    assert after_kib - before_kib < 20 * 1024, f"peak RSS grew by {(after_kib - before_kib) / 1024:.0f} MiB"

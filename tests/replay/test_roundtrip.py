@@ -159,21 +159,25 @@ def _all_message_trace(db: cantools.database.can.Database, path: Path, cycles: i
 
 
 @pytest.mark.parametrize(
-    ("dbc", "node"),
-    [(BENCH_DBC, "BCU3"), (BENCH_DBC, "PC"), (CANTOOLS_DBCS / "abs.dbc", "ABS")],
-    ids=["bench-BCU3", "bench-PC", "abs-ABS"],
+    ("dbc", "node", "keep_shared"),
+    [(BENCH_DBC, "BCU3", False), (BENCH_DBC, "BCU3", True), (BENCH_DBC, "PC", False),
+     (CANTOOLS_DBCS / "abs.dbc", "ABS", False)],
+    ids=["bench-BCU3", "bench-BCU3-keep-shared", "bench-PC", "abs-ABS"],
 )
-def test_exclude_node_removes_exactly_that_nodes_frames(cli, tmp_path: Path, dbc: Path, node: str) -> None:
+def test_exclude_node_removes_exactly_that_nodes_frames(
+    cli, tmp_path: Path, dbc: Path, node: str, keep_shared: bool
+) -> None:
     if not dbc.is_file():
         pytest.skip(f"{dbc} is absent")
     db = cantools.database.load_file(dbc)
     all_ids = _all_message_trace(db, tmp_path / "all.log")
-    own = {(m.frame_id, m.is_extended_frame) for m in db.messages if node in m.senders}
+    own = {(m.frame_id, m.is_extended_frame) for m in db.messages
+           if node in m.senders and not (keep_shared and set(m.senders) != {node})}
     assert own and len(own) < len(db.messages)
-    channel = f"excl-{node}"
+    channel = f"excl-{node}-{keep_shared}"
     with can.Bus(interface="virtual", channel=channel) as rx:
         rc, out, err = cli("replay", tmp_path / "all.log", "--to", channel, "--speed", "1e6",
-                           "--dbc", dbc, "--exclude-node", node)
+                           "--dbc", dbc, "--exclude-node", node, *(["--keep-shared"] if keep_shared else []))
         got = Counter((m.arbitration_id, m.is_extended_id) for m in _receive_all(rx))
     assert rc == 0, err
     assert got == Counter(i for i in all_ids if i not in own)
