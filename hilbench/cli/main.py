@@ -24,6 +24,9 @@ VERBS: tuple[str, ...] = (
     "valve_test",  # verb "valve-test"
     "replay",
     "report",
+    "check",
+    "run",
+    "emulate",
 )
 
 

@@ -70,11 +70,12 @@ Command = Callable[[float], "tuple[float, float, float]"]
 
 class PcNode:
     def __init__(self, bench: Bench, *, initial_speed_m_s: float, load_case: str, track: Track,
-                 lockstep: bool) -> None:
+                 lockstep: bool, init_time_s: float | None = None) -> None:
         cfg = bench.bus
         dbc = bench.dbc
         self.bench = bench
         self.lockstep = lockstep
+        self.init_time_s = init_time_s
         self.dt_s = cfg.mechanics_dt_s
         self.steps = cfg.steps_per_cycle
         self.cycle_ns = round(cfg.cycle_s * 1e9)
@@ -194,9 +195,16 @@ class PcNode:
             cmd = (float(MODE_EMERGENCY), cmd[1], 0.0)
         return cmd
 
-    def note_initiation(self, mode: float, demand: float) -> None:
+    def note_initiation(self, t_s: float, mode: float, demand: float) -> None:
+        """Brake initiation: the scenario's initiation time, or the first brake command from the bus."""
         ev = self.ev
-        if ev[EV_INITIATED] == 0.0 and (mode == MODE_EMERGENCY or (mode != MODE_RELEASE and demand > 0.0)):
+        if ev[EV_INITIATED] != 0.0:
+            return
+        if self.init_time_s is not None and self.rx_command is None:
+            start = t_s >= self.init_time_s - 0.5 * self.dt_s
+        else:
+            start = mode == MODE_EMERGENCY or (mode != MODE_RELEASE and mode != MODE_VALVE_TEST and demand > 0.0)
+        if start:
             ev[EV_INITIATED] = 1.0
             ev[EV_T_INIT] = self.x[tr.X_TIME]
             ev[EV_V0] = self.x[tr.X_QD0 + tr.D_XC]
@@ -226,7 +234,7 @@ class PcNode:
         for b, tx in self.tx_sim.items():
             v1, bc = self._simulate(b)
             out.append((tx.frame_id, bytes(tx.encode((v1, bc)))))
-        self.note_initiation(mode, demand)
+        self.note_initiation(t_s, mode, demand)
         self.command = (mode, demand, blended)
         load_case = float(LOAD_CASES.index(self.load_case))
         self.expected_echo = k % 256

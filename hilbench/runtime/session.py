@@ -151,7 +151,7 @@ class Session:
         cfg = bench.bus
         self.cycle_ns = round(cfg.cycle_s * 1e9)
         self.pc = PcNode(bench, initial_speed_m_s=spec.initial_speed_m_s, load_case=spec.load_case,
-                         track=spec.track, lockstep=lockstep)
+                         track=spec.track, lockstep=lockstep, init_time_s=spec.brake_initiation_time_s)
         self.pc.valve_test = list(spec.valve_test) if spec.valve_test is not None else None
         self.emulators = {b.name: b for b in build_emulators(bench, cfg.emulated)}
         self.clock: Clock = VirtualClock() if lockstep else MonotonicClock()

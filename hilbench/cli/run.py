@@ -1,0 +1,74 @@
+"""``hilbench run [CONFIG] [--scenario S] [--realtime|--lockstep] [--out DIR]``: a CAN session."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+from typing import Any
+
+from hilbench.paths import SCENARIO_DIR
+
+__all__ = ["add_parser", "DEFAULT_SCENARIO"]
+
+DEFAULT_SCENARIO = SCENARIO_DIR / "ep_compound_45kmh.yaml"
+
+
+def add_parser(subparsers: Any) -> None:
+    p = subparsers.add_parser(
+        "run",
+        help="run a bench session: train model on the PC side, BCUs over CAN (emulated or real)",
+        description="Run the PC side of the bench (train model at 1 kHz, TCU emulation, frame exchange every "
+        "cycle) against six BCUs over CAN, emulated in this process or external (bus.nodes).  Without "
+        "arguments: the EP compound stop from 45 km/h on the in-process virtual bus with six emulated BCUs, "
+        "in lock-step.  Writes DIR/trace.log, signals.csv, summary.json, timing.json, config.resolved.yaml.",
+    )
+    p.add_argument("config", type=Path, nargs="?", default=None,
+                   help="configuration YAML (default: the scenario's config, else configs/default.yaml)")
+    p.add_argument("--scenario", type=Path, default=DEFAULT_SCENARIO, metavar="S",
+                   help="scenario YAML with a driver_demand brake (default: %(default)s)")
+    mode = p.add_mutually_exclusive_group()
+    mode.add_argument("--lockstep", dest="lockstep", action="store_true", default=None,
+                      help="virtual time: advance a cycle only when every BCU answered it (default when every "
+                      "BCU is emulated in this process)")
+    mode.add_argument("--realtime", dest="lockstep", action="store_false",
+                      help="wall-clock cycles on absolute deadlines (default with external BCUs)")
+    p.add_argument("--out", type=Path, default=None, metavar="DIR",
+                   help="session folder (default: runs/<scenario name>)")
+    p.add_argument("--trace-format", choices=("log", "asc", "blf"), default=None,
+                   help="CAN trace format (default: bus.trace_format)")
+    p.add_argument("--debug", action="store_true", default=argparse.SUPPRESS, help="show tracebacks")
+    p.set_defaults(func=_run)
+
+
+def _fmt(v: Any, spec: str) -> str:
+    return "n/a" if v is None else format(v, spec)
+
+
+def _run(args: argparse.Namespace) -> int:
+    import json
+
+    from hilbench.errors import SessionFault
+    from hilbench.runtime.bench import load_bench
+    from hilbench.runtime.command import run_spec
+    from hilbench.runtime.session import TIMING_JSON, Session
+    from hilbench.sim.scenario import load_scenario
+
+    scenario = load_scenario(args.scenario)
+    config = args.config if args.config is not None else scenario.config_path
+    bench = load_bench(config, max_speed_m_s=scenario.initial_speed_kmh / 3.6)
+    spec = run_spec(scenario, bench.control, scenario_file=str(args.scenario))
+    lockstep = args.lockstep if args.lockstep is not None else len(bench.bus.emulated) == 6
+    out = args.out if args.out is not None else Path("runs") / scenario.name
+    s = Session(bench, spec, lockstep=lockstep, out_dir=out, trace_format=args.trace_format).run()
+    timing = json.loads((out / TIMING_JSON).read_text())
+    stop = (f"stop {_fmt(s['stopping_distance_m'], '.1f')} m in {_fmt(s['stopping_time_s'], '.2f')} s"
+            if s["stopped"] else "no standstill")
+    n_emu = len(s["bus"]["emulated"])
+    print(f"{s['scenario']}: {s['session']} on {bench.bus.interface}:{bench.bus.channel}, {n_emu} emulated BCU(s), "
+          f"{s['mode']} {s['load_case']}, v0 {_fmt(s['initial_speed_m_s'], '.2f')} m/s, {stop}, "
+          f"a_m {_fmt(s['mean_deceleration_m_s2'], '.3f')} m/s²")
+    print(f"{timing['cycles']} cycles in {timing['wall_time_s']:.2f} s wall ({timing['real_time_factor']:.1f}× real "
+          f"time), {timing['overruns']} overruns, bus load {s['bus']['bus_load_worst_case'] * 100:.1f} % -> {out}")
+    if s["verdict"] != "pass":
+        raise SessionFault(f"{s['verdict']} (see {out / 'summary.json'})")
+    return 0
