@@ -14,10 +14,15 @@ def add_parser(subparsers: Any) -> None:
         "sim",
         help="simulate a scenario offline and write a session folder",
         description="Run SCENARIO.yaml with a fixed-step integrator until standstill or its time limit; "
-        "write DIR/signals.csv, DIR/summary.json and DIR/config.resolved.yaml.",
+        "write DIR/signals.csv, DIR/summary.json, DIR/config.resolved.yaml and the brake test report "
+        "(DIR/report.html, DIR/verdicts.xml); the exit code is 1 when a requirement fails.",
     )
     p.add_argument("scenario", type=Path, metavar="SCENARIO.yaml")
     p.add_argument("--out", type=Path, required=True, metavar="DIR", help="session folder (created)")
+    p.add_argument("--requirements", type=Path, metavar="FILE",
+                   help="requirements for the report's verdicts (default configs/requirements/default.yaml)")
+    p.add_argument("--no-report", action="store_true",
+                   help="do not write report.html/verdicts.xml (the exit code then ignores verdicts)")
     p.add_argument("--debug", action="store_true", default=argparse.SUPPRESS, help="show tracebacks")
     p.set_defaults(func=_run)
 
@@ -35,4 +40,10 @@ def _run(args: argparse.Namespace) -> int:
     print(f"{s['scenario']}: {s['mode']} {s['load_case']}, v0 {_fmt(s['initial_speed_m_s'], '.2f')} m/s, {stop}, "
           f"a_m {_fmt(s['mean_deceleration_m_s2'], '.3f')} m/s², t_e {_fmt(s['equivalent_response_time_s'], '.2f')} s, "
           f"jerk {_fmt(s['max_jerk_m_s3'], '.2f')} m/s³ -> {args.out}")
-    return 0
+    if args.no_report:
+        return 0
+    from hilbench.report import write_report
+
+    r = write_report(args.out, args.requirements)
+    print(r.line())
+    return r.exit_code

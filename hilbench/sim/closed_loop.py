@@ -269,8 +269,10 @@ class ClosedLoopRun:
     def recording(self) -> SimRecording:
         names, data = closed_loop_columns(self.out_y[: self.rows], self.out_r[: self.rows])
         rec = SimRecording(names=names, data=data, n_rows=self.rows, events=self.events.copy())
-        rec.meta.update(mode=self.mode, load_case=self.scenario.load_case, blending=self.spec.blending,
-                        brake_mode=_main_mode(self.spec))
+        main = _main_mode(self.spec)
+        blended = main == "service" and self.spec.blending == "ep_compound"
+        rec.meta.update(mode=f"{main}, {'blended' if blended else 'pure air'}", runner=self.mode,
+                        load_case=self.scenario.load_case, blending=self.spec.blending, brake_mode=main)
         return rec
 
 
