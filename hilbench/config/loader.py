@@ -32,6 +32,7 @@ T = TypeVar("T")
 __all__ = ["param", "load_yaml", "build", "load_config_file", "load_section", "ConfigError", "Origins"]
 
 _MISSING = dataclasses.MISSING
+_FLOAT_RE = re.compile(r"[-+]?(\d+\.?\d*|\.\d+)([eE][-+]?\d+)")
 _FIELD_PATH = re.compile(r"[A-Za-z_]\w*(\[\d+\])*(\.[A-Za-z_]\w*(\[\d+\])*)*")
 
 
@@ -100,6 +101,8 @@ def _read_yaml(path: Path) -> Any:
 
 def _merge(base: Any, over: Any, path: str, file: str, origins: Origins) -> Any:
     if isinstance(base, dict) and isinstance(over, dict):
+        if path:
+            origins.set(path, file)  # cross-field errors of this object name the overriding file
         out = dict(base)
         for k, v in over.items():
             sub = f"{path}.{k}" if path else str(k)
@@ -196,6 +199,8 @@ def _convert(tp: Any, value: Any, path: str, origins: Origins, meta: typing.Mapp
             raise origins.error(path, f"expected true or false, got {value!r}")
         return value
     if tp is float:
+        if isinstance(value, str) and _FLOAT_RE.fullmatch(value.strip()):
+            value = float(value)  # YAML 1.1 reads 1e-8 (no dot) as a string
         if isinstance(value, bool) or not isinstance(value, (int, float)):
             raise origins.error(path, f"expected a number, got {value!r}")
         v = float(value)

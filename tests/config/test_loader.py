@@ -70,3 +70,10 @@ def test_missing_file(tmp_path):
 
 def test_build_plain_dict():
     assert build(Inner, {"mass_kg": 2}).mass_kg == 2.0
+
+
+def test_exponent_without_dot_is_a_number(tmp_path):
+    f = tmp_path / "a.yaml"
+    f.write_text("name: x\ncars: [{mass_kg: 1e3}]\nperiod_s: 2e-3\n")
+    o = load_config_file(Outer, f)
+    assert o.cars[0].mass_kg == 1000.0 and o.period_s == 0.002
