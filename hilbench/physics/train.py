@@ -23,15 +23,19 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
+import numpy.typing as npt
 from numba import njit
 
 from hilbench.physics.train_forces import adhesion_limit, brake_torque_capacity, ebrake_available
 from hilbench.physics.train_layout import *  # noqa: F403  (the index constants are public API)
 from hilbench.physics.wheelset import wheelset_step
 
+Arr = npt.NDArray[np.float64]
+
 
 @njit(cache=True)
-def _ebrake_actuators(x, p, ebrake_cmd_n, dt, y):  # type: ignore[no-untyped-def]
+def _ebrake_actuators(x: Arr, p: Arr, ebrake_cmd_n: Arr, dt: float, y: Arr) -> None:
     """F_ebr = e^(−τ_d s)/(T_e s + 1)·F_cmd, capped by F_avail(v) (§1.6); exact ZOH discretisation."""
     cap = int(p[P_RING_CAP])
     pos = int(x[X_RING_POS])
@@ -63,7 +67,7 @@ def _ebrake_actuators(x, p, ebrake_cmd_n, dt, y):  # type: ignore[no-untyped-def
 
 
 @njit(cache=True)
-def _couplers(x, p, dt, y):  # type: ignore[no-untyped-def]
+def _couplers(x: Arr, p: Arr, dt: float, y: Arr) -> tuple[float, float]:
     """Coupler forces F_cp = k·Δ + c·Δ̇ (tension > 0, §1.2); returns (elastic energy, damper power·dt)."""
     pe = 0.0
     wd = 0.0
@@ -85,7 +89,7 @@ def _couplers(x, p, dt, y):  # type: ignore[no-untyped-def]
 
 
 @njit(cache=True)
-def train_step(x, p, bc_pressure_pa, ebrake_cmd_n, dt_s, y):  # type: ignore[no-untyped-def]
+def train_step(x: Arr, p: Arr, bc_pressure_pa: Arr, ebrake_cmd_n: Arr, dt_s: float, y: Arr) -> None:
     """Advance the train state ``x`` in place by ``dt_s`` and fill the outputs ``y``.
 
     ``bc_pressure_pa[6]``: brake-cylinder pressure per bogie (Pa abs); ``ebrake_cmd_n[3]``:

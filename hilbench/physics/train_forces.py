@@ -8,6 +8,8 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
+import numpy.typing as npt
 from numba import njit
 
 from hilbench.physics.train_layout import (
@@ -30,9 +32,11 @@ from hilbench.physics.train_layout import (
     P_POLACH_B,
 )
 
+Arr = npt.NDArray[np.float64]
+
 
 @njit(cache=True)
-def adhesion_limit(p, speed_m_s):  # type: ignore[no-untyped-def]
+def adhesion_limit(p: Arr, speed_m_s: float) -> float:
     """μ_max(v): fixed μ, or scaled Curtius–Kniffler 0.161 + 7.5/(v_kmh + 44) (§1.5)."""
     if p[P_ADH_FIXED] > 0.0:
         return p[P_ADH_FIXED]
@@ -40,14 +44,14 @@ def adhesion_limit(p, speed_m_s):  # type: ignore[no-untyped-def]
 
 
 @njit(cache=True)
-def slide_friction(p, mu0, slip_m_s):  # type: ignore[no-untyped-def]
+def slide_friction(p: Arr, mu0: float, slip_m_s: float) -> float:
     """Polach-type decay μ_k = μ0[(1−A)e^(−B|v_s|) + A] (§1.5)."""
     a = p[P_POLACH_A]
     return mu0 * ((1.0 - a) * math.exp(-p[P_POLACH_B] * abs(slip_m_s)) + a)
 
 
 @njit(cache=True)
-def shoe_mu(p, c, speed_m_s):  # type: ignore[no-untyped-def]
+def shoe_mu(p: Arr, c: int, speed_m_s: float) -> float:
     """Shoe/pad friction μ_s(v), piecewise linear in the car's table, flat beyond its ends."""
     n = int(p[c + C_MU_N])
     v = abs(speed_m_s)
@@ -63,20 +67,20 @@ def shoe_mu(p, c, speed_m_s):  # type: ignore[no-untyped-def]
 
 
 @njit(cache=True)
-def shoe_force(p, c, bc_pressure_pa):  # type: ignore[no-untyped-def]
+def shoe_force(p: Arr, c: int, bc_pressure_pa: float) -> float:
     """Shoe force of one brake unit F_s = η_r·i_r·[(p_bc − p_a)·A_p − F_rs]₊ (N, §1.6)."""
     f = (bc_pressure_pa - p[P_P_ATM]) * p[c + C_BC_AREA] - p[c + C_BC_FRS]
     return p[c + C_BC_GAIN] * f if f > 0.0 else 0.0
 
 
 @njit(cache=True)
-def brake_torque_capacity(p, c, bc_pressure_pa, speed_m_s):  # type: ignore[no-untyped-def]
+def brake_torque_capacity(p: Arr, c: int, bc_pressure_pa: float, speed_m_s: float) -> float:
     """Friction-brake torque per wheelset T_p = n_u·μ_s(v)·F_s·Rbr (N·m, §1.6)."""
     return p[c + C_BC_UNITS] * shoe_mu(p, c, speed_m_s) * shoe_force(p, c, bc_pressure_pa) * p[c + C_RBR]
 
 
 @njit(cache=True)
-def bc_pressure_for_torque(p, c, torque_n_m, speed_m_s):  # type: ignore[no-untyped-def]
+def bc_pressure_for_torque(p: Arr, c: int, torque_n_m: float, speed_m_s: float) -> float:
     """Inverse of :func:`brake_torque_capacity`: the BC pressure (Pa abs) that gives ``torque_n_m``.
 
     Below the return-spring threshold the shoe force is zero, so zero torque maps to p_a.
@@ -88,7 +92,7 @@ def bc_pressure_for_torque(p, c, torque_n_m, speed_m_s):  # type: ignore[no-unty
 
 
 @njit(cache=True)
-def ebrake_available(p, c, speed_m_s):  # type: ignore[no-untyped-def]
+def ebrake_available(p: Arr, c: int, speed_m_s: float) -> float:
     """F_avail(v) = min(F_e0, P_e/v)·φ_fade(v) per motor car at the rail (N, §1.6)."""
     v = abs(speed_m_s)
     vf1 = p[c + C_E_VF1]

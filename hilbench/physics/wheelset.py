@@ -21,24 +21,30 @@ Returns ``(ẋ_w', Ω', mode', F_r, T_b applied, T_e applied, T_r applied)`` (to
 
 from __future__ import annotations
 
+import numpy as np
+import numpy.typing as npt
 from numba import njit
 
 from hilbench.physics.train_forces import slide_friction
 from hilbench.physics.train_layout import MODE_ROLL, MODE_SLIDE
 
+Arr = npt.NDArray[np.float64]
+Result = tuple[float, float, float, float, float, float, float]
+
 
 @njit(cache=True)
-def _sign(v):  # type: ignore[no-untyped-def]
+def _sign(v: float) -> float:
     return 1.0 if v > 0.0 else (-1.0 if v < 0.0 else 0.0)
 
 
 @njit(cache=True)
-def _critical_force(fe, t, m, j, rw):  # type: ignore[no-untyped-def]
+def _critical_force(fe: float, t: float, m: float, j: float, rw: float) -> float:
     return (j * fe + m * rw * t) / (j + m * rw * rw)
 
 
 @njit(cache=True)
-def wheelset_step(p, xd, om, mode, fe, n, mu0, tb, te, tr, m, j, rw, dt):  # type: ignore[no-untyped-def]
+def wheelset_step(p: Arr, xd: float, om: float, mode: float, fe: float, n: float, mu0: float, tb: float,
+                  te: float, tr: float, m: float, j: float, rw: float, dt: float) -> Result:
     """Advance one wheelset by ``dt`` (see module docstring)."""
     fmax = mu0 * n
     if om != 0.0:

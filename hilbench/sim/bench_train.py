@@ -11,6 +11,7 @@ from __future__ import annotations
 import time
 
 import numpy as np
+import numpy.typing as npt
 from numba import njit
 
 from hilbench.bench import BenchResult, Figure, time_best
@@ -23,6 +24,8 @@ from hilbench.sim.model_only import ModelOnlyRun
 from hilbench.sim.scenario import load_scenario
 from hilbench.units import kmh_to_m_s, kpa_gauge_to_pa_abs
 
+Arr = npt.NDArray[np.float64]
+
 __all__ = ["bench_train_step", "bench_train_sim"]
 
 STEP_S = 0.001
@@ -30,7 +33,7 @@ REPEATS = 3
 
 
 @njit(cache=True)
-def _loop(x, p, bc, eb, dt, n, y):  # type: ignore[no-untyped-def]
+def _loop(x: Arr, p: Arr, bc: Arr, eb: Arr, dt: float, n: int, y: Arr) -> None:
     for _ in range(n):
         train_step(x, p, bc, eb, dt, y)
 

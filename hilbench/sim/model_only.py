@@ -29,6 +29,8 @@ from hilbench.sim.recording import (
 from hilbench.sim.scenario import ConstantDeceleration, PressureProfile, Scenario
 from hilbench.units import P_ATM_PA, kmh_to_m_s
 
+Arr = npt.NDArray[np.float64]
+
 __all__ = ["ModelOnlyRun"]
 
 log = logging.getLogger(__name__)
@@ -48,7 +50,7 @@ PROBE_STEP_S = 1e-6
 
 
 @njit(cache=True)
-def _interp_rows(t_pts, rows, t, out, off):  # type: ignore[no-untyped-def]
+def _interp_rows(t_pts: Arr, rows: Arr, t: float, out: Arr, off: int) -> None:
     n = t_pts.shape[0]
     if t <= t_pts[0]:
         i, w = 0, 0.0
@@ -65,7 +67,8 @@ def _interp_rows(t_pts, rows, t, out, off):  # type: ignore[no-untyped-def]
 
 
 @njit(cache=True)
-def _inputs(x, p, kind, sched, prof_t, prof_bc, prof_eb, dt, u):  # type: ignore[no-untyped-def]
+def _inputs(x: Arr, p: Arr, kind: int, sched: Arr, prof_t: Arr, prof_bc: Arr, prof_eb: Arr, dt: float,
+            u: Arr) -> bool:
     """Brake inputs for the step starting at x[X_TIME]; returns True once braking is initiated."""
     t_rel = x[tr.X_TIME] - sched[S_T_INIT]
     for i in range(N_U):
@@ -107,15 +110,15 @@ def _inputs(x, p, kind, sched, prof_t, prof_bc, prof_eb, dt, u):  # type: ignore
 
 
 @njit(cache=True)
-def _probe(x, p, u, y):  # type: ignore[no-untyped-def]
+def _probe(x: Arr, p: Arr, u: Arr, y: Arr) -> None:
     xc = x.copy()
     train_step(xc, p, u[U_BC0 : U_BC0 + tr.N_BOGIES], u[U_EB0 : U_EB0 + tr.N_CARS], PROBE_STEP_S, y)
     y[tr.Y_TIME] = x[tr.X_TIME]
 
 
 @njit(cache=True)
-def _run_rows(x, p, y, u, kind, sched, prof_t, prof_bc, prof_eb, dt, n_sub, row, row_end,  # type: ignore[no-untyped-def]
-              out_y, out_u, ev):
+def _run_rows(x: Arr, p: Arr, y: Arr, u: Arr, kind: int, sched: Arr, prof_t: Arr, prof_bc: Arr, prof_eb: Arr,
+              dt: float, n_sub: int, row: int, row_end: int, out_y: Arr, out_u: Arr, ev: Arr) -> int:
     """Simulate rows [row, row_end) of ``n_sub`` steps each; returns the next free row.
 
     Ends early at standstill after brake initiation (that step gets its own last row)."""

@@ -79,7 +79,7 @@ def test_debug_shows_the_traceback(tmp_path):
 
 
 def test_sim_prints_a_summary_line(tmp_path, capsys):
-    rc = cli.main(["sim", str(SCENARIO_DIR / "axle_load_80kmh.yaml"), "--out", str(tmp_path / "run")])
+    rc = cli.main(["sim", str(SCENARIO_DIR / "axle_load_80kmh.yaml"), "--out", str(tmp_path / "run"), "--no-report"])
     out = capsys.readouterr().out
     assert rc == 0
     assert re.fullmatch(r"axle_load_80kmh: model_only AW0, v0 22\.\d\d m/s, stop \d+\.\d m in \d+\.\d\d s, "
