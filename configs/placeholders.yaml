@@ -84,7 +84,7 @@ train:
       brake:                                   # one tread brake unit per wheel
         bc_piston_area_m2: 0.0324         # m2         [G] 8" (203 mm) BC, same as ep_brake piston
         return_spring_force_n: 1000.0     # N          [G] threshold ≈ 31 kPa(g), same as ep_brake
-        lever_ratio: 1.5                  # 1          [G] i_r 1.0–1.5 (§4 calibration check)
+        lever_ratio: 1.29                 # 1          [C] i_r (1.0–1.5 [G]); calibrated: trailer BC ≈ 300 kPa(g) at B5 in pure_air_43kmh (README Calibration)
         lever_efficiency: 0.9             # 1          [G] η_r
         units_per_wheelset: 2             # 1          [G] 1 tread unit per wheel
         friction_speed_kmh: [0.0, 40.0, 80.0, 120.0]  # km/h [G] 40/80 km/h points are [S19]
@@ -112,7 +112,7 @@ train:
       brake:
         bc_piston_area_m2: 0.0324         # m2         [G]
         return_spring_force_n: 1000.0     # N          [G]
-        lever_ratio: 1.5                  # 1          [G]
+        lever_ratio: 1.29                 # 1          [C] same rigging as T (README Calibration)
         lever_efficiency: 0.9             # 1          [G]
         units_per_wheelset: 2             # 1          [G]
         friction_speed_kmh: [0.0, 40.0, 80.0, 120.0]  # km/h [G] 40/80 km/h points are [S19]
@@ -139,6 +139,10 @@ train:
 control:
   # Brake-control logic (hilbench/control); physics.md §3.  Sourced values: control.yaml.
   cycle_s: 0.01                   # s      [G] controller cycle 10–20 ms (§3.7)
+  demand:
+    command_delay_s: 0.40         # s      [C] train-line transmission + BCU input decoding of the service
+                                  #          command (0.2–0.5 s [G]); calibrated so pure_air_43kmh stops in
+                                  #          111 m (README Calibration); emergency is not delayed
   load:
     rotating_mass_factor_trailer: 0.07  # 1 [G] 1+ρ ≈ 1.06–1.08 (§3.2)
     rotating_mass_factor_motor: 0.12    # 1 [G] 1+ρ ≈ 1.10–1.15 (§3.2)

@@ -2,6 +2,7 @@
 # jerk-limited, load-compensated, WSP active (physics.md §3.1, §3.9).  Cross-checks:
 # Changzhou 80 km/h → ≤ 205 m (1.20 m/s²) [S14]; Shanghai EB ≤ 180 m fully loaded [S24].
 name: emergency_80kmh
+config: ../vehicle.yaml          # the vehicle's tread-brake cylinders (piston, slack)
 initial_speed_kmh: 80
 load_case: AW3
 gradient_permille: 0

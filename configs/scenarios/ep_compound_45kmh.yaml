@@ -4,6 +4,7 @@
 # the trailer's demand (the reference trailer sat near 160 kPa).  Nothing is tuned to this
 # scenario's stopping distance: it is a prediction of the calibrated model.
 name: ep_compound_45kmh
+config: ../vehicle.yaml          # the vehicle's tread-brake cylinders (piston, slack)
 initial_speed_kmh: 45
 load_case: AW0
 gradient_permille: 0
@@ -14,4 +15,4 @@ brake:
   kind: driver_demand
   blending: ep_compound
   steps:
-    - {time_s: 0.0, mode: service, demand_m_s2: 0.82}
+    - {time_s: 0.0, mode: service, demand_m_s2: 0.76}   # trailer settles at ≈ 320 kPa(g) after the fade

@@ -3,6 +3,7 @@
 # brake cylinder at about 300 kPa(g).  The service demand is the level at which the trailer's
 # cylinder settles near 300 kPa; the [G] brake-force chain is calibrated so the stop matches.
 name: pure_air_43kmh
+config: ../vehicle.yaml          # the vehicle's tread-brake cylinders (piston, slack)
 initial_speed_kmh: 43
 load_case: AW0
 gradient_permille: 0
@@ -13,4 +14,4 @@ brake:
   kind: driver_demand
   blending: pure_air
   steps:
-    - {time_s: 0.0, mode: service, demand_m_s2: 0.77}
+    - {time_s: 0.0, mode: service, service_step: 5}   # B5 = 5/7 × 1.0 m/s²

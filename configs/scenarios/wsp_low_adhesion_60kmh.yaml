@@ -2,6 +2,7 @@
 # condition [G/M]): full service brake from 60 km/h, AW0, pure air.  The BCUs must detect the
 # slides, dump and re-apply; no wheelset may stay locked longer than the WSP safety timer.
 name: wsp_low_adhesion_60kmh
+config: ../vehicle.yaml          # the vehicle's tread-brake cylinders (piston, slack)
 initial_speed_kmh: 60
 load_case: AW0
 gradient_permille: 0

@@ -22,6 +22,9 @@ import numpy as np
 from numba import njit
 
 from hilbench.control.layout import (
+    CMD_RING_CAP,
+    S_CMD_POS,
+    S_CMD_RING0,
     FAULT_BAD_COMMAND,
     FAULT_BLEND_STALE,
     FAULT_FALLBACK_EMERGENCY,
@@ -90,6 +93,7 @@ from hilbench.control.layout import (
     Y_WSP_STATE,
 )
 from hilbench.control.pack import (
+    P_CMD_DELAY_K,
     P_A_EMERGENCY,
     P_A_SERVICE_MAX,
     P_BC_MAX_PA,
@@ -178,10 +182,31 @@ def _load(s: np.ndarray, p: np.ndarray, u: np.ndarray, dt_s: float) -> int:
 
 
 @njit(cache=True)
+def _delayed_command(s: np.ndarray, p: np.ndarray, u: np.ndarray) -> tuple[float, float, float]:
+    """The train command ``command_delay_s`` ago (a ring of CMD_RING_CAP cycles in ``s``).
+
+    Emergency passes at once (hard-wired loop); until the ring has history the delayed
+    command is a release.
+    """
+    k = int(p[P_CMD_DELAY_K])
+    if k <= 0:
+        return u[U_MODE], u[U_DEMAND_M_S2], u[U_BLENDED]
+    pos = int(s[S_CMD_POS])
+    w = S_CMD_RING0 + 3 * pos
+    s[w] = u[U_MODE]
+    s[w + 1] = u[U_DEMAND_M_S2]
+    s[w + 2] = u[U_BLENDED]
+    r = S_CMD_RING0 + 3 * ((pos - k) % CMD_RING_CAP)
+    s[S_CMD_POS] = (pos + 1) % CMD_RING_CAP
+    if u[U_MODE] == MODE_EMERGENCY:
+        return u[U_MODE], u[U_DEMAND_M_S2], u[U_BLENDED]
+    return s[r], s[r + 1], s[r + 2]
+
+
+@njit(cache=True)
 def _command(s: np.ndarray, p: np.ndarray, u: np.ndarray, dt_s: float) -> int:
     """Validate the train command, apply the stale/bad-command fallback; sets S_MODE_EFF."""
-    mode = u[U_MODE]
-    demand = u[U_DEMAND_M_S2]
+    mode, demand, blended = _delayed_command(s, p, u)
     known = mode == MODE_RELEASE or mode == MODE_SERVICE or mode == MODE_EMERGENCY or mode == MODE_VALVE_TEST
     sane = known and np.isfinite(demand) and not (mode == MODE_VALVE_TEST and s[S_VREF] > p[P_VT_MAX_SPEED_M_S])
     valid = u[U_INPUTS_VALID] > 0.5
@@ -191,7 +216,7 @@ def _command(s: np.ndarray, p: np.ndarray, u: np.ndarray, dt_s: float) -> int:
         s[S_STALE_T] = 0.0
         s[S_LAST_MODE] = mode
         s[S_LAST_DEMAND] = demand
-        s[S_LAST_BLENDED] = u[U_BLENDED]
+        s[S_LAST_BLENDED] = blended
         if mode == MODE_RELEASE:
             s[S_LATCHED] = 0.0
     else:

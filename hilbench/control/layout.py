@@ -151,7 +151,10 @@ S_VALVE_ADAPT = 32     # 1 if the coming rate measurement is usable
 S_RATE_FILL = 33       # BC rate estimate with the inlet open, Pa/s
 S_RATE_VENT = 34       # BC rate estimate with the exhaust open, Pa/s
 S_V1_PREV = 35         # V1 of the previous cycle (settle detection), Pa
-N_S = 36
+S_CMD_POS = 36         # write index of the command dead-time ring
+S_CMD_RING0 = 37       # ring of (mode, demand, blended) per cycle, CMD_RING_CAP entries
+CMD_RING_CAP = 100     # cycles: the longest command dead time (1 s at a 10 ms cycle)
+N_S = S_CMD_RING0 + 3 * CMD_RING_CAP
 
 U_NAMES = ("mode", "demand_m_s2", "blended", "inputs_valid", "air_spring_pa", "ref_speed_m_s",
            "axle_speed0_m_s", "axle_speed1_m_s", "v1_pressure_pa", "air_force_n", "blend_valid",

@@ -67,7 +67,8 @@ P_RATE_ADAPT = 47
 P_SETTLE_STEP_PA = 48
 P_SETTLE_MAX_K = 49
 P_RELEASE_TAIL_K = 50
-P_BLOCKS = 51
+P_CMD_DELAY_K = 51
+P_BLOCKS = 52
 
 PC_IS_MOTOR = 0
 PC_MASS_AW0 = 1
@@ -122,6 +123,7 @@ def pack_control(params: ControlParams, rigging: BrakeChain) -> np.ndarray:
         P_VALVE_LAG_S: v.valve_lag_s, P_RATE_ADAPT: v.rate_adapt_gain,
         P_SETTLE_STEP_PA: v.settle_rate_kpa_s * kpa * c, P_SETTLE_MAX_K: float(round(v.settle_max_s / c)),
         P_RELEASE_TAIL_K: float(round(v.release_tail_s / c)),
+        P_CMD_DELAY_K: float(round(d.command_delay_s / c)),
         P_WSP_DV_ABS_M_S: kmh_to_m_s(w.speed_diff_abs_kmh), P_WSP_DV_REL: w.speed_diff_rel,
         P_WSP_SLIP_MAX: w.slip_max, P_WSP_DECEL_MAX: w.wheel_decel_max_m_s2, P_WSP_REACCEL: w.reaccel_m_s2,
         P_WSP_REAPPLY_DV_M_S: kmh_to_m_s(w.reapply_speed_diff_kmh),

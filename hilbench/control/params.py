@@ -39,6 +39,10 @@ class DemandParams:
                                         doc="emergency brake deceleration (not jerk-limited)")
     jerk_max_m_s3: float = param(unit="m/s³", source="[S12]", gt=0, le=10.0,
                                  doc="|da/dt| limit of the service demand")
+    command_delay_s: float = param(0.0, unit="s", source="[G]", ge=0, le=0.99,
+                                   doc="dead time of the service/release command: train-line "
+                                       "transmission and BCU input decoding (PWM/analogue, debounce); "
+                                       "emergency (hard-wired loop) is not delayed")
 
     def __post_init__(self) -> None:
         if self.emergency_decel_m_s2 < self.service_decel_max_m_s2:
