@@ -69,6 +69,11 @@ def _run(args: argparse.Namespace) -> int:
           f"a_m {_fmt(s['mean_deceleration_m_s2'], '.3f')} m/s²")
     print(f"{timing['cycles']} cycles in {timing['wall_time_s']:.2f} s wall ({timing['real_time_factor']:.1f}× real "
           f"time), {timing['overruns']} overruns, bus load {s['bus']['bus_load_worst_case'] * 100:.1f} % -> {out}")
+    if s["interrupted"]:
+        import signal
+
+        print(f"interrupted by {s['interrupted']}: the session folder holds everything up to that cycle")
+        return 128 + int(signal.Signals[s["interrupted"]])
     if s["verdict"] != "pass":
         raise SessionFault(f"{s['verdict']} (see {out / 'summary.json'})")
     return 0

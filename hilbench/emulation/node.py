@@ -28,7 +28,7 @@ from collections import deque
 import numpy as np
 from numba import njit
 
-from hilbench.control import Bcu, blend
+from hilbench.control import Bcu, bcu_control, bcu_demand, blend
 from hilbench.control.layout import (
     FAULT_BAD_COMMAND,
     FAULT_BLEND_STALE,
@@ -179,6 +179,21 @@ class EmulatedBcu:
         tx = self.tx[message]
         assert tx.e2e is not None
         tx.e2e.inject(mode, count)
+
+    def warm_up(self) -> None:
+        """Compile (or load from the numba cache) every kernel of a cycle on scratch copies,
+        so the first real cycle is not late (real-time sessions)."""
+        c = self.ctrl
+        s, u, y = c.s.copy(), c.u.copy(), c.y.copy()
+        bcu_demand(s, c.p, u, y, c.dt_s)
+        bcu_control(s, c.p, u, y, c.dt_s)
+        if self.master:
+            blend(self._dem.copy(), self._cap.copy(), self._ok.copy(), self._is_motor, self._avail.copy(),
+                  self._ach.copy(), 0.0, c.p, self.air_force_n.copy(), self.ebrake_demand_n.copy())
+        if not self.controller_only:
+            ep_cycle(self.ep_x.copy(), self.ep_p, 1, self._inlet, self._exhaust, self.ep_steps, self.ep_dt_s)
+            pn.ep_v1_pressure_pa(self.ep_x, 0)
+            pn.ep_bc_pressure_pa(self.ep_x, 0)
 
     # --- one cycle ------------------------------------------------------------------------
     @property

@@ -153,6 +153,14 @@ class PcNode:
                 ")" if self.max_lag == 0 else f" at most {self.max_lag} behind)")
         return None
 
+    def warm_up(self) -> None:
+        """Compile/load the mechanics kernel on scratch copies (first real cycle on time)."""
+        pc_mechanics(self.x.copy(), self.train_p, self.bc_prev, self.bc_now, self.ebrake_cmd, 1, self.dt_s,
+                     self.y.copy(), self._bc_tmp, self.ev.copy())
+        if self.co_bogies:
+            b = self.co_bogies[0]
+            ep_cycle(self.co_x[b].copy(), self.co_p, 1, *self._valve, 1, self.dt_s)
+
     # --- receive ----------------------------------------------------------------------------
     def on_frame(self, frame_id: int, data: bytes | bytearray, t_ns: int, *, extended: bool = False,
                  remote: bool = False, error: bool = False) -> None:

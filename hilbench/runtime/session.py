@@ -279,6 +279,9 @@ class Session:
                 self.bank = EmulatorBank(self.bench.dbc, emu_bus, list(self.emulators.values()))
             self.recorder = TraceRecorder(self.out / f"trace{TRACE_SUFFIX[self.trace_format]}", self.trace_format,
                                           channel=cfg.channel, flush_every=cfg.flush_every_cycles)
+            self.pc.warm_up()
+            for emu in self.emulators.values():
+                emu.warm_up()
             if self.bank is not None and not self.lockstep:
                 bank = self.bank
                 stop_emulators = threading.Event()
