@@ -44,6 +44,14 @@ every S seconds holding the last value received at or before that time.
 Numbers are physical values (scale/offset applied, value tables not applied).
 Frames whose ID is not in the DBC are counted and listed, never an error.
 
+--resim --out DIR: re-simulates a hilbench session trace: the PC-side model is
+driven cycle by cycle by the recorded BCU frames and the recorded train command,
+and every PC frame it sends is compared with the recorded one, signal by signal
+(tolerance: 2 x the DBC resolution, or --tolerance PATTERN=VALUE).  Writes
+DIR/signals.csv, summary.json, config.resolved.yaml and diff.json (max/RMS error
+and first divergence time per signal); exit code 1 when a tolerance is exceeded.
+Config and scenario come from the summary.json beside the trace unless given.
+
 Bad input (cut-off files, malformed lines, timestamps going backwards, a DBC
 that does not fit the frames) stops with one line naming the file and line
 (or byte offset); --skip-bad skips such input and prints what was skipped.
@@ -61,6 +69,9 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[
     mode = p.add_mutually_exclusive_group(required=True)
     mode.add_argument("--to", metavar="CHANNEL", help="send the frames on this bus channel (e.g. vcan0, can0)")
     mode.add_argument("--decode", action="store_true", help="decode with a DBC into --out CSV")
+    mode.add_argument("--resim", action="store_true",
+                      help="re-simulate a hilbench session trace: PC model driven by the recorded BCU frames, "
+                      "compared with the recorded PC frames (writes --out DIR)")
 
     bus = p.add_argument_group("bus replay (--to)")
     bus.add_argument("--interface", default="virtual",
@@ -73,13 +84,22 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[
                      help="trace seconds between passes (default: the mean frame spacing)")
     bus.add_argument("--error-frames", action="store_true", help="also send error frames")
 
-    dec = p.add_argument_group("decode (--decode)")
-    dec.add_argument("--out", type=Path, metavar="FILE", help="signal CSV to write")
+    dec = p.add_argument_group("decode (--decode) and re-simulation (--resim)")
+    dec.add_argument("--out", type=Path, metavar="PATH", help="--decode: signal CSV to write; --resim: folder")
     dec.add_argument("--period", type=_positive, default=None, metavar="S",
                      help="one row every S seconds with last-value hold (default: one row per frame)")
     dec.add_argument("--hold", action="store_true", help="frame rows: repeat the last value in the other cells")
 
-    sel = p.add_argument_group("selection (both modes)")
+    res = p.add_argument_group("re-simulation (--resim)")
+    res.add_argument("--config", type=Path, default=None,
+                     help="configuration the session ran with (default: summary.json beside the trace)")
+    res.add_argument("--scenario", type=Path, default=None,
+                     help="scenario the session ran (initial speed, load case, track; default: summary.json)")
+    res.add_argument("--tolerance", action="append", default=[], metavar="PATTERN=VALUE",
+                     help="tolerance for <Message>.<Signal> names matching PATTERN (fnmatch), in the signal's "
+                     "unit (default: 2 x the signal's DBC resolution)")
+
+    sel = p.add_argument_group("selection (--to, --decode)")
     sel.add_argument("--dbc", type=Path, default=None,
                      help="DBC file (default: dbc/hilbench.dbc of the checkout when it exists)")
     sel.add_argument("--start", type=_non_negative, default=0.0, metavar="S",
@@ -116,6 +136,10 @@ def _non_negative(text: str) -> float:
 
 def _handle(args: argparse.Namespace) -> int:
     trace = open_trace(args.trace)
+    if args.resim:
+        from hilbench.cli.replay_resim import run_resim  # imports the model: only when asked
+
+        return run_resim(args, trace)
     dbc_path: Path | None = args.dbc or default_dbc()
     db = None
     if args.decode or args.exclude_node:
