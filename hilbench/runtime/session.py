@@ -263,20 +263,25 @@ class Session:
     def run(self) -> dict[str, Any]:
         """Run to standstill, the time limit, Ctrl-C/SIGTERM or an error; write the folder."""
         cfg = self.bench.bus
-        self.out.mkdir(parents=True, exist_ok=True)
         error: str | None = None
         thread: threading.Thread | None = None
         emu_bus: can.BusABC | None = None
+        # buses first: a channel that cannot be opened fails before anything is written
+        self.bus = open_bus(cfg)
+        if self.emulators:
+            ids = sorted({fid for b in self.emulators.values() for fid in b.table.by_id})
+            # kernel filters on SocketCAN only: python-can's software filtering makes recv(0)
+            # return None at the first filtered frame, which would stall the lock-step poll
+            filters = frame_filters(ids) if cfg.interface == "socketcan" else None
+            try:
+                emu_bus = open_bus(cfg, can_filters=filters)
+            except BaseException:
+                self.bus.shutdown()
+                raise
+            self.bank = EmulatorBank(self.bench.dbc, emu_bus, list(self.emulators.values()))
         start = time.perf_counter()
         try:
-            self.bus = open_bus(cfg)
-            if self.emulators:
-                ids = sorted({fid for b in self.emulators.values() for fid in b.table.by_id})
-                # kernel filters on SocketCAN only: python-can's software filtering makes recv(0)
-                # return None at the first filtered frame, which would stall the lock-step poll
-                filters = frame_filters(ids) if cfg.interface == "socketcan" else None
-                emu_bus = open_bus(cfg, can_filters=filters)
-                self.bank = EmulatorBank(self.bench.dbc, emu_bus, list(self.emulators.values()))
+            self.out.mkdir(parents=True, exist_ok=True)
             self.recorder = TraceRecorder(self.out / f"trace{TRACE_SUFFIX[self.trace_format]}", self.trace_format,
                                           channel=cfg.channel, flush_every=cfg.flush_every_cycles)
             self.pc.warm_up()
