@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Callable, Iterator
+from pathlib import Path
 
 import pytest
 
@@ -28,3 +29,16 @@ def cli(monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]) -> 
         return rc, out, err
 
     return run
+
+
+@pytest.fixture(scope="session")
+def recorded_session(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """A default ``hilbench run`` (EP compound stop from 45 km/h, lock-step, six emulated BCUs)."""
+    out = tmp_path_factory.mktemp("session")
+    saved = cli_main.VERBS
+    cli_main.VERBS = ("run",)
+    try:
+        assert cli_main.main(["run", "--out", str(out)]) == 0
+    finally:
+        cli_main.VERBS = saved
+    return out

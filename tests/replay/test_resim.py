@@ -7,9 +7,7 @@ import shutil
 from pathlib import Path
 
 import cantools
-import pytest
 
-import hilbench.cli.main as cli_main
 from hilbench.protocol.e2e import frame_crc
 from hilbench.replay.badinput import BadInput
 from hilbench.replay.traces import open_trace
@@ -18,19 +16,6 @@ from hilbench.replay.writers import write_trace
 from .helpers import BENCH_DBC
 
 OFFSET_KPA = 50.0
-
-
-@pytest.fixture(scope="module")
-def session(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    """A default ``hilbench run`` (EP compound stop from 45 km/h, lock-step, six emulated BCUs)."""
-    out = tmp_path_factory.mktemp("session")
-    saved = cli_main.VERBS
-    cli_main.VERBS = ("run",)
-    try:
-        assert cli_main.main(["run", "--out", str(out)]) == 0
-    finally:
-        cli_main.VERBS = saved
-    return out
 
 
 def _offset_bcu3_pressure(session: Path, out: Path) -> None:
@@ -53,22 +38,24 @@ def _offset_bcu3_pressure(session: Path, out: Path) -> None:
     shutil.copy(session / "summary.json", out / "summary.json")
 
 
-def test_unaltered_session_resimulates_exactly(cli, session: Path, tmp_path: Path) -> None:
-    rc, out, err = cli("replay", session / "trace.log", "--resim", "--out", tmp_path / "resim")
+def test_unaltered_session_resimulates_exactly(cli, recorded_session: Path, tmp_path: Path) -> None:
+    rc, out, err = cli("replay", recorded_session / "trace.log", "--resim", "--out", tmp_path / "resim")
     assert rc == 0, err
     assert "pass: every signal within tolerance" in out
     diff = json.loads((tmp_path / "resim" / "diff.json").read_text())
     assert diff["passed"] and diff["signals"]
     assert all(s["max_abs_error"] == 0.0 for s in diff["signals"].values())
-    recorded = json.loads((session / "summary.json").read_text())
+    recorded = json.loads((recorded_session / "summary.json").read_text())
     resim = json.loads((tmp_path / "resim" / "summary.json").read_text())
     assert resim["stopping_distance_m"] == recorded["stopping_distance_m"]
     assert (tmp_path / "resim" / "signals.csv").read_text().splitlines()[0] == (
-        (session / "signals.csv").read_text().splitlines()[0])
+        (recorded_session / "signals.csv").read_text().splitlines()[0])
 
 
-def test_offset_pressure_of_one_bcu_fails_and_names_signal_and_time(cli, session: Path, tmp_path: Path) -> None:
-    _offset_bcu3_pressure(session, tmp_path / "falsified")
+def test_offset_pressure_of_one_bcu_fails_and_names_signal_and_time(
+    cli, recorded_session: Path, tmp_path: Path
+) -> None:
+    _offset_bcu3_pressure(recorded_session, tmp_path / "falsified")
     rc, out, err = cli("replay", tmp_path / "falsified" / "trace.log", "--resim", "--out", tmp_path / "resim")
     assert rc == 1, err
     first = next(line for line in out.splitlines() if line.startswith("FAIL "))
@@ -76,7 +63,7 @@ def test_offset_pressure_of_one_bcu_fails_and_names_signal_and_time(cli, session
     diff = json.loads((tmp_path / "resim" / "diff.json").read_text())
     assert not diff["passed"] and diff["out_of_tolerance"][0].startswith("PC_AxleSpeed_B3.")
     t_fail = diff["signals"][diff["out_of_tolerance"][0]]["first_divergence_time_s"]
-    recorded = json.loads((session / "summary.json").read_text())
+    recorded = json.loads((recorded_session / "summary.json").read_text())
     assert recorded["brake_initiation_time_s"] < t_fail < recorded["brake_initiation_time_s"] + 1.0
     assert f"at {t_fail:.3f} s" in first
     # more cylinder pressure on one bogie: the re-simulated train stops shorter than the recorded one
@@ -84,22 +71,22 @@ def test_offset_pressure_of_one_bcu_fails_and_names_signal_and_time(cli, session
     assert resim["stopping_distance_m"] < recorded["stopping_distance_m"]
 
 
-def test_tolerance_override_accepts_the_falsified_trace(cli, session: Path, tmp_path: Path) -> None:
-    _offset_bcu3_pressure(session, tmp_path / "falsified")
+def test_tolerance_override_accepts_the_falsified_trace(cli, recorded_session: Path, tmp_path: Path) -> None:
+    _offset_bcu3_pressure(recorded_session, tmp_path / "falsified")
     rc, out, err = cli("replay", tmp_path / "falsified" / "trace.log", "--resim", "--out", tmp_path / "resim",
                        "--tolerance", "PC_*=1e9")
     assert rc == 0, err
 
 
-def test_resim_needs_the_whole_session(cli, session: Path, tmp_path: Path) -> None:
-    lines = (session / "trace.log").read_text().splitlines(True)
+def test_resim_needs_the_whole_session(cli, recorded_session: Path, tmp_path: Path) -> None:
+    lines = (recorded_session / "trace.log").read_text().splitlines(True)
     cut = tmp_path / "cut"
     cut.mkdir()
     (cut / "trace.log").write_text("".join(lines[200:]))
-    shutil.copy(session / "summary.json", cut / "summary.json")
+    shutil.copy(recorded_session / "summary.json", cut / "summary.json")
     rc, _, err = cli("replay", cut / "trace.log", "--resim", "--out", tmp_path / "resim")
     assert rc == 2 and "re-simulation needs the whole session from its first cycle" in err
     lone = tmp_path / "lone.log"
-    shutil.copy(session / "trace.log", lone)
+    shutil.copy(recorded_session / "trace.log", lone)
     rc, _, err = cli("replay", lone, "--resim", "--out", tmp_path / "resim2")
     assert rc == 2 and err == f"hilbench: error: --resim needs --scenario S: no summary.json beside {lone} names it\n"

@@ -62,6 +62,16 @@ def test_replay_reproduces_every_frame_in_order(suffix: str) -> None:
     assert stats.lateness.max_ns == 0
 
 
+def test_session_trace_replays_frame_for_frame(recorded_session: Path) -> None:
+    """A ``hilbench run`` trace (31 000 frames of seven nodes) onto the virtual bus, at speed 100."""
+    reference = list(can.LogReader(recorded_session / "trace.log"))
+    got, stats = _replay_on_virtual(recorded_session / "trace.log", "rt-session", speed=100.0)
+    assert stats.sent == len(reference) == len(got) > 10_000
+    t0 = reference[0].timestamp
+    assert [(m.arbitration_id, bytes(m.data)) for m in got] == [(r.arbitration_id, bytes(r.data)) for r in reference]
+    assert [m.timestamp for m in got] == pytest.approx([(r.timestamp - t0) / 100.0 for r in reference], abs=2e-9)
+
+
 def test_error_frames_are_not_sent_unless_asked() -> None:
     got, stats = _replay_on_virtual(DATA / "trace.log", "rt-err")
     n_error = sum(m.is_error_frame for m in can.LogReader(DATA / "trace.log"))
