@@ -29,8 +29,10 @@ __all__ = ["SystemParams", "load_system", "brake_chain", "PackedSystem", "pack_s
 Array = npt.NDArray[np.float64]
 
 NOMINAL_SHOE_SPEED_KMH = 40.0
-"""Speed at which the BCU's nominal shoe μ is read off the train's μ_s(v) table: the BCU
-inverts the brake chain with one μ (physics.md §3.6), the train model uses μ_s(v)."""
+"""Speed at which the BCU's nominal shoe μ is read off the train's μ_s(v) table.  The BCU
+corrects its target pressure with the table's slope between 0 and this speed (a linear
+μ_s(v), as BCUs with a speed-dependent pressure correction do); the train model uses the
+full μ_s(v) table."""
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -86,6 +88,10 @@ def brake_chain(train: TrainParams) -> BrakeChain:
             lever_ratio=br.lever_ratio,
             lever_efficiency=br.lever_efficiency,
             shoe_mu=_interp_mu(br.friction_speed_kmh, br.friction_coefficient, NOMINAL_SHOE_SPEED_KMH),
+            shoe_mu_speed_kmh=NOMINAL_SHOE_SPEED_KMH,
+            shoe_mu_slope_per_kmh=(_interp_mu(br.friction_speed_kmh, br.friction_coefficient, NOMINAL_SHOE_SPEED_KMH)
+                                   - _interp_mu(br.friction_speed_kmh, br.friction_coefficient, 0.0))
+            / NOMINAL_SHOE_SPEED_KMH,
             brake_radius_m=br.friction_radius_m if br.friction_radius_m is not None else rw,
             wheel_radius_m=rw,
             units_per_wheelset=br.units_per_wheelset,

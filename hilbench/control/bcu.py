@@ -298,8 +298,8 @@ def _target(s: np.ndarray, p: np.ndarray, force_n: float) -> tuple[float, bool, 
     if force_n <= 0.0:
         return p[P_P_ATM], True, 0
     f_emergency = (1.0 + rotating_mass_factor(p, car)) * s[S_MASS] * p[P_A_EMERGENCY] / 2.0
-    p_max = min(target_pressure_pa(p, bogie, f_emergency), p[P_BC_MAX_PA])
-    target = target_pressure_pa(p, bogie, force_n)
+    p_max = min(target_pressure_pa(p, bogie, f_emergency, s[S_VREF]), p[P_BC_MAX_PA])
+    target = target_pressure_pa(p, bogie, force_n, s[S_VREF])
     if target > p_max * (1.0 + 1e-12):
         return p_max, False, FAULT_TARGET_CLAMPED
     return target, False, 0

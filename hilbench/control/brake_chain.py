@@ -39,7 +39,10 @@ class BogieRigging:
     return_spring_n: float = param(unit="N", ge=0, doc="F_rs at the working stroke")
     lever_ratio: float = param(unit="1", gt=0, doc="i_r")
     lever_efficiency: float = param(unit="1", gt=0, le=1, doc="η_r")
-    shoe_mu: float = param(unit="1", gt=0, lt=1, doc="nominal μ_s the BCU assumes (no speed dependence)")
+    shoe_mu: float = param(unit="1", gt=0, lt=1, doc="nominal μ_s the BCU assumes at shoe_mu_speed_kmh")
+    shoe_mu_speed_kmh: float = param(40.0, unit="km/h", ge=0, doc="speed of the nominal μ_s")
+    shoe_mu_slope_per_kmh: float = param(0.0, unit="1/(km/h)", ge=-0.01, le=0.01,
+                                         doc="dμ_s/dv the BCU corrects the target pressure for (0 = none)")
     brake_radius_m: float = param(unit="m", gt=0, doc="Rbr")
     wheel_radius_m: float = param(unit="m", gt=0, doc="Rw")
     units_per_wheelset: int = param(unit="1", ge=1, doc="n_u")

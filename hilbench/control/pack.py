@@ -80,7 +80,9 @@ NPC = 5
 PB_AREA_M2 = 0
 PB_SPRING_N = 1
 PB_GAIN = 2
-NPB = 3
+PB_MU_SLOPE = 3  # relative shoe-μ change per m/s above the nominal speed (1/(m/s))
+PB_MU_V_NOM = 4  # speed of the nominal μ (m/s)
+NPB = 5
 
 
 @njit(cache=True)
@@ -149,6 +151,8 @@ def pack_control(params: ControlParams, rigging: BrakeChain) -> np.ndarray:
         p[b + PB_AREA_M2] = bogie.piston_area_m2
         p[b + PB_SPRING_N] = bogie.return_spring_n
         p[b + PB_GAIN] = bogie.force_gain
+        p[b + PB_MU_SLOPE] = kmh_to_m_s(1.0) ** -1 * bogie.shoe_mu_slope_per_kmh / bogie.shoe_mu
+        p[b + PB_MU_V_NOM] = kmh_to_m_s(bogie.shoe_mu_speed_kmh)
     return p
 
 

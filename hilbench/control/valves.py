@@ -60,6 +60,8 @@ from hilbench.control.pack import (
     P_VENT_RATE_PA_S,
     PB_AREA_M2,
     PB_GAIN,
+    PB_MU_SLOPE,
+    PB_MU_V_NOM,
     PB_SPRING_N,
     bogie_base,
 )
@@ -68,10 +70,16 @@ __all__ = ["target_pressure_pa", "zero_force_pressure_pa", "valve_step", "valve_
 
 
 @njit(cache=True)
-def target_pressure_pa(p: np.ndarray, bogie: int, force_n: float) -> float:
-    """Invert §1.6: p* = p_a + [F/(n·μ_s·η_r·i_r·Rbr/Rw) + F_rs]/A_p  [Pa abs] for F > 0."""
+def target_pressure_pa(p: np.ndarray, bogie: int, force_n: float, speed_m_s: float = -1.0) -> float:
+    """Invert §1.6: p* = p_a + [F/(n·μ_s(v)·η_r·i_r·Rbr/Rw) + F_rs]/A_p  [Pa abs] for F > 0.
+
+    μ_s(v) = μ_nom·(1 + slope·(v − v_nom)), clamped to ±30 % of μ_nom; a negative speed
+    (unknown) uses μ_nom."""
     b = bogie_base(p, bogie)
-    return p[P_P_ATM] + (force_n / p[b + PB_GAIN] + p[b + PB_SPRING_N]) / p[b + PB_AREA_M2]
+    gain = p[b + PB_GAIN]
+    if speed_m_s >= 0.0:
+        gain *= min(1.3, max(0.7, 1.0 + p[b + PB_MU_SLOPE] * (speed_m_s - p[b + PB_MU_V_NOM])))
+    return p[P_P_ATM] + (force_n / gain + p[b + PB_SPRING_N]) / p[b + PB_AREA_M2]
 
 
 @njit(cache=True)
