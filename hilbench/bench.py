@@ -22,6 +22,8 @@ BENCHMARKS: dict[str, str] = {
     "train.sim": "hilbench.sim.bench_train:bench_train_sim",
     "ep_brakes": "hilbench.sim.bench_ep:bench_ep_brakes",  # 6 units, µs per 1 ms step
     "replay.decode": "hilbench.replay.bench:bench_decode",
+    "can.pc_cycle": "hilbench.runtime.bench_can:bench_pc_cycle",  # PC CPU per 10 ms cycle, lock-step
+    "can.lockstep": "hilbench.runtime.bench_can:bench_lockstep",  # 60 s, six emulated BCUs
 }
 
 

@@ -43,7 +43,7 @@ from hilbench.runtime.interrupt import StopFlag, stop_on_signals
 from hilbench.runtime.pc import MODE_EMERGENCY, S_EXHAUST, S_INLET, S_TARGET, S_V1, S_WSP, Command, PcNode
 from hilbench.runtime.recorder import TRACE_SUFFIX, TraceRecorder
 from hilbench.runtime.rtsetup import realtime_setup
-from hilbench.runtime.scheduler import Scheduler, TickLog
+from hilbench.runtime.scheduler import Scheduler, TickLog, percentiles_us
 from hilbench.runtime.timing import CycleTimeStats
 from hilbench.sim.columns import train_columns
 from hilbench.sim.outputs import write_session, write_summary_json
@@ -156,6 +156,9 @@ class Session:
         self.emulators = {b.name: b for b in build_emulators(bench, cfg.emulated)}
         self.clock: Clock = VirtualClock() if lockstep else MonotonicClock()
         self.ticks = TickLog(int(spec.time_limit_s / cfg.cycle_s) + 2)
+        self.pc_cpu = TickLog(int(spec.time_limit_s / cfg.cycle_s) + 2)
+        """PC side only (cpu_ns): the cycle minus what in-process emulators used in lock-step."""
+        self._emu_cpu_ns = 0
         self.cycle_times = CycleTimeStats(bench.dbc)
         self.samples = _Samples(int(spec.time_limit_s / cfg.cycle_s) + 2)
         self.alarms: list[Alarm] = []
@@ -213,7 +216,12 @@ class Session:
         in_process = {BCU_NAMES.index(n) for n in self.emulators}
         deadline = time.perf_counter() + self.bench.bus.lockstep_timeout_s
         while True:
-            progressed = self.bank.poll() if self.bank is not None else 0
+            if self.bank is not None:
+                c0 = time.thread_time_ns()
+                progressed = self.bank.poll()
+                self._emu_cpu_ns += time.thread_time_ns() - c0
+            else:
+                progressed = 0
             progressed += self._drain(now_ns)
             pending = pc.pending(failed)
             if not pending:
@@ -241,6 +249,8 @@ class Session:
     def _step(self, k: int, deadline_ns: int) -> bool:
         pc = self.pc
         now = self.clock.now_ns()
+        c0 = time.thread_time_ns()
+        self._emu_cpu_ns = 0
         if self.fault_plan is not None:
             self.fault_plan(k, self.emulators)
         if not self.lockstep:
@@ -255,6 +265,7 @@ class Session:
             self._supervise(k, now)
         assert self.recorder is not None
         self.recorder.end_batch()
+        self.pc_cpu.add(0, time.thread_time_ns() - c0 - self._emu_cpu_ns, 0, False)
         self.cycles = k + 1
         if self.spec.stop_at_standstill and pc.stopped:
             return False
@@ -346,6 +357,7 @@ class Session:
         timing.update(
             wall_time_s=self.wall_s, simulated_time_s=sim_s,
             real_time_factor=sim_s / self.wall_s if self.wall_s > 0 else math.nan,
+            pc_cpu_per_cycle_us=percentiles_us(self.pc_cpu.cpu_ns[: self.pc_cpu.n]),
             realtime_setup=self.rt_notes, message_cycle_times=self.cycle_times.summary())
         write_session(self.out, names=names, data=data, summary=summary, resolved_config=self.bench.resolved.text)
         write_summary_json(self.out / TIMING_JSON, timing)

@@ -1,0 +1,69 @@
+"""CAN-session benchmarks for :data:`hilbench.bench.BENCHMARKS` (figures printed, never asserted).
+
+* ``can.pc_cycle``: CPU time of the PC's own work per 10 ms cycle — 10 × 1 ms mechanics, all
+  encoding/decoding/E2E, virtual-bus send and receive, trace recording, supervision — in a
+  lock-step session of the EP compound stop with six emulated BCUs (the emulators' CPU time is
+  measured apart and excluded).  Goal: p99 ≤ 1 ms.
+* ``can.lockstep``: a 60 s lock-step session (80 km/h, blended service 0.36 m/s²: about a 60 s
+  stop) with six emulated BCUs on the virtual bus; real-time factor on the wall clock and on
+  the process CPU time.  Goal: ≥ 10× real time.
+"""
+
+from __future__ import annotations
+
+import json
+import tempfile
+import time
+from pathlib import Path
+
+from hilbench.bench import BenchResult, Figure
+from hilbench.paths import DEFAULT_CONFIG, SCENARIO_DIR
+from hilbench.runtime.bench import load_bench
+from hilbench.runtime.command import load_run_spec
+from hilbench.runtime.session import TIMING_JSON, RunSpec, Session
+
+__all__ = ["bench_pc_cycle", "bench_lockstep"]
+
+
+def _session(spec: RunSpec, config: Path) -> tuple[dict, float, float]:
+    bench = load_bench(config)
+    with tempfile.TemporaryDirectory() as d:
+        c0 = time.process_time()
+        Session(bench, spec, lockstep=True, out_dir=d).run()
+        cpu = time.process_time() - c0
+        timing = json.loads((Path(d) / TIMING_JSON).read_text())
+    return timing, cpu, timing["simulated_time_s"]
+
+
+def bench_pc_cycle(sim_seconds: float) -> BenchResult:
+    del sim_seconds  # the scenario runs to standstill
+    path = SCENARIO_DIR / "ep_compound_45kmh.yaml"
+    bench = load_bench(DEFAULT_CONFIG)
+    spec = load_run_spec(path, bench.control)
+    t0 = time.perf_counter()
+    _session(spec, DEFAULT_CONFIG)  # JIT cache load / compile
+    warm = time.perf_counter() - t0
+    timing, _, sim_s = _session(spec, DEFAULT_CONFIG)
+    pc = timing["pc_cpu_per_cycle_us"]
+    return BenchResult("can.pc_cycle", warm, f"{spec.name}, {timing['cycles']} cycles ({sim_s:.1f} s), lock-step",
+                       [Figure("PC CPU per 10 ms cycle p50", pc["p50"], " µs", ".0f"),
+                        Figure("p99", pc["p99"], " µs", ".0f"), Figure("max", pc["max"], " µs", ".0f")])
+
+
+def bench_lockstep(sim_seconds: float) -> BenchResult:
+    dur = max(1.0, sim_seconds)
+    spec = RunSpec(name="blended_80kmh_60s", initial_speed_m_s=80 / 3.6, brake_initiation_time_s=1.0,
+                   time_limit_s=dur, stop_at_standstill=False, mode="service, ep_compound",
+                   command=lambda t: (1.0, 0.36, 1.0) if t >= 1.0 - 1e-9 else (0.0, 0.0, 1.0))
+    t0 = time.perf_counter()
+    _session(RunSpec(**{**{f: getattr(spec, f) for f in spec.__dataclass_fields__}, "time_limit_s": 0.5}),
+             DEFAULT_CONFIG)
+    warm = time.perf_counter() - t0
+    w0 = time.perf_counter()
+    timing, cpu, sim_s = _session(spec, DEFAULT_CONFIG)
+    wall = time.perf_counter() - w0
+    return BenchResult("can.lockstep", warm, f"{sim_s:.0f} s simulated, six emulated BCUs, virtual bus",
+                       [Figure("real-time factor", sim_s / wall, "× (wall, incl. set-up)", ".1f"),
+                        Figure("", sim_s / timing["wall_time_s"], "× (wall, loop)", ".1f"),
+                        Figure("", sim_s / cpu, "× (process CPU)", ".1f"),
+                        Figure("cycle CPU p50", timing["cpu_per_cycle_us"]["p50"], " µs", ".0f")])
