@@ -140,7 +140,7 @@ control:
   # Brake-control logic (hilbench/control); physics.md §3.  Sourced values: control.yaml.
   cycle_s: 0.01                   # s      [G] controller cycle 10–20 ms (§3.7)
   demand:
-    command_delay_s: 0.40         # s      [C] train-line transmission + BCU input decoding of the service
+    command_delay_s: 0.40         # s      [G][C] train-line transmission + BCU input decoding of the service
                                   #          command (0.2–0.5 s [G]); calibrated so pure_air_43kmh stops in
                                   #          111 m (README Calibration); emergency is not delayed
   load:

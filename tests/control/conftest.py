@@ -42,7 +42,14 @@ def with_changes(obj: Any, **changes: Any) -> Any:
 
 @pytest.fixture(scope="session")
 def control_params(tmp_path_factory: pytest.TempPathFactory) -> ControlParams:
-    """The shipped values: configs/control.yaml merged with configs/placeholders.yaml."""
+    """The shipped values: configs/control.yaml merged with configs/placeholders.yaml.
+
+    The command dead time (a train-line property, calibrated to the field stop) is set to 0
+    so the cycle-by-cycle tests see the BCU logic itself; test_command_delay covers it."""
+    return with_changes(shipped_control_params(tmp_path_factory), demand__command_delay_s=0.0)
+
+
+def shipped_control_params(tmp_path_factory: pytest.TempPathFactory) -> ControlParams:
     top = tmp_path_factory.mktemp("cfg") / "control_only.yaml"
     top.write_text(f"extends: [{CONFIGS / 'control.yaml'}, {CONFIGS / 'placeholders.yaml'}]\n")
     data, origins = load_yaml(top)
