@@ -52,7 +52,7 @@ from hilbench.sim.summary import summarize
 from hilbench.transport.bus import frame_filters, open_bus
 from hilbench.transport.config import BCU_NAMES
 
-__all__ = ["RunSpec", "Session", "TIMING_JSON", "build_emulators", "FaultPlan"]
+__all__ = ["RunSpec", "Session", "Samples", "TIMING_JSON", "build_emulators", "FaultPlan"]
 
 log = logging.getLogger(__name__)
 
@@ -90,7 +90,7 @@ def build_emulators(bench: Bench, names: tuple[str, ...]) -> list[EmulatedBcu]:
             for n in names]
 
 
-class _Samples:
+class Samples:
     """Preallocated sample rows: train outputs y and the BCU-side columns."""
 
     N_EXTRA = 6 * 6 + 3 + 1
@@ -136,6 +136,9 @@ class _Samples:
         return names, data
 
 
+_Samples = Samples  # older name (hilbench.replay.resim)
+
+
 class Session:
     """One run of ``spec`` on ``bench``; :meth:`run` returns the summary."""
 
@@ -160,7 +163,7 @@ class Session:
         """PC side only (cpu_ns): the cycle minus what in-process emulators used in lock-step."""
         self._emu_cpu_ns = 0
         self.cycle_times = CycleTimeStats(bench.dbc)
-        self.samples = _Samples(int(spec.time_limit_s / cfg.cycle_s) + 2)
+        self.samples = Samples(int(spec.time_limit_s / cfg.cycle_s) + 2)
         self.alarms: list[Alarm] = []
         self.bus: can.BusABC | None = None
         self.bank: EmulatorBank | None = None
