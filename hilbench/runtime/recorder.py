@@ -6,7 +6,8 @@ and python-can's ``LogReader`` even if the process is killed), Vector ``.asc`` a
 = one loop cycle); :meth:`TraceRecorder.stop` (called in ``finally`` by the session)
 flushes and closes, so Ctrl-C, SIGTERM or an error leave a complete file.  A BLF
 file is only complete after ``stop`` (its header holds the object count), which is
-why ``.log`` is the default.
+why ``.log`` is the default.  python-can's ASC writer stores times relative to the first
+frame (absolute epoch times are kept in ``.log`` and ``.blf``).
 """
 
 from __future__ import annotations

@@ -1,0 +1,55 @@
+"""Trace recorder: every frame python-can reads back, in each format; .log lines flushed per batch."""
+
+from __future__ import annotations
+
+import can
+import pytest
+
+from hilbench.runtime.recorder import TraceRecorder
+
+
+def frames(n):
+    return [can.Message(timestamp=1_700_000_000.0 + 0.01 * i, arbitration_id=0x100 + i % 7,
+                        data=bytes([i % 256, (i * 7) % 256, 3]), is_extended_id=False, is_rx=bool(i % 2),
+                        channel="vcan0") for i in range(n)]
+
+
+@pytest.mark.parametrize("fmt", ["log", "asc", "blf"])
+def test_every_frame_reads_back(tmp_path, fmt):
+    path = tmp_path / f"t.{fmt}"
+    rec = TraceRecorder(path, fmt, flush_every=3)
+    sent = frames(250)
+    for i, m in enumerate(sent):
+        rec.on_message_received(m)
+        if i % 10 == 9:
+            rec.end_batch()
+    rec.stop()
+    rec.stop()  # idempotent
+    with can.LogReader(path) as reader:
+        back = list(reader)
+    assert rec.frames == len(back) == len(sent)
+    for a, b in zip(sent, back):
+        assert (a.arbitration_id, bytes(a.data)) == (b.arbitration_id, bytes(b.data))
+        # relative timing kept in every format (python-can's ASC writer starts its times at 0)
+        assert b.timestamp - back[0].timestamp == pytest.approx(a.timestamp - sent[0].timestamp, abs=1e-5)
+
+
+def test_log_is_readable_before_stop_after_each_flush(tmp_path):
+    path = tmp_path / "t.log"
+    rec = TraceRecorder(path, "log", flush_every=2)
+    sent = frames(40)
+    try:
+        for batch in range(4):
+            for m in sent[batch * 10:(batch + 1) * 10]:
+                rec.on_message_received(m)
+            rec.end_batch()
+            if batch % 2 == 1:  # flushed: everything so far is on disk, complete lines only
+                with can.LogReader(path) as reader:
+                    assert len(list(reader)) == (batch + 1) * 10
+    finally:
+        rec.stop()
+
+
+def test_unknown_format():
+    with pytest.raises(ValueError, match="trace format"):
+        TraceRecorder("x.mf4", "mf4")
