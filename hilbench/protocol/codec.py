@@ -81,6 +81,15 @@ class IntelLayout:
             word |= (round((v - offset) / scale) & ((1 << length) - 1)) << start
         return bytearray(word.to_bytes(self.dlc, "little"))
 
+    def clamp_pack(self, values: Sequence[float], bounds: Sequence[tuple[float, float]]) -> bytearray:
+        """:meth:`pack` of ``values`` clamped to ``bounds`` (NaN → the lower bound)."""
+        word = 0
+        for (start, length, scale, offset, _signed), (lo, hi), v in zip(self.fields, bounds, values):
+            v = float(v)  # numpy scalars make round() 5× slower
+            v = lo if not v >= lo else (hi if v > hi else v)
+            word |= (round((v - offset) / scale) & ((1 << length) - 1)) << start
+        return bytearray(word.to_bytes(self.dlc, "little"))
+
     def unpack(self, data: bytes | bytearray, out: np.ndarray) -> None:
         word = int.from_bytes(data, "little")
         for i, (start, length, scale, offset, signed) in enumerate(self.fields):
@@ -93,7 +102,7 @@ class IntelLayout:
 class TxFrame:
     """Encoder for one DBC message (hot path: :meth:`encode`)."""
 
-    __slots__ = ("info", "frame_id", "_encode", "_items", "_data", "e2e", "sent", "_layout", "_clamped")
+    __slots__ = ("info", "frame_id", "_encode", "_items", "_data", "e2e", "sent", "_layout", "_bounds")
 
     def __init__(self, dbc: BenchDbc, name: str, *, first_counter: int = 0, use_cantools: bool = False) -> None:
         info = dbc.message(name)
@@ -102,7 +111,7 @@ class TxFrame:
         msg = dbc.cantools_message(name)
         self._encode = msg.encode
         self._layout = None if use_cantools else IntelLayout.build(msg, info.signals)
-        self._clamped = [0.0] * len(info.signals)
+        self._bounds = tuple(zip(info.minimum, info.maximum))
         self._items = tuple(zip(info.signals, info.minimum, info.maximum))
         self._data: dict[str, float] = {s: 0.0 for s in info.signals}
         if info.protected:
@@ -115,11 +124,7 @@ class TxFrame:
         """Frame bytes for ``values`` (physical, in ``info.signals`` order), E2E applied."""
         layout = self._layout
         if layout is not None:
-            c = self._clamped
-            for i, ((_, lo, hi), v) in enumerate(zip(self._items, values)):
-                v = float(v)  # numpy scalars make round() 5× slower
-                c[i] = lo if not v >= lo else (hi if v > hi else v)  # NaN → lo
-            data = layout.pack(c)
+            data = layout.clamp_pack(values, self._bounds)
         else:
             d = self._data
             for (name, lo, hi), v in zip(self._items, values):
@@ -177,6 +182,12 @@ class RxFrame:
             self.faults["wrong DLC"] += 1
             self.last_fault = "wrong DLC"
             return False
+        if self._layout is not None and self.validator is None:
+            self._layout.unpack(data, self.values)
+            self.last_valid_ns = t_ns
+            self.last_fault = None
+            self.usable += 1
+            return True
         stage = self._stage
         if self._layout is not None:
             self._layout.unpack(data, stage)
