@@ -103,7 +103,10 @@ def test_standstill_is_held_without_chatter():
     params = default_params()
     p = pack(params, "AW0", 20.0, "dry")  # uphill: the brakes must hold the train
     x = tr.train_initial_state(p, kmh_to_m_s(30.0))
-    bc = np.full(6, kpa_gauge_to_pa_abs(250.0))
+    # 350 kPa(g): a holding torque well above the largest transient axle force of the stopping
+    # jolt (the body swinging back on the suspension); at a marginal torque the wheels would
+    # legitimately creep back a few µm/s while the jolt decays.
+    bc = np.full(6, kpa_gauge_to_pa_abs(350.0))
     y = step_until(p, x, bc, np.zeros(3), 60.0)
     assert y[tr.Y_STOPPED] == 1.0
     rows = []
