@@ -21,6 +21,7 @@ BENCHMARKS: dict[str, str] = {
     "train.step": "hilbench.sim.bench_train:bench_train_step",
     "train.sim": "hilbench.sim.bench_train:bench_train_sim",
     "ep_brakes": "hilbench.sim.bench_ep:bench_ep_brakes",  # 6 units, µs per 1 ms step
+    "sim.closed_loop": "hilbench.sim.bench_closed_loop:bench_closed_loop",  # train + 6 EP + 6 BCUs
     "replay.decode": "hilbench.replay.bench:bench_decode",
     "can.pc_cycle": "hilbench.runtime.bench_can:bench_pc_cycle",  # PC CPU per 10 ms cycle, lock-step
     "can.lockstep": "hilbench.runtime.bench_can:bench_lockstep",  # 60 s, six emulated BCUs
