@@ -83,6 +83,9 @@ def _run(args: argparse.Namespace) -> int:
     flag = StopFlag()
     try:
         bank = EmulatorBank(bench.dbc, bus, emulators)
+        for emu in emulators:
+            emu.warm_up()
+        print(f"{' '.join(names)}: ready on {cfg.interface}:{cfg.channel}", flush=True)
         limit = args.max_cycles
 
         def stop() -> bool:
