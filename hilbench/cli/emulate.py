@@ -78,8 +78,6 @@ def _run(args: argparse.Namespace) -> int:
     if cfg.interface == "virtual":
         log.warning("bus.interface virtual: these emulators are visible only inside this process")
     emulators = build_emulators(bench, tuple(names))
-    for emu in emulators:  # compile/load the kernels before listening: the first cycle is on time
-        emu.warm_up()
     ids = sorted({fid for b in emulators for fid in b.table.by_id})
     bus = open_bus(cfg, can_filters=frame_filters(ids) if cfg.interface == "socketcan" else None)
     flag = StopFlag()
