@@ -27,7 +27,9 @@ from hilbench.report.junit import write_junit
 from hilbench.report.metrics import METRICS, MetricValue, evaluate
 from hilbench.report.plots import comparison_plots, session_plots
 from hilbench.report.recording import MetricUnavailable, Recording
-from hilbench.report.requirements import Requirements, Verdict, judge, load_requirements
+from hilbench.report.requirements import (
+    Requirements, Verdict, adhesion_class, judge, load_requirements, not_applicable,
+)
 from hilbench.report.session import CONFIG, InputStatus, Session, load_session
 from hilbench.report.timing import dbc_cycle_times, message_table
 
@@ -107,6 +109,14 @@ def _mismatches(values: list[MetricValue], summary: dict[str, Any], rec: Recordi
     return out
 
 
+def _adhesion_text(summary: dict[str, Any], reqs: Requirements) -> str:
+    """summary.json ``adhesion`` with the class the requirements' ``adhesion:`` conditions see."""
+    raw = summary.get("adhesion")
+    cls = adhesion_class(raw, reqs.settings.dry_adhesion_min)
+    shown = "— (not recorded)" if raw is None else (f"μ = {raw:g}" if isinstance(raw, (int, float)) else str(raw))
+    return f"{shown} → class {cls or '? (unclassified)'}" if cls != shown else shown
+
+
 def _header(session: Session, values: list[MetricValue], reqs: Requirements) -> list[tuple[str, str]]:
     s = session.summary
     v0 = next((mv.value for mv in values if mv.name == "initial_speed_m_s"), None)
@@ -119,6 +129,7 @@ def _header(session: Session, values: list[MetricValue], reqs: Requirements) -> 
         ("scenario", str(s.get("scenario", "—"))),
         ("brake mode", str(s.get("mode", "—"))),
         ("load case", str(s.get("load_case", "—"))),
+        ("adhesion", _adhesion_text(s, reqs)),
         ("initial speed v0", "—" if v0 is None else f"{v0:.3f} m/s ({v0 * 3.6:.1f} km/h)"),
         ("config hash", str(cfg_hash or "—")),
         ("DBC hash", str(s.get("dbc_hash", "— (no DBC in this session)"))),
@@ -127,7 +138,7 @@ def _header(session: Session, values: list[MetricValue], reqs: Requirements) -> 
         ("requirements", reqs.path or "(in memory)"),
         ("report generated", _dt.datetime.now(_dt.timezone.utc).strftime("%Y-%m-%d %H:%M:%S UTC")),
     ]
-    known = {"scenario", "mode", "load_case", "config_hash", "dbc_hash", "hilbench_version"}
+    known = {"scenario", "mode", "load_case", "adhesion", "config_hash", "dbc_hash", "hilbench_version"}
     for k, v in s.items():
         if k not in known and isinstance(v, (str, int, float)) and re.sub(r"_\d+$", "", k) not in METRICS \
                 and k not in METRICS:
@@ -156,7 +167,7 @@ def write_report(session_dir: str | Path, requirements: str | Path | Requirement
     page = ReportPage(
         title=f"Brake test report — {session.name}", header=_header(session, values, reqs), inputs=session.inputs,
         values=values, summary=session.summary, mismatches=mism, verdicts=verdicts, requirements=reqs.path,
-        plots=plots, skipped_plots=skipped,
+        plots=plots, skipped_plots=skipped, not_applicable=not_applicable(reqs, rec),
         messages=message_table(session.timing, rec.settings.dbc_cycle_s) if session.timing else [])
     html_path = d / REPORT_HTML
     html_path.write_text(render_report(page), encoding="utf-8")

@@ -24,6 +24,7 @@ __all__ = ["ReportPage", "ComparisonPage", "render_report", "render_comparison"]
 CSS = """
 body{font-family:system-ui,-apple-system,"Segoe UI",sans-serif;margin:24px;color:#1d2330;background:#fff}
 h1{font-size:22px;margin:0 0 6px}h2{font-size:17px;margin:26px 0 8px;border-bottom:1px solid #ccd}
+h3{font-size:14px;margin:16px 0 6px}td.lim{white-space:nowrap}td.why{max-width:340px;font-size:12px}
 table{border-collapse:collapse;font-size:13px;margin:6px 0}
 td,th{border:1px solid #ccd;padding:3px 8px;text-align:left;vertical-align:top}
 th{background:#eef0f6}td.num{text-align:right;font-variant-numeric:tabular-nums}
@@ -60,6 +61,8 @@ class ReportPage:
     plots: list[Plot]
     skipped_plots: list[tuple[str, str]]
     messages: list[MessageTiming] = field(default_factory=list)
+    #: (criterion id, why it does not apply to this session)
+    not_applicable: list[tuple[str, str]] = field(default_factory=list)
 
 
 def _kv_table(rows: Sequence[tuple[str, str]]) -> str:
@@ -117,6 +120,23 @@ def _metric_tables(values: list[MetricValue], summary: dict[str, Any], mismatche
     return "".join(out)
 
 
+def _verdict_row(v: Verdict) -> str:
+    if v.value is None:  # skipped / failed for lack of data: say why, visibly
+        cells = f'<td colspan=2 class="muted why">{_e(v.message)}</td>'
+    else:
+        cells = f"<td class=num>{_fmt(v.value)}</td><td class=num>{_fmt(v.margin)}</td>"
+    return (f"<tr><td>{_e(v.criterion)}</td><td>{_e(v.metric)}</td><td class=lim>{_e(v.limit)}</td>{cells}"
+            f'<td class="{v.status}" title="{_e(v.message)}">{v.status}</td><td>{_e(v.source)}</td></tr>')
+
+
+def _not_applicable_table(rows: list[tuple[str, str]]) -> str:
+    if not rows:
+        return ""
+    return ('<h3>Criteria not applicable to this session</h3><table id="not-applicable"><tr><th>criterion</th>'
+            "<th>reason</th></tr>" + "".join(f"<tr><td>{_e(c)}</td><td>{_e(w)}</td></tr>" for c, w in rows)
+            + "</table>")
+
+
 def _verdict_table(verdicts: list[Verdict], requirements: str) -> str:
     counts = {s: sum(v.status == s for v in verdicts) for s in ("pass", "marginal", "fail", "skipped")}
     overall = "fail" if counts["fail"] else ("marginal" if counts["marginal"] else "pass")
@@ -125,10 +145,7 @@ def _verdict_table(verdicts: list[Verdict], requirements: str) -> str:
             f"<p class=muted>requirements: {_e(requirements)}</p>")
     rows = ['<table id="verdicts"><tr><th>criterion</th><th>metric</th><th>limit</th><th>measured</th>'
             "<th>margin</th><th>verdict</th><th>origin of the limit</th></tr>"]
-    for v in verdicts:
-        rows.append(f'<tr><td>{_e(v.criterion)}</td><td>{_e(v.metric)}</td><td>{_e(v.limit)}</td>'
-                    f'<td class=num>{_fmt(v.value)}</td><td class=num>{_fmt(v.margin)}</td>'
-                    f'<td class="{v.status}" title="{_e(v.message)}">{v.status}</td><td>{_e(v.source)}</td></tr>')
+    rows += [_verdict_row(v) for v in verdicts]
     rows.append("</table>")
     return head + "".join(rows)
 
@@ -166,7 +183,8 @@ def render_report(p: ReportPage) -> str:
     if problems:
         parts.append("<p class=missing>Missing or damaged inputs: "
                      + _e(", ".join(f"{s.name} ({s.status})" for s in problems)) + "</p>")
-    parts.append("<h2>Verdicts</h2>" + _verdict_table(p.verdicts, p.requirements))
+    parts.append("<h2>Verdicts</h2>" + _verdict_table(p.verdicts, p.requirements)
+                 + _not_applicable_table(p.not_applicable))
     parts.append("<h2>Metrics</h2>" + _metric_tables(p.values, p.summary, p.mismatches))
     if p.mismatches:
         parts.append("<p class=missing>Differs from summary.json beyond one sample / 0.5 %: "

@@ -13,7 +13,13 @@ Definitions (EN 14531-1 / UIC 544-1 / IEEE 1698 conventions, physics.md §5):
   :func:`~hilbench.report.signal_ops.settled_segment`); t10/t90 are the first times x
   reaches x0 + 10 % / 90 % of (x_f − x0).  Delay t_a = t10 − t0, build-up
   t_b = t90 − t10, equivalent response time t_e = t_a + t_b/2 (on the brake effort).
-  Plateaus are searched up to standstill (or the release command / end of record).
+  Plateaus are searched up to standstill (or the release command / end of record);
+  per bogie only up to that bogie's first WSP activation (a WSP hold is no plateau of
+  the application: the bogie is reported not computed).
+* BC setpoint error and overshoot are judged against the bogie's target
+  ``bc_target_kpa_b`` where it is held, and over steps of it, with WSP inactive
+  (:mod:`hilbench.report.target_steps`): the target of a blended or WSP-controlled
+  bogie changes during the stop, so the first BC plateau is not "the" setpoint.
 * Corrected distance (EN 14531 step method in mean-value form): the fully developed
   part s − v0·t_e scales with v², so s_corr = v_nom·t_e + (s − v0·t_e)·(v_nom/v0)².
   This equals s + (v_nom − v0)·t_e + (v_nom² − v0²)/(2 a_e) with the measured
@@ -35,6 +41,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from hilbench.report import target_steps as ts
 from hilbench.report import timing
 from hilbench.report.recording import NA, Metric, MetricResult, MetricUnavailable, Recording
 from hilbench.report.signal_ops import Array, Settled, crossing_time, settled_segment, true_runs, window_slope
@@ -280,15 +287,37 @@ def _jerk(r: Recording) -> float:
     return _require(peak_jerk_m_s3(r.t, raw, r.t0_s, _jerk_end(r)), "braking phase shorter than the jerk window")
 
 
+def _wsp_free(r: Recording, b: int) -> Array | None:
+    """Samples where bogie ``b``'s WSP is inactive (None: no wsp_active_b column)."""
+    if not r.has(f"wsp_active_{b}"):
+        return None
+    return r.col(f"wsp_active_{b}") <= 0.5
+
+
+def _wsp_onset_s(r: Recording, b: int) -> float:
+    """First time at or after t0 that bogie ``b``'s WSP is active (inf if never)."""
+    free = _wsp_free(r, b)
+    if free is None:
+        return float("inf")
+    on = np.flatnonzero(~free & (r.t >= r.t0_s))
+    return float(r.t[on[0]]) if on.size else float("inf")
+
+
 def _bc_response(r: Recording) -> dict[int, ResponseTimes | NA]:
+    """Per-bogie BC response towards its first plateau, searched only up to the bogie's
+    first WSP activation (a WSP hold is not the application's plateau)."""
     def f() -> dict[int, ResponseTimes | NA]:
         out: dict[int, ResponseTimes | NA] = {}
+        end = r.t_response_end_s
         for b, p in r.indexed("bc_pressure_kpa").items():
-            rt = response_times(r.t, p, r.t0_s, band=BC_BAND_KPA, depart=BC_DEPART_KPA, t_to_s=r.t_response_end_s)
-            if rt is None or not np.isfinite(rt.t90_s):
-                out[b] = NA(f"bogie {b}: BC pressure never settles ≥ {BC_DEPART_KPA:g} kPa above its initial value")
-            else:
+            t_wsp = _wsp_onset_s(r, b)
+            rt = response_times(r.t, p, r.t0_s, band=BC_BAND_KPA, depart=BC_DEPART_KPA, t_to_s=min(end, t_wsp))
+            if rt is not None and np.isfinite(rt.t90_s):
                 out[b] = rt
+            elif t_wsp < end:
+                out[b] = NA(f"bogie {b}: WSP active from {t_wsp:.2f} s, before the BC pressure settled")
+            else:
+                out[b] = NA(f"bogie {b}: BC pressure never settles ≥ {BC_DEPART_KPA:g} kPa above its initial value")
         return out
     return r.cached("bc_rt", f)  # type: ignore[no-any-return]
 
@@ -308,22 +337,43 @@ def _per_bogie(fn: Callable[[Recording, int, ResponseTimes], float]) -> Callable
     return wrapped
 
 
-def _setpoint_error(r: Recording, b: int, rt: ResponseTimes) -> float:
-    target = r.indexed("bc_target_kpa").get(b)
-    if target is None:
-        raise MetricUnavailable(f"signals.csv has no column bc_target_kpa_{b}")
-    return rt.final - float(np.median(target[rt.plateau.i_start:rt.plateau.i_end]))
+def _per_target(fn: Callable[[Recording, int, Array, Array, Array | None], float | NA]) -> Callable[[Recording], MetricResult]:
+    """Per bogie with a BC pressure: ``fn(r, b, bc, target, wsp_free)``; NA without a target column."""
+    def wrapped(r: Recording) -> MetricResult:
+        targets = r.indexed("bc_target_kpa")
+        res: dict[int, float | NA] = {}
+        for b, p in r.indexed("bc_pressure_kpa").items():
+            if b not in targets:
+                res[b] = NA(f"bogie {b}: signals.csv has no column bc_target_kpa_{b}")
+            else:
+                res[b] = fn(r, b, p, targets[b], _wsp_free(r, b))
+        return res
+    return wrapped
 
 
-def _overshoot(r: Recording, b: int, rt: ResponseTimes) -> float:
-    p = r.indexed("bc_pressure_kpa")[b]
-    i0 = int(np.searchsorted(r.t, r.t0_s))
-    sign = 1.0 if rt.final >= rt.x0 else -1.0
-    before = p[i0:rt.plateau.i_start]  # the transient before the plateau (ripple on it excluded)
-    if before.size == 0:
-        return 0.0
-    peak = float(np.max(sign * before)) * sign
-    return max(0.0, 100.0 * sign * (peak - rt.final) / abs(rt.final - rt.x0))
+def _setpoint_error(r: Recording, b: int, p: Array, target: Array, free: Array | None) -> float | NA:
+    sp = ts.setpoint_error(r.t, p, target, valid=free)
+    if sp is None:
+        wsp = "" if free is None or np.all(free) else ", WSP inactive"
+        holds = [h for h in ts.held_levels(r.t, target, hold_s=0.0, valid=free) if h.level >= ts.SETPOINT_MIN_TARGET_KPA]
+        longest = max(holds, key=lambda h: h.i_end - h.i_start, default=None)
+        best = "" if longest is None else (f"; longest: {(longest.i_end - longest.i_start) * _dt(r):.2f} s "
+                                           f"at {longest.level:.0f} kPa")
+        return NA(f"bogie {b}: no window with the target held (spread ≤ {ts.TARGET_BAND_KPA:g} kPa{wsp}) for "
+                  f"≥ {ts.SETPOINT_SETTLE_S:g} s at ≥ {ts.SETPOINT_MIN_TARGET_KPA:g} kPa{best}")
+    return sp.error_kpa
+
+
+def _overshoot(r: Recording, b: int, p: Array, target: Array, free: Array | None) -> float | NA:
+    steps, rejected = ts.target_steps(r.t, target, valid=free)
+    pcts = [v for v in (ts.step_overshoot_pct(p, st) for st in steps) if v is not None]
+    if pcts:
+        return max(pcts)
+    if steps:
+        rejected = {**rejected, f"BC not within {ts.REACH_BAND_KPA:g} kPa of the new target before it changed": len(steps)}
+    why = "; ".join(f"{n} rejected: {k}" for k, n in sorted(rejected.items()))
+    return NA(f"bogie {b}: no target step ≥ {ts.STEP_MIN_KPA:g} kPa between levels held ≥ {ts.STEP_HOLD_S:g} s"
+              + (f" ({why})" if why else ""))
 
 
 def _ripple(r: Recording, b: int, rt: ResponseTimes) -> float:
@@ -419,10 +469,14 @@ METRICS: dict[str, Metric] = {
         "per bogie: BC pressure 10 % → 90 % of its first plateau"),
     "bc_final_pressure_kpa": Metric(_per_bogie(lambda r, b, rt: rt.final), "kPa",
         "per bogie: level of the first BC plateau (median, gauge)"),
-    "bc_setpoint_error_kpa": Metric(_per_bogie(_setpoint_error), "kPa",
-        "per bogie: final BC pressure − load-weighed setpoint (bc_target_kpa) over the plateau"),
-    "bc_overshoot_pct": Metric(_per_bogie(_overshoot), "%",
-        "per bogie: (peak − final)/(final − initial) in the transient before the plateau"),
+    "bc_setpoint_error_kpa": Metric(_per_target(_setpoint_error), "kPa",
+        f"per bogie: mean(BC − bc_target_kpa) over the last {ts.SETPOINT_EVAL_S:g} s of each target level held "
+        f"≥ {ts.SETPOINT_SETTLE_S:g} s (spread ≤ {ts.TARGET_BAND_KPA:g} kPa, ≥ {ts.SETPOINT_MIN_TARGET_KPA:g} kPa, "
+        "WSP inactive); the worst window"),
+    "bc_overshoot_pct": Metric(_per_target(_overshoot), "%",
+        f"per bogie: max excursion of BC beyond the new target / step size, over target steps "
+        f"≥ {ts.STEP_MIN_KPA:g} kPa between levels held ≥ {ts.STEP_HOLD_S:g} s (monotone, WSP inactive), "
+        f"transient until {ts.SETPOINT_SETTLE_S:g} s after arrival; the worst step"),
     "bc_ripple_kpa": Metric(_per_bogie(_ripple), "kPa",
         "per bogie: peak-to-peak BC pressure over the plateau after its first 0.5 s (PWM ripple)"),
     "bc_release_time_s": Metric(_release, "s",

@@ -20,6 +20,7 @@ __all__ = [
     "moving_average",
     "Settled",
     "settled_segment",
+    "steady_runs",
     "true_runs",
     "window_slope",
 ]
@@ -157,3 +158,32 @@ def true_runs(flag: Array) -> list[tuple[int, int]]:
     starts = np.flatnonzero(d == 1)
     ends = np.flatnonzero(d == -1)
     return list(zip(starts.tolist(), ends.tolist()))
+
+
+def steady_runs(x: Array, band: float, valid: Array | None = None) -> list[tuple[int, int]]:
+    """Greedy left-to-right partition of the valid samples into steady runs, [start, end).
+
+    A run starts at the first valid sample not yet covered and extends while the next
+    sample is valid and the run's spread (max − min) stays ≤ ``band``.  Invalid samples
+    (``valid`` false) belong to no run and split runs.  A constant stretch is one run; a
+    ramp of slope k is chopped into runs spanning ``band``/k each.
+    """
+    n = len(x)
+    ok = np.ones(n, dtype=bool) if valid is None else np.asarray(valid, dtype=bool)
+    runs: list[tuple[int, int]] = []
+    i = 0
+    while i < n:
+        if not ok[i]:
+            i += 1
+            continue
+        lo = hi = float(x[i])
+        j = i + 1
+        while j < n and ok[j]:
+            v = float(x[j])
+            lo, hi = min(lo, v), max(hi, v)
+            if hi - lo > band:
+                break
+            j += 1
+        runs.append((i, j))
+        i = j
+    return runs

@@ -147,12 +147,18 @@ def test_bc_delay_and_build_up_per_bogie() -> None:
 def test_bc_setpoint_error_ripple_and_release() -> None:
     stop = Stop(ripple_kpa=6.0, release_after_stop_s=2.0, fall_s=1.5)
     got = values(rec_of(stop), "bc_setpoint_error_kpa", "bc_ripple_kpa", "bc_release_time_s", "bc_overshoot_pct")
+    # mean of the sampled ripple (period 8 samples) over a 100-sample window: whole periods
+    # cancel, the ≤ 4 samples left sum to at most 1 + √2 amplitudes
+    ripple_mean = 6.0 * (1.0 + 2.0**0.5) / 100
     for b in range(6):
-        assert got[f"bc_setpoint_error_kpa_{b + 1}"] == pytest.approx(-stop.target_offset[b], abs=0.1)
+        assert got[f"bc_setpoint_error_kpa_{b + 1}"] == pytest.approx(-stop.target_offset[b], abs=ripple_mean + 1e-9)
         assert got[f"bc_ripple_kpa_{b + 1}"] == pytest.approx(12.0, abs=1e-6)  # sampled at its peaks
         # the fall starts from the ripple's value at the command: 90 % → 10 % of a line = 0.8·fall
         assert got[f"bc_release_time_s_{b + 1}"] == pytest.approx(0.8 * 1.5, abs=2e-3)
-        assert got[f"bc_overshoot_pct_{b + 1}"] == 0.0
+        # the target steps 0 → p_f + offset at t0; the BC's ripple peaks at p_f + 6 within 2 s
+        target = stop.p_final[b] + stop.target_offset[b]
+        expected = 100.0 * max(0.0, 6.0 - stop.target_offset[b]) / target
+        assert got[f"bc_overshoot_pct_{b + 1}"] == pytest.approx(expected, abs=1e-6)
 
 
 def test_bc_overshoot_percent() -> None:
@@ -162,7 +168,8 @@ def test_bc_overshoot_percent() -> None:
     start = stop.t0 + 0.2
     t = cols["time_s"]
     p = np.interp(t, [0, start, start + 1.0, start + 1.3, 1e3], [0, 0, 330.0, 300.0, 300.0])
-    rec = Recording(Signals({**cols, "bc_pressure_kpa_1": p}), stop.summary())
+    target = np.where(t >= stop.t0, 300.0, 0.0)
+    rec = Recording(Signals({**cols, "bc_pressure_kpa_1": p, "bc_target_kpa_1": target}), stop.summary())
     got = values(rec, "bc_overshoot_pct")
     assert got["bc_overshoot_pct_1"] == pytest.approx(10.0, abs=1e-6)
 

@@ -296,3 +296,63 @@ def test_timing_json_as_written_by_hilbench_run(tmp_path: Path) -> None:
     assert "Loop lateness percentiles" in text and len(parse(text).imgs) == 7
     assert re.search(r"<td>BCU1_Status</td><td class=num>2000</td><td class=num>10.5</td>.*?<td class=num>3</td>",
                      text)
+
+
+class Rows(HTMLParser):
+    """Text of the rows of every table, by table id (header table: no id → "")."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.tables: dict[str, list[list[str]]] = {}
+        self._stack: list[str] = []
+        self._cell: list[str] | None = None
+
+    def handle_starttag(self, tag: str, attrs: list[tuple[str, str | None]]) -> None:
+        if tag == "table":
+            self._stack.append(str(dict(attrs).get("id") or ""))
+            self.tables.setdefault(self._stack[-1], [])
+        elif tag == "tr" and self._stack:
+            self.tables[self._stack[-1]].append([])
+        elif tag in ("td", "th") and self._stack:
+            self._cell = []
+
+    def handle_endtag(self, tag: str) -> None:
+        if tag == "table" and self._stack:
+            self._stack.pop()
+        elif tag in ("td", "th") and self._cell is not None and self._stack:
+            self.tables[self._stack[-1]][-1].append("".join(self._cell).strip())
+            self._cell = None
+
+    def handle_data(self, data: str) -> None:
+        if self._cell is not None:
+            self._cell.append(data)
+
+
+def rows_of(path: Path) -> dict[str, list[list[str]]]:
+    r = Rows()
+    r.feed(path.read_text(encoding="utf-8"))
+    return r.tables
+
+
+def test_header_shows_mode_load_case_adhesion_v0_and_config_hash(tmp_path: Path) -> None:
+    stop = Stop(tr=1.6, v0=16.0, mode="service, blended", load_case="AW3", extra_summary={"adhesion": 0.05})
+    write_session(tmp_path, stop)
+    res = write_report(tmp_path)
+    header = {r[0]: r[1] for r in rows_of(res.html_path)[""] if len(r) == 2}
+    assert header["brake mode"] == "service, blended" and header["load case"] == "AW3"
+    assert header["initial speed v0"] == "16.000 m/s (57.6 km/h)"
+    assert header["config hash"] == "sha256:" + "ab" * 32
+    assert header["adhesion"] == "μ = 0.05 → class low"
+    # a low-adhesion stop: the dry-rail deceleration criterion is listed as not applicable, with why
+    na = {r[0]: r[1] for r in rows_of(res.html_path)["not-applicable"][1:]}
+    assert na["service_mean_deceleration"] == "adhesion class low is not dry"
+    assert "service_mean_deceleration" not in {v.criterion for v in res.verdicts}
+
+
+def test_skipped_verdicts_show_their_reason_in_the_table(tmp_path: Path, passing_stop: Stop) -> None:
+    write_session(tmp_path, passing_stop)
+    res = write_report(tmp_path)
+    rows = {r[0]: r for r in rows_of(res.html_path)["verdicts"][1:]}
+    # the synthetic stop has no electric brake: substitution is skipped, and the row says why
+    assert rows["friction_substitution"][-2] == "skipped"
+    assert "no electric-force step" in rows["friction_substitution"][3]
