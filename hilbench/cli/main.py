@@ -27,6 +27,7 @@ VERBS: tuple[str, ...] = (
     "check",
     "run",
     "emulate",
+    "sweep",
 )
 
 

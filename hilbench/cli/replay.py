@@ -16,6 +16,7 @@ from hilbench.replay.dbcfile import default_dbc, ids_sent_by, load_dbc
 from hilbench.replay.decode import DecodeStats, decode_trace
 from hilbench.replay.lateness import format_ns
 from hilbench.replay.player import ReplayOptions, ReplayStats, replay_to_bus
+from hilbench.replay.progress import decode_progress
 from hilbench.replay.selection import Selection, SelectionCounts, parse_id_rules
 from hilbench.replay.traces import FORMATS, open_trace
 from hilbench.transport.bus import open_bus
@@ -154,8 +155,13 @@ def _handle(args: argparse.Namespace) -> int:
             raise ConfigError("--decode needs --out FILE (the signal CSV to write)")
         assert db is not None and dbc_path is not None
         stats = DecodeStats()
-        decode_trace(trace, db, args.out, dbc_path=dbc_path, selection=selection, period_s=args.period,
-                     hold=args.hold, bad=bad, stats=stats)
+        bar = decode_progress(trace, sys.stderr)
+        try:
+            decode_trace(trace, db, args.out, dbc_path=dbc_path, selection=selection, period_s=args.period,
+                         hold=args.hold, bad=bad, stats=stats, progress=bar.advance if bar else None)
+        finally:
+            if bar is not None:
+                bar.close()
         _print_decode(trace.path, dbc_path, args.out, stats, bad, args.exclude_node)
         return 0
     return _replay(args, trace, selection, bad)

@@ -28,10 +28,11 @@ from __future__ import annotations
 import math
 import os
 from collections import Counter
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
+from itertools import islice
 from pathlib import Path
-from typing import TextIO
+from typing import BinaryIO, TextIO
 
 from cantools.database.can.database import Database
 from cantools.database.errors import DecodeError
@@ -44,6 +45,8 @@ from hilbench.replay.selection import Selection, SelectionCounts, select
 from hilbench.replay.traces import Trace
 
 _BATCH_ROWS = 4096
+PROGRESS_EVERY_FRAMES = 1 << 16
+"""Frames between two ``progress`` calls of :func:`decode_trace`."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -147,8 +150,13 @@ def decode_trace(
     hold: bool = False,
     bad: BadInput | None = None,
     stats: DecodeStats | None = None,
+    progress: Callable[[int, int], None] | None = None,
 ) -> DecodeStats:
     """Decode ``trace`` with ``db`` into ``out_path`` (written to a temporary file, renamed at the end).
+
+    ``progress(frames, bytes_read)`` is called every :data:`PROGRESS_EVERY_FRAMES` frames
+    (after the selection) and once at the end; ``bytes_read`` is the position in the file
+    (compressed bytes for ``.gz``; 0 for SQLite).
 
     :raises ReplayError: bad input (strict mode).
     """
@@ -161,15 +169,24 @@ def decode_trace(
     try:
         with open(tmp, "w", encoding="utf-8", newline="", buffering=1 << 20) as out:
             out.write(",".join(table.columns) + "\n")
-            stats.t_first_s, frames = select(trace.frames(bad), selection, stats.selection)
+            ticker = None if progress is None else _Ticker(progress)
+            raw_frames = trace.frames(bad, on_open=ticker.pos.attach if ticker is not None else None)
+            # progress counts the frames read: before a selection (one more generator layer,
+            # small beside the selection's own), else in the decode loop (no extra cost)
+            upstream = ticker is not None and selection is not None and not selection.trivial
+            if upstream:
+                raw_frames = ticker.counted(raw_frames)
+            stats.t_first_s, frames = select(raw_frames, selection, stats.selection)
             rows = _Rows(out)
-            run = _Run(table, trace, bad, stats, rows)
+            run = _Run(table, trace, bad, stats, rows, None if upstream else ticker)
             if period_s is not None:
                 run.grid_rows(frames, period_s)
             else:
                 run.frame_rows(frames, hold)
             rows.flush()
             stats.rows = rows.n
+            if ticker is not None:
+                ticker(ticker.frames if upstream else stats.frames)
         os.replace(tmp, out_path)
     finally:
         if tmp.exists():
@@ -177,11 +194,62 @@ def decode_trace(
     return stats
 
 
+class _Position:
+    """Bytes read so far of the opened trace file (for progress)."""
+
+    def __init__(self) -> None:
+        self.raw: BinaryIO | None = None
+        self.size = 0
+        self.last = 0
+
+    def attach(self, raw: BinaryIO) -> None:
+        self.raw = raw
+        self.size = os.fstat(raw.fileno()).st_size
+
+    def bytes_read(self) -> int:
+        """``tell()`` of the open file; its size once the reader closed it (read to the end)."""
+        if self.raw is None:
+            return 0
+        if self.raw.closed:
+            return self.size
+        try:
+            self.last = self.raw.tell()
+        except (OSError, ValueError):
+            pass
+        return self.last
+
+
+class _Ticker:
+    """Calls ``progress(frames, bytes_read)``; ``counted`` wraps a frame stream that ticks itself."""
+
+    def __init__(self, progress: Callable[[int, int], None]) -> None:
+        self.progress = progress
+        self.pos = _Position()
+        self.frames = 0
+
+    def __call__(self, frames: int) -> None:
+        self.frames = frames
+        self.progress(frames, self.pos.bytes_read())
+
+    def counted(self, frames: Iterator[Frame]) -> Iterator[Frame]:
+        every = PROGRESS_EVERY_FRAMES
+        n = 0
+        try:
+            for n, frame in enumerate(frames, 1):  # noqa: B007  (n is read in finally)
+                if n % every == 0:
+                    self(n)
+                yield frame
+        finally:
+            self.frames = n
+
+
 class _Run:
     """One decode pass: the table, the trace, the bad-input policy, the stats and the rows."""
 
-    def __init__(self, table: SignalTable, trace: Trace, bad: BadInput, stats: DecodeStats, rows: _Rows) -> None:
+    def __init__(self, table: SignalTable, trace: Trace, bad: BadInput, stats: DecodeStats, rows: _Rows,
+                 tick: Callable[[int], None] | None = None) -> None:
         self.table, self.trace, self.bad, self.stats, self.rows = table, trace, bad, stats, rows
+        self.tick = tick
 
     def entry_for(self, frame: Frame) -> tuple[_Entry, bytes] | None:
         """Slow path of both row layouts: classify a frame; (entry, payload) when decodable."""
@@ -228,25 +296,33 @@ class _Run:
         t0 = self.stats.t_first_s or 0.0
         standard, extended = self.table.standard, self.table.extended
         n = decoded = 0
+        tick, every = self.tick, PROGRESS_EVERY_FRAMES
+        it = iter(frames)
         try:
-            for frame in frames:
-                n += 1
-                # fast path: a plain data frame of a known ID with the DBC length
-                entry = (extended if frame[2] else standard).get(frame[1])
-                data = frame[4]
-                if entry is None or frame[3] & (FLAG_REMOTE | FLAG_ERROR) or len(data) != entry.length:
-                    found = self.entry_for(frame)
-                    if found is None:
-                        continue
-                    entry, data = found
-                try:
-                    cells = entry.cells(data)
-                except DecodeError:
-                    cells = self.cells(entry, data, frame)
-                    if cells is None:
-                        continue
-                decoded += 1
-                yield frame[0] - t0, entry, cells
+            # with progress: chunks of `every` frames (islice), so the per-frame loop is unchanged
+            while True:
+                start = n
+                for frame in it if tick is None else islice(it, every):
+                    n += 1
+                    # fast path: a plain data frame of a known ID with the DBC length
+                    entry = (extended if frame[2] else standard).get(frame[1])
+                    data = frame[4]
+                    if entry is None or frame[3] & (FLAG_REMOTE | FLAG_ERROR) or len(data) != entry.length:
+                        found = self.entry_for(frame)
+                        if found is None:
+                            continue
+                        entry, data = found
+                    try:
+                        cells = entry.cells(data)
+                    except DecodeError:
+                        cells = self.cells(entry, data, frame)
+                        if cells is None:
+                            continue
+                    decoded += 1
+                    yield frame[0] - t0, entry, cells
+                if tick is None or n - start < every:
+                    break
+                tick(n)
         finally:
             self.stats.frames += n
             self.stats.decoded += decoded

@@ -67,13 +67,19 @@ class Trace:
             return f"frame {pos}"
         return f"line {pos}"
 
-    def frames(self, bad: BadInput) -> Iterator[Frame]:
-        """Stream the checked frames in file order."""
+    def frames(self, bad: BadInput, on_open: Callable[[BinaryIO], None] | None = None) -> Iterator[Frame]:
+        """Stream the checked frames in file order.
+
+        ``on_open`` receives the opened file (the compressed bytes of a ``.gz``), e.g. for
+        progress by its ``tell()``; SQLite traces are read from the path, not through it.
+        """
         with ExitStack() as stack:
             try:
                 raw: BinaryIO = stack.enter_context(open(self.path, "rb", buffering=_BUFFER_BYTES))
             except OSError as e:
                 raise ReplayError(f"{self.path}: cannot read trace: {e.strerror or e}") from e
+            if on_open is not None:
+                on_open(raw)
             stream: BinaryIO = raw
             if self.compressed:
                 stream = stack.enter_context(gzip.GzipFile(fileobj=raw, mode="rb"))  # type: ignore[assignment]

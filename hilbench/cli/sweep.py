@@ -1,0 +1,74 @@
+"""``hilbench sweep SCENARIO.yaml --set KEY.PATH=V1,V2,... [--set ...] --out DIR``: parameter study.
+
+The cartesian product of the ``--set`` values runs one session each (closed loop or model
+only, as the scenario says) in ``DIR/<name>=<value>,...`` with its report, under a progress
+bar; then ``DIR/sweep.csv`` (one row per run) and ``DIR/compare.html`` (curves overlaid).
+Every combination is written as override files and checked by the strict loader before
+the first run: a bad key path or value is one line ``FILE: key.path: ...`` and exit code 2.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+from typing import Any
+
+__all__ = ["add_parser"]
+
+
+def add_parser(subparsers: Any) -> None:
+    p = subparsers.add_parser(
+        "sweep",
+        help="parameter study: one simulated session per combination of --set values",
+        description="Run SCENARIO.yaml once per combination of the --set values (cartesian product), each in "
+        "DIR/<name>=<value>,... with its report; then write DIR/sweep.csv (swept values, stopping distance, mean "
+        "deceleration, t_e, jerk, BC build-up of bogie 3, verdict counts) and DIR/compare.html.  KEY.PATH is a key "
+        "path of the scenario's config (train..., ep_brake..., control...) or scenario.KEY of the scenario file.  "
+        "Exit code: 1 when a run fails a requirement, 2 for a bad key path or value (before any run).",
+    )
+    p.add_argument("scenario", type=Path, metavar="SCENARIO.yaml")
+    p.add_argument("--set", dest="sets", action="append", default=[], required=True, metavar="KEY.PATH=V1,V2,...",
+                   help="e.g. ep_brake.inlet_valve.orifice.diameter_m=0.002,0.003 or scenario.initial_speed_kmh=40,60 "
+                        "(repeat for more axes)")
+    p.add_argument("--out", type=Path, required=True, metavar="DIR", help="sweep folder (created)")
+    p.add_argument("--requirements", type=Path, metavar="FILE",
+                   help="requirements for the verdicts (default configs/requirements/default.yaml)")
+    p.add_argument("--jobs", type=int, default=1, metavar="N", help="runs at a time in worker processes (default 1)")
+    p.add_argument("--debug", action="store_true", default=argparse.SUPPRESS, help="show tracebacks")
+    p.set_defaults(func=_run)
+
+
+def _run(args: argparse.Namespace) -> int:
+    from hilbench.cli.sim import check_jobs, check_requirements, print_above, summary_line
+    from hilbench.report.build import COMPARE_HTML, write_comparison
+    from hilbench.report.live import ProgressBar
+    from hilbench.sim.batch import Outcome, run_batch, signal_exit_code
+    from hilbench.sim.sweep import SWEEP_CSV, parse_set, plan_sweep, write_sweep_csv
+
+    check_jobs(args.jobs)
+    axes = [parse_set(s) for s in args.sets]
+    check_requirements(args.requirements)
+    runs = plan_sweep(args.scenario, axes, args.out)
+    outcomes: dict[int, Outcome] = {}
+    rc = 0
+    try:
+        with ProgressBar(len(runs), "sweep", sys.stderr, unit="run") as bar:
+            for o in run_batch([r.job() for r in runs], requirements=args.requirements, n_procs=args.jobs):
+                outcomes[o.index] = o
+                print_above(bar, summary_line(o.summary, o.folder))
+                rc = max(rc, o.exit_code)
+                bar.update()
+                if (sig := signal_exit_code(o.summary)) is not None:
+                    rc = sig
+                    break
+    finally:
+        csv_path = write_sweep_csv(args.out / SWEEP_CSV, axes, runs, outcomes)
+    done = [r.folder for r in runs if r.index in outcomes]
+    if rc < 128:
+        page = write_comparison(done, args.out / COMPARE_HTML, args.requirements)
+        fails = sum(1 for o in outcomes.values() if o.exit_code)
+        print(f"sweep: {len(done)} runs ({fails} with a failed requirement) -> {csv_path}, {page}")
+    else:
+        print(f"sweep: interrupted after {len(done)} of {len(runs)} runs -> {csv_path}")
+    return rc
