@@ -49,7 +49,7 @@ _KPA = 1000.0
 S_V1, S_BC, S_TARGET, S_INLET, S_EXHAUST, S_WSP, S_FAULTS, S_ECHO = range(8)
 
 
-@njit(cache=True)
+@njit(cache=False)  # composes train_step: numba's disk cache would not notice edits of train.py
 def pc_mechanics(x: np.ndarray, p: np.ndarray, bc0_pa: np.ndarray, bc1_pa: np.ndarray, ebrake_n: np.ndarray,
                  n_steps: int, dt_s: float, y: np.ndarray, bc_pa: np.ndarray, ev: np.ndarray) -> None:
     """``n_steps`` train steps with BC pressures ramped from bc0 to bc1; records the standstill."""
