@@ -156,6 +156,11 @@ control:
     fade_end_kmh: 3.0             # km/h   [G] v_f0
     prefill_lead_time_s: 0.75     # s      [G] pre-fill 0.5–1 s before the fade (§3.4)
     prefill_margin_kpa: 0.0       # kPa    [G] pre-fill to the return-spring pressure (zero force)
+    ebrake_dead_time_s: 0.15      # s      [G] TCU response the blending models: as train electric_brake (§1.6)
+    ebrake_lag_s: 0.30            # s      [G] TCU first-order lag 0.2–0.4 (§1.6), as train electric_brake
+    build_up_lag_s: 0.30          # s      [G] blended total rises like the TCU's own lag (jerk margin)
+    air_response_time_s: 0.10     # s      [G] air predicts the electric force this far ahead (BC lag on a ramp)
+    rate_filter_s: 0.05           # s      [G] filter of dW/dt for the request's lead (5 cycles)
   pressure:
     bc_max_kpa_g: 450.0           # kPa(g) [G] BC max, emergency AW3 400–450 (§4)
   valves:
@@ -174,6 +179,7 @@ control:
     rate_adapt_gain: 0.5          # 1      [G]
     release_band_kpa: 3.0         # kPa    [G]
     release_tail_s: 1.0           # s      [G] keep venting after V1 reads vented (V1 lags the BC)
+    slack_fill_s: 0.0             # s      [G] rigid bench cylinders: no slack stroke (vehicle.yaml sets its own)
   wsp:
     speed_diff_abs_kmh: 2.5       # km/h   [G] Δv > 2–3 km/h + 5–10 % v_ref (§3.8)
     speed_diff_rel: 0.075         # 1      [G]

@@ -9,3 +9,8 @@ ep_brake:
     mode: vehicle
     count: 4                      # -     one cylinder per tread brake unit, 4 per bogie
     wall_area_m2: 0.05            # m2    [G] per cylinder: 8" bore × ~0.1 m + covers
+control:                          # the BCU's settings for these cylinders ([G] defaults: placeholders.yaml)
+  valves:
+    slack_fill_s: 0.15            # s     [G] inlet time that takes up the slack stroke (4 × 0.0324 m² × 10 mm)
+  blending:
+    prefill_margin_kpa: 6.0       # kPa   [G] pre-fill takes up the slack: 20 kN/m × 10 mm / 0.0324 m² ≈ 6 kPa

@@ -1,12 +1,12 @@
 """Brake-control logic (BCU), pure: no clock, I/O, logging or CAN types.
 
 Kernels (numba, flat float64 vectors; index constants in :mod:`hilbench.control.layout`):
-``bcu_init``, ``bcu_demand``, ``blend``, ``bcu_control``, ``control_cycle``; parameters
+``bcu_init``, ``bcu_demand``, ``blend_init``/``blend``, ``bcu_control``, ``control_cycle``; parameters
 ``ControlParams`` (config section ``control``) + ``BrakeChain`` → ``pack_control``.
 """
 
 from hilbench.control.bcu import bcu_control, bcu_demand, bcu_init
-from hilbench.control.blending import blend
+from hilbench.control.blending import blend, blend_init
 from hilbench.control.brake_chain import BogieRigging, BrakeChain, CarLoad
 from hilbench.control.cycle import control_cycle
 from hilbench.control.pack import pack_control, service_step_decel
@@ -23,6 +23,7 @@ __all__ = [
     "bcu_demand",
     "bcu_init",
     "blend",
+    "blend_init",
     "control_cycle",
     "pack_control",
     "service_step_decel",

@@ -8,6 +8,7 @@ import numpy as np
 from numba import njit
 
 from hilbench.control.bcu import bcu_init
+from hilbench.control.blending import blend_init
 from hilbench.control.brake_chain import BrakeChain
 from hilbench.control.cycle import control_cycle
 from hilbench.control.layout import (
@@ -39,13 +40,14 @@ def _run(s: np.ndarray, p: np.ndarray, u: np.ndarray, y: np.ndarray, n: int, dt_
     achieved = np.zeros(n_cars)
     air = np.zeros(s.shape[0])
     e = np.zeros(n_cars)
+    bs = blend_init(p)
     v = 20.0
     for _ in range(n):
         for b in range(s.shape[0]):
             u[b, U_REF_SPEED_M_S] = v
             u[b, U_AXLE_SPEED0_M_S] = v
             u[b, U_AXLE_SPEED1_M_S] = v
-        control_cycle(s, p, u, y, avail, achieved, v, air, e, dt_s)
+        control_cycle(s, p, u, y, bs, avail, achieved, v, air, e, dt_s)
         for k in range(n_cars):
             achieved[k] = e[k]
         for b in range(s.shape[0]):

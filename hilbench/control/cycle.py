@@ -20,10 +20,11 @@ __all__ = ["control_cycle"]
 
 
 @njit(cache=True)
-def control_cycle(s: np.ndarray, p: np.ndarray, u: np.ndarray, y: np.ndarray,
+def control_cycle(s: np.ndarray, p: np.ndarray, u: np.ndarray, y: np.ndarray, bs: np.ndarray,
                   ebrake_available_n: np.ndarray, ebrake_achieved_n: np.ndarray, speed_m_s: float,
                   out_air_force_n: np.ndarray, out_ebrake_demand_n: np.ndarray, dt_s: float) -> None:
-    """One controller cycle of every bogie: s, u, y are (n_bogies, N_S/N_U/N_Y) arrays.
+    """One controller cycle of every bogie: s, u, y are (n_bogies, N_S/N_U/N_Y) arrays, ``bs``
+    the blending state (``blend_init``).
 
     The caller fills every u row except U_AIR_FORCE_N/U_BLEND_VALID (set here from the
     blending result); ``out_ebrake_demand_n`` (per car) goes to the electric actuators.
@@ -41,7 +42,7 @@ def control_cycle(s: np.ndarray, p: np.ndarray, u: np.ndarray, y: np.ndarray,
         ok[b] = y[b, Y_ELECTRIC_OK]
     for k in range(n_cars):
         motor[k] = p[car_base(p, k) + PC_IS_MOTOR]
-    blend(demand, cap, ok, motor, ebrake_available_n, ebrake_achieved_n, speed_m_s, p,
+    blend(demand, cap, ok, motor, ebrake_available_n, ebrake_achieved_n, speed_m_s, p, bs,
           out_air_force_n, out_ebrake_demand_n)
     for b in range(n_bogies):
         u[b, U_AIR_FORCE_N] = out_air_force_n[b]

@@ -156,6 +156,24 @@ S_CMD_RING0 = 37       # ring of (mode, demand, blended) per cycle, CMD_RING_CAP
 CMD_RING_CAP = 100     # cycles: the longest command dead time (1 s at a 10 ms cycle)
 N_S = S_CMD_RING0 + 3 * CMD_RING_CAP
 
+# --- blending state bs (one per train, kept by the blending master; see blending.py) -------
+# Channels 0..n_cars-1: the electric brake of car k (TCU model); channel n_cars: the shaped
+# blended demand (its ring gives the reference the total follows, see blending.py).
+# After the channels: the last air allocation of each bogie (blending.air_base).
+BS_W_F = 0             # shaped wanted electric force, N (lags a rise, follows a fall)
+BS_W_RATE = 1          # its filtered rate, N/s (must follow BS_W_F)
+BS_D_F = 2             # shaped blended demand, N
+BS_D_RATE = 3          # its filtered rate, N/s (must follow BS_D_F)
+BS_POS = 4             # write index of the input rings (all channels)
+BS_CH0 = 5             # first channel block; channel c at BS_CH0 + c·NBSC
+BSC_MODEL = 0          # electric: modelled achieved force now, N
+BSC_PRED = 1           # electric: corrected prediction air_response_time ahead; reference: the reference, N
+BSC_CAP_PREV = 2       # reported availability of the previous cycle, N
+BSC_CAP_RATE = 3       # its filtered rate, N/s
+BSC_RING0 = 4          # ring of the inputs (requests) of the channel, EB_RING_CAP entries, N
+EB_RING_CAP = 100      # cycles: the longest modelled TCU dead time + 2 cycles
+NBSC = BSC_RING0 + EB_RING_CAP
+
 U_NAMES = ("mode", "demand_m_s2", "blended", "inputs_valid", "air_spring_pa", "ref_speed_m_s",
            "axle_speed0_m_s", "axle_speed1_m_s", "v1_pressure_pa", "air_force_n", "blend_valid",
            "pwm_period_s", "pwm_on_s", "pwm_valve")

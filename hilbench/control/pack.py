@@ -68,7 +68,13 @@ P_SETTLE_STEP_PA = 48
 P_SETTLE_MAX_K = 49
 P_RELEASE_TAIL_K = 50
 P_CMD_DELAY_K = 51
-P_BLOCKS = 52
+P_EB_DEAD_K = 52         # modelled TCU dead time, cycles
+P_EB_LAG_S = 53          # modelled TCU lag, s
+P_AIR_HORIZON_K = 54     # prediction horizon of the electric force for the air, cycles
+P_EB_RATE_FILTER_S = 55
+P_SLACK_FILL_S = 56
+P_BUILD_UP_LAG_S = 57    # s
+P_BLOCKS = 58
 
 PC_IS_MOTOR = 0
 PC_MASS_AW0 = 1
@@ -126,6 +132,10 @@ def pack_control(params: ControlParams, rigging: BrakeChain) -> np.ndarray:
         P_SETTLE_STEP_PA: v.settle_rate_kpa_s * kpa * c, P_SETTLE_MAX_K: float(round(v.settle_max_s / c)),
         P_RELEASE_TAIL_K: float(round(v.release_tail_s / c)),
         P_CMD_DELAY_K: float(round(d.command_delay_s / c)),
+        P_EB_DEAD_K: float(round(bl.ebrake_dead_time_s / c)), P_EB_LAG_S: bl.ebrake_lag_s,
+        P_AIR_HORIZON_K: float(round(bl.air_response_time_s / c)), P_EB_RATE_FILTER_S: bl.rate_filter_s,
+        P_BUILD_UP_LAG_S: bl.build_up_lag_s,
+        P_SLACK_FILL_S: v.slack_fill_s,
         P_WSP_DV_ABS_M_S: kmh_to_m_s(w.speed_diff_abs_kmh), P_WSP_DV_REL: w.speed_diff_rel,
         P_WSP_SLIP_MAX: w.slip_max, P_WSP_DECEL_MAX: w.wheel_decel_max_m_s2, P_WSP_REACCEL: w.reaccel_m_s2,
         P_WSP_REAPPLY_DV_M_S: kmh_to_m_s(w.reapply_speed_diff_kmh),

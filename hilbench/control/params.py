@@ -13,6 +13,7 @@ from dataclasses import dataclass
 from typing import Literal
 
 from hilbench.config.loader import param
+from hilbench.control.layout import EB_RING_CAP
 
 __all__ = [
     "ControlParams",
@@ -82,6 +83,21 @@ class BlendingParams:
                                        doc="air pre-fill starts when v <= v_f1 + a_cmd·lead")
     prefill_margin_kpa: float = param(unit="kPa", source="[G]", ge=-50, le=50,
                                       doc="pre-fill pressure above the return-spring (zero-force) pressure")
+    ebrake_dead_time_s: float = param(unit="s", source="[G]", ge=0, le=0.9,
+                                      doc="TCU response the blending models: dead time from request to "
+                                          "achieved force, bus cycles and latency included (§1.6, §3.10)")
+    ebrake_lag_s: float = param(unit="s", source="[G]", ge=0, le=2,
+                                doc="TCU response the blending models: first-order lag after the dead time")
+    build_up_lag_s: float = param(unit="s", source="[G]", ge=0, le=2,
+                                  doc="a rising blended demand is followed through a first-order lag of this "
+                                      "time constant after the TCU dead time (the electric request compensates "
+                                      "the TCU lag down to it); a falling one at once")
+    air_response_time_s: float = param(unit="s", source="[G]", ge=0, le=1,
+                                       doc="air covers the electric shortfall predicted this far ahead "
+                                           "(lag of the BC behind a ramping target)")
+    rate_filter_s: float = param(unit="s", source="[G]", ge=0, le=1,
+                                 doc="first-order filter on the rate of the wanted electric force "
+                                     "(feeds the request's lead)")
 
     def __post_init__(self) -> None:
         if self.fade_end_kmh >= self.fade_start_kmh:
@@ -131,6 +147,10 @@ class ValveParams:
                                     doc="full release: vent until V1 is within this of atmosphere ...")
     release_tail_s: float = param(unit="s", source="[G]", ge=0, le=10,
                                   doc="... and for this long after (V1 reads low while venting)")
+    slack_fill_s: float = param(unit="s", source="[G]", ge=0, le=2,
+                                doc="inlet time the cylinders' slack stroke takes, added to a fill pulse that "
+                                    "starts below the zero-force pressure + ε (in proportion to the part of "
+                                    "that band still ahead); 0 for rigid cylinders")
 
     def __post_init__(self) -> None:
         if self.lap_band_kpa >= self.error_band_kpa:
@@ -207,6 +227,10 @@ class ControlParams:
     valve_test: ValveTestParams
 
     def __post_init__(self) -> None:
+        ring_s = (EB_RING_CAP - 2) * self.cycle_s
+        if self.blending.ebrake_dead_time_s > ring_s * (1 + 1e-9):
+            raise ValueError(f"blending.ebrake_dead_time_s: expected <= {ring_s:g} s ({EB_RING_CAP - 2} "
+                             f"controller cycles), got {self.blending.ebrake_dead_time_s}")
         for name, value in (("valves.min_pulse_s", self.valves.min_pulse_s),
                             ("valves.pwm_period_s", self.valves.pwm_period_s),
                             ("wsp.reapply_pulse_s", self.wsp.reapply_pulse_s)):

@@ -8,10 +8,15 @@ one pulse of the right valve, t_on = gain·|e|/rate + lag (rate = estimated BC p
 rate of that valve, lag = valve opening/closing asymmetry), then laps for the rest of a
 period of at least max(pwm_period, t_on + settle) and decides again.  Far from the target the
 pulse is ``max_pulse`` long (a continuous fill with a V1 check every max_pulse); near it
-this is PWM at ``pwm_period`` with a duty ∝ |e|.  After each period the rate estimate
-moves towards the measured |Δp|/(t_on − lag) by ``rate_adapt_gain``.  A target that moves
-during a pulse in the pulse's direction lengthens the pulse; one that moves against it by
-more than ε ends the pulse.  Hysteresis: a lapped controller acts when |e| > ε; a
+this is PWM at ``pwm_period`` with a duty ∝ |e|.  A fill that starts below the zero-force
+pressure p_0 + ε also gets ``slack_fill`` for the part of that band still ahead (the
+cylinders' slack stroke, where air moves the piston instead of raising the pressure).  After
+each period the rate estimate moves towards the measured |Δp|/(t_on − lag) by
+``rate_adapt_gain``, except for pulses that touch [.., p_0 + ε] (a stroke makes the cylinder
+look slow, and a low estimate over-fills the next ramp).  A target that moves during a pulse
+in the pulse's direction lengthens the pulse by gain·Δp*/rate — a feed-forward of the target
+rate: on a ramp of ṙ the pulse ends after gain·e/(rate − gain·ṙ), when a cylinder filling at
+rate/gain would meet the target; one that moves against it by more than ε ends the pulse.  Hysteresis: a lapped controller acts when |e| > ε; a
 controller approaching the target continues until |e| <= ε_h; an overshoot within ε is
 accepted.  Full release vents until V1 has read within ``release_band`` of atmosphere for
 ``release_tail`` (V1 reads low while venting).
@@ -23,6 +28,7 @@ import numpy as np
 from numba import njit
 
 from hilbench.control.layout import (
+    S_BOGIE,
     S_RATE_FILL,
     S_RATE_VENT,
     S_TARGET_REF,
@@ -56,6 +62,7 @@ from hilbench.control.pack import (
     P_SETTLE_K,
     P_SETTLE_MAX_K,
     P_SETTLE_STEP_PA,
+    P_SLACK_FILL_S,
     P_VALVE_LAG_S,
     P_VENT_RATE_PA_S,
     PB_AREA_M2,
@@ -102,10 +109,15 @@ def valve_reset(s: np.ndarray, p: np.ndarray) -> None:
 
 
 @njit(cache=True)
-def _pulse_cycles(s: np.ndarray, p: np.ndarray, error_pa: float, direction: float) -> float:
-    """Pulse length [cycles, fractional] for |e|: gain·|e|/rate + lag, within [min, max]."""
+def _pulse_cycles(s: np.ndarray, p: np.ndarray, error_pa: float, direction: float, meas_pa: float) -> float:
+    """Pulse length [cycles, fractional] for |e|: gain·|e|/rate + lag (+ the slack stroke's fill
+    time for the part of [p_0, p_0 + ε] still ahead of a fill), within [min, max]."""
     rate = s[S_RATE_FILL] if direction > 0 else s[S_RATE_VENT]
     on_s = p[P_PULSE_GAIN] * abs(error_pa) / rate + p[P_VALVE_LAG_S]
+    if direction > 0:
+        band = p[P_ERROR_BAND_PA]
+        ahead = (zero_force_pressure_pa(p, int(s[S_BOGIE])) + band - meas_pa) / band
+        on_s += p[P_SLACK_FILL_S] * min(max(ahead, 0.0), 1.0)
     return min(max(on_s / p[P_CYCLE_S], p[P_MIN_PULSE_K]), p[P_MAX_PULSE_K])
 
 
@@ -116,8 +128,12 @@ def _adapt(s: np.ndarray, p: np.ndarray, meas_pa: float) -> None:
     direction = s[S_VALVE_DIR]
     effective_s = s[S_VALVE_ON_K] * p[P_CYCLE_S] - p[P_VALVE_LAG_S]
     gained = (meas_pa - s[S_VALVE_P_START]) * direction
-    # short pulses are skipped: V1's own charge makes them look faster than the cylinder fills
-    if s[S_VALVE_ADAPT] < 0.5 or s[S_VALVE_ON_K] < 0.5 * p[P_PWM_PERIOD_K] or gained <= 0.0 or effective_s <= 0.0:
+    # short pulses are skipped: V1's own charge makes them look faster than the cylinder fills;
+    # so are pulses that touch the piston stroke (up to the zero-force pressure + ε): the air
+    # then moves the piston instead of raising the pressure, which says nothing about the rate
+    stroke = zero_force_pressure_pa(p, int(s[S_BOGIE])) + p[P_ERROR_BAND_PA]
+    if (s[S_VALVE_ADAPT] < 0.5 or s[S_VALVE_ON_K] < 0.5 * p[P_PWM_PERIOD_K] or gained <= 0.0
+            or effective_s <= 0.0 or min(meas_pa, s[S_VALVE_P_START]) < stroke):
         return
     i, nominal = (S_RATE_FILL, p[P_FILL_RATE_PA_S]) if direction > 0 else (S_RATE_VENT, p[P_VENT_RATE_PA_S])
     rate = s[i] + p[P_RATE_ADAPT] * (gained / effective_s - s[i])
@@ -133,7 +149,7 @@ def _decide(s: np.ndarray, p: np.ndarray, target_pa: float, meas_pa: float) -> N
     approaching = direction == s[S_VALVE_DIR]
     s[S_VALVE_K] = 0.0
     if ae > p[P_ERROR_BAND_PA] or (approaching and ae > p[P_LAP_BAND_PA]):
-        on_k = _pulse_cycles(s, p, e, direction)
+        on_k = _pulse_cycles(s, p, e, direction, meas_pa)
         s[S_VALVE_ON_K] = on_k
         s[S_VALVE_PERIOD_K] = max(p[P_PWM_PERIOD_K], np.ceil(on_k) + p[P_SETTLE_K])
         s[S_VALVE_STATE] = VS_PULSE_FILL if direction > 0 else VS_PULSE_VENT

@@ -7,8 +7,9 @@ controller cycle and returns the frames to send.  Per cycle:
 1. inputs ``u`` from the latest usable frames (stale data: load → NaN so the kernel
    falls back, others hold their last value and set ``Faults`` bit 0);
 2. ``bcu_demand`` → ``BCUn_Demand`` (every 20 ms);
-3. the blending master runs ``blend`` on its own fresh demand and the others' latest
-   (stale → not blended) and sends ``BCU_AirForce_A/B`` and ``BCU_EBrakeDemand_Cn``;
+3. the blending master runs ``blend`` (with its blending state: TCU model, shaped demand)
+   on its own fresh demand and the others' latest (stale → not blended) and sends
+   ``BCU_AirForce_A/B`` and ``BCU_EBrakeDemand_Cn``;
    the other BCUs take their allocation from the master's last ``BCU_AirForce``
    frame (stale → pure air on their own demand);
 4. ``bcu_control`` → valve commands; the EP unit (1 unit, half a reservoir) advances
@@ -28,7 +29,7 @@ from collections import deque
 import numpy as np
 from numba import njit
 
-from hilbench.control import Bcu, bcu_control, bcu_demand, blend
+from hilbench.control import Bcu, bcu_control, bcu_demand, blend, blend_init
 from hilbench.control.layout import (
     FAULT_BAD_COMMAND,
     FAULT_BLEND_STALE,
@@ -158,6 +159,7 @@ class EmulatedBcu:
             self._ach = np.zeros(3)
             self.air_force_n = np.zeros(6)
             self.ebrake_demand_n = np.zeros(3)
+            self._bs = blend_init(control_p)
         self._every_demand = max(1, round(self.tx_demand.info.cycle_s * 1e9 / self.cycle_ns))
         self.n = 0
         self.last_echo = -1
@@ -189,7 +191,7 @@ class EmulatedBcu:
         bcu_control(s, c.p, u, y, c.dt_s)
         if self.master:
             blend(self._dem.copy(), self._cap.copy(), self._ok.copy(), self._is_motor, self._avail.copy(),
-                  self._ach.copy(), 0.0, c.p, self.air_force_n.copy(), self.ebrake_demand_n.copy())
+                  self._ach.copy(), 0.0, c.p, self._bs.copy(), self.air_force_n.copy(), self.ebrake_demand_n.copy())
         if not self.controller_only:
             ep_cycle(self.ep_x.copy(), self.ep_p, 1, self._inlet, self._exhaust, self.ep_steps, self.ep_dt_s)
             pn.ep_v1_pressure_pa(self.ep_x, 0)
@@ -269,7 +271,7 @@ class EmulatedBcu:
                 self._ach[k - 1], self._avail[k - 1] = rx.values[0], rx.values[1]
         speed = self.rx_axle.values[2]
         blend(dem, cap, ok, self._is_motor, self._avail, self._ach, 0.0 if math.isnan(speed) else speed,
-              self.ctrl.p, self.air_force_n, self.ebrake_demand_n)
+              self.ctrl.p, self._bs, self.air_force_n, self.ebrake_demand_n)
         if self.n % self._every_demand == 0:
             a = self.air_force_n
             out.append(self._encode(self.tx_air[0], (a[0], a[1], a[2])))

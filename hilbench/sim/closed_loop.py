@@ -26,6 +26,7 @@ from numba import njit
 
 from hilbench.control import layout as cl
 from hilbench.control.bcu import bcu_init
+from hilbench.control.blending import blend_init
 from hilbench.control.cycle import control_cycle
 from hilbench.errors import ConfigError
 from hilbench.physics import train as tr
@@ -95,7 +96,7 @@ def _bcu_inputs(x, y, xe, u, mode, demand, blended, v1):  # type: ignore[no-unty
 
 
 @njit(cache=True)
-def _run_rows(x, p, y, xe, pe, s, pc, u, yc, inlet, exhaust, bc, v1, air_force, edem,  # type: ignore[no-untyped-def]
+def _run_rows(x, p, y, xe, pe, s, pc, bs, u, yc, inlet, exhaust, bc, v1, air_force, edem,  # type: ignore[no-untyped-def]
               t_init, prof_t, prof_mode, prof_dem, blended, dt, n_sub, cycle_s, row, row_end,
               out_y, out_r, ev):
     """Simulate rows [row, row_end) of one controller cycle (``n_sub`` steps) each."""
@@ -115,7 +116,7 @@ def _run_rows(x, p, y, xe, pe, s, pc, u, yc, inlet, exhaust, bc, v1, air_force, 
         for k in range(NC):
             avail[k] = y[tr.Y_EBRAKE_AVAILABLE0 + k]
             ach[k] = y[tr.Y_EBRAKE_ACHIEVED0 + k]
-        control_cycle(s, pc, u, yc, avail, ach, vref, air_force, edem, cycle_s)
+        control_cycle(s, pc, u, yc, bs, avail, ach, vref, air_force, edem, cycle_s)
         for b in range(NB):
             inlet[b] = yc[b, cl.Y_INLET]
             exhaust[b] = yc[b, cl.Y_EXHAUST]
@@ -220,6 +221,7 @@ class ClosedLoopRun:
         self.x = train_initial_state(self.p, kmh_to_m_s(sc.initial_speed_kmh))
         self.xe = ep_initial_state(self.pe, NB)
         self.s = np.stack([bcu_init(self.pc, b) for b in range(NB)])
+        self.bs = blend_init(self.pc)
         self.u = np.zeros((NB, cl.N_U))
         self.yc = np.zeros((NB, cl.N_Y))
         self.y = np.zeros(tr.N_Y)
@@ -261,7 +263,7 @@ class ClosedLoopRun:
                 break
             end = min(self.rows + chunk, n_max)
             self.rows = int(_run_rows(
-                self.x, self.p, self.y, self.xe, self.pe, self.s, self.pc, self.u, self.yc, self.inlet,
+                self.x, self.p, self.y, self.xe, self.pe, self.s, self.pc, self.bs, self.u, self.yc, self.inlet,
                 self.exhaust, self.bc, self.v1, self.air_force, self.edem, sc.brake_initiation_time_s,
                 self.prof_t, self.prof_mode, self.prof_dem, self.blended, sc.step_s, self.n_sub, self.cycle_s,
                 self.rows, end, self.out_y, self.out_r, self.events))

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from hilbench.control import Bcu, control_cycle
+from hilbench.control import Bcu, blend_init, control_cycle
 from hilbench.control.layout import (
     FAULT_BLEND_STALE,
     FAULT_SENSOR,
@@ -49,15 +49,16 @@ def test_control_cycle_splits_demand_between_air_and_electric(packed, inputs, bl
     assert s.shape == (6, N_S) and u.shape == (6, N_U)
     avail = np.array([70e3, 0.0, 70e3])
     achieved, air, e = np.zeros(3), np.zeros(6), np.zeros(3)
-    for _ in range(150):
-        control_cycle(s, p, u, y, avail, achieved, v, air, e, DT)
-        achieved = e.copy()  # ideal electric actuator, one cycle late
+    bs = blend_init(p)
+    for _ in range(600):
+        control_cycle(s, p, u, y, bs, avail, achieved, v, air, e, DT)
+        achieved = e.copy()  # ideal electric actuator, one cycle late (settled after 6 s)
     demand = y[:, Y_FORCE_DEMAND_N]
     assert np.all(demand > 0)
     assert np.array_equal(y[:, Y_AIR_FORCE_N], air)
     if blended:
         assert e[0] > 0 and e[2] > 0 and e[1] == 0.0
-        assert air.sum() + e.sum() == pytest.approx(demand.sum(), rel=1e-9)
+        assert air.sum() + e.sum() == pytest.approx(demand.sum(), rel=1e-6)
         assert air[0] == pytest.approx(0.0, abs=1e-9)  # motor bogies braked electrically
     else:
         assert np.all(e == 0.0) and np.allclose(air, demand, rtol=1e-12)

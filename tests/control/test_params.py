@@ -57,6 +57,8 @@ def test_placeholder_lines_carry_unit_and_tag():
         ("fallback: {stale_action: release}", "control.fallback.stale_action: expected one of"),
         ("demand: {emergency_decel_m_s2: 0.5}", "control.demand: emergency_decel_m_s2: expected >="),
         ("load: {mass_kg: 3}", "control.load.mass_kg: unknown key"),
+        ("cycle_s: 0.005\n  blending: {ebrake_dead_time_s: 0.8}",  # 160 cycles: more than the request ring
+         "control: blending.ebrake_dead_time_s: expected <= 0.49 s"),
     ],
 )
 def test_bad_values_refused_with_key_path(tmp_path, override, message):

@@ -9,6 +9,8 @@ import numpy as np
 import pytest
 
 from hilbench.control import bcu_init
+from hilbench.control.layout import S_RATE_FILL
+from hilbench.control.pack import P_ERROR_BAND_PA, P_FILL_RATE_PA_S
 from hilbench.control.valves import valve_step
 from hilbench.units import P_ATM_PA
 
@@ -151,3 +153,84 @@ def test_full_release_vents_to_atmosphere_then_laps(packed, control_params):
     assert plant.p1 - P_ATM_PA <= band + 1e3 and plant.p2 - P_ATM_PA <= band + 2e3
     assert r[-1, 5] == 0  # exhaust closed once vented
     assert r[0, 5] == 1 and switches(r[:, 4:6]) == 1  # vents from the first cycle, closes once
+
+
+class StrokePlant(Plant):
+    """Plant with a tread-brake piston: between the return-spring threshold p_thr and the shoe
+    contact p_thr + span the cylinder volume grows by ``stroke_m3`` (the slack stroke), so the
+    pressure hardly rises while the piston travels (isothermal; V2 = dead volume + stroke)."""
+
+    def __init__(self, p_thr, span=6e3, stroke_m3=1.3e-3, v2=2.5e-3, **kw):
+        super().__init__(v2=v2, **kw)  # fills at ~270 kPa/s once the piston is out
+        self.p_thr, self.span, self.stroke = p_thr, span, stroke_m3
+        self.m2 = self.p2 * self.v2 / RT
+
+    def volume(self, p):
+        return self.v2 + self.stroke * min(max((p - self.p_thr) / self.span, 0.0), 1.0)
+
+    def pressure(self, m):
+        if m * RT / self.v2 <= self.p_thr:
+            return m * RT / self.v2
+        if m * RT / (self.v2 + self.stroke) >= self.p_thr + self.span:
+            return m * RT / (self.v2 + self.stroke)
+        a = self.stroke / self.span  # p·(V0 + a·(p − p_thr)) = m·RT
+        b = self.v2 - a * self.p_thr
+        return (-b + math.sqrt(b * b + 4 * a * m * RT)) / (2 * a)
+
+    def run(self, inlet, exhaust, duration_s):
+        for _ in range(round(duration_s / H)):
+            self.delay.append((inlet, exhaust))
+            i, e = self.delay.pop(0)
+            m_t = flow(self.c_tube, self.p1, self.p2)
+            self.p1 += H * RT / self.v1 * (i * flow(self.c_in, P_SUPPLY, self.p1)
+                                           - e * flow(self.c_ex, self.p1, P_ATM_PA) - m_t)
+            self.m2 += H * m_t
+            self.p2 = self.pressure(self.m2)
+
+
+def test_pulses_into_the_slack_stroke_do_not_corrupt_the_rate_estimate(packed, chain):
+    """A pre-fill to the zero-force pressure lands in the piston's stroke, where air moves the
+    piston and the pressure barely rises; the fill-rate estimate must not learn from it, or a
+    later ramping target is over-filled (the BC overshot a ramp by ~70 kPa that way)."""
+    rig = chain.bogies[0]
+    p_zero = P_ATM_PA + rig.return_spring_n / rig.piston_area_m2
+    p = packed()
+    plant = StrokePlant(p_thr=p_zero)
+    goal, ramp_kpa_s, t_ramp = P_ATM_PA + 330e3, 180.0, 2.0
+    target = lambda t: p_zero if t < t_ramp else min(goal, p_zero + ramp_kpa_s * 1e3 * (t - t_ramp))  # noqa: E731
+    s = bcu_init(p, 0)
+    rows = []
+    for k in range(round(5.0 / CYCLE)):
+        t = k * CYCLE
+        inlet, exhaust = valve_step(s, p, target(t), plant.p1, False)
+        rows.append((t, target(t), plant.p2, s[S_RATE_FILL]))
+        plant.run(float(inlet), float(exhaust), CYCLE)
+    r = np.array(rows)
+    # this plant fills faster than the nominal rate once the piston is out: any fall of the
+    # estimate below it would have been learnt from the stroke
+    assert r[:, 3].min() >= p[P_FILL_RATE_PA_S] * (1 - 1e-12)
+    assert np.max(r[:, 2] - r[:, 1]) <= 15e3  # no overshoot of the ramping target
+    assert abs(r[-1, 2] - goal) <= p[P_ERROR_BAND_PA]
+
+
+def test_slack_fill_time_takes_up_the_stroke_in_the_first_pulse(packed, chain):
+    """With the stroke's fill time configured, a small application from atmosphere reaches its
+    target sooner than without, and still from below."""
+    rig = chain.bogies[0]
+    p_zero = P_ATM_PA + rig.return_spring_n / rig.piston_area_m2
+    target = p_zero + 30e3
+
+    def time_to_target(slack_s):
+        p = packed(valves__slack_fill_s=slack_s)
+        plant = StrokePlant(p_thr=p_zero)
+        r = closed_loop(p, plant, target, 3.0)
+        reached = np.flatnonzero(r[:, 3] >= target - p[P_ERROR_BAND_PA])
+        return r[reached[0], 0], r[:, 3].max()
+
+    # the stroke volume at the contact pressure, filled through the choked inlet orifice
+    plant = StrokePlant(p_thr=p_zero)
+    stroke_fill_s = plant.stroke * (p_zero + plant.span) / RT / (plant.c_in * P_SUPPLY)
+    t_without, _ = time_to_target(0.0)
+    t_with, peak = time_to_target(stroke_fill_s)
+    assert t_with < t_without - 0.05
+    assert peak <= target + 15e3

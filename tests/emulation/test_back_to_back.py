@@ -33,8 +33,14 @@ def test_lockstep_session_matches_sim_within_one_percent(tmp_path, scenario):
     assert run["config_hash"] == sim["config_hash"]
 
 
+def pure_air_service(t):
+    """Service brake 1.0 m/s² from 0.2 s in pure air: every bogie fills its cylinder (in a blended
+    stop the motor bogies stay released at speed while their electric brake builds up)."""
+    return (1.0, 1.0, 0.0) if t >= 0.2 - 1e-9 else (0.0, 0.0, 0.0)
+
+
 def test_every_bcu_answers_every_cycle_and_pressures_arrive(bench, short_spec, tmp_path):
-    s = Session(bench, short_spec(), lockstep=True, out_dir=tmp_path)
+    s = Session(bench, replace(short_spec(), command=pure_air_service), lockstep=True, out_dir=tmp_path)
     summary = s.run()
     assert summary["verdict"] == "pass"
     frames = summary["bus"]["frames"]

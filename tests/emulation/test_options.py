@@ -22,11 +22,18 @@ def with_bus(bench, **changes):
     return replace(bench, setup=replace(bench.setup, config=cfg), layout=layout)
 
 
+def pure_air_service(t):
+    """Service brake 1.0 m/s² from 0.2 s in pure air, so motor bogie 2 fills its cylinder too (in a
+    blended stop it stays released at speed while the electric brake carries its demand)."""
+    return (1.0, 1.0, 0.0) if t >= 0.2 - 1e-9 else (0.0, 0.0, 0.0)
+
+
 def test_controller_only_bcu_gets_its_pressures_from_the_pc(bench, short_spec, tmp_path):
-    ref = Session(bench, short_spec(time_limit_s=3.0), lockstep=True, out_dir=tmp_path / "ref")
+    spec = replace(short_spec(time_limit_s=3.0), command=pure_air_service)
+    ref = Session(bench, spec, lockstep=True, out_dir=tmp_path / "ref")
     ref.run()
     co = with_bus(bench, controller_only=("BCU2",))
-    s = Session(co, short_spec(time_limit_s=3.0), lockstep=True, out_dir=tmp_path / "co")
+    s = Session(co, spec, lockstep=True, out_dir=tmp_path / "co")
     summary = s.run()
     assert summary["verdict"] == "pass"
     assert s.emulators["BCU2"].controller_only and not s.emulators["BCU1"].controller_only
