@@ -86,7 +86,7 @@ def status_faults(control_faults: int, inputs_stale: bool) -> int:
     return bits
 
 
-@njit(cache=True)
+@njit(cache=False)  # composes ep_step: numba's disk cache would not notice edits of pneumatics
 def ep_cycle(x: np.ndarray, p: np.ndarray, n_units: int, inlet: np.ndarray, exhaust: np.ndarray,
              n_steps: int, dt_s: float) -> None:
     """``n_steps`` EP steps of ``dt_s`` with constant valve commands (one call per cycle)."""
