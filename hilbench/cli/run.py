@@ -20,7 +20,8 @@ def add_parser(subparsers: Any) -> None:
         description="Run the PC side of the bench (train model at 1 kHz, TCU emulation, frame exchange every "
         "cycle) against six BCUs over CAN, emulated in this process or external (bus.nodes).  Without "
         "arguments: the EP compound stop from 45 km/h on the in-process virtual bus with six emulated BCUs, "
-        "in lock-step.  Writes DIR/trace.log, signals.csv, summary.json, timing.json, config.resolved.yaml.",
+        "in lock-step.  Writes DIR/trace.log, signals.csv, summary.json, timing.json, config.resolved.yaml and "
+        "the brake test report (report.html, verdicts.xml; exit code 1 when a requirement fails).",
     )
     p.add_argument("config", type=Path, nargs="?", default=None,
                    help="configuration YAML (default: the scenario's config, else configs/default.yaml)")
@@ -36,6 +37,10 @@ def add_parser(subparsers: Any) -> None:
                    help="session folder (default: runs/<scenario name>)")
     p.add_argument("--trace-format", choices=("log", "asc", "blf"), default=None,
                    help="CAN trace format (default: bus.trace_format)")
+    p.add_argument("--requirements", type=Path, metavar="FILE",
+                   help="requirements for the report's verdicts (default configs/requirements/default.yaml)")
+    p.add_argument("--no-report", action="store_true",
+                   help="do not write report.html/verdicts.xml (the exit code then ignores verdicts)")
     p.add_argument("--debug", action="store_true", default=argparse.SUPPRESS, help="show tracebacks")
     p.set_defaults(func=_run)
 
@@ -74,6 +79,13 @@ def _run(args: argparse.Namespace) -> int:
 
         print(f"interrupted by {s['interrupted']}: the session folder holds everything up to that cycle")
         return 128 + int(signal.Signals[s["interrupted"]])
+    rc = 0
+    if not args.no_report:
+        from hilbench.report import write_report
+
+        r = write_report(out, args.requirements, dbc=bench.dbc.path)
+        print(r.line())
+        rc = r.exit_code
     if s["verdict"] != "pass":
         raise SessionFault(f"{s['verdict']} (see {out / 'summary.json'})")
-    return 0
+    return rc
