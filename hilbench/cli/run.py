@@ -37,6 +37,9 @@ def add_parser(subparsers: Any) -> None:
                    help="session folder (default: runs/<scenario name>)")
     p.add_argument("--trace-format", choices=("log", "asc", "blf"), default=None,
                    help="CAN trace format (default: bus.trace_format)")
+    p.add_argument("--no-live", action="store_true",
+                   help="no live view (default: an ANSI dashboard on a terminal, one plain line per second "
+                   "otherwise; in real time the keys r, 1-7, +/-, e, q act as a driver's brake controller)")
     p.add_argument("--requirements", type=Path, metavar="FILE",
                    help="requirements for the report's verdicts (default configs/requirements/default.yaml)")
     p.add_argument("--no-report", action="store_true",
@@ -64,7 +67,23 @@ def _run(args: argparse.Namespace) -> int:
     spec = run_spec(scenario, bench.control, scenario_file=str(args.scenario))
     lockstep = args.lockstep if args.lockstep is not None else len(bench.bus.emulated) == 6
     out = args.out if args.out is not None else Path("runs") / scenario.name
-    s = Session(bench, spec, lockstep=lockstep, out_dir=out, trace_format=args.trace_format).run()
+    live = None
+    if not args.no_live:
+        import dataclasses
+        import sys
+
+        from hilbench.runtime.live_link import LiveLink, OperatorOverride
+
+        d = bench.control.demand
+        override = OperatorOverride(spec.command, d.service_decel_max_m_s2, d.service_steps, d.emergency_decel_m_s2)
+        spec = dataclasses.replace(spec, command=override)
+        session_ref: list[Session] = []
+        live = LiveLink(override, lambda reason: session_ref[0].flag.request(reason), stream=sys.stderr,
+                        keys=(not lockstep) and sys.stdin.isatty())
+    session = Session(bench, spec, lockstep=lockstep, out_dir=out, trace_format=args.trace_format, live=live)
+    if live is not None:
+        session_ref.append(session)
+    s = session.run()
     timing = json.loads((out / TIMING_JSON).read_text())
     stop = (f"stop {_fmt(s['stopping_distance_m'], '.1f')} m in {_fmt(s['stopping_time_s'], '.2f')} s"
             if s["stopped"] else "no standstill")

@@ -40,6 +40,7 @@ from hilbench.protocol.supervision import Alarm
 from hilbench.runtime.bench import Bench
 from hilbench.runtime.clock import Clock, MonotonicClock, VirtualClock
 from hilbench.runtime.interrupt import StopFlag, stop_on_signals
+from hilbench.runtime.live_link import LiveLink
 from hilbench.runtime.pc import MODE_EMERGENCY, S_EXHAUST, S_INLET, S_TARGET, S_V1, S_WSP, Command, PcNode
 from hilbench.runtime.recorder import TRACE_SUFFIX, TraceRecorder
 from hilbench.runtime.rtsetup import realtime_setup
@@ -143,8 +144,11 @@ class Session:
     """One run of ``spec`` on ``bench``; :meth:`run` returns the summary."""
 
     def __init__(self, bench: Bench, spec: RunSpec, *, lockstep: bool, out_dir: str | Path,
-                 fault_plan: FaultPlan | None = None, trace_format: str | None = None) -> None:
+                 fault_plan: FaultPlan | None = None, trace_format: str | None = None,
+                 live: LiveLink | None = None) -> None:
         self.bench = bench
+        self.live = live
+        """Live view + operator commands (``spec.command`` must then be ``live.override``)."""
         self.spec = spec
         self.lockstep = lockstep
         self.out = Path(out_dir)
@@ -248,6 +252,20 @@ class Session:
             if self.bench.bus.safe_state == "emergency":
                 self.pc.enter_safe_state(a.t_s)
 
+    # --- live view (every live.every cycles; a reference store, the render is in its thread) --
+    def _live_update(self, k: int, now_ns: int) -> None:
+        assert self.live is not None
+        n = self.ticks.n
+        late = float(self.ticks.lateness_ns[n - 1]) * 1e-9 if n and not self.lockstep else None
+        elapsed_s = (now_ns - self._t0_ns) * 1e-9
+        frames = self.recorder.frames if self.recorder is not None else 0
+        table = self.pc.table
+        bad = sum(table.unknown_ids.values()) + table.error_frames + sum(
+            rx.frames - rx.usable for rx in table.by_id.values())
+        self.live.on_cycle(k, self.pc, late, int(self.ticks.overrun[:n].sum()),
+                           frames / elapsed_s if elapsed_s > 0 else None, bad,
+                           tuple(f"{a.node} {a.message}: {a.reason}" for a in self.alarms))
+
     # --- the cycle --------------------------------------------------------------------------
     def _step(self, k: int, deadline_ns: int) -> bool:
         pc = self.pc
@@ -261,6 +279,10 @@ class Session:
             self._supervise(k, now)
         pc.mechanics(now)
         self.samples.add(pc, self.bench.control.demand.emergency_decel_m_s2)
+        if self.live is not None and k % self.live.every == 0:
+            self._live_update(k, now)
+        elif self.live is not None:
+            self.live.drain()
         t_s = pc.time_s
         self._send(pc.frames(k, self.spec.command), now)
         if self.lockstep:
@@ -307,6 +329,8 @@ class Session:
                 thread = threading.Thread(target=bank.serve, args=(stop_emulators.is_set, 0.05),
                                           name="emulators", daemon=True)
                 thread.start()
+            if self.live is not None:
+                self.live.start()
             with stop_on_signals(self.flag), realtime_setup(cfg.realtime) as notes:
                 self.rt_notes = notes
                 self._t0_ns = self.clock.now_ns()
@@ -318,6 +342,8 @@ class Session:
             raise
         finally:
             self.wall_s = time.perf_counter() - start
+            if self.live is not None:
+                self.live.stop()
             if thread is not None:
                 stop_emulators.set()
                 thread.join(timeout=2.0)
