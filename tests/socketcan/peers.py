@@ -17,7 +17,7 @@ from types import TracebackType
 import can
 import pytest
 
-__all__ = ["CAN_UTILS", "require_can_utils", "recv_n", "is_probe", "Candump", "cansend_spec", "frame_key", "FrameKey"]
+__all__ = ["CAN_UTILS", "require_can_utils", "recv_n", "is_probe", "Candump", "cansend", "cansend_spec", "frame_key", "wire_key", "FrameKey"]
 
 CAN_UTILS = ("candump", "canplayer", "cansend")
 PROBE_ID = 0x7FE  # kept out of the frames under test; probe frames are dropped from recordings
@@ -52,6 +52,19 @@ def frame_key(msg: can.Message) -> FrameKey:
     """What identifies a classic CAN frame on the wire (timestamps and channel aside)."""
     data = b"" if msg.is_remote_frame else bytes(msg.data)
     return (msg.arbitration_id, msg.is_extended_id, msg.is_remote_frame, msg.dlc, data)
+
+
+def wire_key(msg: can.Message) -> tuple[object, ...]:
+    """frame_key without the DLC of remote frames: python-can 4.6's candump writer drops it
+    (``123#R``), see test_candump.py's xfail test."""
+    key = frame_key(msg)
+    return key[:3] if msg.is_remote_frame else key
+
+
+def cansend(channel: str, msg: can.Message) -> None:
+    spec = cansend_spec(msg)
+    out = subprocess.run(["cansend", channel, spec], capture_output=True, text=True, timeout=PEER_TIMEOUT_S)
+    assert out.returncode == 0, f"cansend {channel} {spec}: {out.stderr.strip()}"
 
 
 def cansend_spec(msg: can.Message) -> str:

@@ -16,19 +16,13 @@ import pytest
 from hilbench.runtime.recorder import TraceRecorder
 
 from .conftest import CHANNEL, OpenVcan
-from .peers import Candump, frame_key, recv_n
+from .peers import Candump, frame_key, recv_n, wire_key
 from .test_bus import mixed_frames
 
 pytestmark = pytest.mark.socketcan
 
 CHUNK = 50
 TIMESTAMP_TOL_S = 2e-6  # candump prints µs (truncated), python-can's writer rounds to µs
-
-
-def wire_key(msg: can.Message) -> tuple[object, ...]:
-    """frame_key, but without the DLC of remote frames (see the xfail test below)."""
-    key = frame_key(msg)
-    return key[:3] if msg.is_remote_frame else key
 
 
 def test_candump_recording_matches_hilbench_trace_frame_for_frame(

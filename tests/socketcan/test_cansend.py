@@ -9,8 +9,6 @@ valid frames that follow.
 
 from __future__ import annotations
 
-import subprocess
-
 import can
 import pytest
 
@@ -19,17 +17,11 @@ from hilbench.protocol.codec import RxFrame, RxTable, TxFrame
 from hilbench.protocol.dbc import load_dbc
 
 from .conftest import CHANNEL, OpenVcan
-from .peers import PEER_TIMEOUT_S, cansend_spec, frame_key, recv_n
+from .peers import cansend, frame_key, recv_n
 
 pytestmark = pytest.mark.socketcan
 
 NAME = "PC_TrainCmd"
-
-
-def cansend(msg: can.Message) -> None:
-    out = subprocess.run(["cansend", CHANNEL, cansend_spec(msg)], capture_output=True, text=True,
-                         timeout=PEER_TIMEOUT_S)
-    assert out.returncode == 0, f"cansend {cansend_spec(msg)}: {out.stderr.strip()}"
 
 
 def test_cansend_frames_arrive_exactly_as_written(open_vcan: OpenVcan, can_utils: None) -> None:
@@ -41,7 +33,7 @@ def test_cansend_frames_arrive_exactly_as_written(open_vcan: OpenVcan, can_utils
         can.Message(arbitration_id=0x5A1, is_remote_frame=True, dlc=3, is_extended_id=False),
     ]
     for m in frames:
-        cansend(m)
+        cansend(CHANNEL, m)
     assert [frame_key(m) for m in recv_n(rx, len(frames))] == [frame_key(m) for m in frames]
 
 
@@ -71,7 +63,7 @@ def test_malformed_and_foreign_frames_are_counted_and_survived(open_vcan: OpenVc
     ]
     rx = open_vcan()
     for m, _ in plan:
-        cansend(m)
+        cansend(CHANNEL, m)
     got = recv_n(rx, len(plan))
     assert [frame_key(m) for m in got] == [frame_key(m) for m, _ in plan]
 

@@ -1,0 +1,207 @@
+"""A bench on vcan0 from separate processes: six ``hilbench emulate --bcu N`` and ``hilbench run``.
+
+The rig writes its own configuration (the scenario's vehicle config with the bus on
+SocketCAN vcan0 and every BCU external), starts the emulators and waits for their
+"ready" lines, and runs sessions in their own process while the test watches the trace
+grow, injects frames with ``cansend`` or kills an emulator.
+"""
+
+from __future__ import annotations
+
+import json
+import logging
+import os
+import signal
+import sys
+import time
+import traceback
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+import hilbench.cli.main as cli
+from hilbench.paths import SCENARIO_DIR
+
+__all__ = ["BASE_SCENARIO", "SPEED_KMH", "write_scenario", "write_bus_config", "Emulators", "SessionProc",
+           "ForkedCli", "vcan_bus", "SessionResult", "RUN_FLAGS"]
+
+BASE_SCENARIO = SCENARIO_DIR / "ep_compound_45kmh.yaml"
+SPEED_KMH = 25.0  # the EP compound stop from a lower speed: ~1000 cycles, affordable in the tcg VM
+READY_TIMEOUT_S = 300.0
+SESSION_TIMEOUT_S = 400.0
+RUN_FLAGS = ("--no-report", "--no-live")  # the brake test report and live view are tested elsewhere
+
+
+class ForkedCli:
+    """``hilbench ARGS...`` in a forked child process: its own PID, sockets and signals.
+
+    Forked rather than exec'd so the child starts with the parent's imported modules and
+    compiled numba kernels: in the tcg VM a fresh interpreter spends ~40 s importing
+    numpy/numba/python-can, six of them several minutes.  The child runs exactly
+    ``hilbench.cli.main.main(ARGS)``, output to ``log``.
+    """
+
+    def __init__(self, argv: list[str], log: Path) -> None:
+        self.log = log
+        self.returncode: int | None = None
+        sys.stdout.flush()
+        sys.stderr.flush()
+        pid = os.fork()
+        if pid == 0:  # child: never returns into pytest
+            rc = 70
+            try:
+                fd = os.open(log, os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o644)
+                os.dup2(fd, 1)
+                os.dup2(fd, 2)
+                sys.stdout = sys.stderr = open(1, "w", buffering=1, closefd=False)  # noqa: SIM115
+                logging.root.handlers.clear()  # pytest's capture handlers: let main() log to stderr
+                signal.signal(signal.SIGINT, signal.default_int_handler)
+                rc = cli.main(argv)
+            except BaseException:  # noqa: BLE001 - report whatever happened, then leave
+                traceback.print_exc()
+            finally:
+                sys.stdout.flush()
+                os._exit(rc)
+        self.pid = pid
+
+    def output(self) -> str:
+        return self.log.read_text(errors="replace")
+
+    def poll(self) -> int | None:
+        if self.returncode is None:
+            pid, status = os.waitpid(self.pid, os.WNOHANG)
+            if pid:
+                self.returncode = os.waitstatus_to_exitcode(status)
+        return self.returncode
+
+    def wait(self, timeout_s: float) -> int:
+        deadline = time.monotonic() + timeout_s
+        while self.poll() is None:
+            if time.monotonic() > deadline:
+                self.kill()
+                raise AssertionError(f"hilbench still running after {timeout_s} s: {self.output()[-800:]}")
+            time.sleep(0.1)
+        assert self.returncode is not None
+        return self.returncode
+
+    def send_signal(self, sig: int) -> None:
+        if self.poll() is None:
+            os.kill(self.pid, sig)
+
+    def kill(self) -> None:
+        self.send_signal(signal.SIGKILL)
+        while self.poll() is None:
+            time.sleep(0.05)
+
+
+def write_scenario(dirpath: Path) -> Path:
+    """BASE_SCENARIO from SPEED_KMH, its vehicle config made absolute."""
+    data = yaml.safe_load(BASE_SCENARIO.read_text())
+    data["name"] = f"{data['name']}_from_{SPEED_KMH:g}kmh"
+    data["initial_speed_kmh"] = SPEED_KMH
+    data["config"] = str((BASE_SCENARIO.parent / data["config"]).resolve())
+    path = dirpath / "scenario.yaml"
+    path.write_text(yaml.safe_dump(data, sort_keys=False))
+    return path
+
+
+def write_bus_config(dirpath: Path, name: str, vehicle_config: Path, **bus: Any) -> Path:
+    """``extends`` the vehicle config; ``bus`` overrides (e.g. interface, nodes, timeouts)."""
+    path = dirpath / f"{name}.yaml"
+    path.write_text(yaml.safe_dump({"extends": [str(vehicle_config)], "bus": bus}, sort_keys=False))
+    return path
+
+
+def vcan_bus(lockstep_timeout_s: float) -> dict[str, Any]:
+    return {"interface": "socketcan", "channel": "vcan0", "lockstep_timeout_s": lockstep_timeout_s,
+            "nodes": {f"BCU{i}": "external" for i in range(1, 7)}}
+
+
+class Emulators:
+    """Six ``hilbench emulate --config C --bcu N`` processes (one per BCU), each with its own log."""
+
+    def __init__(self, config: Path, logdir: Path) -> None:
+        self.procs = {n: ForkedCli(["emulate", "--config", str(config), "--bcu", str(n)], logdir / f"emulate_bcu{n}.txt")
+                      for n in range(1, 7)}
+
+    def output(self, n: int) -> str:
+        return self.procs[n].output()
+
+    def wait_ready(self, timeout_s: float = READY_TIMEOUT_S) -> float:
+        """Seconds until every emulator printed its ready line (after its warm-up)."""
+        t0 = time.monotonic()
+        while True:
+            waiting = [n for n in self.procs if "ready on socketcan:vcan0" not in self.output(n)]
+            if not waiting:
+                return time.monotonic() - t0
+            dead = [n for n in waiting if self.procs[n].poll() is not None]
+            if dead:
+                raise AssertionError(f"emulator BCU{dead[0]} exited with {self.procs[dead[0]].returncode}: "
+                                     f"{self.output(dead[0])[-800:]}")
+            if time.monotonic() - t0 > timeout_s:
+                raise AssertionError(f"BCU{waiting} not ready within {timeout_s} s")
+            time.sleep(0.2)
+
+    def kill(self, n: int) -> None:
+        """SIGKILL: the BCU dies without a word, as a controller losing power would."""
+        self.procs[n].kill()
+
+    def stop(self) -> dict[int, str]:
+        """SIGINT every live emulator (each prints its statistics line), return all outputs."""
+        for p in self.procs.values():
+            p.send_signal(signal.SIGINT)
+        for p in self.procs.values():
+            try:
+                p.wait(timeout_s=60)
+            except AssertionError:
+                pass
+        return {n: self.output(n) for n in self.procs}
+
+
+@dataclass
+class SessionResult:
+    out: Path
+    returncode: int
+    output: str
+
+    @property
+    def summary(self) -> dict[str, Any]:
+        return json.loads((self.out / "summary.json").read_text())
+
+
+class SessionProc:
+    """``hilbench run CONFIG --scenario S --lockstep --out DIR`` in its own process."""
+
+    def __init__(self, config: Path, scenario: Path, out: Path) -> None:
+        self.out = out
+        self.trace = out / "trace.log"
+        out.mkdir(parents=True, exist_ok=True)
+        self.proc = ForkedCli(["run", str(config), "--scenario", str(scenario), "--lockstep", "--out", str(out), *RUN_FLAGS],
+                              out.parent / f"{out.name}.txt")
+
+    def trace_frames(self, frame_id: int) -> list[bytes]:
+        """Payloads of one standard ID in the trace so far (flushed every few cycles)."""
+        if not self.trace.exists():
+            return []
+        tag = f" {frame_id:03X}#"
+        return [bytes.fromhex(line.split("#", 1)[1].split()[0])
+                for line in self.trace.read_text(errors="replace").splitlines() if tag in line and "#R" not in line]
+
+    def wait_until(self, what: str, done: Callable[[], bool], timeout_s: float = SESSION_TIMEOUT_S) -> None:
+        t0 = time.monotonic()
+        while not done():
+            if self.proc.poll() is not None:
+                raise AssertionError(f"session ended ({self.proc.returncode}) before {what}: {self.proc.output()[-800:]}")
+            if time.monotonic() - t0 > timeout_s:
+                raise AssertionError(f"no {what} after {timeout_s} s")
+            time.sleep(0.5)
+
+    def interrupt(self) -> None:
+        self.proc.send_signal(signal.SIGINT)
+
+    def wait(self, timeout_s: float = SESSION_TIMEOUT_S) -> SessionResult:
+        rc = self.proc.wait(timeout_s)
+        return SessionResult(self.out, rc, self.proc.output())
