@@ -13,6 +13,7 @@ import logging
 import os
 import signal
 import sys
+import threading
 import time
 import traceback
 from collections.abc import Callable
@@ -47,6 +48,8 @@ class ForkedCli:
     def __init__(self, argv: list[str], log: Path) -> None:
         self.log = log
         self.returncode: int | None = None
+        others = [t.name for t in threading.enumerate() if t is not threading.current_thread()]
+        assert not others, f"fork with threads running ({others}): the child could inherit a held lock"
         sys.stdout.flush()
         sys.stderr.flush()
         pid = os.fork()
