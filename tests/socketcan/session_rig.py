@@ -71,7 +71,8 @@ class ForkedCli:
         self.pid = pid
 
     def output(self) -> str:
-        return self.log.read_text(errors="replace")
+        # the forked child creates the log: it may not exist yet right after the fork
+        return self.log.read_text(errors="replace") if self.log.exists() else ""
 
     def poll(self) -> int | None:
         if self.returncode is None:
