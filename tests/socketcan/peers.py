@@ -21,6 +21,7 @@ __all__ = ["CAN_UTILS", "require_can_utils", "recv_n", "is_probe", "Candump", "c
 
 CAN_UTILS = ("candump", "canplayer", "cansend")
 PROBE_ID = 0x7FE  # kept out of the frames under test; probe frames are dropped from recordings
+RCVBUF_BYTES = 8 << 20
 PEER_TIMEOUT_S = 60.0  # generous: inside the tcg VM everything runs ~20x slower
 
 FrameKey = tuple[int, bool, bool, int, bytes]
@@ -88,7 +89,10 @@ class Candump:
         self.channel = channel
         self.path = path
         self._out = path.open("w")
-        self._proc = subprocess.Popen(["candump", "-L", channel], stdout=self._out, stderr=subprocess.PIPE)
+        # -r: an 8 MiB socket buffer (~8000 frames): in the VM candump can be descheduled for
+        # hundreds of cycles while a session keeps going; the default ~200 frames overflow
+        self._proc = subprocess.Popen(["candump", "-L", "-r", str(RCVBUF_BYTES), channel], stdout=self._out,
+                                      stderr=subprocess.PIPE)
         self._probes = 0
 
     def __enter__(self) -> Candump:

@@ -53,20 +53,21 @@ class ForkedCli:
         sys.stdout.flush()
         sys.stderr.flush()
         pid = os.fork()
-        if pid == 0:  # child: never returns into pytest
-            rc = 70
+        if pid == 0:  # child: must never return into pytest (a second pytest on the same files)
+            signal.signal(signal.SIGINT, signal.SIG_DFL)  # no KeyboardInterrupt here: a SIGINT before
+            rc = 70                                       # main() installs its handler just ends it
             try:
-                fd = os.open(log, os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o644)
-                os.dup2(fd, 1)
-                os.dup2(fd, 2)
-                sys.stdout = sys.stderr = open(1, "w", buffering=1, closefd=False)  # noqa: SIM115
-                logging.root.handlers.clear()  # pytest's capture handlers: let main() log to stderr
-                signal.signal(signal.SIGINT, signal.default_int_handler)
-                rc = cli.main(argv)
-            except BaseException:  # noqa: BLE001 - report whatever happened, then leave
-                traceback.print_exc()
-            finally:
+                try:
+                    fd = os.open(log, os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o644)
+                    os.dup2(fd, 1)
+                    os.dup2(fd, 2)
+                    sys.stdout = sys.stderr = open(1, "w", buffering=1, closefd=False)  # noqa: SIM115
+                    logging.root.handlers.clear()  # pytest's capture handlers: let main() log to stderr
+                    rc = cli.main(argv)
+                except BaseException:  # noqa: BLE001 - report whatever happened, then leave
+                    traceback.print_exc()
                 sys.stdout.flush()
+            finally:
                 os._exit(rc)
         self.pid = pid
 

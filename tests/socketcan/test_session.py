@@ -166,7 +166,7 @@ def test_candump_records_the_session_frame_for_frame(vcan_session: Recorded) -> 
     trace = list(can.LogReader(vcan_session.session.out / "trace.log"))
     dumped = vcan_session.candump
     assert len(trace) == vcan_session.session.summary["trace_frames"]
-    assert len(dumped) == len(trace)
+    assert len(dumped) == len(trace), f"candump has {len(dumped)} frames, the trace {len(trace)}"
     assert _by_id(dumped) == _by_id(trace)
 
 
