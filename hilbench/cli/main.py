@@ -20,7 +20,7 @@ from hilbench.errors import HilbenchError
 # Explicit verb list (module names under hilbench.cli); no directory scanning.
 VERBS: tuple[str, ...] = (
     "sim",
-    "bench",
+    "benchmark",
     "valve_test",  # verb "valve-test"
     "replay",
     "report",

@@ -19,7 +19,7 @@ SCENARIO = (SCENARIO_DIR / "axle_load_80kmh.yaml").read_text()
 
 @pytest.fixture(autouse=True)
 def only_my_verbs(monkeypatch):
-    monkeypatch.setattr(cli, "VERBS", ("sim", "bench"))
+    monkeypatch.setattr(cli, "VERBS", ("sim", "benchmark"))
 
 
 def bad_config(body):
@@ -89,15 +89,15 @@ def test_sim_prints_a_summary_line(tmp_path, capsys):
 
 
 def test_bench_prints_figures(capsys):
-    rc = cli.main(["bench", "--only", "train.step", "--sim-seconds", "0.2"])
+    rc = cli.main(["benchmark", "--only", "train.step", "--sim-seconds", "0.2"])
     lines = capsys.readouterr().out.splitlines()
     assert rc == 0 and len(lines) == 2
-    assert lines[0].startswith("hilbench ") and " bench, " in lines[0]
+    assert lines[0].startswith("hilbench ") and " benchmark, " in lines[0]
     assert re.fullmatch(r"train\.step +warm-up \d+\.\d\d s \| 0\.2 s simulated \(best of 3\): "
                         r"real-time factor \d+×, \d+\.\d\d µs per 1 ms step", lines[1])
 
 
 def test_bench_refuses_a_bad_duration(capsys):
-    rc = cli.main(["bench", "--sim-seconds", "0"])
+    rc = cli.main(["benchmark", "--sim-seconds", "0"])
     assert rc == 1
     assert capsys.readouterr().err == "hilbench: error: --sim-seconds: expected a value > 0, got 0\n"

@@ -2,8 +2,8 @@
 
 from __future__ import annotations
 
-from hilbench.bench import BENCHMARKS
-from hilbench.sim.bench_ep import NAME, bench_ep_brakes
+from hilbench.benchmarks import BENCHMARKS
+from hilbench.benchmarks.ep_brakes import NAME, bench_ep_brakes
 from hilbench.sim.scenario import resolve_object
 
 

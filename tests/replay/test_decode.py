@@ -217,7 +217,7 @@ def test_third_party_trace_decodes_with_counts_of_python_can(tmp_path: Path, pat
 _MEMORY_PROBE = """
 import sys
 from pathlib import Path
-from hilbench.replay.bench import peak_rss_kib
+from hilbench.benchmarks.replay_decode import peak_rss_kib
 from hilbench.replay.dbcfile import load_dbc
 from hilbench.replay.decode import decode_trace
 from hilbench.replay.traces import open_trace

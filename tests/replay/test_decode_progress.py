@@ -8,7 +8,7 @@ from pathlib import Path
 
 import hilbench.replay.decode as decode_mod
 import hilbench.replay.progress as progress_mod
-from hilbench.replay.bench import write_bench_trace
+from hilbench.benchmarks.replay_decode import write_bench_trace
 from hilbench.replay.dbcfile import load_dbc
 from hilbench.replay.decode import PROGRESS_EVERY_FRAMES, decode_trace
 from hilbench.replay.progress import PROGRESS_MIN_BYTES, DecodeProgress

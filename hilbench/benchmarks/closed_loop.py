@@ -1,4 +1,4 @@
-"""Closed-loop virtual-prototype benchmark for :data:`hilbench.bench.BENCHMARKS`.
+"""Closed-loop virtual-prototype benchmark for :data:`hilbench.benchmarks.BENCHMARKS`.
 
 ``sim.closed_loop``: the whole ``hilbench sim`` run of ``configs/scenarios/ep_compound_45kmh.yaml``
 (train + six EP brakes with their pneumatic sub-steps + six BCUs and the train-level blending
@@ -9,10 +9,10 @@ from __future__ import annotations
 
 import time
 
-from hilbench.bench import BenchResult, Figure, time_best
+from hilbench.benchmarks import BenchResult, Figure, time_best
 from hilbench.paths import SCENARIO_DIR
 from hilbench.physics import train as tr
-from hilbench.sim.bench_train import _rate_figures
+from hilbench.benchmarks.train import _rate_figures
 from hilbench.sim.closed_loop import ClosedLoopRun
 from hilbench.sim.scenario import load_scenario
 from hilbench.system import load_system

@@ -1,4 +1,4 @@
-"""Benchmark registry for ``hilbench bench``: each entry times one kernel and reports figures.
+"""Benchmark registry for ``hilbench benchmark``: each entry times one kernel and reports figures.
 
 A benchmark is a function ``(sim_seconds: float) -> BenchResult`` registered in
 :data:`BENCHMARKS` as ``"module:function"`` (imported lazily; add a line for a new one).  It
@@ -18,13 +18,14 @@ from dataclasses import dataclass, field
 __all__ = ["BENCHMARKS", "BenchResult", "Figure", "time_best", "pinned_to_one_core", "machine_line"]
 
 BENCHMARKS: dict[str, str] = {
-    "train.step": "hilbench.sim.bench_train:bench_train_step",
-    "train.sim": "hilbench.sim.bench_train:bench_train_sim",
-    "ep_brakes": "hilbench.sim.bench_ep:bench_ep_brakes",  # 6 units, µs per 1 ms step
-    "sim.closed_loop": "hilbench.sim.bench_closed_loop:bench_closed_loop",  # train + 6 EP + 6 BCUs
-    "replay.decode": "hilbench.replay.bench:bench_decode",
-    "can.pc_cycle": "hilbench.runtime.bench_can:bench_pc_cycle",  # PC CPU per 10 ms cycle, lock-step
-    "can.lockstep": "hilbench.runtime.bench_can:bench_lockstep",  # 60 s, six emulated BCUs
+    "train.step": "hilbench.benchmarks.train:bench_train_step",
+    "train.sim": "hilbench.benchmarks.train:bench_train_sim",
+    "ep_brakes": "hilbench.benchmarks.ep_brakes:bench_ep_brakes",  # 6 units, µs per 1 ms step
+    "sim.closed_loop": "hilbench.benchmarks.closed_loop:bench_closed_loop",  # train + 6 EP + 6 BCUs
+    "replay.decode": "hilbench.benchmarks.replay_decode:bench_decode",
+    "can.pc_cycle": "hilbench.benchmarks.can_session:bench_pc_cycle",  # PC CPU per 10 ms cycle, lock-step
+    "control.cycle": "hilbench.benchmarks.control_cycle:bench_control_cycle",  # 6 BCUs + blending
+    "can.lockstep": "hilbench.benchmarks.can_session:bench_lockstep",  # 60 s, six emulated BCUs
 }
 
 

@@ -20,7 +20,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from hilbench.bench import BenchResult, Figure
+from hilbench.benchmarks import BenchResult, Figure
 from hilbench.replay.candump import format_frame
 from hilbench.replay.dbcfile import default_dbc, load_dbc
 from hilbench.replay.frames import FLAG_FD, FLAG_RX
@@ -92,14 +92,14 @@ def _child(trace: str, dbc: str, period: str) -> None:
 
 
 def _decode_in_child(trace: Path, dbc: Path, period: str) -> dict[str, float]:
-    out = subprocess.run([sys.executable, "-m", "hilbench.replay.bench", str(trace), str(dbc), period],
+    out = subprocess.run([sys.executable, "-m", "hilbench.benchmarks.replay_decode", str(trace), str(dbc), period],
                          check=True, capture_output=True, text=True).stdout
     result: dict[str, float] = json.loads(out)
     return result
 
 
 def bench_decode(sim_seconds: float) -> BenchResult:
-    """Registered in :data:`hilbench.bench.BENCHMARKS`; ``sim_seconds`` is not used."""
+    """Registered in :data:`hilbench.benchmarks.BENCHMARKS`; ``sim_seconds`` is not used."""
     dbc = default_dbc() or Path(__file__).resolve().parents[2] / "tests" / "data" / "traces" / "fixture.dbc"
     with tempfile.TemporaryDirectory() as tmp:
         trace = Path(tmp) / "bench.log"

@@ -1,4 +1,4 @@
-"""Train-model benchmarks for :data:`hilbench.bench.BENCHMARKS`.
+"""Train-model benchmarks for :data:`hilbench.benchmarks.BENCHMARKS`.
 
 * ``train.step``: the mechanics alone — an njit loop of ``train_step`` (1 ms steps, constant
   150 kPa(g) on every bogie and 20 kN electric demand per motor car, from 100 km/h).
@@ -14,7 +14,7 @@ import numpy as np
 import numpy.typing as npt
 from numba import njit
 
-from hilbench.bench import BenchResult, Figure, time_best
+from hilbench.benchmarks import BenchResult, Figure, time_best
 from hilbench.config.loader import load_section
 from hilbench.paths import DEFAULT_CONFIG, SCENARIO_DIR
 from hilbench.physics import train as tr

@@ -1,4 +1,4 @@
-"""EP brake benchmark for :data:`hilbench.bench.BENCHMARKS` (``ep_brakes``): µs of compute
+"""EP brake benchmark for :data:`hilbench.benchmarks.BENCHMARKS` (``ep_brakes``): µs of compute
 per 1 ms step of ``ep_step`` for 6 units (2 per reservoir), in one njit loop.
 
 Two load cases:
@@ -15,7 +15,7 @@ import time
 import numpy as np
 from numba import njit
 
-from hilbench.bench import BenchResult, Figure, time_best
+from hilbench.benchmarks import BenchResult, Figure, time_best
 from hilbench.config.loader import load_section
 from hilbench.paths import DEFAULT_CONFIG
 from hilbench.physics import pneumatics as pn

@@ -1,4 +1,4 @@
-"""CAN-session benchmarks for :data:`hilbench.bench.BENCHMARKS` (figures printed, never asserted).
+"""CAN-session benchmarks for :data:`hilbench.benchmarks.BENCHMARKS` (figures printed, never asserted).
 
 * ``can.pc_cycle``: CPU time of the PC's own work per 10 ms cycle — 10 × 1 ms mechanics, all
   encoding/decoding/E2E, virtual-bus send and receive, trace recording, supervision — in a
@@ -16,7 +16,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from hilbench.bench import BenchResult, Figure
+from hilbench.benchmarks import BenchResult, Figure
 from hilbench.paths import DEFAULT_CONFIG, SCENARIO_DIR
 from hilbench.runtime.bench import load_bench
 from hilbench.runtime.command import load_run_spec

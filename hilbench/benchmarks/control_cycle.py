@@ -81,3 +81,19 @@ def bench_control(params: ControlParams, chain: BrakeChain, n_cycles: int = 50_0
     per_cycle_us = elapsed / n_cycles * 1e6
     return {"jit_warmup_s": warmup_s, "per_cycle_us": per_cycle_us,
             "real_time_factor": params.cycle_s / (elapsed / n_cycles)}
+
+
+def bench_control_cycle(sim_seconds: float) -> "BenchResult":
+    """Registered as ``control.cycle``: six BCUs + blending, one 10 ms cycle each call."""
+    from hilbench.benchmarks import BenchResult, Figure
+    from hilbench.paths import DEFAULT_CONFIG
+    from hilbench.system import brake_chain, load_system
+
+    system = load_system(DEFAULT_CONFIG)
+    chain = brake_chain(system.train)
+    n_cycles = max(10, int(round(sim_seconds / system.control.cycle_s)))
+    r = bench_control(system.control, chain, n_cycles)
+    return BenchResult("control.cycle", r["jit_warmup_s"],
+                       f"{n_cycles} cycles of 6 BCUs + blending (the controller logic alone)",
+                       [Figure("", r["per_cycle_us"], " µs per 10 ms cycle", ".2f"),
+                        Figure("real-time factor", r["real_time_factor"], "×", ".0f")])

@@ -1,4 +1,4 @@
-"""``hilbench bench``: real-time factors and per-step costs of the registered benchmarks."""
+"""``hilbench benchmark`` (old name ``bench``, kept as an alias): real-time factors and per-step costs of the registered benchmarks."""
 
 from __future__ import annotations
 
@@ -9,10 +9,11 @@ __all__ = ["add_parser"]
 
 
 def add_parser(subparsers: Any) -> None:
-    from hilbench.bench import BENCHMARKS
+    from hilbench.benchmarks import BENCHMARKS
 
     p = subparsers.add_parser(
-        "bench",
+        "benchmark",
+        aliases=["bench"],
         help="print real-time factors and per-step costs (one core)",
         description="Time each registered benchmark on one pinned CPU core.  The JIT warm-up "
         "(compile or cache load) is reported separately from the timed runs.",
@@ -29,7 +30,7 @@ def _run(args: argparse.Namespace) -> int:
     import datetime
 
     from hilbench import __version__
-    from hilbench.bench import BENCHMARKS, machine_line, pinned_to_one_core
+    from hilbench.benchmarks import BENCHMARKS, machine_line, pinned_to_one_core
     from hilbench.errors import HilbenchError
     from hilbench.sim.scenario import resolve_object
 
@@ -38,7 +39,7 @@ def _run(args: argparse.Namespace) -> int:
     names = args.only or list(BENCHMARKS)
     with pinned_to_one_core() as cpu:
         where = f"pinned to CPU {cpu}" if cpu is not None else "not pinned"
-        print(f"hilbench {__version__} bench, {datetime.date.today().isoformat()}, {machine_line()}, {where}",
+        print(f"hilbench {__version__} benchmark, {datetime.date.today().isoformat()}, {machine_line()}, {where}",
               flush=True)
         for name in names:
             print(resolve_object(BENCHMARKS[name])(args.sim_seconds).line(), flush=True)
