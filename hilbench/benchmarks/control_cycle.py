@@ -5,7 +5,7 @@ from __future__ import annotations
 import time
 
 import numpy as np
-from numba import njit
+from hilbench.jit import njit
 
 from hilbench.control.bcu import bcu_init
 from hilbench.control.blending import blend_init

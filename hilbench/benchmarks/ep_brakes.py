@@ -13,7 +13,7 @@ from __future__ import annotations
 import time
 
 import numpy as np
-from numba import njit
+from hilbench.jit import njit
 
 from hilbench.benchmarks import BenchResult, Figure, time_best
 from hilbench.config.loader import load_section

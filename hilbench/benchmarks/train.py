@@ -12,7 +12,7 @@ import time
 
 import numpy as np
 import numpy.typing as npt
-from numba import njit
+from hilbench.jit import njit
 
 from hilbench.benchmarks import BenchResult, Figure, time_best
 from hilbench.config.loader import load_section

@@ -19,7 +19,7 @@ brakes in emergency, latched until a valid release command when ``latch_emergenc
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+from hilbench.jit import njit
 
 from hilbench.control.layout import (
     CMD_RING_CAP,

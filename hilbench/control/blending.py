@@ -38,7 +38,7 @@ credited); in between, the total follows R within the actuators' model errors.  
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+from hilbench.jit import njit
 
 from hilbench.control.layout import (
     BS_CH0,

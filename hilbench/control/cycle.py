@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+from hilbench.jit import njit
 
 from hilbench.control.bcu import bcu_control, bcu_demand
 from hilbench.control.blending import blend

@@ -8,7 +8,7 @@ Everything is converted to SI absolute values here, once.  Layout: scalar block
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+from hilbench.jit import njit
 
 from hilbench.control.brake_chain import BrakeChain
 from hilbench.control.params import ControlParams

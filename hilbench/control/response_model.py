@@ -16,7 +16,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
+from hilbench.jit import njit
 
 from hilbench.control.layout import (
     BS_CH0,

@@ -25,7 +25,7 @@ accepted.  Full release vents until V1 has read within ``release_band`` of atmos
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+from hilbench.jit import njit
 
 from hilbench.control.layout import (
     S_BOGIE,

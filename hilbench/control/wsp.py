@@ -34,7 +34,7 @@ REAPPLY pulses the inlet (``reapply_pulse`` every ``reapply_period``).
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+from hilbench.jit import njit
 
 from hilbench.control.layout import (
     FAULT_SPEED_SIGNAL,

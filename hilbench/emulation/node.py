@@ -27,7 +27,7 @@ import math
 from collections import deque
 
 import numpy as np
-from numba import njit
+from hilbench.jit import njit
 
 from hilbench.control import Bcu, bcu_control, bcu_demand, blend, blend_init
 from hilbench.control.layout import (

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import math
 
-from numba import njit
+from hilbench.jit import njit
 
 from hilbench.physics.pneumatic_params import ISO_RHO0_KG_M3, ISO_T0_K
 

@@ -22,7 +22,7 @@ import logging
 import math
 
 import numpy as np
-from numba import njit
+from hilbench.jit import njit
 
 from hilbench.physics import pneumatics_layout as _layout
 from hilbench.physics.orifice import orifice_consts

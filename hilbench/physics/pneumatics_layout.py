@@ -9,7 +9,7 @@ unit i starts at ``X_UNIT0 + i*UX_N``, reservoir k at ``ep_reservoir_base(n_unit
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+from hilbench.jit import njit
 
 from hilbench.physics.pneumatic_params import GAMMA_AIR, R_AIR_J_KG_K
 

@@ -11,7 +11,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
+from hilbench.jit import njit
 
 from hilbench.physics.orifice import iso6358_flow
 from hilbench.physics.pneumatics_layout import (

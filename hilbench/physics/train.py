@@ -25,7 +25,7 @@ import math
 
 import numpy as np
 import numpy.typing as npt
-from numba import njit
+from hilbench.jit import njit
 
 from hilbench.physics.train_forces import adhesion_limit, brake_torque_capacity, ebrake_available
 from hilbench.physics.train_layout import *  # noqa: F403  (the index constants are public API)

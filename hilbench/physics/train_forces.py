@@ -10,7 +10,7 @@ import math
 
 import numpy as np
 import numpy.typing as npt
-from numba import njit
+from hilbench.jit import njit
 
 from hilbench.physics.train_layout import (
     C_BC_AREA,

@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import numpy as np
 import numpy.typing as npt
-from numba import njit
+from hilbench.jit import njit
 
 from hilbench.physics.train_forces import slide_friction
 from hilbench.physics.train_layout import MODE_ROLL, MODE_SLIDE

@@ -23,7 +23,7 @@ import math
 from collections.abc import Callable
 
 import numpy as np
-from numba import njit
+from hilbench.jit import njit
 
 from hilbench.emulation.node import ep_cycle
 from hilbench.physics import pneumatics as pn

@@ -22,7 +22,7 @@ import math
 from collections.abc import Callable
 
 import numpy as np
-from numba import njit
+from hilbench.jit import njit
 
 from hilbench.control import layout as cl
 from hilbench.control.bcu import bcu_init

@@ -15,7 +15,7 @@ from collections.abc import Callable
 
 import numpy as np
 import numpy.typing as npt
-from numba import njit
+from hilbench.jit import njit
 
 from hilbench.config.loader import load_section
 from hilbench.physics import train as tr

@@ -15,7 +15,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from numba import njit
+from hilbench.jit import njit
 
 from hilbench import __version__
 from hilbench.config.loader import build, load_config_file, param

@@ -1,0 +1,45 @@
+"""numba's ``njit`` for every hilbench kernel, with the JIT cache keyed on hilbench's sources.
+
+Kernel modules import ``njit`` from here, never from numba directly: the first such import
+points numba's on-disk cache at ``<base>/src-<hash of hilbench's sources>`` before any
+kernel is decorated (numba fixes a kernel's cache folder when it is decorated with
+``cache=True``).  ``import hilbench`` alone configures nothing.
+
+Why keyed: numba's ``cache=True`` only re-checks the file a kernel is defined in, so a
+kernel that inlines ``train_step``, ``ep_step`` or the BCU kernels from another module would
+load stale machine code after those modules change.  Keying the whole cache on the
+package's source text makes every edit start from a fresh cache.
+
+``<base>`` is ``NUMBA_CACHE_DIR`` when set (scripts/_bootstrap.sh sets it), else
+``.cache/numba`` of the checkout.  The environment is not modified: the folder is set in
+``numba.config`` of this process; worker processes import this module and compute the
+same folder from the same sources.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+from pathlib import Path
+
+import numba
+from numba import njit
+
+__all__ = ["njit", "cache_dir"]
+
+_PKG = Path(__file__).resolve().parent
+
+
+def cache_dir(base: str | None = None) -> str:
+    """The keyed cache folder under ``base`` (default: ``NUMBA_CACHE_DIR`` or ``.cache/numba``)."""
+    h = hashlib.sha1()
+    for f in sorted(_PKG.rglob("*.py")):
+        h.update(f.relative_to(_PKG).as_posix().encode())
+        h.update(f.read_bytes())
+    base = base or os.environ.get("NUMBA_CACHE_DIR") or str(_PKG.parent / ".cache" / "numba")
+    if os.path.basename(base.rstrip("/")).startswith("src-"):
+        base = os.path.dirname(base.rstrip("/"))  # already keyed (set by an older hilbench)
+    return os.path.join(base, f"src-{h.hexdigest()[:16]}")
+
+
+numba.config.CACHE_DIR = cache_dir()
