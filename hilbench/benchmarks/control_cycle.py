@@ -29,6 +29,7 @@ from hilbench.control.layout import (
 from hilbench.control.pack import pack_control
 from hilbench.control.params import ControlParams
 
+from hilbench.units import P_ATM_PA
 __all__ = ["bench_control"]
 
 
@@ -67,7 +68,7 @@ def bench_control(params: ControlParams, chain: BrakeChain, n_cycles: int = 50_0
         u[:, U_MODE], u[:, U_DEMAND_M_S2], u[:, U_BLENDED], u[:, U_INPUTS_VALID] = MODE_SERVICE, 0.7, 1.0, 1.0
         for b in range(n_bogies):
             u[b, U_AIR_SPRING_PA] = chain.cars[b // 2].air_spring_aw0_pa
-        u[:, U_V1_PRESSURE_PA] = 101_325.0
+        u[:, U_V1_PRESSURE_PA] = P_ATM_PA
         return s, u, np.zeros((n_bogies, N_Y))
 
     t0 = time.perf_counter()

@@ -22,7 +22,8 @@ from pathlib import Path
 
 from hilbench.benchmarks import BenchResult, Figure
 from hilbench.replay.candump import format_frame
-from hilbench.replay.dbcfile import default_dbc, load_dbc
+from hilbench.protocol.dbc import load_trace_dbc
+from hilbench.replay.dbcfile import default_dbc
 from hilbench.replay.frames import FLAG_FD, FLAG_RX
 
 N_FRAMES = 1_000_000
@@ -30,7 +31,7 @@ N_FRAMES = 1_000_000
 
 def write_bench_trace(dbc_path: Path, path: Path, n_frames: int, seed: int = 1) -> None:
     """``n_frames`` frames of the DBC's cyclic messages on their cycle times (1 ms steps)."""
-    db = load_dbc(dbc_path)
+    db = load_trace_dbc(dbc_path)
     rng = random.Random(seed)
     cyclic = [m for m in db.messages if m.cycle_time] or list(db.messages)
     pools: list[tuple[int, object, list[bytes]]] = []
@@ -80,7 +81,7 @@ def _child(trace: str, dbc: str, period: str) -> None:
     from hilbench.replay.decode import decode_trace
     from hilbench.replay.traces import open_trace
 
-    db = load_dbc(dbc)
+    db = load_trace_dbc(dbc)
     before_kib = peak_rss_kib()
     t0, cpu0 = time.perf_counter(), time.process_time()
     stats = decode_trace(open_trace(trace), db, Path(trace + ".csv"), dbc_path=dbc,

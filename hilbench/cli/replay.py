@@ -12,7 +12,8 @@ import can
 
 from hilbench.errors import ConfigError, DbcError, TransportError
 from hilbench.replay.badinput import BadInput
-from hilbench.replay.dbcfile import default_dbc, ids_sent_by, load_dbc
+from hilbench.protocol.dbc import load_trace_dbc
+from hilbench.replay.dbcfile import default_dbc, ids_sent_by
 from hilbench.replay.decode import DecodeStats, decode_trace
 from hilbench.replay.lateness import format_ns
 from hilbench.replay.player import ReplayOptions, ReplayStats, replay_to_bus
@@ -147,7 +148,7 @@ def _handle(args: argparse.Namespace) -> int:
         if dbc_path is None:
             what = "--decode" if args.decode else "--exclude-node"
             raise DbcError(f"{what} needs a DBC: pass --dbc FILE (dbc/hilbench.dbc does not exist)")
-        db = load_dbc(dbc_path)
+        db = load_trace_dbc(dbc_path)
     selection = _selection(args, db, dbc_path)
     bad = BadInput(skip_bad=args.skip_bad)
     if args.decode:

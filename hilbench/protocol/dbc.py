@@ -1,6 +1,10 @@
-"""Load the bench DBC once, validate it strictly, and describe its messages.
+"""Load DBCs (the one owner of cantools loading) and describe the bench DBC's messages.
 
-:func:`load_dbc` parses with cantools ``strict=True`` and then checks the bench rules
+Two loaders, two policies: :func:`load_bench_dbc` for the bench DBC a session runs on
+(strict, bench rules, a :class:`BenchDbc`), :func:`load_trace_dbc` for any DBC a trace is
+decoded with (cantools' formats, lenient, a plain cantools ``Database``).
+
+:func:`load_bench_dbc` parses with cantools ``strict=True`` and then checks the bench rules
 (nodes, standard IDs, cycle times, E2E layout and unique data IDs).  Everything the
 hot path needs per message is derived here once (:class:`MessageInfo`), so the loop
 never looks anything up by name.  Config-dependent checks (required messages and
@@ -10,6 +14,7 @@ signals, units, value ranges) are in :mod:`hilbench.protocol.layout`.
 from __future__ import annotations
 
 import hashlib
+import logging
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -18,7 +23,7 @@ from cantools.database.can import Database, Message
 
 from hilbench.errors import DbcError
 
-__all__ = ["MessageInfo", "BenchDbc", "load_dbc", "CRC_SIGNAL", "COUNTER_SIGNAL", "PROFILES", "REQUIRED_NODES"]
+__all__ = ["MessageInfo", "BenchDbc", "load_bench_dbc", "load_trace_dbc", "CRC_SIGNAL", "COUNTER_SIGNAL", "PROFILES", "REQUIRED_NODES"]
 
 CRC_SIGNAL = "CRC8"
 COUNTER_SIGNAL = "AliveCounter"
@@ -26,6 +31,8 @@ DATA_ID_ATTR = "HbDataId"
 PROFILE_ATTR = "HbProfile"
 PROFILES = ("base", "valve_test", "controller_only", "driver")
 REQUIRED_NODES = ("PC", "BCU1", "BCU2", "BCU3", "BCU4", "BCU5", "BCU6")
+
+LOG = logging.getLogger(__name__)
 
 
 @dataclass(frozen=True, slots=True)
@@ -126,8 +133,8 @@ def _info(path: Path, msg: Message) -> MessageInfo:
     )
 
 
-def load_dbc(path: str | Path) -> BenchDbc:
-    """Parse and validate the bench DBC.
+def load_bench_dbc(path: str | Path) -> BenchDbc:
+    """Parse and validate the bench DBC (strict; bench rules).
 
     :raises DbcError: one line naming the file and the first problem.
     """
@@ -163,3 +170,31 @@ def load_dbc(path: str | Path) -> BenchDbc:
         messages={i.name: i for i in infos},
         by_id={i.frame_id: i for i in infos},
     )
+
+
+def load_trace_dbc(path: Path | str) -> Database:
+    """A cantools CAN database from ``path`` (any DBC/KCD/SYM/ARXML cantools reads), for trace work.
+
+    Loads strictly first; a file that only fails cantools' strict checks (e.g.
+    overlapping signals) is loaded again non-strictly with a warning.
+
+    :raises DbcError: ``FILE: reason`` when it cannot be read or parsed.
+    """
+    p = Path(path)
+    if not p.is_file():
+        raise DbcError(f"{p}: no such DBC file")
+    try:
+        db = cantools.database.load_file(p, strict=True)
+    except Exception as strict_error:  # cantools raises ParseError, ValueError, UnsupportedDatabaseFormatError...
+        try:
+            db = cantools.database.load_file(p, strict=False)
+        except Exception:
+            raise DbcError(f"{p}: cannot load DBC: {_one_line(strict_error)}") from strict_error
+        LOG.warning("%s: loaded non-strictly: %s", p, _one_line(strict_error))
+    if not isinstance(db, Database):
+        raise DbcError(f"{p}: not a CAN database (diagnostics file?)")
+    return db
+
+
+def _one_line(error: Exception) -> str:
+    return " ".join(str(error).split()) or type(error).__name__

@@ -1,50 +1,21 @@
-"""Load any DBC for trace work, and the IDs a node sends (for ``--exclude-node``)."""
+"""The DBC a trace is decoded with by default, and the IDs a node sends (for ``--exclude-node``).
+
+Loading is :func:`hilbench.protocol.dbc.load_trace_dbc`.
+"""
 
 from __future__ import annotations
 
-import logging
 from pathlib import Path
 
-import cantools
 from cantools.database.can.database import Database
 
 from hilbench.errors import DbcError
 from hilbench.paths import DEFAULT_DBC
 
-LOG = logging.getLogger(__name__)
-
 
 def default_dbc() -> Path | None:
     """The bench DBC (``dbc/hilbench.dbc``) when the checkout has one."""
     return DEFAULT_DBC if DEFAULT_DBC.is_file() else None
-
-
-def load_dbc(path: Path | str) -> Database:
-    """A cantools CAN database from ``path`` (any DBC/KCD/SYM/ARXML cantools reads).
-
-    Loads strictly first; a file that only fails cantools' strict checks (e.g.
-    overlapping signals) is loaded again non-strictly with a warning.
-
-    :raises DbcError: ``FILE: reason`` when it cannot be read or parsed.
-    """
-    p = Path(path)
-    if not p.is_file():
-        raise DbcError(f"{p}: no such DBC file")
-    try:
-        db = cantools.database.load_file(p, strict=True)
-    except Exception as strict_error:  # cantools raises ParseError, ValueError, UnsupportedDatabaseFormatError...
-        try:
-            db = cantools.database.load_file(p, strict=False)
-        except Exception:
-            raise DbcError(f"{p}: cannot load DBC: {_one_line(strict_error)}") from strict_error
-        LOG.warning("%s: loaded non-strictly: %s", p, _one_line(strict_error))
-    if not isinstance(db, Database):
-        raise DbcError(f"{p}: not a CAN database (diagnostics file?)")
-    return db
-
-
-def _one_line(error: Exception) -> str:
-    return " ".join(str(error).split()) or type(error).__name__
 
 
 def ids_sent_by(

@@ -30,7 +30,7 @@ from hilbench.report.recording import MetricUnavailable, Recording
 from hilbench.report.requirements import (
     Requirements, Verdict, adhesion_class, judge, load_requirements, not_applicable,
 )
-from hilbench.report.session import CONFIG, InputStatus, Session, load_session
+from hilbench.report.session import CONFIG, InputStatus, SessionFolder, load_session
 from hilbench.report.timing import dbc_cycle_times, message_table
 
 log = logging.getLogger(__name__)
@@ -77,7 +77,7 @@ def _requirements(req: str | Path | Requirements | None) -> Requirements:
     return load_requirements(DEFAULT_REQUIREMENTS if req is None else req)
 
 
-def _dbc_cycles(session: Session, dbc: str | Path | None) -> dict[str, float] | None:
+def _dbc_cycles(session: SessionFolder, dbc: str | Path | None) -> dict[str, float] | None:
     if session.timing is None:
         return None
     candidates = [Path(dbc)] if dbc else sorted(session.path.glob("*.dbc")) + [DEFAULT_DBC]
@@ -117,7 +117,7 @@ def _adhesion_text(summary: dict[str, Any], reqs: Requirements) -> str:
     return f"{shown} → class {cls or '? (unclassified)'}" if cls != shown else shown
 
 
-def _header(session: Session, values: list[MetricValue], reqs: Requirements) -> list[tuple[str, str]]:
+def _header(session: SessionFolder, values: list[MetricValue], reqs: Requirements) -> list[tuple[str, str]]:
     s = session.summary
     v0 = next((mv.value for mv in values if mv.name == "initial_speed_m_s"), None)
     cfg_hash = s.get("config_hash")

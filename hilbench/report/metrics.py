@@ -53,6 +53,10 @@ __all__ = [
     "max_shortfall_pct", "fade_window_s", "electric_step_time_s", "substitution_time_s",
 ]
 
+#: Response-time levels as fractions of the step to the first plateau: t_a ends at 10 %,
+#: t_b runs from 10 % to 90 % (EN 14531-1; release time the same levels of the fall) [S].
+DELAY_LEVEL = 0.1
+BUILD_UP_LEVEL = 0.9
 #: Plateau band / minimum application for BC pressures, kPa [G] (≈ hysteresis ε, physics.md §3.7).
 BC_BAND_KPA = 10.0
 BC_DEPART_KPA = 20.0
@@ -109,8 +113,8 @@ def response_times(t_s: Array, x: Array, t0_s: float, *, band: float, depart: fl
     x0 = float(np.interp(t0_s, t_s, x))
     step = seg.level - x0
     rising = step > 0
-    t10 = crossing_time(t_s, x, x0 + 0.1 * step, t0_s, rising)
-    t90 = crossing_time(t_s, x, x0 + 0.9 * step, t0_s, rising)
+    t10 = crossing_time(t_s, x, x0 + DELAY_LEVEL * step, t0_s, rising)
+    t90 = crossing_time(t_s, x, x0 + BUILD_UP_LEVEL * step, t0_s, rising)
     return ResponseTimes(x0, seg.level, t10, t90, t10 - t0_s, t90 - t10, seg)
 
 
@@ -149,8 +153,8 @@ def release_time_s(t_s: Array, p: Array, t_release_s: float, *, band: float = BC
     drop = p_r - p_e
     if drop < BC_DEPART_KPA:
         return float("nan")
-    t90 = crossing_time(t_s, p, p_e + 0.9 * drop, t_release_s, rising=False)
-    t10 = crossing_time(t_s, p, p_e + 0.1 * drop, t_release_s, rising=False)
+    t90 = crossing_time(t_s, p, p_e + BUILD_UP_LEVEL * drop, t_release_s, rising=False)
+    t10 = crossing_time(t_s, p, p_e + DELAY_LEVEL * drop, t_release_s, rising=False)
     return t10 - t90
 
 

@@ -13,7 +13,7 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from hilbench.report.session import Session, Signals
+from hilbench.report.session import SessionFolder, Signals
 from hilbench.report.signal_ops import Array, crossing_time, moving_average
 
 __all__ = ["MetricUnavailable", "NA", "Recording", "EvalSettings", "Metric", "MetricResult"]
@@ -70,7 +70,7 @@ class Recording:
         self._cache: dict[str, Any] = {}
 
     @classmethod
-    def from_session(cls, session: Session, settings: EvalSettings | None = None) -> Recording:
+    def from_session(cls, session: SessionFolder, settings: EvalSettings | None = None) -> Recording:
         return cls(session.signals, session.summary, session.timing, settings)
 
     # --- facts -----------------------------------------------------------------

@@ -20,7 +20,7 @@ from numpy.typing import NDArray
 
 log = logging.getLogger(__name__)
 
-__all__ = ["Signals", "InputStatus", "Session", "load_session", "SIGNALS", "SUMMARY", "CONFIG", "TIMING", "TRACE"]
+__all__ = ["Signals", "InputStatus", "SessionFolder", "load_session", "SIGNALS", "SUMMARY", "CONFIG", "TIMING", "TRACE"]
 
 SIGNALS = "signals.csv"
 SUMMARY = "summary.json"
@@ -68,7 +68,7 @@ class InputStatus:
 
 
 @dataclass(slots=True)
-class Session:
+class SessionFolder:
     """Everything read from one session folder."""
 
     path: Path
@@ -147,7 +147,7 @@ def _read_json(path: Path, name: str) -> tuple[dict[str, Any] | None, InputStatu
     return obj, InputStatus(name, "ok")
 
 
-def load_session(path: str | Path, *, expect_timing: bool = False) -> Session:
+def load_session(path: str | Path, *, expect_timing: bool = False) -> SessionFolder:
     """Read ``path``; never raises for bad or missing member files.
 
     ``timing.json`` and ``trace.log`` only exist for real-time/CAN sessions, so
@@ -174,4 +174,4 @@ def load_session(path: str | Path, *, expect_timing: bool = False) -> Session:
     for s in inputs:
         if s.status != "ok":
             log.info("session %s: %s %s %s", p, s.name, s.status, s.detail)
-    return Session(p, signals, summary, config_text, timing, inputs)
+    return SessionFolder(p, signals, summary, config_text, timing, inputs)

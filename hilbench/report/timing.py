@@ -113,9 +113,9 @@ def histogram(timing: dict[str, Any]) -> tuple[np.ndarray, np.ndarray] | None:
 
 def dbc_cycle_times(path: str | Path) -> dict[str, float]:
     """Message name → cycle time (s) from a DBC's ``GenMsgCycleTime`` (messages without one omitted)."""
-    import cantools  # local: only needed when timing.json lacks the DBC figure
+    from hilbench.protocol.dbc import load_trace_dbc  # local: only needed when timing.json lacks the DBC figure
 
-    db = cantools.database.load_file(str(path), strict=False)
+    db = load_trace_dbc(path)
     return {m.name: m.cycle_time / 1000.0 for m in db.messages if m.cycle_time}
 
 

@@ -21,7 +21,7 @@ from hilbench.physics.pneumatic_params import EpBrakeParams
 from hilbench.physics.train_params import TrainParams
 from hilbench.protocol import layout as lay
 from hilbench.protocol.busload import BusLoad
-from hilbench.protocol.dbc import BenchDbc, load_dbc
+from hilbench.protocol.dbc import BenchDbc, load_bench_dbc
 from hilbench.system import brake_chain, load_system
 from hilbench.transport.config import BCU_NAMES, BusConfig, BusSetup, load_bus_setup
 from hilbench.units import G_M_S2, P_ATM_PA
@@ -123,7 +123,7 @@ def load_bench(config_path: str | Path, *, valve_test: bool = False, max_speed_m
     if abs(control.cycle_s - cfg.cycle_s) > 1e-12:
         raise setup.error("cycle_s", f"expected the controller cycle control.cycle_s = {control.cycle_s} s, "
                                      f"got {cfg.cycle_s}")
-    dbc = load_dbc(setup.dbc_path)
+    dbc = load_bench_dbc(setup.dbc_path)
     for node in (*cfg.nodes, cfg.blending_master, *cfg.controller_only):
         if node not in dbc.nodes:
             raise setup.error("nodes", f"node {node!r} is not in {dbc.path.name} (nodes: {' '.join(dbc.nodes)})")

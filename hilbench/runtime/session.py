@@ -53,6 +53,7 @@ from hilbench.sim.summary import summarize
 from hilbench.transport.bus import frame_filters, open_bus
 from hilbench.transport.config import BCU_NAMES
 
+from hilbench.units import P_ATM_PA
 __all__ = ["RunSpec", "Session", "Samples", "TIMING_JSON", "build_emulators", "FaultPlan"]
 
 log = logging.getLogger(__name__)
@@ -109,7 +110,7 @@ class Samples:
         self.y[i] = pc.y
         e = self.extra[i]
         st = pc.status
-        e[0:6] = (pc.bc_prev - 101_325.0) / 1e3
+        e[0:6] = (pc.bc_prev - P_ATM_PA) / 1e3
         e[6:12] = st[:, S_V1]
         e[12:18] = st[:, S_TARGET]
         e[18:24] = st[:, S_INLET]

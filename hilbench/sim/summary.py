@@ -25,15 +25,13 @@ import numpy as np
 
 from hilbench.physics.train_layout import N_BOGIES
 from hilbench.report.metrics import (
-    BC_BAND_KPA, BC_DEPART_KPA, JERK_END_SPEED_M_S, equivalent_response_time_s, peak_jerk_m_s3, response_times,
+    BC_BAND_KPA, BC_DEPART_KPA, FORCE_BAND_FRACTION, FORCE_DEPART_FRACTION, JERK_END_SPEED_M_S,
+    equivalent_response_time_s, peak_jerk_m_s3, response_times,
 )
 from hilbench.report.signal_ops import crossing_time
 from hilbench.sim.recording import SimRecording
 
-__all__ = ["summarize", "FORCE_BAND_FRACTION", "FORCE_DEPART_FRACTION"]
-
-FORCE_BAND_FRACTION = 0.03
-FORCE_DEPART_FRACTION = 0.10
+__all__ = ["summarize"]
 
 
 def _num(v: float) -> float | None:

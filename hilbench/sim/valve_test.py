@@ -26,7 +26,7 @@ from hilbench.physics.pneumatic_params import EpBrakeParams
 from hilbench.sim.outputs import write_session
 from hilbench.units import P_ATM_PA
 
-__all__ = ["ValveTestScenario", "ValveTestResult", "load_scenario", "run_valve_test", "write_outputs"]
+__all__ = ["ValveTestScenario", "ValveTestResult", "load_valve_test_scenario", "run_valve_test", "write_outputs"]
 
 logger = logging.getLogger(__name__)
 
@@ -76,7 +76,7 @@ COLUMNS = (
 _T, _V1, _V2, _CIN, _CEX, _T1, _T2, _PS, _TS, _OIN, _OEX = range(len(COLUMNS))
 
 
-def load_scenario(path: str | Path) -> tuple[ValveTestScenario, EpBrakeParams, ResolvedConfig]:
+def load_valve_test_scenario(path: str | Path) -> tuple[ValveTestScenario, EpBrakeParams, ResolvedConfig]:
     """Scenario, the unit parameters of its config and the resolved config (text, hash).
 
     :raises ConfigError: bad scenario or configuration (one line with file and key).

@@ -19,6 +19,7 @@ from hilbench.runtime.command import load_run_spec
 from hilbench.runtime.session import Session
 from hilbench.sim.scenario import load_scenario
 from hilbench.sim.session import run_scenario
+from hilbench.units import P_ATM_PA
 
 
 @pytest.mark.parametrize("scenario", ["ep_compound_45kmh", "pure_air_43kmh"])
@@ -51,7 +52,7 @@ def test_every_bcu_answers_every_cycle_and_pressures_arrive(bench, short_spec, t
         assert frames["messages"][f"BCU{b}_Demand"]["usable"] == (cycles + 1) // 2  # 20 ms
         emu = s.emulators[f"BCU{b}"]
         bc_kpa = s.pc.rx_status[b - 1].values[1]
-        assert bc_kpa == pytest.approx((emu.bc_pa - 101_325.0) / 1e3, abs=0.125)  # 0.25 kPa resolution
+        assert bc_kpa == pytest.approx((emu.bc_pa - P_ATM_PA) / 1e3, abs=0.125)  # 0.25 kPa resolution
         assert bc_kpa > 50.0  # braking
     # the emulators counted no bad frame either
     for name, st in summary["bus"]["emulator_frames"]["bcus"].items():

@@ -11,6 +11,7 @@ import pytest
 from hilbench.protocol import layout as lay
 from hilbench.protocol.codec import TxFrame
 from hilbench.runtime.session import RunSpec, Session
+from hilbench.units import P_ATM_PA
 
 
 def with_bus(bench, **changes):
@@ -47,7 +48,7 @@ def test_controller_only_bcu_gets_its_pressures_from_the_pc(bench, short_spec, t
     assert bc.max() > 100.0
     assert np.max(np.abs(bc - bc_ref)) < 0.1 * bc_ref.max()
     # BCU2's status echoes the simulated pressure the PC sent it (within the 0.25 kPa resolution)
-    assert s.pc.status[1, 1] == pytest.approx((s.pc.bc_now[1] - 101_325.0) / 1e3, abs=0.5)
+    assert s.pc.status[1, 1] == pytest.approx((s.pc.bc_now[1] - P_ATM_PA) / 1e3, abs=0.5)
 
 
 def test_pwm_valve_test_over_can(bench, tmp_path):

@@ -8,12 +8,12 @@ import numpy as np
 import pytest
 
 from hilbench.paths import SCENARIO_DIR
-from hilbench.sim.valve_test import ValveTestResult, load_scenario, run_valve_test
+from hilbench.sim.valve_test import ValveTestResult, load_valve_test_scenario, run_valve_test
 
 
 @pytest.fixture(scope="module")
 def pwm() -> ValveTestResult:
-    sc, prm, _ = load_scenario(SCENARIO_DIR / "pwm_valve_test.yaml")
+    sc, prm, _ = load_valve_test_scenario(SCENARIO_DIR / "pwm_valve_test.yaml")
     return run_valve_test(sc, prm)
 
 
@@ -67,7 +67,7 @@ def test_figures_resemble_physics_md_2_3(pwm: ValveTestResult) -> None:
 def test_sub_step_count_converges(pwm: ValveTestResult) -> None:
     """The default sub-steps agree with 20 sub-steps (0.05 ms): V2 to 0.5 kPa; V1 to 10 kPa
     (1.5 % of its jump; during the ~10 MPa/s rise the coarse step lags by a fraction of a ms)."""
-    sc, prm, _ = load_scenario(SCENARIO_DIR / "pwm_valve_test.yaml")
+    sc, prm, _ = load_valve_test_scenario(SCENARIO_DIR / "pwm_valve_test.yaml")
     fine = run_valve_test(replace(sc, max_duration_s=8.0), replace(prm, substeps=20))
     n = fine.data.shape[0]
     for name, tol_kpa in (("bc_pressure_kpa_1", 0.5), ("output_chamber_pressure_kpa_1", 10.0)):

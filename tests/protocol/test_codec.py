@@ -10,9 +10,9 @@ from hypothesis import strategies as st
 
 from hilbench.paths import DEFAULT_DBC
 from hilbench.protocol.codec import RxFrame, RxTable, TxFrame
-from hilbench.protocol.dbc import load_dbc
+from hilbench.protocol.dbc import load_bench_dbc
 
-DBC = load_dbc(DEFAULT_DBC)
+DBC = load_bench_dbc(DEFAULT_DBC)
 
 
 def draw_values(data, info):

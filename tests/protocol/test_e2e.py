@@ -5,7 +5,7 @@ from __future__ import annotations
 import pytest
 
 from hilbench.protocol.codec import TxFrame
-from hilbench.protocol.dbc import load_dbc
+from hilbench.protocol.dbc import load_bench_dbc
 from hilbench.protocol.e2e import E2eChecker, E2eSender, E2eStatus, crc8_autosar, frame_crc
 from hilbench.paths import DEFAULT_DBC
 
@@ -35,7 +35,7 @@ def test_crc_of_a_zero_byte_by_hand():
 
 @pytest.fixture(scope="module")
 def dbc():
-    return load_dbc(DEFAULT_DBC)
+    return load_bench_dbc(DEFAULT_DBC)
 
 
 @pytest.mark.parametrize("name,values", [

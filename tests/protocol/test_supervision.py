@@ -6,11 +6,11 @@ import pytest
 
 from hilbench.paths import DEFAULT_DBC
 from hilbench.protocol.codec import RxFrame, RxTable, TxFrame
-from hilbench.protocol.dbc import load_dbc
+from hilbench.protocol.dbc import load_bench_dbc
 from hilbench.protocol.freshness import Freshness
 from hilbench.protocol.supervision import Supervisor
 
-DBC = load_dbc(DEFAULT_DBC)
+DBC = load_bench_dbc(DEFAULT_DBC)
 CYCLE_NS = 10_000_000
 
 

@@ -19,7 +19,7 @@ import cantools
 import pytest
 from cantools.database.can import Database, Message, Signal
 
-from hilbench.replay.dbcfile import load_dbc
+from hilbench.protocol.dbc import load_trace_dbc
 from hilbench.replay.decode import decode_trace
 from hilbench.replay.traces import open_trace
 from hilbench.replay.writers import write_trace
@@ -160,7 +160,7 @@ def _payloads(msg: Message, rng: random.Random, want: int = 4) -> list[bytes]:
 
 @pytest.mark.parametrize("dbc", third_party_dbcs(), ids=lambda p: p.name)
 def test_third_party_dbc_loads_and_decodes(cli, tmp_path: Path, dbc: Path) -> None:
-    db = load_dbc(dbc)
+    db = load_trace_dbc(dbc)
     rng = random.Random(dbc.name)
     frames, t = [], 10.0
     for msg in db.messages:
@@ -218,10 +218,10 @@ _MEMORY_PROBE = """
 import sys
 from pathlib import Path
 from hilbench.benchmarks.replay_decode import peak_rss_kib
-from hilbench.replay.dbcfile import load_dbc
+from hilbench.protocol.dbc import load_trace_dbc
 from hilbench.replay.decode import decode_trace
 from hilbench.replay.traces import open_trace
-db = load_dbc(sys.argv[2])
+db = load_trace_dbc(sys.argv[2])
 before = peak_rss_kib()
 stats = decode_trace(open_trace(sys.argv[1]), db, Path(sys.argv[1] + ".csv"), dbc_path=sys.argv[2])
 after = peak_rss_kib()

@@ -9,7 +9,7 @@ from pathlib import Path
 import hilbench.replay.decode as decode_mod
 import hilbench.replay.progress as progress_mod
 from hilbench.benchmarks.replay_decode import write_bench_trace
-from hilbench.replay.dbcfile import load_dbc
+from hilbench.protocol.dbc import load_trace_dbc
 from hilbench.replay.decode import PROGRESS_EVERY_FRAMES, decode_trace
 from hilbench.replay.progress import PROGRESS_MIN_BYTES, DecodeProgress
 from hilbench.replay.traces import open_trace
@@ -37,7 +37,7 @@ def test_large_trace_decode_shows_bytes_frames_and_eta_and_writes_the_same_csv(t
     assert 0 < float(first["pct"]) < 100
     assert int(last["frames"]) == n_frames and last["pct"] == "100.0" and last["eta"] == "0:00:00"
     assert float(last["total"]) == round(size / 1e6, 1) and last["mb"] == last["total"]
-    decode_trace(open_trace(trace), load_dbc(BENCH_DBC), tmp_path / "plain.csv", dbc_path=BENCH_DBC)
+    decode_trace(open_trace(trace), load_trace_dbc(BENCH_DBC), tmp_path / "plain.csv", dbc_path=BENCH_DBC)
     assert (tmp_path / "with_bar.csv").read_bytes() == (tmp_path / "plain.csv").read_bytes()
 
 

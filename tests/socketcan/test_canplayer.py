@@ -18,7 +18,7 @@ import pytest
 
 from hilbench.paths import DEFAULT_DBC
 from hilbench.protocol.codec import RxFrame, RxTable, TxFrame
-from hilbench.protocol.dbc import load_dbc
+from hilbench.protocol.dbc import load_bench_dbc
 from hilbench.runtime.recorder import TraceRecorder
 from hilbench.transport.bus import frame_filters
 
@@ -43,7 +43,7 @@ def cycle_values(info, k: int) -> list[float]:  # type: ignore[no-untyped-def]
 
 def test_canplayer_replays_a_hilbench_trace_that_hilbench_decodes(
         open_vcan: OpenVcan, can_utils: None, tmp_path: Path) -> None:
-    dbc = load_dbc(DEFAULT_DBC)
+    dbc = load_bench_dbc(DEFAULT_DBC)
     tx = {name: TxFrame(dbc, name) for name in MESSAGES}
     expected: dict[str, list[list[float]]] = {name: [] for name in MESSAGES}
     trace = tmp_path / "replay.log"

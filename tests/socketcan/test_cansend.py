@@ -14,7 +14,7 @@ import pytest
 
 from hilbench.paths import DEFAULT_DBC
 from hilbench.protocol.codec import RxFrame, RxTable, TxFrame
-from hilbench.protocol.dbc import load_dbc
+from hilbench.protocol.dbc import load_bench_dbc
 
 from .conftest import CHANNEL, OpenVcan
 from .peers import cansend, frame_key, recv_n
@@ -38,7 +38,7 @@ def test_cansend_frames_arrive_exactly_as_written(open_vcan: OpenVcan, can_utils
 
 
 def test_malformed_and_foreign_frames_are_counted_and_survived(open_vcan: OpenVcan, can_utils: None) -> None:
-    dbc = load_dbc(DEFAULT_DBC)
+    dbc = load_bench_dbc(DEFAULT_DBC)
     tx = TxFrame(dbc, NAME)
     info = tx.info
     values = [lo for lo in info.minimum]

@@ -25,7 +25,7 @@ import yaml
 
 import hilbench.cli.main as cli
 from hilbench.paths import DEFAULT_DBC
-from hilbench.protocol.dbc import load_dbc
+from hilbench.protocol.dbc import load_bench_dbc
 from hilbench.protocol.e2e import frame_crc
 from hilbench.transport.bus import open_bus
 from hilbench.transport.config import BusConfig
@@ -52,7 +52,7 @@ def _injected() -> list[tuple[can.Message, str]]:
     status3 = cantools.database.load_file(DEFAULT_DBC).get_message_by_name("BCU3_Status")
     good_len = bytes(status3.length)
     payload = bytearray(status3.length)
-    payload[0] = frame_crc(load_dbc(DEFAULT_DBC).message("BCU3_Status").data_id, payload) ^ 0xFF
+    payload[0] = frame_crc(load_bench_dbc(DEFAULT_DBC).message("BCU3_Status").data_id, payload) ^ 0xFF
     bad_crc = bytes(payload)  # the CRC byte inverted
     return [
         (can.Message(arbitration_id=0x7AB, data=b"\xde\xad", is_extended_id=False), "unknown 7AB"),
