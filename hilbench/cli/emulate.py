@@ -66,7 +66,7 @@ def _children(args: argparse.Namespace, names: list[str]) -> int:
 def _run(args: argparse.Namespace) -> int:
     from hilbench.emulation.bank import EmulatorBank
     from hilbench.runtime.bench import load_bench
-    from hilbench.runtime.interrupt import StopFlag, stop_on_signals
+    from hilbench.interrupt import StopFlag, stop_on_signals
     from hilbench.runtime.session import build_emulators
     from hilbench.transport.bus import frame_filters, open_bus
 

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from typing import IO, Any
 
-from hilbench.report.live import ProgressBar, _hms
+from hilbench.report.live import ProgressBar, format_hms
 from hilbench.replay.traces import Trace
 
 __all__ = ["DecodeProgress", "PROGRESS_MIN_BYTES", "decode_progress"]
@@ -57,7 +57,7 @@ class DecodeProgress(ProgressBar):
         parts.append("-" if r is None else f"{r:.0f} frames/s")
         if self.total:
             eta = self.eta_s
-            parts.append("ETA " + ("-" if eta is None else _hms(eta)))
+            parts.append("ETA " + ("-" if eta is None else format_hms(eta)))
         return "  ".join(parts)
 
 

@@ -27,7 +27,7 @@ from dataclasses import dataclass
 from typing import IO, Any, Literal
 
 __all__ = ["LiveSnapshot", "SnapshotSlot", "OperatorCommand", "OperatorConsole", "KeyReader", "LiveView",
-           "LiveViewThread", "ProgressBar", "render_plain", "render_ansi", "KEY_HELP"]
+           "LiveViewThread", "ProgressBar", "render_plain", "render_ansi", "format_hms", "KEY_HELP"]
 
 MAX_STEP = 7  # service steps B1..B7 (physics.md §3.1)
 KEY_HELP = "[r] release  [1-7] brake step  [+/-] step up/down  [e] emergency  [q] stop session"
@@ -327,7 +327,7 @@ class ProgressBar:
             parts.append(f"{self.done}")
         parts.append("-" if r is None else f"{r:.0f} {self.unit}/s" if r >= 100 else f"{r:.3g} {self.unit}/s")
         if self.total:
-            parts.append("ETA " + ("-" if eta is None else _hms(eta)))
+            parts.append("ETA " + ("-" if eta is None else format_hms(eta)))
         return "  ".join(parts)
 
     def update(self, n: int = 1) -> None:
@@ -358,6 +358,7 @@ class ProgressBar:
         self.close()
 
 
-def _hms(s: float) -> str:
+def format_hms(s: float) -> str:
+    """``s`` seconds as ``H:MM:SS`` (rounded to the second), for progress lines."""
     s = int(round(s))
     return f"{s // 3600}:{s // 60 % 60:02d}:{s % 60:02d}"

@@ -39,7 +39,7 @@ from hilbench.physics.train_params import Track
 from hilbench.protocol.supervision import Alarm
 from hilbench.runtime.bench import Bench
 from hilbench.runtime.clock import Clock, MonotonicClock, VirtualClock
-from hilbench.runtime.interrupt import StopFlag, stop_on_signals
+from hilbench.interrupt import StopFlag, stop_on_signals
 from hilbench.runtime.live_link import LiveLink
 from hilbench.runtime.pc import MODE_EMERGENCY, S_EXHAUST, S_INLET, S_TARGET, S_V1, S_WSP, Command, PcNode
 from hilbench.runtime.recorder import TRACE_SUFFIX, TraceRecorder

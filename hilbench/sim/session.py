@@ -15,7 +15,7 @@ from typing import Any
 
 from hilbench import __version__
 from hilbench.config.resolved import resolve_config
-from hilbench.runtime.interrupt import StopFlag, stop_on_signals
+from hilbench.interrupt import StopFlag, stop_on_signals
 from hilbench.sim.outputs import write_session
 from hilbench.sim.scenario import Scenario, load_scenario, resolve_object
 from hilbench.sim.summary import summarize

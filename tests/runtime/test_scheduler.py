@@ -5,7 +5,7 @@ from __future__ import annotations
 import time
 
 from hilbench.runtime.clock import MonotonicClock, VirtualClock
-from hilbench.runtime.interrupt import StopFlag
+from hilbench.interrupt import StopFlag
 from hilbench.runtime.scheduler import Scheduler, TickLog, percentiles_us
 
 P = 10_000_000
