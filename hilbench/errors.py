@@ -50,3 +50,9 @@ class SessionFault(HilbenchError):
     """A session ended in its safe state because of a supervised fault."""
 
     exit_code = 4
+
+
+class FolderLocked(HilbenchError):
+    """Another session holds the output folder's lock (``DIR/.lock``)."""
+
+    exit_code = 3

@@ -15,6 +15,7 @@ import numpy as np
 import numpy.typing as npt
 
 from hilbench.config.loader import build, load_yaml
+from hilbench.config.resolved import check_sections
 from hilbench.control.brake_chain import BogieRigging, BrakeChain, CarLoad
 from hilbench.control.pack import pack_control
 from hilbench.control.params import ControlParams
@@ -51,6 +52,7 @@ def load_system(path: str | Path) -> SystemParams:
     :raises ConfigError: one line naming the file and key path.
     """
     data, origins = load_yaml(path)
+    check_sections(data, origins)
     sections = {}
     for key, cls in (("train", TrainParams), ("ep_brake", EpBrakeParams), ("control", ControlParams)):
         if key not in data:

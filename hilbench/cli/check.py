@@ -18,7 +18,8 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[
         help="validate the bench DBC against the config and print the bus load",
         description="Check nodes, required messages and signals, units, E2E protection, senders and value "
                     "ranges (against the model's physical ranges) of the configured DBC, then print the "
-                    "worst-case bus load of the session's frame set at the configured bitrate.",
+                    "worst-case bus load of the session's frame set at the configured bitrate; exit code 2 when it exceeds "
+                    "bus.bus_load_limit.",
     )
     p.add_argument("config", type=Path, nargs="?", default=DEFAULT_CONFIG,
                    help="configuration YAML (default: the embedded configs/default.yaml)")
@@ -34,14 +35,20 @@ def _handle(args: argparse.Namespace) -> int:
     dbc = bench.dbc
     roles = " ".join(f"{n}={'master+' if n == cfg.blending_master else ''}{cfg.role(n)}"
                      f"{'+controller-only' if n in cfg.controller_only else ''}" for n in BCU_NAMES)
+    loads = [(title, lay.active_bus_load(dbc, layout, cfg.bitrate))
+             for title, layout in (("session frame set", bench.layout),
+                                   ("with the valve test", _with_valve_test(bench.layout)))]
+    for title, load in loads:
+        if load.load > cfg.bus_load_limit:
+            raise bench.setup.error("bus_load_limit", f"bus load, {title}: {load.load * 100:.1f} % worst case at "
+                                    f"{cfg.bitrate} bit/s, expected at most {cfg.bus_load_limit * 100:g} % "
+                                    "(raise the bitrate or the cycle times)")
     print(f"{args.config}: OK")
     print(f"DBC {dbc.path} (sha256 {dbc.sha256[:12]}): {len(dbc.messages)} messages, nodes {' '.join(dbc.nodes)}")
     print(f"bus: {cfg.interface} {cfg.channel} at {cfg.bitrate} bit/s; {roles}")
     print(f"motor cars {', '.join(map(str, bench.motor_cars))}; command source {cfg.command_source}; "
           f"safe state {cfg.safe_state}; stale after {cfg.stale_after_cycles} cycle times")
-    for title, layout in (("session frame set", bench.layout),
-                          ("with the valve test", _with_valve_test(bench.layout))):
-        load = lay.active_bus_load(dbc, layout, cfg.bitrate)
+    for title, load in loads:
         print(f"bus load, {title}: {load.load * 100:.1f} % worst case "
               f"({load.load_no_stuffing * 100:.1f} % without stuff bits), {load.frames_per_s:.0f} frames/s, "
               f"{load.bits_per_s / 1e3:.1f} kbit/s of {cfg.bitrate / 1e3:g}")

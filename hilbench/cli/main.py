@@ -11,6 +11,7 @@ from __future__ import annotations
 import argparse
 import importlib
 import logging
+import signal
 import sys
 from collections.abc import Sequence
 
@@ -46,6 +47,19 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
+    from hilbench.runtime import interrupt
+
+    with interrupt.install():  # before anything slow: no Ctrl-C/SIGTERM is lost from here on
+        rc = _main(argv)
+        sig = interrupt.exit_code()
+    if sig is not None and rc != sig:
+        if rc < 128:
+            print(f"hilbench: interrupted by {signal.Signals(sig - 128).name}", file=sys.stderr)
+        return sig
+    return rc
+
+
+def _main(argv: Sequence[str] | None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     debug = "--debug" in argv
     logging.basicConfig(
@@ -61,11 +75,12 @@ def main(argv: Sequence[str] | None = None) -> int:
             raise
         print(f"hilbench: error: {e}", file=sys.stderr)
         return e.exit_code
-    except KeyboardInterrupt:
+    except KeyboardInterrupt as e:
         if debug:
             raise
-        print("hilbench: interrupted", file=sys.stderr)
-        return 130
+        signum = getattr(e, "signum", signal.SIGINT)
+        print(f"hilbench: interrupted by {signal.Signals(signum).name}", file=sys.stderr)
+        return 128 + signum
     except BrokenPipeError:
         return 141
     return int(rc or 0)

@@ -53,8 +53,11 @@ def run_resim(args: argparse.Namespace, trace: Trace) -> int:
     config = args.config or config or scenario.config_path
     bench = load_bench(config, max_speed_m_s=scenario.initial_speed_kmh / 3.6)
     spec = run_spec(scenario, bench.control, scenario_file=str(scenario_path))
-    result = resimulate(trace, bench, spec, args.out, tolerances=_tolerances(args.tolerance),
-                        bad=BadInput(skip_bad=args.skip_bad))
+    from hilbench.runtime.folder_lock import lock_folder
+
+    with lock_folder(args.out):
+        result = resimulate(trace, bench, spec, args.out, tolerances=_tolerances(args.tolerance),
+                            bad=BadInput(skip_bad=args.skip_bad))
     n = len(result.diffs)
     worst = max(result.diffs.values(), key=lambda d: d.max_abs / d.tolerance if d.tolerance else d.max_abs)
     print(f"resim {trace.path}: {result.cycles} cycles, {n} PC signals compared with the recording -> {args.out}")

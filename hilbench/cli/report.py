@@ -30,7 +30,13 @@ def add_parser(subparsers: Any) -> None:
 def run(args: argparse.Namespace) -> int:
     from hilbench.report.build import COMPARE_HTML, write_comparison, write_report
 
-    result = write_report(args.dir, args.requirements, dbc=args.dbc)
+    from hilbench.runtime.folder_lock import lock_folder
+
+    if not args.dir.is_dir():
+        result = write_report(args.dir, args.requirements, dbc=args.dbc)  # the one-line "not found" error
+    else:
+        with lock_folder(args.dir):  # not while a session is writing the folder
+            result = write_report(args.dir, args.requirements, dbc=args.dbc)
     for s in result.inputs:
         if s.status != "ok":
             print(f"hilbench: report: {s.name}: {s.status}{': ' + s.detail if s.detail else ''}")

@@ -53,12 +53,9 @@ def _fmt(v: Any, spec: str) -> str:
 
 
 def _run(args: argparse.Namespace) -> int:
-    import json
-
-    from hilbench.errors import SessionFault
     from hilbench.runtime.bench import load_bench
     from hilbench.runtime.command import run_spec
-    from hilbench.runtime.session import TIMING_JSON, Session
+    from hilbench.runtime.session import Session
     from hilbench.sim.scenario import load_scenario
 
     scenario = load_scenario(args.scenario)
@@ -80,10 +77,22 @@ def _run(args: argparse.Namespace) -> int:
         session_ref: list[Session] = []
         live = LiveLink(override, lambda reason: session_ref[0].flag.request(reason), stream=sys.stderr,
                         keys=(not lockstep) and sys.stdin.isatty())
-    session = Session(bench, spec, lockstep=lockstep, out_dir=out, trace_format=args.trace_format, live=live)
-    if live is not None:
-        session_ref.append(session)
-    s = session.run()
+    from hilbench.runtime.folder_lock import lock_folder
+
+    with lock_folder(out):  # held across the session and its report (one line and exit 3 if taken)
+        session = Session(bench, spec, lockstep=lockstep, out_dir=out, trace_format=args.trace_format, live=live)
+        if live is not None:
+            session_ref.append(session)
+        s = session.run()
+        return _finish(args, bench, out, s)
+
+
+def _finish(args: argparse.Namespace, bench: Any, out: Path, s: dict[str, Any]) -> int:
+    import json
+
+    from hilbench.errors import SessionFault
+    from hilbench.runtime.session import TIMING_JSON
+
     timing = json.loads((out / TIMING_JSON).read_text())
     stop = (f"stop {_fmt(s['stopping_distance_m'], '.1f')} m in {_fmt(s['stopping_time_s'], '.2f')} s"
             if s["stopped"] else "no standstill")

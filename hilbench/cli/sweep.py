@@ -40,15 +40,26 @@ def add_parser(subparsers: Any) -> None:
 
 
 def _run(args: argparse.Namespace) -> int:
-    from hilbench.cli.sim import check_jobs, check_requirements, print_above, summary_line
-    from hilbench.report.build import COMPARE_HTML, write_comparison
-    from hilbench.report.live import ProgressBar
-    from hilbench.sim.batch import Outcome, run_batch, signal_exit_code
-    from hilbench.sim.sweep import SWEEP_CSV, parse_set, plan_sweep, write_sweep_csv
+    from hilbench.cli.sim import check_jobs, check_requirements
+    from hilbench.sim.sweep import parse_set
+
+    from hilbench.runtime.folder_lock import lock_folder
 
     check_jobs(args.jobs)
     axes = [parse_set(s) for s in args.sets]
     check_requirements(args.requirements)
+    with lock_folder(args.out):  # one sweep per folder (each run also locks its own)
+        return _sweep(args, axes)
+
+
+def _sweep(args: argparse.Namespace, axes: list[Any]) -> int:
+    from hilbench.cli.sim import print_above, summary_line
+    from hilbench.report.build import COMPARE_HTML, write_comparison
+    from hilbench.report.live import ProgressBar
+    from hilbench.runtime.interrupt import deferred
+    from hilbench.sim.batch import Outcome, run_batch, signal_exit_code
+    from hilbench.sim.sweep import SWEEP_CSV, plan_sweep, write_sweep_csv
+
     runs = plan_sweep(args.scenario, axes, args.out)
     outcomes: dict[int, Outcome] = {}
     rc = 0
@@ -63,7 +74,8 @@ def _run(args: argparse.Namespace) -> int:
                     rc = sig
                     break
     finally:
-        csv_path = write_sweep_csv(args.out / SWEEP_CSV, axes, runs, outcomes)
+        with deferred():
+            csv_path = write_sweep_csv(args.out / SWEEP_CSV, axes, runs, outcomes)
     done = [r.folder for r in runs if r.index in outcomes]
     if rc < 128:
         page = write_comparison(done, args.out / COMPARE_HTML, args.requirements)

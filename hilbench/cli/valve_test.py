@@ -26,9 +26,14 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[
 
 
 def _handle(args: argparse.Namespace) -> int:
+    from hilbench.runtime.folder_lock import lock_folder
+    from hilbench.runtime.interrupt import deferred
+
     scenario, params, resolved = load_scenario(args.scenario)
-    result = run_valve_test(scenario, params)
-    paths = write_outputs(result, args.out, resolved, plot=not args.no_plot)
+    with lock_folder(args.out):
+        result = run_valve_test(scenario, params)  # an interrupt here: nothing written, exit 128 + signal
+        with deferred():  # a signal during the write-out only ends the command after it
+            paths = write_outputs(result, args.out, resolved, plot=not args.no_plot)
     s = result.summary
     first = s["pulses"][0] if s["pulses"] else None
     print(f"{s['scenario']}: {s['n_pulses']} pulses, final BC {s['final_bc_pressure_kpa']:.0f} kPa(g), "

@@ -7,6 +7,8 @@ YAML is parsed once here; no dict crosses this boundary.  Rules:
 * numeric bounds come from field metadata (see :func:`param`);
 * ``__post_init__`` may raise ``ValueError`` for cross-field checks; the message
   is re-raised with the key path of that object;
+* the file is read by :func:`~hilbench.config.yamlread.read_yaml` (bounded size and alias
+  expansion, UTF-8, duplicate keys refused);
 * a file may start with ``extends: [a.yaml, b.yaml]`` (paths relative to the
   file): those are deep-merged first, later files override earlier ones, and every
   error names the file the offending key came from.
@@ -23,8 +25,7 @@ import typing
 from pathlib import Path
 from typing import Any, Literal, TypeVar, get_args, get_origin, get_type_hints
 
-import yaml
-
+from hilbench.config.yamlread import read_yaml
 from hilbench.errors import ConfigError
 
 T = TypeVar("T")
@@ -84,19 +85,7 @@ class Origins:
 
 
 def _read_yaml(path: Path) -> Any:
-    try:
-        text = path.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise ConfigError(f"{path}: file not found") from None
-    except OSError as e:
-        raise ConfigError(f"{path}: cannot read ({e.strerror})") from None
-    try:
-        return yaml.safe_load(text)
-    except yaml.YAMLError as e:
-        mark = getattr(e, "problem_mark", None)
-        where = f" line {mark.line + 1}, column {mark.column + 1}" if mark else ""
-        problem = getattr(e, "problem", None) or str(e).splitlines()[0]
-        raise ConfigError(f"{path}:{where}: invalid YAML: {problem}") from None
+    return read_yaml(path)  # bounded size and alias expansion, UTF-8, no duplicate keys
 
 
 def _merge(base: Any, over: Any, path: str, file: str, origins: Origins) -> Any:

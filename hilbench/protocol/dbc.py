@@ -10,6 +10,7 @@ signals, units, value ranges) are in :mod:`hilbench.protocol.layout`.
 from __future__ import annotations
 
 import hashlib
+import re
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -79,6 +80,16 @@ def _attr(msg: Message, name: str, default: object) -> object:
     return attrs[name].value if name in attrs else default
 
 
+def _bo_line(path: Path, name: str) -> str:
+    """The line of ``BO_ <id> <name>:`` in the DBC ('?' if not found)."""
+    try:
+        text = path.read_text(encoding="utf-8", errors="replace")
+    except OSError:
+        return "?"
+    m = re.search(rf"^[ \t]*BO_[ \t]+\d+[ \t]+{re.escape(name)}[ \t]*:", text, re.MULTILINE)
+    return str(text.count("\n", 0, m.start()) + 1) if m else "?"
+
+
 def _check_e2e_signal(path: Path, msg: Message, name: str, start: int, length: int) -> None:
     try:
         sig = msg.get_signal_by_name(name)
@@ -99,6 +110,9 @@ def _info(path: Path, msg: Message) -> MessageInfo:
         raise DbcError(f"{path}: message {msg.name}: {PROFILE_ATTR} {profile!r} is not one of {', '.join(PROFILES)}")
     if msg.is_extended_frame or msg.is_fd:
         raise DbcError(f"{path}: message {msg.name}: the bench bus is classic CAN with 11-bit IDs")
+    if not 0 <= msg.length <= 8:
+        raise DbcError(f"{path}:{_bo_line(path, msg.name)}: message {msg.name}: DLC {msg.length}: expected 0..8 data "
+                       "bytes (the bench bus is classic CAN)")
     if data_id:
         _check_e2e_signal(path, msg, CRC_SIGNAL, 0, 8)
         _check_e2e_signal(path, msg, COUNTER_SIGNAL, 8, 4)

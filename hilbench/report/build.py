@@ -19,6 +19,7 @@ from typing import Any
 
 import numpy as np
 
+from hilbench.sim.outputs import write_text_atomic
 from hilbench import __version__
 from hilbench.errors import ConfigError
 from hilbench.paths import CONFIG_DIR, DEFAULT_DBC
@@ -170,7 +171,7 @@ def write_report(session_dir: str | Path, requirements: str | Path | Requirement
         plots=plots, skipped_plots=skipped, not_applicable=not_applicable(reqs, rec),
         messages=message_table(session.timing, rec.settings.dbc_cycle_s) if session.timing else [])
     html_path = d / REPORT_HTML
-    html_path.write_text(render_report(page), encoding="utf-8")
+    write_text_atomic(html_path, render_report(page))
     props = {k: str(session.summary.get(k, "")) for k in ("scenario", "mode", "load_case", "config_hash")}
     junit_path = write_junit(d / VERDICTS_XML, verdicts, f"hilbench.brake.{session.name}", props)
     log.info("wrote %s and %s", html_path, junit_path)
@@ -203,5 +204,5 @@ def write_comparison(session_dirs: Sequence[str | Path], out_path: str | Path,
     page = ComparisonPage(f"Session comparison ({len(labels)} sessions)", labels, all_values, counts,
                           comparison_plots(runs) if runs else [])
     out = Path(out_path)
-    out.write_text(render_comparison(page), encoding="utf-8")
+    write_text_atomic(out, render_comparison(page))
     return out

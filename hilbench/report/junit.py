@@ -8,6 +8,8 @@ limit, margin and (for marginal) the word "MARGINAL" in ``<system-out>``.
 
 from __future__ import annotations
 
+import io
+
 import xml.etree.ElementTree as ET
 from collections.abc import Mapping, Sequence
 from pathlib import Path
@@ -46,5 +48,9 @@ def junit_tree(verdicts: Sequence[Verdict], suite: str, properties: Mapping[str,
 def write_junit(path: str | Path, verdicts: Sequence[Verdict], suite: str,
                 properties: Mapping[str, str] | None = None) -> Path:
     p = Path(path)
-    junit_tree(verdicts, suite, properties).write(p, encoding="utf-8", xml_declaration=True)
+    from hilbench.sim.outputs import write_text_atomic
+
+    buf = io.BytesIO()
+    junit_tree(verdicts, suite, properties).write(buf, encoding="utf-8", xml_declaration=True)
+    write_text_atomic(p, buf.getvalue().decode("utf-8"))
     return p

@@ -2,17 +2,21 @@
 
 Formats: candump ``-L`` ``.log`` (default; line-oriented, readable by ``canplayer``
 and python-can's ``LogReader`` even if the process is killed), Vector ``.asc`` and
-``.blf``.  Lines are buffered and flushed every ``flush_every`` batches (one batch
-= one loop cycle); :meth:`TraceRecorder.stop` (called in ``finally`` by the session)
-flushes and closes, so Ctrl-C, SIGTERM or an error leave a complete file.  A BLF
-file is only complete after ``stop`` (its header holds the object count), which is
-why ``.log`` is the default.  python-can's ASC writer stores times relative to the first
-frame (absolute epoch times are kept in ``.log`` and ``.blf``).
+``.blf``.  The ``.log``/``.asc`` writers write into a memory buffer; every ``flush_every``
+batches (one batch = one loop cycle) the buffer goes to the file in one ``write`` of
+whole lines (no user-space buffer that could spill half a line), so after SIGKILL the
+file holds every frame up to the last flush.  :meth:`TraceRecorder.stop` (called in
+``finally`` by the session) writes the rest and closes, so Ctrl-C, SIGTERM or an error
+leave a complete file.  A BLF file is only complete after ``stop`` (its header holds the
+object count), which is why ``.log`` is the default.  python-can's ASC writer stores
+times relative to the first frame (absolute epoch times are kept in ``.log`` and ``.blf``).
 """
 
 from __future__ import annotations
 
+import io
 import logging
+import os
 from pathlib import Path
 
 import can
@@ -37,27 +41,41 @@ class TraceRecorder(can.Listener):
         self._batches = 0
         self._stopped = False
         writer: can.io.generic.MessageWriter
-        if fmt == "log":
-            writer = can.CanutilsLogWriter(self.path, channel=channel)
-        elif fmt == "asc":
-            writer = can.ASCWriter(self.path, channel=1)
-        else:
+        self._buf: _Buffer | None = None
+        self._fd: int | None = None
+        if fmt == "blf":
             writer = can.BLFWriter(self.path, channel=1)
+        else:
+            self._fd = os.open(self.path, os.O_WRONLY | os.O_CREAT | os.O_TRUNC | os.O_CLOEXEC, 0o644)
+            self._buf = _Buffer()
+            writer = (can.CanutilsLogWriter(self._buf, channel=channel) if fmt == "log"
+                      else can.ASCWriter(self._buf, channel=1))
         self._writer = writer
-        self._file = getattr(writer, "file", None) if fmt != "blf" else None
 
     def on_message_received(self, msg: can.Message) -> None:
         self._writer.on_message_received(msg)
         self.frames += 1
 
-    def end_batch(self) -> None:
+    def end_batch(self) -> bool:
+        """End of one cycle; True when this one flushed the trace to the file."""
         self._batches += 1
         if self._batches % self.flush_every == 0:
             self.flush()
+            return True
+        return False
 
     def flush(self) -> None:
-        if self._file is not None and not self._stopped:
-            self._file.flush()
+        """Everything written so far to the file, as whole lines (one ``write``)."""
+        buf, fd = self._buf, self._fd
+        if buf is None or fd is None:
+            return
+        text = buf.getvalue()
+        if text:
+            buf.seek(0)
+            buf.truncate()
+            view = memoryview(text.encode("utf-8"))
+            while view:
+                view = view[os.write(fd, view):]
 
     def on_error(self, exc: Exception) -> None:
         log.error("trace recorder: %s", exc)
@@ -65,4 +83,18 @@ class TraceRecorder(can.Listener):
     def stop(self) -> None:
         if not self._stopped:
             self._stopped = True
-            self._writer.stop()
+            self._writer.stop()  # the ASC footer goes into the buffer
+            self.flush()
+            if self._fd is not None:
+                fd, self._fd = self._fd, None
+                try:
+                    os.fsync(fd)
+                finally:
+                    os.close(fd)
+
+
+class _Buffer(io.StringIO):
+    """The writers' file: kept readable after the writer closes it (the recorder owns the file)."""
+
+    def close(self) -> None:
+        pass

@@ -11,16 +11,24 @@ Modes:
   waits for answers; in-process emulators serve the bus from their own thread.
 
 Per cycle: drain the bus → supervision (alarm → safe state) → mechanics → sample row →
-send the PC's frames (``PC_TrainCmd`` last) → (lock-step) wait for the answers.  The
-trace is written as frames pass; ``signals.csv``, ``summary.json``,
-``config.resolved.yaml`` and ``timing.json`` are written in ``finally``, so Ctrl-C,
-SIGTERM or an error still leave a complete, readable session folder.
+send the PC's frames (``PC_TrainCmd`` last) → (lock-step) wait for the answers.
+
+Recording (README "Recordings"): the session holds ``DIR/.lock`` for its lifetime.  At
+the start it writes ``config.resolved.yaml`` and a provisional ``summary.json``
+(``provisional: true``, ``complete: false``); the trace and ``signals.csv`` are streamed
+and flushed every ``bus.flush_every_cycles`` cycles (whole lines, one ``write``), so
+SIGKILL loses at most that last interval.  Signals never raise inside :meth:`Session.run`
+(they set the stop flag, also during start-up and write-out); ``finally`` writes the final
+``summary.json`` and ``timing.json`` (atomic replace), so Ctrl-C, SIGTERM or an error
+leave a complete, readable session folder.
 """
 
 from __future__ import annotations
 
+import datetime as _dt
 import logging
 import math
+import os
 import threading
 import time
 from collections.abc import Callable, Mapping
@@ -33,13 +41,15 @@ import numpy as np
 
 from hilbench import __version__
 from hilbench.emulation.bank import EmulatorBank
+from hilbench.errors import HilbenchError
 from hilbench.emulation.node import EmulatedBcu
 from hilbench.physics import train as tr
 from hilbench.physics.train_params import Track
 from hilbench.protocol.supervision import Alarm
 from hilbench.runtime.bench import Bench
 from hilbench.runtime.clock import Clock, MonotonicClock, VirtualClock
-from hilbench.runtime.interrupt import StopFlag, stop_on_signals
+from hilbench.runtime.folder_lock import lock_folder
+from hilbench.runtime.interrupt import Interrupted, StopFlag, stop_on_signals
 from hilbench.runtime.live_link import LiveLink
 from hilbench.runtime.pc import MODE_EMERGENCY, S_EXHAUST, S_INLET, S_TARGET, S_V1, S_WSP, Command, PcNode
 from hilbench.runtime.recorder import TRACE_SUFFIX, TraceRecorder
@@ -47,7 +57,8 @@ from hilbench.runtime.rtsetup import realtime_setup
 from hilbench.runtime.scheduler import Scheduler, TickLog, percentiles_us
 from hilbench.runtime.timing import CycleTimeStats
 from hilbench.sim.columns import train_columns
-from hilbench.sim.outputs import write_session, write_summary_json
+from hilbench.sim.outputs import (RESOLVED_CONFIG, SIGNALS_CSV, SUMMARY_JSON, SignalsStream, write_summary_json,
+                                  write_text_atomic)
 from hilbench.sim.recording import SimRecording
 from hilbench.sim.summary import summarize
 from hilbench.transport.bus import frame_filters, open_bus
@@ -120,10 +131,11 @@ class Samples:
         e[39] = emergency_decel if mode == MODE_EMERGENCY else demand
         self.n = i + 1
 
-    def columns(self) -> tuple[tuple[str, ...], np.ndarray]:
-        n = self.n
-        cols = train_columns(self.y[:n])
-        ex = self.extra[:n]
+    def columns(self, start: int = 0) -> tuple[tuple[str, ...], np.ndarray]:
+        """Rows ``start`` .. ``n`` as signals.csv columns (names, data)."""
+        cols = train_columns(self.y[start : self.n])
+        ex = self.extra[start : self.n]
+        n = ex.shape[0]
 
         def block(base: str, j: int, count: int = 6) -> list[tuple[str, np.ndarray]]:
             return [(f"{base}_{i + 1}", ex[:, j + i]) for i in range(count)]
@@ -172,6 +184,8 @@ class Session:
         self.bus: can.BusABC | None = None
         self.bank: EmulatorBank | None = None
         self.recorder: TraceRecorder | None = None
+        self.signals: SignalsStream | None = None
+        self._rows_streamed = 0
         self._epoch = time.time()
         self._t0_ns = 0
         self.rt_notes: list[str] = []
@@ -289,7 +303,8 @@ class Session:
             self._wait_answers(now)
             self._supervise(k, now)
         assert self.recorder is not None
-        self.recorder.end_batch()
+        if self.recorder.end_batch():
+            self._stream_signals()
         self.pc_cpu.add(0, time.thread_time_ns() - c0 - self._emu_cpu_ns, 0, False)
         self.cycles = k + 1
         if self.spec.stop_at_standstill and pc.stopped:
@@ -297,7 +312,14 @@ class Session:
         return t_s < self.spec.time_limit_s - 1e-9
 
     def run(self) -> dict[str, Any]:
-        """Run to standstill, the time limit, Ctrl-C/SIGTERM or an error; write the folder."""
+        """Run to standstill, the time limit, Ctrl-C/SIGTERM or an error; write the folder.
+
+        :raises FolderLocked: another session holds ``out_dir`` (nothing is touched).
+        """
+        with lock_folder(self.out), stop_on_signals(self.flag):
+            return self._run()
+
+    def _run(self) -> dict[str, Any]:
         cfg = self.bench.bus
         error: str | None = None
         thread: threading.Thread | None = None
@@ -317,7 +339,10 @@ class Session:
             self.bank = EmulatorBank(self.bench.dbc, emu_bus, list(self.emulators.values()))
         start = time.perf_counter()
         try:
-            self.out.mkdir(parents=True, exist_ok=True)
+            try:
+                self._begin_folder()
+            except OSError as e:
+                raise HilbenchError(f"{e.filename or self.out}: cannot write session output ({e.strerror})") from e
             self.recorder = TraceRecorder(self.out / f"trace{TRACE_SUFFIX[self.trace_format]}", self.trace_format,
                                           channel=cfg.channel, flush_every=cfg.flush_every_cycles)
             self.pc.warm_up()
@@ -331,16 +356,19 @@ class Session:
                 thread.start()
             if self.live is not None:
                 self.live.start()
-            with stop_on_signals(self.flag), realtime_setup(cfg.realtime) as notes:
+            with realtime_setup(cfg.realtime) as notes:
                 self.rt_notes = notes
                 self._t0_ns = self.clock.now_ns()
                 self.pc.supervisor.arm(self._t0_ns)
                 sched = Scheduler(self.clock, self.cycle_ns, self.ticks, self.flag)
                 sched.run(self._step)
+        except Interrupted as e:  # a second Ctrl-C (escape hatch): the folder is still written
+            self.flag.request(e.name)
         except BaseException as e:
             error = f"{type(e).__name__}: {e}"
             raise
         finally:
+            self.flag.escape = False  # from here on a signal only sets the flag: the files get finished
             self.wall_s = time.perf_counter() - start
             if self.live is not None:
                 self.live.stop()
@@ -352,11 +380,48 @@ class Session:
             for b in (self.bus, emu_bus):
                 if b is not None:
                     b.shutdown()
-            summary = self._write(error)
+            try:
+                summary = self._write(error)
+            except OSError as e:
+                raise HilbenchError(f"{e.filename or self.out}: cannot write session output ({e.strerror})") from e
         return summary
+
+    # --- recording while running ------------------------------------------------------------
+    def _begin_folder(self) -> None:
+        """Stale outputs of an earlier session removed; config, provisional summary, signals header."""
+        for name in (TIMING_JSON, "report.html", "verdicts.xml"):
+            try:
+                (self.out / name).unlink()
+            except FileNotFoundError:
+                pass
+        write_text_atomic(self.out / RESOLVED_CONFIG, self.bench.resolved.text)
+        cfg = self.bench.bus
+        write_summary_json(self.out / SUMMARY_JSON, {
+            "provisional": True, "complete": False, "interrupted": None, "error": None,
+            "verdict": "incomplete: the session is running (or was killed before its end)",
+            "scenario": self.spec.name, "scenario_file": self.spec.scenario_file, "load_case": self.spec.load_case,
+            "mode": self.spec.mode, "session": "lockstep" if self.lockstep else "realtime",
+            "pid": os.getpid(), "started_utc": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
+            "flush_every_cycles": cfg.flush_every_cycles, "cycle_s": cfg.cycle_s,
+            "config_file": str(self.bench.resolved.path), "config_hash": self.bench.resolved.sha256,
+            "dbc_file": str(self.bench.dbc.path), "dbc_hash": self.bench.dbc.sha256, "hilbench_version": __version__,
+            "trace": f"trace{TRACE_SUFFIX[self.trace_format]}"})
+        names, _ = self.samples.columns(self.samples.n)
+        self.signals = SignalsStream(self.out / SIGNALS_CSV, names)
+        self._rows_streamed = 0
+
+    def _stream_signals(self) -> None:
+        if self.signals is None or self._rows_streamed == self.samples.n:
+            return
+        _, data = self.samples.columns(self._rows_streamed)
+        self.signals.append(data)
+        self._rows_streamed = self.samples.n
 
     # --- outputs ----------------------------------------------------------------------------
     def _write(self, error: str | None) -> dict[str, Any]:
+        if self.signals is not None:
+            self._stream_signals()
+            self.signals.close()
         names, data = self.samples.columns()
         pc = self.pc
         rec = SimRecording(names=names, data=data, n_rows=self.samples.n, events=pc.ev.copy())
@@ -388,6 +453,11 @@ class Session:
             real_time_factor=sim_s / self.wall_s if self.wall_s > 0 else math.nan,
             pc_cpu_per_cycle_us=percentiles_us(self.pc_cpu.cpu_ns[: self.pc_cpu.n]),
             realtime_setup=self.rt_notes, message_cycle_times=self.cycle_times.summary())
-        write_session(self.out, names=names, data=data, summary=summary, resolved_config=self.bench.resolved.text)
+        if self.signals is None:  # failed before the folder was begun: nothing streamed
+            write_text_atomic(self.out / RESOLVED_CONFIG, self.bench.resolved.text)
+            from hilbench.sim.outputs import write_signals_csv
+
+            write_signals_csv(self.out / SIGNALS_CSV, names, data)
         write_summary_json(self.out / TIMING_JSON, timing)
+        write_summary_json(self.out / SUMMARY_JSON, summary)  # last: its complete/interrupted are the verdict
         return summary

@@ -76,10 +76,13 @@ def run_job(job: BatchJob, requirements: str | None, report: bool = True) -> Out
 
 
 def signal_exit_code(summary: dict[str, Any]) -> int | None:
-    """128 + signal number when a signal ended the run (``summary["interrupted"]``), else None."""
+    """128 + signal number when a signal ended the run (``summary["interrupted"]``) or arrived since
+    (during its write-out), else None."""
+    from hilbench.runtime.interrupt import exit_code
+
     name = summary.get("interrupted")
     if not name:
-        return None
+        return exit_code()
     try:
         return 128 + int(signal.Signals[name])
     except KeyError:
@@ -87,7 +90,9 @@ def signal_exit_code(summary: dict[str, Any]) -> int | None:
 
 
 def _ignore_sigint() -> None:
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    from hilbench.runtime.interrupt import reset_in_child
+
+    reset_in_child(signal.SIG_IGN)
 
 
 def run_batch(jobs: Sequence[BatchJob], *, requirements: str | Path | None = None, report: bool = True,

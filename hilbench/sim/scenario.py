@@ -8,7 +8,8 @@ A scenario is one run: initial speed, load case, track (gradient, adhesion), tim
 Brake kinds are listed in :data:`BRAKE_KINDS` as ``"module:Class"`` (imported lazily, so a
 new kind is one line here plus its own module).  Each class has ``RUNNER = "module:Class"``
 naming the run class that executes it (see :mod:`hilbench.sim.session`).  ``config`` is
-relative to the scenario file; omitted, it is the embedded ``configs/default.yaml``.
+relative to the scenario file that gives it (a base scenario in another folder, reached by
+``extends:``, resolves against its own folder); omitted, it is the embedded ``configs/default.yaml``.
 """
 
 from __future__ import annotations
@@ -162,7 +163,8 @@ def load_scenario(path: str | Path) -> Scenario:
     scenario = build(Scenario, {**data, "brake": spec}, "", origins)
     if scenario.config is not None:
         cfg = Path(scenario.config)
-        cfg = cfg if cfg.is_absolute() else (path.parent / cfg)
+        # relative to the file that gave ``config:`` (a base scenario in another folder, via extends)
+        cfg = cfg if cfg.is_absolute() else (Path(origins.file_of("config")).parent / cfg)
         scenario = dataclasses.replace(scenario, config=str(cfg.resolve()))
     if not scenario.config_path.is_file():
         raise ConfigError(f"{origins.file_of('config')}: config: file not found: {scenario.config_path}")

@@ -18,6 +18,7 @@ stops the sweep with one line ``FILE: key.path: ...``.
 from __future__ import annotations
 
 import csv
+import io
 import itertools
 import re
 from collections.abc import Sequence
@@ -27,6 +28,7 @@ from typing import Any
 
 import yaml
 
+from hilbench.sim.outputs import write_text_atomic
 from hilbench.config.loader import load_yaml
 from hilbench.errors import ConfigError
 from hilbench.sim.batch import VERDICT_STATUSES, BatchJob, Outcome, folder_name, validate_scenario
@@ -212,14 +214,15 @@ def write_sweep_csv(path: str | Path, axes: Sequence[SweepAxis], runs: Sequence[
                     outcomes: dict[int, Outcome]) -> Path:
     """One row per finished run, in combination order: run, swept values, figures, verdict counts."""
     p = Path(path)
-    with open(p, "w", encoding="utf-8", newline="") as f:
-        w = csv.writer(f, lineterminator="\n")
-        w.writerow(["run", *(a.text for a in axes), *CSV_METRICS, "stopped", *VERDICT_STATUSES])
-        for run in runs:
-            o = outcomes.get(run.index)
-            if o is None:
-                continue
-            counts = o.counts or {}
-            w.writerow([run.label, *(_cell(v) for v in run.values), *(_cell(o.summary.get(m)) for m in CSV_METRICS),
-                        o.summary.get("stopped"), *(_cell(counts.get(s)) for s in VERDICT_STATUSES)])
+    f = io.StringIO()  # the whole table, then one atomic replace (never half a file)
+    w = csv.writer(f, lineterminator="\n")
+    w.writerow(["run", *(a.text for a in axes), *CSV_METRICS, "stopped", *VERDICT_STATUSES])
+    for run in runs:
+        o = outcomes.get(run.index)
+        if o is None:
+            continue
+        counts = o.counts or {}
+        w.writerow([run.label, *(_cell(v) for v in run.values), *(_cell(o.summary.get(m)) for m in CSV_METRICS),
+                    o.summary.get("stopped"), *(_cell(counts.get(s)) for s in VERDICT_STATUSES)])
+    write_text_atomic(p, f.getvalue())
     return p

@@ -47,7 +47,8 @@ class BusConfig:
     mechanics_dt_s: float = param(0.001, unit="s", gt=0.0, le=0.01, doc="train-model step inside a cycle")
     stale_after_cycles: int = param(3, ge=1, le=100, doc="a message is stale after N of its cycle times")
     max_echo_lag_cycles: int = param(2, ge=0, le=100, doc="real time: BCU status may echo a cycle this old")
-    lockstep_timeout_s: float = param(2.0, unit="s", gt=0.0, doc="lock-step: wall time to wait for external BCUs")
+    lockstep_timeout_s: float = param(2.0, unit="s", gt=0.0, le=3600.0,
+                                      doc="lock-step: wall time to wait for external BCUs")
     nodes: dict[str, NodeRole] = dataclasses.field(
         default_factory=_all_emulated, metadata={"doc": "BCU1..BCU6: emulated (in this process) or external"})
     controller_only: tuple[str, ...] = param((), doc="BCUs whose pneumatics the PC simulates (PC_SimPressure)")
@@ -58,7 +59,11 @@ class BusConfig:
     command_mode_signal: str = param("Mode")
     command_demand_signal: str = param("BrakeDemand")
     trace_format: Literal["log", "asc", "blf"] = param("log", doc="CAN trace of a session: candump -L, Vector ASC or BLF")
-    flush_every_cycles: int = param(10, ge=1, doc="trace and signals flushed to disk every N cycles")
+    flush_every_cycles: int = param(10, ge=1, le=1000, doc="trace and signals flushed to disk every N cycles "
+                                    "(after SIGKILL at most the last N cycles are lost)")
+    bus_load_limit: float = param(0.8, unit="1", gt=0.0, le=1.0,
+                                  doc="hilbench check fails (exit 2) when the worst-case bus load of the session's "
+                                  "frame set (also with the valve test) exceeds this fraction of the bitrate")
     realtime: RealtimeConfig = dataclasses.field(default_factory=RealtimeConfig)
 
     def __post_init__(self) -> None:
