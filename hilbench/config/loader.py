@@ -4,7 +4,8 @@ YAML is parsed once here; no dict crosses this boundary.  Rules:
 
 * unknown keys are refused, missing keys without a default are refused;
 * every value is type-checked against the dataclass annotation;
-* numeric bounds come from field metadata (see :func:`param`);
+* numeric bounds come from field metadata (see :func:`param`); a parameter without an upper
+  bound is held to its unit's plausibility ceiling (:mod:`hilbench.config.plausibility`);
 * ``__post_init__`` may raise ``ValueError`` for cross-field checks; the message
   is re-raised with the key path of that object;
 * the file is read by :func:`~hilbench.config.yamlread.read_yaml` (bounded size and alias
@@ -25,6 +26,7 @@ import typing
 from pathlib import Path
 from typing import Any, Literal, TypeVar, get_args, get_origin, get_type_hints
 
+from hilbench.config.plausibility import ceiling
 from hilbench.config.yamlread import read_yaml
 from hilbench.errors import ConfigError
 
@@ -164,6 +166,11 @@ def _check_bounds(value: float, meta: typing.Mapping[str, Any], path: str, origi
         lim = meta.get(key)
         if lim is not None and not op(float(value), float(lim)):
             raise origins.error(path, f"expected a value {word} {lim:g}{unit}, got {value!r}")
+    if meta.get("le") is None and meta.get("lt") is None:
+        top = ceiling(meta.get("unit") or "")
+        if top is not None and abs(float(value)) > top:
+            raise origins.error(path, f"expected a value of magnitude <= {top:g}{unit} (physical plausibility "
+                                f"bound of {meta.get('unit')}), got {value!r}")
 
 
 def _convert(tp: Any, value: Any, path: str, origins: Origins, meta: typing.Mapping[str, Any]) -> Any:

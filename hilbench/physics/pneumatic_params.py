@@ -92,7 +92,7 @@ class SupplyParams:
 
     mode: Literal["fixed", "recharged"]
     volume_m3: float = param(unit="m3", gt=0.0)
-    units_sharing: int = param(unit="-", ge=1, doc="EP units fed by one reservoir")
+    units_sharing: int = param(unit="-", ge=1, le=24, doc="EP units fed by one reservoir")
     initial_pressure_pa: float = param(unit="Pa", gt=P_ATM_PA, doc="absolute")
     main_pipe_pressure_pa: float | None = param(None, unit="Pa", gt=P_ATM_PA, doc="absolute, recharged mode")
     charging_choke: OrificeParams | None = None

@@ -31,7 +31,7 @@ def _all_emulated() -> dict[str, str]:
 class RealtimeConfig:
     """Optional real-time set-up of the PC loop (warning, not failure, when not permitted)."""
 
-    cpu: int = param(-1, ge=-1, doc="pin the loop to this CPU (-1: no affinity)")
+    cpu: int = param(-1, ge=-1, le=4095, doc="pin the loop to this CPU (-1: no affinity)")
     fifo_priority: int = param(0, ge=0, le=99, doc="SCHED_FIFO priority (0: keep the normal scheduler)")
     lock_memory: bool = param(False, doc="mlockall(MCL_CURRENT|MCL_FUTURE)")
     freeze_gc: bool = param(True, doc="gc.collect(); gc.freeze(); gc.disable() for the loop")

@@ -9,6 +9,7 @@ from __future__ import annotations
 import re
 
 import pytest
+import yaml
 
 import hilbench.cli.main as cli
 from hilbench.errors import ConfigError
@@ -29,7 +30,9 @@ def bad_config(body):
 # name: (files to write {name: text}, scenario file, expected stderr line with {tmp})
 GOLDEN = {
     "malformed_yaml": ({"s.yaml": "name: x\ninitial_speed_kmh: [80\n"}, "s.yaml",
-                       "{tmp}/s.yaml: line 3, column 1: invalid YAML: expected ',' or ']', but got '<stream end>'"),
+                       "{tmp}/s.yaml: line 3, column 1: invalid YAML: " + (
+                           "did not find expected ',' or ']'" if yaml.__with_libyaml__  # CSafeLoader (libyaml)
+                           else "expected ',' or ']', but got '<stream end>'")),
     "out_of_range": ({"s.yaml": SCENARIO.replace("initial_speed_kmh: 80.0", "initial_speed_kmh: -5.0")}, "s.yaml",
                      "{tmp}/s.yaml: initial_speed_kmh: expected a value >= 0 km/h, got -5.0"),
     "unknown_key": ({"s.yaml": SCENARIO.replace("  deceleration_m_s2: 1.0", "  deceleration_m_s2: 1.0\n  jerk: 0.7")},
