@@ -50,7 +50,14 @@ def main(argv: Sequence[str] | None = None) -> int:
     from hilbench.runtime import interrupt
 
     with interrupt.install():  # before anything slow: no Ctrl-C/SIGTERM is lost from here on
-        rc = _main(argv)
+        try:
+            rc = _main(argv)
+        except KeyboardInterrupt as e:  # while parsing or importing (outside the verb's own handling)
+            if "--debug" in (sys.argv[1:] if argv is None else argv):
+                raise
+            signum = getattr(e, "signum", signal.SIGINT)
+            print(f"hilbench: interrupted by {signal.Signals(signum).name}", file=sys.stderr)
+            rc = 128 + signum
         sig = interrupt.exit_code()
     if sig is not None and rc != sig:
         if rc < 128:

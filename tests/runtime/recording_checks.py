@@ -67,7 +67,7 @@ def trace_frames(path: Path) -> int:
     return n
 
 
-def check_folder(out: Path) -> dict:
+def check_folder(out: Path, run: bool = True) -> dict:
     """Every file of a session folder parses; returns what was found (rows, frames, summary, timing)."""
     names = sorted(p.name for p in out.iterdir())
     assert not [n for n in names if n.endswith((".tmp", ".partial"))], names
@@ -81,7 +81,7 @@ def check_folder(out: Path) -> dict:
         found["frames"] = trace_frames(out / "trace.log")
     if (out / "timing.json").exists():
         found["timing"] = json.loads((out / "timing.json").read_text())
-    if not summary.get("provisional"):  # the final summary: it matches the files exactly
+    if run and not summary.get("provisional"):  # a final run summary: it matches the files exactly
         assert found["frames"] == summary["trace_frames"]
         assert found["timing"] is not None and found["timing"]["cycles"] == len(found["rows"])
     return found

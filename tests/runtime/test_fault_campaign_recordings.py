@@ -131,7 +131,7 @@ def test_sim_signal(where, tmp_path, monkeypatch):
     out = tmp_path / "sim"
     rc = cli.main(["sim", str(SCENARIO_DIR / "ep_compound_45kmh.yaml"), "--out", str(out), "--no-report"])
     assert rc == 143
-    s = check_folder(out)["summary"]
+    s = check_folder(out, run=False)["summary"]
     assert (s["interrupted"] == "SIGTERM") == (where == "loop")
     assert len(signals_rows(out / "signals.csv")) >= 1
 
@@ -166,7 +166,7 @@ def test_valve_test_signal_in_write_out(tmp_path, monkeypatch):
                         lambda *a, **k: (kill_self(signal.SIGINT), real(*a, **k))[1])
     out = tmp_path / "vt"
     assert cli.main(["valve-test", str(SCENARIO_DIR / "pwm_valve_test.yaml"), "--out", str(out)]) == 130
-    check_folder(out)
+    check_folder(out, run=False)
     assert (out / "valve_test.png").read_bytes().endswith(b"IEND\xaeB`\x82")  # a whole PNG
 
 
