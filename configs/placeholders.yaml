@@ -56,6 +56,12 @@ ep_brake:
       return_spring_stiffness_n_m: 20000.0 # N/m [G]
       slack_stroke_m: 0.010       # m          [G] 5–15 mm
   ambient_temperature_k: 293.15   # K          [G] bench room; also the wall temperature
+  fail_safe:                      # the unit with its BCU silent: magnets de-energised → relay valve
+                                  # fills the BC with the load-weighed emergency pressure (physics/ep_failsafe.py)
+    pressure_aw0_kpa_g: 300.0     # kPa(g)     [G] variable-load valve output, empty car (≈ the BCU's AW0 emergency target)
+    pressure_aw3_kpa_g: 450.0     # kPa(g)     [G] crush load (BC max, emergency AW3 400–450, physics.md §4)
+    dead_time_s: 0.15             # s          [G] magnet drop-out + relay valve response
+    time_constant_s: 0.40         # s          [G] relay valve fill; ~1 s to 90 % like an emergency application
 
 train:
   # Three-car unit Mc–T–Mc; sourced values are in train_mc_t_mc.yaml.  Damping values

@@ -36,6 +36,12 @@ class TransportError(HilbenchError):
     exit_code = 3
 
 
+class BusInUseError(TransportError):
+    """Another node already sends an ID this process is about to send (live-bus guard)."""
+
+    exit_code = 3
+
+
 class RealtimeError(HilbenchError):
     """Real-time loop failure (e.g. overrun under ``overrun_policy: abort``)."""
 

@@ -40,6 +40,8 @@ class EmulatorBank:
             for fid in b.table.by_id:
                 self.subscribers.setdefault(fid, []).append(b)
         self.trigger_id = dbc.message(lay.TRAIN_CMD).frame_id
+        self.own_ids = frozenset(tx.frame_id for b in self.bcus for tx in b.tx.values())
+        self.foreign: Counter[int] = Counter()
         self.unknown_ids: Counter[int] = Counter()
         self.ignored = 0
         self.send_errors = 0
@@ -51,6 +53,12 @@ class EmulatorBank:
         return sorted(self.subscribers)
 
     def handle(self, msg: can.Message) -> None:
+        if msg.arbitration_id in self.own_ids and not msg.is_extended_id:
+            # a frame with an ID one of these BCUs sends, from another node: a second sender
+            self.foreign[msg.arbitration_id] += 1
+            if self.foreign[msg.arbitration_id] == 1:
+                log.warning("another node sends %s (ID %03X), which this emulator sends", 
+                            self.dbc.by_id[msg.arbitration_id].name, msg.arbitration_id)
         if msg.is_error_frame or msg.is_remote_frame or msg.is_extended_id:
             self.unknown_ids[msg.arbitration_id | (0x8000_0000 if msg.is_extended_id else 0)] += 1
             return
@@ -66,9 +74,11 @@ class EmulatorBank:
             for b in subs:
                 b.table.feed(fid, msg.data, b.now_ns)
             return
-        usable = [b.table.feed(fid, msg.data, b.now_ns) is not None for b in subs]
         local: list[tuple[int, bytes]] = []
-        for b, ok in zip(subs, usable):
+        for b in subs:
+            ok = b.table.feed(fid, msg.data, b.now_ns) is not None
+            if not b.admit_trigger(ok, msg.data):
+                continue
             for out_id, data in b.step(ok):
                 self._send(out_id, data)
                 local.append((out_id, data))
@@ -108,6 +118,9 @@ class EmulatorBank:
         return {
             "cycles": self.cycles,
             "send_errors": self.send_errors,
+            "foreign_senders": {f"{self.dbc.by_id[k].name}": v for k, v in sorted(self.foreign.items())},
+            "ignored_triggers": {b.name: b.source.ignored for b in self.bcus if b.source.ignored},
+            "conflicting_command_source": {b.name: b.conflict_cycle for b in self.bcus if b.conflict_cycle >= 0},
             "unknown_ids": {f"{k:03X}": v for k, v in sorted(self.unknown_ids.items())},
             "bcus": {b.name: b.table.stats() for b in self.bcus},
         }

@@ -60,6 +60,9 @@ from hilbench.control.layout import (
     Y_TARGET_PA,
     Y_WSP_STATE,
 )
+from hilbench.emulation.command_source import GARBAGE, CommandSource
+from hilbench.control.handover import CONCEPTS, handover_init, handover_step
+from hilbench.control.layout import MODE_EMERGENCY, Y_MODE
 from hilbench.control.pack import PC_IS_MOTOR, car_base
 from hilbench.physics import pneumatics as pn
 from hilbench.physics.pneumatic_params import EpBrakeParams
@@ -99,9 +102,12 @@ class EmulatedBcu:
 
     def __init__(self, dbc: BenchDbc, bogie: int, control_p: np.ndarray, ep_params: EpBrakeParams | None, *,
                  master: bool, motor_cars: tuple[int, ...], cycle_s: float, mechanics_dt_s: float,
-                 stale_after_cycles: int = 3) -> None:
+                 stale_after_cycles: int = 3, electric_handover: str = "hold_until_air",
+                 max_delta_counter: int = 1) -> None:
         if not 1 <= bogie <= 6:
             raise ValueError(f"bogie: expected 1..6, got {bogie}")
+        if electric_handover not in CONCEPTS:
+            raise ValueError(f"electric_handover: expected one of {', '.join(CONCEPTS)}, got {electric_handover!r}")
         self.bogie = bogie
         self.name = f"BCU{bogie}"
         self.car = (bogie + 1) // 2
@@ -122,7 +128,7 @@ class EmulatedBcu:
         n = stale_after_cycles
 
         def rx(name: str) -> RxFrame:
-            return RxFrame(dbc, name, stale_after_cycles=n)
+            return RxFrame(dbc, name, stale_after_cycles=n, max_delta=max_delta_counter)
 
         self.rx_cmd = rx(lay.TRAIN_CMD)
         self.rx_axle = rx(lay.axle_speed(bogie))
@@ -137,7 +143,9 @@ class EmulatedBcu:
         if master:
             self.rx_demand = {b: rx(lay.demand(b)) for b in range(1, 7) if b != bogie}
             self.rx_ebrake = {k: rx(lay.ebrake(k)) for k in motor_cars}
-            frames += [*self.rx_demand.values(), *self.rx_ebrake.values()]
+            # the other bogies' BC pressures: the electric → air hand-over in emergency (control.handover)
+            self.rx_peer_status = {b: rx(lay.status(b)) for b in range(1, 7) if b != bogie}
+            frames += [*self.rx_demand.values(), *self.rx_ebrake.values(), *self.rx_peer_status.values()]
             self.rx_air = None
         else:
             self.rx_air = rx(lay.air_force_message(bogie))
@@ -160,9 +168,16 @@ class EmulatedBcu:
             self.air_force_n = np.zeros(6)
             self.ebrake_demand_n = np.zeros(3)
             self._bs = blend_init(control_p)
+            self._hs = handover_init(control_p)
+            self._hold = electric_handover == "hold_until_air"
+            self._bc_all = np.full(6, math.nan)
+            self._bc_index = self.tx_status.info.index("BcPressure")
         self._every_demand = max(1, round(self.tx_demand.info.cycle_s * 1e9 / self.cycle_ns))
         self.n = 0
         self.last_echo = -1
+        self.source = CommandSource(max_delta_counter)
+        self.conflict_cycle = -1
+        """Cycle at which a conflicting command source was seen (-1: none): emergency from then on."""
         self.silenced = False
         self.delay_cycles = 0
         self._delayed: deque[tuple[int, int, bytes]] = deque()
@@ -176,11 +191,11 @@ class EmulatedBcu:
         """Send every frame ``cycles`` cycles late (0: on time)."""
         self.delay_cycles = max(0, cycles)
 
-    def disturb(self, message: str, mode: str, count: int = -1) -> None:
-        """E2E disturbance on outgoing ``message``: freeze, skip or corrupt_crc."""
+    def disturb(self, message: str, mode: str, count: int = -1, gap: int = 1) -> None:
+        """E2E disturbance on outgoing ``message``: freeze, skip (``gap`` values) or corrupt_crc."""
         tx = self.tx[message]
         assert tx.e2e is not None
-        tx.e2e.inject(mode, count)
+        tx.e2e.inject(mode, count, gap)
 
     def warm_up(self) -> None:
         """Compile (or load from the numba cache) every kernel of a cycle on scratch copies,
@@ -192,10 +207,23 @@ class EmulatedBcu:
         if self.master:
             blend(self._dem.copy(), self._cap.copy(), self._ok.copy(), self._is_motor, self._avail.copy(),
                   self._ach.copy(), 0.0, c.p, self._bs.copy(), self.air_force_n.copy(), self.ebrake_demand_n.copy())
+            handover_step(self._hs.copy(), c.p, True, True, self._bc_all.copy(), self.ebrake_demand_n.copy())
         if not self.controller_only:
             ep_cycle(self.ep_x.copy(), self.ep_p, 1, self._inlet, self._exhaust, self.ep_steps, self.ep_dt_s)
             pn.ep_v1_pressure_pa(self.ep_x, 0)
             pn.ep_bc_pressure_pa(self.ep_x, 0)
+
+    def admit_trigger(self, usable: bool, data: bytes | bytearray) -> bool:
+        """Whether this ``PC_TrainCmd`` frame steps the BCU (:mod:`hilbench.emulation.command_source`)."""
+        if not usable and self.rx_cmd.last_fault in GARBAGE:
+            self.source.garbage()
+            return False
+        if self.rx_cmd.checker is None:
+            return True
+        ok = self.source.admit(data[1] & 0x0F)
+        if self.source.conflict and self.conflict_cycle < 0:
+            self.conflict_cycle = self.n
+        return ok
 
     # --- one cycle ------------------------------------------------------------------------
     @property
@@ -214,6 +242,10 @@ class EmulatedBcu:
         u[U_DEMAND_M_S2] = cmd[2]
         u[U_BLENDED] = cmd[4]
         u[U_INPUTS_VALID] = 1.0 if cmd_usable else 0.0
+        if self.conflict_cycle >= 0:  # conflicting command source: own safe reaction, no command obeyed
+            u[U_MODE] = MODE_EMERGENCY
+            u[U_BLENDED] = 0.0
+            u[U_INPUTS_VALID] = 1.0
         stale = not self.rx_axle.fresh(now)
         ax = self.rx_axle.values
         u[U_AXLE_SPEED0_M_S], u[U_AXLE_SPEED1_M_S], u[U_REF_SPEED_M_S] = ax[0], ax[1], ax[2]
@@ -248,7 +280,7 @@ class EmulatedBcu:
             ep_cycle(self.ep_x, self.ep_p, 1, self._inlet, self._exhaust, self.ep_steps, self.ep_dt_s)
             self.v1_pa = pn.ep_v1_pressure_pa(self.ep_x, 0)
             self.bc_pa = pn.ep_bc_pressure_pa(self.ep_x, 0)
-        faults = status_faults(int(y[Y_FAULTS]), stale)
+        faults = status_faults(int(y[Y_FAULTS]), stale or self.conflict_cycle >= 0)
         out.append(self._encode(self.tx_status, (
             (self.v1_pa - P_ATM_PA) / _KPA, (self.bc_pa - P_ATM_PA) / _KPA, (y[Y_TARGET_PA] - P_ATM_PA) / _KPA,
             y[Y_INLET], y[Y_EXHAUST], y[Y_WSP_STATE], faults, echo)))
@@ -272,6 +304,11 @@ class EmulatedBcu:
         speed = self.rx_axle.values[2]
         blend(dem, cap, ok, self._is_motor, self._avail, self._ach, 0.0 if math.isnan(speed) else speed,
               self.ctrl.p, self._bs, self.air_force_n, self.ebrake_demand_n)
+        bc = self._bc_all
+        bc[me] = self.bc_pa
+        for b, rx in self.rx_peer_status.items():
+            bc[b - 1] = rx.values[self._bc_index] * _KPA + P_ATM_PA if rx.fresh(now) else math.nan
+        handover_step(self._hs, self.ctrl.p, int(y[Y_MODE]) == MODE_EMERGENCY, self._hold, bc, self.ebrake_demand_n)
         if self.n % self._every_demand == 0:
             a = self.air_force_n
             out.append(self._encode(self.tx_air[0], (a[0], a[1], a[2])))

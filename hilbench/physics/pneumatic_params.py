@@ -14,6 +14,7 @@ from dataclasses import dataclass
 from typing import Literal
 
 from hilbench.config.loader import param
+from hilbench.physics.ep_failsafe import FailSafeParams
 from hilbench.units import P_ATM_PA
 
 __all__ = [
@@ -159,6 +160,8 @@ class EpBrakeParams:
     substeps: int = param(unit="-", ge=1, le=200,
                           doc="minimum pneumatic sub-steps per ep_step call (raised automatically "
                               "for chambers that fill in less than 10 sub-steps)")
+    fail_safe: FailSafeParams | None = None
+    """The unit with its BCU silent (hilbench.physics.ep_failsafe); None: the PC holds the last pressure."""
 
     def __post_init__(self) -> None:
         orifices = [("inlet_valve.orifice", self.inlet_valve.orifice),

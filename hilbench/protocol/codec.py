@@ -218,8 +218,9 @@ class RxFrame:
         return self.last_valid_ns >= 0 if f is None else f.is_fresh(self.last_valid_ns, now_ns)
 
     def stats(self) -> dict[str, Any]:
+        lost = self.checker.lost if self.checker is not None else 0
         return {"frames": self.frames, "usable": self.usable, "rejected": self.rejected,
-                "decode_errors": self.decode_errors, **{k: v for k, v in sorted(self.faults.items())}}
+                "decode_errors": self.decode_errors, **({"lost (counter jump)": lost} if lost else {}), **{k: v for k, v in sorted(self.faults.items())}}
 
 
 class RxTable:

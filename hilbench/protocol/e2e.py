@@ -12,13 +12,16 @@ Layout (every message with a non-zero ``HbDataId`` attribute in the DBC):
 
 Receivers classify each frame (:class:`E2eStatus`): a bad CRC, a repeated counter
 (``FROZEN``) or a jump of more than ``max_delta`` (``SKIPPED``) make the frame unusable
-as data.  After a skip the checker re-synchronises on the received counter, so one
-lost frame costs one discarded frame, not an alarm (alarms are
+as data.  As in the AUTOSAR E2E profiles (MaxDeltaCounter), a jump of 2..``max_delta``
+means ``delta − 1`` lost frames: the frame is usable and the loss is counted
+(:attr:`E2eChecker.lost`), so two consecutive corrupted frames are lost frames, not a
+safe-state trip.  After a skip the checker re-synchronises on the received counter, so
+one out-of-sequence frame costs one discarded frame, not an alarm (alarms are
 :mod:`hilbench.protocol.supervision`'s job).
 
 Fault injection (CANoe ``ILNodeDisturbCounter``/``ILNodeDisturbChecksum`` style) is on
 the sender: :meth:`E2eSender.inject` with ``freeze`` (the previous counter repeats), ``skip``
-(one counter value left out) or ``corrupt_crc`` (CRC byte inverted), for ``count`` frames (-1: until
+(``gap`` counter values left out, default 1) or ``corrupt_crc`` (CRC byte inverted), for ``count`` frames (-1: until
 cleared).
 """
 
@@ -95,6 +98,7 @@ class E2eStatus(enum.IntEnum):
 class Disturbance:
     mode: str  # "freeze" | "skip" | "corrupt_crc"
     count: int = -1
+    gap: int = 1
 
 
 class E2eSender:
@@ -109,11 +113,13 @@ class E2eSender:
         self.counter = first_counter % COUNTER_MODULO
         self._disturb: Disturbance | None = None
 
-    def inject(self, mode: str, count: int = -1) -> None:
-        """Disturb the next ``count`` frames (-1: until :meth:`clear`)."""
+    def inject(self, mode: str, count: int = -1, gap: int = 1) -> None:
+        """Disturb the next ``count`` frames (-1: until :meth:`clear`); ``skip`` leaves ``gap`` values out."""
         if mode not in self.MODES:
             raise ValueError(f"disturbance mode: expected one of {', '.join(self.MODES)}, got {mode!r}")
-        self._disturb = Disturbance(mode, count)
+        if not 1 <= gap < COUNTER_MODULO - 1:
+            raise ValueError(f"gap: expected 1..{COUNTER_MODULO - 2}, got {gap}")
+        self._disturb = Disturbance(mode, count, gap)
 
     def clear(self) -> None:
         self._disturb = None
@@ -133,7 +139,7 @@ class E2eSender:
                 c = (c - 1) % COUNTER_MODULO
                 nxt = self.counter
             elif d.mode == "skip":
-                c = (c + 1) % COUNTER_MODULO
+                c = (c + d.gap) % COUNTER_MODULO
                 nxt = c + 1
             else:
                 corrupt = True
@@ -150,13 +156,17 @@ class E2eSender:
 class E2eChecker:
     """Checks CRC and counter continuity of one received message."""
 
-    __slots__ = ("data_id", "dlc", "max_delta", "last_counter")
+    __slots__ = ("data_id", "dlc", "max_delta", "last_counter", "lost")
 
     def __init__(self, data_id: int, dlc: int, max_delta: int = 1) -> None:
+        if not 1 <= max_delta < COUNTER_MODULO - 1:
+            raise ValueError(f"max_delta: expected 1..{COUNTER_MODULO - 2}, got {max_delta}")
         self.data_id = data_id
         self.dlc = dlc
         self.max_delta = max_delta
         self.last_counter = -1
+        self.lost = 0
+        """Frames lost inside accepted counter jumps (delta − 1 each)."""
 
     def reset(self) -> None:
         self.last_counter = -1
@@ -176,4 +186,5 @@ class E2eChecker:
             return E2eStatus.FROZEN
         if delta > self.max_delta:
             return E2eStatus.SKIPPED
+        self.lost += delta - 1
         return E2eStatus.OK

@@ -27,11 +27,13 @@ from numba import njit
 
 from hilbench.emulation.node import ep_cycle
 from hilbench.physics import pneumatics as pn
+from hilbench.physics.ep_failsafe import fallback_bc_pa, fallback_target_pa
 from hilbench.physics import train as tr
 from hilbench.physics.train_pack import pack_train, train_initial_state
 from hilbench.physics.train_params import LOAD_CASES, Track
 from hilbench.protocol import layout as lay
 from hilbench.protocol.codec import RxFrame, RxTable, TxFrame
+from hilbench.protocol.e2e import frame_crc
 from hilbench.protocol.supervision import Supervisor
 from hilbench.runtime.bench import Bench
 from hilbench.sim.recording import EV_INITIATED, EV_STOPPED, EV_T_INIT, EV_T_STOP, EV_V0, EV_X_INIT, EV_X_STOP, N_EV
@@ -92,7 +94,6 @@ class PcNode:
         self.status[:, S_ECHO] = -1
         self.motor = bench.motor_cars
         self.expected_echo = -1
-        n = cfg.stale_after_cycles
         self.max_lag = 0 if lockstep else cfg.max_echo_lag_cycles
         # transmit
         self.tx_cmd = TxFrame(dbc, lay.TRAIN_CMD)
@@ -112,15 +113,18 @@ class PcNode:
             self.co_x = {b: pn.ep_initial_state(self.co_p, 1) for b in self.co_bogies}
             self._valve = (np.zeros(1), np.zeros(1))
         # receive
-        self.rx_status = [RxFrame(dbc, lay.status(b), stale_after_cycles=n, validator=self._echo_check)
-                          for b in range(1, 7)]
-        self.rx_demand = [RxFrame(dbc, lay.demand(b), stale_after_cycles=n) for b in range(1, 7)]
-        self.rx_air = [RxFrame(dbc, m, stale_after_cycles=n) for m in lay.AIR_FORCE]
-        self.rx_ebd = {k: RxFrame(dbc, lay.ebrake_demand(k), stale_after_cycles=n) for k in self.motor}
+        def rx(name: str, validator=None) -> RxFrame:  # type: ignore[no-untyped-def]
+            return RxFrame(dbc, name, stale_after_cycles=cfg.stale_cycles(name), validator=validator,
+                           max_delta=cfg.e2e_max_delta_counter)
+
+        self.rx_status = [rx(lay.status(b), self._echo_check) for b in range(1, 7)]
+        self.rx_demand = [rx(lay.demand(b)) for b in range(1, 7)]
+        self.rx_air = [rx(m) for m in lay.AIR_FORCE]
+        self.rx_ebd = {k: rx(lay.ebrake_demand(k)) for k in self.motor}
         frames = [*self.rx_status, *self.rx_demand, *self.rx_air, *self.rx_ebd.values()]
         self.rx_command: RxFrame | None = None
         if cfg.command_source == "bus":
-            self.rx_command = RxFrame(dbc, cfg.command_message, stale_after_cycles=n)
+            self.rx_command = rx(cfg.command_message)
             info = self.rx_command.info
             self._cmd_index = (info.index(cfg.command_mode_signal), info.index(cfg.command_demand_signal))
             frames.append(self.rx_command)
@@ -136,9 +140,15 @@ class PcNode:
                 watched[name] += [*self.rx_air, *self.rx_ebd.values()]
         if self.rx_command is not None:
             watched["DRV"] = [self.rx_command]
-        self.supervisor = Supervisor(watched)
+        self.supervisor = Supervisor(watched, cycle_ns=self.cycle_ns)
+        self.tx_names = {tx.frame_id: tx.info.name for tx in (self.tx_cmd, *self.tx_axle, *self.tx_ebrake.values(),
+                                                              *self.tx_load, *self.tx_vt, *self.tx_sim.values())}
+        """IDs this PC sends: the same ID from another node is a second sender."""
         self.safe_state = False
         self.safe_state_t_s: float | None = None
+        self.fail_safe = bench.ep.fail_safe
+        self.lost: dict[int, tuple[float, float]] = {}
+        """0-based bogie → (time s, BC Pa abs) of its last usable status: its EP unit is in its fail-safe state."""
         self.command = (0.0, 0.0, 0.0)
 
     def _every(self, cycle_s: float) -> int:
@@ -164,13 +174,17 @@ class PcNode:
     # --- receive ----------------------------------------------------------------------------
     def on_frame(self, frame_id: int, data: bytes | bytearray, t_ns: int, *, extended: bool = False,
                  remote: bool = False, error: bool = False) -> None:
+        if not extended and not error and not remote and frame_id in self.tx_names:
+            info = self.bench.dbc.by_id[frame_id]
+            if len(data) == info.dlc and (not info.protected or frame_crc(info.data_id, data) == data[0]):
+                self.supervisor.foreign(self.tx_names[frame_id])  # a valid frame: another sender of our ID
         rx = self.table.feed(frame_id, data, t_ns, extended=extended, remote=remote, error=error)
         if rx is None:
             return
         i = self._status_index.get(frame_id)
         if i is not None:
             self.status[i] = rx.values
-            if i + 1 not in self.tx_sim:
+            if i + 1 not in self.tx_sim and i not in self.lost:
                 self.bc_now[i] = rx.values[S_BC] * _KPA + P_ATM_PA
             if int(rx.values[S_ECHO]) == self.expected_echo:
                 self.answered[i] = True
@@ -184,9 +198,29 @@ class PcNode:
         """Advance the model one cycle; electric demand from the master (stale → 0)."""
         for k, rx in self.rx_ebd.items():
             self.ebrake_cmd[k - 1] = rx.values[0] if rx.fresh(now_ns) else 0.0
+        if self.lost:
+            self._fail_safe_pressures()
         pc_mechanics(self.x, self.train_p, self.bc_prev, self.bc_now, self.ebrake_cmd, self.steps, self.dt_s,
                      self.y, self._bc_tmp, self.ev)
         self.bc_prev[:] = self.bc_now
+
+    def bcu_lost(self, bogie: int, last_valid_t_s: float | None, t_s: float) -> None:
+        """BCU ``bogie`` (0-based) is in fault: from now on its cylinder follows the EP unit's
+        fail-safe state (:mod:`hilbench.physics.ep_failsafe`) from its last usable status."""
+        if self.fail_safe is None or bogie in self.lost:
+            return
+        self.lost[bogie] = (t_s if last_valid_t_s is None else last_valid_t_s, float(self.bc_now[bogie]))
+
+    def _fail_safe_pressures(self) -> None:
+        fs = self.fail_safe
+        assert fs is not None
+        t_end = float(self.x[tr.X_TIME]) + self.steps * self.dt_s
+        cars = self.bench.chain.cars
+        for b, (t0, p0) in self.lost.items():
+            car = cars[b // 2]
+            target = fallback_target_pa(fs, float(self.y[tr.Y_AIR_SPRING_P0 + b // 2]), car.air_spring_aw0_pa,
+                                        car.air_spring_aw3_pa)
+            self.bc_now[b] = fallback_bc_pa(fs, p0, target, t_end - t0)
 
     def brake_command(self, command: Command, t_s: float) -> tuple[float, float, float]:
         if self.rx_command is not None:
@@ -240,6 +274,8 @@ class PcNode:
             for b, tx in enumerate(self.tx_vt):
                 out.append((tx.frame_id, bytes(tx.encode(self.valve_test[b]))))
         for b, tx in self.tx_sim.items():
+            if b - 1 in self.lost:
+                continue
             v1, bc = self._simulate(b)
             out.append((tx.frame_id, bytes(tx.encode((v1, bc)))))
         self.note_initiation(t_s, mode, demand)

@@ -87,7 +87,8 @@ def build_emulators(bench: Bench, names: tuple[str, ...]) -> list[EmulatedBcu]:
     return [EmulatedBcu(bench.dbc, BCU_NAMES.index(n) + 1, bench.control_p,
                         None if n in cfg.controller_only else bench.ep,
                         master=n == cfg.blending_master, motor_cars=bench.motor_cars, cycle_s=cfg.cycle_s,
-                        mechanics_dt_s=cfg.mechanics_dt_s, stale_after_cycles=cfg.stale_after_cycles)
+                        mechanics_dt_s=cfg.mechanics_dt_s, stale_after_cycles=cfg.stale_after_cycles,
+                        electric_handover=cfg.safe_state_electric, max_delta_counter=cfg.e2e_max_delta_counter)
             for n in names]
 
 
@@ -244,11 +245,19 @@ class Session:
             if msg is not None:
                 self._on_msg(msg, now_ns)
 
-    def _supervise(self, k: int, now_ns: int) -> None:
-        new = self.pc.supervisor.check(now_ns, k)
+    def _supervise(self, k: int, now_ns: int, lateness_ns: int = 0) -> None:
+        on_time = True
+        if not self.lockstep:  # answers to the previous cycle's PC_TrainCmd: both cycles on time?
+            half = self.cycle_ns // 2
+            n = self.ticks.n
+            prev_ok = n == 0 or (self.ticks.lateness_ns[n - 1] < half and not self.ticks.overrun[n - 1])
+            on_time = prev_ok and lateness_ns < half
+        new = self.pc.supervisor.check(now_ns, k, on_time=on_time, lateness_ns=lateness_ns)
         for a in new:
             log.warning("supervision alarm: %s", a.text())
             self.alarms.append(a)
+            if a.node in BCU_NAMES:
+                self.pc.bcu_lost(BCU_NAMES.index(a.node), a.last_valid_t_s, a.t_s)
             if self.bench.bus.safe_state == "emergency":
                 self.pc.enter_safe_state(a.t_s)
 
@@ -276,7 +285,7 @@ class Session:
             self.fault_plan(k, self.emulators)
         if not self.lockstep:
             self._drain(now)
-            self._supervise(k, now)
+            self._supervise(k, now, now - deadline_ns)
         pc.mechanics(now)
         self.samples.add(pc, self.bench.control.demand.emergency_decel_m_s2)
         if self.live is not None and k % self.live.every == 0:
@@ -375,6 +384,8 @@ class Session:
             dbc_file=str(self.bench.dbc.path), dbc_hash=self.bench.dbc.sha256, hilbench_version=__version__,
             verdict=verdict,
             supervision={"alarms": [a.as_dict() for a in self.alarms], "safe_state": self.bench.bus.safe_state,
+                         "pc_overrun_misses": pc.supervisor.overrun_misses,
+                         "safe_state_electric": self.bench.bus.safe_state_electric,
                          "safe_state_applied": pc.safe_state, "safe_state_time_s": pc.safe_state_t_s},
             bus={"interface": self.bench.bus.interface, "channel": self.bench.bus.channel,
                  "bitrate": self.bench.bus.bitrate, "bus_load_worst_case": self.bench.bus_load().load,
@@ -387,7 +398,10 @@ class Session:
             wall_time_s=self.wall_s, simulated_time_s=sim_s,
             real_time_factor=sim_s / self.wall_s if self.wall_s > 0 else math.nan,
             pc_cpu_per_cycle_us=percentiles_us(self.pc_cpu.cpu_ns[: self.pc_cpu.n]),
-            realtime_setup=self.rt_notes, message_cycle_times=self.cycle_times.summary())
+            realtime_setup=self.rt_notes, message_cycle_times=self.cycle_times.summary(),
+            supervision={"freshness_limits_s": pc.supervisor.limits(),
+                         "pc_overrun_misses": pc.supervisor.overrun_misses,
+                         "events": [a.as_dict() for a in self.alarms] + pc.supervisor.overrun_events})
         write_session(self.out, names=names, data=data, summary=summary, resolved_config=self.bench.resolved.text)
         write_summary_json(self.out / TIMING_JSON, timing)
         return summary

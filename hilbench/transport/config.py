@@ -16,6 +16,7 @@ from typing import Literal
 from hilbench.config.loader import Origins, build, load_yaml, param
 from hilbench.errors import ConfigError
 from hilbench.paths import DEFAULT_DBC
+from hilbench.transport.guard import check_interface
 
 __all__ = ["BCU_NAMES", "RealtimeConfig", "BusConfig", "BusSetup", "load_bus_setup"]
 
@@ -46,6 +47,11 @@ class BusConfig:
     cycle_s: float = param(0.010, unit="s", gt=0.0, le=0.1, doc="controller/CAN cycle of the PC loop")
     mechanics_dt_s: float = param(0.001, unit="s", gt=0.0, le=0.01, doc="train-model step inside a cycle")
     stale_after_cycles: int = param(3, ge=1, le=100, doc="a message is stale after N of its cycle times")
+    freshness_cycles: dict[str, int] = dataclasses.field(
+        default_factory=dict, metadata={"doc": "per message: stale (and its node alarmed) after N of its cycle "
+                                               "times; messages not listed use stale_after_cycles"})
+    e2e_max_delta_counter: int = param(3, ge=1, le=14, doc="E2E: accept a counter jump up to this (delta − 1 lost "
+                                                            "frames, AUTOSAR MaxDeltaCounter); beyond: out of sequence")
     max_echo_lag_cycles: int = param(2, ge=0, le=100, doc="real time: BCU status may echo a cycle this old")
     lockstep_timeout_s: float = param(2.0, unit="s", gt=0.0, doc="lock-step: wall time to wait for external BCUs")
     nodes: dict[str, NodeRole] = dataclasses.field(
@@ -53,15 +59,24 @@ class BusConfig:
     controller_only: tuple[str, ...] = param((), doc="BCUs whose pneumatics the PC simulates (PC_SimPressure)")
     blending_master: str = param("BCU1", doc="the BCU that runs `blend` and sends the distribution")
     safe_state: Literal["emergency", "none"] = param("emergency", doc="reaction to a supervision alarm")
+    safe_state_electric: Literal["hold_until_air", "drop"] = param(
+        "hold_until_air", doc="emergency concept: the blending master keeps the electric brake until the air "
+                              "covers it (never brakes less; control.handover), or drops it at once")
     command_source: Literal["scenario", "bus"] = param("scenario", doc="brake command from the scenario or a bus message")
     command_message: str = param("DRV_BrakeCtrl", doc="command_source bus: the driver brake controller's message")
     command_mode_signal: str = param("Mode")
     command_demand_signal: str = param("BrakeDemand")
     trace_format: Literal["log", "asc", "blf"] = param("log", doc="CAN trace of a session: candump -L, Vector ASC or BLF")
     flush_every_cycles: int = param(10, ge=1, doc="trace and signals flushed to disk every N cycles")
+    allow_network_interface: bool = param(False, doc="opt-in for interfaces that bridge CAN over a network "
+                                                     "(udp_multicast, socketcand)")
+    guard_window_s: float = param(0.3, unit="s", ge=0.0, le=10.0,
+                                  doc="live bus: listen this long before sending; refuse if another node "
+                                      "already sends an ID of ours (--force skips)")
     realtime: RealtimeConfig = dataclasses.field(default_factory=RealtimeConfig)
 
     def __post_init__(self) -> None:
+        check_interface(self.interface, allow_network=self.allow_network_interface)
         for name in self.nodes:
             if name not in BCU_NAMES:
                 raise ValueError(f"nodes: unknown node {name!r} (expected BCU1..BCU6)")
@@ -70,11 +85,18 @@ class BusConfig:
                 raise ValueError(f"controller_only: unknown node {name!r} (expected BCU1..BCU6)")
         if self.blending_master not in BCU_NAMES:
             raise ValueError(f"blending_master: unknown node {self.blending_master!r} (expected BCU1..BCU6)")
+        for name, n in self.freshness_cycles.items():
+            if isinstance(n, bool) or not isinstance(n, int) or not 1 <= n <= 100:
+                raise ValueError(f"freshness_cycles: {name}: expected an integer 1..100, got {n!r}")
         ratio = self.cycle_s / self.mechanics_dt_s
         if abs(ratio - round(ratio)) > 1e-9:
             raise ValueError(f"cycle_s: expected a multiple of mechanics_dt_s {self.mechanics_dt_s}, got {self.cycle_s}")
         if not re.fullmatch(r"[A-Za-z0-9_.:/\-]+", self.channel):
             raise ValueError(f"channel: expected an interface/channel name, got {self.channel!r}")
+
+    def stale_cycles(self, message: str) -> int:
+        """Freshness limit of ``message`` in its own cycle times."""
+        return self.freshness_cycles.get(message, self.stale_after_cycles)
 
     @property
     def steps_per_cycle(self) -> int:

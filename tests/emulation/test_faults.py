@@ -7,7 +7,12 @@ import pytest
 
 from hilbench.runtime.session import Session
 
-ONSET = 40  # fault starts with the frames of this cycle
+ONSET = 40
+
+
+def s_max_delta():
+    from hilbench.transport.config import BusConfig
+    return BusConfig().e2e_max_delta_counter  # fault starts with the frames of this cycle
 CYCLE_S = 0.01
 
 
@@ -20,6 +25,8 @@ def faults(kind):
             b.silence()
         elif kind == "delay":
             b.delay(2)
+        elif kind == "skip":  # beyond bus.e2e_max_delta_counter (a jump up to it is lost frames)
+            b.disturb("BCU3_Status", kind, gap=s_max_delta())
         else:
             b.disturb("BCU3_Status", kind)
     return plan
