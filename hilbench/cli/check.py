@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 from dataclasses import replace
 from pathlib import Path
+from typing import Any
 
 from hilbench.paths import DEFAULT_CONFIG
 from hilbench.protocol import layout as lay
@@ -39,6 +40,10 @@ def _handle(args: argparse.Namespace) -> int:
     print(f"bus: {cfg.interface} {cfg.channel} at {cfg.bitrate} bit/s; {roles}")
     print(f"motor cars {', '.join(map(str, bench.motor_cars))}; command source {cfg.command_source}; "
           f"safe state {cfg.safe_state}; stale after {cfg.stale_after_cycles} cycle times")
+    print(f"safe state electric brake: {cfg.safe_state_electric}; E2E max delta counter {cfg.e2e_max_delta_counter}; "
+          f"live-bus guard {cfg.guard_window_s:g} s")
+    print("freshness (stale, and the node alarmed, after): " + ", ".join(
+        f"{m} {lim * 1e3:g} ms" for m, lim in _freshness(bench).items()))
     for title, layout in (("session frame set", bench.layout),
                           ("with the valve test", _with_valve_test(bench.layout))):
         load = lay.active_bus_load(dbc, layout, cfg.bitrate)
@@ -46,6 +51,17 @@ def _handle(args: argparse.Namespace) -> int:
               f"({load.load_no_stuffing * 100:.1f} % without stuff bits), {load.frames_per_s:.0f} frames/s, "
               f"{load.bits_per_s / 1e3:.1f} kbit/s of {cfg.bitrate / 1e3:g}")
     return 0
+
+
+def _freshness(bench: Any) -> dict[str, float]:
+    """Freshness limit (s) per supervised message, as the PC's supervision uses it."""
+    cfg = bench.bus
+    out = {}
+    for name in sorted(bench.dbc.messages):
+        info = bench.dbc.messages[name]
+        if "PC" in info.receivers and info.cycle_s > 0:
+            out[name] = cfg.stale_cycles(name) * info.cycle_s
+    return out
 
 
 def _with_valve_test(layout: lay.BenchLayout) -> lay.BenchLayout:

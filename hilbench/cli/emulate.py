@@ -39,6 +39,8 @@ def add_parser(subparsers: Any) -> None:
     p.add_argument("--in-process", action="store_true", help="all BCUs in this process, one bus connection")
     p.add_argument("--max-cycles", type=int, default=None, metavar="N",
                    help="stop after N PC cycles (default: until Ctrl-C/SIGTERM)")
+    p.add_argument("--force", action="store_true",
+                   help="send even if another node already sends one of these BCUs' IDs")
     p.add_argument("--debug", action="store_true", default=argparse.SUPPRESS, help="show tracebacks")
     p.set_defaults(func=_run)
 
@@ -47,6 +49,8 @@ def _children(args: argparse.Namespace, names: list[str]) -> int:
     cmd = [sys.executable, "-m", "hilbench", "emulate", "--config", str(args.config)]
     if args.max_cycles is not None:
         cmd += ["--max-cycles", str(args.max_cycles)]
+    if args.force:
+        cmd.append("--force")
     procs = [subprocess.Popen([*cmd, "--bcu", n]) for n in names]
 
     def forward(signum: int, frame: object) -> None:
@@ -69,6 +73,7 @@ def _run(args: argparse.Namespace) -> int:
     from hilbench.runtime.interrupt import StopFlag, stop_on_signals
     from hilbench.runtime.session import build_emulators
     from hilbench.transport.bus import frame_filters, open_bus
+    from hilbench.transport.guard import listen_before_send
 
     bench = load_bench(args.config)
     cfg = bench.bus
@@ -78,6 +83,9 @@ def _run(args: argparse.Namespace) -> int:
     if cfg.interface == "virtual":
         log.warning("bus.interface virtual: these emulators are visible only inside this process")
     emulators = build_emulators(bench, tuple(names))
+    listen_before_send(cfg.interface, cfg.channel,
+                       {tx.frame_id: tx.info.name for b in emulators for tx in b.tx.values()},
+                       window_s=cfg.guard_window_s, force=args.force, what=" ".join(names))
     ids = sorted({fid for b in emulators for fid in b.table.by_id})
     bus = open_bus(cfg, can_filters=frame_filters(ids) if cfg.interface == "socketcan" else None)
     flag = StopFlag()

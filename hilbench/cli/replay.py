@@ -84,6 +84,11 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[
     bus.add_argument("--loop-gap", type=_non_negative, default=None, metavar="S",
                      help="trace seconds between passes (default: the mean frame spacing)")
     bus.add_argument("--error-frames", action="store_true", help="also send error frames")
+    bus.add_argument("--all-nodes", action="store_true",
+                     help="live bus: the trace stands in for every node (else --exclude-node the live ones)")
+    bus.add_argument("--dry-run", action="store_true", help="print what would be sent (frames per ID), send nothing")
+    bus.add_argument("--force", action="store_true",
+                     help="live bus: send even if another node already sends one of the trace's IDs")
 
     dec = p.add_argument_group("decode (--decode) and re-simulation (--resim)")
     dec.add_argument("--out", type=Path, metavar="PATH", help="--decode: signal CSV to write; --resim: folder")
@@ -190,6 +195,17 @@ def _replay(args: argparse.Namespace, trace: Any, selection: Selection, bad: Bad
                                 send_error_frames=args.error_frames)
     except ValueError as e:
         raise ConfigError(str(e).replace("loops", "--loop")) from e
+    from hilbench.replay import guarded
+
+    guarded.require_node_choice(args.interface, args.to, args.exclude_node, args.all_nodes)
+    live = args.interface != "virtual"
+    if args.dry_run or live:
+        ids = guarded.frames_to_send(trace, selection, error_frames=args.error_frames, skip_bad=args.skip_bad)
+        names = _message_names(args)
+        if args.dry_run:
+            print("\n".join(guarded.dry_run_lines(f"{args.interface}:{args.to}", ids, names)))
+            return 0
+        guarded.guard_replay(args.interface, args.to, ids, names, window_s=0.3, force=args.force)
     bus = _open(args)
     stats = ReplayStats()
     interrupted = False
@@ -201,6 +217,17 @@ def _replay(args: argparse.Namespace, trace: Any, selection: Selection, bad: Bad
         bus.shutdown()
     _print_replay(trace.path, f"{args.interface}:{args.to}", args, stats, bad, interrupted)
     return 130 if interrupted else 0
+
+
+def _message_names(args: argparse.Namespace) -> dict[int, str]:
+    dbc_path = args.dbc or default_dbc()
+    if dbc_path is None:
+        return {}
+    try:
+        db = load_dbc(dbc_path)
+    except Exception:  # names are a courtesy here; decode reports a bad DBC
+        return {}
+    return {m.frame_id: m.name for m in db.messages if not m.is_extended_frame}
 
 
 def _open(args: argparse.Namespace) -> can.BusABC:

@@ -44,6 +44,8 @@ def add_parser(subparsers: Any) -> None:
                    help="requirements for the report's verdicts (default configs/requirements/default.yaml)")
     p.add_argument("--no-report", action="store_true",
                    help="do not write report.html/verdicts.xml (the exit code then ignores verdicts)")
+    p.add_argument("--force", action="store_true",
+                   help="live bus: send even if another node already sends one of the session's IDs")
     p.add_argument("--debug", action="store_true", default=argparse.SUPPRESS, help="show tracebacks")
     p.set_defaults(func=_run)
 
@@ -80,7 +82,8 @@ def _run(args: argparse.Namespace) -> int:
         session_ref: list[Session] = []
         live = LiveLink(override, lambda reason: session_ref[0].flag.request(reason), stream=sys.stderr,
                         keys=(not lockstep) and sys.stdin.isatty())
-    session = Session(bench, spec, lockstep=lockstep, out_dir=out, trace_format=args.trace_format, live=live)
+    session = Session(bench, spec, lockstep=lockstep, out_dir=out, trace_format=args.trace_format, live=live,
+                      force=args.force)
     if live is not None:
         session_ref.append(session)
     s = session.run()

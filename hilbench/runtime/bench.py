@@ -128,6 +128,9 @@ def load_bench(config_path: str | Path, *, valve_test: bool = False, max_speed_m
         if node not in dbc.nodes:
             raise setup.error("nodes", f"node {node!r} is not in {dbc.path.name} (nodes: {' '.join(dbc.nodes)})")
     _check_command_source(setup, dbc)
+    for name in cfg.freshness_cycles:
+        if name not in dbc.messages or dbc.messages[name].cycle_s <= 0:
+            raise setup.error("freshness_cycles", f"{name!r}: expected a cyclic message of {dbc.path.name}")
     chain = brake_chain(train)
     motor = tuple(k + 1 for k, car in enumerate(chain.cars) if car.is_motor)
     layout = lay.BenchLayout(

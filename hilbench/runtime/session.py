@@ -52,6 +52,7 @@ from hilbench.sim.recording import SimRecording
 from hilbench.sim.summary import summarize
 from hilbench.transport.bus import frame_filters, open_bus
 from hilbench.transport.config import BCU_NAMES
+from hilbench.transport.guard import listen_before_send
 
 __all__ = ["RunSpec", "Session", "Samples", "TIMING_JSON", "build_emulators", "FaultPlan"]
 
@@ -146,8 +147,10 @@ class Session:
 
     def __init__(self, bench: Bench, spec: RunSpec, *, lockstep: bool, out_dir: str | Path,
                  fault_plan: FaultPlan | None = None, trace_format: str | None = None,
-                 live: LiveLink | None = None) -> None:
+                 live: LiveLink | None = None, force: bool = False) -> None:
         self.bench = bench
+        self.force = force
+        """Send even if another node already sends one of this session's IDs (live-bus guard)."""
         self.live = live
         """Live view + operator commands (``spec.command`` must then be ``live.override``)."""
         self.spec = spec
@@ -311,7 +314,11 @@ class Session:
         error: str | None = None
         thread: threading.Thread | None = None
         emu_bus: can.BusABC | None = None
-        # buses first: a channel that cannot be opened fails before anything is written
+        # live-bus guard, then the buses: a busy or unopenable channel fails before anything is written
+        ours = {**self.pc.tx_names, **{tx.frame_id: tx.info.name for b in self.emulators.values()
+                                       for tx in b.tx.values()}}
+        listen_before_send(cfg.interface, cfg.channel, ours, window_s=cfg.guard_window_s, force=self.force,
+                           what="this session")
         self.bus = open_bus(cfg)
         if self.emulators:
             ids = sorted({fid for b in self.emulators.values() for fid in b.table.by_id})
