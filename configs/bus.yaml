@@ -26,6 +26,8 @@ bus:
   command_demand_signal: BrakeDemand
   trace_format: log           # log (candump -L), asc or blf
   flush_every_cycles: 10
+  max_bus_load: 0.8           # alarm above 80 % measured bus load (100 ms windows)
+  max_unknown_frames_per_s: 50  # alarm above 50 frames/s with IDs outside the DBC (babbling node)
   allow_network_interface: false  # udp_multicast/socketcand bridge CAN over IP: explicit opt-in only
   guard_window_s: 0.3         # live bus: listen 0.3 s before sending, refuse if our IDs are already on it
   realtime: {cpu: -1, fifo_priority: 0, lock_memory: false, freeze_gc: true}

@@ -75,10 +75,12 @@ class EmulatorBank:
                 b.table.feed(fid, msg.data, b.now_ns)
             return
         local: list[tuple[int, bytes]] = []
+        stepped = False
         for b in subs:
             ok = b.table.feed(fid, msg.data, b.now_ns) is not None
             if not b.admit_trigger(ok, msg.data):
                 continue
+            stepped = True
             for out_id, data in b.step(ok):
                 self._send(out_id, data)
                 local.append((out_id, data))
@@ -87,7 +89,7 @@ class EmulatorBank:
         for out_id, data in local:
             for b in self.subscribers.get(out_id, ()):
                 b.table.feed(out_id, data, b.now_ns)
-        self.cycles += 1
+        self.cycles += stepped
 
     def _send(self, frame_id: int, data: bytes) -> None:
         try:

@@ -39,7 +39,7 @@ from hilbench.protocol.codec import RxFrame
 
 __all__ = ["Alarm", "Supervisor", "KINDS"]
 
-KINDS = ("timeout", "e2e", "two_senders", "foreign_sender", "pc_overrun")
+KINDS = ("timeout", "e2e", "two_senders", "foreign_sender", "bus_load", "babbling", "pc_overrun")
 _ANOMALIES = ("counter frozen", "counter skipped")
 MAX_EVENTS = 1000
 
@@ -172,19 +172,30 @@ class Supervisor:
                     continue
                 alarm = None
                 limit_ns = rx.freshness.limit_ns  # type: ignore[union-attr]
-                if w.silent_ns >= limit_ns or age_ns >= self.backstop_factor * limit_ns:
+                if (len(w.hist_frames) == self.window and sum(w.hist_anomalies) > 0
+                        and sum(w.hist_frames) > w.expected + max(2.0, w.expected / 2)):
+                    # before the timeout: interleaved sequences also make the frames unusable
+                    alarm = self._alarm(node, rx, rx.info.name, f"two senders on {rx.info.name}", "two_senders",
+                                        now_ns, cycle, lateness_ns)
+                elif w.silent_ns >= limit_ns or age_ns >= self.backstop_factor * limit_ns:
                     reason = rx.last_fault or "timeout"
                     alarm = self._alarm(node, rx, rx.info.name, reason, "timeout" if reason == "timeout" else "e2e",
-                                        now_ns, cycle, lateness_ns)
-                elif (len(w.hist_frames) == self.window and sum(w.hist_anomalies) > 0
-                      and sum(w.hist_frames) > w.expected + max(2.0, w.expected / 2)):
-                    alarm = self._alarm(node, rx, rx.info.name, f"two senders on {rx.info.name}", "two_senders",
                                         now_ns, cycle, lateness_ns)
                 if alarm is not None:
                     self.failed[node] = alarm
                     new.append(alarm)
         self.alarms.extend(new)
         return new
+
+    def external(self, node: str, message: str, reason: str, kind: str, now_ns: int, cycle: int,
+                 lateness_ns: int = 0) -> Alarm | None:
+        """An alarm found outside the per-message checks (bus load, babbling node); once per node."""
+        if node in self.failed or self.armed_ns < 0:
+            return None
+        a = self._alarm(node, None, message, reason, kind, now_ns, cycle, lateness_ns)
+        self.failed[node] = a
+        self.alarms.append(a)
+        return a
 
     def ok(self, node: str) -> bool:
         return node not in self.failed

@@ -51,6 +51,7 @@ from hilbench.sim.outputs import write_session, write_summary_json
 from hilbench.sim.recording import SimRecording
 from hilbench.sim.summary import summarize
 from hilbench.transport.bus import frame_filters, open_bus
+from hilbench.transport.busmonitor import BusMonitor
 from hilbench.transport.config import BCU_NAMES
 from hilbench.transport.guard import listen_before_send
 
@@ -171,6 +172,10 @@ class Session:
         """PC side only (cpu_ns): the cycle minus what in-process emulators used in lock-step."""
         self._emu_cpu_ns = 0
         self.cycle_times = CycleTimeStats(bench.dbc)
+        self.monitor = BusMonitor(bitrate=cfg.bitrate, max_load=cfg.max_bus_load,
+                                  max_unknown_per_s=cfg.max_unknown_frames_per_s, window_s=0.1,
+                                  sysfs_channel=cfg.channel if cfg.interface == "socketcan" else None)
+        self._known_ids = frozenset(bench.dbc.by_id)
         self.samples = Samples(int(spec.time_limit_s / cfg.cycle_s) + 2)
         self.alarms: list[Alarm] = []
         self.bus: can.BusABC | None = None
@@ -192,6 +197,7 @@ class Session:
         assert self.recorder is not None
         self.recorder.on_message_received(msg)
         self.cycle_times.note(msg.arbitration_id, now_ns)
+        self.monitor.note(len(msg.data), not msg.is_extended_id and msg.arbitration_id in self._known_ids)
         self.pc.on_frame(msg.arbitration_id, msg.data, now_ns, extended=msg.is_extended_id,
                          remote=msg.is_remote_frame, error=msg.is_error_frame)
 
@@ -218,6 +224,7 @@ class Session:
                 continue
             self.recorder.on_message_received(msg)
             self.cycle_times.note(fid, now_ns)
+            self.monitor.note(len(data), True)
 
     def _wait_answers(self, now_ns: int) -> None:
         """Lock-step: until every BCU not in fault echoed this cycle (or cannot any more)."""
@@ -256,6 +263,11 @@ class Session:
             prev_ok = n == 0 or (self.ticks.lateness_ns[n - 1] < half and not self.ticks.overrun[n - 1])
             on_time = prev_ok and lateness_ns < half
         new = self.pc.supervisor.check(now_ns, k, on_time=on_time, lateness_ns=lateness_ns)
+        if (reason := self.monitor.check(now_ns)) is not None:
+            kind = "bus_load" if reason.startswith("bus load") else "babbling"
+            a = self.pc.supervisor.external("BUS", self.bench.bus.channel, reason, kind, now_ns, k, lateness_ns)
+            if a is not None:
+                new.append(a)
         for a in new:
             log.warning("supervision alarm: %s", a.text())
             self.alarms.append(a)
@@ -319,7 +331,10 @@ class Session:
                                        for tx in b.tx.values()}}
         listen_before_send(cfg.interface, cfg.channel, ours, window_s=cfg.guard_window_s, force=self.force,
                            what="this session")
-        self.bus = open_bus(cfg)
+        # kernel-side filters on the session's IDs (SocketCAN only: python-can's software filter makes
+        # recv(0) return None at the first filtered frame); the babbling rest is counted by BusMonitor
+        self.bus = open_bus(cfg, can_filters=frame_filters(sorted(self._known_ids))
+                            if cfg.interface == "socketcan" else None)
         if self.emulators:
             ids = sorted({fid for b in self.emulators.values() for fid in b.table.by_id})
             # kernel filters on SocketCAN only: python-can's software filtering makes recv(0)
@@ -406,6 +421,8 @@ class Session:
             real_time_factor=sim_s / self.wall_s if self.wall_s > 0 else math.nan,
             pc_cpu_per_cycle_us=percentiles_us(self.pc_cpu.cpu_ns[: self.pc_cpu.n]),
             realtime_setup=self.rt_notes, message_cycle_times=self.cycle_times.summary(),
+            bus_monitor={"peak_load": self.monitor.peak_load,
+                         "peak_unknown_frames_per_s": self.monitor.peak_unknown_per_s},
             supervision={"freshness_limits_s": pc.supervisor.limits(),
                          "pc_overrun_misses": pc.supervisor.overrun_misses,
                          "events": [a.as_dict() for a in self.alarms] + pc.supervisor.overrun_events})

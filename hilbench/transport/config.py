@@ -68,6 +68,11 @@ class BusConfig:
     command_demand_signal: str = param("BrakeDemand")
     trace_format: Literal["log", "asc", "blf"] = param("log", doc="CAN trace of a session: candump -L, Vector ASC or BLF")
     flush_every_cycles: int = param(10, ge=1, doc="trace and signals flushed to disk every N cycles")
+    max_bus_load: float = param(0.8, unit="1", gt=0.0, le=1.0,
+                                doc="alarm when the measured bus load over 100 ms exceeds this fraction")
+    max_unknown_frames_per_s: float = param(50.0, unit="1/s", ge=0.0,
+                                            doc="alarm when frames with IDs outside the DBC exceed this rate "
+                                                "(a babbling node)")
     allow_network_interface: bool = param(False, doc="opt-in for interfaces that bridge CAN over a network "
                                                      "(udp_multicast, socketcand)")
     guard_window_s: float = param(0.3, unit="s", ge=0.0, le=10.0,

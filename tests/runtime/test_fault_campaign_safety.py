@@ -345,3 +345,26 @@ def test_network_interface_with_opt_in_is_accepted():
 
     assert BusConfig(interface="udp_multicast", allow_network_interface=True).interface == "udp_multicast"
     assert math.isfinite(BusConfig().guard_window_s)
+
+
+# --- item 10: babbling node, bus load -------------------------------------------------------------
+
+@pytest.mark.parametrize("per_cycle,fid,dlc,kind", [(2, 0x7AB, 2, "babbling"), (40, 0x7AC, 8, "bus_load")])
+def test_babbling_node_and_bus_load_are_alarmed(bench, tmp_path, per_cycle, fid, dlc, kind):
+    """Before the fix a flood showed only as ``unknown_ids`` in summary.json (no alarm)."""
+    onset = 40
+    node = Node(bench)
+
+    def plan(k, emulators):
+        if k >= onset:
+            for _ in range(per_cycle):
+                node.send(fid, b"\x00" * dlc)
+
+    try:
+        summary = Session(bench, spec(0.8), lockstep=True, out_dir=tmp_path, fault_plan=plan).run()
+    finally:
+        node.close()
+    (a,) = summary["supervision"]["alarms"]
+    assert (a["node"], a["kind"]) == ("BUS", kind)
+    assert onset < a["cycle"] <= onset + 20  # two 100 ms monitor windows at most
+    assert summary["supervision"]["safe_state_applied"]
