@@ -29,7 +29,7 @@ after ``blend``.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+from hilbench.jit import njit
 
 from hilbench.control.pack import PB_AREA_M2, PB_GAIN, PB_SPRING_N, P_N_CARS, P_P_ATM, bogie_base
 
