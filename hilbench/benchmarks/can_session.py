@@ -3,7 +3,10 @@
 * ``can.pc_cycle``: CPU time of the PC's own work per 10 ms cycle — 10 × 1 ms mechanics, all
   encoding/decoding/E2E, virtual-bus send and receive, trace recording, supervision — in a
   lock-step session of the EP compound stop with six emulated BCUs (the emulators' CPU time is
-  measured apart and excluded).  Goal: p99 ≤ 1 ms.
+  measured apart and excluded).  Goal: p99 ≤ 1 ms.  Beside it the same PC work in a 5 s
+  *real-time* session (monotonic deadlines, the emulators serving the virtual bus from their
+  own thread; CPU time of the loop thread, ``time.thread_time``), so the two can be compared
+  (issue 12 item 9: real time cost about twice lock-step).
 * ``can.lockstep``: a 60 s lock-step session (80 km/h, blended service 0.36 m/s²: about a 60 s
   stop) with six emulated BCUs on the virtual bus; real-time factor on the wall clock and on
   the process CPU time.  Goal: ≥ 10× real time.
@@ -25,11 +28,11 @@ from hilbench.runtime.session import TIMING_JSON, RunSpec, Session
 __all__ = ["bench_pc_cycle", "bench_lockstep"]
 
 
-def _session(spec: RunSpec, config: Path) -> tuple[dict, float, float]:
+def _session(spec: RunSpec, config: Path, lockstep: bool = True) -> tuple[dict, float, float]:
     bench = load_bench(config)
     with tempfile.TemporaryDirectory() as d:
         c0 = time.process_time()
-        Session(bench, spec, lockstep=True, out_dir=d).run()
+        Session(bench, spec, lockstep=lockstep, out_dir=d).run()
         cpu = time.process_time() - c0
         timing = json.loads((Path(d) / TIMING_JSON).read_text())
     return timing, cpu, timing["simulated_time_s"]
@@ -45,9 +48,15 @@ def bench_pc_cycle(sim_seconds: float) -> BenchResult:
     warm = time.perf_counter() - t0
     timing, _, sim_s = _session(spec, DEFAULT_CONFIG)
     pc = timing["pc_cpu_per_cycle_us"]
-    return BenchResult("can.pc_cycle", warm, f"{spec.name}, {timing['cycles']} cycles ({sim_s:.1f} s), lock-step",
-                       [Figure("PC CPU per 10 ms cycle p50", pc["p50"], " µs", ".0f"),
-                        Figure("p99", pc["p99"], " µs", ".0f"), Figure("max", pc["max"], " µs", ".0f")])
+    rt_spec = RunSpec(**{**{f: getattr(spec, f) for f in spec.__dataclass_fields__}, "time_limit_s": 5.0})
+    rt, _, rt_s = _session(rt_spec, DEFAULT_CONFIG, lockstep=False)
+    rpc = rt["pc_cpu_per_cycle_us"]
+    return BenchResult("can.pc_cycle", warm, f"{spec.name}, {timing['cycles']} cycles ({sim_s:.1f} s) lock-step; "
+                                             f"{rt['cycles']} cycles ({rt_s:.1f} s) real time, {rt['overruns']} overruns",
+                       [Figure("PC CPU per 10 ms cycle, lock-step p50", pc["p50"], " µs", ".0f"),
+                        Figure("p99", pc["p99"], " µs", ".0f"), Figure("max", pc["max"], " µs", ".0f"),
+                        Figure("real time p50", rpc["p50"], " µs", ".0f"),
+                        Figure("p99", rpc["p99"], " µs", ".0f"), Figure("max", rpc["max"], " µs", ".0f")])
 
 
 def bench_lockstep(sim_seconds: float) -> BenchResult:

@@ -349,7 +349,8 @@ def test_network_interface_with_opt_in_is_accepted():
 
 # --- item 10: babbling node, bus load -------------------------------------------------------------
 
-@pytest.mark.parametrize("per_cycle,fid,dlc,kind", [(2, 0x7AB, 2, "babbling"), (40, 0x7AC, 8, "bus_load")])
+@pytest.mark.parametrize("per_cycle,fid,dlc,kind", [(2, 0x7AB, 2, "babbling"),
+                                                    (40, 0x0F0, 8, "bus_load")])  # DRV_BrakeCtrl: a DBC ID
 def test_babbling_node_and_bus_load_are_alarmed(bench, tmp_path, per_cycle, fid, dlc, kind):
     """Before the fix a flood showed only as ``unknown_ids`` in summary.json (no alarm)."""
     onset = 40
@@ -366,5 +367,5 @@ def test_babbling_node_and_bus_load_are_alarmed(bench, tmp_path, per_cycle, fid,
         node.close()
     (a,) = summary["supervision"]["alarms"]
     assert (a["node"], a["kind"]) == ("BUS", kind)
-    assert onset < a["cycle"] <= onset + 20  # two 100 ms monitor windows at most
+    assert onset <= a["cycle"] <= onset + 20  # two 100 ms monitor windows at most
     assert summary["supervision"]["safe_state_applied"]

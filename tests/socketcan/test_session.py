@@ -164,7 +164,11 @@ def test_candump_records_the_session_frame_for_frame(vcan_session: Recorded) -> 
     """Every frame of hilbench's own trace is in candump's recording and vice versa, in the
     same order per frame ID (across IDs, the PC logs its sends before what it then drains)."""
     trace = list(can.LogReader(vcan_session.session.out / "trace.log"))
-    dumped = vcan_session.candump
+    # the PC's socket has kernel filters on the session's IDs (issue 12 item 10): the injected
+    # frames with IDs outside the DBC are on the bus (candump) but not in the session's trace
+    foreign = {(0x7AB, False), (0x1ABCDEF0, True)}
+    dumped = [m for m in vcan_session.candump if (m.arbitration_id, m.is_extended_id) not in foreign]
+    assert len(vcan_session.candump) - len(dumped) == 2
     assert len(trace) == vcan_session.session.summary["trace_frames"]
     assert len(dumped) == len(trace), f"candump has {len(dumped)} frames, the trace {len(trace)}"
     assert _by_id(dumped) == _by_id(trace)
@@ -173,7 +177,7 @@ def test_candump_records_the_session_frame_for_frame(vcan_session: Recorded) -> 
 def test_injected_frames_are_counted_and_the_session_survives(vcan_session: Recorded) -> None:
     s = vcan_session.session.summary
     frames = s["bus"]["frames"]
-    assert frames["unknown_ids"] == {"7AB": 1, "1ABCDEF0x": 1}
+    assert frames["unknown_ids"] == {}  # dropped by the kernel filter of the PC's socket (item 10)
     assert frames["remote_frames"] == 1
     status3 = frames["messages"]["BCU3_Status"]
     assert (status3.get("wrong DLC"), status3.get("CRC error")) == (1, 1)
