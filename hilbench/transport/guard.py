@@ -19,7 +19,7 @@ from collections.abc import Collection, Mapping
 
 import can
 
-from hilbench.errors import BusInUseError, ConfigError
+from hilbench.errors import BusInUseError, TransportError
 
 __all__ = ["BENCH_INTERFACES", "NETWORK_INTERFACES", "check_interface", "listen_before_send", "is_live"]
 
@@ -65,7 +65,7 @@ def listen_before_send(interface: str, channel: str, ids: Mapping[int, str], *, 
 
     Returns the counts seen (empty on the virtual bus or with ``force``).
     :raises BusInUseError: another node already sends one of these IDs (and not ``force``).
-    :raises ConfigError: the channel cannot be opened for listening.
+    :raises TransportError: the channel cannot be opened for listening.
     """
     seen: Counter[int] = Counter()
     if not is_live(interface) or force or not ids or window_s <= 0:
@@ -74,7 +74,7 @@ def listen_before_send(interface: str, channel: str, ids: Mapping[int, str], *, 
         bus = _open(interface, channel, ids)
     except Exception as e:  # backends raise CanError, OSError, ImportError
         reason = str(e).strip().splitlines()[0] if str(e).strip() else type(e).__name__
-        raise ConfigError(f"cannot listen on {interface}:{channel} before sending: {reason}") from e
+        raise TransportError(f"cannot open CAN channel {channel!r} with interface {interface!r}: {reason}") from e
     try:
         end = time.monotonic() + window_s
         while (left := end - time.monotonic()) > 0:

@@ -40,9 +40,10 @@ GOLDEN = {
     "dbc_missing": ("  dbc: gone.dbc\n", {}, ["check"], 2, "{tmp}/gone.dbc: cannot read DBC (No such file or directory)"),
     "cycle_mismatch": ("  cycle_s: 0.02\n", {}, ["check"], 2,
                        "{cfg}: bus.cycle_s: expected the controller cycle control.cycle_s = 0.01 s, got 0.02"),
-    "unknown_interface": ("  interface: nosuchbackend\n", {}, ["run", "--out", "{tmp}/out"], 3,
-                          "cannot open CAN channel 'hilbench0' with interface 'nosuchbackend': "
-                          "CAN interface 'nosuchbackend' not supported"),
+    # issue 12 item 11: bus.interface is checked against the interfaces a bench uses (was exit 3 at open)
+    "unknown_interface": ("  interface: nosuchbackend\n", {}, ["run", "--out", "{tmp}/out"], 2,
+                          "{cfg}: bus: interface: expected a bench CAN interface ("
+                          "canalystii, cantact, etas, gs_usb, iscan, ixxat, kvaser, neovi, nican, nixnet, pcan, robotell, seeedstudio, serial, slcan, socketcan, socketcan_ctypes, socketcan_native, systec, usb2can, vector, virtual), got 'nosuchbackend'"),
 }
 
 
