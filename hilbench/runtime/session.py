@@ -62,7 +62,9 @@ from hilbench.sim.outputs import (RESOLVED_CONFIG, SIGNALS_CSV, SUMMARY_JSON, Si
 from hilbench.sim.recording import SimRecording
 from hilbench.sim.summary import summarize
 from hilbench.transport.bus import frame_filters, open_bus
+from hilbench.transport.busmonitor import BusMonitor
 from hilbench.transport.config import BCU_NAMES
+from hilbench.transport.guard import listen_before_send
 
 from hilbench.units import P_ATM_PA
 __all__ = ["RunSpec", "Session", "Samples", "TIMING_JSON", "build_emulators", "FaultPlan"]
@@ -99,7 +101,8 @@ def build_emulators(bench: Bench, names: tuple[str, ...]) -> list[EmulatedBcu]:
     return [EmulatedBcu(bench.dbc, BCU_NAMES.index(n) + 1, bench.control_p,
                         None if n in cfg.controller_only else bench.ep,
                         master=n == cfg.blending_master, motor_cars=bench.motor_cars, cycle_s=cfg.cycle_s,
-                        mechanics_dt_s=cfg.mechanics_dt_s, stale_after_cycles=cfg.stale_after_cycles)
+                        mechanics_dt_s=cfg.mechanics_dt_s, stale_after_cycles=cfg.stale_after_cycles,
+                        electric_handover=cfg.safe_state_electric, max_delta_counter=cfg.e2e_max_delta_counter)
             for n in names]
 
 
@@ -158,8 +161,10 @@ class Session:
 
     def __init__(self, bench: Bench, spec: RunSpec, *, lockstep: bool, out_dir: str | Path,
                  fault_plan: FaultPlan | None = None, trace_format: str | None = None,
-                 live: LiveLink | None = None) -> None:
+                 live: LiveLink | None = None, force: bool = False) -> None:
         self.bench = bench
+        self.force = force
+        """Send even if another node already sends one of this session's IDs (live-bus guard)."""
         self.live = live
         """Live view + operator commands (``spec.command`` must then be ``live.override``)."""
         self.spec = spec
@@ -180,6 +185,10 @@ class Session:
         """PC side only (cpu_ns): the cycle minus what in-process emulators used in lock-step."""
         self._emu_cpu_ns = 0
         self.cycle_times = CycleTimeStats(bench.dbc)
+        self.monitor = BusMonitor(bitrate=cfg.bitrate, max_load=cfg.max_bus_load,
+                                  max_unknown_per_s=cfg.max_unknown_frames_per_s, window_s=0.1,
+                                  sysfs_channel=cfg.channel if cfg.interface == "socketcan" else None)
+        self._known_ids = frozenset(bench.dbc.by_id)
         self.samples = Samples(int(spec.time_limit_s / cfg.cycle_s) + 2)
         self.alarms: list[Alarm] = []
         self.bus: can.BusABC | None = None
@@ -203,6 +212,7 @@ class Session:
         assert self.recorder is not None
         self.recorder.on_message_received(msg)
         self.cycle_times.note(msg.arbitration_id, now_ns)
+        self.monitor.note(len(msg.data), not msg.is_extended_id and msg.arbitration_id in self._known_ids)
         self.pc.on_frame(msg.arbitration_id, msg.data, now_ns, extended=msg.is_extended_id,
                          remote=msg.is_remote_frame, error=msg.is_error_frame)
 
@@ -229,6 +239,7 @@ class Session:
                 continue
             self.recorder.on_message_received(msg)
             self.cycle_times.note(fid, now_ns)
+            self.monitor.note(len(data), True)
 
     def _wait_answers(self, now_ns: int) -> None:
         """Lock-step: until every BCU not in fault echoed this cycle (or cannot any more)."""
@@ -259,11 +270,24 @@ class Session:
             if msg is not None:
                 self._on_msg(msg, now_ns)
 
-    def _supervise(self, k: int, now_ns: int) -> None:
-        new = self.pc.supervisor.check(now_ns, k)
+    def _supervise(self, k: int, now_ns: int, lateness_ns: int = 0) -> None:
+        on_time = True
+        if not self.lockstep:  # answers to the previous cycle's PC_TrainCmd: both cycles on time?
+            half = self.cycle_ns // 2
+            n = self.ticks.n
+            prev_ok = n == 0 or (self.ticks.lateness_ns[n - 1] < half and not self.ticks.overrun[n - 1])
+            on_time = prev_ok and lateness_ns < half
+        new = self.pc.supervisor.check(now_ns, k, on_time=on_time, lateness_ns=lateness_ns)
+        if (reason := self.monitor.check(now_ns)) is not None:
+            kind = "bus_load" if reason.startswith("bus load") else "babbling"
+            a = self.pc.supervisor.external("BUS", self.bench.bus.channel, reason, kind, now_ns, k, lateness_ns)
+            if a is not None:
+                new.append(a)
         for a in new:
             log.warning("supervision alarm: %s", a.text())
             self.alarms.append(a)
+            if a.node in BCU_NAMES:
+                self.pc.bcu_lost(BCU_NAMES.index(a.node), a.last_valid_t_s, a.t_s)
             if self.bench.bus.safe_state == "emergency":
                 self.pc.enter_safe_state(a.t_s)
 
@@ -291,7 +315,7 @@ class Session:
             self.fault_plan(k, self.emulators)
         if not self.lockstep:
             self._drain(now)
-            self._supervise(k, now)
+            self._supervise(k, now, now - deadline_ns)
         pc.mechanics(now)
         self.samples.add(pc, self.bench.control.demand.emergency_decel_m_s2)
         if self.live is not None and k % self.live.every == 0:
@@ -325,8 +349,15 @@ class Session:
         error: str | None = None
         thread: threading.Thread | None = None
         emu_bus: can.BusABC | None = None
-        # buses first: a channel that cannot be opened fails before anything is written
-        self.bus = open_bus(cfg)
+        # live-bus guard, then the buses: a busy or unopenable channel fails before anything is written
+        ours = {**self.pc.tx_names, **{tx.frame_id: tx.info.name for b in self.emulators.values()
+                                       for tx in b.tx.values()}}
+        listen_before_send(cfg.interface, cfg.channel, ours, window_s=cfg.guard_window_s, force=self.force,
+                           what="this session")
+        # kernel-side filters on the session's IDs (SocketCAN only: python-can's software filter makes
+        # recv(0) return None at the first filtered frame); the babbling rest is counted by BusMonitor
+        self.bus = open_bus(cfg, can_filters=frame_filters(sorted(self._known_ids))
+                            if cfg.interface == "socketcan" else None)
         if self.emulators:
             ids = sorted({fid for b in self.emulators.values() for fid in b.table.by_id})
             # kernel filters on SocketCAN only: python-can's software filtering makes recv(0)
@@ -441,6 +472,8 @@ class Session:
             dbc_file=str(self.bench.dbc.path), dbc_hash=self.bench.dbc.sha256, hilbench_version=__version__,
             verdict=verdict,
             supervision={"alarms": [a.as_dict() for a in self.alarms], "safe_state": self.bench.bus.safe_state,
+                         "pc_overrun_misses": pc.supervisor.overrun_misses,
+                         "safe_state_electric": self.bench.bus.safe_state_electric,
                          "safe_state_applied": pc.safe_state, "safe_state_time_s": pc.safe_state_t_s},
             bus={"interface": self.bench.bus.interface, "channel": self.bench.bus.channel,
                  "bitrate": self.bench.bus.bitrate, "bus_load_worst_case": self.bench.bus_load().load,
@@ -453,7 +486,12 @@ class Session:
             wall_time_s=self.wall_s, simulated_time_s=sim_s,
             real_time_factor=sim_s / self.wall_s if self.wall_s > 0 else math.nan,
             pc_cpu_per_cycle_us=percentiles_us(self.pc_cpu.cpu_ns[: self.pc_cpu.n]),
-            realtime_setup=self.rt_notes, message_cycle_times=self.cycle_times.summary())
+            realtime_setup=self.rt_notes, message_cycle_times=self.cycle_times.summary(),
+            bus_monitor={"peak_load": self.monitor.peak_load,
+                         "peak_unknown_frames_per_s": self.monitor.peak_unknown_per_s},
+            supervision={"freshness_limits_s": pc.supervisor.limits(),
+                         "pc_overrun_misses": pc.supervisor.overrun_misses,
+                         "events": [a.as_dict() for a in self.alarms] + pc.supervisor.overrun_events})
         if self.signals is None:  # failed before the folder was begun: nothing streamed
             write_text_atomic(self.out / RESOLVED_CONFIG, self.bench.resolved.text)
             from hilbench.sim.outputs import write_signals_csv
