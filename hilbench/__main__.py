@@ -1,5 +1,3 @@
-import sys
+from hilbench.cli.main import entry
 
-from hilbench.cli.main import main
-
-sys.exit(main())
+entry()

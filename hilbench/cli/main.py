@@ -58,12 +58,40 @@ def main(argv: Sequence[str] | None = None) -> int:
             signum = getattr(e, "signum", signal.SIGINT)
             print(f"hilbench: interrupted by {signal.Signals(signum).name}", file=sys.stderr)
             rc = 128 + signum
+        except Exception:
+            # a signal that landed inside a library (numba's compiler catches and wraps what its
+            # callbacks raise) surfaces as that library's error: it is still the interrupt
+            if interrupt.exit_code() is None or "--debug" in (sys.argv[1:] if argv is None else argv):
+                raise
+            rc = 1
         sig = interrupt.exit_code()
     if sig is not None and rc != sig:
         if rc < 128:
             print(f"hilbench: interrupted by {signal.Signals(sig - 128).name}", file=sys.stderr)
         return sig
     return rc
+
+
+def entry() -> None:
+    """Process entry point (``hilbench`` console script, ``python -m hilbench``).
+
+    Outside :func:`main`'s own handling (before it installs it, and after it has returned with
+    every file written and closed), a SIGINT/SIGTERM ends the process at once with 128 + signal,
+    never by the signal's default action, which reports no exit code.
+    """
+    import os
+
+    def _exit_now(signum: int, _frame: object) -> None:
+        for stream in (sys.stdout, sys.stderr):
+            try:
+                stream.flush()
+            except (OSError, ValueError):
+                pass
+        os._exit(128 + signum)
+
+    for s in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(s, _exit_now)  # main's handler replaces it and puts it back when it returns
+    sys.exit(main())
 
 
 def _main(argv: Sequence[str] | None) -> int:
