@@ -20,10 +20,24 @@ from __future__ import annotations
 
 import hashlib
 import os
+from collections.abc import Callable
 from pathlib import Path
+from typing import TYPE_CHECKING, Any, TypeVar, overload
 
 import numba
-from numba import njit
+
+if TYPE_CHECKING:
+    _F = TypeVar("_F", bound=Callable[..., Any])
+
+    # numba ships no type information: to mypy a kernel keeps the signature it is written with
+    @overload
+    def njit(func: _F, /) -> _F: ...
+    @overload
+    def njit(*, cache: bool = ..., inline: str = ..., fastmath: bool = ...,
+             boundscheck: bool = ..., error_model: str = ...) -> Callable[[_F], _F]: ...
+    def njit(*args: Any, **kwargs: Any) -> Any: ...
+else:
+    from numba import njit
 
 __all__ = ["njit", "cache_dir"]
 
@@ -42,4 +56,4 @@ def cache_dir(base: str | None = None) -> str:
     return os.path.join(base, f"src-{h.hexdigest()[:16]}")
 
 
-numba.config.CACHE_DIR = cache_dir()
+numba.config.CACHE_DIR = cache_dir()  # type: ignore[attr-defined]  # numba.config is untyped (set from the environment)

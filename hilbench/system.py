@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import numpy.typing as npt
@@ -51,7 +52,7 @@ def load_system(path: str | Path) -> SystemParams:
     :raises ConfigError: one line naming the file and key path.
     """
     data, origins = load_yaml(path)
-    sections = {}
+    sections: dict[str, Any] = {}
     for key, cls in (("train", TrainParams), ("ep_brake", EpBrakeParams), ("control", ControlParams)):
         if key not in data:
             raise origins.error(key, f"missing section (expected a mapping for {cls.__name__})")

@@ -15,6 +15,7 @@ import json
 import tempfile
 import time
 from pathlib import Path
+from typing import Any
 
 from hilbench.benchmarks import BenchResult, Figure
 from hilbench.paths import DEFAULT_CONFIG, SCENARIO_DIR
@@ -25,7 +26,7 @@ from hilbench.runtime.session import TIMING_JSON, RunSpec, Session
 __all__ = ["bench_pc_cycle", "bench_lockstep"]
 
 
-def _session(spec: RunSpec, config: Path) -> tuple[dict, float, float]:
+def _session(spec: RunSpec, config: Path) -> tuple[dict[str, Any], float, float]:
     bench = load_bench(config)
     with tempfile.TemporaryDirectory() as d:
         c0 = time.process_time()

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import time
+from typing import TYPE_CHECKING
 
 import numpy as np
 from hilbench.jit import njit
@@ -84,7 +85,11 @@ def bench_control(params: ControlParams, chain: BrakeChain, n_cycles: int = 50_0
             "real_time_factor": params.cycle_s / (elapsed / n_cycles)}
 
 
-def bench_control_cycle(sim_seconds: float) -> "BenchResult":
+if TYPE_CHECKING:
+    from hilbench.benchmarks import BenchResult
+
+
+def bench_control_cycle(sim_seconds: float) -> BenchResult:
     """Registered as ``control.cycle``: six BCUs + blending, one 10 ms cycle each call."""
     from hilbench.benchmarks import BenchResult, Figure
     from hilbench.paths import DEFAULT_CONFIG

@@ -42,7 +42,7 @@ def _loop(x: np.ndarray, p: np.ndarray, n_steps: int, dt_s: float, pwm: bool) ->
                 ic[i] = 1.0 if phase < 0.4 else 0.0
                 ec[i] = 1.0 if 1.2 < phase < 1.3 else 0.0
         pn.ep_step(x, p, N_UNITS, ic, ec, dt_s)
-    return x[pn.X_UNIT0 + pn.U_P2]
+    return float(x[pn.X_UNIT0 + pn.U_P2])
 
 
 def bench_ep_brakes(sim_seconds: float, params: EpBrakeParams | None = None) -> BenchResult:

@@ -18,6 +18,7 @@ import subprocess
 import sys
 import tempfile
 import time
+from typing import TYPE_CHECKING
 from pathlib import Path
 
 from hilbench.benchmarks import BenchResult, Figure
@@ -27,6 +28,10 @@ from hilbench.replay.dbcfile import default_dbc
 from hilbench.replay.frames import FLAG_FD, FLAG_RX
 
 N_FRAMES = 1_000_000
+FRAMES_PER_S = N_FRAMES / 60.0  # --sim-seconds 60 (the default): all of them
+
+if TYPE_CHECKING:
+    from cantools.database.can import Message
 
 
 def write_bench_trace(dbc_path: Path, path: Path, n_frames: int, seed: int = 1) -> None:
@@ -34,7 +39,7 @@ def write_bench_trace(dbc_path: Path, path: Path, n_frames: int, seed: int = 1) 
     db = load_trace_dbc(dbc_path)
     rng = random.Random(seed)
     cyclic = [m for m in db.messages if m.cycle_time] or list(db.messages)
-    pools: list[tuple[int, object, list[bytes]]] = []
+    pools: list[tuple[int, Message, list[bytes]]] = []
     for m in cyclic:
         payloads = []
         for _ in range(2000):
@@ -55,8 +60,8 @@ def write_bench_trace(dbc_path: Path, path: Path, n_frames: int, seed: int = 1) 
             for cycle_ms, m, payloads in pools:
                 if t_ms % cycle_ms == 0 and n < n_frames:
                     data = payloads[n % len(payloads)]
-                    flags = FLAG_RX | (FLAG_FD if m.is_fd else 0)  # type: ignore[attr-defined]
-                    frame = (1.7e9 + t_ms / 1000, m.frame_id, m.is_extended_frame, flags,  # type: ignore[attr-defined]
+                    flags = FLAG_RX | (FLAG_FD if m.is_fd else 0)
+                    frame = (1.7e9 + t_ms / 1000, m.frame_id, m.is_extended_frame, flags,
                              data, len(data), "can0", 0)
                     lines.append(format_frame(frame, "can0"))
                     n += 1

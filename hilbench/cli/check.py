@@ -12,7 +12,7 @@ from hilbench.runtime.bench import load_bench
 from hilbench.transport.config import BCU_NAMES
 
 
-def add_parser(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
+def add_parser(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     p = subparsers.add_parser(
         "check",
         help="validate the bench DBC against the config and print the bus load",

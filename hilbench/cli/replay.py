@@ -60,7 +60,7 @@ that does not fit the frames) stops with one line naming the file and line
 """
 
 
-def add_parser(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
+def add_parser(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     p = subparsers.add_parser(
         "replay",
         help="play a CAN trace onto a bus, or decode it into a signal CSV",
@@ -154,7 +154,8 @@ def _handle(args: argparse.Namespace) -> int:
     if args.decode:
         if args.out is None:
             raise ConfigError("--decode needs --out FILE (the signal CSV to write)")
-        assert db is not None and dbc_path is not None
+        if db is None or dbc_path is None:  # loaded above whenever --decode is given
+            raise DbcError("--decode needs a DBC: pass --dbc FILE")
         stats = DecodeStats()
         bar = decode_progress(trace, sys.stderr)
         try:

@@ -87,7 +87,7 @@ def _run(args: argparse.Namespace) -> int:
 
     r = write_report(args.out, args.requirements)
     print(r.line())
-    return r.exit_code
+    return int(r.exit_code)
 
 
 def _run_many(args: argparse.Namespace) -> int:

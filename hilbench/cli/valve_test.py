@@ -11,7 +11,7 @@ from hilbench.sim.valve_test import load_valve_test_scenario, run_valve_test, wr
 logger = logging.getLogger(__name__)
 
 
-def add_parser(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
+def add_parser(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     p = subparsers.add_parser(
         "valve-test",
         help="PWM valve test of one EP brake unit (bench mode, no train motion)",

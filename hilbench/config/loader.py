@@ -242,7 +242,7 @@ def _convert(tp: Any, value: Any, path: str, origins: Origins, meta: typing.Mapp
         kt, vt = get_args(tp) or (str, Any)
         return {_convert(kt, k, path, origins, {}): _convert(vt, v, f"{path}.{k}", origins, meta)
                 for k, v in value.items()}
-    if dataclasses.is_dataclass(tp):
+    if isinstance(tp, type) and dataclasses.is_dataclass(tp):
         return build(tp, value, path, origins)
     raise TypeError(f"unsupported field type {tp!r} at {path}")
 
@@ -253,7 +253,7 @@ def build(cls: type[T], data: Any, path: str = "", origins: Origins | None = Non
     if not isinstance(data, dict):
         raise origins.error(path, f"expected a mapping, got {data!r}")
     hints = get_type_hints(cls)
-    fields = {f.name: f for f in dataclasses.fields(cls) if f.init}  # type: ignore[arg-type]
+    fields = {f.name: f for f in dataclasses.fields(cls) if f.init}  # type: ignore[arg-type]  # T is any dataclass; no bound in typing
     unknown = [k for k in data if k not in fields]
     if unknown:
         k = unknown[0]
@@ -294,7 +294,7 @@ def field_docs(cls: type) -> list[tuple[str, str, str, str]]:
     for f in dataclasses.fields(cls):
         tp = hints[f.name]
         if dataclasses.is_dataclass(tp):
-            out.extend((f"{f.name}.{p}", u, s, d) for p, u, s, d in field_docs(tp))  # type: ignore[arg-type]
+            out.extend((f"{f.name}.{p}", u, s, d) for p, u, s, d in field_docs(tp))  # type: ignore[arg-type]  # is_dataclass narrows to instance-or-class
         else:
             out.append((f.name, f.metadata.get("unit", ""), f.metadata.get("source", ""), f.metadata.get("doc", "")))
     return out

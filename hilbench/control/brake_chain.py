@@ -18,7 +18,7 @@ __all__ = ["BogieRigging", "CarLoad", "BrakeChain"]
 
 def _check_fields(obj: object) -> None:
     """Apply the ``param`` bounds of ``obj`` at construction (not only at config load)."""
-    for f in dataclasses.fields(obj):  # type: ignore[arg-type]
+    for f in dataclasses.fields(obj):  # type: ignore[arg-type]  # called from dataclasses' __post_init__ only
         value = getattr(obj, f.name)
         if isinstance(value, bool) or not isinstance(value, (int, float)):
             continue

@@ -67,6 +67,7 @@ from hilbench.protocol import layout as lay
 from hilbench.protocol.codec import RxFrame, RxTable, TxFrame
 from hilbench.protocol.dbc import BenchDbc
 from hilbench.units import P_ATM_PA
+from hilbench.errors import ConfigError
 
 __all__ = ["EmulatedBcu", "ep_cycle", "status_faults"]
 
@@ -179,7 +180,8 @@ class EmulatedBcu:
     def disturb(self, message: str, mode: str, count: int = -1) -> None:
         """E2E disturbance on outgoing ``message``: freeze, skip or corrupt_crc."""
         tx = self.tx[message]
-        assert tx.e2e is not None
+        if tx.e2e is None:
+            raise ConfigError(f"{self.name}: {message} is not E2E-protected: no {mode} disturbance possible")
         tx.e2e.inject(mode, count)
 
     def warm_up(self) -> None:
@@ -237,10 +239,11 @@ class EmulatedBcu:
         out: list[tuple[int, bytes]] = []
         if self.n % self._every_demand == 0:
             out.append(self._encode(self.tx_demand, (y[Y_FORCE_DEMAND_N], y[Y_ADHESION_CAP_N], y[Y_ELECTRIC_OK])))
+        air: float | None
         if self.master:
             air = self._blend(now, y, out)
         else:
-            air = float(self.rx_air.values[self._air_index]) if self.rx_air.fresh(now) else None  # type: ignore[union-attr]
+            air = float(self.rx_air.values[self._air_index]) if self.rx_air.fresh(now) else None  # type: ignore[union-attr]  # set for non-masters
         c.control(air)
         if not self.controller_only:
             self._inlet[0] = y[Y_INLET]

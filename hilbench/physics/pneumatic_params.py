@@ -15,6 +15,7 @@ from typing import Literal
 
 from hilbench.config.loader import param
 from hilbench.units import P_ATM_PA
+from hilbench.errors import ConfigError
 
 __all__ = [
     "R_AIR_J_KG_K",
@@ -71,7 +72,8 @@ class OrificeParams:
         """ISO 6358 sonic conductance C [m³/(s·Pa)] of the fully open restriction."""
         if self.sonic_conductance_m3_s_pa is not None:
             return self.sonic_conductance_m3_s_pa
-        assert self.diameter_m is not None and self.discharge_coefficient is not None
+        if self.diameter_m is None or self.discharge_coefficient is None:  # __post_init__ rules this out
+            raise ConfigError("orifice: needs sonic_conductance_m3_s_pa or diameter_m + discharge_coefficient")
         area_m2 = math.pi * self.diameter_m**2 / 4.0
         return self.discharge_coefficient * area_m2 * _st_venant_choked_constant() / (
             ISO_RHO0_KG_M3 * math.sqrt(ISO_T0_K))

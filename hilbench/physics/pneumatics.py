@@ -30,12 +30,13 @@ from hilbench.physics.pneumatic_params import EpBrakeParams, OrificeParams
 from hilbench.physics.pneumatics_layout import *  # noqa: F403  (index constants are part of this API)
 from hilbench.physics.pneumatics_substep import ramp_alpha, reservoir_substep, unit_substep, valve_update
 from hilbench.units import P_ATM_PA
+from hilbench.errors import ConfigError
 
 logger = logging.getLogger(__name__)
 
 _BIG_PA = 1.0e30  # piston thresholds of a rigid (bench) cylinder: never reached
 
-__all__ = [
+__all__ = [  # noqa: PLE0604  (_layout.__all__ is a list of str, which ruff cannot see through)
     "pack_ep", "ep_initial_state", "ep_step",
     "ep_v1_pressure_pa", "ep_bc_pressure_pa", "ep_bc_pressures_pa", "ep_v1_pressures_pa", "ep_pressures_kpa_g",
     "ep_reservoir_pressure_pa", "ep_mass_inventory_kg", "ep_energy_inventory_j",
@@ -76,7 +77,8 @@ def pack_ep(params: EpBrakeParams, n_units: int, units_per_reservoir: int) -> np
     p[P_HA_1] = oc.heat_transfer_w_m2k * oc.wall_area_m2
     p[P_HA_2] = bc.heat_transfer_w_m2k * bc.wall_area_m2 * bc.count
     if bc.mode == "vehicle":
-        assert bc.piston is not None
+        if bc.piston is None:
+            raise ConfigError("ep_brake.brake_cylinder.piston: missing (needed with mode: vehicle)")
         pi = bc.piston
         p[P_VEHICLE] = 1.0
         p[P_V2_DEAD] = pi.dead_volume_m3 * bc.count

@@ -302,8 +302,8 @@ def train_step(x: Arr, p: Arr, bc_pressure_pa: Arr, ebrake_cmd_n: Arr, dt_s: flo
 
 
 from hilbench.physics.train_pack import (  # noqa: E402  (re-export)
-    car_mass_kg,
-    pack_train,
-    static_air_spring_pressure_pa,
-    train_initial_state,
+    car_mass_kg as car_mass_kg,
+    pack_train as pack_train,
+    static_air_spring_pressure_pa as static_air_spring_pressure_pa,
+    train_initial_state as train_initial_state,
 )

@@ -23,8 +23,8 @@ from __future__ import annotations
 import logging
 import math
 from collections import Counter
-from collections.abc import Callable, Iterable, Sequence
-from typing import Any
+from collections.abc import Callable, Iterable, Mapping, Sequence
+from typing import Any, cast
 
 import numpy as np
 
@@ -193,7 +193,7 @@ class RxFrame:
             self._layout.unpack(data, stage)
         else:
             try:
-                d = self._decode(data, decode_choices=False, scaling=True)
+                d = cast("Mapping[str, float]", self._decode(bytes(data), decode_choices=False, scaling=True))
             except Exception:  # cantools DecodeError and friends: count, never raise in the loop
                 self.decode_errors += 1
                 self.last_fault = "undecodable"

@@ -17,13 +17,14 @@ import hashlib
 import logging
 from dataclasses import dataclass
 from pathlib import Path
+from typing import cast
 
 import cantools
 from cantools.database.can import Database, Message
 
 from hilbench.errors import DbcError
 
-__all__ = ["MessageInfo", "BenchDbc", "load_bench_dbc", "load_trace_dbc", "CRC_SIGNAL", "COUNTER_SIGNAL", "PROFILES", "REQUIRED_NODES"]
+__all__ = ["MessageInfo", "BenchDbc", "load_bench_dbc", "load_trace_dbc", "decode_numbers", "CRC_SIGNAL", "COUNTER_SIGNAL", "PROFILES", "REQUIRED_NODES"]
 
 CRC_SIGNAL = "CRC8"
 COUNTER_SIGNAL = "AliveCounter"
@@ -81,7 +82,8 @@ class BenchDbc:
         return self.db.get_message_by_name(name)
 
 
-def _attr(msg: Message, name: str, default: object) -> object:
+def _attr(msg: Message, name: str, default: int) -> int | float | str:
+    """A message attribute's value (cantools: int, float or str as the DBC declares)."""
     attrs = msg.dbc.attributes if msg.dbc is not None else {}
     return attrs[name].value if name in attrs else default
 
@@ -99,7 +101,7 @@ def _check_e2e_signal(path: Path, msg: Message, name: str, start: int, length: i
 
 
 def _info(path: Path, msg: Message) -> MessageInfo:
-    data_id = int(_attr(msg, DATA_ID_ATTR, 0))  # type: ignore[call-overload]
+    data_id = int(_attr(msg, DATA_ID_ATTR, 0))
     profile_raw = _attr(msg, PROFILE_ATTR, 0)
     profile = PROFILES[profile_raw] if isinstance(profile_raw, int) and 0 <= profile_raw < len(PROFILES) else str(profile_raw)
     if profile not in PROFILES:
@@ -112,9 +114,11 @@ def _info(path: Path, msg: Message) -> MessageInfo:
     if msg.is_multiplexed():
         raise DbcError(f"{path}: message {msg.name}: multiplexed messages are not used on the bench bus")
     data = [s for s in msg.signals if s.name not in (CRC_SIGNAL, COUNTER_SIGNAL)]
+    ranges: list[tuple[float, float]] = []
     for s in data:
         if s.minimum is None or s.maximum is None:
             raise DbcError(f"{path}: message {msg.name}: signal {s.name} has no [min|max] range")
+        ranges.append((float(s.minimum), float(s.maximum)))
     receivers = frozenset(r for s in msg.signals for r in s.receivers)
     return MessageInfo(
         name=msg.name,
@@ -127,8 +131,8 @@ def _info(path: Path, msg: Message) -> MessageInfo:
         data_id=data_id,
         signals=tuple(s.name for s in data),
         units=tuple(s.unit or "" for s in data),
-        minimum=tuple(float(s.minimum) for s in data),  # type: ignore[arg-type]
-        maximum=tuple(float(s.maximum) for s in data),  # type: ignore[arg-type]
+        minimum=tuple(lo for lo, _ in ranges),
+        maximum=tuple(hi for _, hi in ranges),
         resolution=tuple(float(s.scale) for s in data),
     )
 
@@ -148,6 +152,8 @@ def load_bench_dbc(path: str | Path) -> BenchDbc:
     except Exception as e:  # cantools raises ParseError, Error, ValueError...
         first = str(e).strip().splitlines()[0] if str(e).strip() else type(e).__name__
         raise DbcError(f"{path}: invalid DBC: {first}") from None
+    if not isinstance(db, Database):  # load_string(database_format="dbc") returns a CAN database
+        raise DbcError(f"{path}: not a CAN database")
     nodes = tuple(n.name for n in db.nodes)
     missing = [n for n in REQUIRED_NODES if n not in nodes]
     if missing:
@@ -198,3 +204,9 @@ def load_trace_dbc(path: Path | str) -> Database:
 
 def _one_line(error: Exception) -> str:
     return " ".join(str(error).split()) or type(error).__name__
+
+
+def decode_numbers(msg: Message, data: bytes) -> dict[str, float]:
+    """``msg``'s signals in ``data`` as scaled numbers (no choice names): what cantools
+    returns with ``decode_choices=False``, typed as such."""
+    return cast("dict[str, float]", msg.decode(data, decode_choices=False))

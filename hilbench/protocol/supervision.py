@@ -70,7 +70,7 @@ class Supervisor:
                 continue
             for rx in frames:
                 ref = max(rx.last_valid_ns, self.armed_ns)
-                if now_ns - ref >= rx.freshness.limit_ns:  # type: ignore[union-attr]
+                if now_ns - ref >= rx.freshness.limit_ns:  # type: ignore[union-attr]  # frames here are the supervised ones: freshness set
                     last = None if rx.last_valid_ns < 0 else (rx.last_valid_ns - self.t0_ns) / 1e9
                     alarm = Alarm(node=node, message=rx.info.name, reason=rx.last_fault or "timeout",
                                   t_s=(now_ns - self.t0_ns) / 1e9, cycle=cycle, last_valid_t_s=last)

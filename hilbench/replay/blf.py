@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import struct
 import zlib
-from collections.abc import Iterator
+from collections.abc import Generator
 from pathlib import Path
 from typing import Any, BinaryIO
 
@@ -53,7 +53,7 @@ class CheckedBLFReader(can.BLFReader):
     def _report(self, offset: int, kind: str, detail: str) -> None:
         self._bad.bad(self._path, f"byte offset {offset}", kind, detail)
 
-    def __iter__(self) -> Iterator[can.Message]:
+    def __iter__(self) -> Generator[can.Message, None, None]:
         read = self.file.read
         while True:
             offset = self._offset
@@ -88,7 +88,7 @@ class CheckedBLFReader(can.BLFReader):
                 yield from self._parse_container(data)
             except BLFParseError as e:
                 self._tail = b""
-                self._report(offset, "corrupt", f"bad object in log container ({e or 'no LOBJ'})")
+                self._report(offset, "corrupt", f"bad object in log container ({str(e) or 'no LOBJ'})")
         if b"LOBJ" in self._tail:
             self._report(self.container_offset, "truncated", "last object in the file is incomplete")
         self.stop()

@@ -92,7 +92,7 @@ def iter_candump(lines: Iterable[str], path: Path | str, bad: BadInput) -> Itera
     fromhex = bytes.fromhex
     prev_t = float("-inf")
     lineno = 0
-    for lineno, line in enumerate(lines, 1):  # noqa: B007 (lineno used after loop)
+    for lineno, line in enumerate(lines, 1):
         try:
             if line[-1] != "\n":
                 bad.bad(path, f"line {lineno}", "truncated", "last line has no end of line")

@@ -174,7 +174,7 @@ def decode_trace(
             # progress counts the frames read: before a selection (one more generator layer,
             # small beside the selection's own), else in the decode loop (no extra cost)
             upstream = ticker is not None and selection is not None and not selection.trivial
-            if upstream:
+            if upstream and ticker is not None:
                 raw_frames = ticker.counted(raw_frames)
             stats.t_first_s, frames = select(raw_frames, selection, stats.selection)
             rows = _Rows(out)
@@ -235,7 +235,7 @@ class _Ticker:
         every = PROGRESS_EVERY_FRAMES
         n = 0
         try:
-            for n, frame in enumerate(frames, 1):  # noqa: B007  (n is read in finally)
+            for n, frame in enumerate(frames, 1):
                 if n % every == 0:
                     self(n)
                 yield frame
@@ -312,6 +312,7 @@ class _Run:
                         if found is None:
                             continue
                         entry, data = found
+                    cells: str | None
                     try:
                         cells = entry.cells(data)
                     except DecodeError:

@@ -18,18 +18,18 @@ decode path handles ~10^5 of them per second):
 
 from __future__ import annotations
 
-from typing import TypeAlias
+from typing import Final, TypeAlias
 
 import can
 
-T_S = 0
-ARB_ID = 1
-IS_EXT = 2
-FLAGS = 3
-DATA = 4
-DLC = 5
-CHANNEL = 6
-POS = 7
+T_S: Final = 0
+ARB_ID: Final = 1
+IS_EXT: Final = 2
+FLAGS: Final = 3
+DATA: Final = 4
+DLC: Final = 5
+CHANNEL: Final = 6
+POS: Final = 7
 
 FLAG_FD = 0x01
 FLAG_BRS = 0x02
@@ -63,7 +63,7 @@ def from_message(msg: can.Message, pos: int) -> Frame:
         flags,
         data,
         dlc,
-        msg.channel,
+        msg.channel,  # type: ignore[return-value]  # python-can allows a sequence; no reader here yields one
         pos,
     )
 

@@ -21,7 +21,7 @@ from __future__ import annotations
 
 import fnmatch
 import math
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -32,6 +32,7 @@ from hilbench import __version__
 from hilbench.errors import ReplayError
 from hilbench.physics.train_params import LOAD_CASES
 from hilbench.protocol import layout as lay
+from hilbench.protocol.dbc import decode_numbers
 from hilbench.replay.badinput import BadInput
 from hilbench.replay.frames import FLAG_ERROR, FLAG_REMOTE, Frame
 from hilbench.replay.traces import Trace
@@ -130,11 +131,16 @@ class _Compared:
 
     def compare(self, frame_id: int, resim: bytes, recorded: bytes, t_s: float) -> None:
         msg, signals = self.by_id[frame_id]
-        a = msg.decode(resim, decode_choices=False)
-        b = msg.decode(recorded, decode_choices=False)
+        a = decode_numbers(msg, resim)
+        b = decode_numbers(msg, recorded)
         name = msg.name
         for s in signals:
             self.diffs[f"{name}.{s}"].add(float(a[s]) - float(b[s]), t_s)
+
+
+def _constant(command: tuple[float, float, float]) -> Callable[[float], tuple[float, float, float]]:
+    """The PC's command source for one re-simulated cycle: the recorded command."""
+    return lambda _t: command
 
 
 def _cycles(frames: Iterator[Frame], cmd_id: int, pc_ids: set[int]) -> Iterator[tuple[list[Frame], dict[int, bytes], Frame]]:
@@ -180,7 +186,7 @@ def resimulate(trace: Trace, bench: Bench, spec: RunSpec, out_dir: Path, *,
         for f in inbound:
             pc.on_frame(f[1], f[4], round((f[0] - t_first) * 1e6) * 1000, extended=f[2],
                         remote=bool(f[3] & FLAG_REMOTE), error=bool(f[3] & FLAG_ERROR))
-        cmd = cmd_msg.decode(cmd_frame[4], decode_choices=False)
+        cmd = decode_numbers(cmd_msg, cmd_frame[4])
         if int(cmd["Cycle"]) != k % 256:
             raise ReplayError(f"{trace.path}: {trace.where(cmd_frame[7])}: {lay.TRAIN_CMD} of cycle "
                               f"{int(cmd['Cycle'])} where cycle {k % 256} was expected (re-simulation needs the "
@@ -192,7 +198,7 @@ def resimulate(trace: Trace, bench: Bench, spec: RunSpec, out_dir: Path, *,
         samples.add(pc, emergency_decel)
         command = (float(cmd["Mode"]), float(cmd["BrakeDemand"]), float(cmd["Blended"]))
         t_s = pc.time_s
-        for fid, data in pc.frames(k, lambda _t: command):
+        for fid, data in pc.frames(k, _constant(command)):
             if fid == cmd_info.frame_id:
                 continue
             recorded = sent.get(fid)

@@ -10,7 +10,7 @@ from :class:`CountingLines`, the file object the readers iterate.
 from __future__ import annotations
 
 from base64 import b64decode
-from collections.abc import Iterator
+from collections.abc import Generator
 from pathlib import Path
 from typing import Any, TextIO
 
@@ -63,9 +63,9 @@ class _LineErrors:
         )
 
 
-class CheckedASCReader(_LineErrors, can.ASCReader):
+class CheckedASCReader(_LineErrors, can.ASCReader):  # type: ignore[misc]  # file: our CountingLines, a TextIO
     def __init__(self, file: CountingLines, *, path: Path, bad: BadInput, **kwargs: Any) -> None:
-        super().__init__(file, **kwargs)  # type: ignore[arg-type]
+        super().__init__(file, **kwargs)  # type: ignore[arg-type]  # CountingLines is a line iterator, not a TextIO
         self._path, self._bad = path, bad
 
     def _process_classic_can_frame(self, line: str, msg_kwargs: dict[str, Any]) -> can.Message:
@@ -80,12 +80,12 @@ class CheckedASCReader(_LineErrors, can.ASCReader):
             return super()._process_fd_can_frame(line, msg_kwargs)
         except (ValueError, IndexError) as e:
             self._line_failed(line, e)
-            return None  # type: ignore[return-value]
+            return None  # type: ignore[return-value]  # the reader skips None
 
 
-class CheckedTRCReader(_LineErrors, can.TRCReader):
+class CheckedTRCReader(_LineErrors, can.TRCReader):  # type: ignore[misc]  # file: our CountingLines, a TextIO
     def __init__(self, file: CountingLines, *, path: Path, bad: BadInput, **kwargs: Any) -> None:
-        super().__init__(file, **kwargs)  # type: ignore[arg-type]
+        super().__init__(file, **kwargs)  # type: ignore[arg-type]  # CountingLines is a line iterator, not a TextIO
         self._path, self._bad = path, bad
 
     def _parse_line(self, line: str) -> can.Message | None:
@@ -97,17 +97,17 @@ class CheckedTRCReader(_LineErrors, can.TRCReader):
             return None
 
 
-class CheckedCSVReader(_LineErrors, can.CSVReader):
+class CheckedCSVReader(_LineErrors, can.CSVReader):  # type: ignore[misc]  # file: our CountingLines, a TextIO
     """python-can's CSV format (header + ``timestamp,arbitration_id,extended,remote,error,dlc,data``).
 
     The format has no CAN FD flag: frames with more than 8 data bytes are marked FD.
     """
 
     def __init__(self, file: CountingLines, *, path: Path, bad: BadInput, **kwargs: Any) -> None:
-        super().__init__(file, **kwargs)  # type: ignore[arg-type]
+        super().__init__(file, **kwargs)  # type: ignore[arg-type]  # CountingLines is a line iterator, not a TextIO
         self._path, self._bad = path, bad
 
-    def __iter__(self) -> Iterator[can.Message]:
+    def __iter__(self) -> Generator[can.Message, None, None]:
         header = next(self.file, None)
         if header is None:
             return

@@ -47,7 +47,8 @@ FORMATS: dict[str, str] = {
     ".db": "sqlite",
     ".mf4": "mf4",
 }
-_TEXT_READERS = {"asc": CheckedASCReader, "trc": CheckedTRCReader, "csv": CheckedCSVReader}
+_TEXT_READERS: dict[str, Callable[..., can.io.generic.MessageReader]] = {
+    "asc": CheckedASCReader, "trc": CheckedTRCReader, "csv": CheckedCSVReader}
 _BUFFER_BYTES = 1 << 20
 
 
@@ -82,7 +83,7 @@ class Trace:
                 on_open(raw)
             stream: BinaryIO = raw
             if self.compressed:
-                stream = stack.enter_context(gzip.GzipFile(fileobj=raw, mode="rb"))  # type: ignore[assignment]
+                stream = stack.enter_context(gzip.GzipFile(fileobj=raw, mode="rb"))  # type: ignore[assignment]  # GzipFile is a binary stream
             try:
                 if self.fmt == "candump":
                     text = io.TextIOWrapper(stream, encoding="utf-8", errors="surrogateescape")

@@ -136,7 +136,7 @@ def _header(session: SessionFolder, values: list[MetricValue], reqs: Requirement
         ("hilbench version (session)", str(s.get("hilbench_version", "—"))),
         ("hilbench version (report)", __version__),
         ("requirements", reqs.path or "(in memory)"),
-        ("report generated", _dt.datetime.now(_dt.timezone.utc).strftime("%Y-%m-%d %H:%M:%S UTC")),
+        ("report generated", _dt.datetime.now(_dt.UTC).strftime("%Y-%m-%d %H:%M:%S UTC")),
     ]
     known = {"scenario", "mode", "load_case", "adhesion", "config_hash", "dbc_hash", "hilbench_version"}
     for k, v in s.items():
@@ -198,7 +198,7 @@ def write_comparison(session_dirs: Sequence[str | Path], out_path: str | Path,
             try:
                 t0 = rec.t0_s
             except MetricUnavailable:
-                t0 = float(s.signals.get("time_s")[0])  # type: ignore[index]
+                t0 = float(s.signals.col("time_s")[0])
             runs.append((label, s.signals, t0))
     page = ComparisonPage(f"Session comparison ({len(labels)} sessions)", labels, all_values, counts,
                           comparison_plots(runs) if runs else [])

@@ -103,8 +103,8 @@ def _metric_tables(values: list[MetricValue], summary: dict[str, Any], mismatche
             unit = METRICS[name].unit
             cells = []
             for i in range(1, n + 1):
-                mv = d.get(i)
-                cells.append("<td></td>" if mv is None else _cell(mv, summary, mismatches))
+                mvi = d.get(i)
+                cells.append("<td></td>" if mvi is None else _cell(mvi, summary, mismatches))
             out.append(f"<tr><td>{_e(name)}</td><td>{_e(unit)}</td>{''.join(cells)}"
                        f"<td class=muted>{_e(METRICS[name].doc)}</td></tr>")
             srow = [_summary_cell(f"{name}_{i}", summary) for i in range(1, n + 1)]
@@ -159,7 +159,9 @@ def _figures(plots: Sequence[Plot]) -> str:
 def _messages_table(msgs: list[MessageTiming]) -> str:
     rows = ['<table id="cycle-times"><tr><th>message</th><th>count</th><th>mean [ms]</th><th>min [ms]</th>'
             "<th>max [ms]</th><th>DBC cycle [ms]</th><th>deviation [%]</th><th>violations</th></tr>"]
-    ms = lambda x: _fmt(None if x is None else x * 1e3)  # noqa: E731
+    def ms(x: float | None) -> str:
+        return _fmt(None if x is None else x * 1e3)
+
     for m in msgs:
         rows.append(f"<tr><td>{_e(m.name)}</td><td class=num>{_fmt(m.count)}</td><td class=num>{ms(m.mean_s)}</td>"
                     f"<td class=num>{ms(m.min_s)}</td><td class=num>{ms(m.max_s)}</td>"

@@ -28,17 +28,17 @@ def junit_tree(verdicts: Sequence[Verdict], suite: str, properties: Mapping[str,
         props = ET.SubElement(ts, "properties")
         for k, v in properties.items():
             ET.SubElement(props, "property", name=k, value=str(v))
-    for v in verdicts:
-        tc = ET.SubElement(ts, "testcase", classname=f"{suite}.{v.metric}", name=v.criterion, time="0")
-        if v.status == "fail":
-            f = ET.SubElement(tc, "failure", message=v.message, type="LimitViolation" if v.value is not None
+    for vd in verdicts:
+        tc = ET.SubElement(ts, "testcase", classname=f"{suite}.{vd.metric}", name=vd.criterion, time="0")
+        if vd.status == "fail":
+            f = ET.SubElement(tc, "failure", message=vd.message, type="LimitViolation" if vd.value is not None
                               else "NotComputed")
-            f.text = f"{v.message}\nsource: {v.source}"
-        elif v.status == "skipped":
-            ET.SubElement(tc, "skipped", message=v.message)
+            f.text = f"{vd.message}\nsource: {vd.source}"
+        elif vd.status == "skipped":
+            ET.SubElement(tc, "skipped", message=vd.message)
         else:
             out = ET.SubElement(tc, "system-out")
-            out.text = f"{'MARGINAL: ' if v.status == 'marginal' else ''}{v.message}\nsource: {v.source}"
+            out.text = f"{'MARGINAL: ' if vd.status == 'marginal' else ''}{vd.message}\nsource: {vd.source}"
     ET.indent(root)
     return ET.ElementTree(root)
 

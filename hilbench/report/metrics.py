@@ -44,7 +44,7 @@ import numpy as np
 from hilbench.report import target_steps as ts
 from hilbench.report import timing
 from hilbench.report.recording import NA, Metric, MetricResult, MetricUnavailable, Recording
-from hilbench.report.signal_ops import Array, Settled, crossing_time, settled_segment, true_runs, window_slope
+from hilbench.report.signal_ops import Array, Mask, Settled, crossing_time, settled_segment, true_runs, window_slope
 
 __all__ = [
     "Metric", "METRICS", "MetricValue", "evaluate", "ResponseTimes",
@@ -232,7 +232,7 @@ def substitution_time_s(t_s: Array, decel_m_s2: Array, demand_m_s2: Array, t_ste
 
 
 # --------------------------------------------------------------------------- registry adapters
-def _require(value: float, reason: str) -> float:
+def _require(value: float | None, reason: str) -> float:
     if value is None or not np.isfinite(value):
         raise MetricUnavailable(reason)
     return float(value)
@@ -266,7 +266,7 @@ def _effort_response(r: Recording) -> ResponseTimes:
         if rt is None or not np.isfinite(rt.t90_s):
             raise MetricUnavailable("the brake effort never settles (no fully developed braking)")
         return rt
-    return r.cached("effort_rt", f)  # type: ignore[no-any-return]
+    return r.cached("effort_rt", f)
 
 
 def _t_e(r: Recording) -> float:
@@ -291,7 +291,7 @@ def _jerk(r: Recording) -> float:
     return _require(peak_jerk_m_s3(r.t, raw, r.t0_s, _jerk_end(r)), "braking phase shorter than the jerk window")
 
 
-def _wsp_free(r: Recording, b: int) -> Array | None:
+def _wsp_free(r: Recording, b: int) -> Mask | None:
     """Samples where bogie ``b``'s WSP is inactive (None: no wsp_active_b column)."""
     if not r.has(f"wsp_active_{b}"):
         return None
@@ -323,7 +323,7 @@ def _bc_response(r: Recording) -> dict[int, ResponseTimes | NA]:
             else:
                 out[b] = NA(f"bogie {b}: BC pressure never settles ≥ {BC_DEPART_KPA:g} kPa above its initial value")
         return out
-    return r.cached("bc_rt", f)  # type: ignore[no-any-return]
+    return r.cached("bc_rt", f)
 
 
 def _per_bogie(fn: Callable[[Recording, int, ResponseTimes], float]) -> Callable[[Recording], MetricResult]:
@@ -341,7 +341,7 @@ def _per_bogie(fn: Callable[[Recording, int, ResponseTimes], float]) -> Callable
     return wrapped
 
 
-def _per_target(fn: Callable[[Recording, int, Array, Array, Array | None], float | NA]) -> Callable[[Recording], MetricResult]:
+def _per_target(fn: Callable[[Recording, int, Array, Array, Mask | None], float | NA]) -> Callable[[Recording], MetricResult]:
     """Per bogie with a BC pressure: ``fn(r, b, bc, target, wsp_free)``; NA without a target column."""
     def wrapped(r: Recording) -> MetricResult:
         targets = r.indexed("bc_target_kpa")
@@ -355,7 +355,7 @@ def _per_target(fn: Callable[[Recording, int, Array, Array, Array | None], float
     return wrapped
 
 
-def _setpoint_error(r: Recording, b: int, p: Array, target: Array, free: Array | None) -> float | NA:
+def _setpoint_error(r: Recording, b: int, p: Array, target: Array, free: Mask | None) -> float | NA:
     sp = ts.setpoint_error(r.t, p, target, valid=free)
     if sp is None:
         wsp = "" if free is None or np.all(free) else ", WSP inactive"
@@ -368,7 +368,7 @@ def _setpoint_error(r: Recording, b: int, p: Array, target: Array, free: Array |
     return sp.error_kpa
 
 
-def _overshoot(r: Recording, b: int, p: Array, target: Array, free: Array | None) -> float | NA:
+def _overshoot(r: Recording, b: int, p: Array, target: Array, free: Mask | None) -> float | NA:
     steps, rejected = ts.target_steps(r.t, target, valid=free)
     pcts = [v for v in (ts.step_overshoot_pct(p, st) for st in steps) if v is not None]
     if pcts:
@@ -509,7 +509,7 @@ METRICS: dict[str, Metric] = {
 class MetricValue(NamedTuple):
     name: str            # full name, e.g. "bc_delay_time_s_3"
     metric: str          # registry name, e.g. "bc_delay_time_s"
-    index: int | None
+    index: int | None  # type: ignore[assignment]  # NamedTuple field shadows tuple.index (fine at runtime)
     value: float | None  # None when unavailable
     unit: str
     reason: str = ""

@@ -70,12 +70,12 @@ def plot_motion(sig: Signals | None, _t: Any = None) -> Plot:
     s = _need(sig, "time_s", "speed_m_s", "distance_m")
     t = s.get("time_s")
     fig, (a1, a2, a3) = _fig(3)
-    a1.plot(t, s.get("speed_m_s") * 3.6, color="C0")  # type: ignore[operator]
+    a1.plot(t, s.col("speed_m_s") * 3.6, color="C0")
     a1.set_ylabel("speed [km/h]")
     a2.plot(t, s.get("distance_m"), color="C1")
     a2.set_ylabel("distance [m]")
     if "accel_m_s2" in s:
-        a3.plot(t, -s.get("accel_m_s2"), color="C2", label="deceleration")  # type: ignore[operator]
+        a3.plot(t, -s.col("accel_m_s2"), color="C2", label="deceleration")
     if "brake_demand_m_s2" in s:
         a3.plot(t, s.get("brake_demand_m_s2"), color="k", ls="--", lw=1, label="commanded")
     a3.set_ylabel("deceleration [m/s²]")
@@ -210,13 +210,13 @@ def comparison_plots(runs: Sequence[tuple[str, Signals, float]]) -> list[Plot]:
             ("distance_m", 1.0, "distance since t0 [m]")]
     fig, axes = _fig(len(rows))
     for label, sig, t0 in runs:
-        t = sig.get("time_s") - t0  # type: ignore[operator]
+        t = sig.col("time_s") - t0
         for ax, (col, k, _) in zip(axes, rows):
             y = sig.get(col)
             if y is None:
                 continue
             if col == "distance_m":
-                y = y - float(np.interp(t0, sig.get("time_s"), y))  # type: ignore[arg-type]
+                y = y - float(np.interp(t0, sig.col("time_s"), y))
             ax.plot(t, y * k, lw=1.2, label=label)
     for ax, (_, _, yl) in zip(axes, rows):
         ax.set_ylabel(yl)
@@ -225,7 +225,7 @@ def comparison_plots(runs: Sequence[tuple[str, Signals, float]]) -> list[Plot]:
     out = [Plot("Speed, deceleration, distance (overlay)", png_bytes(fig))]
     fig, axes = _fig(2, 3.2)
     for label, sig, t0 in runs:
-        t = sig.get("time_s") - t0  # type: ignore[operator]
+        t = sig.col("time_s") - t0
         bc = sig.indexed("bc_pressure_kpa")
         if bc:
             axes[0].plot(t, np.mean(np.vstack(list(bc.values())), axis=0), lw=1.2, label=label)

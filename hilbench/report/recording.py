@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any, NamedTuple
+from typing import Any, NamedTuple, TypeVar, cast
 
 import numpy as np
 
@@ -24,6 +24,8 @@ DEMAND_ON_M_S2 = 0.01
 STANDSTILL_M_S = 0.01
 #: Centred moving-average width applied to the deceleration for event metrics [G].
 DECEL_SMOOTH_S = 0.2
+
+_T = TypeVar("_T")
 
 
 class MetricUnavailable(Exception):
@@ -110,7 +112,7 @@ class Recording:
     def has(self, name: str) -> bool:
         return self.signals is not None and name in self.signals
 
-    def cached(self, key: str, fn: Any) -> Any:
+    def cached(self, key: str, fn: Callable[[], _T]) -> _T:
         """``fn()`` once per recording (a MetricUnavailable is cached and re-raised)."""
         if key not in self._cache:
             try:
@@ -120,7 +122,7 @@ class Recording:
         v = self._cache[key]
         if isinstance(v, MetricUnavailable):
             raise v
-        return v
+        return cast(_T, v)  # the cache holds what fn returned for this key
 
     # --- shared events -----------------------------------------------------------
     @property
@@ -202,12 +204,12 @@ class Recording:
             else:
                 raw = -np.gradient(self.col("speed_m_s"), self.t)
             return moving_average(self.t, raw, DECEL_SMOOTH_S)
-        return self.cached("decel", f)  # type: ignore[no-any-return]
+        return self.cached("decel", f)
 
     @property
     def ebrake_total_n(self) -> Array:
         """Sum of achieved electric brake force over cars, N."""
         def f() -> Array:
             cols = self.indexed("ebrake_force_kn")
-            return np.sum(np.vstack(list(cols.values())), axis=0) * 1e3
-        return self.cached("etot", f)  # type: ignore[no-any-return]
+            return np.asarray(np.sum(np.vstack(list(cols.values())), axis=0) * 1e3, dtype=np.float64)
+        return self.cached("etot", f)

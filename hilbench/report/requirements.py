@@ -118,7 +118,7 @@ class Requirements:
     def eval_settings(self, **extra: object) -> EvalSettings:
         return EvalSettings(nominal_initial_speed_m_s=self.settings.nominal_initial_speed_m_s,
                             reference_stopping_distance_m=self.settings.reference_stopping_distance_m,
-                            **extra)  # type: ignore[arg-type]
+                            **extra)  # type: ignore[arg-type]  # extra: the optional settings by name, each checked when parsed
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)

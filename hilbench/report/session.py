@@ -50,6 +50,10 @@ class Signals:
     def get(self, name: str) -> NDArray[np.float64] | None:
         return self._cols.get(name)
 
+    def col(self, name: str) -> NDArray[np.float64]:
+        """Column ``name``; KeyError when absent (check with ``in`` first)."""
+        return self._cols[name]
+
     def indexed(self, base: str) -> dict[int, NDArray[np.float64]]:
         """``{1: col base_1, 2: ...}`` for every recorded ``base_<n>`` column, sorted."""
         out: dict[int, NDArray[np.float64]] = {}

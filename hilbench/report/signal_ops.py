@@ -14,6 +14,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 Array = NDArray[np.float64]
+Mask = NDArray[np.bool_]
 
 __all__ = [
     "crossing_time",
@@ -73,7 +74,7 @@ def moving_average(t_s: Array, x: Array, window_s: float) -> Array:
     idx = np.arange(n)
     lo = np.maximum(idx - half, 0)
     hi = np.minimum(idx + half + 1, n)
-    return (c[hi] - c[lo]) / (hi - lo)
+    return np.asarray((c[hi] - c[lo]) / (hi - lo), dtype=np.float64)
 
 
 def window_slope(t_s: Array, x: Array, window_s: float, t_from_s: float, t_to_s: float) -> Array:
@@ -149,9 +150,9 @@ def settled_segment(
     return Settled(i, i_end, level)
 
 
-def true_runs(flag: Array) -> list[tuple[int, int]]:
+def true_runs(flag: Array | Mask) -> list[tuple[int, int]]:
     """Index ranges [start, end) where ``flag > 0.5``."""
-    on = np.asarray(flag) > 0.5
+    on = np.asarray(flag, dtype=np.float64) > 0.5
     if on.size == 0:
         return []
     d = np.diff(np.concatenate(([0], on.astype(np.int8), [0])))
@@ -160,7 +161,7 @@ def true_runs(flag: Array) -> list[tuple[int, int]]:
     return list(zip(starts.tolist(), ends.tolist()))
 
 
-def steady_runs(x: Array, band: float, valid: Array | None = None) -> list[tuple[int, int]]:
+def steady_runs(x: Array, band: float, valid: Array | Mask | None = None) -> list[tuple[int, int]]:
     """Greedy left-to-right partition of the valid samples into steady runs, [start, end).
 
     A run starts at the first valid sample not yet covered and extends while the next

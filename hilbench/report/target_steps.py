@@ -36,7 +36,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from hilbench.report.signal_ops import Array, steady_runs
+from hilbench.report.signal_ops import Array, Mask, steady_runs
 
 __all__ = [
     "TARGET_BAND_KPA", "SETPOINT_SETTLE_S", "SETPOINT_EVAL_S", "SETPOINT_MIN_TARGET_KPA", "STEP_HOLD_S",
@@ -97,7 +97,7 @@ def _n_samples(t_s: Array, duration_s: float) -> int:
 
 
 def held_levels(t_s: Array, target: Array, *, hold_s: float, band: float = TARGET_BAND_KPA,
-                valid: Array | None = None) -> list[HeldLevel]:
+                valid: Array | Mask | None = None) -> list[HeldLevel]:
     """Steady runs of ``target`` (within ``band``, ``valid`` samples only) lasting ≥ ``hold_s``."""
     if len(t_s) < 2:
         return []
@@ -106,7 +106,7 @@ def held_levels(t_s: Array, target: Array, *, hold_s: float, band: float = TARGE
             for i, j in steady_runs(target, band, valid) if j - i >= n_hold]
 
 
-def setpoint_error(t_s: Array, bc: Array, target: Array, *, valid: Array | None = None,
+def setpoint_error(t_s: Array, bc: Array, target: Array, *, valid: Array | Mask | None = None,
                    settle_s: float = SETPOINT_SETTLE_S, eval_s: float = SETPOINT_EVAL_S,
                    min_target_kpa: float = SETPOINT_MIN_TARGET_KPA) -> Setpoint | None:
     """Worst mean(BC − target) over the last ``eval_s`` of each target level held ≥ ``settle_s``.
@@ -127,7 +127,7 @@ def setpoint_error(t_s: Array, bc: Array, target: Array, *, valid: Array | None 
     return worst
 
 
-def target_steps(t_s: Array, target: Array, *, valid: Array | None = None, hold_s: float = STEP_HOLD_S,
+def target_steps(t_s: Array, target: Array, *, valid: Array | Mask | None = None, hold_s: float = STEP_HOLD_S,
                  min_step_kpa: float = STEP_MIN_KPA, band: float = TARGET_BAND_KPA,
                  settle_s: float = SETPOINT_SETTLE_S) -> tuple[list[Step], dict[str, int]]:
     """Qualifying target steps, and the count of rejected candidate steps by reason.

@@ -34,7 +34,7 @@ __all__ = ["MessageTiming", "message_table", "lateness", "lateness_percentiles",
 
 class MessageTiming(NamedTuple):
     name: str
-    count: int | None
+    count: int | None  # type: ignore[assignment]  # NamedTuple field shadows tuple.count (fine at runtime)
     mean_s: float | None
     min_s: float | None
     max_s: float | None

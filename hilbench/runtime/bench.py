@@ -79,7 +79,8 @@ def physical_ranges(train: TrainParams, chain: BrakeChain, ep: EpBrakeParams, co
                                          f"bogie {b} AW3 maximum demand"))
     for k in motor:
         eb = train.car(k - 1).electric_brake
-        assert eb is not None
+        if eb is None:
+            raise ConfigError(f"train.formation[{k - 1}]: car {k} is a motor car but its car type has no electric_brake")
         for sig in ("Achieved", "Available"):
             out.append(lay.PhysicalRange(lay.ebrake(k), sig, 0.0, eb.max_force_n, f"car {k} electric brake F_e0"))
         out.append(lay.PhysicalRange(lay.ebrake_demand(k), "EBrakeDemand", 0.0, eb.max_force_n,

@@ -75,7 +75,7 @@ class MonotonicClock:
         if self._nanosleep is not None:
             ts = self._ts
             ts.tv_sec, ts.tv_nsec = divmod(t_ns, 1_000_000_000)
-            while self._nanosleep(_CLOCK_MONOTONIC, _TIMER_ABSTIME, ctypes.byref(ts), None) == _EINTR:  # type: ignore[operator]
+            while self._nanosleep(_CLOCK_MONOTONIC, _TIMER_ABSTIME, ctypes.byref(ts), None) == _EINTR:  # type: ignore[operator]  # ctypes foreign function: untyped result
                 pass
             return
         delay = t_ns - time.perf_counter_ns()

@@ -33,6 +33,7 @@ import numpy as np
 
 from hilbench import __version__
 from hilbench.emulation.bank import EmulatorBank
+from hilbench.errors import RealtimeError
 from hilbench.emulation.node import EmulatedBcu
 from hilbench.physics import train as tr
 from hilbench.physics.train_params import Track
@@ -183,42 +184,50 @@ class Session:
     def _stamp(self, t_ns: int) -> float:
         return self._epoch + (t_ns - self._t0_ns) / 1e9
 
+    def _open_bus(self) -> can.BusABC:
+        if self.bus is None:
+            raise RealtimeError("session: bus used before run() opened it")
+        return self.bus
+
+    def _open_recorder(self) -> TraceRecorder:
+        if self.recorder is None:
+            raise RealtimeError("session: trace recorder used before run() opened it")
+        return self.recorder
+
     def _on_msg(self, msg: can.Message, now_ns: int) -> None:
         if self.lockstep:
             msg.timestamp = self._stamp(now_ns)
-        assert self.recorder is not None
-        self.recorder.on_message_received(msg)
+        self._open_recorder().on_message_received(msg)
         self.cycle_times.note(msg.arbitration_id, now_ns)
         self.pc.on_frame(msg.arbitration_id, msg.data, now_ns, extended=msg.is_extended_id,
                          remote=msg.is_remote_frame, error=msg.is_error_frame)
 
     def _drain(self, now_ns: int) -> int:
-        assert self.bus is not None
         n = 0
-        recv = self.bus.recv
+        recv = self._open_bus().recv
         while (msg := recv(0.0)) is not None:
             self._on_msg(msg, now_ns)
             n += 1
         return n
 
     def _send(self, frames: list[tuple[int, bytes]], now_ns: int) -> None:
-        assert self.bus is not None and self.recorder is not None
+        bus, recorder = self._open_bus(), self._open_recorder()
         channel = self.bench.bus.channel
         for fid, data in frames:
             ts = self._stamp(now_ns) if self.lockstep else time.time()
             msg = can.Message(arbitration_id=fid, data=data, is_extended_id=False, timestamp=ts, is_rx=False,
                               channel=channel)
             try:
-                self.bus.send(msg)
+                bus.send(msg)
             except can.CanError as e:
                 log.warning("send of %03X failed: %s", fid, e)
                 continue
-            self.recorder.on_message_received(msg)
+            recorder.on_message_received(msg)
             self.cycle_times.note(fid, now_ns)
 
     def _wait_answers(self, now_ns: int) -> None:
         """Lock-step: until every BCU not in fault echoed this cycle (or cannot any more)."""
-        assert self.bus is not None
+        bus = self._open_bus()
         pc = self.pc
         failed = {BCU_NAMES.index(n) for n in pc.supervisor.failed if n in BCU_NAMES}
         in_process = {BCU_NAMES.index(n) for n in self.emulators}
@@ -241,7 +250,7 @@ class Session:
             remaining = deadline - time.perf_counter()
             if remaining <= 0 or self.flag.requested:
                 return
-            msg = self.bus.recv(min(remaining, 0.001 if self.bank is not None else 0.05))
+            msg = bus.recv(min(remaining, 0.001 if self.bank is not None else 0.05))
             if msg is not None:
                 self._on_msg(msg, now_ns)
 
@@ -255,7 +264,8 @@ class Session:
 
     # --- live view (every live.every cycles; a reference store, the render is in its thread) --
     def _live_update(self, k: int, now_ns: int) -> None:
-        assert self.live is not None
+        if self.live is None:
+            raise RealtimeError("session: live update without a live view")
         n = self.ticks.n
         late = float(self.ticks.lateness_ns[n - 1]) * 1e-9 if n and not self.lockstep else None
         elapsed_s = (now_ns - self._t0_ns) * 1e-9
@@ -289,8 +299,7 @@ class Session:
         if self.lockstep:
             self._wait_answers(now)
             self._supervise(k, now)
-        assert self.recorder is not None
-        self.recorder.end_batch()
+        self._open_recorder().end_batch()
         self.pc_cpu.add(0, time.thread_time_ns() - c0 - self._emu_cpu_ns, 0, False)
         self.cycles = k + 1
         if self.spec.stop_at_standstill and pc.stopped:

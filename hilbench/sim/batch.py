@@ -32,13 +32,13 @@ _UNSAFE = re.compile(r"[^A-Za-z0-9._=,+\-\[\]]")
 
 
 class BatchJob(NamedTuple):
-    index: int
+    index: int  # type: ignore[assignment]  # NamedTuple field shadows tuple.index (fine at runtime)
     scenario_file: str
     folder: str
 
 
 class Outcome(NamedTuple):
-    index: int
+    index: int  # type: ignore[assignment]  # NamedTuple field shadows tuple.index (fine at runtime)
     folder: str
     summary: dict[str, Any]
     counts: dict[str, int] | None

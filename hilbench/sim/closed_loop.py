@@ -66,7 +66,7 @@ N_R = R_RES + NC
 
 
 @njit(cache=True)
-def _driver(t_rel, prof_t, prof_mode, prof_dem):  # type: ignore[no-untyped-def]
+def _driver(t_rel, prof_t, prof_mode, prof_dem):
     """(mode, demand m/s²) of the driver's profile at t_rel (release before initiation)."""
     if t_rel < 0.0:
         return 0.0, 0.0
@@ -77,7 +77,7 @@ def _driver(t_rel, prof_t, prof_mode, prof_dem):  # type: ignore[no-untyped-def]
 
 
 @njit(cache=True)
-def _bcu_inputs(x, y, xe, u, mode, demand, blended, v1):  # type: ignore[no-untyped-def]
+def _bcu_inputs(x, y, xe, u, mode, demand, blended, v1):
     ep_v1_pressures_pa(xe, NB, v1)
     vref = 0.0
     for a in range(tr.N_AXLES):
@@ -96,7 +96,7 @@ def _bcu_inputs(x, y, xe, u, mode, demand, blended, v1):  # type: ignore[no-unty
 
 
 @njit(cache=True)
-def _run_rows(x, p, y, xe, pe, s, pc, bs, u, yc, inlet, exhaust, bc, v1, air_force, edem,  # type: ignore[no-untyped-def]
+def _run_rows(x, p, y, xe, pe, s, pc, bs, u, yc, inlet, exhaust, bc, v1, air_force, edem,
               t_init, prof_t, prof_mode, prof_dem, blended, dt, n_sub, cycle_s, row, row_end,
               out_y, out_r, ev):
     """Simulate rows [row, row_end) of one controller cycle (``n_sub`` steps) each."""

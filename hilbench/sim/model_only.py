@@ -57,7 +57,7 @@ def _interp_rows(t_pts: Arr, rows: Arr, t: float, out: Arr, off: int) -> None:
     elif t >= t_pts[n - 1]:
         i, w = n - 2, 1.0
     else:
-        i = np.searchsorted(t_pts, t, side="right") - 1
+        i = int(np.searchsorted(t_pts, t, side="right")) - 1
         w = (t - t_pts[i]) / (t_pts[i + 1] - t_pts[i])
     if n == 1:
         i, w = 0, 0.0

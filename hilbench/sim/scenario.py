@@ -54,7 +54,7 @@ def resolve_object(ref: str) -> Any:
 
 
 def brake_kind_class(kind: str) -> type:
-    return resolve_object(BRAKE_KINDS[kind])  # type: ignore[no-any-return]
+    return resolve_object(BRAKE_KINDS[kind])  # type: ignore[no-any-return]  # a "module:Class" registry entry
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -158,7 +158,7 @@ def load_scenario(path: str | Path) -> Scenario:
     kind = raw.get("kind")
     if kind not in BRAKE_KINDS:
         raise origins.error("brake.kind", f"expected one of {', '.join(repr(k) for k in BRAKE_KINDS)}, got {kind!r}")
-    spec = build(brake_kind_class(kind), {k: v for k, v in raw.items() if k != "kind"}, "brake", origins)
+    spec: object = build(brake_kind_class(kind), {k: v for k, v in raw.items() if k != "kind"}, "brake", origins)
     scenario = build(Scenario, {**data, "brake": spec}, "", origins)
     if scenario.config is not None:
         cfg = Path(scenario.config)

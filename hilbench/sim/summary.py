@@ -34,7 +34,7 @@ from hilbench.sim.recording import SimRecording
 __all__ = ["summarize"]
 
 
-def _num(v: float) -> float | None:
+def _num(v: float | None) -> float | None:
     return None if v is None or not math.isfinite(v) else float(v)
 
 

@@ -23,7 +23,7 @@ BCU_NAMES = tuple(f"BCU{i}" for i in range(1, 7))
 NodeRole = Literal["emulated", "external"]
 
 
-def _all_emulated() -> dict[str, str]:
+def _all_emulated() -> dict[str, NodeRole]:
     return {n: "emulated" for n in BCU_NAMES}
 
 

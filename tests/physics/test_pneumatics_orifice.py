@@ -80,7 +80,7 @@ def test_partials_match_finite_differences(p_a: float, ratio: float, t_a: float,
     k, b, inv, lam = orifice_consts(C, B, BETA)
     m, dpa, dpb = iso6358_flow(p_a, t_a, p_b, t_b, k, b, inv, BETA, lam)
     h = 1e-3 * abs(p_a - p_b) / 10.0 + 1e-6
-    for dp, analytic, shift_a in ((dpa, dpa, True), (dpb, dpb, False)):
+    for analytic, shift_a in ((dpa, True), (dpb, False)):
         pa2, pb2 = (p_a + h, p_b) if shift_a else (p_a, p_b + h)
         pa0, pb0 = (p_a - h, p_b) if shift_a else (p_a, p_b - h)
         if (pa2 - pb2) * (pa0 - pb0) <= 0.0:

@@ -47,7 +47,7 @@ def test_wrong_unit(tmp_path):
 
 def test_missing_message(tmp_path):
     text = re.sub(r"BO_ 514 BCU3_Status:.*?\n\n", "", TEXT, flags=re.S)
-    text = "\n".join(l for l in text.splitlines() if " 514 " not in l) + "\n"
+    text = "\n".join(line for line in text.splitlines() if " 514 " not in line) + "\n"
     with pytest.raises(DbcError, match=r"DBC lacks message BCU3_Status"):
         check_bench(load_bench_dbc(_write(tmp_path, text)), DEFAULT)
 

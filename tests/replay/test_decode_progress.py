@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import io
 import re
-from pathlib import Path
 
 import hilbench.replay.decode as decode_mod
 import hilbench.replay.progress as progress_mod

@@ -146,7 +146,7 @@ def test_setpoint_overshoot_and_response_ignore_a_bogie_while_its_wsp_is_active(
     t = grid(25.0)
     target = pw(t, (0, 0), (1.0, 0), (1.0, 400), (100, 400))
     # bogie 1: applies (20 kPa overshoot, settles 3 kPa low), WSP from 5 s to the end, BC dumped to 80
-    wsp1 = ((t >= 5.0)).astype(float)
+    wsp1 = (t >= 5.0).astype(float)
     bc1 = pw(t, (0, 0), (1.2, 0), (2.2, 420), (2.7, 397), (5.0, 397), (5.2, 80), (100, 80))
     # bogie 2: WSP from 1.8 s (during the build-up) to the end
     wsp2 = (t >= 1.8).astype(float)
