@@ -9,7 +9,11 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
-THIRD_PARTY = ROOT.parent / "shared" / "traces" / "third-party"
+#: Third-party traces and DBCs (python-can's and cantools' test files), read in place:
+#: HILBENCH_SHARED_TRACES or ../shared/traces of the checkout.
+SHARED_TRACES = Path(os.environ.get("HILBENCH_SHARED_TRACES") or ROOT.parent / "shared" / "traces")
+THIRD_PARTY = SHARED_TRACES / "third-party"
+THIRD_PARTY_ABSENT = f"{THIRD_PARTY} is absent (third-party traces/DBCs; set HILBENCH_SHARED_TRACES)"
 
 
 def have_socketcan() -> bool:
@@ -50,3 +54,23 @@ def can_leak_check():
     after = {k: len(v) for k, v in virtual.channels.items()}
     leaked = {k: n - before.get(k, 0) for k, n in after.items() if n > before.get(k, 0)}
     assert not leaked, f"virtual CAN buses left open: {leaked}"
+
+
+# --- a skip for absent third-party traces is a failure where they should be there ------------
+_trace_skips: list[str] = []
+
+
+def pytest_runtest_logreport(report: pytest.TestReport) -> None:
+    if report.skipped and isinstance(report.longrepr, tuple) and THIRD_PARTY_ABSENT in str(report.longrepr[2]):
+        _trace_skips.append(report.nodeid)
+
+
+def pytest_sessionfinish(session: pytest.Session, exitstatus: int) -> None:
+    """HILBENCH_REQUIRE_TRACES=1 (scripts/test sets it when the folder exists): any test
+    skipped because the third-party traces are absent fails the run."""
+    if _trace_skips and os.environ.get("HILBENCH_REQUIRE_TRACES") == "1":
+        tr = session.config.pluginmanager.get_plugin("terminalreporter")
+        if tr is not None:
+            tr.write_line(f"HILBENCH_REQUIRE_TRACES=1 but {len(_trace_skips)} test(s) skipped: {THIRD_PARTY_ABSENT}",
+                          red=True)
+        session.exitstatus = pytest.ExitCode.TESTS_FAILED

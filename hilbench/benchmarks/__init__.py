@@ -15,7 +15,7 @@ from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass, field
 
-__all__ = ["BENCHMARKS", "BenchResult", "Figure", "time_best", "pinned_to_one_core", "machine_line"]
+__all__ = ["BENCHMARKS", "BenchResult", "Figure", "time_best", "pinned_to_one_core", "machine_line", "run_length_s"]
 
 BENCHMARKS: dict[str, str] = {
     "train.step": "hilbench.benchmarks.train:bench_train_step",
@@ -53,6 +53,12 @@ class BenchResult:
     def line(self) -> str:
         figs = ", ".join(str(f) for f in self.figures)
         return f"{self.name:<12} warm-up {self.warmup_s:.2f} s | {self.what}: {figs}"
+
+
+def run_length_s(scenario_limit_s: float, brake_initiation_s: float, sim_seconds: float) -> float:
+    """Time limit of a scenario-length benchmark: its own (it stops at standstill first), at
+    most ``sim_seconds``, and at least 0.5 s past brake initiation (a smoke run stays valid)."""
+    return max(brake_initiation_s + 0.5, min(scenario_limit_s, sim_seconds))
 
 
 def time_best(fn: Callable[[], object], repeats: int) -> float:

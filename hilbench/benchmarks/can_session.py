@@ -11,13 +11,14 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import tempfile
 import time
-from pathlib import Path
 from typing import Any
+from pathlib import Path
 
-from hilbench.benchmarks import BenchResult, Figure
+from hilbench.benchmarks import BenchResult, Figure, run_length_s
 from hilbench.paths import DEFAULT_CONFIG, SCENARIO_DIR
 from hilbench.runtime.bench import load_bench
 from hilbench.runtime.command import load_run_spec
@@ -37,10 +38,11 @@ def _session(spec: RunSpec, config: Path) -> tuple[dict[str, Any], float, float]
 
 
 def bench_pc_cycle(sim_seconds: float) -> BenchResult:
-    del sim_seconds  # the scenario runs to standstill
-    path = SCENARIO_DIR / "ep_compound_45kmh.yaml"
+    path = SCENARIO_DIR / "ep_compound_45kmh.yaml"  # to standstill, at most sim_seconds
     bench = load_bench(DEFAULT_CONFIG)
     spec = load_run_spec(path, bench.control)
+    spec = dataclasses.replace(spec, time_limit_s=run_length_s(spec.time_limit_s, spec.brake_initiation_time_s,
+                                                               sim_seconds))
     t0 = time.perf_counter()
     _session(spec, DEFAULT_CONFIG)  # JIT cache load / compile
     warm = time.perf_counter() - t0

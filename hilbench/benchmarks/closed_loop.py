@@ -7,9 +7,10 @@ every 10 ms + sampling), set-up included, until standstill.  Goal: ≥ 200× rea
 
 from __future__ import annotations
 
+import dataclasses
 import time
 
-from hilbench.benchmarks import BenchResult, Figure, time_best
+from hilbench.benchmarks import BenchResult, Figure, run_length_s, time_best
 from hilbench.paths import SCENARIO_DIR
 from hilbench.physics import train as tr
 from hilbench.benchmarks.train import _rate_figures
@@ -23,8 +24,8 @@ REPEATS = 3
 
 
 def bench_closed_loop(sim_seconds: float) -> BenchResult:
-    del sim_seconds  # the scenario defines its own length (to standstill)
-    sc = load_scenario(SCENARIO_DIR / "ep_compound_45kmh.yaml")
+    sc = load_scenario(SCENARIO_DIR / "ep_compound_45kmh.yaml")  # to standstill, at most sim_seconds
+    sc = dataclasses.replace(sc, time_limit_s=run_length_s(sc.time_limit_s, sc.brake_initiation_time_s, sim_seconds))
     system = load_system(sc.config_path)
     t0 = time.perf_counter()
     ClosedLoopRun(sc, system).run()

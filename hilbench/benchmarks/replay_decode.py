@@ -105,12 +105,14 @@ def _decode_in_child(trace: Path, dbc: Path, period: str) -> dict[str, float]:
 
 
 def bench_decode(sim_seconds: float) -> BenchResult:
-    """Registered in :data:`hilbench.benchmarks.BENCHMARKS`; ``sim_seconds`` is not used."""
+    """Registered in :data:`hilbench.benchmarks.BENCHMARKS`: ``N_FRAMES`` frames, fewer for
+    ``sim_seconds`` < 60 (``FRAMES_PER_S`` per second; a smoke run)."""
+    n_frames = min(N_FRAMES, max(1_000, int(sim_seconds * FRAMES_PER_S)))
     dbc = default_dbc() or Path(__file__).resolve().parents[2] / "tests" / "data" / "traces" / "fixture.dbc"
     with tempfile.TemporaryDirectory() as tmp:
         trace = Path(tmp) / "bench.log"
         t0 = time.perf_counter()
-        write_bench_trace(dbc, trace, N_FRAMES)
+        write_bench_trace(dbc, trace, n_frames)
         generate_s = time.perf_counter() - t0
         frame_rows = _decode_in_child(trace, dbc, "-")
         grid_rows = _decode_in_child(trace, dbc, "0.01")
@@ -123,7 +125,7 @@ def bench_decode(sim_seconds: float) -> BenchResult:
         Figure("growth while decoding", (frame_rows["after_kib"] - frame_rows["before_kib"]) / 1024, " MiB", ".1f"),
     ]
     return BenchResult(name="replay.decode", warmup_s=generate_s,
-                       what=f"{N_FRAMES} frames candump .log -> CSV, {dbc.name} (warm-up = writing the trace)",
+                       what=f"{n_frames} frames candump .log -> CSV, {dbc.name} (warm-up = writing the trace)",
                        figures=figures)
 
 

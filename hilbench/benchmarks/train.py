@@ -8,13 +8,14 @@
 
 from __future__ import annotations
 
+import dataclasses
 import time
 
 import numpy as np
 import numpy.typing as npt
 from hilbench.jit import njit
 
-from hilbench.benchmarks import BenchResult, Figure, time_best
+from hilbench.benchmarks import BenchResult, Figure, run_length_s, time_best
 from hilbench.config.loader import load_section
 from hilbench.paths import DEFAULT_CONFIG, SCENARIO_DIR
 from hilbench.physics import train as tr
@@ -60,8 +61,8 @@ def bench_train_step(sim_seconds: float) -> BenchResult:
 
 
 def bench_train_sim(sim_seconds: float) -> BenchResult:
-    del sim_seconds  # the scenario defines its own length (to standstill)
-    sc = load_scenario(SCENARIO_DIR / "axle_load_80kmh.yaml")
+    sc = load_scenario(SCENARIO_DIR / "axle_load_80kmh.yaml")  # to standstill, at most sim_seconds
+    sc = dataclasses.replace(sc, time_limit_s=run_length_s(sc.time_limit_s, sc.brake_initiation_time_s, sim_seconds))
     params = load_section(TrainParams, sc.config_path, "train")
     t0 = time.perf_counter()
     warm_run = ModelOnlyRun(sc, params)

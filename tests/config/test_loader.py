@@ -50,8 +50,9 @@ def test_errors_name_file_and_key(tmp_path, text, expected):
     f.write_text(text)
     with pytest.raises(ConfigError) as e:
         load_config_file(Outer, f)
-    assert str(e.value).startswith(str(tmp_path / expected.split(":")[0])) or expected in str(e.value)
-    assert expected.split(": ", 1)[1] in str(e.value)
+    # one line: the full path of the file, then the key (or YAML position) and the problem
+    assert str(e.value).startswith(f"{tmp_path}/{expected}"), str(e.value)
+    assert "\n" not in str(e.value)
 
 
 def test_extends_reports_origin_file(tmp_path):

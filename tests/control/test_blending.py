@@ -81,16 +81,20 @@ def test_trailer_gets_air_first_and_rises_when_the_electric_brake_fades(packed):
     assert motor_air[-1] == pytest.approx(dem[[0, 1, 4, 5]].sum(), rel=1e-6)
 
 
-@pytest.mark.parametrize("ok", [np.zeros(6), np.array([0.0, 0.0, 0.0, 0.0, 0.0, 0.0])])
+# no bogie blended (pure air or emergency everywhere), and one bogie of every car not blended
+# (a car brakes electrically only with both bogies blended)
+@pytest.mark.parametrize("ok", [np.zeros(6), np.array([1.0, 0.0, 0.0, 1.0, 1.0, 0.0])], ids=["none", "one_per_car"])
 def test_pure_air_and_emergency_never_request_electric_force(packed, ok):
     p = packed()
     dem, cap = demands(1.2)
     bs = blend_init(p)
+    pure_air = ok < 0.5
     for v in SPEEDS:
         air, e = np.zeros(6), np.ones(3)
         blend(dem, cap, ok, MOTOR, available(v), available(v), v, p, bs, air, e)  # even if the TCU reports force
         assert np.all(e == 0.0)
-        assert np.array_equal(air, dem)  # at once: no shaping, no waiting for a model
+        # at once: no shaping, no waiting for a model
+        assert np.array_equal(air[pure_air], dem[pure_air])
 
 
 def test_a_bogie_out_of_the_blend_brakes_its_own_demand_in_air(packed):

@@ -24,7 +24,7 @@ from hilbench.replay.decode import decode_trace
 from hilbench.replay.traces import open_trace
 from hilbench.replay.writers import write_trace
 
-from .helpers import DATA, FIXTURE_DBC, FIXTURE_SUFFIXES, third_party_dbcs, third_party_traces
+from .helpers import DATA, FIXTURE_DBC, FIXTURE_SUFFIXES, or_skip, third_party_dbcs, third_party_traces
 
 
 def read_csv(path: Path) -> tuple[list[str], list[dict[str, str]]]:
@@ -158,7 +158,7 @@ def _payloads(msg: Message, rng: random.Random, want: int = 4) -> list[bytes]:
     return out
 
 
-@pytest.mark.parametrize("dbc", third_party_dbcs(), ids=lambda p: p.name)
+@pytest.mark.parametrize("dbc", or_skip(third_party_dbcs()), ids=lambda p: p.name)
 def test_third_party_dbc_loads_and_decodes(cli, tmp_path: Path, dbc: Path) -> None:
     db = load_trace_dbc(dbc)
     rng = random.Random(dbc.name)
@@ -195,7 +195,7 @@ def _dbc_for_ids(trace: Path) -> Database:
     return db
 
 
-@pytest.mark.parametrize("path", third_party_traces(), ids=lambda p: p.name)
+@pytest.mark.parametrize("path", or_skip(third_party_traces()), ids=lambda p: p.name)
 def test_third_party_trace_decodes_with_counts_of_python_can(tmp_path: Path, path: Path) -> None:
     reference = list(can.LogReader(path))
     db = _dbc_for_ids(path)

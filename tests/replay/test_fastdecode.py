@@ -17,9 +17,9 @@ import pytest
 
 from hilbench.replay.fastdecode import cells_function, decimals, format_spec
 
-from .helpers import BENCH_DBC, FIXTURE_DBC, third_party_dbcs
+from .helpers import BENCH_DBC, FIXTURE_DBC, or_skip, third_party_dbcs
 
-DBCS = [FIXTURE_DBC, *third_party_dbcs(), *([BENCH_DBC] if BENCH_DBC.is_file() else [])]
+DBCS = [FIXTURE_DBC, *or_skip(third_party_dbcs()), *([BENCH_DBC] if BENCH_DBC.is_file() else [])]
 
 
 @pytest.mark.parametrize("dbc", DBCS, ids=lambda p: p.name)

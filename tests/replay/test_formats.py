@@ -26,7 +26,7 @@ from hilbench.replay.frames import (
 )
 from hilbench.replay.traces import open_trace
 
-from .helpers import DATA, FIXTURE_SUFFIXES, ROOT, third_party_traces
+from .helpers import DATA, FIXTURE_SUFFIXES, ROOT, THIRD_PARTY_ABSENT, or_skip, third_party_traces
 
 _FLAG_MASK = FLAG_FD | FLAG_BRS | FLAG_ESI | FLAG_REMOTE | FLAG_ERROR
 
@@ -127,7 +127,7 @@ def test_fixture_script_regenerates_the_committed_fixtures(tmp_path: Path) -> No
         assert [f[:7] for f in fresh] == [f[:7] for f in committed], suffix
 
 
-@pytest.mark.parametrize("path", third_party_traces(), ids=lambda p: p.name)
+@pytest.mark.parametrize("path", or_skip(third_party_traces()), ids=lambda p: p.name)
 def test_third_party_trace_reads_like_python_can(path: Path) -> None:
     reference = list(can.LogReader(path))
     ours = list(open_trace(path).frames(BadInput()))
@@ -141,6 +141,6 @@ def test_third_party_trace_reads_like_python_can(path: Path) -> None:
 
 def test_third_party_folder_present_or_skipped() -> None:
     if not third_party_traces():
-        pytest.skip("../shared/traces/third-party is absent")
+        pytest.skip(THIRD_PARTY_ABSENT)
     names = {p.name for p in third_party_traces()}
     assert {".asc", ".blf", ".trc", ".gz"} <= {Path(n).suffix for n in names}

@@ -20,7 +20,7 @@ from hilbench.replay.traces import open_trace
 from hilbench.replay.writers import write_trace
 from hilbench.runtime.clock import VirtualClock
 
-from .helpers import BENCH_DBC, CANTOOLS_DBCS, DATA, FIXTURE_SUFFIXES, third_party_traces
+from .helpers import BENCH_DBC, CANTOOLS_DBCS, DATA, FIXTURE_SUFFIXES, THIRD_PARTY_ABSENT, or_skip, third_party_traces
 
 
 def _receive_all(bus: can.BusABC) -> list[can.Message]:
@@ -178,7 +178,7 @@ def test_exclude_node_removes_exactly_that_nodes_frames(
     cli, tmp_path: Path, dbc: Path, node: str, keep_shared: bool
 ) -> None:
     if not dbc.is_file():
-        pytest.skip(f"{dbc} is absent")
+        pytest.skip(THIRD_PARTY_ABSENT)
     db = cantools.database.load_file(dbc)
     all_ids = _all_message_trace(db, tmp_path / "all.log")
     own = {(m.frame_id, m.is_extended_frame) for m in db.messages
@@ -195,7 +195,7 @@ def test_exclude_node_removes_exactly_that_nodes_frames(
     assert f"{n_own} sent by {node} (--exclude-node)" in out
 
 
-@pytest.mark.parametrize("path", third_party_traces(), ids=lambda p: p.name)
+@pytest.mark.parametrize("path", or_skip(third_party_traces()), ids=lambda p: p.name)
 def test_third_party_trace_replays_onto_the_virtual_bus(cli, path: Path) -> None:
     reference = list(can.LogReader(path))
     channel = f"tp-{path.name}"

@@ -131,7 +131,10 @@ def test_jerk_excludes_the_stopping_jolt() -> None:
     v = np.maximum(0.0, 10.0 - T)  # standstill at 10 s
     assert M.peak_jerk_m_s3(T, d, 0.0, 9.5) == pytest.approx(0.0)
     assert M.peak_jerk_m_s3(T, d, 0.0, 15.0) == pytest.approx(2.0)
-    assert v[0] == 10.0
+    # the evaluation ends where the speed falls below JERK_END_SPEED_M_S: v = 10 − t there
+    t_end = crossing_time(T, v, M.JERK_END_SPEED_M_S, 0.0, rising=False)
+    assert t_end == pytest.approx(10.0 - M.JERK_END_SPEED_M_S, abs=T[1] - T[0])
+    assert M.peak_jerk_m_s3(T, d, 0.0, t_end) == pytest.approx(0.0)
 
 
 # ---- brake cylinder per bogie ----------------------------------------------------------------------

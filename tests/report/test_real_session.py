@@ -3,12 +3,14 @@
 from __future__ import annotations
 
 import base64
+import csv
 import io
-import json
 from pathlib import Path
 
 import matplotlib.image as mpimg
+import numpy as np
 import pytest
+import yaml
 
 from hilbench.paths import SCENARIO_DIR
 from hilbench.report.build import write_report
@@ -27,7 +29,32 @@ def sim_session(tmp_path_factory: pytest.TempPathFactory) -> Path:
     return out
 
 
-def test_report_of_a_sim_session_matches_its_summary(sim_session: Path) -> None:
+def _signals(session: Path) -> dict[str, np.ndarray]:
+    with open(session / "signals.csv", newline="", encoding="utf-8") as f:
+        rows = list(csv.reader(f))
+    data = np.array(rows[1:], dtype=np.float64)
+    return {name: data[:, i] for i, name in enumerate(rows[0])}
+
+
+def _first_crossing(t: np.ndarray, x: np.ndarray, level: float, t_from: float) -> float:
+    """First time at or after ``t_from`` that ``x`` reaches ``level`` (rising), linearly interpolated."""
+    i = int(np.flatnonzero((t >= t_from) & (x >= level))[0])
+    return float(t[i - 1] + (level - x[i - 1]) / (x[i] - x[i - 1]) * (t[i] - t[i - 1]))
+
+
+def _rise_times(t: np.ndarray, x: np.ndarray, t0: float, t_stop: float) -> tuple[float, float]:
+    """(t10 − t0, t90 − t10) towards the level held in the middle of the stop (EN 14531-1 levels)."""
+    x0 = float(np.interp(t0, t, x))
+    mid = (t > t0 + 0.4 * (t_stop - t0)) & (t < t0 + 0.6 * (t_stop - t0))
+    level = float(np.median(x[mid]))
+    t10 = _first_crossing(t, x, x0 + 0.1 * (level - x0), t0)
+    t90 = _first_crossing(t, x, x0 + 0.9 * (level - x0), t0)
+    return t10 - t0, t90 - t10
+
+
+def test_report_of_a_sim_session_matches_an_independent_calculation(sim_session: Path) -> None:
+    """The report's figures against figures computed here from signals.csv alone (numpy
+    arithmetic, not hilbench's metric functions), and the stop against v0²/(2a)."""
     res = write_report(sim_session)
     cells = parse(res.html_path.read_text(encoding="utf-8"))
     assert cells.external == [] and len(cells.imgs) >= 4
@@ -35,15 +62,30 @@ def test_report_of_a_sim_session_matches_its_summary(sim_session: Path) -> None:
         png = base64.b64decode(src.split(",", 1)[1])
         assert png.startswith(PNG_SIGNATURE)
         assert mpimg.imread(io.BytesIO(png), format="png").shape[0] > 100
-    summary = json.loads((sim_session / "summary.json").read_text())
-    dt = 0.01  # the scenario's output period
-    compared = [k for k, v in summary.items() if k in cells.values and isinstance(v, float)]
-    assert {"stopping_distance_m", "mean_deceleration_m_s2", "equivalent_response_time_s", "max_jerk_m_s3",
-            "bc_delay_time_s_1", "bc_build_up_time_s_6"} <= set(compared)
-    for k in compared:
-        # the session knows the exact standstill step (1 ms); the record resolves it to one 10 ms sample
-        tol = dt * 1.01 if k.endswith("_s") else 5e-3 * abs(summary[k])
-        assert cells.values[k] == pytest.approx(summary[k], abs=tol), k
+    scenario = yaml.safe_load(SCENARIO.read_text(encoding="utf-8"))
+    sig = _signals(sim_session)
+    t, v = sig["time_s"], sig["speed_m_s"]
+    dt = float(scenario["output_period_s"])
+    t0 = float(scenario["brake_initiation_time_s"])
+    t_stop = float(t[np.flatnonzero(v <= 1e-6)[0]])
+    v0 = float(np.interp(t0, t, v))
+    s = float(np.interp(t_stop, t, sig["distance_m"]) - np.interp(t0, t, sig["distance_m"]))
+    # the chain is inverted to hold the target deceleration; running resistance adds a little
+    a = float(scenario["brake"]["deceleration_m_s2"])
+    # coasting to t0, running resistance (≈ 0.05 m/s² at 80 km/h) takes a little speed
+    assert v0 == pytest.approx(float(scenario["initial_speed_kmh"]) / 3.6, rel=5e-3)
+    assert s == pytest.approx(v0 * v0 / (2 * a), rel=0.05) and s < v0 * v0 / (2 * a) + v0 * dt
+    expected = {"stopping_distance_m": s, "mean_deceleration_m_s2": v0 * v0 / (2 * s)}
+    ta, tb = _rise_times(t, sig["brake_force_kn"], t0, t_stop)
+    expected["equivalent_response_time_s"] = ta + tb / 2
+    for b in range(1, 7):
+        expected[f"bc_delay_time_s_{b}"], expected[f"bc_build_up_time_s_{b}"] = _rise_times(
+            t, sig[f"bc_pressure_kpa_{b}"], t0, t_stop)
+    assert set(expected) <= set(cells.values), sorted(set(expected) - set(cells.values))
+    for k, want in expected.items():
+        # times: one 10 ms output sample; the session resolves standstill to the 1 ms step
+        tol = 1.01 * dt if k.endswith("_s") or "_time_s_" in k else 5e-3 * abs(want)
+        assert cells.values[k] == pytest.approx(want, abs=tol), k
     assert res.mismatches == frozenset()
     assert not any(v.status == "fail" for v in res.verdicts)
 

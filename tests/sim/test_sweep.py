@@ -85,7 +85,8 @@ def hold_window(sig: np.ndarray, folder: Path) -> np.ndarray:
 def test_the_larger_inlet_orifice_fills_the_cylinder_faster(orifice_sweep):
     """Larger inlet → shorter 10→90 % BC build-up; but at most by the area ratio (flow ∝ area at most)."""
     out, rc, _, _ = orifice_sweep
-    assert rc in (0, 1)
+    # the exit code is the worst run's report verdict (1: a requirement failed), not 2 or 3
+    assert rc == max(int(int(r["fail"]) > 0) for r in read_rows(out / "sweep.csv"))
     times = {}
     for d in (D_SMALL, D_LARGE):
         sig = signals(run_folder(out, d))
@@ -150,8 +151,8 @@ def test_product_gives_one_row_per_combination(tmp_path):
                        "--set", "scenario.initial_speed_kmh=" + ",".join(map(str, speeds)),
                        "--set", "scenario.brake.deceleration_m_s2=" + ",".join(map(str, decels)),
                        "--out", tmp_path)
-    assert rc in (0, 1)
     rows = read_rows(tmp_path / "sweep.csv")
+    assert rc == max(int(int(r["fail"]) > 0) for r in rows)  # the worst run's report verdict
     got = [(int(r["scenario.initial_speed_kmh"]), float(r["scenario.brake.deceleration_m_s2"])) for r in rows]
     assert got == list(itertools.product(speeds, decels))  # combination order, whatever finished first
     for (v_kmh, a), r in zip(got, rows):
