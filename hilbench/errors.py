@@ -36,6 +36,12 @@ class TransportError(HilbenchError):
     exit_code = 3
 
 
+class BusInUseError(TransportError):
+    """Another node already sends an ID this process is about to send (live-bus guard)."""
+
+    exit_code = 3
+
+
 class RealtimeError(HilbenchError):
     """Real-time loop failure (e.g. overrun under ``overrun_policy: abort``)."""
 
@@ -50,3 +56,9 @@ class SessionFault(HilbenchError):
     """A session ended in its safe state because of a supervised fault."""
 
     exit_code = 4
+
+
+class FolderLocked(HilbenchError):
+    """Another session holds the output folder's lock (``DIR/.lock``)."""
+
+    exit_code = 3
