@@ -35,6 +35,7 @@ from collections.abc import Mapping, Sequence
 from dataclasses import asdict, dataclass
 from typing import Any
 
+from hilbench.errors import DbcError
 from hilbench.protocol.codec import RxFrame
 
 __all__ = ["Alarm", "Supervisor", "KINDS"]
@@ -73,7 +74,8 @@ class _Watch:
                  "hist_frames", "hist_anomalies")
 
     def __init__(self, node: str, rx: RxFrame, cycle_ns: int, window: int) -> None:
-        assert rx.freshness is not None
+        if rx.freshness is None:
+            raise DbcError(f"{node}: {rx.info.name}: supervised but without a cycle time (no freshness limit)")
         self.node = node
         self.rx = rx
         self.expected = window * cycle_ns / (rx.info.cycle_s * 1e9)

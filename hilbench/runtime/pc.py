@@ -31,6 +31,7 @@ from hilbench.physics.ep_failsafe import fallback_bc_pa, fallback_target_pa
 from hilbench.physics import train as tr
 from hilbench.physics.train_pack import pack_train, train_initial_state
 from hilbench.physics.train_params import LOAD_CASES, Track
+from hilbench.errors import RealtimeError
 from hilbench.protocol import layout as lay
 from hilbench.protocol.codec import RxFrame, RxTable, TxFrame
 from hilbench.protocol.e2e import frame_crc
@@ -213,7 +214,8 @@ class PcNode:
 
     def _fail_safe_pressures(self) -> None:
         fs = self.fail_safe
-        assert fs is not None
+        if fs is None:
+            raise RealtimeError("PC: fail-safe pressures requested without a fail-safe profile")
         t_end = float(self.x[tr.X_TIME]) + self.steps * self.dt_s
         cars = self.bench.chain.cars
         for b, (t0, p0) in self.lost.items():
