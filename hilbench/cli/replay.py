@@ -60,7 +60,7 @@ that does not fit the frames) stops with one line naming the file and line
 """
 
 
-def add_parser(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
+def add_parser(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     p = subparsers.add_parser(
         "replay",
         help="play a CAN trace onto a bus, or decode it into a signal CSV",
@@ -159,7 +159,8 @@ def _handle(args: argparse.Namespace) -> int:
     if args.decode:
         if args.out is None:
             raise ConfigError("--decode needs --out FILE (the signal CSV to write)")
-        assert db is not None and dbc_path is not None
+        if db is None or dbc_path is None:  # loaded above whenever --decode is given
+            raise DbcError("--decode needs a DBC: pass --dbc FILE")
         stats = DecodeStats()
         bar = decode_progress(trace, sys.stderr)
         try:
@@ -225,7 +226,7 @@ def _message_names(args: argparse.Namespace) -> dict[int, str]:
     if dbc_path is None:
         return {}
     try:
-        db = load_dbc(dbc_path)
+        db = load_trace_dbc(dbc_path)
     except Exception:  # names are a courtesy here; decode reports a bad DBC
         return {}
     return {m.frame_id: m.name for m in db.messages if not m.is_extended_frame}

@@ -41,7 +41,7 @@ import numpy as np
 
 from hilbench import __version__
 from hilbench.emulation.bank import EmulatorBank
-from hilbench.errors import HilbenchError
+from hilbench.errors import HilbenchError, RealtimeError
 from hilbench.emulation.node import EmulatedBcu
 from hilbench.physics import train as tr
 from hilbench.physics.train_params import Track
@@ -206,44 +206,52 @@ class Session:
     def _stamp(self, t_ns: int) -> float:
         return self._epoch + (t_ns - self._t0_ns) / 1e9
 
+    def _open_bus(self) -> can.BusABC:
+        if self.bus is None:
+            raise RealtimeError("session: bus used before run() opened it")
+        return self.bus
+
+    def _open_recorder(self) -> TraceRecorder:
+        if self.recorder is None:
+            raise RealtimeError("session: trace recorder used before run() opened it")
+        return self.recorder
+
     def _on_msg(self, msg: can.Message, now_ns: int) -> None:
         if self.lockstep:
             msg.timestamp = self._stamp(now_ns)
-        assert self.recorder is not None
-        self.recorder.on_message_received(msg)
+        self._open_recorder().on_message_received(msg)
         self.cycle_times.note(msg.arbitration_id, now_ns)
         self.monitor.note(len(msg.data), not msg.is_extended_id and msg.arbitration_id in self._known_ids)
         self.pc.on_frame(msg.arbitration_id, msg.data, now_ns, extended=msg.is_extended_id,
                          remote=msg.is_remote_frame, error=msg.is_error_frame)
 
     def _drain(self, now_ns: int) -> int:
-        assert self.bus is not None
         n = 0
-        recv = self.bus.recv
+        recv = self._open_bus().recv
         while (msg := recv(0.0)) is not None:
             self._on_msg(msg, now_ns)
             n += 1
         return n
 
     def _send(self, frames: list[tuple[int, bytes]], now_ns: int) -> None:
-        assert self.bus is not None and self.recorder is not None
+        bus, recorder = self._open_bus(), self._open_recorder()
         channel = self.bench.bus.channel
         for fid, data in frames:
             ts = self._stamp(now_ns) if self.lockstep else time.time()
             msg = can.Message(arbitration_id=fid, data=data, is_extended_id=False, timestamp=ts, is_rx=False,
                               channel=channel)
             try:
-                self.bus.send(msg)
+                bus.send(msg)
             except can.CanError as e:
                 log.warning("send of %03X failed: %s", fid, e)
                 continue
-            self.recorder.on_message_received(msg)
+            recorder.on_message_received(msg)
             self.cycle_times.note(fid, now_ns)
             self.monitor.note(len(data), True)
 
     def _wait_answers(self, now_ns: int) -> None:
         """Lock-step: until every BCU not in fault echoed this cycle (or cannot any more)."""
-        assert self.bus is not None
+        bus = self._open_bus()
         pc = self.pc
         failed = {BCU_NAMES.index(n) for n in pc.supervisor.failed if n in BCU_NAMES}
         in_process = {BCU_NAMES.index(n) for n in self.emulators}
@@ -266,7 +274,7 @@ class Session:
             remaining = deadline - time.perf_counter()
             if remaining <= 0 or self.flag.requested:
                 return
-            msg = self.bus.recv(min(remaining, 0.001 if self.bank is not None else 0.05))
+            msg = bus.recv(min(remaining, 0.001 if self.bank is not None else 0.05))
             if msg is not None:
                 self._on_msg(msg, now_ns)
 
@@ -293,7 +301,8 @@ class Session:
 
     # --- live view (every live.every cycles; a reference store, the render is in its thread) --
     def _live_update(self, k: int, now_ns: int) -> None:
-        assert self.live is not None
+        if self.live is None:
+            raise RealtimeError("session: live update without a live view")
         n = self.ticks.n
         late = float(self.ticks.lateness_ns[n - 1]) * 1e-9 if n and not self.lockstep else None
         elapsed_s = (now_ns - self._t0_ns) * 1e-9
@@ -327,8 +336,8 @@ class Session:
         if self.lockstep:
             self._wait_answers(now)
             self._supervise(k, now)
-        assert self.recorder is not None
-        if self.recorder.end_batch():
+        recorder = self._open_recorder()
+        if recorder.end_batch():
             self._stream_signals()
         self.pc_cpu.add(0, time.thread_time_ns() - c0 - self._emu_cpu_ns, 0, False)
         self.cycles = k + 1
@@ -433,7 +442,7 @@ class Session:
             "verdict": "incomplete: the session is running (or was killed before its end)",
             "scenario": self.spec.name, "scenario_file": self.spec.scenario_file, "load_case": self.spec.load_case,
             "mode": self.spec.mode, "session": "lockstep" if self.lockstep else "realtime",
-            "pid": os.getpid(), "started_utc": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
+            "pid": os.getpid(), "started_utc": _dt.datetime.now(_dt.UTC).isoformat(timespec="seconds"),
             "flush_every_cycles": cfg.flush_every_cycles, "cycle_s": cfg.cycle_s,
             "config_file": str(self.bench.resolved.path), "config_hash": self.bench.resolved.sha256,
             "dbc_file": str(self.bench.dbc.path), "dbc_hash": self.bench.dbc.sha256, "hilbench_version": __version__,

@@ -22,7 +22,7 @@ import sys
 import time
 
 import pytest
-from recording_checks import check_folder, same_prefix, short_scenario, signals_rows, trace_frames
+from recording_checks import check_folder, same_prefix, short_scenario, signals_rows
 
 import hilbench.cli.main as cli
 from hilbench.paths import ROOT, SCENARIO_DIR
