@@ -32,7 +32,7 @@ def _all_emulated() -> dict[str, str]:
 class RealtimeConfig:
     """Optional real-time set-up of the PC loop (warning, not failure, when not permitted)."""
 
-    cpu: int = param(-1, ge=-1, doc="pin the loop to this CPU (-1: no affinity)")
+    cpu: int = param(-1, ge=-1, le=4095, doc="pin the loop to this CPU (-1: no affinity)")
     fifo_priority: int = param(0, ge=0, le=99, doc="SCHED_FIFO priority (0: keep the normal scheduler)")
     lock_memory: bool = param(False, doc="mlockall(MCL_CURRENT|MCL_FUTURE)")
     freeze_gc: bool = param(True, doc="gc.collect(); gc.freeze(); gc.disable() for the loop")
@@ -53,7 +53,8 @@ class BusConfig:
     e2e_max_delta_counter: int = param(3, ge=1, le=14, doc="E2E: accept a counter jump up to this (delta − 1 lost "
                                                             "frames, AUTOSAR MaxDeltaCounter); beyond: out of sequence")
     max_echo_lag_cycles: int = param(2, ge=0, le=100, doc="real time: BCU status may echo a cycle this old")
-    lockstep_timeout_s: float = param(2.0, unit="s", gt=0.0, doc="lock-step: wall time to wait for external BCUs")
+    lockstep_timeout_s: float = param(2.0, unit="s", gt=0.0, le=3600.0,
+                                      doc="lock-step: wall time to wait for external BCUs")
     nodes: dict[str, NodeRole] = dataclasses.field(
         default_factory=_all_emulated, metadata={"doc": "BCU1..BCU6: emulated (in this process) or external"})
     controller_only: tuple[str, ...] = param((), doc="BCUs whose pneumatics the PC simulates (PC_SimPressure)")
@@ -67,10 +68,13 @@ class BusConfig:
     command_mode_signal: str = param("Mode")
     command_demand_signal: str = param("BrakeDemand")
     trace_format: Literal["log", "asc", "blf"] = param("log", doc="CAN trace of a session: candump -L, Vector ASC or BLF")
-    flush_every_cycles: int = param(10, ge=1, doc="trace and signals flushed to disk every N cycles")
+    flush_every_cycles: int = param(10, ge=1, le=1000, doc="trace and signals flushed to disk every N cycles "
+                                    "(after SIGKILL at most the last N cycles are lost)")
     max_bus_load: float = param(0.8, unit="1", gt=0.0, le=1.0,
-                                doc="alarm when the measured bus load over 100 ms exceeds this fraction")
-    max_unknown_frames_per_s: float = param(50.0, unit="1/s", ge=0.0,
+                                doc="bus load limit as a fraction of the bitrate: hilbench check fails (exit 2) when "
+                                    "the worst-case load of the session's frame set (also with the valve test) "
+                                    "exceeds it; a session alarms when the measured load over 100 ms exceeds it")
+    max_unknown_frames_per_s: float = param(50.0, unit="1/s", ge=0.0, le=1e6,
                                             doc="alarm when frames with IDs outside the DBC exceed this rate "
                                                 "(a babbling node)")
     allow_network_interface: bool = param(False, doc="opt-in for interfaces that bridge CAN over a network "
