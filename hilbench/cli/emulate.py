@@ -29,9 +29,9 @@ def add_parser(subparsers: Any) -> None:
         "emulate",
         help="run BCU emulators (controller + EP pneumatics) as nodes on the bench bus",
         description="Emulate BCUs on the configured bus, each the BCU kernels of `hilbench sim` plus one EP "
-        "unit behind the DBC, stepped by the PC's PC_TrainCmd frame.  On SocketCAN (or any OS-level "
-        "bus) several --bcu run as separate processes; on the in-process virtual bus they run in this "
-        "process (useful only together with a session in the same process).",
+        "unit behind the DBC, stepped by the PC's PC_TrainCmd frame.  Needs a bus other processes share "
+        "(SocketCAN): several --bcu run as separate processes.  The in-process virtual bus is refused "
+        "(exit 2): no other process can reach it; `hilbench run` emulates its BCUs itself there.",
     )
     p.add_argument("--config", type=Path, default=DEFAULT_CONFIG, help="configuration YAML (default: %(default)s)")
     p.add_argument("--bcu", type=_bcu, action="append", metavar="N",
@@ -64,19 +64,33 @@ def _children(args: argparse.Namespace, names: list[str]) -> int:
 
 
 def _run(args: argparse.Namespace) -> int:
-    from hilbench.emulation.bank import EmulatorBank
+    from hilbench.errors import ConfigError
     from hilbench.runtime.bench import load_bench
-    from hilbench.runtime.interrupt import StopFlag, stop_on_signals
-    from hilbench.runtime.session import build_emulators
-    from hilbench.transport.bus import frame_filters, open_bus
 
     bench = load_bench(args.config)
     cfg = bench.bus
     names = sorted(set(args.bcu or [f"BCU{i}" for i in range(1, 7)]))
-    if len(names) > 1 and cfg.interface != "virtual" and not args.in_process:
-        return _children(args, names)
     if cfg.interface == "virtual":
-        log.warning("bus.interface virtual: these emulators are visible only inside this process")
+        # python-can's virtual bus lives in one process: a standalone emulator could never see a
+        # PC frame, would wait forever and never reach --max-cycles
+        raise ConfigError(f"{args.config}: bus.interface: hilbench emulate needs a bus other processes share "
+                          "(socketcan), got 'virtual' (in-process only: hilbench run emulates the BCUs itself)")
+    if len(names) > 1 and not args.in_process:
+        return _children(args, names)
+    return serve(bench, names, args.max_cycles)
+
+
+def serve(bench: Any, names: list[str], max_cycles: int | None) -> int:
+    """Serve emulators ``names`` on ``bench``'s bus until a signal or ``max_cycles`` PC cycles.
+
+    Also the in-process entry point (tests drive a session and these emulators over the
+    virtual bus from two threads of one process)."""
+    from hilbench.emulation.bank import EmulatorBank
+    from hilbench.runtime.interrupt import StopFlag, stop_on_signals
+    from hilbench.runtime.session import build_emulators
+    from hilbench.transport.bus import frame_filters, open_bus
+
+    cfg = bench.bus
     emulators = build_emulators(bench, tuple(names))
     ids = sorted({fid for b in emulators for fid in b.table.by_id})
     bus = open_bus(cfg, can_filters=frame_filters(ids) if cfg.interface == "socketcan" else None)
@@ -86,7 +100,7 @@ def _run(args: argparse.Namespace) -> int:
         for emu in emulators:
             emu.warm_up()
         print(f"{' '.join(names)}: ready on {cfg.interface}:{cfg.channel}", flush=True)
-        limit = args.max_cycles
+        limit = max_cycles
 
         def stop() -> bool:
             return flag.requested or (limit is not None and bank.cycles >= limit)

@@ -8,7 +8,10 @@ from typing import Any
 
 from hilbench.paths import SCENARIO_DIR
 
-__all__ = ["add_parser", "DEFAULT_SCENARIO"]
+__all__ = ["add_parser", "alarm_line", "DEFAULT_SCENARIO", "EXIT_OPERATOR_STOP"]
+
+EXIT_OPERATOR_STOP = 5
+"""Exit code of a session the operator ended with the live view's key q (a normal end)."""
 
 DEFAULT_SCENARIO = SCENARIO_DIR / "ep_compound_45kmh.yaml"
 
@@ -21,12 +24,14 @@ def add_parser(subparsers: Any) -> None:
         "cycle) against six BCUs over CAN, emulated in this process or external (bus.nodes).  Without "
         "arguments: the EP compound stop from 45 km/h on the in-process virtual bus with six emulated BCUs, "
         "in lock-step.  Writes DIR/trace.log, signals.csv, summary.json, timing.json, config.resolved.yaml and "
-        "the brake test report (report.html, verdicts.xml; exit code 1 when a requirement fails).",
+        "the brake test report (report.html, verdicts.xml).  Exit codes: 0, 1 a requirement failed, 2 bad input, "
+        "3 bus, 4 supervision fault (safe state), 5 stopped by the operator (key q), 128+N signal N.",
     )
     p.add_argument("config", type=Path, nargs="?", default=None,
                    help="configuration YAML (default: the scenario's config, else configs/default.yaml)")
     p.add_argument("--scenario", type=Path, default=DEFAULT_SCENARIO, metavar="S",
-                   help="scenario YAML with a driver_demand brake (default: %(default)s)")
+                   help="scenario YAML with a driver_demand brake (default: the embedded "
+                   f"scenarios/{DEFAULT_SCENARIO.name})")
     mode = p.add_mutually_exclusive_group()
     mode.add_argument("--lockstep", dest="lockstep", action="store_true", default=None,
                       help="virtual time: advance a cycle only when every BCU answered it (default when every "
@@ -52,19 +57,34 @@ def _fmt(v: Any, spec: str) -> str:
     return "n/a" if v is None else format(v, spec)
 
 
+def alarm_line(a: dict[str, Any]) -> str:
+    """One supervision event as the operator reads it: who, what, when, and whether the PC was late."""
+    age = a.get("age_s")
+    late, worst = a.get("loop_lateness_s"), a.get("max_loop_lateness_s")
+    text = (f"{a['node']} {a['message']}: {a['reason']} at t = {a['t_s']:.3f} s (cycle {a['cycle']}), "
+            + ("never received" if age is None else f"last usable frame {age * 1e3:.0f} ms before"))
+    if late is not None:
+        text += (f", loop lateness {late * 1e3:.1f} ms then"
+                 + (f", {worst * 1e3:.1f} ms max since that frame" if worst is not None else ""))
+    return text
+
+
 def _run(args: argparse.Namespace) -> int:
     import json
 
+    from hilbench.cli.sim import check_requirements
     from hilbench.errors import SessionFault
     from hilbench.runtime.bench import load_bench
     from hilbench.runtime.command import run_spec
-    from hilbench.runtime.session import TIMING_JSON, Session
+    from hilbench.runtime.session import OPERATOR_STOP, TIMING_JSON, Session
     from hilbench.sim.scenario import load_scenario
 
     scenario = load_scenario(args.scenario)
     config = args.config if args.config is not None else scenario.config_path
     bench = load_bench(config, max_speed_m_s=scenario.initial_speed_kmh / 3.6)
     spec = run_spec(scenario, bench.control, scenario_file=str(args.scenario))
+    if not args.no_report:
+        check_requirements(args.requirements)  # a bad file stops before the session (exit 2)
     lockstep = args.lockstep if args.lockstep is not None else len(bench.bus.emulated) == 6
     out = args.out if args.out is not None else Path("runs") / scenario.name
     live = None
@@ -85,15 +105,19 @@ def _run(args: argparse.Namespace) -> int:
         session_ref.append(session)
     s = session.run()
     timing = json.loads((out / TIMING_JSON).read_text())
-    stop = (f"stop {_fmt(s['stopping_distance_m'], '.1f')} m in {_fmt(s['stopping_time_s'], '.2f')} s"
-            if s["stopped"] else "no standstill")
+    stop = (f"stop {_fmt(s['stopping_distance_m'], '.1f')} m from brake initiation in "
+            f"{_fmt(s['stopping_time_s'], '.2f')} s" if s["stopped"] else "no standstill")
     n_emu = len(s["bus"]["emulated"])
     print(f"{s['scenario']}: {s['session']} on {bench.bus.interface}:{bench.bus.channel}, {n_emu} emulated BCU(s), "
           f"{s['mode']} {s['load_case']}, v0 {_fmt(s['initial_speed_m_s'], '.2f')} m/s, {stop}, "
           f"a_m {_fmt(s['mean_deceleration_m_s2'], '.3f')} m/s²")
     print(f"{timing['cycles']} cycles in {timing['wall_time_s']:.2f} s wall ({timing['real_time_factor']:.1f}× real "
-          f"time), {timing['overruns']} overruns, bus load {s['bus']['bus_load_worst_case'] * 100:.1f} % -> {out}")
-    if s["interrupted"]:
+          f"time; kernels compiled or loaded in {timing.get('warm_up_s', 0.0):.1f} s before the first cycle), "
+          f"{timing['overruns']} overruns, bus load {s['bus']['bus_load_worst_case'] * 100:.1f} % -> {out}")
+    for a in s["supervision"]["alarms"]:
+        print(f"ALARM {alarm_line(a)}")
+    signalled = s["interrupted"] not in (None, OPERATOR_STOP)
+    if signalled:
         import signal
 
         print(f"interrupted by {s['interrupted']}: the session folder holds everything up to that cycle")
@@ -107,4 +131,8 @@ def _run(args: argparse.Namespace) -> int:
         rc = r.exit_code
     if s["verdict"] != "pass":
         raise SessionFault(f"{s['verdict']} (see {out / 'summary.json'})")
+    if s["interrupted"] == OPERATOR_STOP:
+        print(f"stopped by the operator at t = {session.pc.time_s:.2f} s: the folder and the "
+              f"report are complete up to then (exit code {EXIT_OPERATOR_STOP})")
+        return EXIT_OPERATOR_STOP
     return rc

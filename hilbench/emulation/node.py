@@ -60,7 +60,7 @@ from hilbench.control.layout import (
     Y_TARGET_PA,
     Y_WSP_STATE,
 )
-from hilbench.control.pack import PC_IS_MOTOR, car_base
+from hilbench.control.pack import P_AIR_HORIZON_K, P_CYCLE_S, P_EB_DEAD_K, PC_IS_MOTOR, car_base
 from hilbench.physics import pneumatics as pn
 from hilbench.physics.pneumatic_params import EpBrakeParams
 from hilbench.protocol import layout as lay
@@ -68,7 +68,7 @@ from hilbench.protocol.codec import RxFrame, RxTable, TxFrame
 from hilbench.protocol.dbc import BenchDbc
 from hilbench.units import P_ATM_PA
 
-__all__ = ["EmulatedBcu", "ep_cycle", "status_faults"]
+__all__ = ["EmulatedBcu", "blend_params", "ep_cycle", "status_faults"]
 
 _KPA = 1000.0
 _INPUT_FAULTS = FAULT_STALE_COMMAND | FAULT_BAD_COMMAND | FAULT_FALLBACK_EMERGENCY | FAULT_BLEND_STALE
@@ -92,6 +92,27 @@ def ep_cycle(x: np.ndarray, p: np.ndarray, n_units: int, inlet: np.ndarray, exha
     """``n_steps`` EP steps of ``dt_s`` with constant valve commands (one call per cycle)."""
     for _ in range(n_steps):
         pn.ep_step(x, p, n_units, inlet, exhaust, dt_s)
+
+
+def blend_params(control_p: np.ndarray, every: int) -> np.ndarray:
+    """The master's blending parameters for one ``blend`` call every ``every`` controller cycles.
+
+    Over CAN the blending inputs arrive on the demand frame grid (``BCUn_Demand``,
+    ``PC_EBrake_Cn``: 20 ms), not every 10 ms controller cycle, and in alternating cycles.
+    A blend every cycle then saw a staircase of zero-order-held inputs: its rate filters and
+    its Smith correction (achieved − model) alternated cycle by cycle and so did the motor
+    bogies' air (bogie 1's target flipping 0 ↔ p_0 every 10 ms while ``hilbench sim``,
+    with every input fresh each cycle, kept it at 0).  So the master blends once per demand
+    frame period, on inputs that are each fresh once per call, with the blending's time base
+    (cycle, dead time and horizon in cycles) at that period, and sends what it applies.
+    """
+    p = control_p.copy()
+    if every > 1:
+        c = control_p[P_CYCLE_S]
+        p[P_CYCLE_S] = c * every
+        for k in (P_EB_DEAD_K, P_AIR_HORIZON_K):
+            p[k] = float(round(control_p[k] / every))
+    return p
 
 
 class EmulatedBcu:
@@ -161,6 +182,8 @@ class EmulatedBcu:
             self.ebrake_demand_n = np.zeros(3)
             self._bs = blend_init(control_p)
         self._every_demand = max(1, round(self.tx_demand.info.cycle_s * 1e9 / self.cycle_ns))
+        if master:
+            self._blend_p = blend_params(control_p, self._every_demand)
         self.n = 0
         self.last_echo = -1
         self.silenced = False
@@ -269,15 +292,18 @@ class EmulatedBcu:
         for k, rx in self.rx_ebrake.items():
             if rx.fresh(now):
                 self._ach[k - 1], self._avail[k - 1] = rx.values[0], rx.values[1]
+        if self.n % self._every_demand:
+            if ok[me] <= 0.5:  # not blended (pure air, emergency): its own demand, as blend() gives it
+                return float(dem[me])
+            return float(self.air_force_n[me])  # held between the demand frames (see blend_params)
         speed = self.rx_axle.values[2]
         blend(dem, cap, ok, self._is_motor, self._avail, self._ach, 0.0 if math.isnan(speed) else speed,
-              self.ctrl.p, self._bs, self.air_force_n, self.ebrake_demand_n)
-        if self.n % self._every_demand == 0:
-            a = self.air_force_n
-            out.append(self._encode(self.tx_air[0], (a[0], a[1], a[2])))
-            out.append(self._encode(self.tx_air[1], (a[3], a[4], a[5])))
-            for k, tx in self.tx_ebd.items():
-                out.append(self._encode(tx, (self.ebrake_demand_n[k - 1],)))
+              self._blend_p, self._bs, self.air_force_n, self.ebrake_demand_n)
+        a = self.air_force_n
+        out.append(self._encode(self.tx_air[0], (a[0], a[1], a[2])))
+        out.append(self._encode(self.tx_air[1], (a[3], a[4], a[5])))
+        for k, tx in self.tx_ebd.items():
+            out.append(self._encode(tx, (self.ebrake_demand_n[k - 1],)))
         return float(self.air_force_n[me])
 
     @staticmethod

@@ -41,7 +41,7 @@ class LiveSnapshot:
 
     t_s: float
     speed_m_s: float
-    distance_m: float
+    distance_m: float                         # since brake initiation (0 before it)
     command: str = ""                         # e.g. "release", "B4", "EB"
     bc_pressure_kpa: tuple[float, ...] = ()   # per bogie, gauge
     bc_target_kpa: tuple[float, ...] = ()
@@ -55,6 +55,7 @@ class LiveSnapshot:
     frames_per_s: float | None = None
     bus_errors: int = 0
     state: str = "running"
+    t_init_s: float | None = None             # brake initiation t0 (None: not yet)
 
 
 class SnapshotSlot:
@@ -152,7 +153,8 @@ def _f(v: float | None, fmt: str, scale: float = 1.0) -> str:
 
 def render_plain(s: LiveSnapshot) -> str:
     """One log line (no control characters)."""
-    parts = [f"t={s.t_s:.2f}s", f"v={s.speed_m_s * 3.6:.1f}km/h", f"s={s.distance_m:.1f}m",
+    parts = [f"t={s.t_s:.2f}s", f"v={s.speed_m_s * 3.6:.1f}km/h",
+             f"s={s.distance_m:.1f}m(t0={_f(s.t_init_s, '.2f')}s)",
              f"cmd={s.command or '-'}"]
     if s.bc_pressure_kpa:
         parts.append("bc=" + "/".join(f"{p:.0f}" for p in s.bc_pressure_kpa) + "kPa")
@@ -178,7 +180,8 @@ def render_ansi(s: LiveSnapshot, *, width: int = 80, bc_full_kpa: float = 500.0,
     bw = max(10, width - 40)
     head = (f"{_BOLD}hilbench live{_RESET}  t {s.t_s:8.2f} s  state {s.state}  "
             f"command {_BOLD}{s.command or '-'}{_RESET}")
-    rows = [head, f"speed {s.speed_m_s * 3.6:6.1f} km/h   distance {s.distance_m:8.1f} m", ""]
+    since = "brake not initiated" if s.t_init_s is None else f"since brake initiation t0 = {s.t_init_s:.2f} s"
+    rows = [head, f"speed {s.speed_m_s * 3.6:6.1f} km/h   distance {s.distance_m:8.1f} m {since}", ""]
     for i, p in enumerate(s.bc_pressure_kpa):
         tgt = s.bc_target_kpa[i] if i < len(s.bc_target_kpa) else None
         wsp = f" {_YEL}WSP{_RESET}" if i < len(s.wsp_active) and s.wsp_active[i] else ""

@@ -47,12 +47,6 @@ class ProfileCommand:
         return self.mode[i], self.demand[i], self.blended
 
 
-def _brake_mode(spec: DriverDemand) -> str:
-    modes = {s.mode for s in spec.steps} - {"release"}
-    main = "emergency" if "emergency" in modes else ("service" if modes else "release")
-    return f"{main}, {spec.blending}"
-
-
 def run_spec(scenario: Scenario, control: ControlParams, *, scenario_file: str = "") -> RunSpec:
     """:raises ConfigError: the scenario's brake kind is not a closed-loop driver command."""
     spec = scenario.brake
@@ -63,7 +57,7 @@ def run_spec(scenario: Scenario, control: ControlParams, *, scenario_file: str =
         name=scenario.name, initial_speed_m_s=kmh_to_m_s(scenario.initial_speed_kmh), load_case=scenario.load_case,
         track=scenario.track, time_limit_s=scenario.time_limit_s,
         brake_initiation_time_s=scenario.brake_initiation_time_s,
-        command=ProfileCommand(spec, control, scenario.brake_initiation_time_s), mode=_brake_mode(spec),
+        command=ProfileCommand(spec, control, scenario.brake_initiation_time_s), mode=spec.mode_label,
         scenario_file=scenario_file)
 
 

@@ -22,6 +22,7 @@ from hilbench.physics import train as tr
 from hilbench.runtime.pc import S_TARGET as _S_TARGET
 from hilbench.runtime.pc import S_WSP as _S_WSP
 from hilbench.report.live import KeyReader, LiveSnapshot, LiveView, LiveViewThread, OperatorCommand, SnapshotSlot
+from hilbench.sim.recording import EV_INITIATED, EV_T_INIT, EV_X_INIT
 from hilbench.units import P_ATM_PA
 
 __all__ = ["LiveLink", "OperatorOverride"]
@@ -91,21 +92,25 @@ class LiveLink:
                 self.override.apply(cmd)
 
     def on_cycle(self, k: int, pc: Any, lateness_s: float | None, overruns: int, frames_per_s: float | None,
-                 bus_errors: int, alarms: tuple[str, ...]) -> None:
+                 bus_errors: int, alarms: tuple[str, ...], lateness_p99_s: float | None = None) -> None:
         self.drain()
         if k % self.every:
             return
-        y, st = pc.y, pc.status
+        y, st, ev = pc.y, pc.status, pc.ev
+        initiated = ev[EV_INITIATED] != 0.0
         mode, demand, _ = pc.command
         label = self.override.label or ("EB" if mode == MODE_EMERGENCY else
                                         f"service {demand:.2f} m/s²" if mode == MODE_SERVICE else "release")
         self.slot.put(LiveSnapshot(
-            t_s=float(y[tr.Y_TIME]), speed_m_s=float(y[tr.Y_SPEED]), distance_m=float(y[tr.Y_DISTANCE]),
+            t_s=float(y[tr.Y_TIME]), speed_m_s=float(y[tr.Y_SPEED]),
+            distance_m=float(y[tr.Y_DISTANCE]) - float(ev[EV_X_INIT]) if initiated else 0.0,
+            t_init_s=float(ev[EV_T_INIT]) if initiated else None,
             command=label,
             bc_pressure_kpa=tuple(float(v) for v in (np.asarray(pc.bc_prev) - P_ATM_PA) / 1e3),
             bc_target_kpa=tuple(float(v) for v in st[:, _S_TARGET]),
             ebrake_force_kn=tuple(float(y[tr.Y_EBRAKE_ACHIEVED0 + c]) / 1e3 for c in range(tr.N_CARS)),
             ebrake_demand_kn=tuple(float(v) / 1e3 for v in pc.ebrake_cmd),
             wsp_active=tuple(bool(1 <= w <= 3) for w in st[:, _S_WSP]),
-            alarms=alarms, lateness_s=lateness_s, overruns=overruns, frames_per_s=frames_per_s,
+            alarms=alarms, lateness_s=lateness_s, lateness_p99_s=lateness_p99_s, overruns=overruns,
+            frames_per_s=frames_per_s,
             bus_errors=bus_errors))

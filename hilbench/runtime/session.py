@@ -53,11 +53,13 @@ from hilbench.sim.summary import summarize
 from hilbench.transport.bus import frame_filters, open_bus
 from hilbench.transport.config import BCU_NAMES
 
-__all__ = ["RunSpec", "Session", "Samples", "TIMING_JSON", "build_emulators", "FaultPlan"]
+__all__ = ["RunSpec", "Session", "Samples", "TIMING_JSON", "OPERATOR_STOP", "build_emulators", "FaultPlan"]
 
 log = logging.getLogger(__name__)
 
 TIMING_JSON = "timing.json"
+OPERATOR_STOP = "operator"
+"""``summary.interrupted`` of a session the operator stopped (live view key q): a normal end."""
 FaultPlan = Callable[[int, Mapping[str, EmulatedBcu]], None]
 """Called at the start of every cycle k with the in-process emulators (fault injection)."""
 
@@ -176,6 +178,8 @@ class Session:
         self._t0_ns = 0
         self.rt_notes: list[str] = []
         self.wall_s = 0.0
+        """Wall time of the cycle loop (the kernels' compile/load before it: ``warm_up_s``)."""
+        self.warm_up_s = 0.0
         self.cycles = 0
 
     # --- frames ---------------------------------------------------------------------------
@@ -257,6 +261,7 @@ class Session:
         assert self.live is not None
         n = self.ticks.n
         late = float(self.ticks.lateness_ns[n - 1]) * 1e-9 if n and not self.lockstep else None
+        p99 = float(np.percentile(self.ticks.lateness_ns[:n], 99)) * 1e-9 if n and not self.lockstep else None
         elapsed_s = (now_ns - self._t0_ns) * 1e-9
         frames = self.recorder.frames if self.recorder is not None else 0
         table = self.pc.table
@@ -264,7 +269,7 @@ class Session:
             rx.frames - rx.usable for rx in table.by_id.values())
         self.live.on_cycle(k, self.pc, late, int(self.ticks.overrun[:n].sum()),
                            frames / elapsed_s if elapsed_s > 0 else None, bad,
-                           tuple(f"{a.node} {a.message}: {a.reason}" for a in self.alarms))
+                           tuple(f"{a.node} {a.message}: {a.reason}" for a in self.alarms), lateness_p99_s=p99)
 
     # --- the cycle --------------------------------------------------------------------------
     def _step(self, k: int, deadline_ns: int) -> bool:
@@ -316,6 +321,7 @@ class Session:
                 raise
             self.bank = EmulatorBank(self.bench.dbc, emu_bus, list(self.emulators.values()))
         start = time.perf_counter()
+        loop_start = start
         try:
             self.out.mkdir(parents=True, exist_ok=True)
             self.recorder = TraceRecorder(self.out / f"trace{TRACE_SUFFIX[self.trace_format]}", self.trace_format,
@@ -333,6 +339,8 @@ class Session:
                 self.live.start()
             with stop_on_signals(self.flag), realtime_setup(cfg.realtime) as notes:
                 self.rt_notes = notes
+                loop_start = time.perf_counter()
+                self.warm_up_s = loop_start - start
                 self._t0_ns = self.clock.now_ns()
                 self.pc.supervisor.arm(self._t0_ns)
                 sched = Scheduler(self.clock, self.cycle_ns, self.ticks, self.flag)
@@ -341,7 +349,7 @@ class Session:
             error = f"{type(e).__name__}: {e}"
             raise
         finally:
-            self.wall_s = time.perf_counter() - start
+            self.wall_s = time.perf_counter() - loop_start
             if self.live is not None:
                 self.live.stop()
             if thread is not None:
@@ -356,6 +364,25 @@ class Session:
         return summary
 
     # --- outputs ----------------------------------------------------------------------------
+    def _alarm_record(self, a: Alarm) -> dict[str, Any]:
+        """The alarm's fields plus what tells a late PC from a silent BCU: the age of the last
+        usable frame at detection and the loop's lateness (at the detection cycle and the worst
+        since that frame); None where not measured (lock-step runs on virtual time)."""
+        d = a.as_dict()
+        d.setdefault("age_s", None if a.last_valid_t_s is None else a.t_s - a.last_valid_t_s)
+        n = self.ticks.n
+        if self.lockstep or not 0 <= a.cycle < n:
+            d.setdefault("loop_lateness_s", None)
+            d.setdefault("max_loop_lateness_s", None)
+            return d
+        period = self.bench.bus.cycle_s
+        k0 = 0 if a.last_valid_t_s is None else max(0, int(a.last_valid_t_s / period))
+        window = self.ticks.lateness_ns[k0 : a.cycle + 1]
+        d.setdefault("loop_lateness_s", float(self.ticks.lateness_ns[a.cycle]) * 1e-9)
+        d.setdefault("max_loop_lateness_s", float(window.max()) * 1e-9 if window.size else None)
+        d.setdefault("overruns_since_last_frame", int(self.ticks.overrun[k0 : a.cycle + 1].sum()))
+        return d
+
     def _write(self, error: str | None) -> dict[str, Any]:
         names, data = self.samples.columns()
         pc = self.pc
@@ -370,11 +397,14 @@ class Session:
             mode=self.spec.mode, session="lockstep" if self.lockstep else "realtime",
             gradient_permille=self.spec.track.gradient_permille, adhesion=self.spec.track.adhesion,
             time_limit_s=self.spec.time_limit_s,
-            complete=error is None and not self.flag.requested, interrupted=self.flag.reason, error=error,
+            # an operator stop (live view key q) is a normal end; a signal or an error is not
+            complete=error is None and (not self.flag.requested or self.flag.reason == OPERATOR_STOP),
+            interrupted=self.flag.reason, error=error,
             config_file=str(self.bench.resolved.path), config_hash=self.bench.resolved.sha256,
             dbc_file=str(self.bench.dbc.path), dbc_hash=self.bench.dbc.sha256, hilbench_version=__version__,
             verdict=verdict,
-            supervision={"alarms": [a.as_dict() for a in self.alarms], "safe_state": self.bench.bus.safe_state,
+            supervision={"alarms": [self._alarm_record(a) for a in self.alarms],
+                         "safe_state": self.bench.bus.safe_state,
                          "safe_state_applied": pc.safe_state, "safe_state_time_s": pc.safe_state_t_s},
             bus={"interface": self.bench.bus.interface, "channel": self.bench.bus.channel,
                  "bitrate": self.bench.bus.bitrate, "bus_load_worst_case": self.bench.bus_load().load,
@@ -384,7 +414,7 @@ class Session:
         timing = self.ticks.summary(self.bench.bus.cycle_s, self.lockstep)
         sim_s = self.cycles * self.bench.bus.cycle_s
         timing.update(
-            wall_time_s=self.wall_s, simulated_time_s=sim_s,
+            wall_time_s=self.wall_s, warm_up_s=self.warm_up_s, simulated_time_s=sim_s,
             real_time_factor=sim_s / self.wall_s if self.wall_s > 0 else math.nan,
             pc_cpu_per_cycle_us=percentiles_us(self.pc_cpu.cpu_ns[: self.pc_cpu.n]),
             realtime_setup=self.rt_notes, message_cycle_times=self.cycle_times.summary())

@@ -271,15 +271,8 @@ class ClosedLoopRun:
     def recording(self) -> SimRecording:
         names, data = closed_loop_columns(self.out_y[: self.rows], self.out_r[: self.rows])
         rec = SimRecording(names=names, data=data, n_rows=self.rows, events=self.events.copy())
-        main = _main_mode(self.spec)
-        blended = main == "service" and self.spec.blending == "ep_compound"
-        rec.meta.update(mode=f"{main}, {'blended' if blended else 'pure air'}", runner=self.mode,
+        main = self.spec.main_mode
+        rec.meta.update(mode=self.spec.mode_label, runner=self.mode,
                         load_case=self.scenario.load_case, blending=self.spec.blending, brake_mode=main)
         return rec
 
-
-def _main_mode(spec: DriverDemand) -> str:
-    modes = [s.mode for s in spec.steps if s.mode != "release"]
-    if "emergency" in modes:
-        return "emergency"
-    return "service" if modes else "release"

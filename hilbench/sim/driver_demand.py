@@ -65,3 +65,16 @@ class DriverDemand:
     @property
     def uses_electric_brake(self) -> bool:
         return self.blending == "ep_compound" and any(s.mode == "service" for s in self.steps)
+
+    @property
+    def main_mode(self) -> str:
+        """emergency if any step is, else service if any step is, else release."""
+        modes = {s.mode for s in self.steps} - {"release"}
+        return "emergency" if "emergency" in modes else ("service" if modes else "release")
+
+    @property
+    def mode_label(self) -> str:
+        """What summary.json, ``sim`` and ``run`` call the brake mode: ``service, blended``,
+        ``service, pure air``, ``emergency, pure air`` (emergency is never blended)."""
+        main = self.main_mode
+        return f"{main}, {'blended' if main == 'service' and self.blending == 'ep_compound' else 'pure air'}"

@@ -185,8 +185,11 @@ def plan_sweep(scenario_path: str | Path, axes: Sequence[SweepAxis], out_dir: st
                                       override_tree(cfg_data, cfg_set, str(base_cfg)), header=header)
         sc_tree = override_tree(sc_data, [(a.key, v) for a, v in zip(axes, values) if a.in_scenario],
                                 str(base_path))
+        # the scenario loader resolves ``config:`` relative to the scenario file: the override sits
+        # beside it (a bare file name), the unchanged base config by its absolute path
+        cfg_ref = CONFIG_OVERRIDE if cfg_set else str(cfg_file)
         sc_file = write_override(folder / SCENARIO_OVERRIDE, base_path,
-                                 {"name": f"{base.name}[{label}]", "config": str(cfg_file), **sc_tree}, header=header)
+                                 {"name": f"{base.name}[{label}]", "config": cfg_ref, **sc_tree}, header=header)
         runs.append(SweepRun(index, label, folder, values, sc_file))
     for run in runs:
         _validate(run, axes)

@@ -108,3 +108,12 @@ def test_check_prints_the_bus_load(capsys):
     assert f"{DEFAULT_CONFIG}: OK" in out
     m = re.search(r"bus load, session frame set: ([\d.]+) % worst case", out)
     assert m and float(m.group(1)) <= 50.0
+
+
+def test_emulate_refuses_the_virtual_bus(capsys):
+    """Defect (issue 11.7): a standalone emulator on the in-process virtual bus waited forever
+    (no PC frame can reach it, so --max-cycles never counted)."""
+    assert cli.main(["emulate", "--max-cycles", "10"]) == 2
+    assert capsys.readouterr().err == (
+        f"hilbench: error: {DEFAULT_CONFIG}: bus.interface: hilbench emulate needs a bus other processes share "
+        "(socketcan), got 'virtual' (in-process only: hilbench run emulates the BCUs itself)\n")

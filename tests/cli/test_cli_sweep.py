@@ -82,3 +82,28 @@ def test_bad_requirements_file_stops_before_any_run(tmp_path, capsys):
     err = capsys.readouterr().err
     assert rc == 2 and err.count("\n") == 1 and "no_such_metric" in err
     assert not (tmp_path / "s").exists()
+
+
+@pytest.mark.parametrize("case", ["unknown_key", "bad_value_in_the_last_combination", "zero_volume"])
+def test_relative_out_resolves_the_config_override(case, tmp_path, monkeypatch, capsys):
+    """Defect (issue 11.1): with a relative --out the scenario override named its config override
+    relative to the working directory, the loader resolved it relative to the scenario file, and
+    every swept config key (typos included) ended in 'config: file not found'."""
+    scenario, sets, expected = GOLDEN[case]
+    monkeypatch.chdir(tmp_path)
+    rc = cli.main(["sweep", str(scenario), *[a for s in sets for a in ("--set", s)], "--out", "runs/sw"])
+    err = capsys.readouterr().err
+    assert rc == 2
+    assert "file not found" not in err
+    assert err == "hilbench: error: " + expected.format(out="runs/sw") + "\n"
+
+
+def test_relative_out_override_files_point_at_each_other(tmp_path, monkeypatch):
+    from hilbench.sim.scenario import load_scenario
+    from hilbench.sim.sweep import parse_set, plan_sweep
+
+    monkeypatch.chdir(tmp_path)
+    runs = plan_sweep(PURE_AIR, [parse_set("ep_brake.inlet_valve.orifice.diameter_m=0.002,0.003")], "runs/sw")
+    for r in runs:
+        sc = load_scenario(r.scenario_file)
+        assert sc.config_path.resolve() == (tmp_path / r.folder / "sweep.config.yaml").resolve()

@@ -12,8 +12,8 @@ import numpy as np
 import pytest
 from can.interfaces import virtual
 
-from hilbench.cli.main import main
-from hilbench.paths import DEFAULT_CONFIG, SCENARIO_DIR
+from hilbench.cli import emulate
+from hilbench.paths import SCENARIO_DIR
 from hilbench.runtime.bench import load_bench
 from hilbench.runtime.command import load_run_spec
 from hilbench.runtime.session import Session
@@ -72,7 +72,7 @@ def test_message_cycle_times_in_lockstep_equal_the_dbc(bench, short_spec, tmp_pa
 
 @pytest.mark.timeout(120)
 def test_external_emulator_gives_the_same_session(bench, short_spec, tmp_path):
-    """BCU3 as an external node (`hilbench emulate --bcu 3` in another thread) == in process."""
+    """BCU3 as an external node (what `hilbench emulate --bcu 3` serves, in another thread) == in process."""
     spec = short_spec()
     ref = Session(bench, spec, lockstep=True, out_dir=tmp_path / "ref")
     ref.run()
@@ -80,8 +80,7 @@ def test_external_emulator_gives_the_same_session(bench, short_spec, tmp_path):
     ext_bench = replace(bench, setup=replace(bench.setup, config=cfg))
     n_before = len(virtual.channels.get(cfg.channel, []))
     rc = {}
-    t = threading.Thread(target=lambda: rc.setdefault("rc", main(
-        ["emulate", "--config", str(DEFAULT_CONFIG), "--bcu", "3", "--max-cycles", str(ref.cycles)])))
+    t = threading.Thread(target=lambda: rc.setdefault("rc", emulate.serve(bench, ["BCU3"], ref.cycles)))
     t.start()
     deadline = time.monotonic() + 60
     while len(virtual.channels.get(cfg.channel, [])) == n_before and time.monotonic() < deadline:
