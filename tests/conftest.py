@@ -7,9 +7,16 @@ import socket
 from pathlib import Path
 
 import pytest
+from hypothesis import settings
 
 ROOT = Path(__file__).resolve().parent.parent
 THIRD_PARTY = ROOT.parent / "shared" / "traces" / "third-party"
+
+
+# Hypothesis: CI runs a fixed, derandomised example set (reproducible); locally the default
+# random search.  Select with HYPOTHESIS_PROFILE=ci (.ci/run does) or CI=1.
+settings.register_profile("ci", derandomize=True, deadline=None, database=None, print_blob=True)
+settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE") or ("ci" if os.environ.get("CI") else "default"))
 
 
 def have_socketcan() -> bool:

@@ -31,8 +31,25 @@ VERBS: tuple[str, ...] = (
 )
 
 
+class HelpFormatter(argparse.HelpFormatter):
+    """argparse's formatter without breaking words: a path in a help text wraps as a whole."""
+
+    def _split_lines(self, text: str, width: int) -> list[str]:
+        import textwrap
+
+        return textwrap.wrap(self._whitespace_matcher.sub(" ", text).strip(), width,
+                             break_long_words=False, break_on_hyphens=False)
+
+    def _fill_text(self, text: str, width: int, indent: str) -> str:
+        import textwrap
+
+        return textwrap.fill(self._whitespace_matcher.sub(" ", text).strip(), width, initial_indent=indent,
+                             subsequent_indent=indent, break_long_words=False, break_on_hyphens=False)
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
+        formatter_class=HelpFormatter,
         prog="hilbench",
         description="HIL bench runtime and virtual prototype for metro EP brakes.",
     )
@@ -42,6 +59,8 @@ def build_parser() -> argparse.ArgumentParser:
     sub.required = True
     for name in VERBS:
         importlib.import_module(f"hilbench.cli.{name}").add_parser(sub)
+    for p in sub.choices.values():
+        p.formatter_class = HelpFormatter
     return parser
 
 

@@ -79,6 +79,8 @@ def _run(args: argparse.Namespace) -> int:
         return _run_many(args)
     from hilbench.sim.session import run_scenario
 
+    if not args.no_report:
+        check_requirements(args.requirements)  # a bad file stops before the run (exit 2)
     s = run_scenario(args.scenarios[0], args.out)
     print(summary_line(s, args.out))
     if args.no_report:

@@ -8,6 +8,7 @@ exist or a bad requirements file.
 
 from __future__ import annotations
 
+import dataclasses
 import datetime as _dt
 import hashlib
 import logging
@@ -30,7 +31,7 @@ from hilbench.report.recording import MetricUnavailable, Recording
 from hilbench.report.requirements import (
     Requirements, Verdict, adhesion_class, judge, load_requirements, not_applicable,
 )
-from hilbench.report.session import CONFIG, InputStatus, Session, load_session
+from hilbench.report.session import CONFIG, SIGNALS, SUMMARY, InputStatus, Session, load_session
 from hilbench.report.timing import dbc_cycle_times, message_table
 
 log = logging.getLogger(__name__)
@@ -41,6 +42,8 @@ DEFAULT_REQUIREMENTS = CONFIG_DIR / "requirements" / "default.yaml"
 REPORT_HTML = "report.html"
 VERDICTS_XML = "verdicts.xml"
 COMPARE_HTML = "compare.html"
+SESSION_FILES = (SIGNALS, SUMMARY)
+"""A folder with neither is not a session (the report would be empty)."""
 #: Relative tolerance for "matches summary.json" (times also get one sample period).
 SUMMARY_REL_TOL = 5e-3
 
@@ -117,15 +120,19 @@ def _adhesion_text(summary: dict[str, Any], reqs: Requirements) -> str:
     return f"{shown} → class {cls or '? (unclassified)'}" if cls != shown else shown
 
 
-def _header(session: Session, values: list[MetricValue], reqs: Requirements) -> list[tuple[str, str]]:
+def _header(session: Session, values: list[MetricValue], reqs: Requirements, verdict: str) -> list[tuple[str, str]]:
+    """Provenance rows (shown at the end of the report): one ``session`` row, the verdict as the
+    banner says it, then what identifies the inputs."""
     s = session.summary
     v0 = next((mv.value for mv in values if mv.name == "initial_speed_m_s"), None)
     cfg_hash = s.get("config_hash")
     if not cfg_hash and session.config_text is not None:
         cfg_hash = "sha256:" + hashlib.sha256((session.path / CONFIG).read_bytes()).hexdigest() + \
             " (of config.resolved.yaml; not in summary.json)"
+    kind = s.get("session")
     rows = [
-        ("session", str(session.path)),
+        ("session", f"{session.path}" + (f" ({kind})" if isinstance(kind, str) else "")),
+        ("verdict", verdict),
         ("scenario", str(s.get("scenario", "—"))),
         ("brake mode", str(s.get("mode", "—"))),
         ("load case", str(s.get("load_case", "—"))),
@@ -138,12 +145,126 @@ def _header(session: Session, values: list[MetricValue], reqs: Requirements) -> 
         ("requirements", reqs.path or "(in memory)"),
         ("report generated", _dt.datetime.now(_dt.timezone.utc).strftime("%Y-%m-%d %H:%M:%S UTC")),
     ]
-    known = {"scenario", "mode", "load_case", "adhesion", "config_hash", "dbc_hash", "hilbench_version"}
+    known = {"scenario", "mode", "load_case", "adhesion", "config_hash", "dbc_hash", "hilbench_version", "session",
+             "verdict"}
     for k, v in s.items():
         if k not in known and isinstance(v, (str, int, float)) and re.sub(r"_\d+$", "", k) not in METRICS \
                 and k not in METRICS:
             rows.append((k, str(v)))
+    if isinstance(s.get("verdict"), str):
+        rows.append(("supervision verdict (summary.json)", s["verdict"]))
     return rows
+
+
+def _num(values: list[MetricValue], name: str) -> float | None:
+    return next((mv.value for mv in values if mv.name == name), None)
+
+
+def _stop_rows(values: list[MetricValue]) -> list[tuple[str, str]]:
+    """The stop in the figures an engineer asks for first (— where not computed)."""
+    def f(name: str, spec: str, unit: str) -> str:
+        v = _num(values, name)
+        return "—" if v is None else f"{format(v, spec)} {unit}"
+
+    v0 = _num(values, "initial_speed_m_s")
+    return [
+        ("v0", "—" if v0 is None else f"{v0 * 3.6:.1f} km/h ({v0:.2f} m/s)"),
+        ("stopping distance from brake initiation", f("stopping_distance_m", ".1f", "m")),
+        ("stopping time", f("stopping_time_s", ".2f", "s")),
+        ("mean deceleration v0²/2s", f("mean_deceleration_m_s2", ".3f", "m/s²")),
+        ("equivalent deceleration a_e", f("equivalent_deceleration_m_s2", ".3f", "m/s²")),
+        ("equivalent response time t_e", f("equivalent_response_time_s", ".2f", "s")),
+        ("max jerk", f("max_jerk_m_s3", ".2f", "m/s³")),
+    ]
+
+
+def supervision_events(summary: dict[str, Any]) -> list[dict[str, Any]]:
+    """summary.json ``supervision.alarms`` as recorded (each a mapping; extra fields kept)."""
+    sup = summary.get("supervision")
+    alarms = sup.get("alarms") if isinstance(sup, dict) else None
+    return [a for a in alarms if isinstance(a, dict)] if isinstance(alarms, list) else []
+
+
+def _safe_state_t(summary: dict[str, Any]) -> float | None:
+    sup = summary.get("supervision")
+    if isinstance(sup, dict) and sup.get("safe_state_applied"):
+        t = sup.get("safe_state_time_s")
+        return float(t) if isinstance(t, (int, float)) else float("nan")
+    return None
+
+
+def _fault_verdicts(reqs: Requirements, verdicts: list[Verdict], summary: dict[str, Any],
+                    alarms: list[dict[str, Any]]) -> list[Verdict]:
+    """A supervision fault: criteria of a service stop are not applicable to a stop that ended in
+    the safe state (emergency), and the fault itself is a failed case."""
+    t_safe = _safe_state_t(summary)
+    if not alarms and t_safe is None:
+        return verdicts
+    out = list(verdicts)
+    if t_safe is not None:
+        by_id = {c.id: c for c in reqs.criteria}
+        why = f"not applicable: safe state at t = {t_safe:.3f} s (the stop ended in emergency)"
+        for i, v in enumerate(out):
+            c = by_id.get(v.criterion) or by_id.get(re.sub(r"_\d+$", "", v.criterion))
+            modes = (c.mode,) if c is not None and isinstance(c.mode, str) else (c.mode if c is not None else ())
+            if any("service" in m for m in modes):
+                out[i] = dataclasses.replace(v, status="skipped", message=why)
+    first = alarms[0] if alarms else None
+    msg = (f"{first.get('node')} {first.get('message')}: {first.get('reason')} at cycle {first.get('cycle')} "
+           f"(t = {first.get('t_s')} s); {len(alarms)} supervision event(s)" if first is not None
+           else "safe state without a recorded alarm")
+    out.insert(0, Verdict(criterion="supervision", metric="supervision", unit="", limit="no alarm", value=None,
+                          margin=None, status="fail", message=msg, source="bus supervision (summary.json)"))
+    return out
+
+
+def _banner(summary: dict[str, Any], verdicts: list[Verdict], alarms: list[dict[str, Any]]) -> tuple[str, str, str]:
+    counts = ", ".join(f"{sum(v.status == s for v in verdicts)} {s}" for s in ("pass", "marginal", "fail", "skipped"))
+    t_safe = _safe_state_t(summary)
+    if alarms or t_safe is not None:
+        a = alarms[0] if alarms else {}
+        head = (f"FAULT: {a.get('node', '?')} {a.get('message', '?')} {a.get('reason', '?')} at cycle "
+                f"{a.get('cycle', '?')}" if a else "FAULT: safe state")
+        why = (f"safe state (emergency) at t = {t_safe:.3f} s; " if t_safe is not None else "") + \
+            f"{len(alarms)} supervision event(s) below; {counts}"
+        return "fault", head, why
+    overall = "fail" if any(v.status == "fail" for v in verdicts) else (
+        "marginal" if any(v.status == "marginal" for v in verdicts) else "pass")
+    interrupted = summary.get("interrupted")
+    if interrupted == "operator":
+        return "stopped", f"STOPPED BY THE OPERATOR — {overall.upper()}", \
+            f"the session ended before the scenario did; verdicts cover the run up to the stop; {counts}"
+    if isinstance(interrupted, str) or summary.get("complete") is False:
+        return "fail", f"INCOMPLETE ({interrupted or summary.get('error') or 'not complete'}) — {overall.upper()}", counts
+    return overall, f"{overall.upper()}: {counts}", ""
+
+
+def _notes(values: list[MetricValue], summary: dict[str, Any], session: Session, reqs: Requirements) -> list[str]:
+    """Explain figures that look wrong but are right."""
+    notes = []
+    mode = str(summary.get("mode", ""))
+    sig = session.signals
+    if "blended" in mode and sig is not None:
+        eb = sig.indexed("ebrake_force_kn")
+        motor_cars = [k for k, f in eb.items() if f.size and float(np.nanmax(f)) > 1.0]
+        late = [(mv.index, mv.value) for mv in values if mv.metric == "bc_delay_time_s" and mv.index is not None
+                and mv.value is not None and (mv.index + 1) // 2 in motor_cars]
+        if late:
+            cells = ", ".join(f"bogie {b}: {v:.2f} s" for b, v in late)
+            notes.append(f"bc_delay_time_s on the motor bogies ({cells}): in a blended stop their electric brake "
+                         "carries the demand and their air comes in only as the electric force fades at low speed, "
+                         "so this delay runs to the fade-out, not to a valve response.")
+    corr = _num(values, "corrected_stopping_distance_m")
+    v0 = _num(values, "initial_speed_m_s")
+    v_nom = reqs.eval_settings().nominal_initial_speed_m_s
+    if corr is not None and v0 is not None and v_nom:
+        notes.append(f"corrected_stopping_distance_m = {corr:.1f} m is this stop scaled to the nominal initial speed "
+                     f"v_nom = {v_nom:g} m/s ({v_nom * 3.6:.0f} km/h, requirements settings) from v0 = {v0:.2f} m/s: "
+                     "v_nom·t_e + (s − v0·t_e)·(v_nom/v0)², not a measured distance.")
+    if summary.get("session") == "lockstep":
+        notes.append("Lock-step session: the loop runs on virtual time, so loop lateness and overruns are 0 by "
+                     "construction (they measure a real-time PC only).")
+    return notes
 
 
 def write_report(session_dir: str | Path, requirements: str | Path | Requirements | None = None, *,
@@ -157,18 +278,31 @@ def write_report(session_dir: str | Path, requirements: str | Path | Requirement
     d = Path(session_dir)
     if not d.is_dir():
         raise ConfigError(f"{d}: session folder not found")
+    if not any((d / n).is_file() for n in SESSION_FILES):
+        raise ConfigError(f"{d}: expected a session folder (with {' or '.join(SESSION_FILES)}), found neither")
+    if dbc is not None and not Path(dbc).is_file():
+        raise ConfigError(f"{dbc}: DBC file not found")
     reqs = _requirements(requirements)
     session = load_session(d)
     rec = Recording.from_session(session, reqs.eval_settings(dbc_cycle_s=_dbc_cycles(session, dbc)))
     values = evaluate(rec)
-    verdicts = judge(reqs, rec, values)
+    alarms = supervision_events(session.summary)
+    verdicts = _fault_verdicts(reqs, judge(reqs, rec, values), session.summary, alarms)
     mism = _mismatches(values, session.summary, rec)
-    plots, skipped = session_plots(session.signals, session.timing)
+    try:
+        t0: float | None = rec.t0_s
+    except MetricUnavailable:
+        t0 = None
+    plots, skipped = session_plots(session.signals, session.timing, t0)
+    banner = _banner(session.summary, verdicts, alarms)
     page = ReportPage(
-        title=f"Brake test report — {session.name}", header=_header(session, values, reqs), inputs=session.inputs,
+        title=f"Brake test report — {session.name}",
+        header=_header(session, values, reqs, banner[1] + (f" ({banner[2]})" if banner[2] else "")),
+        inputs=session.inputs,
         values=values, summary=session.summary, mismatches=mism, verdicts=verdicts, requirements=reqs.path,
         plots=plots, skipped_plots=skipped, not_applicable=not_applicable(reqs, rec),
-        messages=message_table(session.timing, rec.settings.dbc_cycle_s) if session.timing else [])
+        messages=message_table(session.timing, rec.settings.dbc_cycle_s) if session.timing else [],
+        banner=banner, stop=_stop_rows(values), alarms=alarms, notes=_notes(values, session.summary, session, reqs))
     html_path = d / REPORT_HTML
     html_path.write_text(render_report(page), encoding="utf-8")
     props = {k: str(session.summary.get(k, "")) for k in ("scenario", "mode", "load_case", "config_hash")}
@@ -201,7 +335,7 @@ def write_comparison(session_dirs: Sequence[str | Path], out_path: str | Path,
                 t0 = float(s.signals.get("time_s")[0])  # type: ignore[index]
             runs.append((label, s.signals, t0))
     page = ComparisonPage(f"Session comparison ({len(labels)} sessions)", labels, all_values, counts,
-                          comparison_plots(runs) if runs else [])
+                          comparison_plots(runs) if runs else [], v_nom_m_s=reqs.eval_settings().nominal_initial_speed_m_s)
     out = Path(out_path)
     out.write_text(render_comparison(page), encoding="utf-8")
     return out

@@ -19,7 +19,7 @@ from hilbench.report.requirements import Verdict
 from hilbench.report.session import InputStatus
 from hilbench.report.timing import MessageTiming
 
-__all__ = ["ReportPage", "ComparisonPage", "render_report", "render_comparison"]
+__all__ = ["ReportPage", "ComparisonPage", "render_report", "render_comparison", "alarm_table"]
 
 CSS = """
 body{font-family:system-ui,-apple-system,"Segoe UI",sans-serif;margin:24px;color:#1d2330;background:#fff}
@@ -32,7 +32,11 @@ th{background:#eef0f6}td.num{text-align:right;font-variant-numeric:tabular-nums}
 .mismatch{background:#f8d0d0}.muted{color:#667}.missing{color:#a33}
 figure{margin:10px 0 18px}figure img{max-width:100%;border:1px solid #dde}
 figcaption{font-size:13px;color:#445}
-.banner{padding:8px 12px;font-weight:600;display:inline-block;margin:6px 0}
+.banner{padding:8px 12px;font-weight:600;display:block;margin:6px 0;font-size:16px}
+.banner .why{font-weight:400;font-size:13px;display:block;margin-top:2px}
+.fault{background:#f3b3b3}.stopped{background:#e4e6f5}
+table.stop td,table.stop th{font-size:14px;padding:4px 10px}table.stop td{font-weight:600}
+p.note{font-size:12px;color:#445;margin:2px 0 8px}
 """
 
 
@@ -63,6 +67,14 @@ class ReportPage:
     messages: list[MessageTiming] = field(default_factory=list)
     #: (criterion id, why it does not apply to this session)
     not_applicable: list[tuple[str, str]] = field(default_factory=list)
+    #: (css class, headline, why) of the verdict banner
+    banner: tuple[str, str, str] = ("pass", "PASS", "")
+    #: (label, value) of the stop figures shown first
+    stop: list[tuple[str, str]] = field(default_factory=list)
+    #: supervision events (summary.json supervision.alarms), any extra keys become columns
+    alarms: list[dict[str, Any]] = field(default_factory=list)
+    #: explanations of figures that look wrong but are right (shown under the metric tables)
+    notes: list[str] = field(default_factory=list)
 
 
 def _kv_table(rows: Sequence[tuple[str, str]]) -> str:
@@ -138,22 +150,66 @@ def _not_applicable_table(rows: list[tuple[str, str]]) -> str:
 
 
 def _verdict_table(verdicts: list[Verdict], requirements: str) -> str:
-    counts = {s: sum(v.status == s for v in verdicts) for s in ("pass", "marginal", "fail", "skipped")}
-    overall = "fail" if counts["fail"] else ("marginal" if counts["marginal"] else "pass")
-    head = (f'<div class="banner {overall}" id="overall">{overall.upper()}: ' +
-            ", ".join(f"{n} {s}" for s, n in counts.items()) + "</div>"
-            f"<p class=muted>requirements: {_e(requirements)}</p>")
-    rows = ['<table id="verdicts"><tr><th>criterion</th><th>metric</th><th>limit</th><th>measured</th>'
+    rows = [f"<p class=muted>requirements: {_e(requirements)}</p>",
+            '<table id="verdicts"><tr><th>criterion</th><th>metric</th><th>limit</th><th>measured</th>'
             "<th>margin</th><th>verdict</th><th>origin of the limit</th></tr>"]
     rows += [_verdict_row(v) for v in verdicts]
     rows.append("</table>")
-    return head + "".join(rows)
+    return "".join(rows)
+
+
+def _banner(b: tuple[str, str, str]) -> str:
+    cls, head, why = b
+    return (f'<div class="banner {cls}" id="overall">{_e(head)}'
+            + (f'<span class="why">{_e(why)}</span>' if why else "") + "</div>")
+
+
+def _stop_table(rows: list[tuple[str, str]]) -> str:
+    if not rows:
+        return ""
+    return ('<table class="stop" id="stop"><tr>' + "".join(f"<th>{_e(k)}</th>" for k, _ in rows) + "</tr><tr>"
+            + "".join(f"<td>{_e(v)}</td>" for _, v in rows) + "</tr></table>")
+
+
+ALARM_COLUMNS = (("node", "node", ""), ("message", "message", ""), ("reason", "reason", ""),
+                 ("cycle", "cycle", ""), ("t_s", "t [s]", "s"), ("age_s", "age at detection [ms]", "ms"),
+                 ("loop_lateness_s", "loop lateness then [ms]", "ms"),
+                 ("max_loop_lateness_s", "max loop lateness since last frame [ms]", "ms"),
+                 ("last_valid_t_s", "last usable frame t [s]", "s"))
+
+
+def _alarm_value(v: Any, unit: str) -> str:
+    if v is None:
+        return "—" if unit != "ms" else "— (not measured)"
+    if isinstance(v, (int, float)) and not isinstance(v, bool):
+        return f"{v * 1e3:.1f}" if unit == "ms" else (f"{v:.3f}" if unit == "s" else str(v))
+    return str(v)
+
+
+def alarm_table(alarms: list[dict[str, Any]]) -> str:
+    """Every supervision event; known fields first, any further field as its own column."""
+    if not alarms:
+        return ""
+    known = [c for c in ALARM_COLUMNS if any(c[0] in a for a in alarms)]
+    extra = [k for a in alarms for k in a if k not in {c[0] for c in ALARM_COLUMNS}]
+    extra = list(dict.fromkeys(extra))
+    head = "".join(f"<th>{_e(h)}</th>" for _, h, _ in known) + "".join(f"<th>{_e(k)}</th>" for k in extra)
+    body = "".join("<tr>" + "".join(f"<td>{_e(_alarm_value(a.get(k), u))}</td>" for k, _, u in known)
+                   + "".join(f"<td>{_e(_alarm_value(a.get(k), ''))}</td>" for k in extra) + "</tr>"
+                   for a in alarms)
+    return f'<table id="alarms"><tr>{head}</tr>{body}</table>'
 
 
 def _figures(plots: Sequence[Plot]) -> str:
-    return "".join(f'<figure><img alt="{_e(p.title)}" src="data:image/png;base64,'
-                   f'{base64.b64encode(p.png).decode("ascii")}"><figcaption>{_e(p.title)}</figcaption></figure>'
-                   for p in plots)
+    out = []
+    for p in plots:
+        xl = "|".join(x for x, _ in p.labels)
+        yl = "|".join(y for _, y in p.labels)
+        note = f'<p class="note">{_e(p.note)}</p>' if p.note else ""
+        out.append(f'<figure class="plot" data-xlabels="{_e(xl)}" data-ylabels="{_e(yl)}" '
+                   f'data-legend-overlaps="{len(p.overlaps)}"><img alt="{_e(p.title)}" src="data:image/png;base64,'
+                   f'{base64.b64encode(p.png).decode("ascii")}"><figcaption>{_e(p.title)}</figcaption>{note}</figure>')
+    return "".join(out)
 
 
 def _messages_table(msgs: list[MessageTiming]) -> str:
@@ -174,7 +230,27 @@ def _page(title: str, body: str) -> str:
 
 
 def render_report(p: ReportPage) -> str:
-    parts = [f"<h1>{_e(p.title)}</h1>", _kv_table(p.header)]
+    plots = list(p.plots)
+    first = plots.pop(0) if plots and plots[0].title.startswith("Stop") else None
+    parts = [f"<h1>{_e(p.title)}</h1>", _banner(p.banner), _stop_table(p.stop)]
+    if first is not None:
+        parts.append(_figures([first]))
+    if p.alarms:
+        parts.append("<h2>Supervision events</h2>" + alarm_table(p.alarms))
+    parts.append("<h2>Verdicts</h2>" + _verdict_table(p.verdicts, p.requirements)
+                 + _not_applicable_table(p.not_applicable))
+    parts.append("<h2>Metrics</h2>" + _metric_tables(p.values, p.summary, p.mismatches))
+    if p.notes:
+        parts.append('<div id="notes">' + "".join(f'<p class="note">{_e(n)}</p>' for n in p.notes) + "</div>")
+    if p.mismatches:
+        parts.append("<p class=missing>Differs from summary.json beyond one sample / 0.5 %: "
+                     + _e(", ".join(sorted(p.mismatches))) + "</p>")
+    parts.append("<h2>Plots</h2>" + _figures(plots))
+    if p.skipped_plots:
+        parts.append("<p class=muted>Plots not drawn: " +
+                     _e("; ".join(f"{n}: {r}" for n, r in p.skipped_plots)) + "</p>")
+    if p.messages:
+        parts.append("<h2>Timing: per-message cycle time vs DBC</h2>" + _messages_table(p.messages))
     problems = [s for s in p.inputs if s.status != "ok"]
     parts.append('<h2>Inputs</h2><table id="inputs"><tr><th>file</th><th>status</th><th>detail</th></tr>')
     parts += [f'<tr><td>{_e(s.name)}</td><td class="{"missing" if s.status != "ok" else ""}">{_e(s.status)}</td>'
@@ -183,18 +259,8 @@ def render_report(p: ReportPage) -> str:
     if problems:
         parts.append("<p class=missing>Missing or damaged inputs: "
                      + _e(", ".join(f"{s.name} ({s.status})" for s in problems)) + "</p>")
-    parts.append("<h2>Verdicts</h2>" + _verdict_table(p.verdicts, p.requirements)
-                 + _not_applicable_table(p.not_applicable))
-    parts.append("<h2>Metrics</h2>" + _metric_tables(p.values, p.summary, p.mismatches))
-    if p.mismatches:
-        parts.append("<p class=missing>Differs from summary.json beyond one sample / 0.5 %: "
-                     + _e(", ".join(sorted(p.mismatches))) + "</p>")
-    if p.messages:
-        parts.append("<h2>Timing: per-message cycle time vs DBC</h2>" + _messages_table(p.messages))
-    parts.append("<h2>Plots</h2>" + _figures(p.plots))
-    if p.skipped_plots:
-        parts.append("<p class=muted>Plots not drawn: " +
-                     _e("; ".join(f"{n}: {r}" for n, r in p.skipped_plots)) + "</p>")
+    parts.append('<h2>Provenance</h2><table id="provenance">'
+                 + "".join(f"<tr><th>{_e(k)}</th><td>{_e(v)}</td></tr>" for k, v in p.header) + "</table>")
     return _page(p.title, "".join(parts))
 
 
@@ -205,20 +271,32 @@ class ComparisonPage:
     values: list[list[MetricValue]]
     counts: list[dict[str, int]]
     plots: list[Plot]
+    v_nom_m_s: float | None = None
 
 
 def render_comparison(p: ComparisonPage) -> str:
     names: list[str] = []
+    metric_of: dict[str, str] = {}
     for vals in p.values:
-        names += [mv.name for mv in vals if mv.name not in names and mv.value is not None]
-    table = ['<table id="comparison"><tr><th>metric</th>' + "".join(f"<th>{_e(x)}</th>" for x in p.labels) + "</tr>"]
+        for mv in vals:
+            if mv.name not in names and mv.value is not None:
+                names.append(mv.name)
+                metric_of[mv.name] = mv.metric
+    table = ['<table id="comparison"><tr><th>metric</th><th>unit</th>'
+             + "".join(f"<th>{_e(x)}</th>" for x in p.labels) + "<th>definition</th></tr>"]
     for n in names:
+        m = METRICS[metric_of[n]]
         cells = []
         for vals in p.values:
-            mv = next((m for m in vals if m.name == n), None)
+            mv = next((x for x in vals if x.name == n), None)
             cells.append("<td class=muted>—</td>" if mv is None else _cell(mv, {}, set()))
-        table.append(f"<tr><td>{_e(n)}</td>{''.join(cells)}</tr>")
+        doc = m.doc + (f" (v_nom = {p.v_nom_m_s:g} m/s = {p.v_nom_m_s * 3.6:g} km/h)"
+                       if n == "corrected_stopping_distance_m" and p.v_nom_m_s else "")
+        table.append(f"<tr><td>{_e(n)}</td><td>{_e(m.unit)}</td>{''.join(cells)}<td class=muted>{_e(doc)}</td></tr>")
     verdict_row = "".join(f"<td>{_e(', '.join(f'{v} {k}' for k, v in c.items()))}</td>" for c in p.counts)
-    table.append(f"<tr><th>verdicts</th>{verdict_row}</tr></table>")
-    body = f"<h1>{_e(p.title)}</h1><h2>Plots</h2>{_figures(p.plots)}<h2>Metrics</h2>{''.join(table)}"
+    table.append(f"<tr><th>verdicts</th><td></td>{verdict_row}<td></td></tr></table>")
+    body = (f"<h1>{_e(p.title)}</h1><h2>Metrics</h2>{''.join(table)}"
+            "<p class=note>Distances and times count from each session's brake initiation t0; per-bogie "
+            "metrics carry the bogie number as suffix (_1 … _6).</p>"
+            f"<h2>Plots</h2>{_figures(p.plots)}")
     return _page(p.title, body)

@@ -18,9 +18,9 @@ import numpy as np
 from numba import njit
 
 from hilbench import __version__
-from hilbench.config.loader import build, load_config_file, param
+from hilbench.config.loader import build, load_config_file, load_yaml, param
 from hilbench.config.resolved import ResolvedConfig, resolve_config
-from hilbench.errors import HilbenchError
+from hilbench.errors import ConfigError, HilbenchError
 from hilbench.physics import pneumatics as pn
 from hilbench.physics.pneumatic_params import EpBrakeParams
 from hilbench.sim.outputs import write_session
@@ -82,6 +82,12 @@ def load_scenario(path: str | Path) -> tuple[ValveTestScenario, EpBrakeParams, R
     :raises ConfigError: bad scenario or configuration (one line with file and key).
     """
     path = Path(path)
+    data, _ = load_yaml(path)
+    if "brake" in data or "initial_speed_kmh" in data:
+        kind = data["brake"].get("kind", "?") if isinstance(data.get("brake"), dict) else "?"
+        raise ConfigError(f"{path}: expected a valve-test scenario (period_s, on_time_s, max_duration_s; e.g. "
+                          f"scenarios/pwm_valve_test.yaml), got a train scenario (brake.kind {kind}) for "
+                          "hilbench sim/run")
     sc = load_config_file(ValveTestScenario, path)
     resolved = resolve_config(path.parent / sc.config)
     if "ep_brake" not in resolved.data:

@@ -117,3 +117,54 @@ def test_emulate_refuses_the_virtual_bus(capsys):
     assert capsys.readouterr().err == (
         f"hilbench: error: {DEFAULT_CONFIG}: bus.interface: hilbench emulate needs a bus other processes share "
         "(socketcan), got 'virtual' (in-process only: hilbench run emulates the BCUs itself)\n")
+
+
+@pytest.mark.parametrize("verb", ["run", "sim"])
+def test_bad_requirements_refused_before_any_session(verb, tmp_path, capsys, monkeypatch):
+    """Defect (issue 11.6): the requirements file was read only after the session."""
+    monkeypatch.setattr(cli, "VERBS", ("run", "sim"))
+    out = tmp_path / "out"
+    args = (["run", "--no-live"] if verb == "run" else ["sim", str(SCENARIO_DIR / "ep_compound_45kmh.yaml")])
+    assert cli.main([*args, "--out", str(out), "--requirements", str(tmp_path / "nope.yaml")]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and str(tmp_path / "nope.yaml") in err
+    assert not out.exists()
+
+
+def test_operator_stop_is_a_normal_end_with_its_own_exit_code(tmp_path, capsys, monkeypatch):
+    """Defect (issue 11.2): 'q' ended in KeyError: 'operator', exit 1, no report, complete: false."""
+    import json
+
+    from hilbench.cli.run import EXIT_OPERATOR_STOP
+    from hilbench.runtime import session as rs
+
+    step = rs.Session._step
+
+    def step_then_q(self, k, deadline_ns):
+        if k == 150:
+            self.flag.request(rs.OPERATOR_STOP)  # what the live view's key q does
+        return step(self, k, deadline_ns)
+
+    monkeypatch.setattr(rs.Session, "_step", step_then_q)
+    out = tmp_path / "out"
+    assert cli.main(["run", "--no-live", "--out", str(out)]) == EXIT_OPERATOR_STOP == 5
+    printed = capsys.readouterr().out
+    assert "stopped by the operator at t = 1.5" in printed
+    s = json.loads((out / "summary.json").read_text())
+    assert s["complete"] is True and s["interrupted"] == "operator" and s["verdict"] == "pass"
+    assert (out / "report.html").is_file() and (out / "verdicts.xml").is_file()
+    assert "STOPPED BY THE OPERATOR" in (out / "report.html").read_text()
+
+
+def test_help_never_breaks_a_path(capsys, monkeypatch):
+    """issue 11.11: `run --help` wrapped paths mid-word."""
+    import os
+
+    monkeypatch.setenv("COLUMNS", "60")
+    with pytest.raises(SystemExit):
+        cli.main(["run", "--help"])
+    text = capsys.readouterr().out
+    words = set(text.split())
+    for piece in ("configs/default.yaml", "scenarios/ep_compound_45kmh.yaml)", "runs/<scenario"):
+        assert any(piece in w for w in words), piece
+    assert os.sep + "\n" not in text

@@ -5,6 +5,8 @@ from __future__ import annotations
 import io
 import json
 
+import pytest
+
 from hilbench.control.layout import MODE_EMERGENCY, MODE_RELEASE, MODE_SERVICE
 from hilbench.report.live import OperatorCommand
 from hilbench.runtime.live_link import LiveLink, OperatorOverride
@@ -65,4 +67,26 @@ def test_session_live_view_and_operator_emergency_and_stop(bench, short_spec, tm
 
     sig = np.genfromtxt(tmp_path / "s" / "signals.csv", delimiter=",", names=True)
     assert sig["brake_demand_m_s2"][5] == 1.2
-    assert json.loads((tmp_path / "s" / "summary.json").read_text())["complete"] is False
+    # an operator stop is a normal end (issue 11.2): the folder is complete and says who stopped it
+    on_disk = json.loads((tmp_path / "s" / "summary.json").read_text())
+    assert on_disk["complete"] is True and on_disk["interrupted"] == "operator" and on_disk["verdict"] == "pass"
+
+
+def test_realtime_session_fills_p99_lateness_and_counts_distance_from_initiation(bench, short_spec, tmp_path):
+    """Defects (issue 11.5, 11.8): p99 was always '-', distance counted from t = 0."""
+    spec = short_spec(time_limit_s=0.6)
+    override = OperatorOverride(spec.command, 1.0, 7, 1.2)
+    spec = type(spec)(**{**{f: getattr(spec, f) for f in spec.__dataclass_fields__}, "command": override})
+    live = LiveLink(override, lambda reason: None, stream=io.StringIO(), keys=False, every_cycles=5)
+    snaps: list = []
+    real_put = live.slot.put
+    live.slot.put = lambda snap: (snaps.append(snap), real_put(snap))[1]  # type: ignore[method-assign]
+    Session(bench, spec, lockstep=False, out_dir=tmp_path / "s", live=live).run()
+    late = [s for s in snaps if s.lateness_p99_s is not None]
+    assert late and all(s.lateness_p99_s >= 0.0 for s in late)
+    before = [s for s in snaps if s.t_s < spec.brake_initiation_time_s - 0.02]
+    after = [s for s in snaps if s.t_s > spec.brake_initiation_time_s + 0.05]
+    assert before and all(s.distance_m == 0.0 and s.t_init_s is None for s in before)
+    assert after and all(s.t_init_s == pytest.approx(spec.brake_initiation_time_s, abs=0.011) for s in after)
+    v0 = spec.initial_speed_m_s  # at most v0·(t − t0) since initiation (the train only slows)
+    assert all(0.0 < s.distance_m <= v0 * (s.t_s - s.t_init_s) + 1e-6 for s in after)

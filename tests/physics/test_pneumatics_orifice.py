@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from hilbench.physics.orifice import iso6358_flow, orifice_consts, orifice_mass_flow
@@ -71,7 +71,15 @@ def test_continuous_at_region_boundaries(r: float) -> None:
     assert above == pytest.approx(below, rel=1e-6)
 
 
+def _region(p_a: float, p_b: float) -> tuple[bool, int]:
+    """(flow direction, ISO 6358 region 0 choked / 1 subsonic / 2 laminar) of an operating point."""
+    r = min(p_a, p_b) / max(p_a, p_b)
+    return p_a >= p_b, 0 if r <= B else (1 if r <= BETA else 2)
+
+
 @settings(max_examples=200, deadline=None)
+# issue 11.10: the kind of point that failed about 1 seed in 60 (stencil across r = b)
+@example(p_a=5.0e5, ratio=B + 1e-7, t_a=300.0, t_b=300.0)
 @given(p_a=st.floats(1.0e5, 1.0e6), ratio=st.floats(0.05, 1.5), t_a=st.floats(250.0, 400.0),
        t_b=st.floats(250.0, 400.0))
 def test_partials_match_finite_differences(p_a: float, ratio: float, t_a: float, t_b: float) -> None:
@@ -85,6 +93,10 @@ def test_partials_match_finite_differences(p_a: float, ratio: float, t_a: float,
         pa0, pb0 = (p_a - h, p_b) if shift_a else (p_a, p_b - h)
         if (pa2 - pb2) * (pa0 - pb0) <= 0.0:
             continue  # the upstream temperature switches inside the stencil
+        if len({_region(pa2, pb2), _region(p_a, p_b), _region(pa0, pb0)}) > 1:
+            # the stencil straddles r = b (choked/subsonic) or r = β (subsonic/laminar): ṁ is C¹ at
+            # b and only C⁰ at β, so a central difference there has an O(h) error, not O(h²)
+            continue
         fd = (iso6358_flow(pa2, t_a, pb2, t_b, k, b, inv, BETA, lam)[0]
               - iso6358_flow(pa0, t_a, pb0, t_b, k, b, inv, BETA, lam)[0]) / (2 * h)
         assert analytic == pytest.approx(fd, rel=2e-3, abs=1e-14)

@@ -64,3 +64,16 @@ def test_bad_scenario_is_one_line_error(tmp_path: Path, only_valve_test: None, c
     err = capsys.readouterr().err
     assert rc == 2
     assert err == f"hilbench: error: {tmp_path / message}\n"
+
+
+def test_train_scenario_is_the_wrong_kind(tmp_path: Path, only_valve_test: None,
+                                          capsys: pytest.CaptureFixture[str]) -> None:
+    """Defect (issue 11.9): a driver scenario gave 'initial_speed_kmh: unknown key'."""
+    from hilbench.paths import SCENARIO_DIR
+
+    s = SCENARIO_DIR / "ep_compound_45kmh.yaml"
+    assert cli.main(["valve-test", str(s), "--out", str(tmp_path / "o")]) == 2
+    assert capsys.readouterr().err == (
+        f"hilbench: error: {s}: expected a valve-test scenario (period_s, on_time_s, max_duration_s; e.g. "
+        "scenarios/pwm_valve_test.yaml), got a train scenario (brake.kind driver_demand) for hilbench sim/run\n")
+    assert not (tmp_path / "o").exists()

@@ -29,7 +29,7 @@ def snap(**kw: object) -> LiveSnapshot:
         bc_pressure_kpa=(250.0, 301.0, 320.0, 319.0, 0.0, 500.0), bc_target_kpa=(300.0,) * 6,
         ebrake_force_kn=(50.0, 0.0, 48.0), ebrake_demand_kn=(60.0, 0.0, 60.0),
         wsp_active=(False, True, False, False, False, True), lateness_s=2.5e-4, lateness_p99_s=1.2e-3,
-        overruns=3, frames_per_s=1800.0, bus_errors=1)
+        overruns=3, frames_per_s=1800.0, bus_errors=1, t_init_s=1.0)
     base.update(kw)
     return LiveSnapshot(**base)  # type: ignore[arg-type]
 
@@ -37,11 +37,11 @@ def snap(**kw: object) -> LiveSnapshot:
 def test_plain_line_has_every_field_and_no_control_characters() -> None:
     line = render_plain(snap(alarms=("BCU 3 lost", "overrun burst")))
     assert "\x1b" not in line and "\n" not in line
-    assert line == ("t=12.50s v=72.0km/h s=123.5m cmd=B7 bc=250/301/320/319/0/500kPa ed=50/0/48kN wsp=2,6 "
+    assert line == ("t=12.50s v=72.0km/h s=123.5m(t0=1.00s) cmd=B7 bc=250/301/320/319/0/500kPa ed=50/0/48kN wsp=2,6 "
                     "late=0.25ms p99=1.20ms overruns=3 fps=1800 buserr=1 state=running "
                     "ALARM=BCU 3 lost;overrun burst")
     assert render_plain(LiveSnapshot(t_s=0.0, speed_m_s=0.0, distance_m=0.0)) == (
-        "t=0.00s v=0.0km/h s=0.0m cmd=- late=-ms p99=-ms overruns=0 fps=- buserr=0 state=running")
+        "t=0.00s v=0.0km/h s=0.0m(t0=-s) cmd=- late=-ms p99=-ms overruns=0 fps=- buserr=0 state=running")
 
 
 def test_ansi_frame_layout_and_bars() -> None:
@@ -57,7 +57,7 @@ def test_ansi_frame_layout_and_bars() -> None:
     assert any("ALARM BCU 3 lost" in ln for ln in lines)
     assert any("overruns 3" in ln and "frames/s 1800" in ln and "bus errors 1" in ln for ln in lines)
     assert KEY_HELP in lines
-    assert "72.0 km/h" in lines[1]
+    assert "72.0 km/h" in lines[1] and "since brake initiation t0 = 1.00 s" in lines[1]
     # every row clears to end of line so a shorter value never leaves stale characters
     assert frame.count("\x1b[K") == len(lines) - 1
 

@@ -338,7 +338,7 @@ def test_header_shows_mode_load_case_adhesion_v0_and_config_hash(tmp_path: Path)
     stop = Stop(tr=1.6, v0=16.0, mode="service, blended", load_case="AW3", extra_summary={"adhesion": 0.05})
     write_session(tmp_path, stop)
     res = write_report(tmp_path)
-    header = {r[0]: r[1] for r in rows_of(res.html_path)[""] if len(r) == 2}
+    header = {r[0]: r[1] for r in rows_of(res.html_path)["provenance"] if len(r) == 2}
     assert header["brake mode"] == "service, blended" and header["load case"] == "AW3"
     assert header["initial speed v0"] == "16.000 m/s (57.6 km/h)"
     assert header["config hash"] == "sha256:" + "ab" * 32
@@ -356,3 +356,39 @@ def test_skipped_verdicts_show_their_reason_in_the_table(tmp_path: Path, passing
     # the synthetic stop has no electric brake: substitution is skipped, and the row says why
     assert rows["friction_substitution"][-2] == "skipped"
     assert "no electric-force step" in rows["friction_substitution"][3]
+
+
+def test_cli_folder_without_session_files_and_missing_dbc(tmp_path: Path, cli, capsys: pytest.CaptureFixture[str]) -> None:  # type: ignore[no-untyped-def]
+    """Defect (issue 11.9): both wrote a report with exit code 0."""
+    (tmp_path / "empty").mkdir()
+    assert cli(["report", str(tmp_path / "empty")]) == 2
+    assert capsys.readouterr().err == (f"hilbench: error: {tmp_path / 'empty'}: expected a session folder (with "
+                                       "signals.csv or summary.json), found neither\n")
+    assert not (tmp_path / "empty" / "report.html").exists()
+    write_session(tmp_path / "s", Stop(tr=1.6))
+    assert cli(["report", str(tmp_path / "s"), "--dbc", str(tmp_path / "missing.dbc")]) == 2
+    assert capsys.readouterr().err == f"hilbench: error: {tmp_path / 'missing.dbc'}: DBC file not found\n"
+
+
+def test_provenance_has_one_session_row_and_the_banner_verdict(tmp_path: Path) -> None:
+    """issue 11: two 'session' rows (folder and summary.json's lockstep) and a 'verdict: pass' row
+    under a FAIL banner."""
+    write_session(tmp_path, Stop(extra_summary={"session": "lockstep", "verdict": "pass"}))  # jerk fails
+    res = write_report(tmp_path)
+    rows = [r for r in rows_of(res.html_path)["provenance"] if len(r) == 2]
+    assert [k for k, _ in rows].count("session") == 1
+    header = dict(rows)
+    assert header["session"].endswith("(lockstep)")
+    banner = res.html_path.read_text().split('id="overall">', 1)[1].split("<", 1)[0]
+    assert banner.startswith("FAIL") and header["verdict"].startswith(banner)
+    assert header["supervision verdict (summary.json)"] == "pass"
+
+
+def test_numbers_that_look_wrong_are_explained(tmp_path: Path) -> None:
+    """issue 11: corrected_stopping_distance_m (scaled to v_nom) and lock-step lateness 0 carry a note."""
+    write_session(tmp_path, Stop(tr=1.6, extra_summary={"session": "lockstep"}))
+    res = write_report(tmp_path)
+    notes = res.html_path.read_text().split('id="notes"', 1)[1].split("</div>", 1)[0]
+    corr = next(mv.value for mv in res.values if mv.name == "corrected_stopping_distance_m")
+    assert corr is not None and f"corrected_stopping_distance_m = {corr:.1f} m" in notes
+    assert "not a measured distance" in notes and "0 by construction" in notes
