@@ -86,7 +86,7 @@ def serve(bench: Any, names: list[str], max_cycles: int | None) -> int:
     Also the in-process entry point (tests drive a session and these emulators over the
     virtual bus from two threads of one process)."""
     from hilbench.emulation.bank import EmulatorBank
-    from hilbench.runtime.interrupt import StopFlag, stop_on_signals
+    from hilbench.interrupt import StopFlag, stop_on_signals
     from hilbench.runtime.session import build_emulators
     from hilbench.transport.bus import frame_filters, open_bus
 

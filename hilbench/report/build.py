@@ -31,7 +31,7 @@ from hilbench.report.recording import MetricUnavailable, Recording
 from hilbench.report.requirements import (
     Requirements, Verdict, adhesion_class, judge, load_requirements, not_applicable,
 )
-from hilbench.report.session import CONFIG, SIGNALS, SUMMARY, InputStatus, Session, load_session
+from hilbench.report.session import CONFIG, SIGNALS, SUMMARY, InputStatus, SessionFolder, load_session
 from hilbench.report.timing import dbc_cycle_times, message_table
 
 log = logging.getLogger(__name__)
@@ -80,7 +80,7 @@ def _requirements(req: str | Path | Requirements | None) -> Requirements:
     return load_requirements(DEFAULT_REQUIREMENTS if req is None else req)
 
 
-def _dbc_cycles(session: Session, dbc: str | Path | None) -> dict[str, float] | None:
+def _dbc_cycles(session: SessionFolder, dbc: str | Path | None) -> dict[str, float] | None:
     if session.timing is None:
         return None
     candidates = [Path(dbc)] if dbc else sorted(session.path.glob("*.dbc")) + [DEFAULT_DBC]
@@ -120,7 +120,7 @@ def _adhesion_text(summary: dict[str, Any], reqs: Requirements) -> str:
     return f"{shown} → class {cls or '? (unclassified)'}" if cls != shown else shown
 
 
-def _header(session: Session, values: list[MetricValue], reqs: Requirements, verdict: str) -> list[tuple[str, str]]:
+def _header(session: SessionFolder, values: list[MetricValue], reqs: Requirements, verdict: str) -> list[tuple[str, str]]:
     """Provenance rows (shown at the end of the report): one ``session`` row, the verdict as the
     banner says it, then what identifies the inputs."""
     s = session.summary
@@ -239,7 +239,7 @@ def _banner(summary: dict[str, Any], verdicts: list[Verdict], alarms: list[dict[
     return overall, f"{overall.upper()}: {counts}", ""
 
 
-def _notes(values: list[MetricValue], summary: dict[str, Any], session: Session, reqs: Requirements) -> list[str]:
+def _notes(values: list[MetricValue], summary: dict[str, Any], session: SessionFolder, reqs: Requirements) -> list[str]:
     """Explain figures that look wrong but are right."""
     notes = []
     mode = str(summary.get("mode", ""))

@@ -39,7 +39,7 @@ from hilbench.physics.train_params import Track
 from hilbench.protocol.supervision import Alarm
 from hilbench.runtime.bench import Bench
 from hilbench.runtime.clock import Clock, MonotonicClock, VirtualClock
-from hilbench.runtime.interrupt import StopFlag, stop_on_signals
+from hilbench.interrupt import StopFlag, stop_on_signals
 from hilbench.runtime.live_link import LiveLink
 from hilbench.runtime.pc import MODE_EMERGENCY, S_EXHAUST, S_INLET, S_TARGET, S_V1, S_WSP, Command, PcNode
 from hilbench.runtime.recorder import TRACE_SUFFIX, TraceRecorder
@@ -52,6 +52,8 @@ from hilbench.sim.recording import SimRecording
 from hilbench.sim.summary import summarize
 from hilbench.transport.bus import frame_filters, open_bus
 from hilbench.transport.config import BCU_NAMES
+
+from hilbench.units import P_ATM_PA
 
 __all__ = ["RunSpec", "Session", "Samples", "TIMING_JSON", "OPERATOR_STOP", "build_emulators", "FaultPlan"]
 
@@ -111,7 +113,7 @@ class Samples:
         self.y[i] = pc.y
         e = self.extra[i]
         st = pc.status
-        e[0:6] = (pc.bc_prev - 101_325.0) / 1e3
+        e[0:6] = (pc.bc_prev - P_ATM_PA) / 1e3
         e[6:12] = st[:, S_V1]
         e[12:18] = st[:, S_TARGET]
         e[18:24] = st[:, S_INLET]

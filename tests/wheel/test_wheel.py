@@ -59,9 +59,8 @@ def test_installed_wheel_runs_check_and_a_session_from_an_empty_folder(installed
     venv, env = installed
     work = tmp_path / "empty"
     work.mkdir()
-    where = _run([str(venv / "bin" / "python"), "-c",
-                  "import hilbench, hilbench.paths as p; print(hilbench.__file__); print(p.DEFAULT_CONFIG); "
-                  "print(p.DEFAULT_DBC)"], work, env)
+    code = "import hilbench, hilbench.paths as p; print(hilbench.__file__); print(p.DEFAULT_CONFIG); print(p.DEFAULT_DBC)"
+    where = _run([str(venv / "bin" / "python"), "-c", code], work, env)
     assert where.returncode == 0, where.stderr
     pkg, cfg, dbc = (Path(x) for x in where.stdout.split())
     assert venv in pkg.parents and venv in cfg.parents and venv in dbc.parents
