@@ -8,7 +8,7 @@ from typing import Any
 
 from hilbench.paths import SCENARIO_DIR
 
-__all__ = ["add_parser", "alarm_line", "DEFAULT_SCENARIO", "EXIT_OPERATOR_STOP"]
+__all__ = ["add_parser", "DEFAULT_SCENARIO", "EXIT_OPERATOR_STOP"]
 
 EXIT_OPERATOR_STOP = 5
 """Exit code of a session the operator ended with the live view's key q (a normal end)."""
@@ -57,22 +57,11 @@ def _fmt(v: Any, spec: str) -> str:
     return "n/a" if v is None else format(v, spec)
 
 
-def alarm_line(a: dict[str, Any]) -> str:
-    """One supervision event as the operator reads it: who, what, when, and whether the PC was late."""
-    age = a.get("age_s")
-    late, worst = a.get("loop_lateness_s"), a.get("max_loop_lateness_s")
-    text = (f"{a['node']} {a['message']}: {a['reason']} at t = {a['t_s']:.3f} s (cycle {a['cycle']}), "
-            + ("never received" if age is None else f"last usable frame {age * 1e3:.0f} ms before"))
-    if late is not None:
-        text += (f", loop lateness {late * 1e3:.1f} ms then"
-                 + (f", {worst * 1e3:.1f} ms max since that frame" if worst is not None else ""))
-    return text
-
-
 def _run(args: argparse.Namespace) -> int:
     import json
 
     from hilbench.cli.sim import check_requirements
+    from hilbench.report.live import alarm_text
     from hilbench.errors import SessionFault
     from hilbench.runtime.bench import load_bench
     from hilbench.runtime.command import run_spec
@@ -115,7 +104,7 @@ def _run(args: argparse.Namespace) -> int:
           f"time; kernels compiled or loaded in {timing.get('warm_up_s', 0.0):.1f} s before the first cycle), "
           f"{timing['overruns']} overruns, bus load {s['bus']['bus_load_worst_case'] * 100:.1f} % -> {out}")
     for a in s["supervision"]["alarms"]:
-        print(f"ALARM {alarm_line(a)}")
+        print(f"ALARM {alarm_text(a)}")
     signalled = s["interrupted"] not in (None, OPERATOR_STOP)
     if signalled:
         import signal

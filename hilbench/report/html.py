@@ -133,7 +133,7 @@ def _metric_tables(values: list[MetricValue], summary: dict[str, Any], mismatche
 
 
 def _verdict_row(v: Verdict) -> str:
-    if v.value is None:  # skipped / failed for lack of data: say why, visibly
+    if v.value is None or v.status == "skipped":  # skipped / failed for lack of data: say why, visibly
         cells = f'<td colspan=2 class="muted why">{_e(v.message)}</td>'
     else:
         cells = f"<td class=num>{_fmt(v.value)}</td><td class=num>{_fmt(v.margin)}</td>"

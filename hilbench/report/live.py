@@ -151,6 +151,21 @@ def _f(v: float | None, fmt: str, scale: float = 1.0) -> str:
     return "-" if v is None else format(v * scale, fmt)
 
 
+def alarm_text(a: dict[str, Any]) -> str:
+    """One supervision event (summary.json alarm record) as the operator reads it: who, what, when,
+    and whether the PC was late (loop lateness) or the BCU silent (age of its last usable frame)."""
+    age = a.get("age_s")
+    late, worst = a.get("loop_lateness_s"), a.get("max_loop_lateness_s")
+    text = (f"{a.get('node')} {a.get('message')}: {a.get('reason')} at t = {a.get('t_s', float('nan')):.3f} s "
+            f"(cycle {a.get('cycle')}), "
+            + ("never received" if age is None else f"last usable frame {age * 1e3:.0f} ms before"))
+    if late is not None:
+        text += f", loop lateness {late * 1e3:.1f} ms then"
+    if worst is not None:
+        text += f", {worst * 1e3:.1f} ms max since that frame"
+    return text
+
+
 def render_plain(s: LiveSnapshot) -> str:
     """One log line (no control characters)."""
     parts = [f"t={s.t_s:.2f}s", f"v={s.speed_m_s * 3.6:.1f}km/h",

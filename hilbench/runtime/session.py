@@ -37,6 +37,7 @@ from hilbench.emulation.node import EmulatedBcu
 from hilbench.physics import train as tr
 from hilbench.physics.train_params import Track
 from hilbench.protocol.supervision import Alarm
+from hilbench.report.live import alarm_text
 from hilbench.runtime.bench import Bench
 from hilbench.runtime.clock import Clock, MonotonicClock, VirtualClock
 from hilbench.interrupt import StopFlag, stop_on_signals
@@ -271,7 +272,7 @@ class Session:
             rx.frames - rx.usable for rx in table.by_id.values())
         self.live.on_cycle(k, self.pc, late, int(self.ticks.overrun[:n].sum()),
                            frames / elapsed_s if elapsed_s > 0 else None, bad,
-                           tuple(f"{a.node} {a.message}: {a.reason}" for a in self.alarms), lateness_p99_s=p99)
+                           tuple(alarm_text(self._alarm_record(a)) for a in self.alarms), lateness_p99_s=p99)
 
     # --- the cycle --------------------------------------------------------------------------
     def _step(self, k: int, deadline_ns: int) -> bool:

@@ -168,3 +168,19 @@ def test_help_never_breaks_a_path(capsys, monkeypatch):
     for piece in ("configs/default.yaml", "scenarios/ep_compound_45kmh.yaml)", "runs/<scenario"):
         assert any(piece in w for w in words), piece
     assert os.sep + "\n" not in text
+
+
+def test_run_and_sim_name_the_brake_mode_alike():
+    """issue 11.11: sim said 'service, blended', run 'service, ep_compound' for the same scenario."""
+    from hilbench.runtime.bench import load_bench
+    from hilbench.runtime.command import run_spec
+    from hilbench.sim.closed_loop import ClosedLoopRun
+    from hilbench.sim.scenario import load_scenario
+
+    expected = {"ep_compound_45kmh": "service, blended", "pure_air_43kmh": "service, pure air",
+                "emergency_80kmh": "emergency, pure air"}
+    for name, mode in expected.items():
+        sc = load_scenario(SCENARIO_DIR / f"{name}.yaml")
+        bench = load_bench(sc.config_path)
+        assert run_spec(sc, bench.control).mode == mode
+        assert ClosedLoopRun(sc).recording().meta["mode"] == mode

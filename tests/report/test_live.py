@@ -167,3 +167,15 @@ def test_progress_bar_tty_redraws_in_place_and_unknown_total() -> None:
     text = out.getvalue()
     assert text.count("\r") == 5 and text.endswith("\n") and "ETA" not in text and "[" not in text.replace("\x1b[K", "")
     assert "decode  4000  4000 frames/s" in text
+
+
+def test_alarm_text_says_who_when_and_whether_the_pc_was_late() -> None:
+    """issue 11.4: what the live view and the summary line print for a supervision event."""
+    from hilbench.report.live import alarm_text
+
+    a = {"node": "BCU1", "message": "BCU1_Demand", "reason": "timeout", "t_s": 10.31, "cycle": 1031,
+         "last_valid_t_s": 10.24, "age_s": 0.07, "loop_lateness_s": 0.0425, "max_loop_lateness_s": 0.042}
+    assert alarm_text(a) == ("BCU1 BCU1_Demand: timeout at t = 10.310 s (cycle 1031), last usable frame 70 ms "
+                             "before, loop lateness 42.5 ms then, 42.0 ms max since that frame")
+    assert alarm_text({**a, "age_s": None, "loop_lateness_s": None, "max_loop_lateness_s": None}).endswith(
+        "(cycle 1031), never received")
