@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 from dataclasses import replace
 from pathlib import Path
+from typing import Any
 
 from hilbench.paths import DEFAULT_CONFIG
 from hilbench.protocol import layout as lay
@@ -18,7 +19,8 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[
         help="validate the bench DBC against the config and print the bus load",
         description="Check nodes, required messages and signals, units, E2E protection, senders and value "
                     "ranges (against the model's physical ranges) of the configured DBC, then print the "
-                    "worst-case bus load of the session's frame set at the configured bitrate.",
+                    "worst-case bus load of the session's frame set at the configured bitrate; exit code 2 when it exceeds "
+                    "bus.max_bus_load.",
     )
     p.add_argument("config", type=Path, nargs="?", default=DEFAULT_CONFIG,
                    help="configuration YAML (default: the embedded configs/default.yaml)")
@@ -34,18 +36,39 @@ def _handle(args: argparse.Namespace) -> int:
     dbc = bench.dbc
     roles = " ".join(f"{n}={'master+' if n == cfg.blending_master else ''}{cfg.role(n)}"
                      f"{'+controller-only' if n in cfg.controller_only else ''}" for n in BCU_NAMES)
+    loads = [(title, lay.active_bus_load(dbc, layout, cfg.bitrate))
+             for title, layout in (("session frame set", bench.layout),
+                                   ("with the valve test", _with_valve_test(bench.layout)))]
+    for title, load in loads:
+        if load.load > cfg.max_bus_load:
+            raise bench.setup.error("max_bus_load", f"bus load, {title}: {load.load * 100:.1f} % worst case at "
+                                    f"{cfg.bitrate} bit/s, expected at most {cfg.max_bus_load * 100:g} % "
+                                    "(raise the bitrate or the cycle times)")
     print(f"{args.config}: OK")
     print(f"DBC {dbc.path} (sha256 {dbc.sha256[:12]}): {len(dbc.messages)} messages, nodes {' '.join(dbc.nodes)}")
     print(f"bus: {cfg.interface} {cfg.channel} at {cfg.bitrate} bit/s; {roles}")
     print(f"motor cars {', '.join(map(str, bench.motor_cars))}; command source {cfg.command_source}; "
           f"safe state {cfg.safe_state}; stale after {cfg.stale_after_cycles} cycle times")
-    for title, layout in (("session frame set", bench.layout),
-                          ("with the valve test", _with_valve_test(bench.layout))):
-        load = lay.active_bus_load(dbc, layout, cfg.bitrate)
+    print(f"safe state electric brake: {cfg.safe_state_electric}; E2E max delta counter {cfg.e2e_max_delta_counter}; "
+          f"live-bus guard {cfg.guard_window_s:g} s")
+    print("freshness (stale, and the node alarmed, after): " + ", ".join(
+        f"{m} {lim * 1e3:g} ms" for m, lim in _freshness(bench).items()))
+    for title, load in loads:
         print(f"bus load, {title}: {load.load * 100:.1f} % worst case "
               f"({load.load_no_stuffing * 100:.1f} % without stuff bits), {load.frames_per_s:.0f} frames/s, "
               f"{load.bits_per_s / 1e3:.1f} kbit/s of {cfg.bitrate / 1e3:g}")
     return 0
+
+
+def _freshness(bench: Any) -> dict[str, float]:
+    """Freshness limit (s) per supervised message, as the PC's supervision uses it."""
+    cfg = bench.bus
+    out = {}
+    for name in sorted(bench.dbc.messages):
+        info = bench.dbc.messages[name]
+        if "PC" in info.receivers and info.cycle_s > 0:
+            out[name] = cfg.stale_cycles(name) * info.cycle_s
+    return out
 
 
 def _with_valve_test(layout: lay.BenchLayout) -> lay.BenchLayout:

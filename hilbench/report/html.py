@@ -171,7 +171,7 @@ def _stop_table(rows: list[tuple[str, str]]) -> str:
             + "".join(f"<td>{_e(v)}</td>" for _, v in rows) + "</tr></table>")
 
 
-ALARM_COLUMNS = (("node", "node", ""), ("message", "message", ""), ("reason", "reason", ""),
+ALARM_COLUMNS = (("node", "node", ""), ("message", "message", ""), ("kind", "kind", ""), ("reason", "reason", ""),
                  ("cycle", "cycle", ""), ("t_s", "t [s]", "s"), ("age_s", "age at detection [ms]", "ms"),
                  ("loop_lateness_s", "loop lateness then [ms]", "ms"),
                  ("max_loop_lateness_s", "max loop lateness since last frame [ms]", "ms"),
@@ -191,7 +191,8 @@ def alarm_table(alarms: list[dict[str, Any]]) -> str:
     if not alarms:
         return ""
     known = [c for c in ALARM_COLUMNS if any(c[0] in a for a in alarms)]
-    extra = [k for a in alarms for k in a if k not in {c[0] for c in ALARM_COLUMNS}]
+    shown = {c[0] for c in ALARM_COLUMNS} | {"lateness_s"}  # lateness_s: the same as loop_lateness_s
+    extra = [k for a in alarms for k in a if k not in shown]
     extra = list(dict.fromkeys(extra))
     head = "".join(f"<th>{_e(h)}</th>" for _, h, _ in known) + "".join(f"<th>{_e(k)}</th>" for k in extra)
     body = "".join("<tr>" + "".join(f"<td>{_e(_alarm_value(a.get(k), u))}</td>" for k, _, u in known)
