@@ -167,9 +167,9 @@ def group_label(g: Sequence[int], noun: str = "bogie") -> str:
     return f"{noun}s " + ", ".join(map(str, g))
 
 
-def identical_note(groups: list[list[int]], noun: str = "bogie") -> str:
+def identical_note(groups: list[list[int]], noun: str = "bogie", drawn_once: bool = True) -> str:
     same = [group_label(g, noun) for g in groups if len(g) > 1]
-    return "; ".join(f"{s} identical (drawn once)" for s in same)
+    return "; ".join(f"{s} identical" + (" (drawn once)" if drawn_once else "") for s in same)
 
 
 def _legend(fig: Figure, handles: Sequence[Any] | None = None, labels: Sequence[str] | None = None,
@@ -260,7 +260,7 @@ def _per_bogie(sig: Signals | None, base: str, ylabel: str, title: str, t0: floa
     handles.append(Line2D([], [], color="0.35", lw=0.8, ls=":"))
     labels.append(f"t0 = {t0:.2f} s")
     _legend(fig, handles, labels)
-    return _plot(fig, title, identical_note(groups))
+    return _plot(fig, title, identical_note(groups, drawn_once=False))
 
 
 def plot_bc(sig: Signals | None, _t: Any = None, t0: float = 0.0) -> Plot:
