@@ -220,7 +220,7 @@ def test_timing_evidence_with_dbc_cycle_times(tmp_path: Path) -> None:
     assert by["loop_overruns"] == "fail" and by["cycle_time"] == "pass"
     cells = parse(res.html_path.read_text())
     assert "cycle-times" in cells.ids
-    assert len(cells.imgs) == 7  # + lateness histogram
+    assert len(cells.imgs) == 8  # stop, distance, BC, V1, e-brake, axle loads, valves + lateness histogram
 
 
 def test_comparison_page_overlays_sessions(tmp_path: Path) -> None:
@@ -293,7 +293,7 @@ def test_timing_json_as_written_by_hilbench_run(tmp_path: Path) -> None:
     by = {v.criterion: v.status for v in res.verdicts}
     assert by["loop_overruns"] == "pass" and by["cycle_time"] == "pass"  # 5 % vs ≤ 10 % (band 2 %)
     text = res.html_path.read_text()
-    assert "Loop lateness percentiles" in text and len(parse(text).imgs) == 7
+    assert "Loop lateness percentiles" in text and len(parse(text).imgs) == 8
     assert re.search(r"<td>BCU1_Status</td><td class=num>2000</td><td class=num>10.5</td>.*?<td class=num>3</td>",
                      text)
 
