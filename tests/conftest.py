@@ -7,6 +7,7 @@ import socket
 from pathlib import Path
 
 import pytest
+from hypothesis import settings
 
 ROOT = Path(__file__).resolve().parent.parent
 #: Third-party traces and DBCs (python-can's and cantools' test files), read in place:
@@ -14,6 +15,12 @@ ROOT = Path(__file__).resolve().parent.parent
 SHARED_TRACES = Path(os.environ.get("HILBENCH_SHARED_TRACES") or ROOT.parent / "shared" / "traces")
 THIRD_PARTY = SHARED_TRACES / "third-party"
 THIRD_PARTY_ABSENT = f"{THIRD_PARTY} is absent (third-party traces/DBCs; set HILBENCH_SHARED_TRACES)"
+
+
+# Hypothesis: CI runs a fixed, derandomised example set (reproducible); locally the default
+# random search.  Select with HYPOTHESIS_PROFILE=ci (.ci/run does) or CI=1.
+settings.register_profile("ci", derandomize=True, deadline=None, database=None, print_blob=True)
+settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE") or ("ci" if os.environ.get("CI") else "default"))
 
 
 def have_socketcan() -> bool:

@@ -8,7 +8,10 @@ from typing import Any
 
 from hilbench.paths import SCENARIO_DIR
 
-__all__ = ["add_parser", "DEFAULT_SCENARIO"]
+__all__ = ["add_parser", "DEFAULT_SCENARIO", "EXIT_OPERATOR_STOP"]
+
+EXIT_OPERATOR_STOP = 5
+"""Exit code of a session the operator ended with the live view's key q (a normal end)."""
 
 DEFAULT_SCENARIO = SCENARIO_DIR / "ep_compound_45kmh.yaml"
 
@@ -21,12 +24,14 @@ def add_parser(subparsers: Any) -> None:
         "cycle) against six BCUs over CAN, emulated in this process or external (bus.nodes).  Without "
         "arguments: the EP compound stop from 45 km/h on the in-process virtual bus with six emulated BCUs, "
         "in lock-step.  Writes DIR/trace.log, signals.csv, summary.json, timing.json, config.resolved.yaml and "
-        "the brake test report (report.html, verdicts.xml; exit code 1 when a requirement fails).",
+        "the brake test report (report.html, verdicts.xml).  Exit codes: 0, 1 a requirement failed, 2 bad input, "
+        "3 bus, 4 supervision fault (safe state), 5 stopped by the operator (key q), 128+N signal N.",
     )
     p.add_argument("config", type=Path, nargs="?", default=None,
                    help="configuration YAML (default: the scenario's config, else configs/default.yaml)")
     p.add_argument("--scenario", type=Path, default=DEFAULT_SCENARIO, metavar="S",
-                   help="scenario YAML with a driver_demand brake (default: %(default)s)")
+                   help="scenario YAML with a driver_demand brake (default: the embedded "
+                   f"scenarios/{DEFAULT_SCENARIO.name})")
     mode = p.add_mutually_exclusive_group()
     mode.add_argument("--lockstep", dest="lockstep", action="store_true", default=None,
                       help="virtual time: advance a cycle only when every BCU answered it (default when every "
@@ -55,6 +60,7 @@ def _fmt(v: Any, spec: str) -> str:
 
 
 def _run(args: argparse.Namespace) -> int:
+    from hilbench.cli.sim import check_requirements
     from hilbench.runtime.bench import load_bench
     from hilbench.runtime.command import run_spec
     from hilbench.runtime.session import Session
@@ -64,6 +70,8 @@ def _run(args: argparse.Namespace) -> int:
     config = args.config if args.config is not None else scenario.config_path
     bench = load_bench(config, max_speed_m_s=scenario.initial_speed_kmh / 3.6)
     spec = run_spec(scenario, bench.control, scenario_file=str(args.scenario))
+    if not args.no_report:
+        check_requirements(args.requirements)  # a bad file stops before the session (exit 2)
     lockstep = args.lockstep if args.lockstep is not None else len(bench.bus.emulated) == 6
     out = args.out if args.out is not None else Path("runs") / scenario.name
     live = None
@@ -94,18 +102,23 @@ def _finish(args: argparse.Namespace, bench: Any, out: Path, s: dict[str, Any]) 
     import json
 
     from hilbench.errors import SessionFault
-    from hilbench.runtime.session import TIMING_JSON
+    from hilbench.report.live import alarm_text
+    from hilbench.runtime.session import OPERATOR_STOP, TIMING_JSON
 
     timing = json.loads((out / TIMING_JSON).read_text())
-    stop = (f"stop {_fmt(s['stopping_distance_m'], '.1f')} m in {_fmt(s['stopping_time_s'], '.2f')} s"
-            if s["stopped"] else "no standstill")
+    stop = (f"stop {_fmt(s['stopping_distance_m'], '.1f')} m from brake initiation in "
+            f"{_fmt(s['stopping_time_s'], '.2f')} s" if s["stopped"] else "no standstill")
     n_emu = len(s["bus"]["emulated"])
     print(f"{s['scenario']}: {s['session']} on {bench.bus.interface}:{bench.bus.channel}, {n_emu} emulated BCU(s), "
           f"{s['mode']} {s['load_case']}, v0 {_fmt(s['initial_speed_m_s'], '.2f')} m/s, {stop}, "
           f"a_m {_fmt(s['mean_deceleration_m_s2'], '.3f')} m/s²")
     print(f"{timing['cycles']} cycles in {timing['wall_time_s']:.2f} s wall ({timing['real_time_factor']:.1f}× real "
-          f"time), {timing['overruns']} overruns, bus load {s['bus']['bus_load_worst_case'] * 100:.1f} % -> {out}")
-    if s["interrupted"]:
+          f"time; kernels compiled or loaded in {timing.get('warm_up_s', 0.0):.1f} s before the first cycle), "
+          f"{timing['overruns']} overruns, bus load {s['bus']['bus_load_worst_case'] * 100:.1f} % -> {out}")
+    for a in s["supervision"]["alarms"]:
+        print(f"ALARM {alarm_text(a)}")
+    signalled = s["interrupted"] not in (None, OPERATOR_STOP)
+    if signalled:
         import signal
 
         print(f"interrupted by {s['interrupted']}: the session folder holds everything up to that cycle")
@@ -119,4 +132,8 @@ def _finish(args: argparse.Namespace, bench: Any, out: Path, s: dict[str, Any]) 
         rc = r.exit_code
     if s["verdict"] != "pass":
         raise SessionFault(f"{s['verdict']} (see {out / 'summary.json'})")
+    if s["interrupted"] == OPERATOR_STOP:
+        print(f"stopped by the operator at t = {timing['simulated_time_s']:.2f} s: the folder and the "
+              f"report are complete up to then (exit code {EXIT_OPERATOR_STOP})")
+        return EXIT_OPERATOR_STOP
     return rc
