@@ -55,6 +55,16 @@ ep_brake:
       return_spring_preload_n: 1000.0 # N      [G] threshold ≈ 31 kPa (20–50 kPa)
       return_spring_stiffness_n_m: 20000.0 # N/m [G]
       slack_stroke_m: 0.010       # m          [G] 5–15 mm
+  dump_valve:                     #            WSP dump valve at the cylinder(s): vents V2 straight to
+                                  #            atmosphere while WSP dumps (metro dump valves vent a cylinder
+                                  #            in 0.2–0.3 s [M], issue 10)
+    orifice:
+      diameter_m: 0.010           # m          [G] sized so the 4 vehicle cylinders (3.3 L) fall from
+                                  #            330 to below 37 kPa(g) (zero force) in ≈ 0.25 s
+      discharge_coefficient: 0.8  # -          [G]
+      critical_pressure_ratio: 0.5 # -         [G]
+    dead_time_s: 0.010            # s          [G] as the EP solenoids
+    ramp_time_constant_s: 0.005   # s          [G]
   ambient_temperature_k: 293.15   # K          [G] bench room; also the wall temperature
 
 train:
@@ -81,14 +91,17 @@ train:
         vert_damping_n_s_m: 20.0e+3             # N·s/m [G] per damper (10–40); body bounce ζ ≈ 23 %
         traction_rod_stiffness_n_m: 8.0e+6      # N/m   [G] 5–10 MN/m
         traction_rod_damping_n_s_m: 40.0e+3     # N·s/m [G] rod bushes; body–bogie longitudinal ζ ≈ 10 %
-      brake:                                   # one tread brake unit per wheel
-        bc_piston_area_m2: 0.0324         # m2         [G] 8" (203 mm) BC, same as ep_brake piston
-        return_spring_force_n: 1000.0     # N          [G] threshold ≈ 31 kPa(g), same as ep_brake
-        lever_ratio: 1.29                 # 1          [C] i_r (1.0–1.5 [G]); calibrated: trailer BC ≈ 300 kPa(g) at B5 in pure_air_43kmh (README Calibration)
+      brake:                                   # one tread brake unit per wheel; the plant's ACTUAL rigging
+        bc_piston_area_m2: 0.0324         # m2         [G] 8" (203 mm) BC = ep_brake piston (checked at load)
+        return_spring_force_n: 1200.0     # N          [G] at the working stroke = ep_brake piston preload 1000 N
+                                          #              + 20 kN/m × 10 mm slack (checked at load); 37 kPa(g)
+        lever_ratio: 1.5                  # 1          [G] i_r, top of 1.0–1.5 (physics.md §4 calibration example)
         lever_efficiency: 0.9             # 1          [G] η_r
         units_per_wheelset: 2             # 1          [G] 1 tread unit per wheel
         friction_speed_kmh: [0.0, 40.0, 80.0, 120.0]  # km/h [G] 40/80 km/h points are [S19]
         friction_coefficient: [0.33, 0.31, 0.29, 0.28]  # 1  [G] composite shoe; 0.31@40, 0.29@80 [S19]
+        friction_level: 0.845               # 1          [C] actual μ_s ÷ table: fitted to the pure-air field stop
+                                          #              (scripts/calibrate_field_stop.py, README Calibration)
     Mc:
       body:
         aw0: {pitch_inertia_kg_m2: 0.90e+6, cg_height_m: 1.60}  # kg·m2, m [G]
@@ -109,14 +122,15 @@ train:
         vert_damping_n_s_m: 20.0e+3             # N·s/m [G]
         traction_rod_stiffness_n_m: 8.0e+6      # N/m   [G]
         traction_rod_damping_n_s_m: 40.0e+3     # N·s/m [G]
-      brake:
+      brake:                                   # the plant's ACTUAL rigging, as T
         bc_piston_area_m2: 0.0324         # m2         [G]
-        return_spring_force_n: 1000.0     # N          [G]
-        lever_ratio: 1.29                 # 1          [C] same rigging as T (README Calibration)
+        return_spring_force_n: 1200.0     # N          [G] working stroke, as T
+        lever_ratio: 1.5                  # 1          [G]
         lever_efficiency: 0.9             # 1          [G]
         units_per_wheelset: 2             # 1          [G]
         friction_speed_kmh: [0.0, 40.0, 80.0, 120.0]  # km/h [G] 40/80 km/h points are [S19]
         friction_coefficient: [0.33, 0.31, 0.29, 0.28]  # 1  [G]
+        friction_level: 0.845               # 1          [C] same blocks as T (scripts/calibrate_field_stop.py)
       drive:
         rotor_inertia_kg_m2: 2.0          # kg·m2      [G] 1.5–2.5; J_eff = J_w + i_g²·J_rotor
       electric_brake:
@@ -126,10 +140,14 @@ train:
         max_power_w: 1.5e+6                # W          [G] per motor car (1.2–1.8 MW)
         fade_start_speed_kmh: 10.0        # km/h       [G] v_f1
         fade_end_speed_kmh: 3.0           # km/h       [G] v_f0
+        achieved_per_reported: 1.0        # 1          [G] rail force ÷ the force the TCU reports (gear and
+                                          #              estimation losses, "a few %" physics.md §5.1); the
+                                          #              field stops cannot identify it
   coupler:
     stiffness_n_m: 10.0e+6                 # N/m        [G] draft gear 5–20 MN/m
     damping_n_s_m: 100.0e+3                # N·s/m      [G] 50–200; coupler mode ζ ≈ 12 %
-  resistance:                             # whole unit, R = A + B·v + C·v² (v in m/s)
+  resistance:                             # whole unit, R = A + B·v + C·v² (v in m/s); A + B·v at the
+                                          # wheelsets (frame reaction), C·v² on the bodies, 1/3 each [G]
     davis_a_n: 2000.0                     # N          [G] ≈ 20 N/t mechanical
     davis_b_n_s_m: 40.0                   # N·s/m      [G]
     davis_c_n_s2_m2: 6.0                  # N·s²/m²    [G] ≈ 2.9 kN at 80 km/h
@@ -140,9 +158,9 @@ control:
   # Brake-control logic (hilbench/control); physics.md §3.  Sourced values: control.yaml.
   cycle_s: 0.01                   # s      [G] controller cycle 10–20 ms (§3.7)
   demand:
-    command_delay_s: 0.40         # s      [G][C] train-line transmission + BCU input decoding of the service
-                                  #          command (0.2–0.5 s [G]); calibrated so pure_air_43kmh stops in
-                                  #          111 m (README Calibration); emergency is not delayed
+    command_delay_s: 0.30         # s      [G] train-line transmission + BCU input decoding of the service
+                                  #          command (0.2–0.5 s [G], middle); not fitted (the field stop cannot
+                                  #          separate it from the friction level); emergency is not delayed
   load:
     rotating_mass_factor_trailer: 0.07  # 1 [G] 1+ρ ≈ 1.06–1.08 (§3.2)
     rotating_mass_factor_motor: 0.12    # 1 [G] 1+ρ ≈ 1.10–1.15 (§3.2)
@@ -151,7 +169,8 @@ control:
     fallback_load: AW3            #        [G] mass assumed on a faulty load signal (safe stop)
   blending:
     design_adhesion: 0.16         # 1      [G] design braking adhesion 0.15–0.18 (§4)
-    trailer_cover_fraction: 0.55  # 1      [G] to calibrate: trailer ≈160 of 320 kPa at speed (§3.3); 1−129/289 with the 31 kPa spring
+    trailer_cover_fraction: 0.541 # 1      [G][C] fitted to the blended field stop's trailer ≈ 160 kPa(g) at
+                                  #          speed (scripts/calibrate_field_stop.py); the stop itself is not fitted
     fade_start_kmh: 10.0          # km/h   [G] v_f1, as the electric brake's fade (§3.4)
     fade_end_kmh: 3.0             # km/h   [G] v_f0
     prefill_lead_time_s: 0.75     # s      [G] pre-fill 0.5–1 s before the fade (§3.4)
@@ -199,3 +218,41 @@ control:
     latch_emergency: true         #        [G] until a valid release command
   valve_test:
     max_speed_kmh: 3.0            # km/h   [G] valve tests only at standstill
+  bcu_sheet:
+    # What the BCUs BELIEVE about the vehicle: design values of a parameter sheet, not the plant
+    # (physics.md §5.1).  `hilbench check` prints per bogie plant gain ÷ sheet gain.
+    ebrake_rail_per_reported: 1.0 # 1      [G] the TCU reports rail force (design)
+    car_types:
+      T:
+        motored: false
+        mass_aw0_kg: 31000.0      # kg     [S7] trailer car mass AW0 (the plant's parts sum to 32.8 t)
+        mass_aw3_kg: 50400.0      # kg     [S7] trailer car mass AW3
+        air_spring_aw0_kpa_g: 340.0 # kPa(g) [G] load-weighing point AW0 (22 t body on 4 × 0.16 m²)
+        air_spring_aw3_kpa_g: 630.0 # kPa(g) [G] load-weighing point AW3 (41.4 t body)
+        rigging:
+          piston_area_m2: 0.0324  # m2     [G] 8" (203 mm) BC, design
+          return_spring_n: 1200.0 # N      [G] at the working stroke (design spring 1000 N + 20 kN/m × 10 mm)
+          lever_ratio_efficiency: 1.505 # 1 [C] i_r·η_r: fitted so the BCU commands the recorded 300 kPa(g)
+                                  #          on the trailer at B7, AW0 (scripts/calibrate_field_stop.py)
+          shoe_mu: 0.31           # 1      [S19] nominal composite-block μ at 40 km/h
+          shoe_mu_speed_kmh: 40.0 # km/h   [S19]
+          shoe_mu_slope_per_kmh: -0.0005 # 1/(km/h) [S19] 0.31 @ 40 → 0.29 @ 80 km/h
+          brake_radius_m: 0.42    # m      [M] tread brake: Rbr = Rw, 840 mm new wheel
+          wheel_radius_m: 0.42    # m      [M]
+          units_per_wheelset: 2   # 1      [G] one tread brake unit per wheel
+      Mc:
+        motored: true
+        mass_aw0_kg: 33000.0      # kg     [S7] motor car mass AW0 (the plant's parts sum to 35.4 t)
+        mass_aw3_kg: 53900.0      # kg     [S7] motor car mass AW3
+        air_spring_aw0_kpa_g: 340.0 # kPa(g) [G] (22.4 t body on 4 × 0.16 m²)
+        air_spring_aw3_kpa_g: 660.0 # kPa(g) [G] (43.1 t body)
+        rigging:
+          piston_area_m2: 0.0324  # m2     [G]
+          return_spring_n: 1200.0 # N      [G]
+          lever_ratio_efficiency: 1.505 # 1 [C] same rigging as T
+          shoe_mu: 0.31           # 1      [S19]
+          shoe_mu_speed_kmh: 40.0 # km/h   [S19]
+          shoe_mu_slope_per_kmh: -0.0005 # 1/(km/h) [S19]
+          brake_radius_m: 0.42    # m      [M]
+          wheel_radius_m: 0.42    # m      [M]
+          units_per_wheelset: 2   # 1      [G]

@@ -1,8 +1,9 @@
-# Electropneumatic compound (blended) service brake from 45 km/h, AW0, level dry track.
-# Service level: the one at which the trailer's cylinder settles near 320 kPa(g) once the
-# electric brake has faded ([S1]); at speed the motor cars' electric brake carries part of
-# the trailer's demand (the reference trailer sat near 160 kPa).  Nothing is tuned to this
-# scenario's stopping distance: it is a prediction of the calibrated model.
+# Electropneumatic compound (blended) service brake from 45 km/h, AW0 [G], level dry track,
+# commanded at full service B7 [G] (physics.md §5.1).  At speed the motor cars' electric brake
+# carries part of the trailer's demand (the reference trailer sat near 160 kPa(g), to which
+# control.blending.trailer_cover_fraction is fitted), ≈ 320 kPa(g) once it has faded ([S1]).
+# Nothing is tuned to this scenario's stopping distance or deceleration: they are a prediction
+# of the calibrated model (README Calibration).
 name: ep_compound_45kmh
 config: ../vehicle.yaml          # the vehicle's tread-brake cylinders (piston, slack)
 initial_speed_kmh: 45
@@ -15,4 +16,4 @@ brake:
   kind: driver_demand
   blending: ep_compound
   steps:
-    - {time_s: 0.0, mode: service, demand_m_s2: 0.76}   # trailer settles at ≈ 320 kPa(g) after the fade
+    - {time_s: 0.0, mode: service, service_step: 7}   # B7 = full service [G], as the pure-air stop

@@ -90,7 +90,7 @@ def bench_control_cycle(sim_seconds: float) -> "BenchResult":
     from hilbench.system import brake_chain, load_system
 
     system = load_system(DEFAULT_CONFIG)
-    chain = brake_chain(system.train)
+    chain = brake_chain(system)
     n_cycles = max(10, int(round(sim_seconds / system.control.cycle_s)))
     r = bench_control(system.control, chain, n_cycles)
     return BenchResult("control.cycle", r["jit_warmup_s"],

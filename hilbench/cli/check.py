@@ -9,6 +9,7 @@ from pathlib import Path
 from hilbench.paths import DEFAULT_CONFIG
 from hilbench.protocol import layout as lay
 from hilbench.runtime.bench import load_bench
+from hilbench.system import NOMINAL_SHOE_SPEED_KMH, SystemParams, brake_chain, gain_ratios, load_system, plant_chain
 from hilbench.transport.config import BCU_NAMES
 
 
@@ -39,6 +40,8 @@ def _handle(args: argparse.Namespace) -> int:
     print(f"bus: {cfg.interface} {cfg.channel} at {cfg.bitrate} bit/s; {roles}")
     print(f"motor cars {', '.join(map(str, bench.motor_cars))}; command source {cfg.command_source}; "
           f"safe state {cfg.safe_state}; stale after {cfg.stale_after_cycles} cycle times")
+    for line in sheet_lines(load_system(args.config)):
+        print(line)
     for title, layout in (("session frame set", bench.layout),
                           ("with the valve test", _with_valve_test(bench.layout))):
         load = lay.active_bus_load(dbc, layout, cfg.bitrate)
@@ -50,3 +53,21 @@ def _handle(args: argparse.Namespace) -> int:
 
 def _with_valve_test(layout: lay.BenchLayout) -> lay.BenchLayout:
     return replace(layout, valve_test=True)
+
+
+def sheet_lines(system: SystemParams) -> list[str]:
+    """The BCU sheet against the plant, per bogie: force-gain ratio (1.00 = exact), return springs,
+    car masses and the electric force per reported unit."""
+    ratios = gain_ratios(system)
+    sheet, plant = brake_chain(system), plant_chain(system.train)
+    gains = " ".join(f"B{b}={r:.3f}" for b, (r, _, _) in enumerate(ratios, 1))
+    springs = " ".join(f"B{b}={fp:.0f}/{fs:.0f}" for b, (_, fp, fs) in enumerate(ratios, 1))
+    masses = " ".join(f"car{k}={p.mass_aw0_kg / s.mass_aw0_kg:.3f}"
+                      for k, (p, s) in enumerate(zip(plant.cars, sheet.cars), 1))
+    return [
+        f"BCU sheet vs plant, force gain plant/sheet at {NOMINAL_SHOE_SPEED_KMH:g} km/h "
+        f"(1.00 = the BCU knows its train exactly): {gains}",
+        f"  return spring at the working stroke plant/sheet, N: {springs}",
+        f"  car mass AW0 plant/sheet: {masses}; electric rail force per reported unit plant "
+        f"{plant.ebrake_rail_per_reported:.3f}, sheet {sheet.ebrake_rail_per_reported:.3f}",
+    ]

@@ -351,6 +351,8 @@ def bcu_control(s: np.ndarray, p: np.ndarray, u: np.ndarray, y: np.ndarray, dt_s
         faults |= FAULT_WSP_TIMEOUT
     y[Y_INLET] = 1.0 if inlet else 0.0
     y[Y_EXHAUST] = 1.0 if (exhaust and not inlet) else 0.0
+    if wsp == WSP_DUMP and mode != MODE_VALVE_TEST and y[Y_EXHAUST] > 0.0:
+        y[Y_EXHAUST] = 2.0  # the WSP dump valve at the cylinder opens too (ep_step: exhaust command 2)
     y[Y_TARGET_PA] = target
     y[Y_WSP_STATE] = wsp
     y[Y_WSP_ACTIVE] = 1.0 if (wsp == WSP_HOLD or wsp == WSP_DUMP or wsp == WSP_REAPPLY) else 0.0

@@ -55,6 +55,7 @@ from hilbench.control.pack import (
     P_COVER_TRAILER,
     P_CYCLE_S,
     P_EB_DEAD_K,
+    P_EB_RAIL_PER_REPORTED,
     P_EB_LAG_S,
     P_FADE_END_M_S,
     P_FADE_START_M_S,
@@ -194,9 +195,17 @@ def blend(demand_n: np.ndarray, adhesion_cap_n: np.ndarray, electric_ok: np.ndar
           is_motor_car: np.ndarray, ebrake_available_n: np.ndarray, ebrake_achieved_n: np.ndarray,
           speed_m_s: float, p: np.ndarray, bs: np.ndarray, out_air_force_n: np.ndarray,
           out_ebrake_demand_n: np.ndarray) -> None:
-    """Split the bogie demands [N] into air per bogie and electric per car (rail force, N);
-    one call per controller cycle advances the blending state ``bs``."""
+    """Split the bogie demands [N] into air per bogie and electric per car; one call per
+    controller cycle advances the blending state ``bs``.
+
+    The TCUs' available/achieved forces and the electric request are in the TCU's own
+    (reported) units; the sheet's factor ``P_EB_RAIL_PER_REPORTED`` converts them to the rail
+    force the blending balances against the demand."""
     n_cars = is_motor_car.shape[0]
+    k_rail = p[P_EB_RAIL_PER_REPORTED]
+    if k_rail != 1.0:
+        ebrake_available_n = ebrake_available_n * k_rail
+        ebrake_achieved_n = ebrake_achieved_n * k_rail
     want = 0.0
     cap_sum = 0.0
     for k in range(n_cars):
@@ -229,3 +238,6 @@ def blend(demand_n: np.ndarray, adhesion_cap_n: np.ndarray, electric_ok: np.ndar
                                     ebrake_achieved_n, out_ebrake_demand_n)
     _distribute(bs, p, max(0.0, reference - predicted), demand_n, adhesion_cap_n, electric_ok, is_motor_car,
                 total_dem, motor_dem, trailer_lim, out_air_force_n)
+    if k_rail != 1.0:
+        for k in range(n_cars):
+            out_ebrake_demand_n[k] /= k_rail

@@ -1,7 +1,8 @@
 """The train data a BCU is configured with: brake rigging per bogie, load-weighing points per car.
 
-The integrator (and the emulator set-up) fills these from the train parameters, so the
-controller never imports the train model.  Construction validates every value.
+The integrator (and the emulator set-up) fills these from the BCU parameter sheet
+(:mod:`hilbench.control.sheet`, config ``control.bcu_sheet``), never from the train model:
+the controller never imports it.  Construction validates every value.
 """
 
 from __future__ import annotations
@@ -83,9 +84,12 @@ class BrakeChain:
 
     cars: tuple[CarLoad, ...]
     bogies: tuple[BogieRigging, ...]
+    ebrake_rail_per_reported: float = param(1.0, unit="1", gt=0.5, lt=2.0,
+                                            doc="rail force per unit of the TCU's reported (and requested) force")
 
     def __post_init__(self) -> None:
         if not self.cars:
             raise ValueError("cars: expected at least one car")
+        _check_fields(self)
         if len(self.bogies) != 2 * len(self.cars):
             raise ValueError(f"bogies: expected {2 * len(self.cars)} (two per car), got {len(self.bogies)}")

@@ -26,7 +26,8 @@ U_PWM_VALVE            enum   valve test: PWM_VALVE_NONE/INLET/EXHAUST
 Outputs ``y`` (bcu_demand fills the demand part, bcu_control the valve part):
 
 =====================  =====  =========================================================
-Y_INLET, Y_EXHAUST     0/1    valve commands (never both 1)
+Y_INLET, Y_EXHAUST     0/1    valve commands (never both 1); Y_EXHAUST = 2 while WSP dumps:
+                              EP exhaust and the dump valve at the cylinder
 Y_TARGET_PA            Pa     target BC pressure (absolute; atmosphere = release)
 Y_WSP_ACTIVE           0/1    WSP holding, dumping or re-applying
 Y_WSP_STATE            enum   WSP_IDLE/HOLD/DUMP/REAPPLY/TIMEOUT

@@ -74,7 +74,8 @@ P_AIR_HORIZON_K = 54     # prediction horizon of the electric force for the air,
 P_EB_RATE_FILTER_S = 55
 P_SLACK_FILL_S = 56
 P_BUILD_UP_LAG_S = 57    # s
-P_BLOCKS = 58
+P_EB_RAIL_PER_REPORTED = 58  # rail force per unit of the TCU's reported/requested force
+P_BLOCKS = 59
 
 PC_IS_MOTOR = 0
 PC_MASS_AW0 = 1
@@ -146,6 +147,7 @@ def pack_control(params: ControlParams, rigging: BrakeChain) -> np.ndarray:
         P_STALE_EMERGENCY: fb.stale_action == "emergency", P_LATCH_EMERGENCY: fb.latch_emergency,
         P_VT_MAX_SPEED_M_S: kmh_to_m_s(params.valve_test.max_speed_kmh),
         P_N_CARS: n_cars, P_P_ATM: P_ATM_PA, P_G: G_M_S2,
+        P_EB_RAIL_PER_REPORTED: rigging.ebrake_rail_per_reported,
     }
     for i, value in scalars.items():
         p[i] = float(value)

@@ -14,6 +14,7 @@ from typing import Literal
 
 from hilbench.config.loader import param
 from hilbench.control.layout import EB_RING_CAP
+from hilbench.control.sheet import BcuSheetParams
 
 __all__ = [
     "ControlParams",
@@ -214,7 +215,7 @@ class ValveTestParams:
 
 @dataclass(frozen=True, slots=True, kw_only=True)
 class ControlParams:
-    """Everything the BCU logic needs except the train's brake chain (see BrakeChain)."""
+    """Everything the BCU logic needs; ``bcu_sheet`` is its view of the vehicle (see BrakeChain)."""
 
     cycle_s: float = param(unit="s", source="[G]", gt=0, le=0.1, doc="controller cycle")
     demand: DemandParams
@@ -225,6 +226,7 @@ class ControlParams:
     wsp: WspParams
     fallback: FallbackParams
     valve_test: ValveTestParams
+    bcu_sheet: BcuSheetParams
 
     def __post_init__(self) -> None:
         ring_s = (EB_RING_CAP - 2) * self.cycle_s

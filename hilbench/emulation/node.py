@@ -251,7 +251,7 @@ class EmulatedBcu:
         faults = status_faults(int(y[Y_FAULTS]), stale)
         out.append(self._encode(self.tx_status, (
             (self.v1_pa - P_ATM_PA) / _KPA, (self.bc_pa - P_ATM_PA) / _KPA, (y[Y_TARGET_PA] - P_ATM_PA) / _KPA,
-            y[Y_INLET], y[Y_EXHAUST], y[Y_WSP_STATE], faults, echo)))
+            y[Y_INLET], 1.0 if y[Y_EXHAUST] >= 0.5 else 0.0, y[Y_WSP_STATE], faults, echo)))
         self.n += 1
         return self._release(out)
 

@@ -154,6 +154,9 @@ class EpBrakeParams:
     output_chamber: ChamberParams
     tube: OrificeParams
     brake_cylinder: BrakeCylinderParams
+    dump_valve: ValveParams | None = None
+    """WSP dump valve at the cylinder(s): vents V2 straight to atmosphere while the BCU's WSP
+    dumps (exhaust command 2); None = WSP vents through the EP exhaust and the tube."""
     ambient_temperature_k: float = param(unit="K", ge=200.0, le=350.0, doc="also the wall temperature")
     laminar_pressure_ratio: float = param(unit="-", gt=0.9, lt=1.0, doc="ISO 6358 β_lam regularisation")
     substeps: int = param(unit="-", ge=1, le=200,
@@ -166,6 +169,8 @@ class EpBrakeParams:
                     ("tube", self.tube)]
         if self.supply.charging_choke is not None:
             orifices.append(("supply.charging_choke", self.supply.charging_choke))
+        if self.dump_valve is not None:
+            orifices.append(("dump_valve.orifice", self.dump_valve.orifice))
         for name, o in orifices:
             if o.critical_pressure_ratio >= self.laminar_pressure_ratio:
                 raise ValueError(

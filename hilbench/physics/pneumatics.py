@@ -101,6 +101,10 @@ def pack_ep(params: EpBrakeParams, n_units: int, units_per_reservoir: int) -> np
     _pack_orifice(p, P_ORI_EX, params.exhaust_valve.orifice, beta, 1.0)
     if s.charging_choke is not None:
         _pack_orifice(p, P_ORI_CHOKE, s.charging_choke, beta, share)
+    if params.dump_valve is not None:
+        _pack_orifice(p, P_ORI_DUMP, params.dump_valve.orifice, beta, 1.0)
+        p[P_DUMP_DEAD] = params.dump_valve.dead_time_s
+        p[P_DUMP_TAU] = params.dump_valve.ramp_time_constant_s
     p[P_H_MAX] = _max_substep_s(p)
     if 1e-3 / p[P_H_MAX] > params.substeps:
         logger.info("ep_brake: %d sub-steps per 1 ms needed (configured %d): V1 fills in %.3g ms",
@@ -120,7 +124,7 @@ def _max_substep_s(p: np.ndarray) -> float:
     p_s = max(p[P_SUPPLY_P0], p[P_PIPE_P])
     k_in, k_t, k_ex = p[P_ORI_IN], p[P_ORI_TUBE], p[P_ORI_EX]
     rate_1 = GAMMA * R_GAS * t / p[P_V1] * (k_in + k_t + k_ex) * p_s / math.sqrt(t)
-    rate_2 = GAMMA * R_GAS * t / p[P_V2_DEAD] * k_t * p_s / math.sqrt(t)
+    rate_2 = GAMMA * R_GAS * t / p[P_V2_DEAD] * (k_t + p[P_ORI_DUMP]) * p_s / math.sqrt(t)
     return (p_s - P_ATM_PA) / max(rate_1, rate_2) / SUBSTEPS_PER_FILL
 
 
@@ -157,8 +161,9 @@ def ep_initial_state(p: np.ndarray, n_units: int) -> np.ndarray:
 @njit(cache=True)
 def ep_step(x: np.ndarray, p: np.ndarray, n_units: int, inlet_cmd: np.ndarray,
             exhaust_cmd: np.ndarray, dt_s: float) -> None:
-    """Advance all units by dt_s (valve commands 0.0/1.0) in ``substeps`` sub-steps, or
-    more if the configuration has a faster chamber (``P_H_MAX``)."""
+    """Advance all units by dt_s in ``substeps`` sub-steps, or more if the configuration has a
+    faster chamber (``P_H_MAX``).  Valve commands: inlet 0/1; exhaust 0 closed, 1 EP exhaust
+    open, 2 EP exhaust and the WSP dump valve at the cylinder open (the BCU's WSP dump)."""
     if n_units != int(p[P_N_UNITS]):
         raise ValueError("ep_step: n_units differs from the packed parameters")
     nsub = max(int(p[P_SUBSTEPS]), int(math.ceil(dt_s / p[P_H_MAX] - 1e-9)))
@@ -174,6 +179,8 @@ def ep_step(x: np.ndarray, p: np.ndarray, n_units: int, inlet_cmd: np.ndarray,
     a_ex = ramp_alpha(h, p[P_EX_TAU])
     dead_in = p[P_IN_DEAD]
     dead_ex = p[P_EX_DEAD]
+    a_dump = ramp_alpha(h, p[P_DUMP_TAU])
+    dead_dump = p[P_DUMP_DEAD]
     for _ in range(nsub):
         for g in range(n_res):
             r = rb0 + g * RX_N
@@ -185,7 +192,9 @@ def ep_step(x: np.ndarray, p: np.ndarray, n_units: int, inlet_cmd: np.ndarray,
                 u = X_UNIT0 + i * UX_N
                 s_in = valve_update(x, u + U_IN_OPEN, inlet_cmd[i], h, dead_in, a_in)
                 s_ex = valve_update(x, u + U_EX_OPEN, exhaust_cmd[i], h, dead_ex, a_ex)
-                dmi, dei = unit_substep(x, p, u, p_r, t_r, s_in, s_ex, h, c1, kq1, kq2)
+                s_dump = valve_update(x, u + U_DUMP_OPEN, 1.0 if exhaust_cmd[i] >= 1.5 else 0.0, h,
+                                      dead_dump, a_dump)
+                dmi, dei = unit_substep(x, p, u, p_r, t_r, s_in, s_ex, s_dump, h, c1, kq1, kq2)
                 dm += dmi
                 de += dei
             reservoir_substep(x, p, r, dm, de, h, kqr)

@@ -51,7 +51,12 @@ U_EX_TIMER = 17
 U_MDOT_IN = 18       # kg/s, last sub-step: supply → V1
 U_MDOT_TUBE = 19     # kg/s, V1 → V2
 U_MDOT_EX = 20       # kg/s, V1 → atmosphere
-UX_N = 24
+U_DUMP_OPEN = 21     # WSP dump valve at the cylinder: opening fraction 0..1 (then TARGET, PENDING, TIMER)
+U_DUMP_TARGET = 22
+U_DUMP_PENDING = 23
+U_DUMP_TIMER = 24
+U_MDOT_DUMP = 25     # kg/s, V2 → atmosphere through the dump valve
+UX_N = 28
 
 # --- state: per reservoir -----------------------------------------------------------
 R_M = 0
@@ -91,7 +96,10 @@ P_ORI_IN = 28        # 4 orifice constants each: k, b, 1/(1-b), laminar slope
 P_ORI_TUBE = 32
 P_ORI_EX = 36
 P_ORI_CHOKE = 40     # k already scaled by the reservoir share
-P_N = 44
+P_ORI_DUMP = 44      # WSP dump valve orifice at the cylinder (k = 0: none)
+P_DUMP_DEAD = 48
+P_DUMP_TAU = 49
+P_N = 52
 
 
 @njit(cache=True)

@@ -16,9 +16,9 @@ from numba import njit
 from hilbench.physics.orifice import iso6358_flow
 from hilbench.physics.pneumatics_layout import (
     ACC_H_ATM, ACC_H_SUPPLY, ACC_M_ATM, ACC_M_SUPPLY, ACC_Q_WALL, ACC_W_PISTON, CP, CV, GAMMA,
-    P_AREA_TOTAL, P_BETA_LAM, P_KAPPA, P_ORI_CHOKE, P_ORI_EX, P_ORI_IN, P_ORI_TUBE, P_P_CONTACT,
+    P_AREA_TOTAL, P_BETA_LAM, P_KAPPA, P_ORI_DUMP, P_ORI_CHOKE, P_ORI_EX, P_ORI_IN, P_ORI_TUBE, P_P_CONTACT,
     P_P_THR, P_PIPE_P, P_SUPPLY_FIXED, P_T_AMB, P_V1, P_V2_DEAD, P_V2_MAX, P_VEHICLE, P_VR, R_E,
-    R_GAS, R_M, R_P, R_T, U_E1, U_E2, U_M1, U_M2, U_MDOT_EX, U_MDOT_IN, U_MDOT_TUBE, U_P1, U_P2,
+    R_GAS, R_M, R_P, R_T, U_E1, U_E2, U_M1, U_M2, U_MDOT_DUMP, U_MDOT_EX, U_MDOT_IN, U_MDOT_TUBE, U_P1, U_P2,
     U_T1, U_T2, U_V2, U_XP,
 )
 from hilbench.units import P_ATM_PA
@@ -85,8 +85,10 @@ def cylinder_pressure(e_star: float, v_old: float, p: np.ndarray) -> tuple[float
 
 @njit(cache=True)
 def unit_substep(x: np.ndarray, p: np.ndarray, u: int, p_r: float, t_r: float,
-                  s_in: float, s_ex: float, h: float, c1: float, kq1: float, kq2: float) -> tuple[float, float]:
-    """Advance one unit by h; returns (mass, energy) taken from its reservoir."""
+                  s_in: float, s_ex: float, s_dump: float, h: float, c1: float, kq1: float,
+                  kq2: float) -> tuple[float, float]:
+    """Advance one unit by h; returns (mass, energy) taken from its reservoir.  ``s_dump``:
+    opening of the WSP dump valve (V2 → atmosphere at the cylinder)."""
     t_w = p[P_T_AMB]
     beta = p[P_BETA_LAM]
     p1 = x[u + U_P1]
@@ -99,9 +101,12 @@ def unit_substep(x: np.ndarray, p: np.ndarray, u: int, p_r: float, t_r: float,
                                 p[P_ORI_TUBE + 2], beta, p[P_ORI_TUBE + 3])
     me, de1, _ = iso6358_flow(p1, t1, P_ATM_PA, t_w, p[P_ORI_EX] * s_ex, p[P_ORI_EX + 1],
                               p[P_ORI_EX + 2], beta, p[P_ORI_EX + 3])
+    md, dd2, _ = iso6358_flow(p2, t2, P_ATM_PA, t_w, p[P_ORI_DUMP] * s_dump, p[P_ORI_DUMP + 1],
+                              p[P_ORI_DUMP + 2], beta, p[P_ORI_DUMP + 3])
     ti = t_r if p_r >= p1 else t1
     tt = t1 if p1 >= p2 else t2
     te = t1 if p1 >= P_ATM_PA else t_w
+    td = t2 if p2 >= P_ATM_PA else t_w
     v2 = x[u + U_V2]
     dvdp = p[P_KAPPA] if p[P_P_THR] < p2 < p[P_P_CONTACT] else 0.0
     c2 = GAMMA * R_GAS * h / (v2 + GAMMA * p2 * dvdp)
@@ -109,25 +114,27 @@ def unit_substep(x: np.ndarray, p: np.ndarray, u: int, p_r: float, t_r: float,
     a11 = 1.0 - c1 * (ti * di1 - tt * dt1 - te * de1)
     a12 = c1 * tt * dt2
     a21 = -c2 * tt * dt1
-    a22 = 1.0 - c2 * tt * dt2
+    a22 = 1.0 - c2 * (tt * dt2 - td * dd2)
     r1 = c1 * (ti * mi - tt * mt - te * me)
-    r2 = c2 * tt * mt
+    r2 = c2 * (tt * mt - td * md)
     det = a11 * a22 - a12 * a21
     d1 = (r1 * a22 - a12 * r2) / det
     d2 = (a11 * r2 - a21 * r1) / det
     mi += di1 * d1
     mt += dt1 * d1 + dt2 * d2
     me += de1 * d1
+    md += dd2 * d2
     x[u + U_MDOT_IN] = mi
+    x[u + U_MDOT_DUMP] = md
     x[u + U_MDOT_TUBE] = mt
     x[u + U_MDOT_EX] = me
     # conservative update
     m1 = x[u + U_M1] + h * (mi - mt - me)
     e1 = x[u + U_E1] + h * CP * (ti * mi - tt * mt - te * me)
-    m2 = x[u + U_M2] + h * mt
-    e2 = x[u + U_E2] + h * CP * tt * mt
-    x[ACC_M_ATM] += h * me
-    x[ACC_H_ATM] += h * CP * te * me
+    m2 = x[u + U_M2] + h * (mt - md)
+    e2 = x[u + U_E2] + h * CP * (tt * mt - td * md)
+    x[ACC_M_ATM] += h * (me + md)
+    x[ACC_H_ATM] += h * CP * (te * me + td * md)
     e1q = wall_heat(m1, e1, kq1, t_w)
     e2q = wall_heat(m2, e2, kq2, t_w)
     x[ACC_Q_WALL] += (e1q - e1) + (e2q - e2)

@@ -4,7 +4,8 @@ Model (physics.md §1): per car a body (x, z, θ), two bogie frames (x, z, θ) a
 (x_w, ẋ_w, Ω) on a rigid rail; primary (x, z) and secondary (x, z) spring–dampers, two
 couplers; friction-brake torque per wheelset from its bogie's BC pressure, electric torque per
 motor car through a dead-time + first-order-lag actuator capped by its availability curve;
-Davis running resistance, gradient, speed-dependent adhesion with stick/slide/lock (see
+Davis running resistance (rolling part A + B·v as an axle torque with its frame reaction,
+aerodynamic part C·v² on the car bodies), gradient, speed-dependent adhesion with stick/slide/lock (see
 :mod:`hilbench.physics.wheelset`).  Every brake torque acts on the wheelset (−T) and, as
 reaction, on its bogie frame (+T).  z and θ are measured from static equilibrium; the static
 preloads enter only the rail loads N and the air-spring pressure.
@@ -136,7 +137,7 @@ def train_step(x: Arr, p: Arr, bc_pressure_pa: Arr, ebrake_cmd_n: Arr, dt_s: flo
         csx = p[c + C_CSX]
         ksz = p[c + C_KSZ]
         csz = p[c + C_CSZ]
-        te_axle = x[X_EF0 + k] * 0.25 * p[c + C_REBR]
+        te_axle = x[X_EF0 + k] * p[c + C_E_RAIL_PER_REP] * 0.25 * p[c + C_REBR]
         res_share = p[c + C_RES_SHARE]
         xc = x[q + D_XC]
         zc = x[q + D_ZC]
@@ -146,7 +147,8 @@ def train_step(x: Arr, p: Arr, bc_pressure_pa: Arr, ebrake_cmd_n: Arr, dt_s: flo
         vtc = x[v + D_TC]
         x_front = y[Y_COUPLER_FORCE0 + k - 1] if k > 0 else 0.0
         x_rear = -y[Y_COUPLER_FORCE0 + k] if k < N_CARS - 1 else 0.0
-        fxc = x_front + x_rear - mc * gsin
+        f_aero = p[c + C_AERO_SHARE] * p[P_DAVIS_C] * vxc * abs(vxc)  # on the body, + rearward
+        fxc = x_front + x_rear - mc * gsin - f_aero
         fzc = 0.0
         mtc = (p[c + C_HCP] - hc) * (x_front + x_rear)
         support = 0.0
@@ -178,6 +180,7 @@ def train_step(x: Arr, p: Arr, bc_pressure_pa: Arr, ebrake_cmd_n: Arr, dt_s: flo
             mtb = -(hbc - hb) * fsx
             t_frame_b = 0.0
             t_frame_e = 0.0
+            t_frame_r = 0.0
             p_bc = bc_pressure_pa[2 * k + i]
             for jj in range(2):
                 a = 4 * k + 2 * i + jj
@@ -202,7 +205,7 @@ def train_step(x: Arr, p: Arr, bc_pressure_pa: Arr, ebrake_cmd_n: Arr, dt_s: flo
                 vw = abs(om) * rw
                 mu0 = adhesion_limit(p, xd)
                 tb_cap = brake_torque_capacity(p, c, p_bc, vw)
-                tr = res_share * (p[P_DAVIS_A] + (p[P_DAVIS_B] + p[P_DAVIS_C] * vw) * vw) * rw
+                tr = res_share * (p[P_DAVIS_A] + p[P_DAVIS_B] * vw) * rw  # rolling part, at the axle
                 xd1, om1, mode1, fr, tba, tea, tra = wheelset_step(
                     p, xd, om, x[X_WMODE0 + a], fe, n_pos, mu0, tb_cap, te_axle, tr, mw, jw, rw, dt
                 )
@@ -219,6 +222,7 @@ def train_step(x: Arr, p: Arr, bc_pressure_pa: Arr, ebrake_cmd_n: Arr, dt_s: flo
                 sum_mdv += mw * (xd1 - xd)
                 t_frame_b += tba
                 t_frame_e += tea
+                t_frame_r += tra
                 x[X_WV0 + a] = xd1
                 x[X_WOM0 + a] = om1
                 x[X_WMODE0 + a] = mode1
@@ -236,8 +240,8 @@ def train_step(x: Arr, p: Arr, bc_pressure_pa: Arr, ebrake_cmd_n: Arr, dt_s: flo
                 y[Y_BRAKE_TORQUE0 + a] = tba
                 y[Y_ETORQUE0 + a] = tea
                 y[Y_SLIDING0 + a] = mode1
-            # brake-torque reaction on the frame (+T, §1.4)
-            mtb += t_frame_b + t_frame_e
+            # reaction of the brake, motor and rolling-resistance torques on the frame (+T, §1.4)
+            mtb += t_frame_b + t_frame_e + t_frame_r
             y[g + D_XB + ob] = fxb
             y[g + D_ZB + ob] = fzb
             y[g + D_TB + ob] = mtb
@@ -248,6 +252,7 @@ def train_step(x: Arr, p: Arr, bc_pressure_pa: Arr, ebrake_cmd_n: Arr, dt_s: flo
             e_grav += mb * gsin * 0.5 * (vxb + nvxb) * dt
             w_shoe -= t_frame_b * 0.5 * (vtb + nvtb) * dt
             w_eb -= t_frame_e * 0.5 * (vtb + nvtb) * dt
+            w_res -= t_frame_r * 0.5 * (vtb + nvtb) * dt
             sum_mdv += mb * (nvxb - vxb)
             x[v + D_XB + ob] = nvxb
             x[v + D_ZB + ob] = nvzb
@@ -263,6 +268,7 @@ def train_step(x: Arr, p: Arr, bc_pressure_pa: Arr, ebrake_cmd_n: Arr, dt_s: flo
         nvzc = vzc + fzc / mc * dt
         nvtc = vtc + mtc / jc * dt
         e_grav += mc * gsin * 0.5 * (vxc + nvxc) * dt
+        w_res += f_aero * 0.5 * (vxc + nvxc) * dt
         sum_mdv += mc * (nvxc - vxc)
         if k == 0:
             lead_accel = (nvxc - vxc) / dt

@@ -121,7 +121,9 @@ C_MCAR = 40  # car mass: body + 2 frames + 4 wheelsets (kg)
 C_MEFF = 41  # car mass + 4·J_eff/Rw² (kg)
 C_MU_N = 42  # number of μ_s(v) points
 C_MU_V0 = 43  # speeds (m/s), MAX_MU_POINTS slots
-C_MU0 = 51  # μ values, MAX_MU_POINTS slots
+C_MU0 = 51  # μ values (table × friction_level), MAX_MU_POINTS slots
+C_E_RAIL_PER_REP = 59  # electric rail force per unit of the force the TCU reports (achieved/reported)
+C_AERO_SHARE = 60  # share of the train's aerodynamic drag C·v² on this car's body
 P_LEN = P_CAR0 + N_CARS * P_CAR_STRIDE
 
 # --- outputs y

@@ -12,8 +12,8 @@ import numpy as np
 import numpy.typing as npt
 
 from hilbench.physics.train_layout import (
-    C_AS_AREA, C_BC_AREA, C_BC_FRS, C_BC_GAIN, C_BC_UNITS, C_CPX, C_CPZ, C_CSX, C_CSZ, C_E_DEAD,
-    C_E_F0, C_E_LAG, C_E_P, C_E_VF0, C_E_VF1, C_FPZ0, C_FSZ0, C_HB, C_HBC1, C_HBC2, C_HC, C_HCP,
+    C_AERO_SHARE, C_AS_AREA, C_BC_AREA, C_BC_FRS, C_BC_GAIN, C_BC_UNITS, C_CPX, C_CPZ, C_CSX, C_CSZ, C_E_DEAD,
+    C_E_F0, C_E_RAIL_PER_REP, C_E_LAG, C_E_P, C_E_VF0, C_E_VF1, C_FPZ0, C_FSZ0, C_HB, C_HBC1, C_HBC2, C_HC, C_HCP,
     C_JB, C_JC, C_JW, C_KPX, C_KPZ, C_KSX, C_KSZ, C_LB, C_LC, C_MB, C_MC, C_MCAR, C_MEFF,
     C_MOTORED, C_MU0, C_MU_N, C_MU_V0, C_MW, C_N_STATIC, C_RBR, C_REBR, C_RES_SHARE, C_RW,
     D_XB, D_XC, DOF_PER_CAR, N_CARS, P_ADH_FIXED, P_ADH_SCALE, P_C_CP, P_CAR0,
@@ -102,7 +102,7 @@ def _pack_car(p: FloatArray, c: int, car: CarTypeParams, load_case: str, g_cos: 
         p[c + idx] = val
     for i, (v_kmh, mu) in enumerate(zip(br.friction_speed_kmh, br.friction_coefficient)):
         p[c + C_MU_V0 + i] = kmh_to_m_s(v_kmh)
-        p[c + C_MU0 + i] = mu
+        p[c + C_MU0 + i] = mu * br.friction_level
     eb = car.electric_brake
     if car.motored and eb is not None:
         p[c + C_E_DEAD] = eb.dead_time_s
@@ -112,6 +112,7 @@ def _pack_car(p: FloatArray, c: int, car: CarTypeParams, load_case: str, g_cos: 
         p[c + C_E_VF1] = kmh_to_m_s(eb.fade_start_speed_kmh)
         p[c + C_E_VF0] = kmh_to_m_s(eb.fade_end_speed_kmh)
         p[c + C_REBR] = eb.torque_radius_m if eb.torque_radius_m is not None else rw
+        p[c + C_E_RAIL_PER_REP] = eb.achieved_per_reported
     else:
         p[c + C_E_LAG] = 1.0
 
@@ -161,6 +162,7 @@ def pack_train(params: TrainParams, load_case: str, track: Track, *, step_s: flo
     n_total = sum(4.0 * p[c + C_N_STATIC] for c in cars)
     for c in cars:
         p[c + C_RES_SHARE] = p[c + C_N_STATIC] / n_total
+        p[c + C_AERO_SHARE] = 1.0 / N_CARS
     p[P_M_TOTAL] = sum(p[c + C_MCAR] for c in cars)
     p[P_M_EFF_TOTAL] = sum(p[c + C_MEFF] for c in cars)
     return p

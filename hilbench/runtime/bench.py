@@ -128,7 +128,7 @@ def load_bench(config_path: str | Path, *, valve_test: bool = False, max_speed_m
         if node not in dbc.nodes:
             raise setup.error("nodes", f"node {node!r} is not in {dbc.path.name} (nodes: {' '.join(dbc.nodes)})")
     _check_command_source(setup, dbc)
-    chain = brake_chain(train)
+    chain = brake_chain(system)
     motor = tuple(k + 1 for k, car in enumerate(chain.cars) if car.is_motor)
     layout = lay.BenchLayout(
         motor_cars=motor, blending_master=cfg.blending_master,

@@ -31,17 +31,31 @@ def test_guessed_values_live_in_placeholders_and_sourced_ones_in_control_yaml():
     sourced, _ = load_yaml(CONFIGS / "control.yaml")
     guessed, _ = load_yaml(CONFIGS / "placeholders.yaml")
     in_sourced = _leaf_paths(sourced["control"])
-    in_guessed = _leaf_paths(guessed["control"])
-    for path, _unit, source, _doc in field_docs(ControlParams):
+    in_guessed = {p for p in _leaf_paths(guessed["control"]) if not p.startswith("bcu_sheet.")}
+    # the BCU parameter sheet is one document, kept whole in placeholders.yaml (sourced design
+    # values and guesses side by side, each line tagged: test_sheet_lines_carry_unit_and_tag)
+    docs = [d for d in field_docs(ControlParams) if not d[0].startswith("bcu_sheet.")]
+    for path, _unit, source, _doc in docs:
         if source == "[G]":
             assert path in in_guessed and path not in in_sourced, path
         else:
             assert path in in_sourced and path not in in_guessed, path
-    assert in_sourced | in_guessed == {p for p, *_ in field_docs(ControlParams)}
+    assert in_sourced | in_guessed == {p for p, *_ in docs}
+    assert "bcu_sheet" in guessed["control"] and "bcu_sheet" not in sourced["control"]
+
+
+def test_sheet_lines_carry_unit_and_tag():
+    text = (CONFIGS / "placeholders.yaml").read_text().split("\n  bcu_sheet:\n", 1)[1]
+    for line in text.splitlines():
+        if ":" in line and not line.strip().startswith("#") and not line.rstrip().endswith(":") \
+                and "motored:" not in line:
+            comment = line.split("#", 1)[1]
+            assert any(t in comment for t in ("[G]", "[M]", "[S", "[C]")), line
 
 
 def test_placeholder_lines_carry_unit_and_tag():
     text = (CONFIGS / "placeholders.yaml").read_text().split("\ncontrol:\n", 1)[1]
+    text = text.split("\n  bcu_sheet:\n", 1)[0]  # the sheet: test_sheet_lines_carry_unit_and_tag
     for line in text.splitlines():
         if ":" in line and not line.strip().startswith("#") and not line.rstrip().endswith(":"):
             assert "[G]" in line.split("#", 1)[1], line

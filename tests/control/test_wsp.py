@@ -105,7 +105,7 @@ def test_each_criterion_detects_a_slide_on_its_own(packed, inputs, control_param
         return
     extra = 0.5  # a slow creep-away: the axle's deceleration stays far below the decel criterion
     t, vr, va, st = detect_time(b, v, lambda t, vr: vr - extra * (t + DT))
-    assert st == WSP_DUMP and b.y[Y_EXHAUST] == 1.0 and b.y[Y_WSP_ACTIVE] == 1.0
+    assert st == WSP_DUMP and b.y[Y_EXHAUST] == 2.0 and b.y[Y_WSP_ACTIVE] == 1.0  # 2: EP exhaust + dump valve
     dv = vr - va
     dv_before = dv - extra * DT
     if criterion == "speed_difference":
@@ -139,7 +139,7 @@ def test_dump_then_hold_then_pulsed_reapply_then_idle(packed, inputs, control_pa
     seq = seq[seq.index(WSP_DUMP):]  # an incipient slide may first trigger a short HOLD
     assert seq[:3] == [WSP_DUMP, WSP_HOLD, WSP_REAPPLY] and seq[-1] == WSP_IDLE
     dump = log[:, 0] == WSP_DUMP
-    assert np.all(log[dump, 2] == 1) and np.all(log[dump, 1] == 0)
+    assert np.all(log[dump, 2] == 2) and np.all(log[dump, 1] == 0)
     hold = log[:, 0] == WSP_HOLD
     assert np.all(log[hold, 1] == 0)
     # re-apply: inlet pulses of reapply_pulse every reapply_period
