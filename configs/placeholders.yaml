@@ -169,7 +169,7 @@ control:
     fallback_load: AW3            #        [G] mass assumed on a faulty load signal (safe stop)
   blending:
     design_adhesion: 0.16         # 1      [G] design braking adhesion 0.15–0.18 (§4)
-    trailer_cover_fraction: 0.541 # 1      [G][C] fitted to the blended field stop's trailer ≈ 160 kPa(g) at
+    trailer_cover_fraction: 0.538 # 1      [G][C] fitted to the blended field stop's trailer ≈ 160 kPa(g) at
                                   #          speed (scripts/calibrate_field_stop.py); the stop itself is not fitted
     fade_start_kmh: 10.0          # km/h   [G] v_f1, as the electric brake's fade (§3.4)
     fade_end_kmh: 3.0             # km/h   [G] v_f0

@@ -13,4 +13,5 @@ control:                          # the BCU's settings for these cylinders ([G] 
   valves:
     slack_fill_s: 0.15            # s     [G] inlet time that takes up the slack stroke (4 × 0.0324 m² × 10 mm)
   blending:
-    prefill_margin_kpa: 6.0       # kPa   [G] pre-fill takes up the slack: 20 kN/m × 10 mm / 0.0324 m² ≈ 6 kPa
+    prefill_margin_kpa: 0.0       # kPa   [G] the sheet's return spring is at the working stroke: pre-filling
+                                  #             to its zero-force pressure (37 kPa(g)) already takes up the slack

@@ -150,7 +150,8 @@ class ValveParams:
                                   doc="... and for this long after (V1 reads low while venting)")
     slack_fill_s: float = param(unit="s", source="[G]", ge=0, le=2,
                                 doc="inlet time the cylinders' slack stroke takes, added to a fill pulse that "
-                                    "starts below the zero-force pressure + ε (in proportion to the part of "
+                                    "starts below the zero-force pressure (return spring at the working "
+                                    "stroke: the slack lies in the ε below it; in proportion to the part of "
                                     "that band still ahead); 0 for rigid cylinders")
 
     def __post_init__(self) -> None:

@@ -111,12 +111,14 @@ def valve_reset(s: np.ndarray, p: np.ndarray) -> None:
 @njit(cache=True)
 def _pulse_cycles(s: np.ndarray, p: np.ndarray, error_pa: float, direction: float, meas_pa: float) -> float:
     """Pulse length [cycles, fractional] for |e|: gain·|e|/rate + lag (+ the slack stroke's fill
-    time for the part of [p_0, p_0 + ε] still ahead of a fill), within [min, max]."""
+    time for the part of [p_0 − ε, p_0] still ahead of a fill: p_0 is the zero-force pressure of
+    the sheet's return spring at the working stroke, where the slack stroke ends), within
+    [min, max]."""
     rate = s[S_RATE_FILL] if direction > 0 else s[S_RATE_VENT]
     on_s = p[P_PULSE_GAIN] * abs(error_pa) / rate + p[P_VALVE_LAG_S]
     if direction > 0:
         band = p[P_ERROR_BAND_PA]
-        ahead = (zero_force_pressure_pa(p, int(s[S_BOGIE])) + band - meas_pa) / band
+        ahead = (zero_force_pressure_pa(p, int(s[S_BOGIE])) - meas_pa) / band
         on_s += p[P_SLACK_FILL_S] * min(max(ahead, 0.0), 1.0)
     return min(max(on_s / p[P_CYCLE_S], p[P_MIN_PULSE_K]), p[P_MAX_PULSE_K])
 

@@ -157,7 +157,8 @@ def test_full_release_vents_to_atmosphere_then_laps(packed, control_params):
 
 class StrokePlant(Plant):
     """Plant with a tread-brake piston: between the return-spring threshold p_thr and the shoe
-    contact p_thr + span the cylinder volume grows by ``stroke_m3`` (the slack stroke), so the
+    contact p_thr + span (the sheet's zero-force pressure: its return spring is stated at the
+    working stroke) the cylinder volume grows by ``stroke_m3`` (the slack stroke), so the
     pressure hardly rises while the piston travels (isothermal; V2 = dead volume + stroke)."""
 
     def __init__(self, p_thr, span=6e3, stroke_m3=1.3e-3, v2=2.5e-3, **kw):
@@ -193,9 +194,9 @@ def test_pulses_into_the_slack_stroke_do_not_corrupt_the_rate_estimate(packed, c
     piston and the pressure barely rises; the fill-rate estimate must not learn from it, or a
     later ramping target is over-filled (the BC overshot a ramp by ~70 kPa that way)."""
     rig = chain.bogies[0]
-    p_zero = P_ATM_PA + rig.return_spring_n / rig.piston_area_m2
+    p_zero = P_ATM_PA + rig.return_spring_n / rig.piston_area_m2  # the sheet: spring at the working stroke
     p = packed()
-    plant = StrokePlant(p_thr=p_zero)
+    plant = StrokePlant(p_thr=p_zero - 6e3)  # the 6 kPa slack stroke ends at the zero-force pressure
     goal, ramp_kpa_s, t_ramp = P_ATM_PA + 330e3, 180.0, 2.0
     target = lambda t: p_zero if t < t_ramp else min(goal, p_zero + ramp_kpa_s * 1e3 * (t - t_ramp))  # noqa: E731
     s = bcu_init(p, 0)
@@ -222,14 +223,14 @@ def test_slack_fill_time_takes_up_the_stroke_in_the_first_pulse(packed, chain):
 
     def time_to_target(slack_s):
         p = packed(valves__slack_fill_s=slack_s)
-        plant = StrokePlant(p_thr=p_zero)
+        plant = StrokePlant(p_thr=p_zero - 6e3)  # the slack stroke ends at the zero-force pressure
         r = closed_loop(p, plant, target, 3.0)
         reached = np.flatnonzero(r[:, 3] >= target - p[P_ERROR_BAND_PA])
         return r[reached[0], 0], r[:, 3].max()
 
     # the stroke volume at the contact pressure, filled through the choked inlet orifice
-    plant = StrokePlant(p_thr=p_zero)
-    stroke_fill_s = plant.stroke * (p_zero + plant.span) / RT / (plant.c_in * P_SUPPLY)
+    plant = StrokePlant(p_thr=p_zero - 6e3)
+    stroke_fill_s = plant.stroke * p_zero / RT / (plant.c_in * P_SUPPLY)
     t_without, _ = time_to_target(0.0)
     t_with, peak = time_to_target(stroke_fill_s)
     assert t_with < t_without - 0.05

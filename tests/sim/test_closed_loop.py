@@ -15,7 +15,7 @@ import pytest
 from hilbench.errors import ConfigError
 from hilbench.sim.scenario import load_scenario
 from hilbench.sim.session import run_loaded
-from hilbench.system import load_system
+from hilbench.system import gain_ratios, load_system
 
 ROOT = Path(__file__).resolve().parents[2]
 SCEN = ROOT / "configs" / "scenarios"
@@ -45,8 +45,10 @@ def _steady(sig: np.ndarray, summary: dict, start_after_s: float, end_before_s: 
     return (t >= t0 + start_after_s) & (t <= t_stop - end_before_s)
 
 
-def test_pure_air_reproduces_the_field_stop(sessions):
-    """43 km/h pure air, AW0: 111 m, 0.64 m/s² (v0²/2s), trailer BC ≈ 300 kPa — each within 5 %."""
+def test_calibration_check_pure_air_reproduces_the_field_stop(sessions):
+    """CALIBRATION CHECK, not a validation: 43 km/h pure air at B7, AW0: 111 m, 0.64 m/s²
+    (v0²/2s), trailer BC ≈ 300 kPa(g) — each within 5 %.  The sheet's i_r·η_r was fitted to the
+    pressure and the plant's μ level to the distance (scripts/calibrate_field_stop.py)."""
     summary, sig = sessions["pure_air_43kmh"]
     assert summary["stopped"]
     assert summary["stopping_distance_m"] == pytest.approx(111.0, rel=0.05)
@@ -54,6 +56,18 @@ def test_pure_air_reproduces_the_field_stop(sessions):
     win = _steady(sig, summary, 4.0, 1.0)
     plateau = np.median(np.r_[sig["bc_pressure_kpa_3"][win], sig["bc_pressure_kpa_4"][win]])
     assert plateau == pytest.approx(300.0, rel=0.05)
+
+
+def _sheet_pressure_kpa_g(demand_m_s2: float, speed_kmh: float) -> float:
+    """Hand inversion of §1.6 with the trailer's sheet (physics.md §3.6): the pressure the BCU
+    commands for its own load-weighed AW0 demand (1+ρ)·m·a/2 at ``speed_kmh``."""
+    system = load_system(ROOT / "configs" / "vehicle.yaml")
+    t = system.control.bcu_sheet.car_types["T"]
+    r = t.rigging
+    f = (1 + system.control.load.rotating_mass_factor_trailer) * t.mass_aw0_kg * demand_m_s2 / 2
+    mu = r.shoe_mu + r.shoe_mu_slope_per_kmh * (speed_kmh - r.shoe_mu_speed_kmh)
+    gain = 2 * r.units_per_wheelset * mu * r.lever_ratio_efficiency * r.brake_radius_m / r.wheel_radius_m
+    return (f / gain + r.return_spring_n) / r.piston_area_m2 / 1e3
 
 
 def test_pure_air_never_uses_the_electric_brake(sessions):
@@ -65,29 +79,34 @@ def test_pure_air_never_uses_the_electric_brake(sessions):
 
 
 def test_blended_trailer_rises_when_the_electric_brake_fades(sessions):
-    """Trailer-first partial cover: ≈160 kPa at speed, ≈320 kPa after the fade ([S1], §3.3)."""
+    """Trailer-first partial cover at B7: ≈ 160 kPa(g) at speed (the blending's cover fraction
+    was fitted to it: a calibration check), and after the fade the trailer's own full-service
+    pressure from its sheet (hand inversion; the record says ≈ 320, README Calibration)."""
     summary, sig = sessions["ep_compound_45kmh"]
     v_kmh = sig["speed_m_s"] * 3.6
     win = _steady(sig, summary, 4.0, 0.0)
     at_speed = win & (v_kmh > 15.0) & (v_kmh < 35.0)
     faded = win & (v_kmh < 2.5) & (v_kmh > 0.3)
     trailer = (sig["bc_pressure_kpa_3"] + sig["bc_pressure_kpa_4"]) / 2
-    assert np.median(trailer[at_speed]) == pytest.approx(160.0, rel=0.25)
-    assert np.median(trailer[faded]) == pytest.approx(320.0, rel=0.10)
+    assert np.median(trailer[at_speed]) == pytest.approx(160.0, rel=0.10)
+    assert np.median(trailer[faded]) == pytest.approx(_sheet_pressure_kpa_g(1.0, np.median(v_kmh[faded])), rel=0.05)
     # the motor cars brake electrically at speed, and their electric force is gone after the fade
     assert np.median(sig["ebrake_force_kn_1"][at_speed]) > 20.0
     assert np.all(sig["ebrake_force_kn_1"][faded] < 1.0)
     assert np.all(sig["ebrake_force_kn_2"] == 0.0)  # the trailer has no electric brake
 
 
-def test_blended_and_pure_air_stops_agree_at_the_same_level(sessions, tmp_path):
-    """Same demand in pure air: the same deceleration target, so the stops agree within 5 %
-    (the physical force through the fade is checked in test_blended_stop.py)."""
+def test_blended_stop_is_shorter_than_pure_air_at_the_same_step(sessions, tmp_path):
+    """Same B7 in pure air: the BCUs command the same forces, but the air brake under-delivers
+    (plant gain < sheet gain) while the force-controlled electric brake delivers its share, so
+    the blended stop is the shorter one (issue 10; quantified in test_bcu_sheet.py)."""
+    system = load_system(ROOT / "configs" / "vehicle.yaml")
+    assert all(r < 0.95 for r, *_ in gain_ratios(system))  # the calibrated plant under-delivers
     sc = load_scenario(SCEN / "ep_compound_45kmh.yaml")
     pure = dataclasses.replace(sc, brake=dataclasses.replace(sc.brake, blending="pure_air"))
     s_pure = run_loaded(pure, tmp_path / "pure")
     s_blend = sessions["ep_compound_45kmh"][0]
-    assert s_blend["stopping_distance_m"] == pytest.approx(s_pure["stopping_distance_m"], rel=0.05)
+    assert s_blend["stopping_distance_m"] < 0.97 * s_pure["stopping_distance_m"]
 
 
 def test_emergency_is_not_jerk_limited_and_reaches_its_pressure_quickly(sessions):
@@ -99,6 +118,42 @@ def test_emergency_is_not_jerk_limited_and_reaches_its_pressure_quickly(sessions
     assert final > 300.0
     assert np.min(t[target >= 0.99 * final]) <= 0.02 + 1e-9
     assert summary["stopped"]
+
+
+def test_emergency_expectation_from_the_calibrated_chain(sessions):
+    """AW3 emergency from 80 km/h, re-derived by hand from the calibrated chain: every target at
+    the 450 kPa(g) cap, rail force Σ G_plant(v)·[(p − p_a)·A_p − F_rs] + Davis R(v) on
+    Σ(m + 4·J_eff/Rw²), stopping distance v0·t_e + ∫ v/a(v) dv.  The 1.2 m/s² class is not
+    reached: a finding about the chain, reported as FAIL (README Calibration)."""
+    summary, sig = sessions["emergency_80kmh"]
+    system = load_system(ROOT / "configs" / "vehicle.yaml")
+    train = system.train
+    cap_pa = system.control.pressure.bc_max_kpa_g * 1e3
+    assert np.max(sig["bc_target_kpa_3"]) == pytest.approx(cap_pa / 1e3, rel=1e-6)  # clamped
+
+    def brake_n(v_kmh: float) -> float:
+        f = 0.0
+        for k in range(3):
+            br, rw = train.car(k).brake, train.car(k).bogie.wheel_radius_m
+            mu = br.friction_level * np.interp(v_kmh, br.friction_speed_kmh, br.friction_coefficient)
+            rbr = br.friction_radius_m or rw
+            net = cap_pa * br.bc_piston_area_m2 - br.return_spring_force_n
+            f += 2 * 2 * br.units_per_wheelset * mu * br.lever_ratio * br.lever_efficiency * net * rbr / rw
+        return f
+
+    m_eff = 0.0
+    for k in range(3):
+        car, bg = train.car(k), train.car(k).bogie
+        j = bg.wheelset_spin_inertia_kg_m2 + (car.drive.gear_ratio ** 2 * car.drive.rotor_inertia_kg_m2
+                                               if car.motored else 0.0)
+        m_eff += car.body.aw3.mass_kg + 2 * bg.frame_mass_kg + 4 * bg.wheelset_mass_kg + 4 * j / bg.wheel_radius_m ** 2
+    r = train.resistance
+    v0 = summary["initial_speed_m_s"] if "initial_speed_m_s" in summary else 80 / 3.6
+    vs = np.linspace(1e-3, v0, 2000)
+    inv_a = [m_eff / (brake_n(v * 3.6) + r.davis_a_n + r.davis_b_n_s_m * v + r.davis_c_n_s2_m2 * v * v) for v in vs]
+    s_hand = v0 * summary["equivalent_response_time_s"] + np.trapezoid(vs * np.array(inv_a), vs)
+    assert summary["stopping_distance_m"] == pytest.approx(s_hand, rel=0.03)
+    assert summary["mean_deceleration_m_s2"] < 0.95 * 1.2  # the emergency class is not met
 
 
 def _lock_durations(sig: np.ndarray, axle: int) -> list[float]:
