@@ -23,12 +23,21 @@ from hilbench.control.pack import pack_control
 from hilbench.control.params import ControlParams
 from hilbench.physics.pneumatic_params import EpBrakeParams
 from hilbench.physics.pneumatics import pack_ep
-from hilbench.physics.train_params import Track, TrainParams
 from hilbench.physics.train_pack import pack_train
+from hilbench.physics.train_params import Track, TrainParams
 from hilbench.units import G_M_S2, P_ATM_PA
 
-__all__ = ["SystemParams", "load_system", "brake_chain", "plant_chain", "gain_ratios", "working_stroke_force_n",
-           "PackedSystem", "pack_system", "NOMINAL_SHOE_SPEED_KMH"]
+__all__ = [
+    "NOMINAL_SHOE_SPEED_KMH",
+    "PackedSystem",
+    "SystemParams",
+    "brake_chain",
+    "gain_ratios",
+    "load_system",
+    "pack_system",
+    "plant_chain",
+    "working_stroke_force_n",
+]
 
 Array = npt.NDArray[np.float64]
 

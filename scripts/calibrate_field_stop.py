@@ -35,10 +35,10 @@ from scipy.optimize import least_squares
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from hilbench.sim.closed_loop import ClosedLoopRun  # noqa: E402
-from hilbench.sim.scenario import load_scenario  # noqa: E402
-from hilbench.sim.summary import summarize  # noqa: E402
-from hilbench.system import SystemParams, load_system  # noqa: E402
+from hilbench.sim.closed_loop import ClosedLoopRun
+from hilbench.sim.scenario import load_scenario
+from hilbench.sim.summary import summarize
+from hilbench.system import SystemParams, load_system
 
 SCEN = ROOT / "configs" / "scenarios"
 PLACEHOLDERS = ROOT / "configs" / "placeholders.yaml"

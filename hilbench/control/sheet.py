@@ -18,7 +18,7 @@ from hilbench.config.loader import param
 from hilbench.control.brake_chain import BogieRigging, BrakeChain, CarLoad
 from hilbench.units import P_ATM_PA
 
-__all__ = ["SheetRiggingParams", "SheetCarParams", "BcuSheetParams"]
+__all__ = ["BcuSheetParams", "SheetCarParams", "SheetRiggingParams"]
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)

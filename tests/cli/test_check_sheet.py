@@ -21,6 +21,7 @@ def _ratios(out: str) -> list[float]:
 
 def _check(config: Path) -> str:
     r = subprocess.run([sys.executable, "-m", "hilbench", "check", str(config)], capture_output=True, text=True,
+                       check=False,
                        timeout=300)
     assert r.returncode == 0, r.stderr
     return r.stdout

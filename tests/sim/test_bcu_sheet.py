@@ -19,9 +19,9 @@ import pytest
 from hilbench.control.bcu import bcu_init
 from hilbench.control.blending import blend_init
 from hilbench.control.pack import pack_control
+from hilbench.paths import SCENARIO_DIR
 from hilbench.sim.closed_loop import ClosedLoopRun
 from hilbench.sim.scenario import load_scenario
-from hilbench.paths import SCENARIO_DIR
 from hilbench.system import load_system, plant_chain
 
 K = 1.25          # sheet gain ÷ plant gain
