@@ -50,11 +50,12 @@ def car_masses(car: CarTypeParams, load_case: str) -> tuple[float, float, float]
 
 
 def shoe_torque(car: CarTypeParams, p_bc_pa: float, speed_m_s: float) -> float:
-    """T_p = n_u·μ_s(v)·η_r·i_r·[(p − p_a)·A_p − F_rs]₊·Rbr per wheelset (physics.md §1.6)."""
+    """T_p = n_u·μ_s(v)·η_r·i_r·[(p − p_a)·A_p − F_rs]₊·Rbr per wheelset (physics.md §1.6);
+    μ_s(v) = the blocks' actual level × the μ_s(v) table."""
     br = car.brake
     f = (p_bc_pa - P_ATM_PA) * br.bc_piston_area_m2 - br.return_spring_force_n
     fs = br.lever_ratio * br.lever_efficiency * max(f, 0.0)
-    mu = float(np.interp(speed_m_s * 3.6, br.friction_speed_kmh, br.friction_coefficient))
+    mu = br.friction_level * float(np.interp(speed_m_s * 3.6, br.friction_speed_kmh, br.friction_coefficient))
     rbr = br.friction_radius_m or car.bogie.wheel_radius_m
     return br.units_per_wheelset * mu * fs * rbr
 
