@@ -38,7 +38,10 @@ def recorded_session(tmp_path_factory: pytest.TempPathFactory) -> Path:
     saved = cli_main.VERBS
     cli_main.VERBS = ("run",)
     try:
-        assert cli_main.main(["run", "--out", str(out)]) == 0
+        # exit 1 = a requirement failed, the session itself is complete: the calibrated train's
+        # full-service (B7) blended stop misses the 0.8 m/s² service criterion (README Calibration)
+        assert cli_main.main(["run", "--out", str(out)]) in (0, 1)
+        assert (out / "summary.json").is_file()
     finally:
         cli_main.VERBS = saved
     return out
