@@ -132,7 +132,7 @@ def load_bench(config_path: str | Path, *, valve_test: bool = False, max_speed_m
     for name in cfg.freshness_cycles:
         if name not in dbc.messages or dbc.messages[name].cycle_s <= 0:
             raise setup.error("freshness_cycles", f"{name!r}: expected a cyclic message of {dbc.path.name}")
-    chain = brake_chain(train)
+    chain = brake_chain(system)
     motor = tuple(k + 1 for k, car in enumerate(chain.cars) if car.is_motor)
     layout = lay.BenchLayout(
         motor_cars=motor, blending_master=cfg.blending_master,
