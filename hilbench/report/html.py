@@ -291,8 +291,8 @@ def render_comparison(p: ComparisonPage) -> str:
         m = METRICS[metric_of[n]]
         cells = []
         for vals in p.values:
-            mv = next((x for x in vals if x.name == n), None)
-            cells.append("<td class=muted>—</td>" if mv is None else _cell(mv, {}, set()))
+            found = next((x for x in vals if x.name == n), None)
+            cells.append("<td class=muted>—</td>" if found is None else _cell(found, {}, set()))
         doc = m.doc + (f" (v_nom = {p.v_nom_m_s:g} m/s = {p.v_nom_m_s * 3.6:g} km/h)"
                        if n == "corrected_stopping_distance_m" and p.v_nom_m_s else "")
         table.append(f"<tr><td>{_e(n)}</td><td>{_e(m.unit)}</td>{''.join(cells)}<td class=muted>{_e(doc)}</td></tr>")

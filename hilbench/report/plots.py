@@ -65,13 +65,13 @@ def _overlaps(fig: Figure) -> tuple[str, ...]:
     """Legend boxes (figure and axes legends) that intersect a data line's extent, on the canvas."""
     fig.canvas.draw()
     r = fig.canvas.get_renderer()  # type: ignore[attr-defined]
-    legends = list(fig.legends) + [a.get_legend() for a in fig.axes if a.get_legend() is not None]
+    legends: list[Any] = list(fig.legends) + [a.get_legend() for a in fig.axes if a.get_legend() is not None]
     out = []
     for lg in legends:
         box = lg.get_window_extent(r)
         for ax in fig.axes:
             for ln in ax.get_lines():
-                if ln.get_gid() == "t0" or len(ln.get_xdata()) < 2:
+                if ln.get_gid() == "t0" or np.size(ln.get_xdata()) < 2:
                     continue
                 lb = ln.get_window_extent(r)
                 clip = ax.get_window_extent(r)
@@ -82,6 +82,11 @@ def _overlaps(fig: Figure) -> tuple[str, ...]:
     return tuple(out)
 
 
+def _colspan(ax: Any) -> Any:
+    spec = ax.get_subplotspec()
+    return None if spec is None else spec.colspan
+
+
 def _plot(fig: Figure, title: str, note: str = "") -> Plot:
     FigureCanvasAgg(fig)
     labels = []
@@ -89,8 +94,7 @@ def _plot(fig: Figure, title: str, note: str = "") -> Plot:
         if not ax.has_data():
             continue
         xl = ax.get_xlabel() or next((a.get_xlabel() for a in fig.axes if a.get_xlabel()
-                                      and a.get_subplotspec() is not None and ax.get_subplotspec() is not None
-                                      and a.get_subplotspec().colspan == ax.get_subplotspec().colspan), "")
+                                      and _colspan(a) is not None and _colspan(a) == _colspan(ax)), "")
         labels.append((xl, ax.get_ylabel()))
     overlaps = _overlaps(fig)
     return Plot(title, png_bytes(fig), tuple(labels), overlaps, note)
@@ -123,10 +127,10 @@ def _fig(rows: int, height: float = 2.2, cols: int = 1, width: float = 11.0) -> 
 
 
 def _time(sig: Signals, t0: float) -> np.ndarray:
-    return sig.get("time_s") - t0  # type: ignore[operator]
+    return np.asarray(sig.get("time_s"), dtype=np.float64) - t0
 
 
-def _mark_t0(axes: Sequence[Any], t0: float | None) -> None:
+def _mark_t0(axes: Any, t0: float | None) -> None:
     """A dotted vertical line at t − t0 = 0 on every axes (in the first one's legend)."""
     text = "t0: each session's brake initiation" if t0 is None else f"t0 = {t0:.2f} s (brake initiation)"
     for i, ax in enumerate(axes):
@@ -134,7 +138,7 @@ def _mark_t0(axes: Sequence[Any], t0: float | None) -> None:
         ln.set_gid("t0")
 
 
-def _axes_legends(axes: Sequence[Any]) -> None:
+def _axes_legends(axes: Any) -> None:
     """One legend per axes, outside it on the right (the constrained layout makes room)."""
     for ax in axes:
         if any(not h.get_label().startswith("_") for h in ax.get_lines() + list(ax.collections)):
@@ -177,7 +181,8 @@ def _legend(fig: Figure, handles: Sequence[Any] | None = None, labels: Sequence[
     if handles is None:
         fig.legend(loc="outside right upper", fontsize=8, ncols=ncols)
     else:
-        fig.legend(handles, labels, loc="outside right upper", fontsize=8, ncols=ncols)
+        fig.legend(list(handles), list(labels or [str(h.get_label()) for h in handles]),
+                   loc="outside right upper", fontsize=8, ncols=ncols)
 
 
 def plot_stop(sig: Signals | None, _timing: Any = None, t0: float = 0.0) -> Plot:
@@ -199,7 +204,7 @@ def plot_stop(sig: Signals | None, _timing: Any = None, t0: float = 0.0) -> Plot
         groups = identical_groups(bc)
         colours = ("C3", "C4", "C1", "C5", "C6", "C7")
         for i, g in enumerate(groups):  # the first drawn thickest: a near-identical later one stays visible
-            a3.plot(t, bc[g[0]], color=colours[i % len(colours)], lw=1.0 + 1.2 * (len(groups) - 1 - i) / 
+            a3.plot(t, bc[g[0]], color=colours[i % len(colours)], lw=1.0 + 1.2 * (len(groups) - 1 - i) /
                     max(1, len(groups) - 1), label=group_label(g))
         note = identical_note(groups)
     a3.set_ylabel("BC pressure [kPa(g)]")
@@ -215,7 +220,8 @@ def plot_distance(sig: Signals | None, _timing: Any = None, t0: float = 0.0) -> 
     fig, axes = _fig(1, 2.4)
     ax = axes[0, 0]
     after = t >= 0.0
-    ax.plot(t[after], (d - float(np.interp(t0, s.get("time_s"), d)))[after], color="C1",  # type: ignore[arg-type, operator]
+    d = np.asarray(d, dtype=np.float64)
+    ax.plot(t[after], (d - float(np.interp(t0, np.asarray(s.get("time_s"), dtype=np.float64), d)))[after], color="C1",
             label="distance from t0")
     ax.set_ylabel("distance from brake initiation [m]")
     _mark_t0([ax], t0)

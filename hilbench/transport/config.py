@@ -95,7 +95,7 @@ class BusConfig:
         if self.blending_master not in BCU_NAMES:
             raise ValueError(f"blending_master: unknown node {self.blending_master!r} (expected BCU1..BCU6)")
         for name, n in self.freshness_cycles.items():
-            if isinstance(n, bool) or not isinstance(n, int) or not 1 <= n <= 100:
+            if type(n) is not int or not 1 <= n <= 100:  # bool is an int subclass: refused too
                 raise ValueError(f"freshness_cycles: {name}: expected an integer 1..100, got {n!r}")
         ratio = self.cycle_s / self.mechanics_dt_s
         if abs(ratio - round(ratio)) > 1e-9:

@@ -12,6 +12,8 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 import logging
 import time
 from collections import Counter
@@ -53,7 +55,7 @@ def is_live(interface: str) -> bool:
 
 
 def _open(interface: str, channel: str, ids: Collection[int]) -> can.BusABC:
-    kwargs: dict[str, object] = {"interface": interface, "channel": channel, "ignore_config": True}
+    kwargs: dict[str, Any] = {"interface": interface, "channel": channel, "ignore_config": True}
     if interface == "socketcan":
         kwargs["can_filters"] = [{"can_id": i, "can_mask": 0x7FF, "extended": False} for i in sorted(ids)]
     return can.Bus(**kwargs)
