@@ -3,13 +3,14 @@
 from __future__ import annotations
 
 import argparse
-from dataclasses import replace
 from pathlib import Path
 
+from typing import TYPE_CHECKING
+
 from hilbench.paths import DEFAULT_CONFIG
-from hilbench.protocol import layout as lay
-from hilbench.runtime.bench import load_bench
-from hilbench.transport.config import BCU_NAMES
+
+if TYPE_CHECKING:
+    from hilbench.protocol import layout as lay
 
 
 def add_parser(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
@@ -28,6 +29,10 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[
 
 
 def _handle(args: argparse.Namespace) -> int:
+    from hilbench.protocol import layout as lay
+    from hilbench.runtime.bench import load_bench
+    from hilbench.transport.config import BCU_NAMES
+
     v = None if args.max_speed_kmh is None else args.max_speed_kmh / 3.6
     bench = load_bench(args.config, max_speed_m_s=v)
     cfg = bench.bus
@@ -49,4 +54,6 @@ def _handle(args: argparse.Namespace) -> int:
 
 
 def _with_valve_test(layout: lay.BenchLayout) -> lay.BenchLayout:
+    from dataclasses import replace
+
     return replace(layout, valve_test=True)

@@ -1,7 +1,10 @@
 """``hilbench`` command line: argparse root, one module per verb.
 
 Each verb module exposes ``add_parser(subparsers)`` and binds ``func`` with
-``set_defaults``.  Errors derived from :class:`~hilbench.errors.HilbenchError`
+``set_defaults``.  Start-up cost: a verb module imports only argparse (and the
+standard library) at module level; its machinery (numpy, numba, python-can,
+cantools, matplotlib ...) is imported inside ``func``, so ``hilbench --help`` and
+every verb's ``--help`` stay fast (tests/cli/test_startup.py checks the import set).  Errors derived from :class:`~hilbench.errors.HilbenchError`
 print one line (``hilbench: error: ...``) and exit non-zero; ``--debug`` shows the
 traceback instead.
 """

@@ -6,21 +6,17 @@ import argparse
 import logging
 import sys
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-import can
+from hilbench.replay.formats import FORMATS
 
-from hilbench.errors import ConfigError, DbcError, TransportError
-from hilbench.replay.badinput import BadInput
-from hilbench.replay.dbcfile import default_dbc, ids_sent_by, load_dbc
-from hilbench.replay.decode import DecodeStats, decode_trace
-from hilbench.replay.lateness import format_ns
-from hilbench.replay.player import ReplayOptions, ReplayStats, replay_to_bus
-from hilbench.replay.progress import decode_progress
-from hilbench.replay.selection import Selection, SelectionCounts, parse_id_rules
-from hilbench.replay.traces import FORMATS, open_trace
-from hilbench.transport.bus import open_bus
-from hilbench.transport.config import BusConfig
+if TYPE_CHECKING:  # the verb's modules are imported when it runs, not for --help (start-up time)
+    import can
+
+    from hilbench.replay.badinput import BadInput
+    from hilbench.replay.decode import DecodeStats
+    from hilbench.replay.player import ReplayStats
+    from hilbench.replay.selection import Selection, SelectionCounts
 
 logger = logging.getLogger(__name__)
 
@@ -136,6 +132,13 @@ def _non_negative(text: str) -> float:
 
 
 def _handle(args: argparse.Namespace) -> int:
+    from hilbench.errors import ConfigError, DbcError
+    from hilbench.replay.badinput import BadInput
+    from hilbench.replay.dbcfile import default_dbc, load_dbc
+    from hilbench.replay.decode import DecodeStats, decode_trace
+    from hilbench.replay.progress import decode_progress
+    from hilbench.replay.traces import open_trace
+
     trace = open_trace(args.trace)
     if args.resim:
         from hilbench.cli.replay_resim import run_resim  # imports the model: only when asked
@@ -168,6 +171,10 @@ def _handle(args: argparse.Namespace) -> int:
 
 
 def _selection(args: argparse.Namespace, db: Any, dbc_path: Path | None) -> Selection:
+    from hilbench.errors import ConfigError
+    from hilbench.replay.dbcfile import ids_sent_by
+    from hilbench.replay.selection import Selection, parse_id_rules
+
     try:
         include = tuple(r for text in args.ids for r in parse_id_rules(text))
         exclude = tuple(r for text in args.exclude_id for r in parse_id_rules(text))
@@ -185,6 +192,9 @@ def _selection(args: argparse.Namespace, db: Any, dbc_path: Path | None) -> Sele
 
 
 def _replay(args: argparse.Namespace, trace: Any, selection: Selection, bad: BadInput) -> int:
+    from hilbench.errors import ConfigError
+    from hilbench.replay.player import ReplayOptions, ReplayStats, replay_to_bus
+
     try:
         options = ReplayOptions(speed=args.speed, loops=args.loop, loop_gap_s=args.loop_gap,
                                 send_error_frames=args.error_frames)
@@ -204,6 +214,12 @@ def _replay(args: argparse.Namespace, trace: Any, selection: Selection, bad: Bad
 
 
 def _open(args: argparse.Namespace) -> can.BusABC:
+    import can
+
+    from hilbench.errors import ConfigError, TransportError
+    from hilbench.transport.bus import open_bus
+    from hilbench.transport.config import BusConfig
+
     if not args.fd:
         try:
             cfg = BusConfig(interface=args.interface, channel=args.to, bitrate=args.bitrate)
@@ -240,6 +256,8 @@ def _print_bad(bad: BadInput) -> None:
 
 def _print_replay(path: Path, target: str, args: argparse.Namespace, stats: ReplayStats, bad: BadInput,
                   interrupted: bool) -> None:
+    from hilbench.replay.lateness import format_ns
+
     late = stats.lateness
     passes = f"{stats.loops_done} pass" + ("" if stats.loops_done == 1 else "es")
     print(f"replay {path} -> {target}: {stats.sent} frames sent in {stats.elapsed_s:.3f} s "

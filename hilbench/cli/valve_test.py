@@ -6,8 +6,6 @@ import argparse
 import logging
 from pathlib import Path
 
-from hilbench.sim.valve_test import load_scenario, run_valve_test, write_outputs
-
 logger = logging.getLogger(__name__)
 
 
@@ -26,6 +24,8 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[
 
 
 def _handle(args: argparse.Namespace) -> int:
+    from hilbench.sim.valve_test import load_scenario, run_valve_test, write_outputs
+
     scenario, params, resolved = load_scenario(args.scenario)
     result = run_valve_test(scenario, params)
     paths = write_outputs(result, args.out, resolved, plot=not args.no_plot)

@@ -29,6 +29,7 @@ from hilbench.errors import ReplayError
 from hilbench.replay.badinput import BadInput
 from hilbench.replay.blf import CheckedBLFReader
 from hilbench.replay.candump import iter_candump
+from hilbench.replay.formats import FORMATS
 from hilbench.replay.frames import Frame, from_message
 from hilbench.replay.textformats import (
     CheckedASCReader,
@@ -37,16 +38,6 @@ from hilbench.replay.textformats import (
     CountingLines,
 )
 
-#: suffix -> format name
-FORMATS: dict[str, str] = {
-    ".log": "candump",
-    ".asc": "asc",
-    ".blf": "blf",
-    ".trc": "trc",
-    ".csv": "csv",
-    ".db": "sqlite",
-    ".mf4": "mf4",
-}
 _TEXT_READERS = {"asc": CheckedASCReader, "trc": CheckedTRCReader, "csv": CheckedCSVReader}
 _BUFFER_BYTES = 1 << 20
 
