@@ -86,6 +86,9 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[
     dec.add_argument("--period", type=_positive, default=None, metavar="S",
                      help="one row every S seconds with last-value hold (default: one row per frame)")
     dec.add_argument("--hold", action="store_true", help="frame rows: repeat the last value in the other cells")
+    dec.add_argument("--id-mask", type=_mask, default=None, metavar="MASK",
+                     help="match frames to DBC messages on these ID bits only (e.g. 0x1FFFFF00 ignores the "
+                     "source address; as cantools decode --frame-id-mask)")
 
     res = p.add_argument_group("re-simulation (--resim)")
     res.add_argument("--config", type=Path, default=None,
@@ -121,6 +124,16 @@ def _positive(text: str) -> float:
     value = float(text)
     if not value > 0:
         raise argparse.ArgumentTypeError(f"expected a number > 0, got {text!r}")
+    return value
+
+
+def _mask(text: str) -> int:
+    try:
+        value = int(text, 0)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected an integer mask such as 0x1FFFFF00, got {text!r}") from None
+    if not 0 < value <= 0x1FFFFFFF:
+        raise argparse.ArgumentTypeError(f"expected a mask in 0x1..0x1FFFFFFF, got {text!r}")
     return value
 
 
@@ -161,7 +174,8 @@ def _handle(args: argparse.Namespace) -> int:
         bar = decode_progress(trace, sys.stderr)
         try:
             decode_trace(trace, db, args.out, dbc_path=dbc_path, selection=selection, period_s=args.period,
-                         hold=args.hold, bad=bad, stats=stats, progress=bar.advance if bar else None)
+                         hold=args.hold, bad=bad, stats=stats, progress=bar.advance if bar else None,
+                         id_mask=args.id_mask)
         finally:
             if bar is not None:
                 bar.close()
@@ -289,4 +303,37 @@ def _print_decode(path: Path, dbc_path: Path, out: Path, stats: DecodeStats, bad
         print("not decoded: " + ", ".join(f"{what} {n}" for what, n in others if n))
     if (line := _selection_line(stats.selection, nodes)) is not None:
         print(line)
+    _print_sizes(path, stats)
     _print_bad(bad)
+
+
+def _counts(counter: Any) -> str:
+    return ", ".join(f"{name} {n}" for name, n in sorted(counter.items()))
+
+
+def _print_sizes(path: Path, stats: DecodeStats) -> None:
+    """Frames of another length than their DBC message, and frames cantools refuses: summary line on
+    stdout, each message named once on stderr (with its first frame)."""
+    for name, reason in stats.dbc_refused.items():
+        print(f"hilbench: warning: DBC message {name}: cantools cannot decode it ({reason}): its frames "
+              "are counted, not decoded", file=sys.stderr)
+    if stats.tp.reassembled or stats.tp.incomplete:
+        print(f"J1939 transport protocol: {stats.tp.reassembled} multi-packet PGs reassembled"
+              + (f", {stats.tp.incomplete} sessions incomplete" if stats.tp.incomplete else ""))
+    if stats.short:
+        print(f"short frames (signals beyond the received bytes left empty): {_counts(stats.short)}")
+    if stats.long:
+        print(f"long frames (bytes beyond the DBC length ignored): {_counts(stats.long)}")
+    if stats.refused:
+        print(f"not decoded (cantools refuses them): {_counts(stats.refused)}")
+    for name in sorted(stats.short.keys() | stats.long.keys()):
+        ident, where, detail = stats.first_size[name]
+        n = stats.short[name] + stats.long[name]
+        what = "signals beyond the received bytes left empty" if stats.short[name] else "extra bytes ignored"
+        print(f"hilbench: warning: {path}: {where}: frame {ident} has {detail}: {what} "
+              f"({n} frame{'' if n == 1 else 's'} not of the DBC length)", file=sys.stderr)
+    for name in sorted(stats.refused):
+        ident, where, reason = stats.first_refused[name]
+        n = stats.refused[name]
+        print(f"hilbench: warning: {path}: {where}: frame {ident} does not decode as {name}: {reason} "
+              f"({n} frame{'' if n == 1 else 's'} not decoded)", file=sys.stderr)

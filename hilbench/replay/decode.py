@@ -16,9 +16,14 @@ the trace is kept.  Two row layouts:
 
 Frames that cannot be decoded by ID (no DBC message with that ID and frame
 format) are counted per ID and never fail the run; remote and error frames are
-counted.  A frame whose ID is in the DBC but whose payload is shorter than the
-DBC length, or whose multiplexer value the DBC does not define, means the DBC
-does not match the trace: reported with file and line through :class:`BadInput`.
+counted.  A frame shorter than its DBC message (real ECUs send 5 bytes of an
+8-byte message, DLCs vary by software version) is decoded as cantools'
+``decode(..., allow_truncated=True)`` does: the signals wholly within the
+received bytes get values, the others empty cells; such frames are counted per
+message (:attr:`DecodeStats.short`), as are longer frames, whose extra bytes
+are ignored (:attr:`DecodeStats.long`).  A frame cantools refuses to decode
+(e.g. a multiplexer value the DBC does not define) is counted per message with
+the first reason (:attr:`DecodeStats.refused`); none of these stops the run.
 A DBC that matches none of the frames is not an error (unknown IDs never
 are); the caller says so (:attr:`DecodeStats.matched_nothing`).
 """
@@ -35,16 +40,19 @@ from pathlib import Path
 from typing import BinaryIO, TextIO
 
 from cantools.database.can.database import Database
+from cantools.database.can.message import Message as DbcMessage
 from cantools.database.errors import DecodeError
 
 from hilbench.errors import ReplayError
 from hilbench.replay.badinput import BadInput
-from hilbench.replay.fastdecode import CellsFn, cells_function
+from hilbench.replay.fastdecode import CellsFn, cells_function, refusal, truncated_cells_function
 from hilbench.replay.frames import FLAG_ERROR, FLAG_REMOTE, Frame, id_text
+from hilbench.replay.j1939 import TpCounts, pgn_of, reassemble
 from hilbench.replay.selection import Selection, SelectionCounts, select
 from hilbench.replay.traces import Trace
 
 _BATCH_ROWS = 4096
+_MEMO_IDS = 1 << 16  # frame IDs remembered per table after a PGN or --id-mask match
 PROGRESS_EVERY_FRAMES = 1 << 16
 """Frames between two ``progress`` calls of :func:`decode_trace`."""
 
@@ -59,6 +67,8 @@ class _Entry:
     suffix: str  # commas after them
     empty: str  # this message's cells when nothing was received yet
     multiplexed: bool  # frames fill only the signals of their multiplexer branch
+    truncated: CellsFn  # cells of a payload shorter than ``length``
+    j1939: bool  # a J1939 parameter group: frame rows fill ``sa`` and ``priority``
 
 
 def _merge(held: str, cells: str) -> str:
@@ -67,18 +77,38 @@ def _merge(held: str, cells: str) -> str:
 
 
 class SignalTable:
-    """Columns and per-ID decode entries of a DBC (messages without signals are skipped)."""
+    """Columns and per-ID decode entries of a DBC (messages without signals are skipped).
 
-    def __init__(self, db: Database) -> None:
+    A frame matches the DBC message with its ID and frame format; failing that, a 29-bit
+    frame matches a J1939 message (``VFrameFormat`` J1939PG or ``ProtocolType`` J1939) of
+    its PGN (priority, source address and a PDU1 destination address ignored), and with
+    ``id_mask`` a message whose ID equals the frame's on the mask's bits (as ``cantools
+    decode --frame-id-mask``).  Matches found that way are remembered per ID (bounded).
+    """
+
+    def __init__(self, db: Database, *, id_mask: int | None = None) -> None:
         messages = [m for m in db.messages if m.signals]
-        #: (frame id, extended) of DBC messages without signals: known, nothing to decode
-        self.no_signals = {(m.frame_id, m.is_extended_frame) for m in db.messages if not m.signals}
         self.columns: list[str] = ["time_s"]
         self.standard: dict[int, _Entry] = {}
         self.extended: dict[int, _Entry] = {}
+        self.id_mask = id_mask
+        #: the DBC has J1939 messages: matched by PGN, frame rows get ``sa`` and ``priority`` columns
+        self.j1939 = any(m.protocol == "j1939" for m in db.messages)
+        self._by_pgn: dict[int, _Entry | None] = {}  # None: a message without signals
+        self._by_mask: dict[tuple[bool, int], _Entry | None] = {}
+        self._memo = 0
+        #: (frame id, extended) of DBC messages without signals: known, nothing to decode
+        self.no_signals = {(m.frame_id, m.is_extended_frame) for m in db.messages if not m.signals}
+        for m in db.messages:
+            if not m.signals:
+                self._index(m, None)
         n_signals = sum(len(m.signals) for m in messages)
+        #: message name -> cantools' reason, for DBC messages cantools cannot decode (malformed DBC)
+        self.refused: dict[str, str] = {}
         before = 0
         for index, msg in enumerate(messages):
+            if (reason := refusal(msg)) is not None:
+                self.refused[msg.name] = reason
             k = len(msg.signals)
             self.columns += [f"{msg.name}.{s.name}" for s in msg.signals]
             entry = _Entry(
@@ -90,10 +120,36 @@ class SignalTable:
                 suffix="," * (n_signals - before - k),
                 empty="," * (k - 1),
                 multiplexed=msg.is_multiplexed(),
+                truncated=truncated_cells_function(msg),
+                j1939=msg.protocol == "j1939" and msg.is_extended_frame,
             )
             (self.extended if msg.is_extended_frame else self.standard)[msg.frame_id] = entry
+            self._index(msg, entry)
             before += k
         self.n_messages = len(messages)
+
+    def _index(self, msg: DbcMessage, entry: _Entry | None) -> None:
+        if msg.protocol == "j1939" and msg.is_extended_frame:
+            self._by_pgn.setdefault(pgn_of(msg.frame_id), entry)
+        if self.id_mask is not None:
+            self._by_mask.setdefault((msg.is_extended_frame, msg.frame_id & self.id_mask), entry)
+
+    def resolve(self, aid: int, ext: bool) -> tuple[bool, _Entry | None]:
+        """(known, entry) for a frame ID without an exact match: by PGN, then by ``id_mask``.
+
+        ``known`` with entry None: a DBC message without signals.  Entries found are remembered
+        in :attr:`standard`/:attr:`extended`, so the next frame of that ID takes the fast path.
+        """
+        found: tuple[bool, _Entry | None] = (False, None)
+        if ext and self._by_pgn and (pgn := pgn_of(aid)) in self._by_pgn:
+            found = (True, self._by_pgn[pgn])
+        elif self.id_mask is not None and (key := (ext, aid & self.id_mask)) in self._by_mask:
+            found = (True, self._by_mask[key])
+        entry = found[1]
+        if entry is not None and self._memo < _MEMO_IDS:
+            (self.extended if ext else self.standard)[aid] = entry
+            self._memo += 1
+        return found
 
     def empty_cells(self) -> list[str]:
         """Per message (by index), the cells before anything was received."""
@@ -112,7 +168,20 @@ class DecodeStats:
     error: int = 0
     no_signals: int = 0  # frames of DBC messages that define no signal
     unknown: Counter[str] = field(default_factory=Counter)
+    #: per DBC message name: frames shorter than the message (decoded as far as they go)
+    short: Counter[str] = field(default_factory=Counter)
+    #: per DBC message name: frames longer than the message (extra bytes ignored)
+    long: Counter[str] = field(default_factory=Counter)
+    #: per DBC message name: frames cantools refuses to decode
+    refused: Counter[str] = field(default_factory=Counter)
+    #: DBC messages cantools cannot decode at all (name -> reason), e.g. a switch written 'm'
+    dbc_refused: dict[str, str] = field(default_factory=dict)
+    #: per message name in short/long: (ID text, where, detail) of its first frame of another length
+    first_size: dict[str, tuple[str, str, str]] = field(default_factory=dict)
+    #: per message name in refused: (ID text, where, cantools' reason) of the first refused frame
+    first_refused: dict[str, tuple[str, str, str]] = field(default_factory=dict)
     t_first_s: float | None = None
+    tp: TpCounts = field(default_factory=TpCounts)
     selection: SelectionCounts = field(default_factory=SelectionCounts)
 
     @property
@@ -151,6 +220,7 @@ def decode_trace(
     bad: BadInput | None = None,
     stats: DecodeStats | None = None,
     progress: Callable[[int, int], None] | None = None,
+    id_mask: int | None = None,
 ) -> DecodeStats:
     """Decode ``trace`` with ``db`` into ``out_path`` (written to a temporary file, renamed at the end).
 
@@ -164,11 +234,15 @@ def decode_trace(
         raise ReplayError(f"--period: expected >= 1e-6 s, got {period_s}")
     bad = bad or BadInput()
     stats = stats or DecodeStats()
-    table = SignalTable(db)
+    table = SignalTable(db, id_mask=id_mask)
+    stats.dbc_refused = dict(table.refused)
+    columns = table.columns
+    if table.j1939 and period_s is None:  # per-frame source address and priority
+        columns = [columns[0], "sa", "priority", *columns[1:]]
     tmp = out_path.with_name(out_path.name + ".partial")
     try:
         with open(tmp, "w", encoding="utf-8", newline="", buffering=1 << 20) as out:
-            out.write(",".join(table.columns) + "\n")
+            out.write(",".join(columns) + "\n")
             ticker = None if progress is None else _Ticker(progress)
             raw_frames = trace.frames(bad, on_open=ticker.pos.attach if ticker is not None else None)
             # progress counts the frames read: before a selection (one more generator layer,
@@ -177,6 +251,8 @@ def decode_trace(
             if upstream:
                 raw_frames = ticker.counted(raw_frames)
             stats.t_first_s, frames = select(raw_frames, selection, stats.selection)
+            if table.j1939:
+                frames = reassemble(frames, stats.tp)
             rows = _Rows(out)
             run = _Run(table, trace, bad, stats, rows, None if upstream else ticker)
             if period_s is not None:
@@ -185,6 +261,7 @@ def decode_trace(
                 run.frame_rows(frames, hold)
             rows.flush()
             stats.rows = rows.n
+            stats.frames -= stats.tp.reassembled  # frames read from the trace
             if ticker is not None:
                 ticker(ticker.frames if upstream else stats.frames)
         os.replace(tmp, out_path)
@@ -251,8 +328,8 @@ class _Run:
         self.table, self.trace, self.bad, self.stats, self.rows = table, trace, bad, stats, rows
         self.tick = tick
 
-    def entry_for(self, frame: Frame) -> tuple[_Entry, bytes] | None:
-        """Slow path of both row layouts: classify a frame; (entry, payload) when decodable."""
+    def entry_for(self, frame: Frame) -> tuple[_Entry, bytes, CellsFn] | None:
+        """Slow path of both row layouts: classify a frame; (entry, payload, cells function) when decodable."""
         t, aid, ext, flags, data, _dlc, _ch, pos = frame
         stats, table = self.stats, self.table
         if flags & FLAG_REMOTE:
@@ -263,36 +340,36 @@ class _Run:
             return None
         entry = (table.extended if ext else table.standard).get(aid)
         if entry is None:
-            if (aid, ext) in table.no_signals:
-                stats.no_signals += 1
-            else:
-                stats.unknown[id_text(aid, ext)] += 1
-            return None
-        if len(data) < entry.length:
-            self.bad.bad(
-                self.trace.path,
-                self.trace.where(pos),
-                "DBC mismatch",
-                f"frame {id_text(aid, ext)} has {len(data)} data bytes, DBC message "
-                f"{entry.name} has {entry.length}",
-            )
-            return None
-        return entry, data[: entry.length] if len(data) > entry.length else data
+            known, entry = (True, None) if (aid, ext) in table.no_signals else table.resolve(aid, ext)
+            if entry is None:
+                if known:
+                    stats.no_signals += 1
+                else:
+                    stats.unknown[id_text(aid, ext)] += 1
+                return None
+        n = len(data)
+        if n == entry.length:
+            return entry, data, entry.cells
+        name = entry.name
+        if name not in stats.short and name not in stats.long:
+            stats.first_size[name] = (id_text(aid, ext), self.trace.where(pos),
+                                      f"{n} data bytes, DBC message {name} has {entry.length}")
+        if n < entry.length:
+            stats.short[name] += 1
+            return entry, data, entry.truncated
+        stats.long[name] += 1
+        return entry, data[: entry.length], entry.cells
 
-    def cells(self, entry: _Entry, data: bytes, frame: Frame) -> str | None:
-        try:
-            return entry.cells(data)
-        except DecodeError as e:
-            self.bad.bad(
-                self.trace.path,
-                self.trace.where(frame[7]),
-                "DBC mismatch",
-                f"frame {id_text(frame[1], frame[2])} does not decode as {entry.name}: {e}",
-            )
-            return None
+    def refuse(self, entry: _Entry, frame: Frame, error: DecodeError) -> None:
+        """cantools refuses this frame (e.g. an undefined multiplexer value): counted per message."""
+        stats, name = self.stats, entry.name
+        if name not in stats.refused:
+            reason = " ".join(str(error).split()) or type(error).__name__
+            stats.first_refused[name] = (id_text(frame[1], frame[2]), self.trace.where(frame[7]), reason)
+        stats.refused[name] += 1
 
-    def decoded(self, frames: Iterator[Frame]) -> Iterator[tuple[float, _Entry, str]]:
-        """(time from the first frame, entry, cells) of every decodable frame; counts the rest."""
+    def decoded(self, frames: Iterator[Frame]) -> Iterator[tuple[float, _Entry, str, int]]:
+        """(time from the first frame, entry, cells, frame ID) of every decodable frame; counts the rest."""
         t0 = self.stats.t_first_s or 0.0
         standard, extended = self.table.standard, self.table.extended
         n = decoded = 0
@@ -311,15 +388,16 @@ class _Run:
                         found = self.entry_for(frame)
                         if found is None:
                             continue
-                        entry, data = found
+                        entry, data, fn = found
+                    else:
+                        fn = entry.cells
                     try:
-                        cells = entry.cells(data)
-                    except DecodeError:
-                        cells = self.cells(entry, data, frame)
-                        if cells is None:
-                            continue
+                        cells = fn(data)
+                    except DecodeError as e:
+                        self.refuse(entry, frame, e)
+                        continue
                     decoded += 1
-                    yield frame[0] - t0, entry, cells
+                    yield frame[0] - t0, entry, cells, frame[1]
                 if tick is None or n - start < every:
                     break
                 tick(n)
@@ -332,12 +410,16 @@ class _Run:
         rows = self.rows
         buf = rows.buf
         append = buf.append
-        for r, entry, cells in self.decoded(frames):
+        j1939 = self.table.j1939
+        ids = ""
+        for r, entry, cells, aid in self.decoded(frames):
+            if j1939:  # the sa and priority columns
+                ids = f",{aid & 0xFF},{(aid >> 26) & 7}" if entry.j1939 else ",,"
             if hold:
                 held[entry.index] = _merge(held[entry.index], cells) if entry.multiplexed else cells
-                append(f"{r:.6f},{','.join(held)}\n")
+                append(f"{r:.6f}{ids},{','.join(held)}\n")
             else:
-                append(f"{r:.6f}{entry.prefix}{cells}{entry.suffix}\n")
+                append(f"{r:.6f}{ids}{entry.prefix}{cells}{entry.suffix}\n")
             if len(buf) >= _BATCH_ROWS:
                 rows.flush()
 
@@ -348,7 +430,7 @@ class _Run:
         append = buf.append
         k: int | None = None
         r = 0.0
-        for t, entry, cells in self.decoded(frames):
+        for t, entry, cells, _aid in self.decoded(frames):
             r = round(t, 6)  # the time column's resolution (1 µs)
             if k is None:  # first row: the first grid time at or after the first value
                 k = max(0, math.floor(r / period_s) - 1)

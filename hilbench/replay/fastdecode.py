@@ -34,6 +34,7 @@ from cantools.database.conversion import (
     LinearConversion,
     LinearIntegerConversion,
 )
+from cantools.database.errors import DecodeError
 
 CellsFn = Callable[[bytes], str]
 
@@ -48,22 +49,48 @@ def cells_function(msg: DbcMessage) -> CellsFn:
     as cantools does, and rejects shorter ones).  Raises cantools' ``DecodeError``
     for a multiplexer value the DBC does not define.
     """
-    if not msg.is_multiplexed() and not msg.is_container:
+    if not msg.is_multiplexed() and not msg.is_container and refusal(msg) is None:
         fn = _generated(msg)
         if fn is not None:
             return fn
     return _generic(msg)
 
 
-def _generic(msg: DbcMessage) -> CellsFn:
+def refusal(msg: DbcMessage) -> str | None:
+    """cantools' reason when it cannot decode any frame of a plain message, else None.
+
+    A production DBC may carry a multiplexer switch written ``m`` instead of ``M``: cantools
+    (non-strict) then reads the switch and every branch signal as plain signals that overlap,
+    and refuses to decode the message.  The fast path would fill every branch from the same
+    bits; decoding as cantools does means refusing it too (the generic path raises cantools'
+    ``DecodeError``).  A plain message's decoding does not depend on the payload's values, so one
+    probe with zero bytes tells.
+    """
+    if msg.is_multiplexed() or msg.is_container:
+        return None
+    try:
+        msg.decode_simple(bytes(msg.length), decode_choices=False)
+    except DecodeError as e:
+        return " ".join(str(e).split()) or type(e).__name__
+    return None
+
+
+def _generic(msg: DbcMessage, *, allow_truncated: bool = False) -> CellsFn:
     fields = [(s.name, format_spec(s)) for s in msg.signals]
     decode = msg.decode_simple
 
     def cells(data: bytes) -> str:
-        values = decode(data, decode_choices=False)
+        values = decode(data, decode_choices=False, allow_truncated=allow_truncated)
         return ",".join([format(values[n], spec) if n in values else "" for n, spec in fields])
 
     return cells
+
+
+def truncated_cells_function(msg: DbcMessage) -> CellsFn:
+    """``f(data) -> cells`` for a payload shorter than ``msg.length``, as cantools'
+    ``decode(..., allow_truncated=True)`` decodes it: the signals that lie wholly within the
+    received bytes get values, the others empty cells (rare frames: the generic path)."""
+    return _generic(msg, allow_truncated=True)
 
 
 def _const(value: Any, name: str, namespace: dict[str, Any]) -> str:

@@ -7,7 +7,10 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[2]
 DATA = ROOT / "tests" / "data" / "traces"
 FIXTURE_DBC = DATA / "fixture.dbc"
-THIRD_PARTY = ROOT.parent / "shared" / "traces" / "third-party"
+#: ../shared/traces/third-party of the checkout (two levels up for a worktree under /work/wt/)
+THIRD_PARTY = next((p / "shared" / "traces" / "third-party" for p in (ROOT.parent, ROOT.parent.parent)
+                    if (p / "shared" / "traces" / "third-party").is_dir()),
+                   ROOT.parent / "shared" / "traces" / "third-party")
 PYCAN_TRACES = THIRD_PARTY / "python-can"
 CANTOOLS_DBCS = THIRD_PARTY / "cantools-dbc"
 BENCH_DBC = ROOT / "dbc" / "hilbench.dbc"

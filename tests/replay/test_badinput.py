@@ -106,18 +106,6 @@ CASES = {
         "line 5: malformed line: ValueError: not enough values to unpack (expected 7, got 4): "
         "'1700000000.0,0x100,0,0'" + SKIP_HINT,
     ),
-    "DBC length does not match": (
-        "short.log",
-        lambda: "".join(_lines("trace.log")[:3] + ["(1700000000.002500) can0 100#0102\n"] + _lines("trace.log")[3:]),
-        "line 4: DBC mismatch: frame 0x100 has 2 data bytes, DBC message A_Status has 8" + SKIP_HINT,
-    ),
-    "DBC multiplexer value unknown": (
-        "mux.log",
-        lambda: "".join(_lines("trace.log")[:3] + ["(1700000000.002500) can0 101#0700000000000000\n"]
-                        + _lines("trace.log")[3:]),
-        "line 4: DBC mismatch: frame 0x101 does not decode as A_Mux: expected multiplexer id 0 or 1, "
-        "but got 7" + SKIP_HINT,
-    ),
 }
 
 
@@ -185,21 +173,22 @@ def test_exclude_node_unknown_node(cli) -> None:
 
 def test_skip_bad_counts_every_kind(cli, tmp_path: Path) -> None:
     log = _lines("trace.log")
-    # 2 malformed lines, 1 frame going backwards (line 7), 1 DBC length mismatch, 1 cut-off last line
+    # 2 malformed lines, 1 frame going backwards (line 7), 1 cut-off last line; a frame shorter than
+    # its DBC message (line 13) is no bad input: decoded as far as its bytes go, counted
     content = (log[:2] + ["garbage\n"] + log[2:5] + [log[1]] + log[5:9] + ["not a frame either\n"]
                + ["(1700000000.016500) can0 100#0102\n"] + log[9:] + ["(1700000000.300000) can0 1"])
     path = tmp_path / "combo.log"
     path.write_text("".join(content))
     rc, out, err = _decode(cli, path, "--skip-bad")
     assert rc == 0, err
-    assert "skipped bad input: 5" in out
+    assert "skipped bad input: 4" in out
     assert "skipped 2 x malformed line (first: " in out and f"{path}: line 3: malformed line" in out
     assert "skipped 1 x timestamp backwards (first: " in out and f"{path}: line 7: timestamp backwards" in out
-    assert "skipped 1 x DBC mismatch (first: " in out and f"{path}: line 13: DBC mismatch" in out
+    assert "short frames (signals beyond the received bytes left empty): A_Status 1\n" in out
     assert "skipped 1 x truncated (first: " in out and f"{path}: line {len(content)}: truncated" in out
-    # every good frame is still decoded: the fixture's 70 frames + the mismatching one read,
-    # the fixture's 56 decodable frames decoded
-    assert ": 71 frames, 56 decoded, 56 rows" in out
+    # every good frame is still decoded: the fixture's 70 frames + the short one read,
+    # the fixture's 56 decodable frames and the short one decoded
+    assert ": 71 frames, 57 decoded, 57 rows" in out
 
 
 def test_skip_bad_resumes_after_a_corrupt_blf_container(tmp_path: Path) -> None:
@@ -216,3 +205,20 @@ def test_skip_bad_resumes_after_a_corrupt_blf_container(tmp_path: Path) -> None:
     frames = list(open_trace(path).frames(bad))
     assert bad.counts == {"corrupt": 1}
     assert len(frames) == len(list(open_trace(DATA / "trace.blf").frames(BadInput())))
+
+
+def test_short_frame_and_undefined_multiplexer_value_are_warnings_golden(cli, tmp_path: Path) -> None:
+    """Neither refuses the trace (issue 14): each message is named once on stderr, counted on stdout."""
+    log = _lines("trace.log")
+    path = tmp_path / "short.log"
+    path.write_text("".join(log[:3] + ["(1700000000.002500) can0 100#0102\n", "(1700000000.002600) can0 100#01\n",
+                                       "(1700000000.002700) can0 101#0700000000000000\n"] + log[3:]))
+    rc, out, err = _decode(cli, path)
+    assert rc == 0, err
+    assert err == (
+        f"hilbench: warning: {path}: line 4: frame 0x100 has 2 data bytes, DBC message A_Status has 8: signals "
+        "beyond the received bytes left empty (2 frames not of the DBC length)\n"
+        f"hilbench: warning: {path}: line 6: frame 0x101 does not decode as A_Mux: expected multiplexer id 0 or 1, "
+        "but got 7 (1 frame not decoded)\n")
+    assert "short frames (signals beyond the received bytes left empty): A_Status 2\n" in out
+    assert "not decoded (cantools refuses them): A_Mux 1\n" in out

@@ -16,6 +16,7 @@ from pathlib import Path
 
 import can
 import cantools
+import cantools.j1939
 import pytest
 from cantools.database.can import Database, Message, Signal
 
@@ -44,7 +45,12 @@ def reference_rows(trace: Path, db: Database) -> list[dict[str, str]]:
         if frame.is_remote_frame or frame.is_error_frame or dm is None or not dm.signals:
             continue
         values = dm.decode(bytes(frame.data), decode_choices=False)
-        rows.append({"time_s": f"{frame.timestamp - t0:.6f}", **{f"{dm.name}.{k}": str(v) for k, v in values.items()}})
+        ids = {}
+        if dm.protocol == "j1939":  # a J1939 DBC: source address and priority columns
+            fid = cantools.j1939.frame_id_unpack(frame.arbitration_id)
+            ids = {"sa": str(fid.source_address), "priority": str(fid.priority)}
+        rows.append({"time_s": f"{frame.timestamp - t0:.6f}", **ids,
+                     **{f"{dm.name}.{k}": str(v) for k, v in values.items()}})
     return rows
 
 
