@@ -23,6 +23,8 @@ BENCHMARKS: dict[str, str] = {
     "ep_brakes": "hilbench.benchmarks.ep_brakes:bench_ep_brakes",  # 6 units, µs per 1 ms step
     "sim.closed_loop": "hilbench.benchmarks.closed_loop:bench_closed_loop",  # train + 6 EP + 6 BCUs
     "replay.decode": "hilbench.benchmarks.replay_decode:bench_decode",
+    "replay.big_dbc": "hilbench.benchmarks.replay_big:bench_big_dbc",  # 2,000+ signals, 4 formats, vs cantools
+    "cli.startup": "hilbench.benchmarks.replay_big:bench_startup",  # --help, 100-frame decode: CPU s, RSS
     "can.pc_cycle": "hilbench.benchmarks.can_session:bench_pc_cycle",  # PC CPU per 10 ms cycle, lock-step
     "control.cycle": "hilbench.benchmarks.control_cycle:bench_control_cycle",  # 6 BCUs + blending
     "can.lockstep": "hilbench.benchmarks.can_session:bench_lockstep",  # 60 s, six emulated BCUs

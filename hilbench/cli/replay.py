@@ -33,13 +33,22 @@ frames the DBC says NODE sends, so the replay never fights the device under
 test on the bus; messages the DBC lists other senders for too are dropped as
 well (listed) unless --keep-shared.
 
---decode --out FILE: CSV with a column time_s (seconds from the first frame of
-the file) and one column per DBC signal named <Message>.<Signal>.  Default
+--decode --out FILE: CSV (or Parquet for FILE.parquet: typed columns, one row
+group per chunk, written streaming) with a column time_s (seconds from the first
+frame of the file) and one column per DBC signal named <Message>.<Signal>.  Default
 rows: one per decoded frame, only that message's cells filled (lossless);
 --hold fills the other cells with their last value; --period S writes one row
 every S seconds holding the last value received at or before that time.
-Numbers are physical values (scale/offset applied, value tables not applied).
-Frames whose ID is not in the DBC are counted and listed, never an error.
+Numbers are physical values (scale/offset applied; value tables applied only
+with --choices).  Frames whose ID is not in the DBC are counted and listed, never
+an error.  Frames shorter than their DBC message decode the signals wholly within
+the received bytes (the others stay empty; as cantools' allow_truncated), longer
+ones their first DBC-length bytes; both are counted per message and named once
+on stderr.  A J1939 DBC (VFrameFormat J1939PG or ProtocolType J1939) matches
+29-bit frames by PGN (priority, source and destination address ignored), adds
+the columns sa and priority (frame rows), and reassembles transport-protocol
+(TP.CM/BAM + TP.DT) sessions into one row; --id-mask MASK matches other IDs on
+the mask's bits only.
 
 --resim --out DIR: re-simulates a hilbench session trace: the PC-side model is
 driven cycle by cycle by the recorded BCU frames and the recorded train command,
@@ -82,10 +91,13 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[
     bus.add_argument("--error-frames", action="store_true", help="also send error frames")
 
     dec = p.add_argument_group("decode (--decode) and re-simulation (--resim)")
-    dec.add_argument("--out", type=Path, metavar="PATH", help="--decode: signal CSV to write; --resim: folder")
+    dec.add_argument("--out", metavar="PATH",
+                     help="--decode: signal file to write (.csv, .parquet, .mf4); --resim: folder")
     dec.add_argument("--period", type=_positive, default=None, metavar="S",
                      help="one row every S seconds with last-value hold (default: one row per frame)")
     dec.add_argument("--hold", action="store_true", help="frame rows: repeat the last value in the other cells")
+    dec.add_argument("--choices", action="store_true",
+                     help="value-table signals as their names (default: numbers)")
     dec.add_argument("--id-mask", type=_mask, default=None, metavar="MASK",
                      help="match frames to DBC messages on these ID bits only (e.g. 0x1FFFFF00 ignores the "
                      "source address; as cantools decode --frame-id-mask)")
@@ -152,6 +164,10 @@ def _handle(args: argparse.Namespace) -> int:
     from hilbench.replay.progress import decode_progress
     from hilbench.replay.traces import open_trace
 
+    out_text: str | None = args.out
+    args.out = None if out_text is None else Path(out_text)
+    if args.decode and out_text is not None:
+        _check_out_file(out_text)
     trace = open_trace(args.trace)
     if args.resim:
         from hilbench.cli.replay_resim import run_resim  # imports the model: only when asked
@@ -175,13 +191,24 @@ def _handle(args: argparse.Namespace) -> int:
         try:
             decode_trace(trace, db, args.out, dbc_path=dbc_path, selection=selection, period_s=args.period,
                          hold=args.hold, bad=bad, stats=stats, progress=bar.advance if bar else None,
-                         id_mask=args.id_mask)
+                         id_mask=args.id_mask, choices=args.choices)
         finally:
             if bar is not None:
                 bar.close()
         _print_decode(trace.path, dbc_path, args.out, stats, bad, args.exclude_node)
         return 0
     return _replay(args, trace, selection, bad)
+
+
+def _check_out_file(text: str) -> None:
+    """``--out`` of --decode names a file that can be created: one line, exit 2, before any work."""
+    from hilbench.errors import ConfigError
+
+    path = Path(text)
+    if text.endswith(("/", "\\")) or path.is_dir():
+        raise ConfigError(f"--out {text}: is a directory; expected a file to write, e.g. {path / 'signals.csv'}")
+    if not path.parent.is_dir():
+        raise ConfigError(f"--out {text}: folder {path.parent} does not exist")
 
 
 def _selection(args: argparse.Namespace, db: Any, dbc_path: Path | None) -> Selection:

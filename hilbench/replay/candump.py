@@ -21,6 +21,7 @@ from __future__ import annotations
 from collections.abc import Iterable, Iterator
 from pathlib import Path
 
+from hilbench.errors import ReplayError
 from hilbench.replay.badinput import BadInput
 from hilbench.replay.frames import (
     FD_LENGTHS,
@@ -33,6 +34,8 @@ from hilbench.replay.frames import (
     Frame,
 )
 
+MAX_LINE_CHARS = 1 << 16
+"""Longest line read: a longer one is binary data, rejected before it fills memory."""
 CAN_ERR_FLAG = 0x20000000
 CAN_EFF_MASK = 0x1FFFFFFF
 CAN_SFF_MASK = 0x7FF
@@ -73,6 +76,8 @@ def _parse_id(hid: str) -> tuple[int, bool, int]:
     """(arbitration id, extended, extra flags) from the ID digits."""
     aid = int(hid, 16)
     if len(hid) > 3:
+        if len(hid) > 8 or aid > CAN_ERR_FLAG | CAN_EFF_MASK:  # RTR/EFF flag bits are no part of an ID
+            raise _Malformed(f"ID {hid} is beyond 29 bits (expected 3 or 8 hex digits, at most 1FFFFFFF)")
         if aid & CAN_ERR_FLAG:
             return aid & CAN_EFF_MASK, True, FLAG_ERROR
         if aid > CAN_EFF_MASK:
@@ -83,11 +88,14 @@ def _parse_id(hid: str) -> tuple[int, bool, int]:
     return aid, False, 0
 
 
-def iter_candump(lines: Iterable[str], path: Path | str, bad: BadInput) -> Iterator[Frame]:
+def iter_candump(lines: Iterable[str], path: Path | str, bad: BadInput, *, need_frames: bool = False) -> Iterator[Frame]:
     """Frames of a candump ``-L`` text, in file order; ``pos`` = line number.
 
     Reports (through ``bad``) malformed lines, a last line cut short (no end of
-    line) and timestamps going backwards.
+    line), timestamps that are not finite or go backwards and IDs beyond 29 bits.
+    A line of :data:`MAX_LINE_CHARS` without an end of line (read with that cap) is
+    binary data: :class:`ReplayError`.  ``need_frames``: a text without a single
+    frame (empty, or every line bad) is a :class:`ReplayError` too.
     """
     fromhex = bytes.fromhex
     prev_t = float("-inf")
@@ -95,6 +103,9 @@ def iter_candump(lines: Iterable[str], path: Path | str, bad: BadInput) -> Itera
     for lineno, line in enumerate(lines, 1):  # noqa: B007 (lineno used after loop)
         try:
             if line[-1] != "\n":
+                if len(line) >= MAX_LINE_CHARS:
+                    raise ReplayError(f"{path}: line {lineno}: longer than {MAX_LINE_CHARS} characters: "
+                                      "not a candump log (binary data?)")
                 bad.bad(path, f"line {lineno}", "truncated", "last line has no end of line")
                 continue
             if line[0] != "(":
@@ -103,6 +114,8 @@ def iter_candump(lines: Iterable[str], path: Path | str, bad: BadInput) -> Itera
                 raise _Malformed("expected '(<seconds>)' at the start")
             rp = line.index(")")
             t = float(line[1:rp])
+            if t - t != 0.0:  # nan or inf (float() reads both)
+                raise _Malformed(f"timestamp {line[1:rp]!r} is not a finite number")
             parts = line[rp + 1 :].split()
             n_parts = len(parts)
             if n_parts == 2:
@@ -151,6 +164,9 @@ def iter_candump(lines: Iterable[str], path: Path | str, bad: BadInput) -> Itera
             continue
         prev_t = t
         yield (t, aid, ext, flags, data, dlc, int(chan) if chan.isdigit() else chan, lineno)
+    if need_frames and prev_t == float("-inf"):
+        raise ReplayError(f"{path}: no CAN frames in {lineno} lines (expected candump -L lines '(<seconds>) "
+                          "<interface> <id>#<hex data>')")
 
 
 def format_frame(frame: Frame, channel: str) -> str:

@@ -23,28 +23,35 @@ def load_dbc(path: Path | str) -> Database:
     """A cantools CAN database from ``path`` (any DBC/KCD/SYM/ARXML cantools reads).
 
     Loads strictly first; a file that only fails cantools' strict checks (e.g.
-    overlapping signals) is loaded again non-strictly with a warning.
+    overlapping signals) is loaded again non-strictly with a warning.  When the
+    non-strict load fails too, its error is the one named (it is what stopped it).
 
     :raises DbcError: ``FILE: reason`` when it cannot be read or parsed.
     """
     p = Path(path)
     if not p.is_file():
         raise DbcError(f"{p}: no such DBC file")
+    fmt = _FORMATS.get(p.suffix.lower())  # by suffix: errors of that parser only, not of all five
     try:
-        db = cantools.database.load_file(p, strict=True)
+        db = cantools.database.load_file(p, database_format=fmt, strict=True)
     except Exception as strict_error:  # cantools raises ParseError, ValueError, UnsupportedDatabaseFormatError...
         try:
-            db = cantools.database.load_file(p, strict=False)
-        except Exception:
-            raise DbcError(f"{p}: cannot load DBC: {_one_line(strict_error)}") from strict_error
+            db = cantools.database.load_file(p, database_format=fmt, strict=False)
+        except Exception as error:  # what stopped it: the strict checks' complaint may be another one
+            raise DbcError(f"{p}: cannot load DBC: {_one_line(error)}") from error
         LOG.warning("%s: loaded non-strictly: %s", p, _one_line(strict_error))
     if not isinstance(db, Database):
         raise DbcError(f"{p}: not a CAN database (diagnostics file?)")
     return db
 
 
+_FORMATS = {".dbc": "dbc", ".kcd": "kcd", ".sym": "sym", ".arxml": "arxml"}
+
+
 def _one_line(error: Exception) -> str:
-    return " ".join(str(error).split()) or type(error).__name__
+    """The parser's own message: cantools wraps it as ``DBC: "..."``; one line."""
+    inner = next((getattr(error, f"e_{f}") for f in _FORMATS.values() if getattr(error, f"e_{f}", None)), None)
+    return " ".join(str(inner if inner is not None else error).split()) or type(error).__name__
 
 
 def ids_sent_by(

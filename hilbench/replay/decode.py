@@ -37,7 +37,7 @@ from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
 from itertools import islice
 from pathlib import Path
-from typing import BinaryIO, TextIO
+from typing import BinaryIO
 
 from cantools.database.can.database import Database
 from cantools.database.can.message import Message as DbcMessage
@@ -45,13 +45,13 @@ from cantools.database.errors import DecodeError
 
 from hilbench.errors import ReplayError
 from hilbench.replay.badinput import BadInput
-from hilbench.replay.fastdecode import CellsFn, cells_function, refusal, truncated_cells_function
+from hilbench.replay.fastdecode import CellsFn, cells_function, column_type, refusal, truncated_cells_function
 from hilbench.replay.frames import FLAG_ERROR, FLAG_REMOTE, Frame, id_text
 from hilbench.replay.j1939 import TpCounts, pgn_of, reassemble
 from hilbench.replay.selection import Selection, SelectionCounts, select
+from hilbench.replay.sinks import CsvRows, ParquetRows, open_rows, output_format
 from hilbench.replay.traces import Trace
 
-_BATCH_ROWS = 4096
 _MEMO_IDS = 1 << 16  # frame IDs remembered per table after a PGN or --id-mask match
 PROGRESS_EVERY_FRAMES = 1 << 16
 """Frames between two ``progress`` calls of :func:`decode_trace`."""
@@ -86,9 +86,11 @@ class SignalTable:
     decode --frame-id-mask``).  Matches found that way are remembered per ID (bounded).
     """
 
-    def __init__(self, db: Database, *, id_mask: int | None = None) -> None:
+    def __init__(self, db: Database, *, id_mask: int | None = None, choices: bool = False) -> None:
         messages = [m for m in db.messages if m.signals]
         self.columns: list[str] = ["time_s"]
+        #: Arrow type names of the signal columns (after time_s), see fastdecode.column_type
+        self.types: list[str] = []
         self.standard: dict[int, _Entry] = {}
         self.extended: dict[int, _Entry] = {}
         self.id_mask = id_mask
@@ -111,16 +113,17 @@ class SignalTable:
                 self.refused[msg.name] = reason
             k = len(msg.signals)
             self.columns += [f"{msg.name}.{s.name}" for s in msg.signals]
+            self.types += [column_type(s, choices=choices) for s in msg.signals]
             entry = _Entry(
                 index=index,
                 name=msg.name,
                 length=msg.length,
-                cells=cells_function(msg),
+                cells=cells_function(msg, choices=choices),
                 prefix="," * (before + 1),
                 suffix="," * (n_signals - before - k),
                 empty="," * (k - 1),
                 multiplexed=msg.is_multiplexed(),
-                truncated=truncated_cells_function(msg),
+                truncated=truncated_cells_function(msg, choices=choices),
                 j1939=msg.protocol == "j1939" and msg.is_extended_frame,
             )
             (self.extended if msg.is_extended_frame else self.standard)[msg.frame_id] = entry
@@ -194,20 +197,6 @@ class DecodeStats:
         return self.decoded == 0 and self.no_signals == 0 and self.unknown_total > 0
 
 
-class _Rows:
-    """Batches CSV rows and writes them in one call per batch."""
-
-    def __init__(self, out: TextIO) -> None:
-        self.out = out
-        self.buf: list[str] = []
-        self.n = 0
-
-    def flush(self) -> None:
-        self.out.write("".join(self.buf))
-        self.n += len(self.buf)
-        self.buf.clear()
-
-
 def decode_trace(
     trace: Trace,
     db: Database,
@@ -221,6 +210,7 @@ def decode_trace(
     stats: DecodeStats | None = None,
     progress: Callable[[int, int], None] | None = None,
     id_mask: int | None = None,
+    choices: bool = False,
 ) -> DecodeStats:
     """Decode ``trace`` with ``db`` into ``out_path`` (written to a temporary file, renamed at the end).
 
@@ -234,15 +224,19 @@ def decode_trace(
         raise ReplayError(f"--period: expected >= 1e-6 s, got {period_s}")
     bad = bad or BadInput()
     stats = stats or DecodeStats()
-    table = SignalTable(db, id_mask=id_mask)
+    table = SignalTable(db, id_mask=id_mask, choices=choices)
     stats.dbc_refused = dict(table.refused)
     columns = table.columns
     if table.j1939 and period_s is None:  # per-frame source address and priority
         columns = [columns[0], "sa", "priority", *columns[1:]]
     tmp = out_path.with_name(out_path.name + ".partial")
+    types = ["float64", *(["int64", "int64"] if len(columns) > len(table.columns) else []), *table.types]
     try:
-        with open(tmp, "w", encoding="utf-8", newline="", buffering=1 << 20) as out:
-            out.write(",".join(columns) + "\n")
+        try:
+            rows = open_rows(tmp, columns, types, output_format(out_path))
+        except OSError as e:
+            raise ReplayError(f"{out_path}: cannot write: {e.strerror or e}") from e
+        try:
             ticker = None if progress is None else _Ticker(progress)
             raw_frames = trace.frames(bad, on_open=ticker.pos.attach if ticker is not None else None)
             # progress counts the frames read: before a selection (one more generator layer,
@@ -253,7 +247,6 @@ def decode_trace(
             stats.t_first_s, frames = select(raw_frames, selection, stats.selection)
             if table.j1939:
                 frames = reassemble(frames, stats.tp)
-            rows = _Rows(out)
             run = _Run(table, trace, bad, stats, rows, None if upstream else ticker)
             if period_s is not None:
                 run.grid_rows(frames, period_s)
@@ -264,6 +257,8 @@ def decode_trace(
             stats.frames -= stats.tp.reassembled  # frames read from the trace
             if ticker is not None:
                 ticker(ticker.frames if upstream else stats.frames)
+        finally:
+            rows.close()
         os.replace(tmp, out_path)
     finally:
         if tmp.exists():
@@ -323,7 +318,7 @@ class _Ticker:
 class _Run:
     """One decode pass: the table, the trace, the bad-input policy, the stats and the rows."""
 
-    def __init__(self, table: SignalTable, trace: Trace, bad: BadInput, stats: DecodeStats, rows: _Rows,
+    def __init__(self, table: SignalTable, trace: Trace, bad: BadInput, stats: DecodeStats, rows: CsvRows | ParquetRows,
                  tick: Callable[[int], None] | None = None) -> None:
         self.table, self.trace, self.bad, self.stats, self.rows = table, trace, bad, stats, rows
         self.tick = tick
@@ -408,7 +403,7 @@ class _Run:
     def frame_rows(self, frames: Iterator[Frame], hold: bool) -> None:
         held = self.table.empty_cells()
         rows = self.rows
-        buf = rows.buf
+        buf, batch = rows.buf, rows.batch_rows
         append = buf.append
         j1939 = self.table.j1939
         ids = ""
@@ -420,13 +415,13 @@ class _Run:
                 append(f"{r:.6f}{ids},{','.join(held)}\n")
             else:
                 append(f"{r:.6f}{ids}{entry.prefix}{cells}{entry.suffix}\n")
-            if len(buf) >= _BATCH_ROWS:
+            if len(buf) >= batch:
                 rows.flush()
 
     def grid_rows(self, frames: Iterator[Frame], period_s: float) -> None:
         held = self.table.empty_cells()
         rows = self.rows
-        buf = rows.buf
+        buf, batch = rows.buf, rows.batch_rows
         append = buf.append
         k: int | None = None
         r = 0.0
@@ -439,7 +434,7 @@ class _Run:
             while (g := round(k * period_s, 6)) < r:
                 append(f"{g:.6f},{','.join(held)}\n")
                 k += 1
-                if len(buf) >= _BATCH_ROWS:
+                if len(buf) >= batch:
                     rows.flush()
             held[entry.index] = _merge(held[entry.index], cells) if entry.multiplexed else cells
         if k is not None:

@@ -17,7 +17,9 @@ with their number of decimals (``0.01`` -> ``12.34``), which is the exact decima
 value of ``raw * scale + offset`` (cantools' float ``12.340000000000002`` has
 rounding noise below the signal's resolution, and its shortest repr costs ~1 µs);
 integer conversions print as integers; IEEE float signals and other scales in
-shortest repr.  Value tables (choices) are not applied: cells hold numbers.
+shortest repr.  Value tables (choices) are not applied: cells hold numbers;
+with ``choices=True`` messages with value tables use cantools' decode with
+``decode_choices=True`` and cells hold the names (numbers where the table has none).
 """
 
 from __future__ import annotations
@@ -35,6 +37,7 @@ from cantools.database.conversion import (
     LinearIntegerConversion,
 )
 from cantools.database.errors import DecodeError
+from cantools.database.namedsignalvalue import NamedSignalValue
 
 CellsFn = Callable[[bytes], str]
 
@@ -42,13 +45,15 @@ _FLOAT32 = struct.Struct(">f").unpack
 _FLOAT64 = struct.Struct(">d").unpack
 
 
-def cells_function(msg: DbcMessage) -> CellsFn:
+def cells_function(msg: DbcMessage, *, choices: bool = False) -> CellsFn:
     """A callable ``f(data) -> "v1,...,vk"`` for the signals of ``msg`` in ``msg.signals`` order.
 
     ``data`` must be exactly ``msg.length`` bytes (the caller trims longer payloads,
     as cantools does, and rejects shorter ones).  Raises cantools' ``DecodeError``
     for a multiplexer value the DBC does not define.
     """
+    if choices and any(sig.choices for sig in msg.signals):
+        return _generic(msg, choices=True)
     if not msg.is_multiplexed() and not msg.is_container and refusal(msg) is None:
         fn = _generated(msg)
         if fn is not None:
@@ -75,7 +80,7 @@ def refusal(msg: DbcMessage) -> str | None:
     return None
 
 
-def _generic(msg: DbcMessage, *, allow_truncated: bool = False) -> CellsFn:
+def _generic(msg: DbcMessage, *, allow_truncated: bool = False, choices: bool = False) -> CellsFn:
     fields = [(s.name, format_spec(s)) for s in msg.signals]
     decode = msg.decode_simple
 
@@ -83,14 +88,40 @@ def _generic(msg: DbcMessage, *, allow_truncated: bool = False) -> CellsFn:
         values = decode(data, decode_choices=False, allow_truncated=allow_truncated)
         return ",".join([format(values[n], spec) if n in values else "" for n, spec in fields])
 
-    return cells
+    def named_cells(data: bytes) -> str:
+        values = decode(data, decode_choices=True, allow_truncated=allow_truncated)
+        return ",".join([_cell(values[n], spec) if n in values else "" for n, spec in fields])
+
+    return named_cells if choices else cells
 
 
-def truncated_cells_function(msg: DbcMessage) -> CellsFn:
+def _cell(value: Any, spec: str) -> str:
+    return csv_text(str(value)) if isinstance(value, NamedSignalValue) else format(value, spec)
+
+
+def csv_text(text: str) -> str:
+    """A CSV cell for a value-table name (quoted when it holds a comma, quote or line break)."""
+    if any(c in text for c in ',"\r\n'):
+        return '"' + text.replace('"', '""') + '"'
+    return text
+
+
+def truncated_cells_function(msg: DbcMessage, *, choices: bool = False) -> CellsFn:
     """``f(data) -> cells`` for a payload shorter than ``msg.length``, as cantools'
     ``decode(..., allow_truncated=True)`` decodes it: the signals that lie wholly within the
     received bytes get values, the others empty cells (rare frames: the generic path)."""
-    return _generic(msg, allow_truncated=True)
+    return _generic(msg, allow_truncated=True, choices=choices and any(sig.choices for sig in msg.signals))
+
+
+def column_type(signal: Signal, *, choices: bool = False) -> str:
+    """Arrow type name of a signal's cells: ``int64``/``uint64`` for integer conversions, ``float64``
+    for scaled and IEEE float signals, ``string`` for value-table names (``choices``)."""
+    if choices and signal.choices:
+        return "string"
+    base = getattr(signal.conversion, "_conversion", signal.conversion)
+    if signal.is_float or not isinstance(base, (IdentityConversion, LinearIntegerConversion)):
+        return "float64"
+    return "uint64" if not signal.is_signed and signal.length >= 64 else "int64"
 
 
 def _const(value: Any, name: str, namespace: dict[str, Any]) -> str:

@@ -16,14 +16,17 @@ from typing import Any, TextIO
 
 import can
 
+from hilbench.errors import ReplayError
 from hilbench.replay.badinput import BadInput
+from hilbench.replay.candump import MAX_LINE_CHARS
 
 
 class CountingLines:
     """Line iterator over a text file that counts lines and notes a cut-off last line."""
 
-    def __init__(self, file: TextIO) -> None:
+    def __init__(self, file: TextIO, path: Path | str = "") -> None:
         self._file = file
+        self._path = path
         self.lineno = 0
         #: line number of a line without end of line (only the last can be), else 0
         self.cut_line = 0
@@ -34,9 +37,14 @@ class CountingLines:
         return self
 
     def __next__(self) -> str:
-        line = next(self._file)
+        line = self._file.readline(MAX_LINE_CHARS)  # bounded memory on binary data
+        if not line:
+            raise StopIteration
         self.lineno += 1
         if line[-1:] != "\n":
+            if len(line) >= MAX_LINE_CHARS:
+                raise ReplayError(f"{self._path}: line {self.lineno}: longer than {MAX_LINE_CHARS} characters: "
+                                  "not a text trace (binary data?)")
             self.cut_line = self.lineno
         head = line.lstrip()[:20].lower()
         if head.startswith(("begin triggerblock", ";begin triggerblock")):

@@ -14,11 +14,13 @@ from __future__ import annotations
 
 import gzip
 import io
+import os
 import sqlite3
 import zlib
 from collections.abc import Callable, Iterator
 from contextlib import ExitStack
 from dataclasses import dataclass
+from functools import partial
 from pathlib import Path
 from typing import BinaryIO
 
@@ -28,9 +30,9 @@ from can.util import dlc2len
 from hilbench.errors import ReplayError
 from hilbench.replay.badinput import BadInput
 from hilbench.replay.blf import CheckedBLFReader
-from hilbench.replay.candump import iter_candump
+from hilbench.replay.candump import MAX_LINE_CHARS, iter_candump
 from hilbench.replay.formats import FORMATS
-from hilbench.replay.frames import Frame, from_message
+from hilbench.replay.frames import FLAG_ERROR, Frame, from_message
 from hilbench.replay.textformats import (
     CheckedASCReader,
     CheckedCSVReader,
@@ -69,6 +71,8 @@ class Trace:
                 raw: BinaryIO = stack.enter_context(open(self.path, "rb", buffering=_BUFFER_BYTES))
             except OSError as e:
                 raise ReplayError(f"{self.path}: cannot read trace: {e.strerror or e}") from e
+            if os.fstat(raw.fileno()).st_size == 0:
+                raise ReplayError(f"{self.path}: no CAN frames (an empty file)")
             if on_open is not None:
                 on_open(raw)
             stream: BinaryIO = raw
@@ -77,7 +81,8 @@ class Trace:
             try:
                 if self.fmt == "candump":
                     text = io.TextIOWrapper(stream, encoding="utf-8", errors="surrogateescape")
-                    yield from iter_candump(text, self.path, bad)
+                    lines = iter(partial(text.readline, MAX_LINE_CHARS), "")  # bounded memory per line
+                    yield from iter_candump(lines, self.path, bad, need_frames=True)
                 else:
                     yield from self._pycan_frames(stream, bad)
             except (EOFError, zlib.error, gzip.BadGzipFile) as e:
@@ -88,7 +93,7 @@ class Trace:
         lines: CountingLines | None = None
         if self.fmt in _TEXT_READERS:
             text = io.TextIOWrapper(stream, encoding="utf-8", errors="surrogateescape")
-            lines = CountingLines(text)
+            lines = CountingLines(text, self.path)
             reader: can.io.generic.MessageReader = _TEXT_READERS[self.fmt](
                 lines, path=self.path, bad=bad
             )
@@ -113,6 +118,9 @@ class Trace:
                         bad.bad(self.path, f"line {pos}", "truncated frame", reason)
                         continue
                 frame = from_message(msg, pos)
+                if (reason := _id_or_time_problem(frame)) is not None:
+                    bad.bad(self.path, self.where(pos), "malformed frame", reason)
+                    continue
                 if frame[0] < prev_t:
                     bad.bad(
                         self.path,
@@ -131,6 +139,22 @@ class Trace:
             reader.stop()
         if self.fmt == "asc" and lines is not None and lines.saw_begin_block and not lines.saw_end_block:
             bad.bad(self.path, f"line {lines.lineno}", "truncated", "no 'End TriggerBlock' (file cut off?)")
+        if prev_t == float("-inf"):
+            raise ReplayError(f"{self.path}: no CAN frames in it (not a {_NAMES[self.fmt]} trace?)")
+
+
+_NAMES = {"asc": "Vector ASC", "blf": "Vector BLF", "trc": "PEAK TRC", "csv": "python-can CSV",
+          "sqlite": "python-can SQLite", "mf4": "MF4"}
+
+
+def _id_or_time_problem(frame: Frame) -> str | None:
+    """What python-can's readers let through: non-finite timestamps, IDs beyond 29 (11) bits."""
+    t, aid = frame[0], frame[1]
+    if t - t != 0.0:
+        return f"timestamp {t} is not a finite number"
+    if aid > 0x1FFFFFFF and not frame[3] & FLAG_ERROR:
+        return f"ID 0x{aid:X} is beyond 29 bits"
+    return None
 
 
 def _length_problem(msg: can.Message) -> str | None:

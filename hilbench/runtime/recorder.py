@@ -1,8 +1,11 @@
-"""CAN trace recorder: a python-can Listener around python-can's own writers.
+"""CAN trace recorder: a python-can Listener around a trace writer.
 
 Formats: candump ``-L`` ``.log`` (default; line-oriented, readable by ``canplayer``
-and python-can's ``LogReader`` even if the process is killed), Vector ``.asc`` and
-``.blf``.  Lines are buffered and flushed every ``flush_every`` batches (one batch
+and python-can's ``LogReader`` even if the process is killed; written by the
+project's candump formatter, :func:`hilbench.replay.candump.format_frame`, which keeps
+what python-can's ``CanutilsLogWriter`` drops: the DLC of remote frames and the
+class bits and data of error frames), Vector ``.asc`` and ``.blf`` (python-can's
+writers).  Lines are buffered and flushed every ``flush_every`` batches (one batch
 = one loop cycle); :meth:`TraceRecorder.stop` (called in ``finally`` by the session)
 flushes and closes, so Ctrl-C, SIGTERM or an error leave a complete file.  A BLF
 file is only complete after ``stop`` (its header holds the object count), which is
@@ -36,9 +39,9 @@ class TraceRecorder(can.Listener):
         self.frames = 0
         self._batches = 0
         self._stopped = False
-        writer: can.io.generic.MessageWriter
+        writer: can.io.generic.MessageWriter | _CandumpWriter
         if fmt == "log":
-            writer = can.CanutilsLogWriter(self.path, channel=channel)
+            writer = _CandumpWriter(self.path, channel=channel)
         elif fmt == "asc":
             writer = can.ASCWriter(self.path, channel=1)
         else:
@@ -66,3 +69,33 @@ class TraceRecorder(can.Listener):
         if not self._stopped:
             self._stopped = True
             self._writer.stop()
+
+
+class _CandumpWriter:
+    """candump ``-L`` lines as can-utils writes them (``123#R5`` keeps a remote frame's DLC).
+
+    Channel and timestamps as python-can's writer: the frame's channel (``can<N>`` for a
+    number), else ``channel``; a timestamp before the previous one is written as the previous.
+    """
+
+    def __init__(self, path: Path, *, channel: str) -> None:
+        from hilbench.replay.candump import format_frame
+        from hilbench.replay.frames import from_message
+
+        self.file = open(path, "w", encoding="utf-8")  # noqa: SIM115 (closed by stop)
+        self._format, self._frame = format_frame, from_message
+        self.channel = channel
+        self._last_t: float | None = None
+
+    def on_message_received(self, msg: can.Message) -> None:
+        t = msg.timestamp or 0.0
+        if self._last_t is not None and t < self._last_t:
+            t = self._last_t
+        self._last_t = t
+        ch = msg.channel if msg.channel is not None else self.channel
+        channel = f"can{ch}" if isinstance(ch, int) or (isinstance(ch, str) and ch.isdigit()) else str(ch)
+        frame = self._frame(msg, 0)
+        self.file.write(self._format((t, *frame[1:]), channel))
+
+    def stop(self) -> None:
+        self.file.close()

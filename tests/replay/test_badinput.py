@@ -7,6 +7,9 @@ numbers and offsets are known by construction.
 from __future__ import annotations
 
 import gzip
+import random
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -222,3 +225,102 @@ def test_short_frame_and_undefined_multiplexer_value_are_warnings_golden(cli, tm
         "but got 7 (1 frame not decoded)\n")
     assert "short frames (signals beyond the received bytes left empty): A_Status 2\n" in out
     assert "not decoded (cantools refuses them): A_Mux 1\n" in out
+
+
+MORE_CASES = {
+    # issue 12 item 13 and issue 14 item 6: (file name, content, expected message after "PATH: ")
+    "candump nan timestamp": (
+        "nan.log", lambda: "".join(_lines("trace.log")[:2] + ["(nan) can0 100#0000000000000000\n"]),
+        "line 3: malformed line: timestamp 'nan' is not a finite number: '(nan) can0 100#0000000000000000'"
+        + SKIP_HINT,
+    ),
+    "candump inf timestamp": (
+        "inf.log", lambda: "".join(_lines("trace.log")[:1] + ["(inf) can0 100#00\n"] + _lines("trace.log")[1:]),
+        "line 2: malformed line: timestamp 'inf' is not a finite number: '(inf) can0 100#00'" + SKIP_HINT,
+    ),
+    "candump ID beyond 29 bits": (
+        "id.log", lambda: "".join(_lines("trace.log")[:1] + ["(1700000000.000100) can0 FFFFFFFF#00\n"]),
+        "line 2: malformed line: ID FFFFFFFF is beyond 29 bits (expected 3 or 8 hex digits, at most 1FFFFFFF): "
+        "'(1700000000.000100) can0 FFFFFFFF#00'" + SKIP_HINT,
+    ),
+    "candump 9-digit ID": (
+        "id9.log", lambda: "(1700000000.000100) can0 012345678#00\n",
+        "line 1: malformed line: ID 012345678 is beyond 29 bits (expected 3 or 8 hex digits, at most 1FFFFFFF): "
+        "'(1700000000.000100) can0 012345678#00'" + SKIP_HINT,
+    ),
+    "empty candump": ("empty.log", lambda: "", "no CAN frames (an empty file)"),
+    "candump without frames": ("blank.log", lambda: "\n\n \n", "no CAN frames in 3 lines (expected candump -L "
+                               "lines '(<seconds>) <interface> <id>#<hex data>')"),
+    "empty ASC": ("empty.asc", lambda: "", "no CAN frames (an empty file)"),
+    "empty BLF": ("empty.blf", lambda: "", "no CAN frames (an empty file)"),
+    "ASC without frames": (
+        "noframes.asc", lambda: "date Mon Jan 1 00:00:00.000 am 2024\nbase hex timestamps absolute\n"
+        "Begin TriggerBlock\nEnd TriggerBlock\n",
+        "no CAN frames in it (not a Vector ASC trace?)",
+    ),
+    "random bytes as ASC": (
+        "random.asc", lambda: _random_text(),
+        "no CAN frames in it (not a Vector ASC trace?)",
+    ),
+    "empty TRC": ("empty.trc", lambda: "", "no CAN frames (an empty file)"),
+}
+
+
+def _random_text() -> str:
+    rng = random.Random(12)
+    return "".join(chr(rng.choice(range(32, 127))) if rng.random() > 0.02 else "\n" for _ in range(20_000)) + "\n"
+
+
+@pytest.mark.parametrize("case", list(MORE_CASES), ids=list(MORE_CASES))
+def test_more_bad_input_is_one_line_exit_2(cli, tmp_path: Path, case: str) -> None:
+    name, build, expected = MORE_CASES[case]
+    path = tmp_path / name
+    _write(path, build())
+    rc, out, err = _decode(cli, path)
+    assert (rc, err) == (2, f"hilbench: error: {path}: {expected}\n")
+    rc, _, err2 = cli("replay", path, "--to", f"bad-{name}", "--speed", "1e9")
+    assert (rc, err2) == (2, err)
+
+
+@pytest.mark.parametrize("suffix", [".log", ".asc"])
+def test_sparse_gigabyte_file_is_one_line_in_bounded_memory(tmp_path: Path, suffix: str) -> None:
+    """1 GiB of zero bytes (a sparse file) and no end of line: rejected at the line-length cap."""
+    path = tmp_path / f"sparse{suffix}"
+    with open(path, "wb") as f:
+        f.truncate(1 << 30)
+    probe = ("import sys, resource; from hilbench.cli.main import main; rc = main(sys.argv[1:]); "
+             "print(rc, resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)")
+    run = subprocess.run([sys.executable, "-c", probe, "replay", str(path), "--decode", "--dbc", str(FIXTURE_DBC),
+                          "--out", str(tmp_path / "o.csv")], capture_output=True, text=True)
+    rc, peak_kib = map(int, run.stdout.split())
+    what = "candump log" if suffix == ".log" else "text trace"
+    # (a file this size shows the progress bar on stderr first)
+    assert rc == 2 and run.stderr.splitlines()[-1] == (f"hilbench: error: {path}: line 1: longer than 65536 "
+                                                       f"characters: not a {what} (binary data?)")
+    assert run.stderr.count("error") == 1
+    assert peak_kib < 300 * 1024, f"peak RSS {peak_kib / 1024:.0f} MiB"
+
+
+def test_out_errors_golden(cli, tmp_path: Path) -> None:
+    trace = DATA / "trace.log"
+    (tmp_path / "dir").mkdir()
+    cases = {
+        str(tmp_path / "dir"): f"--out {tmp_path / 'dir'}: is a directory; expected a file to write, e.g. "
+                               f"{tmp_path / 'dir' / 'signals.csv'}",
+        f"{tmp_path / 'new'}/": f"--out {tmp_path / 'new'}/: is a directory; expected a file to write, e.g. "
+                                f"{tmp_path / 'new' / 'signals.csv'}",
+        "/nonexistent/d/x.csv": "--out /nonexistent/d/x.csv: folder /nonexistent/d does not exist",
+    }
+    for out, message in cases.items():
+        rc, _, err = cli("replay", trace, "--decode", "--dbc", FIXTURE_DBC, "--out", out)
+        assert (rc, err) == (2, f"hilbench: error: {message}\n")
+    assert not (tmp_path / "new").exists()
+
+
+def test_dbc_error_names_what_stopped_the_load(cli, tmp_path: Path) -> None:
+    """Strict load: overlapping signals; non-strict load: an unused VAL_ - the latter stopped it."""
+    dbc = tmp_path / "two.dbc"
+    dbc.write_text('VERSION ""\nNS_ :\nBS_:\nBU_: A\nBO_ 256 M: 8 A\n SG_ S : 0|8@1+ (1,0) [0|255] "" A\n'
+                   ' SG_ T : 4|8@1+ (1,0) [0|255] "" A\nVAL_ 256 Nope 0 "a" ;\n')
+    rc, _, err = cli("replay", DATA / "trace.log", "--decode", "--dbc", dbc, "--out", tmp_path / "o.csv")
+    assert (rc, err) == (2, f"hilbench: error: {dbc}: cannot load DBC: unused VAL_ entries in DBC: VAL_ 256 Nope\n")

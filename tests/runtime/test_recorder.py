@@ -53,3 +53,25 @@ def test_log_is_readable_before_stop_after_each_flush(tmp_path):
 def test_unknown_format():
     with pytest.raises(ValueError, match="trace format"):
         TraceRecorder("x.mf4", "mf4")
+
+
+def test_log_keeps_remote_frame_dlc_and_error_frame_data(tmp_path):
+    """The candump formatter keeps what python-can's CanutilsLogWriter drops (issue 14); read back
+    with python-can's own reader."""
+    path = tmp_path / "t.log"
+    rec = TraceRecorder(path, "log", channel="vcan0")
+    sent = [can.Message(timestamp=10.0 + n / 100, arbitration_id=0x1C0 + n, is_extended_id=bool(n % 2),
+                        is_remote_frame=True, dlc=n, channel="vcan0") for n in range(9)]
+    sent.append(can.Message(timestamp=11.0, is_error_frame=True, arbitration_id=0x84, data=bytes([0, 8, 0, 0, 0, 0, 0, 0]),
+                            channel="vcan0"))
+    for m in sent:
+        rec.on_message_received(m)
+    rec.stop()
+    with can.LogReader(path) as reader:
+        back = list(reader)
+    assert [(m.arbitration_id, m.is_extended_id, m.is_remote_frame, m.dlc) for m in back[:9]] == [
+        (m.arbitration_id, m.is_extended_id, True, m.dlc) for m in sent[:9]]
+    # python-can's reader flags error frames with the bus-error class bit 0x80 only, and drops their
+    # data: the line itself keeps class bits and data as candump writes them
+    assert back[9].is_error_frame
+    assert path.read_text().splitlines()[9].split()[2] == "20000084#0008000000000000"

@@ -1,8 +1,8 @@
 """``candump -L`` (can-utils) as an independent recorder of what hilbench and python-can put on vcan0.
 
 The same frames are recorded twice: by candump, and by hilbench's own
-:class:`~hilbench.runtime.recorder.TraceRecorder` (python-can's candump writer) fed from a
-python-can receiver.  Both files are read back with python-can's log reader and must
+:class:`~hilbench.runtime.recorder.TraceRecorder` (the project's candump formatter) fed
+from a python-can receiver.  Both files are read back with python-can's log reader and must
 agree frame for frame; both sockets see the kernel's one receive timestamp per frame.
 """
 
@@ -16,7 +16,7 @@ import pytest
 from hilbench.runtime.recorder import TraceRecorder
 
 from .conftest import CHANNEL, OpenVcan
-from .peers import Candump, frame_key, recv_n, wire_key
+from .peers import Candump, frame_key, recv_n
 from .test_bus import mixed_frames
 
 pytestmark = pytest.mark.socketcan
@@ -42,14 +42,12 @@ def test_candump_recording_matches_hilbench_trace_frame_for_frame(
 
     assert len(dump_frames) == len(sent)
     assert [frame_key(m) for m in dump_frames] == [frame_key(m) for m in sent]
-    assert [wire_key(m) for m in trace] == [wire_key(m) for m in dump_frames]
+    assert [frame_key(m) for m in trace] == [frame_key(m) for m in dump_frames]
     assert all(m.channel == CHANNEL for m in dump_frames + trace)
     worst = max(abs(a.timestamp - b.timestamp) for a, b in zip(trace, dump_frames))
     assert worst <= TIMESTAMP_TOL_S, f"candump and hilbench timestamps differ by up to {worst * 1e6:.1f} µs"
 
 
-@pytest.mark.xfail(strict=True, reason="python-can 4.6 CanutilsLogWriter (used by TraceRecorder) writes remote "
-                                       "frames as '123#R' without their DLC; candump writes '123#R5'")
 def test_hilbench_trace_keeps_the_dlc_of_remote_frames(
         open_vcan: OpenVcan, can_utils: None, tmp_path: Path) -> None:
     tx, rx = open_vcan(), open_vcan()

@@ -1,0 +1,180 @@
+"""``hilbench bench`` entries for production-size decoding and start-up cost (issue 14).
+
+``replay.big_dbc``: a generated production-size DBC (:func:`big_dbc`: 2,000+ signals,
+half the messages big-endian, signed and scaled signals, value tables; deterministic), a
+trace of its messages with random payloads written as candump ``.log``, Vector ASC and BLF
+and PEAK TRC, each decoded to CSV by ``hilbench replay --decode`` in a child process
+(end to end: interpreter start, DBC load, read, decode, write); rates per CPU second of
+the child.  Side by side in the same run on the same candump input: ``python -m cantools
+decode`` (output to /dev/null), and the ratio.  Memory: peak RSS of the candump decode of
+N and of 10 N frames (bounded memory: the ratio stays near 1).
+
+``cli.startup``: ``hilbench --help`` (wall and CPU, best of 5) and decoding a 100-frame
+trace with the bench DBC (CPU and peak RSS of the whole process, best of 5).
+"""
+
+from __future__ import annotations
+
+import random
+import resource
+import subprocess
+import sys
+import tempfile
+import time
+from collections.abc import Iterator
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+from hilbench.benchmarks import BenchResult, Figure
+
+if TYPE_CHECKING:
+    from hilbench.replay.frames import Frame
+
+N_FRAMES = 200_000
+N_MESSAGES = 250
+_PROBE = ("import resource, sys; from hilbench.cli.main import main; rc = main(sys.argv[1:]); "
+          "r = resource.getrusage(resource.RUSAGE_SELF); "
+          "print(r.ru_utime + r.ru_stime, r.ru_maxrss, rc, file=sys.stderr)")
+
+
+def big_dbc(path: Path, n_messages: int = N_MESSAGES, seed: int = 2000) -> int:
+    """Write a deterministic production-size DBC; returns its number of signals.
+
+    Every message has 8 bytes filled with signals of 1-16 bits; even messages little-endian,
+    odd ones big-endian; a third of the signals signed, half scaled (0.1/0.5/0.01, offsets),
+    every fourth with a value table.
+    """
+    from cantools.database.can import Database, Message, Signal
+    from cantools.database.conversion import BaseConversion
+
+    rng = random.Random(seed)
+    messages = []
+    n_signals = 0
+    for i in range(n_messages):
+        big = i % 2 == 1
+        signals, pos, k = [], 0, 0
+        while pos < 64:
+            length = min(rng.choice((1, 2, 4, 8, 8, 12, 16)), 64 - pos)
+            signed = length > 1 and rng.random() < 1 / 3
+            scale, offset = rng.choice(((1, 0), (1, 0), (0.1, 0), (0.5, -40), (0.01, 0), (2, 100)))
+            choices = ({v: f"STATE_{v}" for v in range(min(4, 1 << length))}
+                       if k % 4 == 3 and not signed and scale == 1 and offset == 0 else None)
+            # big-endian: the MSB's network bit is `pos` (byte pos // 8, bit 7 - pos % 8)
+            start = 8 * (pos // 8) + 7 - pos % 8 if big else pos
+            signals.append(Signal(f"S{i}_{k}", start=start, length=length,
+                                  byte_order="big_endian" if big else "little_endian", is_signed=signed,
+                                  conversion=BaseConversion.factory(scale=scale, offset=offset, choices=choices,
+                                                                    is_float=False)))
+            pos += length
+            k += 1
+        n_signals += len(signals)
+        messages.append(Message(frame_id=0x100 + i, name=f"M{i:03d}", length=8, signals=signals,
+                                cycle_time=rng.choice((10, 20, 50, 100))))
+    db = Database(messages=messages)
+    db.refresh()
+    path.write_text(db.as_dbc_string())
+    return n_signals
+
+
+def big_trace_frames(n_frames: int, n_messages: int = N_MESSAGES, seed: int = 1) -> Iterator[Frame]:
+    """``n_frames`` frames (round robin over the messages, 100 µs apart, random payloads)."""
+    from hilbench.replay.frames import FLAG_RX
+
+    rng = random.Random(seed)
+    pool = [rng.randbytes(8) for _ in range(997)]
+    for i in range(n_frames):
+        yield (1.7e9 + i * 1e-4, 0x100 + i % n_messages, False, FLAG_RX, pool[i % 997], 8, "can0", 0)
+
+
+def _write_log(path: Path, frames: Iterator[Frame]) -> None:
+    from hilbench.replay.candump import format_frame
+
+    with open(path, "w", encoding="ascii") as f:
+        f.writelines(format_frame(frame, "can0") for frame in frames)
+
+
+def _run_child(args: list[str], stdin_path: Path | None = None) -> tuple[float, float, int]:
+    """(wall s, CPU s, peak RSS KiB) of one child process."""
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    t0 = time.perf_counter()
+    with open(stdin_path or "/dev/null", "rb") as stdin:
+        run = subprocess.run(args, stdin=stdin, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    wall = time.perf_counter() - t0
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    if run.returncode != 0:
+        raise RuntimeError(f"{' '.join(args[:4])}...: exit {run.returncode}: {run.stderr.strip()[-300:]}")
+    cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+    return wall, cpu, 0
+
+
+def _hilbench(args: list[str]) -> tuple[float, int]:
+    """(CPU s, peak RSS KiB) of ``hilbench ARGS`` in a child measuring itself."""
+    run = subprocess.run([sys.executable, "-c", _PROBE, *args], stdout=subprocess.DEVNULL,
+                         stderr=subprocess.PIPE, text=True)
+    cpu, rss, rc = run.stderr.strip().splitlines()[-1].split()
+    if int(rc) != 0:
+        raise RuntimeError(f"hilbench {' '.join(args)}: exit {rc}: {run.stderr.strip()[-300:]}")
+    return float(cpu), int(rss)
+
+
+def bench_big_dbc(sim_seconds: float, n_frames: int = N_FRAMES) -> BenchResult:
+    """Registered in :data:`hilbench.benchmarks.BENCHMARKS`; ``sim_seconds`` is not used."""
+    from hilbench.replay.writers import write_trace
+
+    with tempfile.TemporaryDirectory() as tmp_dir:
+        tmp = Path(tmp_dir)
+        dbc = tmp / "big.dbc"
+        t0 = time.perf_counter()
+        n_signals = big_dbc(dbc)
+        log = tmp / "big.log"
+        _write_log(log, big_trace_frames(n_frames))
+        for suffix in (".asc", ".blf", ".trc"):
+            write_trace(tmp / f"big{suffix}", big_trace_frames(n_frames // 4))
+        _write_log(tmp / "big10.log", big_trace_frames(10 * n_frames))
+        prep_s = time.perf_counter() - t0
+        figures = []
+        cpu, rss = _hilbench(["replay", str(log), "--decode", "--dbc", str(dbc), "--out", str(tmp / "o.csv")])
+        hb_rate = n_frames / cpu
+        figures.append(Figure("candump", hb_rate, " frames/CPU-s", ".3g"))
+        for suffix in (".asc", ".blf", ".trc"):
+            c, _ = _hilbench(["replay", str(tmp / f"big{suffix}"), "--decode", "--dbc", str(dbc),
+                              "--out", str(tmp / "o.csv")])
+            figures.append(Figure(suffix[1:].upper(), (n_frames // 4) / c, " frames/CPU-s", ".3g"))
+        cpu_pq, _ = _hilbench(["replay", str(log), "--decode", "--dbc", str(dbc), "--out", str(tmp / "o.parquet")])
+        figures.append(Figure("candump->parquet", n_frames / cpu_pq, " frames/CPU-s", ".3g"))
+        _, cpu_ct, _ = _run_child([sys.executable, "-m", "cantools", "decode", str(dbc)], stdin_path=log)
+        ct_rate = n_frames / cpu_ct
+        figures.append(Figure("cantools decode", ct_rate, " frames/CPU-s", ".3g"))
+        figures.append(Figure("ratio", hb_rate / ct_rate, "x", ".1f"))
+        _, rss10 = _hilbench(["replay", str(tmp / "big10.log"), "--decode", "--dbc", str(dbc),
+                              "--out", str(tmp / "o.csv")])
+        figures.append(Figure("peak RSS", rss / 1024, " MiB", ".0f"))
+        figures.append(Figure("at 10x frames", rss10 / 1024, " MiB", ".0f"))
+    what = (f"{n_frames} frames, generated DBC of {N_MESSAGES} messages / {n_signals} signals -> CSV, "
+            "end to end per CPU s of the child (ASC/BLF/TRC: a quarter of the frames; warm-up = writing the files)")
+    return BenchResult(name="replay.big_dbc", warmup_s=prep_s, what=what, figures=figures)
+
+
+def bench_startup(sim_seconds: float) -> BenchResult:
+    """Registered in :data:`hilbench.benchmarks.BENCHMARKS`; ``sim_seconds`` is not used."""
+    from hilbench.replay.dbcfile import default_dbc
+
+    dbc = default_dbc() or Path(__file__).resolve().parents[2] / "tests" / "data" / "traces" / "fixture.dbc"
+    with tempfile.TemporaryDirectory() as tmp_dir:
+        tmp = Path(tmp_dir)
+        from hilbench.benchmarks.replay_decode import write_bench_trace
+
+        t0 = time.perf_counter()
+        write_bench_trace(dbc, tmp / "t.log", 100)
+        prep_s = time.perf_counter() - t0
+        help_runs = [_run_child([sys.executable, "-m", "hilbench", "--help"]) for _ in range(5)]
+        decode_runs = [_hilbench(["replay", str(tmp / "t.log"), "--decode", "--dbc", str(dbc),
+                                  "--out", str(tmp / "o.csv")]) for _ in range(5)]
+    figures = [
+        Figure("--help", min(w for w, _, _ in help_runs), " s wall", ".3f"),
+        Figure("", min(c for _, c, _ in help_runs), " s CPU", ".3f"),
+        Figure("decode 100 frames", min(c for c, _ in decode_runs), " s CPU", ".3f"),
+        Figure("peak RSS", min(r for _, r in decode_runs) / 1024, " MiB", ".0f"),
+    ]
+    return BenchResult(name="cli.startup", warmup_s=prep_s,
+                       what=f"whole processes (interpreter start included), best of 5, {dbc.name}", figures=figures)

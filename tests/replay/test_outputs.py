@@ -1,0 +1,92 @@
+"""Output formats of ``replay --decode``: Parquet read back with pyarrow equals the CSV cell for cell;
+``--choices`` writes value-table names as cantools decodes them."""
+
+from __future__ import annotations
+
+import csv
+import math
+from pathlib import Path
+
+import cantools
+import pyarrow.parquet as pq
+import pytest
+
+from .helpers import DATA, FIXTURE_DBC
+from .test_realworld import J1939_DBC, MIXED_DBC, _line, _mixed_frames
+
+
+def _csv_cells(path: Path) -> tuple[list[str], list[list[str]]]:
+    with open(path, newline="") as f:
+        rows = list(csv.reader(f))
+    return rows[0], rows[1:]
+
+
+def _same_cell(text: str, value: object) -> bool:
+    if text == "":
+        return value is None
+    if isinstance(value, str):
+        return value == text
+    if isinstance(value, int) and not isinstance(value, bool):
+        return str(value) == text
+    return isinstance(value, float) and math.isfinite(value) and value == float(text)
+
+
+@pytest.mark.parametrize("case", ["fixture", "mixed", "fixture --hold", "fixture --period", "fixture --choices",
+                                  "j1939"])
+def test_parquet_equals_csv_cell_for_cell(cli, tmp_path: Path, case: str, monkeypatch: pytest.MonkeyPatch) -> None:
+    import hilbench.replay.sinks
+
+    monkeypatch.setattr(hilbench.replay.sinks, "_GROUP_CELLS", 1024)  # row groups of 1024 rows
+    trace, dbc, extra = DATA / "trace.log", FIXTURE_DBC, case.split()[1:]
+    if case == "mixed":
+        dbc = tmp_path / "mixed.dbc"
+        dbc.write_text(MIXED_DBC)
+        trace = tmp_path / "mixed.log"
+        trace.write_text("".join(_line(*f) for f in _mixed_frames(6000, seed=15)))
+    elif case == "j1939":
+        dbc = tmp_path / "j.dbc"
+        dbc.write_text(J1939_DBC)
+        trace = tmp_path / "j.log"
+        trace.write_text("".join(_line(1.0 + i / 100, 0x0CF00400 | i % 3, True, bytes([i % 256] * 8))
+                                 for i in range(500)))
+    if extra == ["--period"]:
+        extra = ["--period", "0.005"]
+    args = ["replay", trace, "--decode", "--dbc", dbc, *extra]
+    rc, out, err = cli(*args, "--out", tmp_path / "s.csv")
+    assert rc == 0, err
+    rc, out_pq, err = cli(*args, "--out", tmp_path / "s.parquet")
+    assert rc == 0, err
+    header, rows = _csv_cells(tmp_path / "s.csv")
+    table = pq.read_table(tmp_path / "s.parquet")
+    assert table.column_names == header
+    columns = [table.column(name).to_pylist() for name in header]
+    assert len(rows) == table.num_rows > 0
+    for i, row in enumerate(rows):
+        for j, text in enumerate(row):
+            assert _same_cell(text, columns[j][i]), (i, header[j], text, columns[j][i])
+    # typed columns: float time, integer counters, names with --choices
+    schema = {f.name: str(f.type) for f in table.schema}
+    assert schema["time_s"] == "double"
+    if case.startswith("fixture"):
+        assert schema["A_Status.Speed"] == "double" and schema["A_Status.Counter"] == "int64"
+        assert schema["A_Status.Mode"] == ("string" if "--choices" in extra else "int64")
+    if case == "j1939":
+        assert schema["sa"] == schema["priority"] == "int64"
+    # streamed: one row group per chunk of 1024 rows
+    assert pq.ParquetFile(tmp_path / "s.parquet").metadata.num_row_groups == -(-len(rows) // 1024)
+
+
+def test_choices_are_cantools_names(cli, tmp_path: Path) -> None:
+    rc, _, err = cli("replay", DATA / "trace.log", "--decode", "--dbc", FIXTURE_DBC, "--choices",
+                     "--out", tmp_path / "s.csv")
+    assert rc == 0, err
+    header, rows = _csv_cells(tmp_path / "s.csv")
+    col = header.index("A_Status.Mode")
+    db = cantools.database.load_file(FIXTURE_DBC)
+    msg = db.get_message_by_name("A_Status")
+    import can
+
+    expected = [str(msg.decode(bytes(m.data))["Mode"]) for m in can.LogReader(DATA / "trace.log")
+                if m.arbitration_id == msg.frame_id and not m.is_extended_id and not m.is_remote_frame]
+    assert [r[col] for r in rows if r[col]] == expected
+    assert set(expected) <= {"release", "service", "emergency"} and expected
