@@ -175,7 +175,7 @@ def _handle(args: argparse.Namespace) -> int:
         return run_resim(args, trace)
     dbc_path: Path | None = args.dbc or default_dbc()
     db = None
-    if args.decode or args.exclude_node:
+    if args.decode or args.exclude_node or args.dbc:
         if dbc_path is None:
             what = "--decode" if args.decode else "--exclude-node"
             raise DbcError(f"{what} needs a DBC: pass --dbc FILE (dbc/hilbench.dbc does not exist)")
@@ -197,7 +197,7 @@ def _handle(args: argparse.Namespace) -> int:
                 bar.close()
         _print_decode(trace.path, dbc_path, args.out, stats, bad, args.exclude_node)
         return 0
-    return _replay(args, trace, selection, bad)
+    return _replay(args, trace, selection, bad, db)
 
 
 def _check_out_file(text: str) -> None:
@@ -232,7 +232,7 @@ def _selection(args: argparse.Namespace, db: Any, dbc_path: Path | None) -> Sele
         raise ConfigError(str(e).replace("start_s", "--start").replace("stop_s", "--stop")) from e
 
 
-def _replay(args: argparse.Namespace, trace: Any, selection: Selection, bad: BadInput) -> int:
+def _replay(args: argparse.Namespace, trace: Any, selection: Selection, bad: BadInput, db: Any) -> int:
     from hilbench.errors import ConfigError
     from hilbench.replay.player import ReplayOptions, ReplayStats, replay_to_bus
 
@@ -245,7 +245,9 @@ def _replay(args: argparse.Namespace, trace: Any, selection: Selection, bad: Bad
     stats = ReplayStats()
     interrupted = False
     try:
-        replay_to_bus(trace, bus, selection=selection, options=options, bad=bad, stats=stats)
+        lengths = None if db is None else {(m.frame_id, m.is_extended_frame): (m.name, m.length)
+                                           for m in db.messages}
+        replay_to_bus(trace, bus, selection=selection, options=options, bad=bad, stats=stats, lengths=lengths)
     except KeyboardInterrupt:
         interrupted = True
     finally:
@@ -310,6 +312,10 @@ def _print_replay(path: Path, target: str, args: argparse.Namespace, stats: Repl
         print(line)
     if stats.error_frames_not_sent:
         print(f"error frames not sent: {stats.error_frames_not_sent} (--error-frames sends them)")
+    if stats.short:
+        print(f"short frames (sent as they are; fewer bytes than the DBC message): {_counts(stats.short)}")
+    if stats.long:
+        print(f"long frames (sent as they are; more bytes than the DBC message): {_counts(stats.long)}")
     _print_bad(bad)
 
 

@@ -58,6 +58,10 @@ def run_resim(args: argparse.Namespace, trace: Trace) -> int:
     n = len(result.diffs)
     worst = max(result.diffs.values(), key=lambda d: d.max_abs / d.tolerance if d.tolerance else d.max_abs)
     print(f"resim {trace.path}: {result.cycles} cycles, {n} PC signals compared with the recording -> {args.out}")
+    for what, counts in (("short", result.short), ("long", result.long)):
+        if counts:
+            print(f"{what} recorded frames (compared on the signals within their bytes): "
+                  + ", ".join(f"{m} {k}" for m, k in sorted(counts.items())))
     print(f"largest error: {worst.name} {worst.max_abs:.6g} {worst.unit} (tolerance {worst.tolerance:g}) "
           f"at {worst.t_max_s or 0.0:.3f} s")
     if result.passed:

@@ -17,6 +17,7 @@ cannot transmit them).  Every frame that is sent is stamped with its send time
 
 from __future__ import annotations
 
+from collections import Counter
 from dataclasses import dataclass, field
 from itertools import count
 
@@ -24,7 +25,7 @@ import can
 
 from hilbench.errors import ReplayError, TransportError
 from hilbench.replay.badinput import BadInput
-from hilbench.replay.frames import FLAG_ERROR, describe, to_message
+from hilbench.replay.frames import FLAG_ERROR, FLAG_REMOTE, describe, to_message
 from hilbench.replay.lateness import LatenessHistogram
 from hilbench.replay.selection import Selection, SelectionCounts, select
 from hilbench.replay.traces import Trace
@@ -39,6 +40,10 @@ class ReplayStats:
     lateness: LatenessHistogram = field(default_factory=LatenessHistogram)
     selection: SelectionCounts = field(default_factory=SelectionCounts)
     elapsed_s: float = 0.0
+    #: with a DBC: per message name, frames sent shorter / longer than the DBC message (sent as
+    #: they are; counted as ``replay --decode`` counts them)
+    short: Counter[str] = field(default_factory=Counter)
+    long: Counter[str] = field(default_factory=Counter)
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -69,8 +74,12 @@ def replay_to_bus(
     clock: Clock | None = None,
     bad: BadInput | None = None,
     stats: ReplayStats | None = None,
+    lengths: dict[tuple[int, bool], tuple[str, int]] | None = None,
 ) -> ReplayStats:
     """Send the selected frames of ``trace`` on ``bus`` on schedule; returns (and fills) ``stats``.
+
+    ``lengths`` (``(frame id, extended) -> (message name, DBC length)``, from a DBC): data
+    frames of another length are counted per message in ``stats.short``/``stats.long``.
 
     ``stats`` may be passed in so that a caller interrupted by Ctrl-C still has
     the figures so far.
@@ -116,6 +125,9 @@ def replay_to_bus(
                     ) from e
                 stats.lateness.add(clock.now_ns() - deadline)
                 stats.sent += 1
+                if lengths is not None and (known := lengths.get((frame[1], frame[2]))) is not None \
+                        and len(frame[4]) != known[1] and not frame[3] & (FLAG_ERROR | FLAG_REMOTE):
+                    (stats.short if len(frame[4]) < known[1] else stats.long)[known[0]] += 1
             if first_t is None or last_t is None:
                 break
             if k == 0:

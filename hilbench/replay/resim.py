@@ -92,6 +92,10 @@ class ResimResult:
     cycles: int = 0
     missing_in_trace: dict[str, int] = field(default_factory=dict)
     summary: dict[str, Any] = field(default_factory=dict)
+    #: per PC message: recorded frames shorter / longer than the DBC message (compared on the
+    #: signals wholly within the recorded bytes, as cantools' allow_truncated decodes them)
+    short: dict[str, int] = field(default_factory=dict)
+    long: dict[str, int] = field(default_factory=dict)
 
     @property
     def failed(self) -> list[SignalDiff]:
@@ -128,13 +132,17 @@ class _Compared:
                 full = f"{name}.{sig_name}"
                 self.diffs[full] = SignalDiff(full, sig.unit or "", tolerance_for(full, sig.scale, overrides))
 
-    def compare(self, frame_id: int, resim: bytes, recorded: bytes, t_s: float) -> None:
+    def compare(self, frame_id: int, resim: bytes, recorded: bytes, t_s: float, result: ResimResult) -> None:
         msg, signals = self.by_id[frame_id]
         a = msg.decode(resim, decode_choices=False)
-        b = msg.decode(recorded, decode_choices=False)
         name = msg.name
+        if len(recorded) != msg.length:
+            other = result.short if len(recorded) < msg.length else result.long
+            other[name] = other.get(name, 0) + 1
+        b = msg.decode(recorded, decode_choices=False, allow_truncated=True)
         for s in signals:
-            self.diffs[f"{name}.{s}"].add(float(a[s]) - float(b[s]), t_s)
+            if s in b:
+                self.diffs[f"{name}.{s}"].add(float(a[s]) - float(b[s]), t_s)
 
 
 def _cycles(frames: Iterator[Frame], cmd_id: int, pc_ids: set[int]) -> Iterator[tuple[list[Frame], dict[int, bytes], Frame]]:
@@ -200,7 +208,7 @@ def resimulate(trace: Trace, bench: Bench, spec: RunSpec, out_dir: Path, *,
                 name = compared.by_id[fid][0].name
                 result.missing_in_trace[name] = result.missing_in_trace.get(name, 0) + 1
                 continue
-            compared.compare(fid, bytes(data), recorded, t_s)
+            compared.compare(fid, bytes(data), recorded, t_s, result)
         result.cycles = k + 1
     if result.cycles == 0:
         raise ReplayError(f"{trace.path}: no {lay.TRAIN_CMD} frame: not a hilbench session trace")

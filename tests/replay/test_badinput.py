@@ -225,6 +225,10 @@ def test_short_frame_and_undefined_multiplexer_value_are_warnings_golden(cli, tm
         "but got 7 (1 frame not decoded)\n")
     assert "short frames (signals beyond the received bytes left empty): A_Status 2\n" in out
     assert "not decoded (cantools refuses them): A_Mux 1\n" in out
+    # bus replay with the DBC: sent as they are, counted the same way
+    rc, out, err = cli("replay", path, "--to", "short-frames", "--dbc", FIXTURE_DBC, "--speed", "1e9")
+    assert rc == 0, err
+    assert "short frames (sent as they are; fewer bytes than the DBC message): A_Status 2\n" in out
 
 
 MORE_CASES = {

@@ -245,3 +245,34 @@ def test_decode_streams_in_bounded_memory(tmp_path: Path) -> None:
     decoded, before_kib, after_kib = map(int, out)
     assert decoded == 400_000
     assert after_kib - before_kib < 20 * 1024, f"peak RSS grew by {(after_kib - before_kib) / 1024:.0f} MiB"
+
+
+_RSS_PROBE = """
+import sys
+from pathlib import Path
+from hilbench.benchmarks.replay_decode import peak_rss_kib
+from hilbench.cli.main import main
+rc = main(["replay", sys.argv[1], "--decode", "--dbc", sys.argv[2], "--out", sys.argv[1] + sys.argv[3]])
+print(rc, peak_rss_kib())
+"""
+
+
+def test_peak_rss_of_ten_times_the_frames_grows_less_than_20_percent(tmp_path: Path) -> None:
+    """Whole ``replay --decode`` processes to CSV: N and 10 N frames of a 2,352-signal DBC.
+
+    (Parquet is not held to it: its footer keeps metadata per row group and column, which grows
+    with the trace; 5,000 -> 50,000 frames measured 177 -> 240 MiB on 2026-12-16.)"""
+    from hilbench.benchmarks.replay_big import _write_log, big_dbc, big_trace_frames
+
+    dbc = tmp_path / "big.dbc"
+    big_dbc(dbc)
+    for n in (20_000, 200_000):
+        _write_log(tmp_path / f"{n}.log", big_trace_frames(n))
+    for suffix, n in ((".csv", 20_000),):
+        peaks = []
+        for trace in (f"{n}.log", f"{10 * n}.log"):
+            out = subprocess.run([sys.executable, "-c", _RSS_PROBE, str(tmp_path / trace), str(dbc), suffix],
+                                 check=True, capture_output=True, text=True).stdout.splitlines()[-1].split()
+            assert out[0] == "0"
+            peaks.append(int(out[1]))
+        assert peaks[1] < 1.2 * peaks[0], f"{suffix}: peak RSS {peaks[0] / 1024:.0f} -> {peaks[1] / 1024:.0f} MiB"

@@ -90,3 +90,32 @@ def test_resim_needs_the_whole_session(cli, recorded_session: Path, tmp_path: Pa
     shutil.copy(recorded_session / "trace.log", lone)
     rc, _, err = cli("replay", lone, "--resim", "--out", tmp_path / "resim2")
     assert rc == 2 and err == f"hilbench: error: --resim needs --scenario S: no summary.json beside {lone} names it\n"
+
+
+def test_short_recorded_frames_compare_the_signals_within_their_bytes(
+    cli, recorded_session: Path, tmp_path: Path
+) -> None:
+    """PC_AxleSpeed_B1 recorded with 6 of its 7 bytes (issue 14): the signals within the 6 bytes are
+    still compared (exactly), the cut one is not, the short frames are counted, the run passes."""
+    db = cantools.database.load_file(BENCH_DBC)
+    msg = db.get_message_by_name("PC_AxleSpeed_B1")
+    frames, n_cut = [], 0
+    for f in open_trace(recorded_session / "trace.log").frames(BadInput()):
+        if f[1] == msg.frame_id and not f[2]:
+            f = (*f[:4], f[4][:6], 6, *f[6:])
+            n_cut += 1
+        frames.append(f)
+    (tmp_path / "cut").mkdir()
+    write_trace(tmp_path / "cut" / "trace.log", frames, channel="hilbench0")
+    shutil.copy(recorded_session / "summary.json", tmp_path / "cut" / "summary.json")
+    rc, out, err = cli("replay", tmp_path / "cut" / "trace.log", "--resim", "--out", tmp_path / "resim")
+    assert rc == 0, out + err
+    assert f"short recorded frames (compared on the signals within their bytes): PC_AxleSpeed_B1 {n_cut}\n" in out
+    diff = json.loads((tmp_path / "resim" / "diff.json").read_text())
+    within = {s.name for s in msg.signals if s.start + s.length <= 48 and s.byte_order == "little_endian"
+              and f"PC_AxleSpeed_B1.{s.name}" in diff["signals"]}  # data signals (not CRC, counter)
+    assert within, "the DBC changed: pick a message with signals in its first 6 bytes"
+    for name in within:
+        assert diff["signals"][f"PC_AxleSpeed_B1.{name}"]["max_abs_error"] == 0.0
+        assert diff["signals"][f"PC_AxleSpeed_B1.{name}"]["samples"] > 0
+    assert diff["signals"]["PC_AxleSpeed_B1.RefSpeed"]["samples"] == 0  # bits 40-53: cut off
