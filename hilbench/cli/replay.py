@@ -89,6 +89,11 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[
     bus.add_argument("--loop-gap", type=_non_negative, default=None, metavar="S",
                      help="trace seconds between passes (default: the mean frame spacing)")
     bus.add_argument("--error-frames", action="store_true", help="also send error frames")
+    bus.add_argument("--all-nodes", action="store_true",
+                     help="live bus: the trace stands in for every node (else --exclude-node the live ones)")
+    bus.add_argument("--dry-run", action="store_true", help="print what would be sent (frames per ID), send nothing")
+    bus.add_argument("--force", action="store_true",
+                     help="live bus: send even if another node already sends one of the trace's IDs")
 
     dec = p.add_argument_group("decode (--decode) and re-simulation (--resim)")
     dec.add_argument("--out", metavar="PATH",
@@ -159,7 +164,8 @@ def _non_negative(text: str) -> float:
 def _handle(args: argparse.Namespace) -> int:
     from hilbench.errors import ConfigError, DbcError
     from hilbench.replay.badinput import BadInput
-    from hilbench.replay.dbcfile import default_dbc, load_dbc
+    from hilbench.protocol.dbc import load_trace_dbc
+    from hilbench.replay.dbcfile import default_dbc
     from hilbench.replay.decode import DecodeStats, decode_trace
     from hilbench.replay.progress import decode_progress
     from hilbench.replay.traces import open_trace
@@ -179,7 +185,7 @@ def _handle(args: argparse.Namespace) -> int:
         if dbc_path is None:
             what = "--decode" if args.decode else "--exclude-node"
             raise DbcError(f"{what} needs a DBC: pass --dbc FILE (dbc/hilbench.dbc does not exist)")
-        db = load_dbc(dbc_path)
+        db = load_trace_dbc(dbc_path)
     selection = _selection(args, db, dbc_path)
     bad = BadInput(skip_bad=args.skip_bad)
     if args.decode:
@@ -241,6 +247,17 @@ def _replay(args: argparse.Namespace, trace: Any, selection: Selection, bad: Bad
                                 send_error_frames=args.error_frames)
     except ValueError as e:
         raise ConfigError(str(e).replace("loops", "--loop")) from e
+    from hilbench.replay import guarded
+
+    guarded.require_node_choice(args.interface, args.to, args.exclude_node, args.all_nodes)
+    live = args.interface != "virtual"
+    if args.dry_run or live:
+        ids = guarded.frames_to_send(trace, selection, error_frames=args.error_frames, skip_bad=args.skip_bad)
+        names = _message_names(args)
+        if args.dry_run:
+            print("\n".join(guarded.dry_run_lines(f"{args.interface}:{args.to}", ids, names)))
+            return 0
+        guarded.guard_replay(args.interface, args.to, ids, names, window_s=0.3, force=args.force)
     bus = _open(args)
     stats = ReplayStats()
     interrupted = False
@@ -254,6 +271,20 @@ def _replay(args: argparse.Namespace, trace: Any, selection: Selection, bad: Bad
         bus.shutdown()
     _print_replay(trace.path, f"{args.interface}:{args.to}", args, stats, bad, interrupted)
     return 130 if interrupted else 0
+
+
+def _message_names(args: argparse.Namespace) -> dict[int, str]:
+    from hilbench.protocol.dbc import load_trace_dbc
+    from hilbench.replay.dbcfile import default_dbc
+
+    dbc_path = args.dbc or default_dbc()
+    if dbc_path is None:
+        return {}
+    try:
+        db = load_trace_dbc(dbc_path)
+    except Exception:  # names are a courtesy here; decode reports a bad DBC
+        return {}
+    return {m.frame_id: m.name for m in db.messages if not m.is_extended_frame}
 
 
 def _open(args: argparse.Namespace) -> can.BusABC:

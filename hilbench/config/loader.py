@@ -4,9 +4,12 @@ YAML is parsed once here; no dict crosses this boundary.  Rules:
 
 * unknown keys are refused, missing keys without a default are refused;
 * every value is type-checked against the dataclass annotation;
-* numeric bounds come from field metadata (see :func:`param`);
+* numeric bounds come from field metadata (see :func:`param`); a parameter without an upper
+  bound is held to its unit's plausibility ceiling (:mod:`hilbench.config.plausibility`);
 * ``__post_init__`` may raise ``ValueError`` for cross-field checks; the message
   is re-raised with the key path of that object;
+* the file is read by :func:`~hilbench.config.yamlread.read_yaml` (bounded size and alias
+  expansion, UTF-8, duplicate keys refused);
 * a file may start with ``extends: [a.yaml, b.yaml]`` (paths relative to the
   file): those are deep-merged first, later files override earlier ones, and every
   error names the file the offending key came from.
@@ -23,8 +26,8 @@ import typing
 from pathlib import Path
 from typing import Any, Literal, TypeVar, get_args, get_origin, get_type_hints
 
-import yaml
-
+from hilbench.config.plausibility import ceiling
+from hilbench.config.yamlread import read_yaml
 from hilbench.errors import ConfigError
 
 T = TypeVar("T")
@@ -83,25 +86,8 @@ class Origins:
         return ConfigError(f"{self.file_of(path)}: {where}{msg}")
 
 
-#: libyaml's C parser where PyYAML was built with it (~10x faster than the pure-Python one), same
-#: safe schema
-_SAFE_LOADER: type[yaml.SafeLoader] = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
-
-
 def _read_yaml(path: Path) -> Any:
-    try:
-        text = path.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise ConfigError(f"{path}: file not found") from None
-    except OSError as e:
-        raise ConfigError(f"{path}: cannot read ({e.strerror})") from None
-    try:
-        return yaml.load(text, Loader=_SAFE_LOADER)  # noqa: S506 (a safe loader)
-    except yaml.YAMLError as e:
-        mark = getattr(e, "problem_mark", None)
-        where = f" line {mark.line + 1}, column {mark.column + 1}" if mark else ""
-        problem = getattr(e, "problem", None) or str(e).splitlines()[0]
-        raise ConfigError(f"{path}:{where}: invalid YAML: {problem}") from None
+    return read_yaml(path)  # bounded size and alias expansion, UTF-8, no duplicate keys
 
 
 def _merge(base: Any, over: Any, path: str, file: str, origins: Origins) -> Any:
@@ -180,6 +166,11 @@ def _check_bounds(value: float, meta: typing.Mapping[str, Any], path: str, origi
         lim = meta.get(key)
         if lim is not None and not op(float(value), float(lim)):
             raise origins.error(path, f"expected a value {word} {lim:g}{unit}, got {value!r}")
+    if meta.get("le") is None and meta.get("lt") is None:
+        top = ceiling(meta.get("unit") or "")
+        if top is not None and abs(float(value)) > top:
+            raise origins.error(path, f"expected a value of magnitude <= {top:g}{unit} (physical plausibility "
+                                f"bound of {meta.get('unit')}), got {value!r}")
 
 
 def _convert(tp: Any, value: Any, path: str, origins: Origins, meta: typing.Mapping[str, Any]) -> Any:

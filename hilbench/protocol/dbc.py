@@ -1,6 +1,10 @@
-"""Load the bench DBC once, validate it strictly, and describe its messages.
+"""Load DBCs (the one owner of cantools loading) and describe the bench DBC's messages.
 
-:func:`load_dbc` parses with cantools ``strict=True`` and then checks the bench rules
+Two loaders, two policies: :func:`load_bench_dbc` for the bench DBC a session runs on
+(strict, bench rules, a :class:`BenchDbc`), :func:`load_trace_dbc` for any DBC a trace is
+decoded with (cantools' formats, lenient, a plain cantools ``Database``).
+
+:func:`load_bench_dbc` parses with cantools ``strict=True`` and then checks the bench rules
 (nodes, standard IDs, cycle times, E2E layout and unique data IDs).  Everything the
 hot path needs per message is derived here once (:class:`MessageInfo`), so the loop
 never looks anything up by name.  Config-dependent checks (required messages and
@@ -10,6 +14,8 @@ signals, units, value ranges) are in :mod:`hilbench.protocol.layout`.
 from __future__ import annotations
 
 import hashlib
+import logging
+import re
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -18,7 +24,7 @@ from cantools.database.can import Database, Message
 
 from hilbench.errors import DbcError
 
-__all__ = ["MessageInfo", "BenchDbc", "load_dbc", "CRC_SIGNAL", "COUNTER_SIGNAL", "PROFILES", "REQUIRED_NODES"]
+__all__ = ["MessageInfo", "BenchDbc", "load_bench_dbc", "load_trace_dbc", "CRC_SIGNAL", "COUNTER_SIGNAL", "PROFILES", "REQUIRED_NODES"]
 
 CRC_SIGNAL = "CRC8"
 COUNTER_SIGNAL = "AliveCounter"
@@ -26,6 +32,8 @@ DATA_ID_ATTR = "HbDataId"
 PROFILE_ATTR = "HbProfile"
 PROFILES = ("base", "valve_test", "controller_only", "driver")
 REQUIRED_NODES = ("PC", "BCU1", "BCU2", "BCU3", "BCU4", "BCU5", "BCU6")
+
+LOG = logging.getLogger(__name__)
 
 
 @dataclass(frozen=True, slots=True)
@@ -79,6 +87,16 @@ def _attr(msg: Message, name: str, default: object) -> object:
     return attrs[name].value if name in attrs else default
 
 
+def _bo_line(path: Path, name: str) -> str:
+    """The line of ``BO_ <id> <name>:`` in the DBC ('?' if not found)."""
+    try:
+        text = path.read_text(encoding="utf-8", errors="replace")
+    except OSError:
+        return "?"
+    m = re.search(rf"^[ \t]*BO_[ \t]+\d+[ \t]+{re.escape(name)}[ \t]*:", text, re.MULTILINE)
+    return str(text.count("\n", 0, m.start()) + 1) if m else "?"
+
+
 def _check_e2e_signal(path: Path, msg: Message, name: str, start: int, length: int) -> None:
     try:
         sig = msg.get_signal_by_name(name)
@@ -99,6 +117,9 @@ def _info(path: Path, msg: Message) -> MessageInfo:
         raise DbcError(f"{path}: message {msg.name}: {PROFILE_ATTR} {profile!r} is not one of {', '.join(PROFILES)}")
     if msg.is_extended_frame or msg.is_fd:
         raise DbcError(f"{path}: message {msg.name}: the bench bus is classic CAN with 11-bit IDs")
+    if not 0 <= msg.length <= 8:
+        raise DbcError(f"{path}:{_bo_line(path, msg.name)}: message {msg.name}: DLC {msg.length}: expected 0..8 data "
+                       "bytes (the bench bus is classic CAN)")
     if data_id:
         _check_e2e_signal(path, msg, CRC_SIGNAL, 0, 8)
         _check_e2e_signal(path, msg, COUNTER_SIGNAL, 8, 4)
@@ -126,8 +147,8 @@ def _info(path: Path, msg: Message) -> MessageInfo:
     )
 
 
-def load_dbc(path: str | Path) -> BenchDbc:
-    """Parse and validate the bench DBC.
+def load_bench_dbc(path: str | Path) -> BenchDbc:
+    """Parse and validate the bench DBC (strict; bench rules).
 
     :raises DbcError: one line naming the file and the first problem.
     """
@@ -163,3 +184,38 @@ def load_dbc(path: str | Path) -> BenchDbc:
         messages={i.name: i for i in infos},
         by_id={i.frame_id: i for i in infos},
     )
+
+
+def load_trace_dbc(path: Path | str) -> Database:
+    """A cantools CAN database from ``path`` (any DBC/KCD/SYM/ARXML cantools reads), for trace work.
+
+    Loads strictly first; a file that only fails cantools' strict checks (e.g.
+    overlapping signals) is loaded again non-strictly with a warning.  When the
+    non-strict load fails too, its error is the one named (it is what stopped it).
+
+    :raises DbcError: ``FILE: reason`` when it cannot be read or parsed.
+    """
+    p = Path(path)
+    if not p.is_file():
+        raise DbcError(f"{p}: no such DBC file")
+    fmt = _FORMATS.get(p.suffix.lower())  # by suffix: errors of that parser only, not of all five
+    try:
+        db = cantools.database.load_file(p, database_format=fmt, strict=True)
+    except Exception as strict_error:  # cantools raises ParseError, ValueError, UnsupportedDatabaseFormatError...
+        try:
+            db = cantools.database.load_file(p, database_format=fmt, strict=False)
+        except Exception as error:  # what stopped it: the strict checks' complaint may be another one
+            raise DbcError(f"{p}: cannot load DBC: {_one_line(error)}") from error
+        LOG.warning("%s: loaded non-strictly: %s", p, _one_line(strict_error))
+    if not isinstance(db, Database):
+        raise DbcError(f"{p}: not a CAN database (diagnostics file?)")
+    return db
+
+
+_FORMATS = {".dbc": "dbc", ".kcd": "kcd", ".sym": "sym", ".arxml": "arxml"}
+
+
+def _one_line(error: Exception) -> str:
+    """The parser's own message: cantools wraps it as ``DBC: "..."``; one line."""
+    inner = next((getattr(error, f"e_{f}") for f in _FORMATS.values() if getattr(error, f"e_{f}", None)), None)
+    return " ".join(str(inner if inner is not None else error).split()) or type(error).__name__

@@ -19,6 +19,7 @@ from typing import Any
 
 import numpy as np
 
+from hilbench.atomicio import write_text_atomic
 from hilbench import __version__
 from hilbench.errors import ConfigError
 from hilbench.paths import CONFIG_DIR, DEFAULT_DBC
@@ -30,7 +31,7 @@ from hilbench.report.recording import MetricUnavailable, Recording
 from hilbench.report.requirements import (
     Requirements, Verdict, adhesion_class, judge, load_requirements, not_applicable,
 )
-from hilbench.report.session import CONFIG, InputStatus, Session, load_session
+from hilbench.report.session import CONFIG, InputStatus, SessionFolder, load_session
 from hilbench.report.timing import dbc_cycle_times, message_table
 
 log = logging.getLogger(__name__)
@@ -77,7 +78,7 @@ def _requirements(req: str | Path | Requirements | None) -> Requirements:
     return load_requirements(DEFAULT_REQUIREMENTS if req is None else req)
 
 
-def _dbc_cycles(session: Session, dbc: str | Path | None) -> dict[str, float] | None:
+def _dbc_cycles(session: SessionFolder, dbc: str | Path | None) -> dict[str, float] | None:
     if session.timing is None:
         return None
     candidates = [Path(dbc)] if dbc else sorted(session.path.glob("*.dbc")) + [DEFAULT_DBC]
@@ -117,7 +118,7 @@ def _adhesion_text(summary: dict[str, Any], reqs: Requirements) -> str:
     return f"{shown} → class {cls or '? (unclassified)'}" if cls != shown else shown
 
 
-def _header(session: Session, values: list[MetricValue], reqs: Requirements) -> list[tuple[str, str]]:
+def _header(session: SessionFolder, values: list[MetricValue], reqs: Requirements) -> list[tuple[str, str]]:
     s = session.summary
     v0 = next((mv.value for mv in values if mv.name == "initial_speed_m_s"), None)
     cfg_hash = s.get("config_hash")
@@ -170,7 +171,7 @@ def write_report(session_dir: str | Path, requirements: str | Path | Requirement
         plots=plots, skipped_plots=skipped, not_applicable=not_applicable(reqs, rec),
         messages=message_table(session.timing, rec.settings.dbc_cycle_s) if session.timing else [])
     html_path = d / REPORT_HTML
-    html_path.write_text(render_report(page), encoding="utf-8")
+    write_text_atomic(html_path, render_report(page))
     props = {k: str(session.summary.get(k, "")) for k in ("scenario", "mode", "load_case", "config_hash")}
     junit_path = write_junit(d / VERDICTS_XML, verdicts, f"hilbench.brake.{session.name}", props)
     log.info("wrote %s and %s", html_path, junit_path)
@@ -203,5 +204,5 @@ def write_comparison(session_dirs: Sequence[str | Path], out_path: str | Path,
     page = ComparisonPage(f"Session comparison ({len(labels)} sessions)", labels, all_values, counts,
                           comparison_plots(runs) if runs else [])
     out = Path(out_path)
-    out.write_text(render_comparison(page), encoding="utf-8")
+    write_text_atomic(out, render_comparison(page))
     return out

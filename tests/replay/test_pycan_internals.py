@@ -14,7 +14,6 @@ from __future__ import annotations
 import inspect
 import re
 import tomllib
-from pathlib import Path
 
 import can
 import can.io.blf
