@@ -30,7 +30,7 @@ from hilbench.benchmarks import BenchResult, Figure
 if TYPE_CHECKING:
     from hilbench.replay.frames import Frame
 
-N_FRAMES = 200_000
+N_FRAMES = 100_000
 N_MESSAGES = 250
 _PROBE = ("import resource, sys; from hilbench.cli.main import main; rc = main(sys.argv[1:]); "
           "r = resource.getrusage(resource.RUSAGE_SELF); "
@@ -131,6 +131,7 @@ def bench_big_dbc(sim_seconds: float, n_frames: int = N_FRAMES) -> BenchResult:
         for suffix in (".asc", ".blf", ".trc"):
             write_trace(tmp / f"big{suffix}", big_trace_frames(n_frames // 4))
         _write_log(tmp / "big10.log", big_trace_frames(10 * n_frames))
+        _write_log(tmp / "big4.log", big_trace_frames(n_frames // 4))
         prep_s = time.perf_counter() - t0
         figures = []
         cpu, rss = _hilbench(["replay", str(log), "--decode", "--dbc", str(dbc), "--out", str(tmp / "o.csv")])
@@ -140,18 +141,21 @@ def bench_big_dbc(sim_seconds: float, n_frames: int = N_FRAMES) -> BenchResult:
             c, _ = _hilbench(["replay", str(tmp / f"big{suffix}"), "--decode", "--dbc", str(dbc),
                               "--out", str(tmp / "o.csv")])
             figures.append(Figure(suffix[1:].upper(), (n_frames // 4) / c, " frames/CPU-s", ".3g"))
-        cpu_pq, _ = _hilbench(["replay", str(log), "--decode", "--dbc", str(dbc), "--out", str(tmp / "o.parquet")])
-        figures.append(Figure("candump->parquet", n_frames / cpu_pq, " frames/CPU-s", ".3g"))
+        cpu_pq, _ = _hilbench(["replay", str(tmp / "big4.log"), "--decode", "--dbc", str(dbc),
+                               "--out", str(tmp / "o.parquet")])
+        figures.append(Figure("candump->parquet", (n_frames // 4) / cpu_pq, " frames/CPU-s", ".3g"))
         _, cpu_ct, _ = _run_child([sys.executable, "-m", "cantools", "decode", str(dbc)], stdin_path=log)
         ct_rate = n_frames / cpu_ct
         figures.append(Figure("cantools decode", ct_rate, " frames/CPU-s", ".3g"))
         figures.append(Figure("ratio", hb_rate / ct_rate, "x", ".1f"))
-        _, rss10 = _hilbench(["replay", str(tmp / "big10.log"), "--decode", "--dbc", str(dbc),
-                              "--out", str(tmp / "o.csv")])
+        cpu10, rss10 = _hilbench(["replay", str(tmp / "big10.log"), "--decode", "--dbc", str(dbc),
+                                  "--out", str(tmp / "o.csv")])
+        figures.append(Figure("candump marginal (10N - N)", 9 * n_frames / (cpu10 - cpu), " frames/CPU-s", ".3g"))
         figures.append(Figure("peak RSS", rss / 1024, " MiB", ".0f"))
         figures.append(Figure("at 10x frames", rss10 / 1024, " MiB", ".0f"))
     what = (f"{n_frames} frames, generated DBC of {N_MESSAGES} messages / {n_signals} signals -> CSV, "
-            "end to end per CPU s of the child (ASC/BLF/TRC: a quarter of the frames; warm-up = writing the files)")
+            "end to end per CPU s of the child (ASC/BLF/TRC/parquet: a quarter of the frames; marginal: the "
+            "extra CPU of 10N frames over N, i.e. without start-up; warm-up = writing the files)")
     return BenchResult(name="replay.big_dbc", warmup_s=prep_s, what=what, figures=figures)
 
 
@@ -167,10 +171,12 @@ def bench_startup(sim_seconds: float) -> BenchResult:
         t0 = time.perf_counter()
         write_bench_trace(dbc, tmp / "t.log", 100)
         prep_s = time.perf_counter() - t0
+        bare_runs = [_run_child([sys.executable, "-c", "pass"]) for _ in range(5)]
         help_runs = [_run_child([sys.executable, "-m", "hilbench", "--help"]) for _ in range(5)]
         decode_runs = [_hilbench(["replay", str(tmp / "t.log"), "--decode", "--dbc", str(dbc),
                                   "--out", str(tmp / "o.csv")]) for _ in range(5)]
     figures = [
+        Figure("bare interpreter (python -c pass)", min(c for _, c, _ in bare_runs), " s CPU", ".3f"),
         Figure("--help", min(w for w, _, _ in help_runs), " s wall", ".3f"),
         Figure("", min(c for _, c, _ in help_runs), " s CPU", ".3f"),
         Figure("decode 100 frames", min(c for c, _ in decode_runs), " s CPU", ".3f"),
