@@ -150,7 +150,7 @@ def bench_big_dbc(sim_seconds: float, n_frames: int = N_FRAMES) -> BenchResult:
         figures.append(Figure("ratio", hb_rate / ct_rate, "x", ".1f"))
         cpu10, rss10 = _hilbench(["replay", str(tmp / "big10.log"), "--decode", "--dbc", str(dbc),
                                   "--out", str(tmp / "o.csv")])
-        figures.append(Figure("candump marginal (10N - N)", 9 * n_frames / (cpu10 - cpu), " frames/CPU-s", ".3g"))
+        figures.append(Figure("candump marginal (10N - N)", 9 * n_frames / max(cpu10 - cpu, 1e-3), " frames/CPU-s", ".3g"))
         figures.append(Figure("peak RSS", rss / 1024, " MiB", ".0f"))
         figures.append(Figure("at 10x frames", rss10 / 1024, " MiB", ".0f"))
     what = (f"{n_frames} frames, generated DBC of {N_MESSAGES} messages / {n_signals} signals -> CSV, "
