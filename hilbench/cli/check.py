@@ -3,15 +3,14 @@
 from __future__ import annotations
 
 import argparse
-from dataclasses import replace
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from hilbench.paths import DEFAULT_CONFIG
-from hilbench.protocol import layout as lay
-from hilbench.runtime.bench import load_bench
-from hilbench.system import NOMINAL_SHOE_SPEED_KMH, SystemParams, brake_chain, gain_ratios, load_system, plant_chain
-from hilbench.transport.config import BCU_NAMES
+
+if TYPE_CHECKING:
+    from hilbench.protocol import layout as lay
+    from hilbench.system import SystemParams
 
 
 def add_parser(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
@@ -31,6 +30,11 @@ def add_parser(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) 
 
 
 def _handle(args: argparse.Namespace) -> int:
+    from hilbench.protocol import layout as lay
+    from hilbench.runtime.bench import load_bench
+    from hilbench.system import load_system
+    from hilbench.transport.config import BCU_NAMES
+
     v = None if args.max_speed_kmh is None else args.max_speed_kmh / 3.6
     bench = load_bench(args.config, max_speed_m_s=v)
     cfg = bench.bus
@@ -75,12 +79,16 @@ def _freshness(bench: Any) -> dict[str, float]:
 
 
 def _with_valve_test(layout: lay.BenchLayout) -> lay.BenchLayout:
+    from dataclasses import replace
+
     return replace(layout, valve_test=True)
 
 
 def sheet_lines(system: SystemParams) -> list[str]:
     """The BCU sheet against the plant, per bogie: force-gain ratio (1.00 = exact), return springs,
     car masses and the electric force per reported unit."""
+    from hilbench.system import NOMINAL_SHOE_SPEED_KMH, brake_chain, gain_ratios, plant_chain
+
     ratios = gain_ratios(system)
     sheet, plant = brake_chain(system), plant_chain(system.train)
     gains = " ".join(f"B{b}={r:.3f}" for b, (r, _, _) in enumerate(ratios, 1))

@@ -6,22 +6,17 @@ import argparse
 import logging
 import sys
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-import can
+from hilbench.replay.formats import FORMATS
 
-from hilbench.errors import ConfigError, DbcError, TransportError
-from hilbench.replay.badinput import BadInput
-from hilbench.protocol.dbc import load_trace_dbc
-from hilbench.replay.dbcfile import default_dbc, ids_sent_by
-from hilbench.replay.decode import DecodeStats, decode_trace
-from hilbench.replay.lateness import format_ns
-from hilbench.replay.player import ReplayOptions, ReplayStats, replay_to_bus
-from hilbench.replay.progress import decode_progress
-from hilbench.replay.selection import Selection, SelectionCounts, parse_id_rules
-from hilbench.replay.traces import FORMATS, open_trace
-from hilbench.transport.bus import open_bus
-from hilbench.transport.config import BusConfig
+if TYPE_CHECKING:  # the verb's modules are imported when it runs, not for --help (start-up time)
+    import can
+
+    from hilbench.replay.badinput import BadInput
+    from hilbench.replay.decode import DecodeStats
+    from hilbench.replay.player import ReplayStats
+    from hilbench.replay.selection import Selection, SelectionCounts
 
 logger = logging.getLogger(__name__)
 
@@ -38,13 +33,22 @@ frames the DBC says NODE sends, so the replay never fights the device under
 test on the bus; messages the DBC lists other senders for too are dropped as
 well (listed) unless --keep-shared.
 
---decode --out FILE: CSV with a column time_s (seconds from the first frame of
-the file) and one column per DBC signal named <Message>.<Signal>.  Default
+--decode --out FILE: CSV (or Parquet for FILE.parquet: typed columns, one row
+group per chunk, written streaming) with a column time_s (seconds from the first
+frame of the file) and one column per DBC signal named <Message>.<Signal>.  Default
 rows: one per decoded frame, only that message's cells filled (lossless);
 --hold fills the other cells with their last value; --period S writes one row
 every S seconds holding the last value received at or before that time.
-Numbers are physical values (scale/offset applied, value tables not applied).
-Frames whose ID is not in the DBC are counted and listed, never an error.
+Numbers are physical values (scale/offset applied; value tables applied only
+with --choices).  Frames whose ID is not in the DBC are counted and listed, never
+an error.  Frames shorter than their DBC message decode the signals wholly within
+the received bytes (the others stay empty; as cantools' allow_truncated), longer
+ones their first DBC-length bytes; both are counted per message and named once
+on stderr.  A J1939 DBC (VFrameFormat J1939PG or ProtocolType J1939) matches
+29-bit frames by PGN (priority, source and destination address ignored), adds
+the columns sa and priority (frame rows), and reassembles transport-protocol
+(TP.CM/BAM + TP.DT) sessions into one row; --id-mask MASK matches other IDs on
+the mask's bits only.
 
 --resim --out DIR: re-simulates a hilbench session trace: the PC-side model is
 driven cycle by cycle by the recorded BCU frames and the recorded train command,
@@ -92,10 +96,16 @@ def add_parser(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) 
                      help="live bus: send even if another node already sends one of the trace's IDs")
 
     dec = p.add_argument_group("decode (--decode) and re-simulation (--resim)")
-    dec.add_argument("--out", type=Path, metavar="PATH", help="--decode: signal CSV to write; --resim: folder")
+    dec.add_argument("--out", metavar="PATH",
+                     help="--decode: signal file to write (.csv, .parquet, .mf4); --resim: folder")
     dec.add_argument("--period", type=_positive, default=None, metavar="S",
                      help="one row every S seconds with last-value hold (default: one row per frame)")
     dec.add_argument("--hold", action="store_true", help="frame rows: repeat the last value in the other cells")
+    dec.add_argument("--choices", action="store_true",
+                     help="value-table signals as their names (default: numbers)")
+    dec.add_argument("--id-mask", type=_mask, default=None, metavar="MASK",
+                     help="match frames to DBC messages on these ID bits only (e.g. 0x1FFFFF00 ignores the "
+                     "source address; as cantools decode --frame-id-mask)")
 
     res = p.add_argument_group("re-simulation (--resim)")
     res.add_argument("--config", type=Path, default=None,
@@ -134,6 +144,16 @@ def _positive(text: str) -> float:
     return value
 
 
+def _mask(text: str) -> int:
+    try:
+        value = int(text, 0)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected an integer mask such as 0x1FFFFF00, got {text!r}") from None
+    if not 0 < value <= 0x1FFFFFFF:
+        raise argparse.ArgumentTypeError(f"expected a mask in 0x1..0x1FFFFFFF, got {text!r}")
+    return value
+
+
 def _non_negative(text: str) -> float:
     value = float(text)
     if not value >= 0:
@@ -142,6 +162,18 @@ def _non_negative(text: str) -> float:
 
 
 def _handle(args: argparse.Namespace) -> int:
+    from hilbench.errors import ConfigError, DbcError
+    from hilbench.replay.badinput import BadInput
+    from hilbench.protocol.dbc import load_trace_dbc
+    from hilbench.replay.dbcfile import default_dbc
+    from hilbench.replay.decode import DecodeStats, decode_trace
+    from hilbench.replay.progress import decode_progress
+    from hilbench.replay.traces import open_trace
+
+    out_text: str | None = args.out
+    args.out = None if out_text is None else Path(out_text)
+    if args.decode and out_text is not None:
+        _check_out_file(out_text)
     trace = open_trace(args.trace)
     if args.resim:
         from hilbench.cli.replay_resim import run_resim  # imports the model: only when asked
@@ -149,7 +181,7 @@ def _handle(args: argparse.Namespace) -> int:
         return run_resim(args, trace)
     dbc_path: Path | None = args.dbc or default_dbc()
     db = None
-    if args.decode or args.exclude_node:
+    if args.decode or args.exclude_node or args.dbc:
         if dbc_path is None:
             what = "--decode" if args.decode else "--exclude-node"
             raise DbcError(f"{what} needs a DBC: pass --dbc FILE (dbc/hilbench.dbc does not exist)")
@@ -165,16 +197,32 @@ def _handle(args: argparse.Namespace) -> int:
         bar = decode_progress(trace, sys.stderr)
         try:
             decode_trace(trace, db, args.out, dbc_path=dbc_path, selection=selection, period_s=args.period,
-                         hold=args.hold, bad=bad, stats=stats, progress=bar.advance if bar else None)
+                         hold=args.hold, bad=bad, stats=stats, progress=bar.advance if bar else None,
+                         id_mask=args.id_mask, choices=args.choices)
         finally:
             if bar is not None:
                 bar.close()
         _print_decode(trace.path, dbc_path, args.out, stats, bad, args.exclude_node)
         return 0
-    return _replay(args, trace, selection, bad)
+    return _replay(args, trace, selection, bad, db)
+
+
+def _check_out_file(text: str) -> None:
+    """``--out`` of --decode names a file that can be created: one line, exit 2, before any work."""
+    from hilbench.errors import ConfigError
+
+    path = Path(text)
+    if text.endswith(("/", "\\")) or path.is_dir():
+        raise ConfigError(f"--out {text}: is a directory; expected a file to write, e.g. {path / 'signals.csv'}")
+    if not path.parent.is_dir():
+        raise ConfigError(f"--out {text}: folder {path.parent} does not exist")
 
 
 def _selection(args: argparse.Namespace, db: Any, dbc_path: Path | None) -> Selection:
+    from hilbench.errors import ConfigError
+    from hilbench.replay.dbcfile import ids_sent_by
+    from hilbench.replay.selection import Selection, parse_id_rules
+
     try:
         include = tuple(r for text in args.ids for r in parse_id_rules(text))
         exclude = tuple(r for text in args.exclude_id for r in parse_id_rules(text))
@@ -191,7 +239,10 @@ def _selection(args: argparse.Namespace, db: Any, dbc_path: Path | None) -> Sele
         raise ConfigError(str(e).replace("start_s", "--start").replace("stop_s", "--stop")) from e
 
 
-def _replay(args: argparse.Namespace, trace: Any, selection: Selection, bad: BadInput) -> int:
+def _replay(args: argparse.Namespace, trace: Any, selection: Selection, bad: BadInput, db: Any) -> int:
+    from hilbench.errors import ConfigError
+    from hilbench.replay.player import ReplayOptions, ReplayStats, replay_to_bus
+
     try:
         options = ReplayOptions(speed=args.speed, loops=args.loop, loop_gap_s=args.loop_gap,
                                 send_error_frames=args.error_frames)
@@ -212,7 +263,9 @@ def _replay(args: argparse.Namespace, trace: Any, selection: Selection, bad: Bad
     stats = ReplayStats()
     interrupted = False
     try:
-        replay_to_bus(trace, bus, selection=selection, options=options, bad=bad, stats=stats)
+        lengths = None if db is None else {(m.frame_id, m.is_extended_frame): (m.name, m.length)
+                                           for m in db.messages}
+        replay_to_bus(trace, bus, selection=selection, options=options, bad=bad, stats=stats, lengths=lengths)
     except KeyboardInterrupt:
         interrupted = True
     finally:
@@ -222,6 +275,9 @@ def _replay(args: argparse.Namespace, trace: Any, selection: Selection, bad: Bad
 
 
 def _message_names(args: argparse.Namespace) -> dict[int, str]:
+    from hilbench.protocol.dbc import load_trace_dbc
+    from hilbench.replay.dbcfile import default_dbc
+
     dbc_path = args.dbc or default_dbc()
     if dbc_path is None:
         return {}
@@ -233,6 +289,12 @@ def _message_names(args: argparse.Namespace) -> dict[int, str]:
 
 
 def _open(args: argparse.Namespace) -> can.BusABC:
+    import can
+
+    from hilbench.errors import ConfigError, TransportError
+    from hilbench.transport.bus import open_bus
+    from hilbench.transport.config import BusConfig
+
     if not args.fd:
         try:
             cfg = BusConfig(interface=args.interface, channel=args.to, bitrate=args.bitrate)
@@ -269,6 +331,8 @@ def _print_bad(bad: BadInput) -> None:
 
 def _print_replay(path: Path, target: str, args: argparse.Namespace, stats: ReplayStats, bad: BadInput,
                   interrupted: bool) -> None:
+    from hilbench.replay.lateness import format_ns
+
     late = stats.lateness
     passes = f"{stats.loops_done} pass" + ("" if stats.loops_done == 1 else "es")
     print(f"replay {path} -> {target}: {stats.sent} frames sent in {stats.elapsed_s:.3f} s "
@@ -280,6 +344,10 @@ def _print_replay(path: Path, target: str, args: argparse.Namespace, stats: Repl
         print(line)
     if stats.error_frames_not_sent:
         print(f"error frames not sent: {stats.error_frames_not_sent} (--error-frames sends them)")
+    if stats.short:
+        print(f"short frames (sent as they are; fewer bytes than the DBC message): {_counts(stats.short)}")
+    if stats.long:
+        print(f"long frames (sent as they are; more bytes than the DBC message): {_counts(stats.long)}")
     _print_bad(bad)
 
 
@@ -300,4 +368,37 @@ def _print_decode(path: Path, dbc_path: Path, out: Path, stats: DecodeStats, bad
         print("not decoded: " + ", ".join(f"{what} {n}" for what, n in others if n))
     if (line := _selection_line(stats.selection, nodes)) is not None:
         print(line)
+    _print_sizes(path, stats)
     _print_bad(bad)
+
+
+def _counts(counter: Any) -> str:
+    return ", ".join(f"{name} {n}" for name, n in sorted(counter.items()))
+
+
+def _print_sizes(path: Path, stats: DecodeStats) -> None:
+    """Frames of another length than their DBC message, and frames cantools refuses: summary line on
+    stdout, each message named once on stderr (with its first frame)."""
+    for name, reason in stats.dbc_refused.items():
+        print(f"hilbench: warning: DBC message {name}: cantools cannot decode it ({reason}): its frames "
+              "are counted, not decoded", file=sys.stderr)
+    if stats.tp.reassembled or stats.tp.incomplete:
+        print(f"J1939 transport protocol: {stats.tp.reassembled} multi-packet PGs reassembled"
+              + (f", {stats.tp.incomplete} sessions incomplete" if stats.tp.incomplete else ""))
+    if stats.short:
+        print(f"short frames (signals beyond the received bytes left empty): {_counts(stats.short)}")
+    if stats.long:
+        print(f"long frames (bytes beyond the DBC length ignored): {_counts(stats.long)}")
+    if stats.refused:
+        print(f"not decoded (cantools refuses them): {_counts(stats.refused)}")
+    for name in sorted(stats.short.keys() | stats.long.keys()):
+        ident, where, detail = stats.first_size[name]
+        n = stats.short[name] + stats.long[name]
+        what = "signals beyond the received bytes left empty" if stats.short[name] else "extra bytes ignored"
+        print(f"hilbench: warning: {path}: {where}: frame {ident} has {detail}: {what} "
+              f"({n} frame{'' if n == 1 else 's'} not of the DBC length)", file=sys.stderr)
+    for name in sorted(stats.refused):
+        ident, where, reason = stats.first_refused[name]
+        n = stats.refused[name]
+        print(f"hilbench: warning: {path}: {where}: frame {ident} does not decode as {name}: {reason} "
+              f"({n} frame{'' if n == 1 else 's'} not decoded)", file=sys.stderr)

@@ -6,8 +6,6 @@ import argparse
 import logging
 from pathlib import Path
 
-from hilbench.sim.valve_test import load_valve_test_scenario, run_valve_test, write_outputs
-
 logger = logging.getLogger(__name__)
 
 
@@ -28,6 +26,7 @@ def add_parser(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) 
 def _handle(args: argparse.Namespace) -> int:
     from hilbench.folder_lock import lock_folder
     from hilbench.interrupt import deferred
+    from hilbench.sim.valve_test import load_valve_test_scenario, run_valve_test, write_outputs
 
     scenario, params, resolved = load_valve_test_scenario(args.scenario)
     with lock_folder(args.out):

@@ -1,8 +1,11 @@
-"""CAN trace recorder: a python-can Listener around python-can's own writers.
+"""CAN trace recorder: a python-can Listener around a trace writer.
 
 Formats: candump ``-L`` ``.log`` (default; line-oriented, readable by ``canplayer``
-and python-can's ``LogReader`` even if the process is killed), Vector ``.asc`` and
-``.blf``.  The ``.log``/``.asc`` writers write into a memory buffer; every ``flush_every``
+and python-can's ``LogReader`` even if the process is killed; written by the
+project's candump formatter, :func:`hilbench.replay.candump.format_frame`, which keeps
+what python-can's ``CanutilsLogWriter`` drops: the DLC of remote frames and the
+class bits and data of error frames), Vector ``.asc`` and ``.blf`` (python-can's
+writers).  The ``.log``/``.asc`` writers write into a memory buffer; every ``flush_every``
 batches (one batch = one loop cycle) the buffer goes to the file in one ``write`` of
 whole lines (no user-space buffer that could spill half a line), so after SIGKILL the
 file holds every frame up to the last flush.  :meth:`TraceRecorder.stop` (called in
@@ -40,7 +43,7 @@ class TraceRecorder(can.Listener):
         self.frames = 0
         self._batches = 0
         self._stopped = False
-        writer: can.io.generic.MessageWriter
+        writer: can.io.generic.MessageWriter | _CandumpWriter
         self._buf: _Buffer | None = None
         self._fd: int | None = None
         if fmt == "blf":
@@ -48,7 +51,7 @@ class TraceRecorder(can.Listener):
         else:
             self._fd = os.open(self.path, os.O_WRONLY | os.O_CREAT | os.O_TRUNC | os.O_CLOEXEC, 0o644)
             self._buf = _Buffer()
-            writer = (can.CanutilsLogWriter(self._buf, channel=channel) if fmt == "log"
+            writer = (_CandumpWriter(self._buf, channel=channel) if fmt == "log"
                       else can.ASCWriter(self._buf, channel=1))
         self._writer = writer
 
@@ -98,3 +101,33 @@ class _Buffer(io.StringIO):
 
     def close(self) -> None:
         pass
+
+
+class _CandumpWriter:
+    """candump ``-L`` lines as can-utils writes them (``123#R5`` keeps a remote frame's DLC).
+
+    Channel and timestamps as python-can's writer: the frame's channel (``can<N>`` for a
+    number), else ``channel``; a timestamp before the previous one is written as the previous.
+    """
+
+    def __init__(self, file: io.StringIO, *, channel: str) -> None:
+        from hilbench.replay.candump import format_frame
+        from hilbench.replay.frames import from_message
+
+        self.file = file
+        self._format, self._frame = format_frame, from_message
+        self.channel = channel
+        self._last_t: float | None = None
+
+    def on_message_received(self, msg: can.Message) -> None:
+        t = msg.timestamp or 0.0
+        if self._last_t is not None and t < self._last_t:
+            t = self._last_t
+        self._last_t = t
+        ch = msg.channel if msg.channel is not None else self.channel
+        channel = f"can{ch}" if isinstance(ch, int) or (isinstance(ch, str) and ch.isdigit()) else str(ch)
+        frame = self._frame(msg, 0)
+        self.file.write(self._format((t, *frame[1:]), channel))
+
+    def stop(self) -> None:
+        self.file.close()
