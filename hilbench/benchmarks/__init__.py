@@ -26,6 +26,10 @@ BENCHMARKS: dict[str, str] = {
     "can.pc_cycle": "hilbench.benchmarks.can_session:bench_pc_cycle",  # PC CPU per 10 ms cycle, lock-step
     "control.cycle": "hilbench.benchmarks.control_cycle:bench_control_cycle",  # 6 BCUs + blending
     "can.lockstep": "hilbench.benchmarks.can_session:bench_lockstep",  # 60 s, six emulated BCUs
+    "sim.e2e": "hilbench.benchmarks.study:bench_sim_e2e",  # hilbench sim with/without report vs its kernel
+    "study.kernel": "hilbench.benchmarks.study:bench_study_kernel",  # batched, µs per variant-step
+    "study.e2e": "hilbench.benchmarks.study:bench_study_e2e",  # 1,000 variants, one core, file to parquet
+    "study.dask": "hilbench.benchmarks.study:bench_study_dask",  # LocalCluster 2 workers vs 1
 }
 
 

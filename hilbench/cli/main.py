@@ -28,6 +28,8 @@ VERBS: tuple[str, ...] = (
     "run",
     "emulate",
     "sweep",
+    "study",
+    "campaign",
 )
 
 

@@ -32,11 +32,13 @@ from hilbench.errors import ConfigError
 from hilbench.physics import train as tr
 from hilbench.physics.pneumatics import ep_bc_pressures_pa, ep_initial_state, ep_step, ep_v1_pressures_pa
 from hilbench.physics.train import train_initial_state, train_step
+from hilbench.sim.cl_pack import N_SC, SC_BLENDED, SC_CYCLE, SC_DT, SC_N_SUB, SC_T_INIT, ClState, ClSystem
 from hilbench.sim.columns import train_columns
 from hilbench.sim.driver_demand import MODE_CODES, DriverDemand
 from hilbench.sim.recording import (
     EV_INITIATED, EV_STOPPED, EV_T_INIT, EV_T_STOP, EV_V0, EV_X_INIT, EV_X_STOP, N_EV, SimRecording,
 )
+from hilbench.sim.run_loop import run_chunks
 from hilbench.sim.scenario import Scenario
 from hilbench.system import SystemParams, load_system, pack_system
 from hilbench.units import P_ATM_PA, kmh_to_m_s
@@ -47,7 +49,6 @@ log = logging.getLogger(__name__)
 
 NB = tr.N_BOGIES
 NC = tr.N_CARS
-CHUNK_S = 5.0
 
 # --- per-row record of the brake side (besides the train's y) -----------------------------
 R_V1 = 0            # V1 sensor pressure per bogie, Pa abs (6)
@@ -96,10 +97,18 @@ def _bcu_inputs(x, y, xe, u, mode, demand, blended, v1):  # type: ignore[no-unty
 
 
 @njit(cache=True)
-def _run_rows(x, p, y, xe, pe, s, pc, bs, u, yc, inlet, exhaust, bc, v1, air_force, edem,  # type: ignore[no-untyped-def]
-              t_init, prof_t, prof_mode, prof_dem, blended, dt, n_sub, cycle_s, row, row_end,
-              out_y, out_r, ev):
-    """Simulate rows [row, row_end) of one controller cycle (``n_sub`` steps) each."""
+def _run_rows(sy, st, row, row_end, out_y, out_r):  # type: ignore[no-untyped-def]
+    """Simulate rows [row, row_end) of one controller cycle (``n_sub`` steps) each.
+
+    ``sy``: the packed system (:class:`~hilbench.sim.cl_pack.ClSystem`), ``st``: the run's
+    state (:class:`~hilbench.sim.cl_pack.ClState`); the batched study kernel calls this same
+    function once per variant."""
+    p, pe, pc = sy.p_train, sy.p_ep, sy.p_control
+    prof_t, prof_mode, prof_dem = sy.prof_t, sy.prof_mode, sy.prof_dem
+    t_init, blended, dt = sy.sched[SC_T_INIT], sy.sched[SC_BLENDED], sy.sched[SC_DT]
+    cycle_s, n_sub = sy.sched[SC_CYCLE], int(sy.sched[SC_N_SUB])
+    x, y, xe, s, bs, u, yc = st.x, st.y, st.xe, st.s, st.bs, st.u, st.yc
+    inlet, exhaust, bc, v1, air_force, edem, ev = st.inlet, st.exhaust, st.bc, st.v1, st.air_force, st.edem, st.ev
     avail = np.empty(NC)
     ach = np.empty(NC)
     mode, dem = 0.0, 0.0
@@ -218,55 +227,57 @@ class ClosedLoopRun:
         self.cycle_s = cycle_s
         packed = pack_system(self.system, sc.load_case, sc.track, sc.step_s)
         self.p, self.pe, self.pc = packed.p_train, packed.p_ep, packed.p_control
-        self.x = train_initial_state(self.p, kmh_to_m_s(sc.initial_speed_kmh))
-        self.xe = ep_initial_state(self.pe, NB)
-        self.s = np.stack([bcu_init(self.pc, b) for b in range(NB)])
-        self.bs = blend_init(self.pc)
-        self.u = np.zeros((NB, cl.N_U))
-        self.yc = np.zeros((NB, cl.N_Y))
-        self.y = np.zeros(tr.N_Y)
-        self.inlet, self.exhaust = np.zeros(NB), np.zeros(NB)
-        self.bc, self.v1 = np.zeros(NB), np.zeros(NB)
-        ep_bc_pressures_pa(self.xe, NB, self.bc)
-        ep_v1_pressures_pa(self.xe, NB, self.v1)
-        self.air_force, self.edem = np.zeros(NB), np.zeros(NC)
-        self.prof_t, self.prof_mode, self.prof_dem = _profile(
-            spec, lambda step: service_step_decel(step, self.system.control))
-        self.blended = 1.0 if spec.blending == "ep_compound" else 0.0
-        self.events = np.zeros(N_EV)
+        prof_t, prof_mode, prof_dem = _profile(spec, lambda step: service_step_decel(step, self.system.control))
+        sched = np.zeros(N_SC)
+        sched[SC_T_INIT] = sc.brake_initiation_time_s
+        sched[SC_BLENDED] = 1.0 if spec.blending == "ep_compound" else 0.0
+        sched[SC_DT] = sc.step_s
+        sched[SC_CYCLE] = cycle_s
+        sched[SC_N_SUB] = float(self.n_sub)
+        self.sys = ClSystem(self.p, self.pe, self.pc, prof_t, prof_mode, prof_dem, sched)
+        xe = ep_initial_state(self.pe, NB)
+        bc, v1 = np.zeros(NB), np.zeros(NB)
+        ep_bc_pressures_pa(xe, NB, bc)
+        ep_v1_pressures_pa(xe, NB, v1)
+        self.st = ClState(
+            x=train_initial_state(self.p, kmh_to_m_s(sc.initial_speed_kmh)), y=np.zeros(tr.N_Y), xe=xe,
+            s=np.stack([bcu_init(self.pc, b) for b in range(NB)]), bs=blend_init(self.pc),
+            u=np.zeros((NB, cl.N_U)), yc=np.zeros((NB, cl.N_Y)), inlet=np.zeros(NB), exhaust=np.zeros(NB),
+            bc=bc, v1=v1, air_force=np.zeros(NB), edem=np.zeros(NC), ev=np.zeros(N_EV))
         n_max = int(math.ceil(sc.time_limit_s / cycle_s - 1e-9)) + 1
         self.out_y = np.zeros((n_max, tr.N_Y))
         self.out_r = np.zeros((n_max, N_R))
         self.rows = 0
 
-    def _first_row(self) -> None:
-        # Row 0 is the state at t = 0: a zero-length train step fills y (speeds, loads).
-        xc = self.x.copy()
-        train_step(xc, self.p, self.bc, self.edem, 1e-9, self.y)
-        self.y[tr.Y_TIME] = 0.0
-        self.out_y[0] = self.y
-        self.out_r[0, R_V1 : R_V1 + NB] = self.v1
-        self.out_r[0, R_BC : R_BC + NB] = self.bc
+    @property
+    def x(self) -> np.ndarray:
+        """The train state (time, positions, speeds, ...)."""
+        return self.st.x
+
+    @property
+    def events(self) -> np.ndarray:
+        return self.st.ev
+
+    def first_row(self) -> None:
+        """Row 0, the state at t = 0: a zero-length train step fills y (speeds, loads)."""
+        st = self.st
+        xc = st.x.copy()
+        train_step(xc, self.p, st.bc, st.edem, 1e-9, st.y)
+        st.y[tr.Y_TIME] = 0.0
+        self.out_y[0] = st.y
+        self.out_r[0, R_V1 : R_V1 + NB] = st.v1
+        self.out_r[0, R_BC : R_BC + NB] = st.bc
         self.out_r[0, R_TARGET : R_TARGET + NB] = P_ATM_PA
         self.rows = 1
 
     def run(self, stop: Callable[[], bool] = lambda: False) -> None:
         """Run until standstill, the time limit, or ``stop()`` (checked every chunk)."""
-        sc = self.scenario
         if self.rows == 0:
-            self._first_row()
-        chunk = max(1, int(round(CHUNK_S / self.cycle_s)))
-        n_max = self.out_y.shape[0]
-        while self.rows < n_max and not self.events[EV_STOPPED]:
-            if stop():
-                log.warning("%s: stopped on request at t = %.2f s", sc.name, self.x[tr.X_TIME])
-                break
-            end = min(self.rows + chunk, n_max)
-            self.rows = int(_run_rows(
-                self.x, self.p, self.y, self.xe, self.pe, self.s, self.pc, self.bs, self.u, self.yc, self.inlet,
-                self.exhaust, self.bc, self.v1, self.air_force, self.edem, sc.brake_initiation_time_s,
-                self.prof_t, self.prof_mode, self.prof_dem, self.blended, sc.step_s, self.n_sub, self.cycle_s,
-                self.rows, end, self.out_y, self.out_r, self.events))
+            self.first_row()
+        self.rows = run_chunks(
+            self.scenario.name, self.rows, self.out_y.shape[0], self.cycle_s, self.st.ev,
+            lambda row, end: _run_rows(self.sys, self.st, row, end, self.out_y, self.out_r),
+            stop, lambda: float(self.st.x[tr.X_TIME]))
 
     def recording(self) -> SimRecording:
         names, data = closed_loop_columns(self.out_y[: self.rows], self.out_r[: self.rows])

@@ -26,6 +26,7 @@ from hilbench.sim.columns import N_U, U_BC0, U_DEMAND, U_EB0, model_columns
 from hilbench.sim.recording import (
     EV_INITIATED, EV_STOPPED, EV_T_INIT, EV_T_STOP, EV_V0, EV_X_INIT, EV_X_STOP, N_EV, SimRecording,
 )
+from hilbench.sim.run_loop import run_chunks
 from hilbench.sim.scenario import ConstantDeceleration, PressureProfile, Scenario
 from hilbench.units import P_ATM_PA, kmh_to_m_s
 
@@ -44,7 +45,6 @@ S_RISE = 2
 S_UNIFORM = 3
 N_S = 4
 
-CHUNK_S = 5.0
 PROBE_STEP_S = 1e-6
 """Row 0 (t = 0) is the output of a 1 µs probe step on a copy of the initial state."""
 
@@ -193,16 +193,12 @@ class ModelOnlyRun:
             self.out_y[0] = self.y
             self.out_u[0] = self.u
             self.rows = 1
-        chunk = max(1, int(round(CHUNK_S / sc.output_period_s)))
-        n_max = self.out_y.shape[0]
-        while self.rows < n_max and not self.events[EV_STOPPED]:
-            if stop():
-                log.warning("%s: stopped on request at t = %.2f s", sc.name, self.x[tr.X_TIME])
-                break
-            end = min(self.rows + chunk, n_max)
-            self.rows = int(_run_rows(self.x, self.p, self.y, self.u, self.kind, self.sched, self.prof_t,
-                                      self.prof_bc, self.prof_eb, sc.step_s, self.n_sub, self.rows, end,
-                                      self.out_y, self.out_u, self.events))
+        self.rows = run_chunks(
+            sc.name, self.rows, self.out_y.shape[0], sc.output_period_s, self.events,
+            lambda row, end: _run_rows(self.x, self.p, self.y, self.u, self.kind, self.sched, self.prof_t,
+                                       self.prof_bc, self.prof_eb, sc.step_s, self.n_sub, row, end,
+                                       self.out_y, self.out_u, self.events),
+            stop, lambda: float(self.x[tr.X_TIME]))
 
     def recording(self) -> SimRecording:
         """Everything recorded so far, as named columns (see :mod:`hilbench.sim.columns`)."""

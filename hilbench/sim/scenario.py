@@ -32,6 +32,7 @@ __all__ = [
     "brake_kind_class",
     "load_scenario",
     "resolve_object",
+    "scenario_from_data",
 ]
 
 BRAKE_KINDS: dict[str, str] = {
@@ -150,6 +151,11 @@ def load_scenario(path: str | Path) -> Scenario:
     """
     path = Path(path)
     data, origins = load_yaml(path)
+    return scenario_from_data(data, origins, path)
+
+
+def scenario_from_data(data: dict[str, Any], origins: Any, path: Path) -> Scenario:
+    """:func:`load_scenario` on an already read (and possibly changed) mapping of file ``path``."""
     raw = data.get("brake")
     if raw is None:
         raise origins.error("brake", f"missing key (expected a mapping with kind: one of {', '.join(BRAKE_KINDS)})")

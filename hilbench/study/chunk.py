@@ -1,0 +1,176 @@
+"""One study task: a chunk of runs built, stepped together and turned into table rows.
+
+This is the function a Dask worker (or the local runner) executes.  Closed-loop variants
+go through the batched kernel (:func:`hilbench.study.kernel.step_batch`) in one compiled
+call; model-only variants run one after the other through their ``hilbench sim`` runner.
+A run whose parameters the loader refuses, or whose metrics cannot be computed, becomes a
+``failed`` row with its error; nothing here stops the study.
+"""
+
+from __future__ import annotations
+
+import os
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from hilbench.study.spec import StudySpec
+
+__all__ = ["FAULT_ENV", "ChunkTask", "run_chunk", "run_chunk_timed"]
+
+FAULT_ENV = "HILBENCH_STUDY_FAULT_KILL"
+"""Test hook: ``RUN_ID:MARKER[,RUN_ID:MARKER...]`` makes a Dask worker that gets run RUN_ID exit at once — once
+if MARKER is a file path (created then), on every attempt if MARKER is ``always``."""
+
+_BUILDERS: dict[str, Any] = {}
+_REQS: dict[str, Any] = {}
+STATUSES = ("pass", "marginal", "fail", "skipped")
+
+
+@dataclass(frozen=True)
+class ChunkTask:
+    spec: StudySpec
+    runs: tuple[tuple[int, tuple[Any, ...]], ...]
+    requirements: str | None = None
+    parallel: bool = False
+    attempt: int = 1
+
+
+def _builder(spec: StudySpec) -> Any:
+    from hilbench.study.variants import VariantBuilder
+
+    key = repr(spec)
+    if key not in _BUILDERS:
+        _BUILDERS.clear()
+        _BUILDERS[key] = VariantBuilder(spec)
+    return _BUILDERS[key]
+
+
+def _requirements(path: str | None) -> Any:
+    if path is None:
+        return None
+    if path not in _REQS:
+        from hilbench.report.requirements import load_requirements
+
+        _REQS[path] = load_requirements(path)
+    return _REQS[path]
+
+
+def _worker_name() -> str:
+    try:
+        from distributed import get_worker
+
+        return str(get_worker().address)
+    except (ImportError, ValueError):
+        return "local"
+
+
+def _fault_hook(task: ChunkTask, worker: str) -> None:
+    spec = os.environ.get(FAULT_ENV)
+    if not spec or worker == "local":
+        return
+    ids = {r for r, _ in task.runs}
+    for item in spec.split(","):
+        run, _, marker = item.partition(":")
+        if int(run) not in ids:
+            continue
+        if marker != "always":
+            if Path(marker).exists():
+                continue
+            Path(marker).write_text("killed\n", encoding="utf-8")
+        os._exit(77)
+
+
+def criterion_margins(reqs: Any, verdicts: list[Any]) -> dict[str, float | None]:
+    """Worst (smallest) margin per criterion id over its per-bogie/per-car verdicts."""
+    out: dict[str, float | None] = {}
+    for c in reqs.criteria:
+        ms = [v.margin for v in verdicts if v.margin is not None and
+              (v.criterion == c.id or (v.criterion.startswith(c.id + "_") and v.criterion[len(c.id) + 1:].isdigit()))]
+        out[f"margin:{c.id}"] = min(ms) if ms else None
+    return out
+
+
+def _worst(verdicts: list[Any]) -> str:
+    for st in ("fail", "marginal", "pass"):
+        if any(v.status == st for v in verdicts):
+            return st
+    return "skipped"
+
+
+def run_chunk(task: ChunkTask) -> list[dict[str, Any]]:
+    """Table rows of every run of ``task`` (never raises for a bad run)."""
+    return run_chunk_timed(task)[0]
+
+
+def run_chunk_timed(task: ChunkTask) -> tuple[list[dict[str, Any]], dict[str, float]]:
+    """:func:`run_chunk` plus where its time went: ``build_s`` (variants and runners),
+    ``kernel_s`` (the batched compiled call), ``metrics_s`` (model-only runs included)."""
+    from hilbench.physics.train_layout import X_TIME
+    from hilbench.sim.closed_loop import ClosedLoopRun
+    from hilbench.study.kernel import step_batch
+    from hilbench.study.metrics import run_figures
+
+    worker = _worker_name()
+    _fault_hook(task, worker)
+    spec = task.spec
+    reqs = _requirements(task.requirements)
+    builder = _builder(spec)
+    rows: dict[int, dict[str, Any]] = {}
+    own: dict[int, float] = {}
+    live: list[tuple[int, Any, Any]] = []
+    for run_id, values in task.runs:
+        t0 = time.perf_counter()
+        row: dict[str, Any] = {"run_id": run_id, **dict(zip(spec.param_names, values)), "worker": worker,
+                               "attempt": task.attempt, "status": "ok", "error": None}
+        if spec.labels:
+            row["label"] = spec.labels[run_id]
+        rows[run_id] = row
+        try:
+            scenario, system = builder.build(values)
+            from hilbench.study.variants import make_runner
+
+            live.append((run_id, scenario, make_runner(scenario, system)))
+        except Exception as e:  # noqa: BLE001 - a bad variant is a failed row, not a failed study
+            row.update(status="failed", error=f"{type(e).__name__}: {e}")
+        own[run_id] = time.perf_counter() - t0
+    build_s = sum(own.values())
+    batch = [r for _, _, r in live if isinstance(r, ClosedLoopRun)]
+    t0 = time.perf_counter()
+    kernel_s = 0.0
+    try:
+        step_batch(batch, parallel=task.parallel)
+        kernel_s = time.perf_counter() - t0
+    except Exception as e:  # noqa: BLE001
+        for run_id, _, r in live:
+            if isinstance(r, ClosedLoopRun):
+                rows[run_id].update(status="failed", error=f"batched kernel: {type(e).__name__}: {e}")
+    t_metrics = time.perf_counter()
+    steps = {id(r): max(r.rows, 1) for r in batch}
+    total_steps = sum(steps.values()) or 1
+    for run_id, scenario, runner in live:
+        row = rows[run_id]
+        if row["status"] != "ok":
+            continue
+        t0 = time.perf_counter()
+        try:
+            if not isinstance(runner, ClosedLoopRun):
+                runner.run()
+            row["sim_time_s"] = float(runner.x[X_TIME])
+            figures, verdicts = run_figures(runner.recording(), scenario, spec.metrics, reqs)
+            row.update(figures)
+            if reqs is not None:
+                row["verdict"] = _worst(verdicts)
+                for st in STATUSES:
+                    row[f"n_{st}"] = sum(v.status == st for v in verdicts)
+                row.update(criterion_margins(reqs, verdicts))
+        except Exception as e:  # noqa: BLE001
+            row.update(status="failed", error=f"{type(e).__name__}: {e}")
+        own[run_id] += time.perf_counter() - t0
+        if isinstance(runner, ClosedLoopRun):
+            own[run_id] += kernel_s * steps[id(runner)] / total_steps
+    for run_id, row in rows.items():
+        row["wall_time_s"] = own[run_id]
+    timing = {"build_s": build_s, "kernel_s": kernel_s, "metrics_s": time.perf_counter() - t_metrics}
+    return [rows[r] for r, _ in task.runs], timing

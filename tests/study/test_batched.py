@@ -1,0 +1,70 @@
+"""Batched integration: a chunk of variants stepped together gives each variant exactly the
+run it gets alone through ``hilbench sim``'s runner — for every shipped closed-loop scenario."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from hilbench.sim.closed_loop import ClosedLoopRun
+from hilbench.sim.driver_demand import DriverDemand
+from hilbench.sim.scenario import load_scenario
+from hilbench.study.kernel import step_batch
+from hilbench.study.metrics import run_figures
+from hilbench.study.spec import study_from_data
+from hilbench.study.variants import VariantBuilder
+
+from .conftest import SCEN
+
+CLOSED_LOOP = sorted(p for p in SCEN.glob("*.yaml") if isinstance(load_scenario(p).brake, DriverDemand))
+METRICS = ["stopping_distance_m", "mean_deceleration_m_s2", "equivalent_response_time_s", "max_jerk_m_s3",
+           "bc_delay_time_s_1", "bc_build_up_time_s_3", "bc_final_pressure_kpa_5", "wsp_event_count",
+           "stopping_time_s"]
+
+
+def test_every_closed_loop_scenario_is_covered():
+    assert {p.stem for p in CLOSED_LOOP} >= {"ep_compound_45kmh", "emergency_80kmh", "pure_air_43kmh",
+                                             "wsp_low_adhesion_60kmh"}
+
+
+@pytest.mark.parametrize("scenario", CLOSED_LOOP, ids=lambda p: p.stem)
+def test_batched_equals_one_at_a_time(scenario, tmp_path):
+    spec = study_from_data({
+        "scenario": str(scenario), "design": {"kind": "list"}, "metrics": METRICS,
+        "runs": [{"ep_brake.inlet_valve.orifice.diameter_m": d, "scenario.initial_speed_kmh": v}
+                 for d, v in ((0.0028, 40.0), (0.0022, 30.0), (0.0034, 25.0))]}, tmp_path / "s.yaml")
+    b = VariantBuilder(spec)
+    values = [tuple(r[p.text] for p in spec.params) for r in spec.runs]
+    batch = [ClosedLoopRun(*b.build(v)) for v in values]
+    step_batch(batch)
+    for v, rb in zip(values, batch):
+        sc, system = b.build(v)
+        single = ClosedLoopRun(sc, system)
+        single.run()
+        assert rb.rows == single.rows
+        for a, s in ((rb.out_y, single.out_y), (rb.out_r, single.out_r)):
+            np.testing.assert_allclose(a[: rb.rows], s[: single.rows], rtol=1e-9, atol=0.0)
+        fb, _ = run_figures(rb.recording(), sc, METRICS, None)
+        fs, _ = run_figures(single.recording(), sc, METRICS, None)
+        assert fb.keys() == fs.keys()
+        for k in fb:
+            if fs[k] is None:
+                assert fb[k] is None, k
+            else:
+                assert fb[k] == pytest.approx(fs[k], rel=1e-9, abs=0.0), k
+        assert fs["stopping_distance_m"] is not None
+
+
+def test_base_variant_is_the_hilbench_sim_run(tmp_path):
+    """No parameter changed → the study's in-memory build is the scenario file's own run."""
+    path = SCEN / "ep_compound_45kmh.yaml"
+    spec = study_from_data({"scenario": str(path), "design": {"kind": "list"}, "metrics": METRICS,
+                            "runs": [{"scenario.initial_speed_kmh": 45}]}, tmp_path / "s.yaml")
+    b = VariantBuilder(spec)
+    [rb] = batch = [ClosedLoopRun(*b.build((45,)))]
+    step_batch(batch, parallel=True)
+    ref = ClosedLoopRun(load_scenario(path))  # loads its config from the file, as hilbench sim does
+    ref.run()
+    assert rb.rows == ref.rows
+    np.testing.assert_array_equal(rb.out_y[: rb.rows], ref.out_y[: ref.rows])
+    np.testing.assert_array_equal(rb.out_r[: rb.rows], ref.out_r[: ref.rows])
