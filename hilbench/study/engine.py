@@ -176,10 +176,17 @@ def run_study(spec: StudySpec, out_dir: str | Path, *, workers: int | None = Non
                        time.perf_counter() - t_start, sim_s[0], timing)
 
 
+def _live_threads(client: Any) -> int:
+    try:
+        return int(sum(client.nthreads().values()))
+    except (OSError, TimeoutError):
+        return 0
+
+
 def _run_dask(tasks: list[ChunkTask], workers: int | None, scheduler: str | None,
               finish: Callable[[list[dict[str, Any]]], None], bar: Any) -> float:
     import dask
-    from distributed import Client, KilledWorker, LocalCluster, as_completed
+    from distributed import Client, KilledWorker, LocalCluster, wait
 
     if scheduler is not None:
         try:
@@ -194,25 +201,34 @@ def _run_dask(tasks: list[ChunkTask], workers: int | None, scheduler: str | None
             client = Client(cluster)
     try:
         t_submit = time.perf_counter()
-        pending = {client.submit(run_chunk, t, pure=False): t for t in tasks}
-        ac = as_completed(list(pending))
-        for fut in ac:
-            task = pending.pop(fut)
-            try:
-                rows = fut.result()
-            except KilledWorker as e:
-                if task.attempt == 1:
-                    log.warning("chunk from run %d: worker died, retrying once", task.runs[0][0])
-                    again = replace(task, attempt=2)
-                    f2 = client.submit(run_chunk, again, pure=False)
-                    pending[f2] = again
-                    ac.add(f2)
-                    continue
-                rows = _failed_rows(task, f"worker died on both attempts ({type(e).__name__})")
-            except Exception as e:  # noqa: BLE001 - any task error becomes failed rows
-                rows = _failed_rows(task, f"{type(e).__name__}: {e}")
-            finish(rows)
-            bar.update(len(rows))
+        queue = list(tasks)
+        pending: dict[Any, ChunkTask] = {}
+        while queue or pending:
+            # at most one chunk per live worker thread: nothing waits behind a running chunk on
+            # a worker, so a worker's death can only be blamed on the chunk it was running
+            free = _live_threads(client) - len(pending)
+            while queue and free > 0:
+                t = queue.pop(0)
+                pending[client.submit(run_chunk, t, pure=False)] = t
+                free -= 1
+            if not pending:
+                time.sleep(0.2)  # every worker gone (a nanny restarts them)
+                continue
+            done = wait(list(pending), timeout=0.5, return_when="FIRST_COMPLETED").done
+            for fut in done:
+                task = pending.pop(fut)
+                try:
+                    rows = fut.result()
+                except KilledWorker as e:
+                    if task.attempt == 1:
+                        log.warning("chunk from run %d: worker died, retrying once", task.runs[0][0])
+                        queue.insert(0, replace(task, attempt=2))
+                        continue
+                    rows = _failed_rows(task, f"worker died on both attempts ({type(e).__name__})")
+                except Exception as e:  # noqa: BLE001 - any task error becomes failed rows
+                    rows = _failed_rows(task, f"{type(e).__name__}: {e}")
+                finish(rows)
+                bar.update(len(rows))
         return time.perf_counter() - t_submit
     finally:
         client.close()

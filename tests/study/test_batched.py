@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+import yaml
 
 from hilbench.sim.closed_loop import ClosedLoopRun
 from hilbench.sim.driver_demand import DriverDemand
@@ -16,7 +17,8 @@ from hilbench.study.variants import VariantBuilder
 
 from .conftest import SCEN
 
-CLOSED_LOOP = sorted(p for p in SCEN.glob("*.yaml") if isinstance(load_scenario(p).brake, DriverDemand))
+CLOSED_LOOP = sorted(p for p in SCEN.glob("*.yaml")
+                     if (yaml.safe_load(p.read_text()).get("brake") or {}).get("kind") == DriverDemand.KIND)
 METRICS = ["stopping_distance_m", "mean_deceleration_m_s2", "equivalent_response_time_s", "max_jerk_m_s3",
            "bc_delay_time_s_1", "bc_build_up_time_s_3", "bc_final_pressure_kpa_5", "wsp_event_count",
            "stopping_time_s"]
