@@ -214,7 +214,10 @@ def _run_dask(tasks: list[ChunkTask], workers: int | None, scheduler: str | None
             if not pending:
                 time.sleep(0.2)  # every worker gone (a nanny restarts them)
                 continue
-            done = wait(list(pending), timeout=0.5, return_when="FIRST_COMPLETED").done
+            try:
+                done = wait(list(pending), timeout=0.5, return_when="FIRST_COMPLETED").done
+            except TimeoutError:  # nothing finished within 0.5 s: look at the workers again
+                continue
             for fut in done:
                 task = pending.pop(fut)
                 try:

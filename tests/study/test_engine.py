@@ -145,7 +145,7 @@ def test_kept_run_is_regenerated_exactly(short_study, tmp_path, capsys):
     figures, _ = run_figures(again.recording(), sc, spec.metrics, None)
     assert figures == {m: row[m] for m in spec.metrics}
     summary = json.loads((folder / "summary.json").read_text())
-    assert summary["stopped"] and summary["initial_speed_m_s"] * 3.6 == pytest.approx(row["scenario.initial_speed_kmh"])
+    assert summary["stopped"] and summary["stopping_distance_m"] == pytest.approx(row["stopping_distance_m"], rel=0.01)
     assert (folder / "report.html").is_file() and (folder / "signals.csv").is_file()
     page = (tmp_path / "out" / "report.html").read_text()
     assert "runs/run-000005/report.html" in page
