@@ -23,9 +23,10 @@ import os
 from pathlib import Path
 
 import numba
-from numba import njit
+from numba import njit, prange
+from numba.typed import List as typed_list
 
-__all__ = ["njit", "cache_dir"]
+__all__ = ["njit", "prange", "typed_list", "cache_dir"]
 
 _PKG = Path(__file__).resolve().parent
 

@@ -10,8 +10,8 @@
 * ``study.dask``: the same study cut to 128 variants on a Dask LocalCluster of 1 and of 2
   workers (cluster started and every worker's kernels loaded before the clock starts):
   throughput ratio.
-* ``sim.e2e``: one ``hilbench sim`` of the blended 45 km/h stop end to end (process-internal:
-  CLI, YAML, run, session files) with and without the brake test report, beside its kernel.
+* ``sim.e2e``: one ``hilbench sim`` of the blended 45 km/h stop end to end in-process (YAML
+  load and checks, run, session files) with and without the brake test report, beside its kernel.
 """
 
 from __future__ import annotations
@@ -156,9 +156,8 @@ def _warm_worker() -> None:
 
 def bench_sim_e2e(sim_seconds: float) -> BenchResult:
     del sim_seconds
-    import contextlib
-
-    from hilbench.cli.main import main
+    from hilbench.report import write_report
+    from hilbench.sim.session import run_scenario
 
     with pinned_to_one_core(), tempfile.TemporaryDirectory() as tmp:
         t0 = time.perf_counter()
@@ -168,15 +167,17 @@ def bench_sim_e2e(sim_seconds: float) -> BenchResult:
         for report in (False, True):
             best = float("inf")
             for i in range(2):
-                args = ["sim", str(SCENARIO), "--out", str(Path(tmp) / f"r{int(report)}{i}")]
+                out = Path(tmp) / f"r{int(report)}{i}"
                 t0 = time.perf_counter()
-                with contextlib.redirect_stdout(io.StringIO()):
-                    main(args + ([] if report else ["--no-report"]))
+                run_scenario(SCENARIO, out)  # what `hilbench sim` does: load, check, run, session files
+                if report:
+                    write_report(out)
                 best = min(best, time.perf_counter() - t0)
             walls[report] = best
-    return BenchResult("sim.e2e", warm, f"hilbench sim {SCENARIO.name} in-process ({single_sim:.1f} s simulated; "
-                       "best of 2)", [
+    return BenchResult("sim.e2e", warm, f"hilbench sim {SCENARIO.name} in-process: load + run + session files "
+                       f"(+ brake test report), {single_sim:.1f} s simulated, best of 2", [
                            Figure("kernel", single_sim / single_s, "× real time", ".0f"),
                            Figure("end to end, no report", single_sim / walls[False], "× real time", ".0f"),
                            Figure("with report", single_sim / walls[True], "× real time", ".1f"),
-                           Figure("= kernel ×", walls[True] / single_s, "", ".0f")])
+                           Figure("no report = kernel ×", walls[False] / single_s, "", ".0f"),
+                           Figure("with report = kernel ×", walls[True] / single_s, "", ".0f")])

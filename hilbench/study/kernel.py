@@ -8,7 +8,8 @@ variants and runs each from its first row to standstill or its time limit throug
 arithmetic is the same whether it runs alone or in a batch.  :func:`run_batch_parallel`
 spreads the variants over the cores (numba ``prange``); Dask workers use the serial one.
 
-After the call every runner's arrays are views into the stacks, so
+Each variant records into its runner's own (lazily zeroed) arrays, passed as a typed list;
+after the call the runner's state arrays are views into the stacks, so
 ``runner.recording()`` and the metrics work as for a single run.
 """
 
@@ -17,7 +18,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 import numpy as np
-from numba import njit, prange
+from hilbench.jit import njit, prange, typed_list
 
 from hilbench.sim.cl_pack import ClState, ClSystem
 from hilbench.sim.closed_loop import ClosedLoopRun, _run_rows
@@ -26,12 +27,12 @@ __all__ = ["step_batch"]
 
 
 def _loop(sp, se, sc, spt, spm, spd, ssc, x, nx, y, xe, s, bs, u, yc, inl, exh, bc, v1, af, ed, ev,  # type: ignore[no-untyped-def]
-          rows, n_max, out_y, out_r):
+          rows, out_y, out_r):
     for v in prange(sp.shape[0]):
         sy = ClSystem(sp[v], se[v], sc[v], spt[v], spm[v], spd[v], ssc[v])
         st = ClState(x[v, : nx[v]], y[v], xe[v], s[v], bs[v], u[v], yc[v], inl[v], exh[v], bc[v], v1[v], af[v],
                      ed[v], ev[v])
-        rows[v] = _run_rows(sy, st, rows[v], n_max[v], out_y[v], out_r[v])
+        rows[v] = _run_rows(sy, st, rows[v], out_y[v].shape[0], out_y[v], out_r[v])
 
 
 _serial = njit(cache=True)(_loop)
@@ -43,14 +44,6 @@ def _stack(arrays: Sequence[np.ndarray], fill: float = 0.0) -> np.ndarray:
     out = np.full((len(arrays), n, *arrays[0].shape[1:]), fill)
     for i, a in enumerate(arrays):
         out[i, : a.shape[0]] = a
-    return out
-
-
-def _records(arrays: Sequence[np.ndarray], rows: np.ndarray) -> np.ndarray:
-    """Stacked record arrays (zeros: pages untouched past standstill stay unallocated)."""
-    out = np.zeros((len(arrays), max(a.shape[0] for a in arrays), arrays[0].shape[1]))
-    for i, a in enumerate(arrays):
-        out[i, : rows[i]] = a[: rows[i]]
     return out
 
 
@@ -66,13 +59,10 @@ def step_batch(runners: Sequence[ClosedLoopRun], *, parallel: bool = False) -> N
     st_fields = [_stack([getattr(r.st, f) for r in runners]) for f in ClState._fields]
     nx = np.array([r.st.x.shape[0] for r in runners], dtype=np.int64)
     rows = np.array([r.rows for r in runners], dtype=np.int64)
-    n_max = np.array([r.out_y.shape[0] for r in runners], dtype=np.int64)
-    out_y = _records([r.out_y for r in runners], rows)
-    out_r = _records([r.out_r for r in runners], rows)
-    (_parallel if parallel else _serial)(*sys_fields, st_fields[0], nx, *st_fields[1:], rows, n_max, out_y, out_r)
+    out_y, out_r = typed_list([r.out_y for r in runners]), typed_list([r.out_r for r in runners])  # each runner's own record
+    (_parallel if parallel else _serial)(*sys_fields, st_fields[0], nx, *st_fields[1:], rows, out_y, out_r)
     for i, r in enumerate(runners):
         r.sys = ClSystem(*(f[i] for f in sys_fields))
         r.st = ClState(st_fields[0][i, : nx[i]], *(f[i] for f in st_fields[1:]))
-        r.out_y, r.out_r = out_y[i, : n_max[i]], out_r[i, : n_max[i]]
         r.rows = int(rows[i])
 

@@ -25,9 +25,10 @@ __all__ = ["run_figures", "run_summary"]
 _INDEXED = re.compile(r"^(.*)_(\d+)$")
 
 
-def run_summary(rec: SimRecording, scenario: Scenario) -> dict[str, Any]:
-    """summary.json entries of the run (as :func:`hilbench.sim.session.run_loaded` writes them)."""
-    s = summarize(rec)
+def run_summary(rec: SimRecording, scenario: Scenario, figures: bool = True) -> dict[str, Any]:
+    """summary.json entries of the run (as :func:`hilbench.sim.session.run_loaded` writes them);
+    ``figures=False``: only the facts the report's metrics read (mode, load case, adhesion, ...)."""
+    s = summarize(rec) if figures else {"stopped": rec.stopped}
     s.update(rec.meta)
     s.update(scenario=scenario.name, brake_kind=type(scenario.brake).KIND, load_case=scenario.load_case,
              gradient_permille=scenario.gradient_permille, adhesion=scenario.adhesion,
@@ -47,7 +48,9 @@ def _registry_names(names: Sequence[str]) -> list[str]:
 def run_figures(rec: SimRecording, scenario: Scenario, names: Sequence[str], reqs: Requirements | None
                 ) -> tuple[dict[str, float | None], list[Verdict]]:
     """``names`` → value (None when not computable); verdicts when ``reqs`` is given."""
-    summary = run_summary(rec, scenario)
+    # summary.json's own figures only when asked for or judged (they cost as much as the metrics)
+    summary = run_summary(rec, scenario, reqs is not None or any(n not in METRICS and not _INDEXED.match(n)
+                                                                   for n in names if n != "stopped"))
     cols = {n: rec.data[: rec.n_rows, i] for i, n in enumerate(rec.names)}
     settings = reqs.eval_settings() if reqs is not None else None
     r = Recording(Signals(cols), summary, None, settings)

@@ -26,6 +26,7 @@ LAYERS: list[set[str]] = [
     {"emulation"},             # BCU emulators on a bus
     {"report"},                # metrics, requirements, HTML/JUnit, live view
     {"sim"},                   # scenarios and offline sessions (virtual prototype)
+    {"study"},                 # parameter studies and campaigns on the sim kernels (Dask, Parquet)
     {"runtime"},               # PC side of a bench session, real-time loop, recorder
     {"replay"},                # trace reading, decoding, replay to a bus, re-simulation
     {"benchmarks"},            # `hilbench benchmark`
