@@ -17,6 +17,9 @@ from hilbench.study.variants import VariantBuilder
 
 from .conftest import SCEN
 
+# the first test of a process compiles the closed-loop and batched kernels (minutes on a loaded machine)
+pytestmark = pytest.mark.timeout(1800)
+
 CLOSED_LOOP = sorted(p for p in SCEN.glob("*.yaml")
                      if (yaml.safe_load(p.read_text()).get("brake") or {}).get("kind") == DriverDemand.KIND)
 METRICS = ["stopping_distance_m", "mean_deceleration_m_s2", "equivalent_response_time_s", "max_jerk_m_s3",

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import pytest
 import yaml
 
 from hilbench.cli.main import main
@@ -11,6 +12,9 @@ from hilbench.report import write_report
 from hilbench.study.results import RESULTS, read_results
 
 from .conftest import SCEN
+
+# the first test of a process compiles the closed-loop and batched kernels (minutes on a loaded machine)
+pytestmark = pytest.mark.timeout(1800)
 
 
 def test_campaign_matrix_verdicts_and_worst_margins(tmp_path: Path, capsys):

@@ -24,6 +24,9 @@ from hilbench.study.spec import load_study
 
 from .conftest import ROOT, SCEN, write_study
 
+# the first test of a process compiles the closed-loop and batched kernels (minutes on a loaded machine)
+pytestmark = pytest.mark.timeout(1800)
+
 VOLATILE = ("wall_time_s", "worker")
 
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import pytest
 
 from hilbench.study.engine import run_study
 from hilbench.study.report import sensitivity
@@ -12,6 +13,9 @@ from hilbench.study.results import RESULTS, read_results
 from hilbench.study.spec import load_study
 
 from .conftest import SCEN, write_study
+
+# the first test of a process compiles the closed-loop and batched kernels (minutes on a loaded machine)
+pytestmark = pytest.mark.timeout(1800)
 
 
 def test_bc_build_up_time_falls_as_the_inlet_orifice_grows(tmp_path):
