@@ -27,7 +27,7 @@ def test_bc_build_up_time_falls_as_the_inlet_orifice_grows(tmp_path):
                         parameters={"ep_brake.inlet_valve.orifice.diameter_m": {"values": diam},
                                     "scenario.initial_speed_kmh": {"values": [20]}},
                         metrics=[f"bc_build_up_time_s_{b}" for b in range(1, 7)], chunk_size=6)
-    run_study(load_study(study), tmp_path / "out")
+    run_study(load_study(study), tmp_path / "out", local_parallel=False)
     rows = read_results(tmp_path / "out" / RESULTS).to_pylist()
     assert [r["ep_brake.inlet_valve.orifice.diameter_m"] for r in rows] == diam
     assert all(r["status"] == "ok" for r in rows)
@@ -65,7 +65,7 @@ def test_sobol_indices_match_the_analytic_answer(tmp_path):
                                     "scenario.brake.deceleration_m_s2": {"low": a1, "high": a2}},
                         metrics=["stopping_distance_m"], chunk_size=128)
     spec = load_study(study)
-    run_study(spec, tmp_path / "out")
+    run_study(spec, tmp_path / "out", local_parallel=False)
     rows = read_results(tmp_path / "out" / RESULTS).to_pylist()
     assert len(rows) == 128 * 4 and all(r["status"] == "ok" for r in rows)
     # the metric is the physics' v0²/(2a) (independent check of what the indices are computed on)
