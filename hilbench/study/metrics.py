@@ -48,9 +48,8 @@ def _registry_names(names: Sequence[str]) -> list[str]:
 def run_figures(rec: SimRecording, scenario: Scenario, names: Sequence[str], reqs: Requirements | None
                 ) -> tuple[dict[str, float | None], list[Verdict]]:
     """``names`` → value (None when not computable); verdicts when ``reqs`` is given."""
-    # summary.json's own figures only when asked for or judged (they cost as much as the metrics)
-    summary = run_summary(rec, scenario, reqs is not None or any(n not in METRICS and not _INDEXED.match(n)
-                                                                   for n in names if n != "stopped"))
+    # the report's Recording reads the stop facts (brake initiation, standstill) from the summary
+    summary = run_summary(rec, scenario)
     cols = {n: rec.data[: rec.n_rows, i] for i, n in enumerate(rec.names)}
     settings = reqs.eval_settings() if reqs is not None else None
     r = Recording(Signals(cols), summary, None, settings)
