@@ -34,12 +34,16 @@ if TYPE_CHECKING:
     def njit(func: _F, /) -> _F: ...
     @overload
     def njit(*, cache: bool = ..., inline: str = ..., fastmath: bool = ...,
-             boundscheck: bool = ..., error_model: str = ...) -> Callable[[_F], _F]: ...
+             boundscheck: bool = ..., error_model: str = ..., parallel: bool = ...) -> Callable[[_F], _F]: ...
     def njit(*args: Any, **kwargs: Any) -> Any: ...
-else:
-    from numba import njit
 
-__all__ = ["njit", "cache_dir"]
+    prange = range
+    typed_list: Any
+else:
+    from numba import njit, prange
+    from numba.typed import List as typed_list
+
+__all__ = ["njit", "prange", "typed_list", "cache_dir"]
 
 _PKG = Path(__file__).resolve().parent
 

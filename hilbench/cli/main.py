@@ -32,6 +32,8 @@ VERBS: tuple[str, ...] = (
     "run",
     "emulate",
     "sweep",
+    "study",
+    "campaign",
 )
 
 
