@@ -55,6 +55,7 @@ from hilbench.runtime.pc import MODE_EMERGENCY, S_EXHAUST, S_INLET, S_TARGET, S_
 from hilbench.runtime.recorder import TRACE_SUFFIX, TraceRecorder
 from hilbench.runtime.rtsetup import realtime_setup
 from hilbench.runtime.scheduler import Scheduler, TickLog, percentiles_us
+from hilbench.runtime.signal_rows import RowFormatter
 from hilbench.runtime.timing import CycleTimeStats
 from hilbench.sim.columns import train_columns
 from hilbench.sim.outputs import (RESOLVED_CONFIG, SIGNALS_CSV, SUMMARY_JSON, SignalsStream, write_summary_json,
@@ -186,6 +187,8 @@ class Session:
         self.recorder: TraceRecorder | None = None
         self.signals: SignalsStream | None = None
         self._rows_streamed = 0
+        self._row_lines: list[str] = []
+        self._rows = RowFormatter(self.samples)
         self._epoch = time.time()
         self._t0_ns = 0
         self.rt_notes: list[str] = []
@@ -303,6 +306,7 @@ class Session:
             self._wait_answers(now)
             self._supervise(k, now)
         assert self.recorder is not None
+        self._row_lines.append(self._rows.line(self.samples.n - 1))
         if self.recorder.end_batch():
             self._stream_signals()
         self.pc_cpu.add(0, time.thread_time_ns() - c0 - self._emu_cpu_ns, 0, False)
@@ -406,16 +410,19 @@ class Session:
             "config_file": str(self.bench.resolved.path), "config_hash": self.bench.resolved.sha256,
             "dbc_file": str(self.bench.dbc.path), "dbc_hash": self.bench.dbc.sha256, "hilbench_version": __version__,
             "trace": f"trace{TRACE_SUFFIX[self.trace_format]}"})
-        names, _ = self.samples.columns(self.samples.n)
-        self.signals = SignalsStream(self.out / SIGNALS_CSV, names)
+        self.signals = SignalsStream(self.out / SIGNALS_CSV, self._rows.names)
         self._rows_streamed = 0
 
     def _stream_signals(self) -> None:
-        if self.signals is None or self._rows_streamed == self.samples.n:
+        """The lines formatted since the last flush, in one write."""
+        if self.signals is None:
             return
-        _, data = self.samples.columns(self._rows_streamed)
-        self.signals.append(data)
-        self._rows_streamed = self.samples.n
+        n = self.samples.n
+        if len(self._row_lines) != n - self._rows_streamed:  # a cycle ended early (error): format the rest
+            self._row_lines = [self._rows.line(i) for i in range(self._rows_streamed, n)]
+        self.signals.append_lines(self._row_lines)
+        self._rows_streamed = n
+        self._row_lines = []
 
     # --- outputs ----------------------------------------------------------------------------
     def _write(self, error: str | None) -> dict[str, Any]:

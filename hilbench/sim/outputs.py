@@ -74,6 +74,13 @@ class SignalsStream:
         _write_all(self._fd, csv_rows(data).encode())
         self.rows += data.shape[0]
 
+    def append_lines(self, lines: Sequence[str]) -> None:
+        """Already formatted rows (each ending in a newline), in one write."""
+        if self._fd is None or not lines:
+            return
+        _write_all(self._fd, "".join(lines).encode())
+        self.rows += len(lines)
+
     def close(self) -> None:
         if self._fd is not None:
             fd, self._fd = self._fd, None

@@ -1,0 +1,48 @@
+"""One signals.csv line per cycle, cheaply: the row map of :class:`~hilbench.runtime.session.Samples`.
+
+``Samples.columns`` takes each column from one stored value as ``x``, ``x·k`` or ``(x − P)·k``
+(unit scales, gauge offsets), so it is probed once — a zero row and one unit row per stored
+value — for each column's source, ``k`` and ``P``; the row is then computed with the same
+operations in the same order, so the line is identical to what ``columns`` gives.
+Formatting one row per cycle (instead of building every column every flush) keeps the
+loop's cost per cycle flat: tens of µs, no spike at each flush.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+__all__ = ["RowFormatter"]
+
+
+class RowFormatter:
+    """``line(i)``: row ``i`` of ``samples`` as a signals.csv line (``%.9g``, comma-separated)."""
+
+    def __init__(self, samples: Any) -> None:
+        ny, ne = samples.y.shape[1], samples.extra.shape[1]
+        probe = type(samples)(1 + ny + ne)
+        probe.y[:] = 0.0
+        probe.extra[:] = 0.0
+        probe.y[1 : 1 + ny] = np.eye(ny)
+        probe.extra[1 + ny :] = np.eye(ne)
+        probe.n = 1 + ny + ne
+        self.names, out = probe.columns()
+        b = out[0]
+        slope = out[1:] - b
+        self.src = np.argmax(np.abs(slope), axis=0)
+        cols = np.arange(slope.shape[1])
+        self.k = slope[self.src, cols]
+        if np.any(self.k == 0.0) or np.count_nonzero(slope, axis=0).max() > 1:
+            raise ValueError("signals row map: a column that is not one scaled stored value")
+        self.p = np.where(b == 0.0, 0.0, np.round(-b / self.k, 6))  # the gauge offset (P_ATM_PA), +0 else
+        self.scaled = self.k != 1.0
+        self.samples = samples
+        self._fmt = ",".join(["%.9g"] * len(self.names)) + "\n"
+
+    def line(self, i: int) -> str:
+        s = self.samples
+        x = np.concatenate((s.y[i], s.extra[i]))[self.src]
+        row = np.where(self.scaled, (x - self.p) * self.k, x - self.p)
+        return self._fmt % tuple(row.tolist())
