@@ -47,7 +47,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    from hilbench.runtime import interrupt
+    from hilbench import interrupt
 
     with interrupt.install():  # before anything slow: no Ctrl-C/SIGTERM is lost from here on
         try:

@@ -53,7 +53,7 @@ def run_resim(args: argparse.Namespace, trace: Trace) -> int:
     config = args.config or config or scenario.config_path
     bench = load_bench(config, max_speed_m_s=scenario.initial_speed_kmh / 3.6)
     spec = run_spec(scenario, bench.control, scenario_file=str(scenario_path))
-    from hilbench.runtime.folder_lock import lock_folder
+    from hilbench.sim.folder_lock import lock_folder
 
     with lock_folder(args.out):
         result = resimulate(trace, bench, spec, args.out, tolerances=_tolerances(args.tolerance),

@@ -30,7 +30,7 @@ def add_parser(subparsers: Any) -> None:
 def run(args: argparse.Namespace) -> int:
     from hilbench.report.build import COMPARE_HTML, write_comparison, write_report
 
-    from hilbench.runtime.folder_lock import lock_folder
+    from hilbench.sim.folder_lock import lock_folder
 
     if not args.dir.is_dir():
         result = write_report(args.dir, args.requirements, dbc=args.dbc)  # the one-line "not found" error

@@ -77,7 +77,7 @@ def _run(args: argparse.Namespace) -> int:
         session_ref: list[Session] = []
         live = LiveLink(override, lambda reason: session_ref[0].flag.request(reason), stream=sys.stderr,
                         keys=(not lockstep) and sys.stdin.isatty())
-    from hilbench.runtime.folder_lock import lock_folder
+    from hilbench.sim.folder_lock import lock_folder
 
     with lock_folder(out):  # held across the session and its report (one line and exit 3 if taken)
         session = Session(bench, spec, lockstep=lockstep, out_dir=out, trace_format=args.trace_format, live=live)

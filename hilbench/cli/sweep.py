@@ -43,7 +43,7 @@ def _run(args: argparse.Namespace) -> int:
     from hilbench.cli.sim import check_jobs, check_requirements
     from hilbench.sim.sweep import parse_set
 
-    from hilbench.runtime.folder_lock import lock_folder
+    from hilbench.sim.folder_lock import lock_folder
 
     check_jobs(args.jobs)
     axes = [parse_set(s) for s in args.sets]
@@ -56,7 +56,7 @@ def _sweep(args: argparse.Namespace, axes: list[Any]) -> int:
     from hilbench.cli.sim import print_above, summary_line
     from hilbench.report.build import COMPARE_HTML, write_comparison
     from hilbench.report.live import ProgressBar
-    from hilbench.runtime.interrupt import deferred
+    from hilbench.interrupt import deferred
     from hilbench.sim.batch import Outcome, run_batch, signal_exit_code
     from hilbench.sim.sweep import SWEEP_CSV, plan_sweep, write_sweep_csv
 

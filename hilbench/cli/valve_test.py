@@ -6,7 +6,7 @@ import argparse
 import logging
 from pathlib import Path
 
-from hilbench.sim.valve_test import load_scenario, run_valve_test, write_outputs
+from hilbench.sim.valve_test import load_valve_test_scenario, run_valve_test, write_outputs
 
 logger = logging.getLogger(__name__)
 
@@ -26,10 +26,10 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[
 
 
 def _handle(args: argparse.Namespace) -> int:
-    from hilbench.runtime.folder_lock import lock_folder
-    from hilbench.runtime.interrupt import deferred
+    from hilbench.sim.folder_lock import lock_folder
+    from hilbench.interrupt import deferred
 
-    scenario, params, resolved = load_scenario(args.scenario)
+    scenario, params, resolved = load_valve_test_scenario(args.scenario)
     with lock_folder(args.out):
         result = run_valve_test(scenario, params)  # an interrupt here: nothing written, exit 128 + signal
         with deferred():  # a signal during the write-out only ends the command after it

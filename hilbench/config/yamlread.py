@@ -20,7 +20,7 @@ import yaml
 
 from hilbench.errors import ConfigError
 
-__all__ = ["read_yaml", "MAX_BYTES", "MAX_NODES"]
+__all__ = ["MAX_BYTES", "MAX_NODES", "read_yaml"]
 
 MAX_BYTES = 4 * 1024 * 1024
 """Largest YAML file read (bytes)."""

@@ -19,8 +19,8 @@ from typing import Any
 
 import numpy as np
 
-from hilbench.sim.outputs import write_text_atomic
 from hilbench import __version__
+from hilbench.atomic_write import write_text_atomic
 from hilbench.errors import ConfigError
 from hilbench.paths import CONFIG_DIR, DEFAULT_DBC
 from hilbench.report.html import ComparisonPage, ReportPage, render_comparison, render_report
@@ -31,7 +31,7 @@ from hilbench.report.recording import MetricUnavailable, Recording
 from hilbench.report.requirements import (
     Requirements, Verdict, adhesion_class, judge, load_requirements, not_applicable,
 )
-from hilbench.report.session import CONFIG, InputStatus, Session, load_session
+from hilbench.report.session import CONFIG, InputStatus, SessionFolder, load_session
 from hilbench.report.timing import dbc_cycle_times, message_table
 
 log = logging.getLogger(__name__)
@@ -78,7 +78,7 @@ def _requirements(req: str | Path | Requirements | None) -> Requirements:
     return load_requirements(DEFAULT_REQUIREMENTS if req is None else req)
 
 
-def _dbc_cycles(session: Session, dbc: str | Path | None) -> dict[str, float] | None:
+def _dbc_cycles(session: SessionFolder, dbc: str | Path | None) -> dict[str, float] | None:
     if session.timing is None:
         return None
     candidates = [Path(dbc)] if dbc else sorted(session.path.glob("*.dbc")) + [DEFAULT_DBC]
@@ -118,7 +118,7 @@ def _adhesion_text(summary: dict[str, Any], reqs: Requirements) -> str:
     return f"{shown} → class {cls or '? (unclassified)'}" if cls != shown else shown
 
 
-def _header(session: Session, values: list[MetricValue], reqs: Requirements) -> list[tuple[str, str]]:
+def _header(session: SessionFolder, values: list[MetricValue], reqs: Requirements) -> list[tuple[str, str]]:
     s = session.summary
     v0 = next((mv.value for mv in values if mv.name == "initial_speed_m_s"), None)
     cfg_hash = s.get("config_hash")

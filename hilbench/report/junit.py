@@ -48,7 +48,7 @@ def junit_tree(verdicts: Sequence[Verdict], suite: str, properties: Mapping[str,
 def write_junit(path: str | Path, verdicts: Sequence[Verdict], suite: str,
                 properties: Mapping[str, str] | None = None) -> Path:
     p = Path(path)
-    from hilbench.sim.outputs import write_text_atomic
+    from hilbench.atomic_write import write_text_atomic
 
     buf = io.BytesIO()
     junit_tree(verdicts, suite, properties).write(buf, encoding="utf-8", xml_declaration=True)

@@ -41,15 +41,14 @@ import numpy as np
 
 from hilbench import __version__
 from hilbench.emulation.bank import EmulatorBank
-from hilbench.errors import HilbenchError
 from hilbench.emulation.node import EmulatedBcu
+from hilbench.errors import HilbenchError
+from hilbench.interrupt import Interrupted, StopFlag, stop_on_signals
 from hilbench.physics import train as tr
 from hilbench.physics.train_params import Track
 from hilbench.protocol.supervision import Alarm
 from hilbench.runtime.bench import Bench
 from hilbench.runtime.clock import Clock, MonotonicClock, VirtualClock
-from hilbench.runtime.folder_lock import lock_folder
-from hilbench.runtime.interrupt import Interrupted, StopFlag, stop_on_signals
 from hilbench.runtime.live_link import LiveLink
 from hilbench.runtime.pc import MODE_EMERGENCY, S_EXHAUST, S_INLET, S_TARGET, S_V1, S_WSP, Command, PcNode
 from hilbench.runtime.recorder import TRACE_SUFFIX, TraceRecorder
@@ -58,6 +57,7 @@ from hilbench.runtime.scheduler import Scheduler, TickLog, percentiles_us
 from hilbench.runtime.signal_rows import RowFormatter
 from hilbench.runtime.timing import CycleTimeStats
 from hilbench.sim.columns import train_columns
+from hilbench.sim.folder_lock import lock_folder
 from hilbench.sim.outputs import (RESOLVED_CONFIG, SIGNALS_CSV, SUMMARY_JSON, SignalsStream, write_summary_json,
                                   write_text_atomic)
 from hilbench.sim.recording import SimRecording
@@ -65,6 +65,7 @@ from hilbench.sim.summary import summarize
 from hilbench.transport.bus import frame_filters, open_bus
 from hilbench.transport.config import BCU_NAMES
 
+from hilbench.units import P_ATM_PA
 __all__ = ["RunSpec", "Session", "Samples", "TIMING_JSON", "build_emulators", "FaultPlan"]
 
 log = logging.getLogger(__name__)
@@ -121,7 +122,7 @@ class Samples:
         self.y[i] = pc.y
         e = self.extra[i]
         st = pc.status
-        e[0:6] = (pc.bc_prev - 101_325.0) / 1e3
+        e[0:6] = (pc.bc_prev - P_ATM_PA) / 1e3
         e[6:12] = st[:, S_V1]
         e[12:18] = st[:, S_TARGET]
         e[18:24] = st[:, S_INLET]

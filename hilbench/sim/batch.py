@@ -78,7 +78,7 @@ def run_job(job: BatchJob, requirements: str | None, report: bool = True) -> Out
 def signal_exit_code(summary: dict[str, Any]) -> int | None:
     """128 + signal number when a signal ended the run (``summary["interrupted"]``) or arrived since
     (during its write-out), else None."""
-    from hilbench.runtime.interrupt import exit_code
+    from hilbench.interrupt import exit_code
 
     name = summary.get("interrupted")
     if not name:
@@ -90,7 +90,7 @@ def signal_exit_code(summary: dict[str, Any]) -> int | None:
 
 
 def _ignore_sigint() -> None:
-    from hilbench.runtime.interrupt import reset_in_child
+    from hilbench.interrupt import reset_in_child
 
     reset_in_child(signal.SIG_IGN)
 

@@ -21,6 +21,7 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
+from hilbench.atomic_write import temporary_name, write_text_atomic
 from hilbench.errors import HilbenchError
 
 __all__ = ["SIGNALS_CSV", "SUMMARY_JSON", "RESOLVED_CONFIG", "write_signals_csv", "write_summary_json",
@@ -90,26 +91,12 @@ class SignalsStream:
                 os.close(fd)
 
 
-def write_text_atomic(path: Path, text: str) -> None:
-    """``text`` into ``path`` via a temporary file in the same folder, fsync'ed and renamed."""
-    path = Path(path)
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    try:
-        with open(tmp, "w", encoding="utf-8", newline="\n") as f:
-            f.write(text)
-            _finish(f)
-        os.replace(tmp, path)
-    finally:
-        if tmp.exists():
-            tmp.unlink()
-
-
 def write_signals_csv(path: Path, names: Sequence[str], data: npt.NDArray[np.float64]) -> None:
     """Header row of ``names``, then one row per sample (``%.9g``, 'nan' for missing)."""
     if data.ndim != 2 or data.shape[1] != len(names):
         raise ValueError(f"signals: {len(names)} names for data of shape {data.shape}")
     path = Path(path)
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    tmp = temporary_name(path)
     try:
         with open(tmp, "w", encoding="utf-8", newline="\n") as f:
             f.write(",".join(names) + "\n")

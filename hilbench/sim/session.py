@@ -20,8 +20,8 @@ from typing import Any
 from hilbench import __version__
 from hilbench.config.resolved import resolve_config
 from hilbench.errors import HilbenchError
-from hilbench.runtime.folder_lock import lock_folder
-from hilbench.runtime.interrupt import Interrupted, StopFlag, stop_on_signals
+from hilbench.interrupt import Interrupted, StopFlag, stop_on_signals
+from hilbench.sim.folder_lock import lock_folder
 from hilbench.sim.outputs import RESOLVED_CONFIG, SUMMARY_JSON, write_session, write_summary_json, write_text_atomic
 from hilbench.sim.scenario import Scenario, load_scenario, resolve_object
 from hilbench.sim.summary import summarize

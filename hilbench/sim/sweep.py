@@ -28,7 +28,7 @@ from typing import Any
 
 import yaml
 
-from hilbench.sim.outputs import write_text_atomic
+from hilbench.atomic_write import write_text_atomic
 from hilbench.config.loader import load_yaml
 from hilbench.errors import ConfigError
 from hilbench.sim.batch import VERDICT_STATUSES, BatchJob, Outcome, folder_name, validate_scenario

@@ -22,15 +22,20 @@ import sys
 import time
 
 import pytest
-from recording_checks import check_folder, same_prefix, short_scenario, signals_rows, trace_frames
+from recording_checks import (
+    check_folder,
+    same_prefix,
+    short_scenario,
+    signals_rows,
+)
 
 import hilbench.cli.main as cli
 from hilbench.paths import ROOT, SCENARIO_DIR
 from hilbench.runtime import session as session_mod
 from hilbench.runtime.bench import load_bench
 from hilbench.runtime.command import run_spec
-from hilbench.runtime.folder_lock import LOCK_NAME, lock_folder
 from hilbench.runtime.session import Session
+from hilbench.sim.folder_lock import LOCK_NAME, lock_folder
 from hilbench.sim.scenario import load_scenario
 
 SIGS = [signal.SIGINT, signal.SIGTERM]
@@ -210,7 +215,7 @@ def test_sigkill_loss_bound_on_snapshots(short, tmp_path):
     spec = run_spec(scenario, bench.control, scenario_file=str(short))
     n_flush = bench.bus.flush_every_cycles
     rng = random.Random(12)
-    at = sorted(rng.sample(range(0, 150), 12))
+    at = sorted(rng.sample(range(150), 12))
     out = tmp_path / "out"
     snaps = {}
 
@@ -272,7 +277,7 @@ def test_sigkill_subprocess_files_parse(short, tmp_path):
 def test_second_session_refuses_with_the_owner(short, tmp_path, capsys):
     out = tmp_path / "out"
     holder = subprocess.Popen([sys.executable, "-c", "import sys, time\n"
-                               "from hilbench.runtime.folder_lock import lock_folder\n"
+                               "from hilbench.sim.folder_lock import lock_folder\n"
                                f"with lock_folder({str(out)!r}):\n print('locked', flush=True)\n time.sleep(600)"],
                               env=dict(os.environ, PYTHONPATH=str(ROOT)), stdout=subprocess.PIPE, text=True)
     try:

@@ -18,7 +18,13 @@ import signal
 import time
 
 import pytest
-from recording_checks import check_folder, hilbench, same_prefix, short_scenario, signals_rows
+from recording_checks import (
+    check_folder,
+    hilbench,
+    same_prefix,
+    short_scenario,
+    signals_rows,
+)
 
 TRIALS = 6
 

@@ -21,7 +21,7 @@ from pathlib import Path
 
 from hilbench.errors import FolderLocked, HilbenchError
 
-__all__ = ["LOCK_NAME", "lock_folder", "FolderLocked", "owner_of"]
+__all__ = ["LOCK_NAME", "FolderLocked", "lock_folder", "owner_of"]
 
 LOCK_NAME = ".lock"
 

@@ -29,8 +29,19 @@ from contextlib import contextmanager
 from types import FrameType
 from typing import Any
 
-__all__ = ["StopFlag", "Interrupted", "stop_on_signals", "deferred", "install", "pending", "pending_name",
-           "exit_code", "checkpoint", "reset_in_child", "SIGNALS"]
+__all__ = [
+    "SIGNALS",
+    "Interrupted",
+    "StopFlag",
+    "checkpoint",
+    "deferred",
+    "exit_code",
+    "install",
+    "pending",
+    "pending_name",
+    "reset_in_child",
+    "stop_on_signals",
+]
 
 log = logging.getLogger(__name__)
 
@@ -47,7 +58,7 @@ class Interrupted(KeyboardInterrupt):
 
 
 class StopFlag:
-    __slots__ = ("requested", "reason", "escape")
+    __slots__ = ("escape", "reason", "requested")
 
     def __init__(self) -> None:
         self.requested = False
