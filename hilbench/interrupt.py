@@ -144,8 +144,12 @@ def reset_in_child(sigint: Any = signal.SIG_IGN) -> None:
 
 
 @contextmanager
-def install() -> Iterator[None]:
-    """Process-wide handler for SIGINT/SIGTERM (the CLI's whole lifetime); restores the old ones."""
+def install(restore: bool = True) -> Iterator[None]:
+    """Process-wide handler for SIGINT/SIGTERM (the CLI's whole lifetime); restores the old ones.
+
+    ``restore=False`` (the process's entry point): ignore both at the end instead, so a signal
+    while the interpreter exits cannot kill it by the default action after its files are done.
+    """
     if not _main_thread() or _state.installed:
         yield
         return
@@ -156,7 +160,7 @@ def install() -> Iterator[None]:
         yield
     finally:
         for s, h in old.items():
-            signal.signal(s, h)
+            signal.signal(s, h if restore else signal.SIG_IGN)
         _state.installed = False
         _state.pending = None
         _state.modes.clear()

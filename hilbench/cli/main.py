@@ -49,7 +49,9 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: Sequence[str] | None = None) -> int:
     from hilbench import interrupt
 
-    with interrupt.install():  # before anything slow: no Ctrl-C/SIGTERM is lost from here on
+    # before anything slow: no Ctrl-C/SIGTERM is lost from here on; as the process entry point
+    # (argv None) the handlers are not restored at the end but ignored (the exit code is decided)
+    with interrupt.install(restore=argv is not None):
         try:
             rc = _main(argv)
         except KeyboardInterrupt as e:  # while parsing or importing (outside the verb's own handling)
