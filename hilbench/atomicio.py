@@ -11,7 +11,7 @@ import os
 from pathlib import Path
 from typing import Any
 
-__all__ = ["write_text_atomic", "write_all", "fsync_file"]
+__all__ = ["write_text_atomic", "write_all", "fsync_file", "temporary_name"]
 
 
 def fsync_file(f: Any) -> None:
@@ -28,10 +28,16 @@ def write_all(fd: int, data: bytes) -> None:
         view = view[n:]
 
 
-def write_text_atomic(path: Path, text: str) -> None:
-    """``text`` into ``path`` via a temporary file in the same folder, fsync'ed and renamed."""
+def temporary_name(path: Path) -> Path:
+    """``.NAME.PID.tmp`` beside ``path``."""
+    return path.with_name(f".{path.name}.{os.getpid()}.tmp")
+
+
+def write_text_atomic(path: str | Path, text: str) -> None:
+    """``text`` (UTF-8, ``\\n`` newlines) into ``path`` via a temporary file in the same folder,
+    fsync'ed and renamed."""
     path = Path(path)
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    tmp = temporary_name(path)
     try:
         with open(tmp, "w", encoding="utf-8", newline="\n") as f:
             f.write(text)

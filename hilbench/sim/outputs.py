@@ -23,7 +23,7 @@ import numpy.typing as npt
 
 from hilbench.atomicio import fsync_file as _finish
 from hilbench.atomicio import write_all as _write_all
-from hilbench.atomicio import write_text_atomic
+from hilbench.atomicio import temporary_name, write_text_atomic
 from hilbench.errors import HilbenchError
 
 __all__ = ["SIGNALS_CSV", "SUMMARY_JSON", "RESOLVED_CONFIG", "write_signals_csv", "write_summary_json",
@@ -65,6 +65,13 @@ class SignalsStream:
         _write_all(self._fd, csv_rows(data).encode())
         self.rows += data.shape[0]
 
+    def append_lines(self, lines: Sequence[str]) -> None:
+        """Already formatted rows (each ending in a newline), in one write."""
+        if self._fd is None or not lines:
+            return
+        _write_all(self._fd, "".join(lines).encode())
+        self.rows += len(lines)
+
     def close(self) -> None:
         if self._fd is not None:
             fd, self._fd = self._fd, None
@@ -79,7 +86,7 @@ def write_signals_csv(path: Path, names: Sequence[str], data: npt.NDArray[np.flo
     if data.ndim != 2 or data.shape[1] != len(names):
         raise ValueError(f"signals: {len(names)} names for data of shape {data.shape}")
     path = Path(path)
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    tmp = temporary_name(path)
     try:
         with open(tmp, "w", encoding="utf-8", newline="\n") as f:
             f.write(",".join(names) + "\n")

@@ -210,7 +210,7 @@ def test_sigkill_loss_bound_on_snapshots(short, tmp_path):
     spec = run_spec(scenario, bench.control, scenario_file=str(short))
     n_flush = bench.bus.flush_every_cycles
     rng = random.Random(12)
-    at = sorted(rng.sample(range(0, 150), 12))
+    at = sorted(rng.sample(range(150), 12))
     out = tmp_path / "out"
     snaps = {}
 
