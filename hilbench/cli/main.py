@@ -28,6 +28,7 @@ VERBS: tuple[str, ...] = (
     "run",
     "emulate",
     "sweep",
+    "calibrate",
 )
 
 

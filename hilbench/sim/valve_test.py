@@ -26,7 +26,8 @@ from hilbench.physics.pneumatic_params import EpBrakeParams
 from hilbench.sim.outputs import write_session
 from hilbench.units import P_ATM_PA
 
-__all__ = ["ValveTestScenario", "ValveTestResult", "load_scenario", "run_valve_test", "write_outputs"]
+__all__ = ["ValveTestScenario", "ValveTestResult", "load_scenario", "run_valve_test", "write_outputs",
+           "pulse_figures", "time_to_fraction_s", "is_valve_test_file", "ep_params_of", "COLUMNS"]
 
 logger = logging.getLogger(__name__)
 
@@ -48,6 +49,8 @@ class ValveTestScenario:
     max_duration_s: float = param(unit="s", gt=0.0)
     step_s: float = param(0.001, unit="s", gt=0.0, le=0.01)
     sample_period_s: float = param(0.01, unit="s", gt=0.0)
+    bogies: tuple[int, ...] = param((1,), unit="-", ge=1, le=6,
+                                    doc="hilbench run: the bogies whose BCU runs the PWM (the others stay vented)")
 
     def __post_init__(self) -> None:
         if self.on_time_s >= self.period_s:
@@ -56,6 +59,8 @@ class ValveTestScenario:
             n = getattr(self, name) / self.step_s
             if abs(n - round(n)) > 1e-9:
                 raise ValueError(f"{name}: expected a multiple of step_s {self.step_s:g}, got {getattr(self, name):g}")
+        if not self.bogies or len(set(self.bogies)) != len(self.bogies):
+            raise ValueError(f"bogies: expected distinct bogie numbers 1..6, got {list(self.bogies)}")
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -76,18 +81,32 @@ COLUMNS = (
 _T, _V1, _V2, _CIN, _CEX, _T1, _T2, _PS, _TS, _OIN, _OEX = range(len(COLUMNS))
 
 
-def load_scenario(path: str | Path) -> tuple[ValveTestScenario, EpBrakeParams, ResolvedConfig]:
-    """Scenario, the unit parameters of its config and the resolved config (text, hash).
+def is_valve_test_file(path: str | Path) -> bool:
+    """A valve-test scenario (``period_s``/``on_time_s``, no ``brake:``) rather than a ``sim`` one."""
+    from hilbench.config.loader import load_yaml
+
+    data, _ = load_yaml(Path(path))
+    return isinstance(data, dict) and "brake" not in data and "on_time_s" in data
+
+
+def load_scenario(path: str | Path, config: str | Path | None = None
+                  ) -> tuple[ValveTestScenario, EpBrakeParams, ResolvedConfig]:
+    """Scenario, the unit parameters of its config (or of ``config``) and the resolved config.
 
     :raises ConfigError: bad scenario or configuration (one line with file and key).
     """
     path = Path(path)
     sc = load_config_file(ValveTestScenario, path)
-    resolved = resolve_config(path.parent / sc.config)
-    if "ep_brake" not in resolved.data:
+    resolved = resolve_config(Path(config) if config is not None else path.parent / sc.config)
+    return sc, ep_params_of(resolved), resolved
+
+
+def ep_params_of(resolved: ResolvedConfig, data: dict[str, Any] | None = None) -> EpBrakeParams:
+    """The ``ep_brake`` section of a resolved config (or of ``data``, its modified copy)."""
+    data = resolved.data if data is None else data
+    if "ep_brake" not in data:
         raise resolved.origins.error("ep_brake", "missing section (expected a mapping for EpBrakeParams)")
-    params = build(EpBrakeParams, resolved.data["ep_brake"], "ep_brake", resolved.origins)
-    return sc, params, resolved
+    return build(EpBrakeParams, data["ep_brake"], "ep_brake", resolved.origins)
 
 
 @njit(cache=True)
@@ -118,12 +137,18 @@ def _steps(t_s: float, step_s: float) -> int:
     return int(round(t_s / step_s))
 
 
-def run_valve_test(sc: ValveTestScenario, params: EpBrakeParams) -> ValveTestResult:
-    """Run the PWM test on one unit fed by its share of a supply reservoir."""
+def run_valve_test(sc: ValveTestScenario, params: EpBrakeParams, *,
+                   duration_s: float | None = None) -> ValveTestResult:
+    """Run the PWM test on one unit fed by its share of a supply reservoir.
+
+    ``duration_s``: run the pulse train for exactly this long instead of stopping after the
+    period in which V2 reaches ``stop_fraction_of_supply`` (a fixed time base, as a fit
+    against a record needs).
+    """
     p = pn.pack_ep(params, 1, 1)
     x = pn.ep_initial_state(p, 1)
     dt = sc.step_s
-    n_max = _steps(sc.max_duration_s, dt)
+    n_max = _steps(sc.max_duration_s if duration_s is None else duration_s, dt)
     data = np.zeros((n_max + 1, len(COLUMNS)))
     data[0] = (0.0, 0.0, 0.0, 0.0, 0.0, x[pn.X_UNIT0 + pn.U_T1], x[pn.X_UNIT0 + pn.U_T2],
                (x[pn.ep_reservoir_base(1) + pn.R_P] - P_ATM_PA) / 1000.0,
@@ -142,9 +167,10 @@ def run_valve_test(sc: ValveTestScenario, params: EpBrakeParams) -> ValveTestRes
     while row <= n_max and not reached:
         starts.append(row - 1)  # the row at the command edge
         row = run(0.0, n_period - n_on, run(1.0, n_on, row))
-        reached = bool(data[row - 1, _V2] >= sc.stop_fraction_of_supply * data[row - 1, _PS])
+        reached = duration_s is None and bool(
+            data[row - 1, _V2] >= sc.stop_fraction_of_supply * data[row - 1, _PS])
     data = data[:row]
-    if not reached:
+    if not reached and duration_s is None:
         logger.warning("valve test %s: V2 did not reach %.0f %% of supply within %g s",
                        sc.name, 100 * sc.stop_fraction_of_supply, sc.max_duration_s)
     complete = [i0 for i0 in starts if i0 + n_period < row]
@@ -153,38 +179,50 @@ def run_valve_test(sc: ValveTestScenario, params: EpBrakeParams) -> ValveTestRes
                            sample_every=_steps(sc.sample_period_s, dt))
 
 
-def _pulse(data: np.ndarray, i0: int, n_on: int, n_period: int, n_0_2: int) -> dict[str, float]:
-    """Figures of the period starting at row i0 (inlet command edge)."""
-    seg = data[i0:i0 + n_period + 1]
-    hold = seg[n_on:]
-    j1 = int(np.argmax(seg[:n_on + 1, _V1]))
-    v1_0, v1_pk = seg[0, _V1], seg[j1, _V1]
-    k90 = int(np.argmax(seg[:j1 + 1, _V1] >= v1_0 + 0.9 * (v1_pk - v1_0)))
-    j2 = int(np.argmax(hold[:, _V2]))
-    return {
-        "start_s": float(seg[0, _T]),
-        "v2_start_kpa": float(seg[0, _V2]),
-        "v2_end_kpa": float(seg[-1, _V2]),
-        "v2_step_kpa": float(seg[-1, _V2] - seg[0, _V2]),
-        "v2_peak_kpa": float(hold[j2, _V2]),
-        "hold_decay_kpa": float(hold[j2, _V2] - seg[-1, _V2]),
+def pulse_figures(t: np.ndarray, v1: np.ndarray, v2: np.ndarray, i0: int, n_on: int, n_period: int,
+                  n_0_2: int, t2: np.ndarray | None = None) -> dict[str, float]:
+    """Figures of the period starting at row i0 (inlet command edge) of uniformly sampled
+    V1/V2 (kPa(g)); ``n_on``, ``n_period``, ``n_0_2`` in rows.  ``t2``: BC temperature (K),
+    when the record has it."""
+    sl = slice(i0, i0 + n_period + 1)
+    ts, s1, s2 = t[sl], v1[sl], v2[sl]
+    hold = s2[n_on:]
+    j1 = int(np.argmax(s1[:n_on + 1]))
+    v1_0, v1_pk = s1[0], s1[j1]
+    k90 = int(np.argmax(s1[:j1 + 1] >= v1_0 + 0.9 * (v1_pk - v1_0)))
+    j2 = int(np.argmax(hold))
+    out = {
+        "start_s": float(ts[0]),
+        "v2_start_kpa": float(s2[0]),
+        "v2_end_kpa": float(s2[-1]),
+        "v2_step_kpa": float(s2[-1] - s2[0]),
+        "v2_peak_kpa": float(hold[j2]),
+        "hold_decay_kpa": float(hold[j2] - s2[-1]),
         "v1_peak_kpa": float(v1_pk),
         "v1_jump_kpa": float(v1_pk - v1_0),
-        "v1_rise_time_s": float(seg[k90, _T] - seg[0, _T]),
-        "v2_at_v1_rise_kpa": float(seg[k90, _V2]),
-        "v1_at_0_2_s_kpa": float(seg[n_0_2, _V1]),
-        "v2_at_0_2_s_kpa": float(seg[n_0_2, _V2]),
-        "bc_temperature_peak_k": float(seg[:, _T2].max()),
+        "v1_rise_time_s": float(ts[k90] - ts[0]),
+        "v2_at_v1_rise_kpa": float(s2[k90]),
+        "v1_at_0_2_s_kpa": float(s1[n_0_2]),
+        "v2_at_0_2_s_kpa": float(s2[n_0_2]),
     }
+    if t2 is not None:
+        out["bc_temperature_peak_k"] = float(t2[sl].max())
+    return out
+
+
+def time_to_fraction_s(t: np.ndarray, v2: np.ndarray, level_kpa: float, t0_s: float) -> float | None:
+    """First time (from t0_s) V2 reaches ``level_kpa``; None if never."""
+    above = np.nonzero(v2 >= level_kpa)[0]
+    return float(t[above[0]] - t0_s) if above.size else None
 
 
 def _summary(sc: ValveTestScenario, params: EpBrakeParams, data: np.ndarray, starts: list[int],
              n_on: int, n_period: int, reached: bool) -> dict[str, Any]:
     supply_kpa = (params.supply.initial_pressure_pa - P_ATM_PA) / 1000.0
     n_0_2 = min(_steps(0.2, sc.step_s), n_period)
-    pulses = [_pulse(data, i0, n_on, n_period, n_0_2) for i0 in starts]
+    t, v1, v2 = data[:, _T], data[:, _V1], data[:, _V2]
+    pulses = [pulse_figures(t, v1, v2, i0, n_on, n_period, n_0_2, data[:, _T2]) for i0 in starts]
     t0 = sc.first_pulse_s
-    above = np.nonzero(data[:, _V2] >= SUPPLY_FRACTION_REPORTED * supply_kpa)[0]
     return {
         "scenario": sc.name,
         "mode": "valve_test",
@@ -198,7 +236,7 @@ def _summary(sc: ValveTestScenario, params: EpBrakeParams, data: np.ndarray, sta
         "n_pulses": len(pulses),
         "reached_stop_fraction": reached,
         "final_bc_pressure_kpa": float(data[-1, _V2]),
-        "time_to_90pct_supply_s": float(data[above[0], _T] - t0) if above.size else None,
+        "time_to_90pct_supply_s": time_to_fraction_s(t, v2, SUPPLY_FRACTION_REPORTED * supply_kpa, t0),
         "pulses": pulses,
     }
 
