@@ -284,12 +284,14 @@ def _statistics(out: FitResult) -> None:
     keep = [i for i, p in enumerate(names) if p not in bad]
     if not keep:
         return
-    J = out.jac_log[:, keep]
-    # covariance of ln x for the identifiable parameters, then of x (x·x·cov_ln)
-    try:
-        cov_ln = out.s2 * np.linalg.pinv(J.T @ J)
-    except np.linalg.LinAlgError:
-        return
+    # covariance of ln x: s²·(JᵀJ)⁺ with the null directions left out (Moore–Penrose); the
+    # identifiable parameters' variances then include what the undetermined ones leave open
+    # along the determined combinations (e.g. the product), unlike dropping their columns
+    null_k = len(nulls)
+    vk = vt[: sv.size - null_k] if null_k else vt
+    sk = sv[: sv.size - null_k]
+    cov_ln_full = out.s2 * (vk.T / sk ** 2) @ vk
+    cov_ln = cov_ln_full[np.ix_(keep, keep)]
     xk = out.x[keep]
     cov = cov_ln * np.outer(xk, xk)
     tq = float(stats.t.ppf(0.975, out.dof))

@@ -201,6 +201,18 @@ of the previous cycle (one bus cycle earlier); the PC's trace stamps status k at
 cycle, one cycle before the pressures it carries.  Records from a session are shifted by this."""
 
 
+def session_time_shift(kind: str, info: Mapping[str, Any]) -> float:
+    """Shift from a session record's times to the simulation's: status lag, and for a valve test the
+    BCU's command delay (its first inlet opening is put at the scenario's ``first_pulse_s``)."""
+    if not info.get("session") or kind not in ("session", "trace"):
+        return 0.0
+    shift = -SESSION_STATUS_LAG_S if kind == "session" else SESSION_STATUS_LAG_S
+    vt_info = info.get("valve_test")
+    if isinstance(vt_info, dict) and vt_info.get("first_charge_s") is not None:
+        shift += float(vt_info["first_pulse_s"]) - float(vt_info["first_charge_s"])
+    return shift
+
+
 def load_record(path: Path, opts: RecordOptions, *, default_dbc: Path | None) -> tuple[str, list[str], dict[str, np.ndarray], dict[str, Any]]:
     """(kind, column names, columns after --map, session info) of ``path``.
 
@@ -263,8 +275,7 @@ def check_record(path: Path, opts: RecordOptions, sim_names: Sequence[str], span
         raise ConfigError(f"{path}: no time_s column (expected time_s in seconds, or --map time_s=THEIRS[*FACTOR])")
     shift = opts.time_shift_s
     if shift is None:
-        shift = -SESSION_STATUS_LAG_S if kind == "session" and info.get("session") else (
-            SESSION_STATUS_LAG_S if kind == "trace" and info.get("session") else 0.0)
+        shift = session_time_shift(kind, info)
     t = cols["time_s"] + shift
     sim = set(sim_names)
     bogies = opts.bogies

@@ -44,6 +44,8 @@ def add_parser(subparsers: Any) -> None:
                    help="requirements for the report's verdicts (default configs/requirements/default.yaml)")
     p.add_argument("--no-report", action="store_true",
                    help="do not write report.html/verdicts.xml (the exit code then ignores verdicts)")
+    p.add_argument("--bogie", dest="bogies", type=int, action="append", default=None, metavar="N",
+                   help="valve-test scenario: test bogie N (repeat; default: the scenario's bogies)")
     p.add_argument("--debug", action="store_true", default=argparse.SUPPRESS, help="show tracebacks")
     p.set_defaults(func=_run)
 
@@ -60,7 +62,12 @@ def _run(args: argparse.Namespace) -> int:
     from hilbench.runtime.command import run_spec
     from hilbench.runtime.session import TIMING_JSON, Session
     from hilbench.sim.scenario import load_scenario
+    from hilbench.sim.valve_test import is_valve_test_file
 
+    if is_valve_test_file(args.scenario):
+        from hilbench.cli.valve_session import run_valve_session
+
+        return run_valve_session(args)
     scenario = load_scenario(args.scenario)
     config = args.config if args.config is not None else scenario.config_path
     bench = load_bench(config, max_speed_m_s=scenario.initial_speed_kmh / 3.6)

@@ -80,6 +80,8 @@ class RunSpec:
     """Per bogie (period s, on-time s, valve 0/1/2) in mode ValveTest."""
     scenario_file: str = ""
     stop_at_standstill: bool = True
+    stop_when: Callable[[PcNode], bool] | None = None
+    """Checked after every cycle: True ends the session (e.g. a valve test that reached its level)."""
 
 
 def build_emulators(bench: Bench, names: tuple[str, ...]) -> list[EmulatedBcu]:
@@ -293,6 +295,8 @@ class Session:
         self.pc_cpu.add(0, time.thread_time_ns() - c0 - self._emu_cpu_ns, 0, False)
         self.cycles = k + 1
         if self.spec.stop_at_standstill and pc.stopped:
+            return False
+        if self.spec.stop_when is not None and self.spec.stop_when(pc):
             return False
         return t_s < self.spec.time_limit_s - 1e-9
 
