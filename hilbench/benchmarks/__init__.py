@@ -26,6 +26,7 @@ BENCHMARKS: dict[str, str] = {
     "can.pc_cycle": "hilbench.benchmarks.can_session:bench_pc_cycle",  # PC CPU per 10 ms cycle, lock-step
     "control.cycle": "hilbench.benchmarks.control_cycle:bench_control_cycle",  # 6 BCUs + blending
     "can.lockstep": "hilbench.benchmarks.can_session:bench_lockstep",  # 60 s, six emulated BCUs
+    "calibrate.valve_test": "hilbench.benchmarks.calibrate:bench_calibrate_valve_test",  # 4-parameter fit
 }
 
 

@@ -98,7 +98,7 @@ class ValveTestModel(Model):
         sc, _, resolved = vt.load_scenario(self.scenario_path, config_path)
         self.scenario = sc
         self.resolved = resolved
-        self.config_path = resolved.path
+        self.config_path = Path(resolved.path).resolve()
         self.sc_data, self.sc_origins = load_yaml(self.scenario_path)
         self.params = [self._resolve(s) for s in specs]
         self.duration_s = sc.max_duration_s

@@ -97,7 +97,7 @@ def load_scenario(path: str | Path, config: str | Path | None = None
     """
     path = Path(path)
     sc = load_config_file(ValveTestScenario, path)
-    resolved = resolve_config(Path(config) if config is not None else path.parent / sc.config)
+    resolved = resolve_config((Path(config) if config is not None else path.parent / sc.config).resolve())
     return sc, ep_params_of(resolved), resolved
 
 

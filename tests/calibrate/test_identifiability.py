@@ -10,8 +10,7 @@ from __future__ import annotations
 import json
 
 import hilbench.cli.main as cli
-
-from calibrate_synthetic import VALVE_TEST, synthetic_record
+from hilbench.calibrate.synthetic import VALVE_TEST, synthetic_record
 
 H = "ep_brake.brake_cylinder.heat_transfer_w_m2k"
 A = "ep_brake.brake_cylinder.wall_area_m2"

@@ -12,27 +12,15 @@ from __future__ import annotations
 import json
 
 import hilbench.cli.main as cli
+from hilbench.calibrate.synthetic import STARTS_4, TRUE_4, VALVE_TEST, config_with, synthetic_record
 
-from calibrate_synthetic import VALVE_TEST, config_with, synthetic_record
-
-TRUE = {
-    "ep_brake.inlet_valve.orifice.diameter_m": 0.0028,
-    "ep_brake.tube.diameter_m": 0.00285,
-    "ep_brake.output_chamber.volume_m3": 1.0e-4,
-    "ep_brake.brake_cylinder.heat_transfer_w_m2k": 16.0,
-}
-STARTS = """ep_brake:
-  inlet_valve: {orifice: {diameter_m: 0.00364}}     # +30 %
-  tube: {diameter_m: 0.001995}                       # -30 %
-  output_chamber: {volume_m3: 1.3e-4}                # +30 %
-  brake_cylinder: {heat_transfer_w_m2k: 11.2}        # -30 %
-"""
+TRUE = TRUE_4
 
 
 def test_known_parameters_are_recovered_within_their_95_percent_intervals(tmp_path, capsys):
     record = tmp_path / "record.csv"
     sigma = synthetic_record(record, TRUE, noise_fraction=0.01, seed=11)
-    cfg = config_with(tmp_path / "starts.yaml", STARTS)
+    cfg = config_with(tmp_path / "starts.yaml", STARTS_4)
     out = tmp_path / "cal"
     argv = ["calibrate", str(VALVE_TEST), "--config", str(cfg), "--record", str(record), "--out", str(out),
             "--jobs", "2", *(a for k in TRUE for a in ("--fit", k))]

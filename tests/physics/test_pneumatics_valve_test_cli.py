@@ -54,7 +54,7 @@ def test_writes_signals_summary_and_plot(tmp_path: Path, only_valve_test: None,
     [
         ("perod_s: 2.0\n", "short_pwm.yaml: perod_s: unknown key (expected one of: name, config, period_s, "
                            "on_time_s, first_pulse_s, stop_fraction_of_supply, max_duration_s, step_s, "
-                           "sample_period_s)"),
+                           "sample_period_s, bogies)"),
         ("step_s: 0.0015\n", "short_pwm.yaml: period_s: expected a multiple of step_s 0.0015, got 1.6"),
     ],
 )
