@@ -34,6 +34,12 @@ def add_parser(subparsers: Any) -> None:
                    help="do not write report.html/verdicts.xml (the exit code then ignores verdicts)")
     p.add_argument("--jobs", type=int, default=1, metavar="N",
                    help="several scenarios: run N at a time in worker processes (default 1)")
+    p.add_argument("--config", type=Path, default=None, metavar="CONFIG",
+                   help="one scenario: this configuration instead of the scenario's config (e.g. DIR/calibrated.yaml)")
+    p.add_argument("--uncertainty", type=Path, default=None, metavar="CALIBRATION.json",
+                   help="one scenario: propagate the fitted covariance of hilbench calibrate to the summary "
+                        "metrics by sampling (DIR/uncertainty.json; a 95 %% band per metric)")
+    p.add_argument("--samples", type=int, default=40, metavar="N", help="--uncertainty: runs (default 40)")
     p.add_argument("--debug", action="store_true", default=argparse.SUPPRESS, help="show tracebacks")
     p.set_defaults(func=_run)
 
@@ -76,11 +82,21 @@ def check_jobs(n: int) -> None:
 
 def _run(args: argparse.Namespace) -> int:
     if len(args.scenarios) > 1:
-        return _run_many(args)
-    from hilbench.sim.session import run_scenario
+        if args.config is not None or args.uncertainty is not None:
+            from hilbench.errors import ConfigError
 
-    s = run_scenario(args.scenarios[0], args.out)
+            raise ConfigError("--config/--uncertainty: expected a single scenario")
+        return _run_many(args)
+    from hilbench.sim.session import run_loaded
+
+    if args.uncertainty is not None:
+        from hilbench.calibrate.outputs import load_calibration
+
+        load_calibration(args.uncertainty)  # a bad file stops before the run
+    s = run_loaded(_scenario(args), args.out, scenario_file=str(args.scenarios[0]))
     print(summary_line(s, args.out))
+    if args.uncertainty is not None:
+        _uncertainty(args)
     if args.no_report:
         return 0
     from hilbench.report import write_report
@@ -88,6 +104,33 @@ def _run(args: argparse.Namespace) -> int:
     r = write_report(args.out, args.requirements)
     print(r.line())
     return r.exit_code
+
+
+def _scenario(args: argparse.Namespace) -> Any:
+    import dataclasses
+
+    from hilbench.errors import ConfigError
+    from hilbench.sim.scenario import load_scenario
+
+    sc = load_scenario(args.scenarios[0])
+    if args.config is None:
+        return sc
+    if not args.config.is_file():
+        raise ConfigError(f"{args.config}: --config: file not found")
+    return dataclasses.replace(sc, config=str(args.config.resolve()))
+
+
+def _uncertainty(args: argparse.Namespace) -> None:
+    from hilbench.calibrate.uncertainty import UNCERTAINTY_JSON, propagate
+
+    u = propagate(args.scenarios[0], args.config, args.uncertainty, args.out, samples=args.samples)
+    print(f"uncertainty: {u['samples']} runs sampling {', '.join(u['sampled_parameters'])} from "
+          f"{args.uncertainty} -> {args.out / UNCERTAINTY_JSON}")
+    for m, b in u["metrics"].items():
+        lo, hi = b["band95"]
+        print(f"  {m}: {b['median']:.4g} (95 % band {lo:.4g} … {hi:.4g})")
+    if u["not_sampled_not_identifiable"]:
+        print(f"  not sampled (not identifiable, spread unknown): {', '.join(u['not_sampled_not_identifiable'])}")
 
 
 def _run_many(args: argparse.Namespace) -> int:
