@@ -136,19 +136,25 @@ class Record:
 
 
 def _read_csv(path: Path) -> tuple[list[str], np.ndarray]:
+    """Header row of names (after any leading ``#`` comment lines), then numbers."""
+    skip = 0
     try:
         with open(path, encoding="utf-8", newline="") as f:
-            header = next(csv.reader(f), None)
+            line = f.readline()
+            while line.startswith("#"):
+                skip += 1
+                line = f.readline()
+            header = next(csv.reader([line]), None) if line.strip() else None
     except FileNotFoundError:
         raise ConfigError(f"{path}: file not found") from None
     except (OSError, UnicodeDecodeError) as e:
         raise ConfigError(f"{path}: cannot read ({e})") from None
     if not header:
-        raise ConfigError(f"{path}: line 1: expected a header row of column names, got an empty file")
+        raise ConfigError(f"{path}: line {skip + 1}: expected a header row of column names, got an empty line")
     names = [h.strip() for h in header]
     try:
-        data = np.genfromtxt(path, delimiter=",", skip_header=1, dtype=float, invalid_raise=True,
-                             filling_values=np.nan)
+        data = np.genfromtxt(path, delimiter=",", skip_header=skip + 1, dtype=float, invalid_raise=True,
+                             filling_values=np.nan, comments=None)
     except ValueError as e:
         raise ConfigError(f"{path}: {' '.join(str(e).split())[:160]}") from None
     data = np.atleast_2d(data) if data.size else np.zeros((0, len(names)))

@@ -53,6 +53,7 @@ def synthetic_record(path: Path, values: Mapping[str, float], *, noise_fraction:
         sigma[n] = noise_fraction * float(np.abs(y).max())
         cols[n] = y + rng.normal(0.0, sigma[n], t.size)
     with open(path, "w", encoding="utf-8") as f:
+        f.write("".join(f"# {line}\n" for line in header.splitlines()))
         f.write(",".join(cols) + "\n")
         np.savetxt(f, np.column_stack(list(cols.values())), fmt="%.4f", delimiter=",")
     return sigma
