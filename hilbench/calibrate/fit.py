@@ -21,7 +21,10 @@ value (away from a bound), chosen as √(noise/curvature):
   trust region steps over it);
 * closed loop / model only (:data:`FD_REL_STEP_SIM` = 1e-2): a 10 ms valve decision or a
   1 ms later standstill moves a residual by a fixed amount whatever the step, so the step
-  must make the smooth change dominate: 1 % of the value (truncation ≈ 1 %).
+  must make the smooth change dominate: 1 % of the value (truncation ≈ 1 %);
+* a column that comes out exactly zero (a parameter quantized by the time base, e.g.
+  ``control.demand.command_delay_s`` in whole 10 ms cycles: 1 % of 0.4 s moves nothing) is
+  evaluated again with a 10× and then a 100× wider step before it counts as "no effect".
 
 **Statistics** at the optimum, from the Jacobian J (what ``least_squares`` returns at its
 solution): the covariance s²·(JᵀJ)⁺ with s² = Σr²/(m − n) (the residual scale; σ of the
@@ -59,6 +62,8 @@ NULL_RATIO = 1e-4
 LOADING = 0.1
 """A parameter whose component in a null direction exceeds this is not identifiable."""
 DEFAULT_BUDGET = 200
+ZERO_COLUMN_RETRIES, ZERO_COLUMN_WIDEN = 2, 10.0
+"""A Jacobian column that is exactly zero is evaluated again with a step this much wider, up to twice."""
 """Default evaluation budget (simulations, Jacobian columns included)."""
 FTOL, XTOL, GTOL = 1e-6, 1e-6, 1e-10
 
@@ -169,7 +174,22 @@ class _Evaluator:
             zi[i] += h
             points.append(zi)
         rs = self.many(points)
-        J = np.column_stack([(ri - r0) / h for ri, h in zip(rs, steps)])
+        cols = [(ri - r0) / h for ri, h in zip(rs, steps)]
+        for i, h in enumerate(steps):
+            # a parameter quantized by the time base (a delay in whole 10 ms cycles, a time in 1 ms
+            # steps) does not move any residual over a small step: widen that step tenfold, twice
+            for _ in range(ZERO_COLUMN_RETRIES):
+                if np.any(cols[i] != 0.0):
+                    break
+                h = h * ZERO_COLUMN_WIDEN
+                if not lb[i] <= z[i] + h <= ub[i]:
+                    h = -h
+                    if not lb[i] <= z[i] + h <= ub[i]:
+                        break
+                zi = z.copy()
+                zi[i] += h
+                cols[i] = (self.many([zi])[0] - r0) / h
+        J = np.column_stack(cols)
         self.last_jac = (z.copy(), J)
         return J
 
@@ -225,8 +245,10 @@ def run_fit(model: Model, lay: Layout, *, loss: str = "linear", f_scale: float =
         r = ev.best[2] if ev.best is not None else r0
     x = z * scale
     m, n = r.size, x.size
-    dof = max(m - n, 1)
-    s2 = float(r @ r) / dof
+    # with residuals to spare, σ of the records are relative weights (s² from the residuals);
+    # with none (m ≤ n), they are taken as absolute: s² = 1 and a normal quantile (dof = 0)
+    dof = max(m - n, 0)
+    s2 = float(r @ r) / dof if dof else 1.0
     out = FitResult(params=list(params), x=x, converged=converged, reason=reason, simulations=ev.n, wall_s=wall,
                     r0=r0, r=r, jac_log=None if jac_z is None else jac_z * (x / scale)[None, :], dof=dof, s2=s2,
                     jacobian_at_optimum=jac_at_opt)
@@ -256,7 +278,8 @@ def identifiability(jac_log: np.ndarray, names: Sequence[str]) -> tuple[np.ndarr
 
 def _words(names: list[str], v: list[float]) -> str:
     if len(names) == 1:
-        return f"{names[0]} has no effect on the records: they cannot determine it"
+        return (f"{names[0]} has no effect on the records (not even over a step of 100× the finite-difference "
+                f"step): they cannot determine it")
     if len(names) == 2 and abs(abs(v[0]) - abs(v[1])) < 0.1 * max(abs(v[0]), abs(v[1])):
         if v[0] * v[1] < 0:
             return (f"{names[0]} and {names[1]} enter the records only as their product: only "
@@ -294,7 +317,7 @@ def _statistics(out: FitResult) -> None:
     cov_ln = cov_ln_full[np.ix_(keep, keep)]
     xk = out.x[keep]
     cov = cov_ln * np.outer(xk, xk)
-    tq = float(stats.t.ppf(0.975, out.dof))
+    tq = float(stats.t.ppf(0.975, out.dof)) if out.dof else float(stats.norm.ppf(0.975))
     full = np.full((n, n), np.nan)
     for a, i in enumerate(keep):
         se = math.sqrt(max(cov[a, a], 0.0))
