@@ -20,13 +20,15 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[
     )
     p.add_argument("scenario", type=Path, help="valve-test scenario YAML")
     p.add_argument("--out", type=Path, required=True, metavar="DIR", help="output directory")
+    p.add_argument("--config", type=Path, default=None, metavar="CONFIG",
+                   help="configuration instead of the scenario's config (e.g. DIR/calibrated.yaml)")
     p.add_argument("--no-plot", action="store_true", help="skip the PNG plot")
     p.add_argument("--debug", action="store_true", default=argparse.SUPPRESS, help="show tracebacks")
     p.set_defaults(func=_handle)
 
 
 def _handle(args: argparse.Namespace) -> int:
-    scenario, params, resolved = load_scenario(args.scenario)
+    scenario, params, resolved = load_scenario(args.scenario, args.config)
     result = run_valve_test(scenario, params)
     paths = write_outputs(result, args.out, resolved, plot=not args.no_plot)
     s = result.summary
