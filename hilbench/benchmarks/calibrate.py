@@ -21,10 +21,16 @@ __all__ = ["bench_calibrate_valve_test"]
 def bench_calibrate_valve_test(sim_seconds: float) -> BenchResult:
     del sim_seconds  # the record defines the length
     from hilbench.calibrate.fit import run_fit
+    from hilbench.calibrate.records import RecordOptions
     from hilbench.calibrate.run import prepare
     from hilbench.calibrate.study import RecordEntry
-    from hilbench.calibrate.records import RecordOptions
-    from hilbench.calibrate.synthetic import STARTS_4, TRUE_4, VALVE_TEST, config_with, synthetic_record
+    from hilbench.calibrate.synthetic import (
+        STARTS_4,
+        TRUE_4,
+        VALVE_TEST,
+        config_with,
+        synthetic_record,
+    )
 
     with tempfile.TemporaryDirectory(prefix="hilbench-bench-cal-") as tmp:
         d = Path(tmp)

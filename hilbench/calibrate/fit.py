@@ -53,7 +53,7 @@ from hilbench.calibrate.fitparams import FitParam
 from hilbench.calibrate.model import Model
 from hilbench.calibrate.residuals import Layout, residuals
 
-__all__ = ["FitResult", "run_fit", "LOSSES", "FD_REL_STEP_VALVE_TEST", "FD_REL_STEP_SIM", "NULL_RATIO", "identifiability", "DEFAULT_BUDGET"]
+__all__ = ["DEFAULT_BUDGET", "FD_REL_STEP_SIM", "FD_REL_STEP_VALVE_TEST", "LOSSES", "NULL_RATIO", "FitResult", "identifiability", "run_fit"]
 
 LOSSES = ("linear", "soft_l1", "huber", "cauchy", "arctan")
 FD_REL_STEP_VALVE_TEST = 1e-3

@@ -16,7 +16,7 @@ from hilbench.errors import ConfigError
 from hilbench.sim.overrides import Key, format_key_path, parse_key_path
 from hilbench.sim.sweep import CONFIG_SECTIONS, RESERVED_SCENARIO_KEYS, SCENARIO_PREFIX
 
-__all__ = ["FitSpec", "FitParam", "parse_fit", "resolve_fit", "lookup", "DEFAULT_SPAN"]
+__all__ = ["DEFAULT_SPAN", "FitParam", "FitSpec", "lookup", "parse_fit", "resolve_fit"]
 
 DEFAULT_SPAN = 4.0
 """Without ``=LO:HI`` a parameter may move within [start/DEFAULT_SPAN, start·DEFAULT_SPAN]."""

@@ -31,7 +31,7 @@ from hilbench.errors import ConfigError
 from hilbench.sim import valve_test as vt
 from hilbench.sim.overrides import Key, override_tree, write_override
 
-__all__ = ["Sim", "Model", "ValveTestModel", "SimModel", "open_model"]
+__all__ = ["Model", "Sim", "SimModel", "ValveTestModel", "open_model"]
 
 
 @dataclass(frozen=True, slots=True)
@@ -165,8 +165,8 @@ class SimModel(Model):
         return 0.0, self.base.time_limit_s
 
     def _build(self, values: np.ndarray) -> Any:
-        from hilbench.sim.sweep import SECTIONS_BY_RUNNER
         from hilbench.sim.scenario import load_scenario, resolve_object
+        from hilbench.sim.sweep import SECTIONS_BY_RUNNER
 
         self._n += 1
         tag = f"{os.getpid()}-{self._n}"

@@ -23,8 +23,15 @@ from hilbench.calibrate.residuals import Layout
 from hilbench.sim.outputs import write_summary_json
 from hilbench.sim.overrides import override_tree, write_override
 
-__all__ = ["CALIBRATION_JSON", "CALIBRATED_YAML", "CALIBRATED_SCENARIO", "write_json", "write_yaml",
-           "record_stats", "load_calibration"]
+__all__ = [
+    "CALIBRATED_SCENARIO",
+    "CALIBRATED_YAML",
+    "CALIBRATION_JSON",
+    "load_calibration",
+    "record_stats",
+    "write_json",
+    "write_yaml",
+]
 
 CALIBRATION_JSON = "calibration.json"
 CALIBRATED_YAML = "calibrated.yaml"

@@ -36,8 +36,19 @@ import yaml
 
 from hilbench.errors import ConfigError
 
-__all__ = ["Channel", "Scalar", "Record", "RecordOptions", "ColumnMap", "parse_map", "load_record",
-           "check_record", "TRACE_SUFFIXES", "DEFAULT_SIGMA_FRACTION", "NOT_COMPARED"]
+__all__ = [
+    "DEFAULT_SIGMA_FRACTION",
+    "NOT_COMPARED",
+    "TRACE_SUFFIXES",
+    "Channel",
+    "ColumnMap",
+    "Record",
+    "RecordOptions",
+    "Scalar",
+    "check_record",
+    "load_record",
+    "parse_map",
+]
 
 TRACE_SUFFIXES = (".log", ".asc", ".blf", ".trc", ".mf4", ".db")
 DEFAULT_SIGMA_FRACTION = 0.01

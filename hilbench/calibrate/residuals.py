@@ -17,7 +17,7 @@ import numpy as np
 from hilbench.calibrate.model import Sim
 from hilbench.calibrate.records import Channel, Record, Scalar
 
-__all__ = ["Layout", "layout", "residuals", "simulated_channel", "simulated_scalar", "MISSING_RESIDUAL"]
+__all__ = ["MISSING_RESIDUAL", "Layout", "layout", "residuals", "simulated_channel", "simulated_scalar"]
 
 MISSING_RESIDUAL = 1e3
 

@@ -24,7 +24,7 @@ from hilbench.calibrate.residuals import Layout, layout
 from hilbench.calibrate.study import RecordEntry
 from hilbench.errors import ConfigError
 
-__all__ = ["Calibration", "prepare", "calibrate", "exit_code"]
+__all__ = ["Calibration", "calibrate", "exit_code", "prepare"]
 
 WORK = ".work"
 

@@ -34,7 +34,7 @@ import yaml
 from hilbench.calibrate.records import RecordOptions, parse_map
 from hilbench.errors import ConfigError
 
-__all__ = ["Study", "RecordEntry", "load_study"]
+__all__ = ["RecordEntry", "Study", "load_study"]
 
 _TOP = {"scenario", "config", "loss", "f_scale", "max_simulations", "fits", "records", "description"}
 _REC = {"file", "weight", "window_s", "columns", "sigma", "map", "time_shift_s", "dbc", "bogies"}

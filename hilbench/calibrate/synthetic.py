@@ -15,7 +15,7 @@ from hilbench.calibrate.fitparams import parse_fit
 from hilbench.calibrate.model import ValveTestModel
 from hilbench.paths import DEFAULT_CONFIG, SCENARIO_DIR
 
-__all__ = ["VALVE_TEST", "RECORD_S", "PRESSURES", "TRUE_4", "STARTS_4", "synthetic_record", "config_with"]
+__all__ = ["PRESSURES", "RECORD_S", "STARTS_4", "TRUE_4", "VALVE_TEST", "config_with", "synthetic_record"]
 
 VALVE_TEST = SCENARIO_DIR / "pwm_valve_test.yaml"
 RECORD_S = 19.3

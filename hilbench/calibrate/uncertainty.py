@@ -23,7 +23,7 @@ from hilbench.calibrate.outputs import load_calibration
 from hilbench.errors import ConfigError
 from hilbench.sim.outputs import write_summary_json
 
-__all__ = ["UNCERTAINTY_JSON", "propagate", "METRICS"]
+__all__ = ["METRICS", "UNCERTAINTY_JSON", "propagate"]
 
 UNCERTAINTY_JSON = "uncertainty.json"
 METRICS = ("stopping_distance_m", "stopping_time_s", "mean_deceleration_m_s2", "equivalent_response_time_s",

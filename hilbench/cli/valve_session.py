@@ -15,7 +15,11 @@ def run_valve_session(args: argparse.Namespace) -> int:
     from hilbench.errors import ConfigError, SessionFault
     from hilbench.runtime.bench import load_bench
     from hilbench.runtime.session import TIMING_JSON, Session
-    from hilbench.runtime.valve_session import REPORT_HTML, finish_valve_session, valve_test_spec
+    from hilbench.runtime.valve_session import (
+        REPORT_HTML,
+        finish_valve_session,
+        valve_test_spec,
+    )
     from hilbench.sim import valve_test as vt
 
     sc, _, _ = vt.load_scenario(args.scenario, args.config)

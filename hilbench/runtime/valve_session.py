@@ -41,7 +41,7 @@ from hilbench.sim import valve_test as vt
 from hilbench.sim.outputs import SUMMARY_JSON, write_summary_json
 from hilbench.units import P_ATM_PA
 
-__all__ = ["valve_test_spec", "valve_test_summary", "finish_valve_session", "REPORT_HTML", "PLOT_PNG"]
+__all__ = ["PLOT_PNG", "REPORT_HTML", "finish_valve_session", "valve_test_spec", "valve_test_summary"]
 
 REPORT_HTML = "report.html"
 PLOT_PNG = "valve_test.png"

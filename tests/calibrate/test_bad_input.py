@@ -54,7 +54,7 @@ GOLDEN = {
 def test_golden_bad_input(name, tmp_path, capsys, monkeypatch):
     text, fit, extra, line = GOLDEN[name]
     simulated = []
-    import hilbench.calibrate.model as model
+    from hilbench.calibrate import model
 
     monkeypatch.setattr(model.ValveTestModel, "simulate", lambda self, x: simulated.append(x))
     rec = tmp_path / "record.csv"

@@ -12,7 +12,13 @@ from __future__ import annotations
 import json
 
 import hilbench.cli.main as cli
-from hilbench.calibrate.synthetic import STARTS_4, TRUE_4, VALVE_TEST, config_with, synthetic_record
+from hilbench.calibrate.synthetic import (
+    STARTS_4,
+    TRUE_4,
+    VALVE_TEST,
+    config_with,
+    synthetic_record,
+)
 
 TRUE = TRUE_4
 

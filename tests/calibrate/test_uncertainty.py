@@ -7,8 +7,8 @@ from __future__ import annotations
 import dataclasses
 import json
 
-from hilbench.calibrate.uncertainty import propagate
 from hilbench.calibrate.synthetic import VALVE_TEST
+from hilbench.calibrate.uncertainty import propagate
 from hilbench.sim import valve_test as vt
 
 TUBE = "ep_brake.tube.diameter_m"
