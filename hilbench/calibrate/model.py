@@ -95,7 +95,7 @@ class ValveTestModel(Model):
 
     def __init__(self, scenario_path: Path, config_path: Path | None, specs: list[FitSpec]) -> None:
         self.scenario_path = Path(scenario_path)
-        sc, _, resolved = vt.load_scenario(self.scenario_path, config_path)
+        sc, _, resolved = vt.load_valve_test_scenario(self.scenario_path, config_path)
         self.scenario = sc
         self.resolved = resolved
         self.config_path = Path(resolved.path).resolve()

@@ -22,7 +22,7 @@ def run_valve_session(args: argparse.Namespace) -> int:
     )
     from hilbench.sim import valve_test as vt
 
-    sc, _, _ = vt.load_scenario(args.scenario, args.config)
+    sc, _, _ = vt.load_valve_test_scenario(args.scenario, args.config)
     if args.bogies:
         bad = [b for b in args.bogies if not 1 <= b <= 6]
         if bad:
@@ -36,11 +36,15 @@ def run_valve_session(args: argparse.Namespace) -> int:
     spec = valve_test_spec(sc, bench, scenario_file=str(args.scenario))
     lockstep = args.lockstep if args.lockstep is not None else len(bench.bus.emulated) == 6
     out = args.out if args.out is not None else Path("runs") / sc.name
-    session = Session(bench, spec, lockstep=lockstep, out_dir=out, trace_format=args.trace_format)
-    s = session.run()
-    names, data = session.samples.columns()
-    if not args.no_report:
-        s = finish_valve_session(out, names, data, sc, bench)
+    from hilbench.folder_lock import lock_folder
+
+    with lock_folder(out):  # held across the session and its report, as for a stop session
+        session = Session(bench, spec, lockstep=lockstep, out_dir=out, trace_format=args.trace_format,
+                          force=args.force)
+        s = session.run()
+        names, data = session.samples.columns()
+        if not args.no_report:
+            s = finish_valve_session(out, names, data, sc, bench)
     timing = json.loads((out / TIMING_JSON).read_text())
     print(f"{sc.name}: valve test over CAN ({s['session']}) on {bench.bus.interface}:{bench.bus.channel}, "
           f"bogies {', '.join(map(str, sc.bogies))}, {len(s['bus']['emulated'])} emulated BCU(s)")

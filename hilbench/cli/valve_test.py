@@ -6,7 +6,7 @@ import argparse
 import logging
 from pathlib import Path
 
-from hilbench.sim.valve_test import load_scenario, run_valve_test, write_outputs
+from hilbench.sim.valve_test import load_valve_test_scenario, run_valve_test, write_outputs
 
 logger = logging.getLogger(__name__)
 
@@ -28,9 +28,14 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[
 
 
 def _handle(args: argparse.Namespace) -> int:
-    scenario, params, resolved = load_scenario(args.scenario, args.config)
-    result = run_valve_test(scenario, params)
-    paths = write_outputs(result, args.out, resolved, plot=not args.no_plot)
+    from hilbench.folder_lock import lock_folder
+    from hilbench.interrupt import deferred
+
+    scenario, params, resolved = load_valve_test_scenario(args.scenario, args.config)
+    with lock_folder(args.out):
+        result = run_valve_test(scenario, params)  # an interrupt here: nothing written, exit 128 + signal
+        with deferred():  # a signal during the write-out only ends the command after it
+            paths = write_outputs(result, args.out, resolved, plot=not args.no_plot)
     s = result.summary
     first = s["pulses"][0] if s["pulses"] else None
     print(f"{s['scenario']}: {s['n_pulses']} pulses, final BC {s['final_bc_pressure_kpa']:.0f} kPa(g), "

@@ -14,6 +14,7 @@ from dataclasses import dataclass
 from typing import Literal
 
 from hilbench.config.loader import param
+from hilbench.physics.ep_failsafe import FailSafeParams
 from hilbench.units import P_ATM_PA
 
 __all__ = [
@@ -92,7 +93,7 @@ class SupplyParams:
 
     mode: Literal["fixed", "recharged"]
     volume_m3: float = param(unit="m3", gt=0.0)
-    units_sharing: int = param(unit="-", ge=1, doc="EP units fed by one reservoir")
+    units_sharing: int = param(unit="-", ge=1, le=24, doc="EP units fed by one reservoir")
     initial_pressure_pa: float = param(unit="Pa", gt=P_ATM_PA, doc="absolute")
     main_pipe_pressure_pa: float | None = param(None, unit="Pa", gt=P_ATM_PA, doc="absolute, recharged mode")
     charging_choke: OrificeParams | None = None
@@ -159,6 +160,8 @@ class EpBrakeParams:
     substeps: int = param(unit="-", ge=1, le=200,
                           doc="minimum pneumatic sub-steps per ep_step call (raised automatically "
                               "for chambers that fill in less than 10 sub-steps)")
+    fail_safe: FailSafeParams | None = None
+    """The unit with its BCU silent (hilbench.physics.ep_failsafe); None: the PC holds the last pressure."""
 
     def __post_init__(self) -> None:
         orifices = [("inlet_valve.orifice", self.inlet_valve.orifice),

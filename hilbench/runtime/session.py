@@ -11,16 +11,24 @@ Modes:
   waits for answers; in-process emulators serve the bus from their own thread.
 
 Per cycle: drain the bus → supervision (alarm → safe state) → mechanics → sample row →
-send the PC's frames (``PC_TrainCmd`` last) → (lock-step) wait for the answers.  The
-trace is written as frames pass; ``signals.csv``, ``summary.json``,
-``config.resolved.yaml`` and ``timing.json`` are written in ``finally``, so Ctrl-C,
-SIGTERM or an error still leave a complete, readable session folder.
+send the PC's frames (``PC_TrainCmd`` last) → (lock-step) wait for the answers.
+
+Recording (README "Recordings"): the session holds ``DIR/.lock`` for its lifetime.  At
+the start it writes ``config.resolved.yaml`` and a provisional ``summary.json``
+(``provisional: true``, ``complete: false``); the trace and ``signals.csv`` are streamed
+and flushed every ``bus.flush_every_cycles`` cycles (whole lines, one ``write``), so
+SIGKILL loses at most that last interval.  Signals never raise inside :meth:`Session.run`
+(they set the stop flag, also during start-up and write-out); ``finally`` writes the final
+``summary.json`` and ``timing.json`` (atomic replace), so Ctrl-C, SIGTERM or an error
+leave a complete, readable session folder.
 """
 
 from __future__ import annotations
 
+import datetime as _dt
 import logging
 import math
+import os
 import threading
 import time
 from collections.abc import Callable, Mapping
@@ -33,13 +41,15 @@ import numpy as np
 
 from hilbench import __version__
 from hilbench.emulation.bank import EmulatorBank
+from hilbench.errors import HilbenchError
 from hilbench.emulation.node import EmulatedBcu
 from hilbench.physics import train as tr
 from hilbench.physics.train_params import Track
 from hilbench.protocol.supervision import Alarm
 from hilbench.runtime.bench import Bench
 from hilbench.runtime.clock import Clock, MonotonicClock, VirtualClock
-from hilbench.runtime.interrupt import StopFlag, stop_on_signals
+from hilbench.folder_lock import lock_folder
+from hilbench.interrupt import Interrupted, StopFlag, stop_on_signals
 from hilbench.runtime.live_link import LiveLink
 from hilbench.runtime.pc import MODE_EMERGENCY, S_EXHAUST, S_INLET, S_TARGET, S_V1, S_WSP, Command, PcNode
 from hilbench.runtime.recorder import TRACE_SUFFIX, TraceRecorder
@@ -47,12 +57,16 @@ from hilbench.runtime.rtsetup import realtime_setup
 from hilbench.runtime.scheduler import Scheduler, TickLog, percentiles_us
 from hilbench.runtime.timing import CycleTimeStats
 from hilbench.sim.columns import train_columns
-from hilbench.sim.outputs import write_session, write_summary_json
+from hilbench.sim.outputs import (RESOLVED_CONFIG, SIGNALS_CSV, SUMMARY_JSON, SignalsStream, write_summary_json,
+                                  write_text_atomic)
 from hilbench.sim.recording import SimRecording
 from hilbench.sim.summary import summarize
 from hilbench.transport.bus import frame_filters, open_bus
+from hilbench.transport.busmonitor import BusMonitor
 from hilbench.transport.config import BCU_NAMES
+from hilbench.transport.guard import listen_before_send
 
+from hilbench.units import P_ATM_PA
 __all__ = ["RunSpec", "Session", "Samples", "TIMING_JSON", "build_emulators", "FaultPlan"]
 
 log = logging.getLogger(__name__)
@@ -89,7 +103,8 @@ def build_emulators(bench: Bench, names: tuple[str, ...]) -> list[EmulatedBcu]:
     return [EmulatedBcu(bench.dbc, BCU_NAMES.index(n) + 1, bench.control_p,
                         None if n in cfg.controller_only else bench.ep,
                         master=n == cfg.blending_master, motor_cars=bench.motor_cars, cycle_s=cfg.cycle_s,
-                        mechanics_dt_s=cfg.mechanics_dt_s, stale_after_cycles=cfg.stale_after_cycles)
+                        mechanics_dt_s=cfg.mechanics_dt_s, stale_after_cycles=cfg.stale_after_cycles,
+                        electric_handover=cfg.safe_state_electric, max_delta_counter=cfg.e2e_max_delta_counter)
             for n in names]
 
 
@@ -111,7 +126,7 @@ class Samples:
         self.y[i] = pc.y
         e = self.extra[i]
         st = pc.status
-        e[0:6] = (pc.bc_prev - 101_325.0) / 1e3
+        e[0:6] = (pc.bc_prev - P_ATM_PA) / 1e3
         e[6:12] = st[:, S_V1]
         e[12:18] = st[:, S_TARGET]
         e[18:24] = st[:, S_INLET]
@@ -122,10 +137,11 @@ class Samples:
         e[39] = emergency_decel if mode == MODE_EMERGENCY else demand
         self.n = i + 1
 
-    def columns(self) -> tuple[tuple[str, ...], np.ndarray]:
-        n = self.n
-        cols = train_columns(self.y[:n])
-        ex = self.extra[:n]
+    def columns(self, start: int = 0) -> tuple[tuple[str, ...], np.ndarray]:
+        """Rows ``start`` .. ``n`` as signals.csv columns (names, data)."""
+        cols = train_columns(self.y[start : self.n])
+        ex = self.extra[start : self.n]
+        n = ex.shape[0]
 
         def block(base: str, j: int, count: int = 6) -> list[tuple[str, np.ndarray]]:
             return [(f"{base}_{i + 1}", ex[:, j + i]) for i in range(count)]
@@ -147,8 +163,10 @@ class Session:
 
     def __init__(self, bench: Bench, spec: RunSpec, *, lockstep: bool, out_dir: str | Path,
                  fault_plan: FaultPlan | None = None, trace_format: str | None = None,
-                 live: LiveLink | None = None) -> None:
+                 live: LiveLink | None = None, force: bool = False) -> None:
         self.bench = bench
+        self.force = force
+        """Send even if another node already sends one of this session's IDs (live-bus guard)."""
         self.live = live
         """Live view + operator commands (``spec.command`` must then be ``live.override``)."""
         self.spec = spec
@@ -169,11 +187,17 @@ class Session:
         """PC side only (cpu_ns): the cycle minus what in-process emulators used in lock-step."""
         self._emu_cpu_ns = 0
         self.cycle_times = CycleTimeStats(bench.dbc)
+        self.monitor = BusMonitor(bitrate=cfg.bitrate, max_load=cfg.max_bus_load,
+                                  max_unknown_per_s=cfg.max_unknown_frames_per_s, window_s=0.1,
+                                  sysfs_channel=cfg.channel if cfg.interface == "socketcan" else None)
+        self._known_ids = frozenset(bench.dbc.by_id)
         self.samples = Samples(int(spec.time_limit_s / cfg.cycle_s) + 2)
         self.alarms: list[Alarm] = []
         self.bus: can.BusABC | None = None
         self.bank: EmulatorBank | None = None
         self.recorder: TraceRecorder | None = None
+        self.signals: SignalsStream | None = None
+        self._rows_streamed = 0
         self._epoch = time.time()
         self._t0_ns = 0
         self.rt_notes: list[str] = []
@@ -190,6 +214,7 @@ class Session:
         assert self.recorder is not None
         self.recorder.on_message_received(msg)
         self.cycle_times.note(msg.arbitration_id, now_ns)
+        self.monitor.note(len(msg.data), not msg.is_extended_id and msg.arbitration_id in self._known_ids)
         self.pc.on_frame(msg.arbitration_id, msg.data, now_ns, extended=msg.is_extended_id,
                          remote=msg.is_remote_frame, error=msg.is_error_frame)
 
@@ -216,6 +241,7 @@ class Session:
                 continue
             self.recorder.on_message_received(msg)
             self.cycle_times.note(fid, now_ns)
+            self.monitor.note(len(data), True)
 
     def _wait_answers(self, now_ns: int) -> None:
         """Lock-step: until every BCU not in fault echoed this cycle (or cannot any more)."""
@@ -246,11 +272,24 @@ class Session:
             if msg is not None:
                 self._on_msg(msg, now_ns)
 
-    def _supervise(self, k: int, now_ns: int) -> None:
-        new = self.pc.supervisor.check(now_ns, k)
+    def _supervise(self, k: int, now_ns: int, lateness_ns: int = 0) -> None:
+        on_time = True
+        if not self.lockstep:  # answers to the previous cycle's PC_TrainCmd: both cycles on time?
+            half = self.cycle_ns // 2
+            n = self.ticks.n
+            prev_ok = n == 0 or (self.ticks.lateness_ns[n - 1] < half and not self.ticks.overrun[n - 1])
+            on_time = prev_ok and lateness_ns < half
+        new = self.pc.supervisor.check(now_ns, k, on_time=on_time, lateness_ns=lateness_ns)
+        if (reason := self.monitor.check(now_ns)) is not None:
+            kind = "bus_load" if reason.startswith("bus load") else "babbling"
+            a = self.pc.supervisor.external("BUS", self.bench.bus.channel, reason, kind, now_ns, k, lateness_ns)
+            if a is not None:
+                new.append(a)
         for a in new:
             log.warning("supervision alarm: %s", a.text())
             self.alarms.append(a)
+            if a.node in BCU_NAMES:
+                self.pc.bcu_lost(BCU_NAMES.index(a.node), a.last_valid_t_s, a.t_s)
             if self.bench.bus.safe_state == "emergency":
                 self.pc.enter_safe_state(a.t_s)
 
@@ -278,7 +317,7 @@ class Session:
             self.fault_plan(k, self.emulators)
         if not self.lockstep:
             self._drain(now)
-            self._supervise(k, now)
+            self._supervise(k, now, now - deadline_ns)
         pc.mechanics(now)
         self.samples.add(pc, self.bench.control.demand.emergency_decel_m_s2)
         if self.live is not None and k % self.live.every == 0:
@@ -291,7 +330,8 @@ class Session:
             self._wait_answers(now)
             self._supervise(k, now)
         assert self.recorder is not None
-        self.recorder.end_batch()
+        if self.recorder.end_batch():
+            self._stream_signals()
         self.pc_cpu.add(0, time.thread_time_ns() - c0 - self._emu_cpu_ns, 0, False)
         self.cycles = k + 1
         if self.spec.stop_at_standstill and pc.stopped:
@@ -301,13 +341,27 @@ class Session:
         return t_s < self.spec.time_limit_s - 1e-9
 
     def run(self) -> dict[str, Any]:
-        """Run to standstill, the time limit, Ctrl-C/SIGTERM or an error; write the folder."""
+        """Run to standstill, the time limit, Ctrl-C/SIGTERM or an error; write the folder.
+
+        :raises FolderLocked: another session holds ``out_dir`` (nothing is touched).
+        """
+        with lock_folder(self.out), stop_on_signals(self.flag):
+            return self._run()
+
+    def _run(self) -> dict[str, Any]:
         cfg = self.bench.bus
         error: str | None = None
         thread: threading.Thread | None = None
         emu_bus: can.BusABC | None = None
-        # buses first: a channel that cannot be opened fails before anything is written
-        self.bus = open_bus(cfg)
+        # live-bus guard, then the buses: a busy or unopenable channel fails before anything is written
+        ours = {**self.pc.tx_names, **{tx.frame_id: tx.info.name for b in self.emulators.values()
+                                       for tx in b.tx.values()}}
+        listen_before_send(cfg.interface, cfg.channel, ours, window_s=cfg.guard_window_s, force=self.force,
+                           what="this session")
+        # kernel-side filters on the session's IDs (SocketCAN only: python-can's software filter makes
+        # recv(0) return None at the first filtered frame); the babbling rest is counted by BusMonitor
+        self.bus = open_bus(cfg, can_filters=frame_filters(sorted(self._known_ids))
+                            if cfg.interface == "socketcan" else None)
         if self.emulators:
             ids = sorted({fid for b in self.emulators.values() for fid in b.table.by_id})
             # kernel filters on SocketCAN only: python-can's software filtering makes recv(0)
@@ -321,7 +375,10 @@ class Session:
             self.bank = EmulatorBank(self.bench.dbc, emu_bus, list(self.emulators.values()))
         start = time.perf_counter()
         try:
-            self.out.mkdir(parents=True, exist_ok=True)
+            try:
+                self._begin_folder()
+            except OSError as e:
+                raise HilbenchError(f"{e.filename or self.out}: cannot write session output ({e.strerror})") from e
             self.recorder = TraceRecorder(self.out / f"trace{TRACE_SUFFIX[self.trace_format]}", self.trace_format,
                                           channel=cfg.channel, flush_every=cfg.flush_every_cycles)
             self.pc.warm_up()
@@ -335,16 +392,19 @@ class Session:
                 thread.start()
             if self.live is not None:
                 self.live.start()
-            with stop_on_signals(self.flag), realtime_setup(cfg.realtime) as notes:
+            with realtime_setup(cfg.realtime) as notes:
                 self.rt_notes = notes
                 self._t0_ns = self.clock.now_ns()
                 self.pc.supervisor.arm(self._t0_ns)
                 sched = Scheduler(self.clock, self.cycle_ns, self.ticks, self.flag)
                 sched.run(self._step)
+        except Interrupted as e:  # a second Ctrl-C (escape hatch): the folder is still written
+            self.flag.request(e.name)
         except BaseException as e:
             error = f"{type(e).__name__}: {e}"
             raise
         finally:
+            self.flag.escape = False  # from here on a signal only sets the flag: the files get finished
             self.wall_s = time.perf_counter() - start
             if self.live is not None:
                 self.live.stop()
@@ -356,11 +416,48 @@ class Session:
             for b in (self.bus, emu_bus):
                 if b is not None:
                     b.shutdown()
-            summary = self._write(error)
+            try:
+                summary = self._write(error)
+            except OSError as e:
+                raise HilbenchError(f"{e.filename or self.out}: cannot write session output ({e.strerror})") from e
         return summary
+
+    # --- recording while running ------------------------------------------------------------
+    def _begin_folder(self) -> None:
+        """Stale outputs of an earlier session removed; config, provisional summary, signals header."""
+        for name in (TIMING_JSON, "report.html", "verdicts.xml"):
+            try:
+                (self.out / name).unlink()
+            except FileNotFoundError:
+                pass
+        write_text_atomic(self.out / RESOLVED_CONFIG, self.bench.resolved.text)
+        cfg = self.bench.bus
+        write_summary_json(self.out / SUMMARY_JSON, {
+            "provisional": True, "complete": False, "interrupted": None, "error": None,
+            "verdict": "incomplete: the session is running (or was killed before its end)",
+            "scenario": self.spec.name, "scenario_file": self.spec.scenario_file, "load_case": self.spec.load_case,
+            "mode": self.spec.mode, "session": "lockstep" if self.lockstep else "realtime",
+            "pid": os.getpid(), "started_utc": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
+            "flush_every_cycles": cfg.flush_every_cycles, "cycle_s": cfg.cycle_s,
+            "config_file": str(self.bench.resolved.path), "config_hash": self.bench.resolved.sha256,
+            "dbc_file": str(self.bench.dbc.path), "dbc_hash": self.bench.dbc.sha256, "hilbench_version": __version__,
+            "trace": f"trace{TRACE_SUFFIX[self.trace_format]}"})
+        names, _ = self.samples.columns(self.samples.n)
+        self.signals = SignalsStream(self.out / SIGNALS_CSV, names)
+        self._rows_streamed = 0
+
+    def _stream_signals(self) -> None:
+        if self.signals is None or self._rows_streamed == self.samples.n:
+            return
+        _, data = self.samples.columns(self._rows_streamed)
+        self.signals.append(data)
+        self._rows_streamed = self.samples.n
 
     # --- outputs ----------------------------------------------------------------------------
     def _write(self, error: str | None) -> dict[str, Any]:
+        if self.signals is not None:
+            self._stream_signals()
+            self.signals.close()
         names, data = self.samples.columns()
         pc = self.pc
         rec = SimRecording(names=names, data=data, n_rows=self.samples.n, events=pc.ev.copy())
@@ -379,6 +476,8 @@ class Session:
             dbc_file=str(self.bench.dbc.path), dbc_hash=self.bench.dbc.sha256, hilbench_version=__version__,
             verdict=verdict,
             supervision={"alarms": [a.as_dict() for a in self.alarms], "safe_state": self.bench.bus.safe_state,
+                         "pc_overrun_misses": pc.supervisor.overrun_misses,
+                         "safe_state_electric": self.bench.bus.safe_state_electric,
                          "safe_state_applied": pc.safe_state, "safe_state_time_s": pc.safe_state_t_s},
             bus={"interface": self.bench.bus.interface, "channel": self.bench.bus.channel,
                  "bitrate": self.bench.bus.bitrate, "bus_load_worst_case": self.bench.bus_load().load,
@@ -391,7 +490,17 @@ class Session:
             wall_time_s=self.wall_s, simulated_time_s=sim_s,
             real_time_factor=sim_s / self.wall_s if self.wall_s > 0 else math.nan,
             pc_cpu_per_cycle_us=percentiles_us(self.pc_cpu.cpu_ns[: self.pc_cpu.n]),
-            realtime_setup=self.rt_notes, message_cycle_times=self.cycle_times.summary())
-        write_session(self.out, names=names, data=data, summary=summary, resolved_config=self.bench.resolved.text)
+            realtime_setup=self.rt_notes, message_cycle_times=self.cycle_times.summary(),
+            bus_monitor={"peak_load": self.monitor.peak_load,
+                         "peak_unknown_frames_per_s": self.monitor.peak_unknown_per_s},
+            supervision={"freshness_limits_s": pc.supervisor.limits(),
+                         "pc_overrun_misses": pc.supervisor.overrun_misses,
+                         "events": [a.as_dict() for a in self.alarms] + pc.supervisor.overrun_events})
+        if self.signals is None:  # failed before the folder was begun: nothing streamed
+            write_text_atomic(self.out / RESOLVED_CONFIG, self.bench.resolved.text)
+            from hilbench.sim.outputs import write_signals_csv
+
+            write_signals_csv(self.out / SIGNALS_CSV, names, data)
         write_summary_json(self.out / TIMING_JSON, timing)
+        write_summary_json(self.out / SUMMARY_JSON, summary)  # last: its complete/interrupted are the verdict
         return summary

@@ -15,7 +15,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from numba import njit
+from hilbench.jit import njit
 
 from hilbench import __version__
 from hilbench.config.loader import build, load_config_file, param
@@ -26,7 +26,7 @@ from hilbench.physics.pneumatic_params import EpBrakeParams
 from hilbench.sim.outputs import write_session
 from hilbench.units import P_ATM_PA
 
-__all__ = ["ValveTestScenario", "ValveTestResult", "load_scenario", "run_valve_test", "write_outputs",
+__all__ = ["ValveTestScenario", "ValveTestResult", "load_valve_test_scenario", "run_valve_test", "write_outputs",
            "pulse_figures", "time_to_fraction_s", "is_valve_test_file", "ep_params_of", "COLUMNS"]
 
 logger = logging.getLogger(__name__)
@@ -89,8 +89,8 @@ def is_valve_test_file(path: str | Path) -> bool:
     return isinstance(data, dict) and "brake" not in data and "on_time_s" in data
 
 
-def load_scenario(path: str | Path, config: str | Path | None = None
-                  ) -> tuple[ValveTestScenario, EpBrakeParams, ResolvedConfig]:
+def load_valve_test_scenario(path: str | Path, config: str | Path | None = None
+                             ) -> tuple[ValveTestScenario, EpBrakeParams, ResolvedConfig]:
     """Scenario, the unit parameters of its config (or of ``config``) and the resolved config.
 
     :raises ConfigError: bad scenario or configuration (one line with file and key).

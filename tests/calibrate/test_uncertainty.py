@@ -16,7 +16,7 @@ D, SE = 0.00285, 0.00285 * 0.01
 
 
 def _t90(d: float) -> float:
-    sc, ep, _ = vt.load_scenario(VALVE_TEST)
+    sc, ep, _ = vt.load_valve_test_scenario(VALVE_TEST)
     ep = dataclasses.replace(ep, tube=dataclasses.replace(ep.tube, diameter_m=d))
     return vt.run_valve_test(sc, ep).summary["time_to_90pct_supply_s"]
 

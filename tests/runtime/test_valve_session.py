@@ -32,7 +32,7 @@ def session(tmp_path_factory):
 
 @pytest.fixture(scope="module")
 def offline():
-    sc, ep, _ = vt.load_scenario(SCENARIO)
+    sc, ep, _ = vt.load_valve_test_scenario(SCENARIO)
     return vt.run_valve_test(sc, ep)
 
 
