@@ -28,6 +28,7 @@ LAYERS: list[set[str]] = [
     {"sim"},                   # scenarios and offline sessions (virtual prototype)
     {"runtime"},               # PC side of a bench session, real-time loop, recorder
     {"replay"},                # trace reading, decoding, replay to a bus, re-simulation
+    {"calibrate"},             # `hilbench calibrate`: fits over simulations, records incl. traces
     {"benchmarks"},            # `hilbench benchmark`
     {"cli"},                   # argument parsing, verbs
     {"__main__"},
