@@ -20,6 +20,9 @@ from hilbench.paths import SCENARIO_DIR
 from hilbench.sim import valve_test as vt
 
 SCENARIO = SCENARIO_DIR / "pwm_valve_test.yaml"
+# a 21 s lock-step session with six emulated BCUs: ≈ 2 min of CPU, far more wall time on a shared
+# machine (it reached 600 s at a load average above 4); never a timing assertion, only a guard
+pytestmark = pytest.mark.timeout(1800)
 DBC_STEP_KPA = 0.25
 
 
