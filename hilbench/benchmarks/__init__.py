@@ -32,6 +32,7 @@ BENCHMARKS: dict[str, str] = {
     "study.kernel": "hilbench.benchmarks.study:bench_study_kernel",  # batched, µs per variant-step
     "study.e2e": "hilbench.benchmarks.study:bench_study_e2e",  # 1,000 variants, one core, file to parquet
     "study.dask": "hilbench.benchmarks.study:bench_study_dask",  # LocalCluster 2 workers vs 1
+    "calibrate.valve_test": "hilbench.benchmarks.calibrate:bench_calibrate_valve_test",  # 4-parameter fit
 }
 
 

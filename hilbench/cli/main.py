@@ -34,6 +34,7 @@ VERBS: tuple[str, ...] = (
     "sweep",
     "study",
     "campaign",
+    "calibrate",
 )
 
 

@@ -18,6 +18,8 @@ def add_parser(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) 
     )
     p.add_argument("scenario", type=Path, help="valve-test scenario YAML")
     p.add_argument("--out", type=Path, required=True, metavar="DIR", help="output directory")
+    p.add_argument("--config", type=Path, default=None, metavar="CONFIG",
+                   help="configuration instead of the scenario's config (e.g. DIR/calibrated.yaml)")
     p.add_argument("--no-plot", action="store_true", help="skip the PNG plot")
     p.add_argument("--debug", action="store_true", default=argparse.SUPPRESS, help="show tracebacks")
     p.set_defaults(func=_handle)
@@ -28,7 +30,7 @@ def _handle(args: argparse.Namespace) -> int:
     from hilbench.interrupt import deferred
     from hilbench.sim.valve_test import load_valve_test_scenario, run_valve_test, write_outputs
 
-    scenario, params, resolved = load_valve_test_scenario(args.scenario)
+    scenario, params, resolved = load_valve_test_scenario(args.scenario, args.config)
     with lock_folder(args.out):
         result = run_valve_test(scenario, params)  # an interrupt here: nothing written, exit 128 + signal
         with deferred():  # a signal during the write-out only ends the command after it

@@ -43,7 +43,6 @@ from hilbench import __version__
 from hilbench.emulation.bank import EmulatorBank
 from hilbench.errors import HilbenchError, RealtimeError
 from hilbench.emulation.node import EmulatedBcu
-from hilbench.errors import HilbenchError
 from hilbench.interrupt import Interrupted, StopFlag, stop_on_signals
 from hilbench.physics import train as tr
 from hilbench.physics.train_params import Track
@@ -100,6 +99,8 @@ class RunSpec:
     """Per bogie (period s, on-time s, valve 0/1/2) in mode ValveTest."""
     scenario_file: str = ""
     stop_at_standstill: bool = True
+    stop_when: Callable[[PcNode], bool] | None = None
+    """Checked after every cycle: True ends the session (e.g. a valve test that reached its level)."""
 
 
 def build_emulators(bench: Bench, names: tuple[str, ...]) -> list[EmulatedBcu]:
@@ -354,6 +355,8 @@ class Session:
         self.pc_cpu.add(0, time.thread_time_ns() - c0 - self._emu_cpu_ns, 0, False)
         self.cycles = k + 1
         if self.spec.stop_at_standstill and pc.stopped:
+            return False
+        if self.spec.stop_when is not None and self.spec.stop_when(pc):
             return False
         return t_s < self.spec.time_limit_s - 1e-9
 

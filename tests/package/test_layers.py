@@ -29,6 +29,7 @@ LAYERS: list[set[str]] = [
     {"study"},                 # parameter studies and campaigns on the sim kernels (Dask, Parquet)
     {"runtime"},               # PC side of a bench session, real-time loop, recorder
     {"replay"},                # trace reading, decoding, replay to a bus, re-simulation
+    {"calibrate"},             # `hilbench calibrate`: fits over simulations, records incl. traces
     {"benchmarks"},            # `hilbench benchmark`
     {"cli"},                   # argument parsing, verbs
     {"__main__"},
