@@ -54,8 +54,9 @@ def _refusal(folder: Path) -> FolderLocked:
     if pid_s.isdigit() and not _alive(int(pid_s)):
         who += " (exited; a child process of it still holds the lock)"
     cmd = text.split(None, 1)[1] if len(text.split(None, 1)) > 1 else ""
-    return FolderLocked(f"{folder}: in use by {who}{' (' + cmd + ')' if cmd else ''}; "
-                        f"wait for it to end or choose another --out")
+    return FolderLocked(
+        f"{folder}: in use by {who}{' (' + cmd + ')' if cmd else ''}; wait for it to end or choose another --out"
+    )
 
 
 def _acquire(folder: Path) -> int:

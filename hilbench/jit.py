@@ -33,8 +33,15 @@ if TYPE_CHECKING:
     @overload
     def njit(func: _F, /) -> _F: ...
     @overload
-    def njit(*, cache: bool = ..., inline: str = ..., fastmath: bool = ...,
-             boundscheck: bool = ..., error_model: str = ..., parallel: bool = ...) -> Callable[[_F], _F]: ...
+    def njit(
+        *,
+        cache: bool = ...,
+        inline: str = ...,
+        fastmath: bool = ...,
+        boundscheck: bool = ...,
+        error_model: str = ...,
+        parallel: bool = ...,
+    ) -> Callable[[_F], _F]: ...
     def njit(*args: Any, **kwargs: Any) -> Any: ...
 
     prange = range

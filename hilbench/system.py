@@ -99,13 +99,17 @@ def _check_cylinder(system: SystemParams, origins: Origins) -> None:
     for name, car in system.train.car_types.items():
         key = f"train.car_types.{name}.brake"
         if abs(car.brake.return_spring_force_n - f_ws) > 1e-6 * max(f_ws, 1.0):
-            raise origins.error(f"{key}.return_spring_force_n",
-                                f"expected the EP cylinder's piston force at the working stroke "
-                                f"(preload + stiffness × slack = {f_ws:g} N), got {car.brake.return_spring_force_n:g}")
+            raise origins.error(
+                f"{key}.return_spring_force_n",
+                f"expected the EP cylinder's piston force at the working stroke "
+                f"(preload + stiffness × slack = {f_ws:g} N), got {car.brake.return_spring_force_n:g}",
+            )
         if abs(car.brake.bc_piston_area_m2 - pi.piston_area_m2) > 1e-9:
-            raise origins.error(f"{key}.bc_piston_area_m2",
-                                f"expected the EP cylinder's piston area ep_brake.brake_cylinder.piston."
-                                f"piston_area_m2 = {pi.piston_area_m2:g} m², got {car.brake.bc_piston_area_m2:g}")
+            raise origins.error(
+                f"{key}.bc_piston_area_m2",
+                f"expected the EP cylinder's piston area ep_brake.brake_cylinder.piston."
+                f"piston_area_m2 = {pi.piston_area_m2:g} m², got {car.brake.bc_piston_area_m2:g}",
+            )
 
 
 def _interp_mu(speeds_kmh: tuple[float, ...], mus: tuple[float, ...], v_kmh: float) -> float:
@@ -130,13 +134,15 @@ def plant_chain(train: TrainParams) -> BrakeChain:
         frames_wheelsets = 2.0 * car.bogie.frame_mass_kg + 4.0 * car.bogie.wheelset_mass_kg
         m0 = car.body.for_load_case("AW0").mass_kg
         m3 = car.body.for_load_case("AW3").mass_kg
-        cars.append(CarLoad(
-            is_motor=car.motored,
-            mass_aw0_kg=m0 + frames_wheelsets,
-            mass_aw3_kg=m3 + frames_wheelsets,
-            air_spring_aw0_pa=P_ATM_PA + m0 * G_M_S2 / area,
-            air_spring_aw3_pa=P_ATM_PA + m3 * G_M_S2 / area,
-        ))
+        cars.append(
+            CarLoad(
+                is_motor=car.motored,
+                mass_aw0_kg=m0 + frames_wheelsets,
+                mass_aw3_kg=m3 + frames_wheelsets,
+                air_spring_aw0_pa=P_ATM_PA + m0 * G_M_S2 / area,
+                air_spring_aw3_pa=P_ATM_PA + m3 * G_M_S2 / area,
+            )
+        )
         if car.motored and car.electric_brake is not None:
             ratio = car.electric_brake.achieved_per_reported
         br = car.brake
@@ -182,8 +188,14 @@ class PackedSystem:
     n_units: int
 
 
-def pack_system(system: SystemParams, load_case: str, track: Track, step_s: float,
-                n_units: int = 6, units_per_reservoir: int | None = None) -> PackedSystem:
+def pack_system(
+    system: SystemParams,
+    load_case: str,
+    track: Track,
+    step_s: float,
+    n_units: int = 6,
+    units_per_reservoir: int | None = None,
+) -> PackedSystem:
     """Pack train (load case, track, step), ``n_units`` EP brakes and the BCUs."""
     upr = system.ep_brake.supply.units_sharing if units_per_reservoir is None else units_per_reservoir
     return PackedSystem(

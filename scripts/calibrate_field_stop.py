@@ -43,27 +43,33 @@ from hilbench.system import SystemParams, load_system  # noqa: E402 (after the s
 SCEN = ROOT / "configs" / "scenarios"
 PLACEHOLDERS = ROOT / "configs" / "placeholders.yaml"
 
-FIELD_DISTANCE_M = 111.0        # [S1] pure air, 43 km/h
-FIELD_TRAILER_KPA_G = 300.0     # [S1] pure air, trailer BC
+FIELD_DISTANCE_M = 111.0  # [S1] pure air, 43 km/h
+FIELD_TRAILER_KPA_G = 300.0  # [S1] pure air, trailer BC
 FIELD_BLENDED_AT_SPEED_KPA_G = 160.0  # [S1] blended, trailer BC while the electric brake acts
 
 
-def with_values(system: SystemParams, *, sheet_ie: float | None = None, mu_level: float | None = None,
-                cover: float | None = None) -> SystemParams:
+def with_values(
+    system: SystemParams, *, sheet_ie: float | None = None, mu_level: float | None = None, cover: float | None = None
+) -> SystemParams:
     """``system`` with the sheet's i_r·η_r, the plant's μ level and the trailer cover replaced
     (every car type alike)."""
     control, train = system.control, system.train
     if sheet_ie is not None:
         sheet = control.bcu_sheet
-        cars = {k: dataclasses.replace(c, rigging=dataclasses.replace(c.rigging, lever_ratio_efficiency=sheet_ie))
-                for k, c in sheet.car_types.items()}
+        cars = {
+            k: dataclasses.replace(c, rigging=dataclasses.replace(c.rigging, lever_ratio_efficiency=sheet_ie))
+            for k, c in sheet.car_types.items()
+        }
         control = dataclasses.replace(control, bcu_sheet=dataclasses.replace(sheet, car_types=cars))
     if cover is not None:
-        control = dataclasses.replace(control, blending=dataclasses.replace(control.blending,
-                                                                            trailer_cover_fraction=cover))
+        control = dataclasses.replace(
+            control, blending=dataclasses.replace(control.blending, trailer_cover_fraction=cover)
+        )
     if mu_level is not None:
-        cars_t = {k: dataclasses.replace(c, brake=dataclasses.replace(c.brake, friction_level=mu_level))
-                  for k, c in train.car_types.items()}
+        cars_t = {
+            k: dataclasses.replace(c, brake=dataclasses.replace(c.brake, friction_level=mu_level))
+            for k, c in train.car_types.items()
+        }
         train = dataclasses.replace(train, car_types=cars_t)
     return dataclasses.replace(system, control=control, train=train)
 
@@ -104,16 +110,24 @@ def blended(system: SystemParams) -> tuple[float, float, float, float]:
 def fit_pure_air(system: SystemParams) -> tuple[float, float, object]:
     def residuals(x: np.ndarray) -> np.ndarray:
         plateau, dist, _ = pure_air(with_values(system, sheet_ie=x[0], mu_level=x[1]))
-        print(f"  i_r·η_r(sheet) = {x[0]:.4f}, μ level = {x[1]:.4f}: trailer {plateau:.1f} kPa(g), {dist:.2f} m",
-              flush=True)
-        return np.array([(plateau - FIELD_TRAILER_KPA_G) / FIELD_TRAILER_KPA_G,
-                         (dist - FIELD_DISTANCE_M) / FIELD_DISTANCE_M])
+        print(
+            f"  i_r·η_r(sheet) = {x[0]:.4f}, μ level = {x[1]:.4f}: trailer {plateau:.1f} kPa(g), {dist:.2f} m",
+            flush=True,
+        )
+        return np.array(
+            [(plateau - FIELD_TRAILER_KPA_G) / FIELD_TRAILER_KPA_G, (dist - FIELD_DISTANCE_M) / FIELD_DISTANCE_M]
+        )
 
-    x0 = np.array([system.control.bcu_sheet.car_types["T"].rigging.lever_ratio_efficiency,
-                   system.train.car_types["T"].brake.friction_level])
+    x0 = np.array(
+        [
+            system.control.bcu_sheet.car_types["T"].rigging.lever_ratio_efficiency,
+            system.train.car_types["T"].brake.friction_level,
+        ]
+    )
     # a relative step of 1 %: the plateau median moves in valve-pulse steps of ~1 kPa
-    res = least_squares(residuals, x0, bounds=([1.0, 0.5], [2.5, 1.3]), method="trf", diff_step=0.01,
-                        xtol=1e-4, ftol=1e-4, max_nfev=30)
+    res = least_squares(
+        residuals, x0, bounds=([1.0, 0.5], [2.5, 1.3]), method="trf", diff_step=0.01, xtol=1e-4, ftol=1e-4, max_nfev=30
+    )
     return float(res.x[0]), float(res.x[1]), res
 
 
@@ -124,16 +138,19 @@ def fit_cover(system: SystemParams) -> tuple[float, object]:
         return np.array([(at_speed - FIELD_BLENDED_AT_SPEED_KPA_G) / FIELD_BLENDED_AT_SPEED_KPA_G])
 
     x0 = np.array([system.control.blending.trailer_cover_fraction])
-    res = least_squares(residuals, x0, bounds=([0.0], [1.0]), method="trf", diff_step=0.02,
-                        xtol=1e-3, ftol=1e-3, max_nfev=15)
+    res = least_squares(
+        residuals, x0, bounds=([0.0], [1.0]), method="trf", diff_step=0.02, xtol=1e-3, ftol=1e-3, max_nfev=15
+    )
     return float(res.x[0]), res
 
 
 def write(sheet_ie: float, mu_level: float, cover: float) -> None:
     text = PLACEHOLDERS.read_text(encoding="utf-8")
-    subs = [(r"(lever_ratio_efficiency: )[0-9.]+", f"{sheet_ie:.3f}"),
-            (r"(friction_level: )[0-9.]+", f"{mu_level:.3f}"),
-            (r"(trailer_cover_fraction: )[0-9.]+", f"{cover:.3f}")]
+    subs = [
+        (r"(lever_ratio_efficiency: )[0-9.]+", f"{sheet_ie:.3f}"),
+        (r"(friction_level: )[0-9.]+", f"{mu_level:.3f}"),
+        (r"(trailer_cover_fraction: )[0-9.]+", f"{cover:.3f}"),
+    ]
     for pattern, value in subs:
         text, n = re.subn(pattern, lambda m, v=value: m.group(1) + v, text)
         if n == 0:
@@ -151,17 +168,20 @@ def main() -> int:
     sheet_ie, mu_level, res = fit_pure_air(system)
     system = with_values(system, sheet_ie=sheet_ie, mu_level=mu_level)
     plateau, dist, decel = pure_air(system)
-    print(f"fitted: sheet i_r·η_r = {sheet_ie:.3f}, plant μ level = {mu_level:.3f} "
-          f"({res.nfev} evaluations, {res.message})")
-    print(f"calibration check: trailer {plateau:.1f} kPa(g) (300), {dist:.1f} m (111), "
-          f"{decel:.3f} m/s² (0.64)")
+    print(
+        f"fitted: sheet i_r·η_r = {sheet_ie:.3f}, plant μ level = {mu_level:.3f} "
+        f"({res.nfev} evaluations, {res.message})"
+    )
+    print(f"calibration check: trailer {plateau:.1f} kPa(g) (300), {dist:.1f} m (111), {decel:.3f} m/s² (0.64)")
     print("blended field stop: control.blending.trailer_cover_fraction → 160 kPa(g) at speed")
     cover, res_c = fit_cover(system)
     system = with_values(system, cover=cover)
     at_speed, faded, b_dist, b_decel = blended(system)
     print(f"fitted: trailer_cover_fraction = {cover:.3f} ({res_c.nfev} evaluations)")
-    print(f"blended stop, PREDICTION (not fitted): {b_dist:.1f} m, {b_decel:.3f} m/s² (v0²/2s); "
-          f"trailer {at_speed:.0f} kPa(g) at speed (fitted), {faded:.0f} kPa(g) after the fade (record ≈ 320)")
+    print(
+        f"blended stop, PREDICTION (not fitted): {b_dist:.1f} m, {b_decel:.3f} m/s² (v0²/2s); "
+        f"trailer {at_speed:.0f} kPa(g) at speed (fitted), {faded:.0f} kPa(g) after the fade (record ≈ 320)"
+    )
     if args.write:
         write(sheet_ie, mu_level, cover)
     return 0

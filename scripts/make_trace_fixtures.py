@@ -37,8 +37,17 @@ def frames() -> list[Frame]:
 
     for k in range(20):
         t = 10 * k
-        add(t, "A_Status", {"Speed": 20 - 0.25 * k, "Accel": -0.8 + 0.01 * k, "Pressure": 100 + 17.5 * k,
-                            "Mode": 1 if k < 15 else 2, "Counter": k})
+        add(
+            t,
+            "A_Status",
+            {
+                "Speed": 20 - 0.25 * k,
+                "Accel": -0.8 + 0.01 * k,
+                "Pressure": 100 + 17.5 * k,
+                "Mode": 1 if k < 15 else 2,
+                "Counter": k,
+            },
+        )
         add(t + 1, "B_Ext", {"Position": 1.5 + 0.2 * k, "Delta": -k * 37, "Level": 50 + k / 2})
         if k % 2 == 0:
             page = (k // 2) % 2

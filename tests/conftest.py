@@ -78,6 +78,7 @@ def pytest_sessionfinish(session: pytest.Session, exitstatus: int) -> None:
     if _trace_skips and os.environ.get("HILBENCH_REQUIRE_TRACES") == "1":
         tr = session.config.pluginmanager.get_plugin("terminalreporter")
         if tr is not None:
-            tr.write_line(f"HILBENCH_REQUIRE_TRACES=1 but {len(_trace_skips)} test(s) skipped: {THIRD_PARTY_ABSENT}",
-                          red=True)
+            tr.write_line(
+                f"HILBENCH_REQUIRE_TRACES=1 but {len(_trace_skips)} test(s) skipped: {THIRD_PARTY_ABSENT}", red=True
+            )
         session.exitstatus = pytest.ExitCode.TESTS_FAILED

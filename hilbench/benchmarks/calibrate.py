@@ -39,16 +39,20 @@ def bench_calibrate_valve_test(sim_seconds: float) -> BenchResult:
         warm = time.perf_counter() - t0
         cfg = config_with(d / "starts.yaml", STARTS_4)
         t1 = time.perf_counter()
-        cal = prepare(VALVE_TEST, [RecordEntry(d / "record.csv", RecordOptions())], list(TRUE_4), d / "out",
-                      config=cfg)
+        cal = prepare(VALVE_TEST, [RecordEntry(d / "record.csv", RecordOptions())], list(TRUE_4), d / "out", config=cfg)
         setup = time.perf_counter() - t1
         fit = run_fit(cal.model, cal.layout, jobs=1)
     worst = max(abs(x / t - 1.0) for x, t in zip(fit.x, TRUE_4.values()))
-    return BenchResult("calibrate.valve_test", warm,
-                       f"4-parameter fit of the PWM valve test, {fit.r.size} residuals, 1 job "
-                       f"({'converged' if fit.converged else 'NOT converged'})",
-                       [Figure("simulations", fit.simulations, "", ".0f"),
-                        Figure("fit wall", fit.wall_s, " s", ".1f"),
-                        Figure("per simulation", 1e3 * fit.wall_s / max(fit.simulations, 1), " ms", ".0f"),
-                        Figure("set-up", setup, " s", ".2f"),
-                        Figure("worst |fitted/true − 1|", 100 * worst, " %", ".2f")])
+    return BenchResult(
+        "calibrate.valve_test",
+        warm,
+        f"4-parameter fit of the PWM valve test, {fit.r.size} residuals, 1 job "
+        f"({'converged' if fit.converged else 'NOT converged'})",
+        [
+            Figure("simulations", fit.simulations, "", ".0f"),
+            Figure("fit wall", fit.wall_s, " s", ".1f"),
+            Figure("per simulation", 1e3 * fit.wall_s / max(fit.simulations, 1), " ms", ".0f"),
+            Figure("set-up", setup, " s", ".2f"),
+            Figure("worst |fitted/true − 1|", 100 * worst, " %", ".2f"),
+        ],
+    )

@@ -18,8 +18,8 @@ import dataclasses
 import json
 import tempfile
 import time
-from typing import Any
 from pathlib import Path
+from typing import Any
 
 from hilbench.benchmarks import BenchResult, Figure, run_length_s
 from hilbench.paths import DEFAULT_CONFIG, SCENARIO_DIR
@@ -44,8 +44,9 @@ def bench_pc_cycle(sim_seconds: float) -> BenchResult:
     path = SCENARIO_DIR / "ep_compound_45kmh.yaml"  # to standstill, at most sim_seconds
     bench = load_bench(DEFAULT_CONFIG)
     spec = load_run_spec(path, bench.control)
-    spec = dataclasses.replace(spec, time_limit_s=run_length_s(spec.time_limit_s, spec.brake_initiation_time_s,
-                                                               sim_seconds))
+    spec = dataclasses.replace(
+        spec, time_limit_s=run_length_s(spec.time_limit_s, spec.brake_initiation_time_s, sim_seconds)
+    )
     t0 = time.perf_counter()
     _session(spec, DEFAULT_CONFIG)  # JIT cache load / compile
     warm = time.perf_counter() - t0
@@ -54,28 +55,49 @@ def bench_pc_cycle(sim_seconds: float) -> BenchResult:
     rt_spec = RunSpec(**{**{f: getattr(spec, f) for f in spec.__dataclass_fields__}, "time_limit_s": 5.0})
     rt, _, rt_s = _session(rt_spec, DEFAULT_CONFIG, lockstep=False)
     rpc = rt["pc_cpu_per_cycle_us"]
-    return BenchResult("can.pc_cycle", warm, f"{spec.name}, {timing['cycles']} cycles ({sim_s:.1f} s) lock-step; "
-                                             f"{rt['cycles']} cycles ({rt_s:.1f} s) real time, {rt['overruns']} overruns",
-                       [Figure("PC CPU per 10 ms cycle, lock-step p50", pc["p50"], " µs", ".0f"),
-                        Figure("p99", pc["p99"], " µs", ".0f"), Figure("max", pc["max"], " µs", ".0f"),
-                        Figure("real time p50", rpc["p50"], " µs", ".0f"),
-                        Figure("p99", rpc["p99"], " µs", ".0f"), Figure("max", rpc["max"], " µs", ".0f")])
+    return BenchResult(
+        "can.pc_cycle",
+        warm,
+        f"{spec.name}, {timing['cycles']} cycles ({sim_s:.1f} s) lock-step; "
+        f"{rt['cycles']} cycles ({rt_s:.1f} s) real time, {rt['overruns']} overruns",
+        [
+            Figure("PC CPU per 10 ms cycle, lock-step p50", pc["p50"], " µs", ".0f"),
+            Figure("p99", pc["p99"], " µs", ".0f"),
+            Figure("max", pc["max"], " µs", ".0f"),
+            Figure("real time p50", rpc["p50"], " µs", ".0f"),
+            Figure("p99", rpc["p99"], " µs", ".0f"),
+            Figure("max", rpc["max"], " µs", ".0f"),
+        ],
+    )
 
 
 def bench_lockstep(sim_seconds: float) -> BenchResult:
     dur = max(1.0, sim_seconds)
-    spec = RunSpec(name="blended_80kmh_60s", initial_speed_m_s=80 / 3.6, brake_initiation_time_s=1.0,
-                   time_limit_s=dur, stop_at_standstill=False, mode="service, ep_compound",
-                   command=lambda t: (1.0, 0.36, 1.0) if t >= 1.0 - 1e-9 else (0.0, 0.0, 1.0))
+    spec = RunSpec(
+        name="blended_80kmh_60s",
+        initial_speed_m_s=80 / 3.6,
+        brake_initiation_time_s=1.0,
+        time_limit_s=dur,
+        stop_at_standstill=False,
+        mode="service, ep_compound",
+        command=lambda t: (1.0, 0.36, 1.0) if t >= 1.0 - 1e-9 else (0.0, 0.0, 1.0),
+    )
     t0 = time.perf_counter()
-    _session(RunSpec(**{**{f: getattr(spec, f) for f in spec.__dataclass_fields__}, "time_limit_s": 0.5}),
-             DEFAULT_CONFIG)
+    _session(
+        RunSpec(**{**{f: getattr(spec, f) for f in spec.__dataclass_fields__}, "time_limit_s": 0.5}), DEFAULT_CONFIG
+    )
     warm = time.perf_counter() - t0
     w0 = time.perf_counter()
     timing, cpu, sim_s = _session(spec, DEFAULT_CONFIG)
     wall = time.perf_counter() - w0
-    return BenchResult("can.lockstep", warm, f"{sim_s:.0f} s simulated, six emulated BCUs, virtual bus",
-                       [Figure("real-time factor", sim_s / wall, "× (wall, incl. set-up)", ".1f"),
-                        Figure("", sim_s / timing["wall_time_s"], "× (wall, loop)", ".1f"),
-                        Figure("", sim_s / cpu, "× (process CPU)", ".1f"),
-                        Figure("cycle CPU p50", timing["cpu_per_cycle_us"]["p50"], " µs", ".0f")])
+    return BenchResult(
+        "can.lockstep",
+        warm,
+        f"{sim_s:.0f} s simulated, six emulated BCUs, virtual bus",
+        [
+            Figure("real-time factor", sim_s / wall, "× (wall, incl. set-up)", ".1f"),
+            Figure("", sim_s / timing["wall_time_s"], "× (wall, loop)", ".1f"),
+            Figure("", sim_s / cpu, "× (process CPU)", ".1f"),
+            Figure("cycle CPU p50", timing["cpu_per_cycle_us"]["p50"], " µs", ".0f"),
+        ],
+    )

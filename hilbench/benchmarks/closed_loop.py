@@ -11,9 +11,9 @@ import dataclasses
 import time
 
 from hilbench.benchmarks import BenchResult, Figure, run_length_s, time_best
+from hilbench.benchmarks.train import _rate_figures
 from hilbench.paths import SCENARIO_DIR
 from hilbench.physics import train as tr
-from hilbench.benchmarks.train import _rate_figures
 from hilbench.sim.closed_loop import ClosedLoopRun
 from hilbench.sim.scenario import load_scenario
 from hilbench.system import load_system
@@ -50,6 +50,10 @@ def bench_closed_loop(sim_seconds: float) -> BenchResult:
     steps = int(round(sim_s / sc.step_s))
     figures = _rate_figures(sim_s, wall, steps)
     figures.append(Figure("on process CPU time", sim_s / cpu_best, "× real time", ".0f"))
-    return BenchResult("sim.closed_loop", warm,
-                       f"{sc.name}: train + 6 EP brakes + 6 BCUs, {sim_s:.1f} s simulated incl. set-up "
-                       f"(best of {REPEATS}, wall clock)", figures)
+    return BenchResult(
+        "sim.closed_loop",
+        warm,
+        f"{sc.name}: train + 6 EP brakes + 6 BCUs, {sim_s:.1f} s simulated incl. set-up "
+        f"(best of {REPEATS}, wall clock)",
+        figures,
+    )

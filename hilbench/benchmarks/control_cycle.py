@@ -6,7 +6,6 @@ import time
 from typing import TYPE_CHECKING
 
 import numpy as np
-from hilbench.jit import njit
 
 from hilbench.control.bcu import bcu_init
 from hilbench.control.blending import blend_init
@@ -29,8 +28,9 @@ from hilbench.control.layout import (
 )
 from hilbench.control.pack import pack_control
 from hilbench.control.params import ControlParams
-
+from hilbench.jit import njit
 from hilbench.units import P_ATM_PA
+
 __all__ = ["bench_control"]
 
 
@@ -81,8 +81,11 @@ def bench_control(params: ControlParams, chain: BrakeChain, n_cycles: int = 50_0
     _run(s, p, u, y, n_cycles, params.cycle_s)
     elapsed = time.perf_counter() - t0
     per_cycle_us = elapsed / n_cycles * 1e6
-    return {"jit_warmup_s": warmup_s, "per_cycle_us": per_cycle_us,
-            "real_time_factor": params.cycle_s / (elapsed / n_cycles)}
+    return {
+        "jit_warmup_s": warmup_s,
+        "per_cycle_us": per_cycle_us,
+        "real_time_factor": params.cycle_s / (elapsed / n_cycles),
+    }
 
 
 if TYPE_CHECKING:
@@ -99,7 +102,12 @@ def bench_control_cycle(sim_seconds: float) -> BenchResult:
     chain = brake_chain(system)
     n_cycles = max(10, int(round(sim_seconds / system.control.cycle_s)))
     r = bench_control(system.control, chain, n_cycles)
-    return BenchResult("control.cycle", r["jit_warmup_s"],
-                       f"{n_cycles} cycles of 6 BCUs + blending (the controller logic alone)",
-                       [Figure("", r["per_cycle_us"], " µs per 10 ms cycle", ".2f"),
-                        Figure("real-time factor", r["real_time_factor"], "×", ".0f")])
+    return BenchResult(
+        "control.cycle",
+        r["jit_warmup_s"],
+        f"{n_cycles} cycles of 6 BCUs + blending (the controller logic alone)",
+        [
+            Figure("", r["per_cycle_us"], " µs per 10 ms cycle", ".2f"),
+            Figure("real-time factor", r["real_time_factor"], "×", ".0f"),
+        ],
+    )

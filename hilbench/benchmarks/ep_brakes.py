@@ -13,10 +13,10 @@ from __future__ import annotations
 import time
 
 import numpy as np
-from hilbench.jit import njit
 
 from hilbench.benchmarks import BenchResult, Figure, time_best
 from hilbench.config.loader import load_section
+from hilbench.jit import njit
 from hilbench.paths import DEFAULT_CONFIG
 from hilbench.physics import pneumatics as pn
 from hilbench.physics.pneumatic_params import EpBrakeParams
@@ -57,6 +57,12 @@ def bench_ep_brakes(sim_seconds: float, params: EpBrakeParams | None = None) -> 
     _loop(charged, p, 3000, STEP_S, True)
     pwm = time_best(lambda: _loop(pn.ep_initial_state(p, N_UNITS), p, n, STEP_S, True), REPEATS)
     hold = time_best(lambda: _loop(charged.copy(), p, n, STEP_S, False), REPEATS)
-    return BenchResult(NAME, warm, f"6 units, {n * STEP_S:g} s simulated, {prm.substeps} sub-steps (best of {REPEATS})",
-                       [Figure("µs per 1 ms step: PWM", pwm / n * 1e6, "", ".2f"),
-                        Figure("all valves closed", hold / n * 1e6, "", ".2f")])
+    return BenchResult(
+        NAME,
+        warm,
+        f"6 units, {n * STEP_S:g} s simulated, {prm.substeps} sub-steps (best of {REPEATS})",
+        [
+            Figure("µs per 1 ms step: PWM", pwm / n * 1e6, "", ".2f"),
+            Figure("all valves closed", hold / n * 1e6, "", ".2f"),
+        ],
+    )

@@ -32,9 +32,11 @@ if TYPE_CHECKING:
 
 N_FRAMES = 100_000
 N_MESSAGES = 250
-_PROBE = ("import resource, sys; from hilbench.cli.main import main; rc = main(sys.argv[1:]); "
-          "r = resource.getrusage(resource.RUSAGE_SELF); "
-          "print(r.ru_utime + r.ru_stime, r.ru_maxrss, rc, file=sys.stderr)")
+_PROBE = (
+    "import resource, sys; from hilbench.cli.main import main; rc = main(sys.argv[1:]); "
+    "r = resource.getrusage(resource.RUSAGE_SELF); "
+    "print(r.ru_utime + r.ru_stime, r.ru_maxrss, rc, file=sys.stderr)"
+)
 
 
 def big_dbc(path: Path, n_messages: int = N_MESSAGES, seed: int = 2000) -> int:
@@ -57,19 +59,35 @@ def big_dbc(path: Path, n_messages: int = N_MESSAGES, seed: int = 2000) -> int:
             length = min(rng.choice((1, 2, 4, 8, 8, 12, 16)), 64 - pos)
             signed = length > 1 and rng.random() < 1 / 3
             scale, offset = rng.choice(((1, 0), (1, 0), (0.1, 0), (0.5, -40), (0.01, 0), (2, 100)))
-            choices: Any = ({v: f"STATE_{v}" for v in range(min(4, 1 << length))}
-                       if k % 4 == 3 and not signed and scale == 1 and offset == 0 else None)
+            choices: Any = (
+                {v: f"STATE_{v}" for v in range(min(4, 1 << length))}
+                if k % 4 == 3 and not signed and scale == 1 and offset == 0
+                else None
+            )
             # big-endian: the MSB's network bit is `pos` (byte pos // 8, bit 7 - pos % 8)
             start = 8 * (pos // 8) + 7 - pos % 8 if big else pos
-            signals.append(Signal(f"S{i}_{k}", start=start, length=length,
-                                  byte_order="big_endian" if big else "little_endian", is_signed=signed,
-                                  conversion=BaseConversion.factory(scale=scale, offset=offset, choices=choices,
-                                                                    is_float=False)))
+            signals.append(
+                Signal(
+                    f"S{i}_{k}",
+                    start=start,
+                    length=length,
+                    byte_order="big_endian" if big else "little_endian",
+                    is_signed=signed,
+                    conversion=BaseConversion.factory(scale=scale, offset=offset, choices=choices, is_float=False),
+                )
+            )
             pos += length
             k += 1
         n_signals += len(signals)
-        messages.append(Message(frame_id=0x100 + i, name=f"M{i:03d}", length=8, signals=signals,
-                                cycle_time=rng.choice((10, 20, 50, 100))))
+        messages.append(
+            Message(
+                frame_id=0x100 + i,
+                name=f"M{i:03d}",
+                length=8,
+                signals=signals,
+                cycle_time=rng.choice((10, 20, 50, 100)),
+            )
+        )
     db = Database(messages=messages)
     db.refresh()
     path.write_text(db.as_dbc_string())
@@ -109,8 +127,9 @@ def _run_child(args: list[str], stdin_path: Path | None = None) -> tuple[float, 
 
 def _hilbench(args: list[str]) -> tuple[float, int]:
     """(CPU s, peak RSS KiB) of ``hilbench ARGS`` in a child measuring itself."""
-    run = subprocess.run([sys.executable, "-c", _PROBE, *args], stdout=subprocess.DEVNULL,
-                         stderr=subprocess.PIPE, text=True)
+    run = subprocess.run(
+        [sys.executable, "-c", _PROBE, *args], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True
+    )
     cpu, rss, rc = run.stderr.strip().splitlines()[-1].split()
     if int(rc) != 0:
         raise RuntimeError(f"hilbench {' '.join(args)}: exit {rc}: {run.stderr.strip()[-300:]}")
@@ -138,24 +157,31 @@ def bench_big_dbc(sim_seconds: float, n_frames: int = N_FRAMES) -> BenchResult:
         hb_rate = n_frames / cpu
         figures.append(Figure("candump", hb_rate, " frames/CPU-s", ".3g"))
         for suffix in (".asc", ".blf", ".trc"):
-            c, _ = _hilbench(["replay", str(tmp / f"big{suffix}"), "--decode", "--dbc", str(dbc),
-                              "--out", str(tmp / "o.csv")])
+            c, _ = _hilbench(
+                ["replay", str(tmp / f"big{suffix}"), "--decode", "--dbc", str(dbc), "--out", str(tmp / "o.csv")]
+            )
             figures.append(Figure(suffix[1:].upper(), (n_frames // 4) / c, " frames/CPU-s", ".3g"))
-        cpu_pq, _ = _hilbench(["replay", str(tmp / "big4.log"), "--decode", "--dbc", str(dbc),
-                               "--out", str(tmp / "o.parquet")])
+        cpu_pq, _ = _hilbench(
+            ["replay", str(tmp / "big4.log"), "--decode", "--dbc", str(dbc), "--out", str(tmp / "o.parquet")]
+        )
         figures.append(Figure("candump->parquet", (n_frames // 4) / cpu_pq, " frames/CPU-s", ".3g"))
         _, cpu_ct, _ = _run_child([sys.executable, "-m", "cantools", "decode", str(dbc)], stdin_path=log)
         ct_rate = n_frames / cpu_ct
         figures.append(Figure("cantools decode", ct_rate, " frames/CPU-s", ".3g"))
         figures.append(Figure("ratio", hb_rate / ct_rate, "x", ".1f"))
-        cpu10, rss10 = _hilbench(["replay", str(tmp / "big10.log"), "--decode", "--dbc", str(dbc),
-                                  "--out", str(tmp / "o.csv")])
-        figures.append(Figure("candump marginal (10N - N)", 9 * n_frames / max(cpu10 - cpu, 1e-3), " frames/CPU-s", ".3g"))
+        cpu10, rss10 = _hilbench(
+            ["replay", str(tmp / "big10.log"), "--decode", "--dbc", str(dbc), "--out", str(tmp / "o.csv")]
+        )
+        figures.append(
+            Figure("candump marginal (10N - N)", 9 * n_frames / max(cpu10 - cpu, 1e-3), " frames/CPU-s", ".3g")
+        )
         figures.append(Figure("peak RSS", rss / 1024, " MiB", ".0f"))
         figures.append(Figure("at 10x frames", rss10 / 1024, " MiB", ".0f"))
-    what = (f"{n_frames} frames, generated DBC of {N_MESSAGES} messages / {n_signals} signals -> CSV, "
-            "end to end per CPU s of the child (ASC/BLF/TRC/parquet: a quarter of the frames; marginal: the "
-            "extra CPU of 10N frames over N, i.e. without start-up; warm-up = writing the files)")
+    what = (
+        f"{n_frames} frames, generated DBC of {N_MESSAGES} messages / {n_signals} signals -> CSV, "
+        "end to end per CPU s of the child (ASC/BLF/TRC/parquet: a quarter of the frames; marginal: the "
+        "extra CPU of 10N frames over N, i.e. without start-up; warm-up = writing the files)"
+    )
     return BenchResult(name="replay.big_dbc", warmup_s=prep_s, what=what, figures=figures)
 
 
@@ -173,8 +199,10 @@ def bench_startup(sim_seconds: float) -> BenchResult:
         prep_s = time.perf_counter() - t0
         bare_runs = [_run_child([sys.executable, "-c", "pass"]) for _ in range(5)]
         help_runs = [_run_child([sys.executable, "-m", "hilbench", "--help"]) for _ in range(5)]
-        decode_runs = [_hilbench(["replay", str(tmp / "t.log"), "--decode", "--dbc", str(dbc),
-                                  "--out", str(tmp / "o.csv")]) for _ in range(5)]
+        decode_runs = [
+            _hilbench(["replay", str(tmp / "t.log"), "--decode", "--dbc", str(dbc), "--out", str(tmp / "o.csv")])
+            for _ in range(5)
+        ]
     figures = [
         Figure("bare interpreter (python -c pass)", min(c for _, c, _ in bare_runs), " s CPU", ".3f"),
         Figure("--help", min(w for w, _, _ in help_runs), " s wall", ".3f"),
@@ -182,5 +210,9 @@ def bench_startup(sim_seconds: float) -> BenchResult:
         Figure("decode 100 frames", min(c for c, _ in decode_runs), " s CPU", ".3f"),
         Figure("peak RSS", min(r for _, r in decode_runs) / 1024, " MiB", ".0f"),
     ]
-    return BenchResult(name="cli.startup", warmup_s=prep_s,
-                       what=f"whole processes (interpreter start included), best of 5, {dbc.name}", figures=figures)
+    return BenchResult(
+        name="cli.startup",
+        warmup_s=prep_s,
+        what=f"whole processes (interpreter start included), best of 5, {dbc.name}",
+        figures=figures,
+    )

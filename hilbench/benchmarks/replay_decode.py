@@ -18,12 +18,12 @@ import subprocess
 import sys
 import tempfile
 import time
-from typing import TYPE_CHECKING
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from hilbench.benchmarks import BenchResult, Figure
-from hilbench.replay.candump import format_frame
 from hilbench.protocol.dbc import load_trace_dbc
+from hilbench.replay.candump import format_frame
 from hilbench.replay.dbcfile import default_dbc
 from hilbench.replay.frames import FLAG_FD, FLAG_RX
 
@@ -61,8 +61,7 @@ def write_bench_trace(dbc_path: Path, path: Path, n_frames: int, seed: int = 1) 
                 if t_ms % cycle_ms == 0 and n < n_frames:
                     data = payloads[n % len(payloads)]
                     flags = FLAG_RX | (FLAG_FD if m.is_fd else 0)
-                    frame = (1.7e9 + t_ms / 1000, m.frame_id, m.is_extended_frame, flags,
-                             data, len(data), "can0", 0)
+                    frame = (1.7e9 + t_ms / 1000, m.frame_id, m.is_extended_frame, flags, data, len(data), "can0", 0)
                     lines.append(format_frame(frame, "can0"))
                     n += 1
             out.writelines(lines)
@@ -89,17 +88,33 @@ def _child(trace: str, dbc: str, period: str) -> None:
     db = load_trace_dbc(dbc)
     before_kib = peak_rss_kib()
     t0, cpu0 = time.perf_counter(), time.process_time()
-    stats = decode_trace(open_trace(trace), db, Path(trace + ".csv"), dbc_path=dbc,
-                         period_s=float(period) if period != "-" else None)
+    stats = decode_trace(
+        open_trace(trace), db, Path(trace + ".csv"), dbc_path=dbc, period_s=float(period) if period != "-" else None
+    )
     elapsed_s, cpu_s = time.perf_counter() - t0, time.process_time() - cpu0
     after_kib = peak_rss_kib()
-    print(json.dumps({"frames": stats.frames, "decoded": stats.decoded, "rows": stats.rows,
-                      "elapsed_s": elapsed_s, "cpu_s": cpu_s, "before_kib": before_kib, "after_kib": after_kib}))
+    print(
+        json.dumps(
+            {
+                "frames": stats.frames,
+                "decoded": stats.decoded,
+                "rows": stats.rows,
+                "elapsed_s": elapsed_s,
+                "cpu_s": cpu_s,
+                "before_kib": before_kib,
+                "after_kib": after_kib,
+            }
+        )
+    )
 
 
 def _decode_in_child(trace: Path, dbc: Path, period: str) -> dict[str, float]:
-    out = subprocess.run([sys.executable, "-m", "hilbench.benchmarks.replay_decode", str(trace), str(dbc), period],
-                         check=True, capture_output=True, text=True).stdout
+    out = subprocess.run(
+        [sys.executable, "-m", "hilbench.benchmarks.replay_decode", str(trace), str(dbc), period],
+        check=True,
+        capture_output=True,
+        text=True,
+    ).stdout
     result: dict[str, float] = json.loads(out)
     return result
 
@@ -124,9 +139,12 @@ def bench_decode(sim_seconds: float) -> BenchResult:
         Figure("peak RSS", frame_rows["after_kib"] / 1024, " MiB", ".0f"),
         Figure("growth while decoding", (frame_rows["after_kib"] - frame_rows["before_kib"]) / 1024, " MiB", ".1f"),
     ]
-    return BenchResult(name="replay.decode", warmup_s=generate_s,
-                       what=f"{n_frames} frames candump .log -> CSV, {dbc.name} (warm-up = writing the trace)",
-                       figures=figures)
+    return BenchResult(
+        name="replay.decode",
+        warmup_s=generate_s,
+        what=f"{n_frames} frames candump .log -> CSV, {dbc.name} (warm-up = writing the trace)",
+        figures=figures,
+    )
 
 
 if __name__ == "__main__":

@@ -76,12 +76,17 @@ def bench_study_kernel(sim_seconds: float) -> BenchResult:
             best = min(best, time.perf_counter() - t0)
             steps = sum(int(round(float(r.x[_x_time()]) / r.scenario.step_s)) for r in runners)
         single_s, single_sim, single_steps = _single_kernel()
-    return BenchResult("study.kernel", warm, f"64 variants of {SCENARIO.stem} in one batched call, one core "
-                       f"(best of 2); single run in the same process", [
-                           Figure("batched", best / steps * 1e6, " µs per variant-step", ".2f"),
-                           Figure("= per variant", steps * 1e-3 / best, "× real time", ".0f"),
-                           Figure("single-run kernel", single_s / single_steps * 1e6, " µs per step", ".2f"),
-                           Figure("=", single_sim / single_s, "× real time", ".0f")])
+    return BenchResult(
+        "study.kernel",
+        warm,
+        f"64 variants of {SCENARIO.stem} in one batched call, one core (best of 2); single run in the same process",
+        [
+            Figure("batched", best / steps * 1e6, " µs per variant-step", ".2f"),
+            Figure("= per variant", steps * 1e-3 / best, "× real time", ".0f"),
+            Figure("single-run kernel", single_s / single_steps * 1e6, " µs per step", ".2f"),
+            Figure("=", single_sim / single_s, "× real time", ".0f"),
+        ],
+    )
 
 
 def _x_time() -> int:
@@ -105,14 +110,20 @@ def bench_study_e2e(sim_seconds: float) -> BenchResult:
         wall = time.perf_counter() - t0
     tm = res.timing
     rest = wall - tm["build_s"] - tm["kernel_s"] - tm["metrics_s"]
-    return BenchResult("study.e2e", warm, f"{res.n_runs} variants of {SCENARIO.stem}, one core, study file to "
-                       f"last Parquet row ({res.sim_s:.0f} s simulated, {wall:.1f} s wall)", [
-                           Figure("end to end", res.sim_s / wall, "× real time", ".0f"),
-                           Figure("kernel", 100 * tm["kernel_s"] / wall, " %", ".1f"),
-                           Figure("variant build", 100 * tm["build_s"] / wall, " %", ".1f"),
-                           Figure("metrics", 100 * tm["metrics_s"] / wall, " %", ".1f"),
-                           Figure("runner overhead", 100 * rest / wall, " %", ".1f"),
-                           Figure("single-run kernel", single_sim / single_s, "× real time", ".0f")])
+    return BenchResult(
+        "study.e2e",
+        warm,
+        f"{res.n_runs} variants of {SCENARIO.stem}, one core, study file to "
+        f"last Parquet row ({res.sim_s:.0f} s simulated, {wall:.1f} s wall)",
+        [
+            Figure("end to end", res.sim_s / wall, "× real time", ".0f"),
+            Figure("kernel", 100 * tm["kernel_s"] / wall, " %", ".1f"),
+            Figure("variant build", 100 * tm["build_s"] / wall, " %", ".1f"),
+            Figure("metrics", 100 * tm["metrics_s"] / wall, " %", ".1f"),
+            Figure("runner overhead", 100 * rest / wall, " %", ".1f"),
+            Figure("single-run kernel", single_sim / single_s, "× real time", ".0f"),
+        ],
+    )
 
 
 def bench_study_dask(sim_seconds: float) -> BenchResult:
@@ -132,18 +143,32 @@ def bench_study_dask(sim_seconds: float) -> BenchResult:
     with tempfile.TemporaryDirectory() as tmp:
         for n in (1, 2):
             t0 = time.perf_counter()
-            with LocalCluster(n_workers=n, threads_per_worker=1, processes=True, host="127.0.0.1",
-                              dashboard_address=None, silence_logs=logging.ERROR) as cluster, Client(cluster) as c:
+            with (
+                LocalCluster(
+                    n_workers=n,
+                    threads_per_worker=1,
+                    processes=True,
+                    host="127.0.0.1",
+                    dashboard_address=None,
+                    silence_logs=logging.ERROR,
+                ) as cluster,
+                Client(cluster) as c,
+            ):
                 c.run(_warm_worker)
                 warm = max(warm, time.perf_counter() - t0)
-                res = run_study(spec, Path(tmp) / f"w{n}", scheduler=cluster.scheduler_address,
-                                progress=io.StringIO())
+                res = run_study(spec, Path(tmp) / f"w{n}", scheduler=cluster.scheduler_address, progress=io.StringIO())
             rates[n] = res.n_new / res.timing["compute_s"]
-    return BenchResult("study.dask", warm, "128 variants of the blended 45 km/h stop in chunks of 16, LocalCluster "
-                       "on loopback (workers warm; first submit to last result)", [
-                           Figure("1 worker", rates[1], " runs/s", ".1f"),
-                           Figure("2 workers", rates[2], " runs/s", ".1f"),
-                           Figure("speed-up", rates[2] / rates[1], "×", ".2f")])
+    return BenchResult(
+        "study.dask",
+        warm,
+        "128 variants of the blended 45 km/h stop in chunks of 16, LocalCluster "
+        "on loopback (workers warm; first submit to last result)",
+        [
+            Figure("1 worker", rates[1], " runs/s", ".1f"),
+            Figure("2 workers", rates[2], " runs/s", ".1f"),
+            Figure("speed-up", rates[2] / rates[1], "×", ".2f"),
+        ],
+    )
 
 
 def _warm_worker() -> None:
@@ -174,10 +199,16 @@ def bench_sim_e2e(sim_seconds: float) -> BenchResult:
                     write_report(out)
                 best = min(best, time.perf_counter() - t0)
             walls[report] = best
-    return BenchResult("sim.e2e", warm, f"hilbench sim {SCENARIO.name} in-process: load + run + session files "
-                       f"(+ brake test report), {single_sim:.1f} s simulated, best of 2", [
-                           Figure("kernel", single_sim / single_s, "× real time", ".0f"),
-                           Figure("end to end, no report", single_sim / walls[False], "× real time", ".0f"),
-                           Figure("with report", single_sim / walls[True], "× real time", ".1f"),
-                           Figure("no report = kernel ×", walls[False] / single_s, "", ".0f"),
-                           Figure("with report = kernel ×", walls[True] / single_s, "", ".0f")])
+    return BenchResult(
+        "sim.e2e",
+        warm,
+        f"hilbench sim {SCENARIO.name} in-process: load + run + session files "
+        f"(+ brake test report), {single_sim:.1f} s simulated, best of 2",
+        [
+            Figure("kernel", single_sim / single_s, "× real time", ".0f"),
+            Figure("end to end, no report", single_sim / walls[False], "× real time", ".0f"),
+            Figure("with report", single_sim / walls[True], "× real time", ".1f"),
+            Figure("no report = kernel ×", walls[False] / single_s, "", ".0f"),
+            Figure("with report = kernel ×", walls[True] / single_s, "", ".0f"),
+        ],
+    )

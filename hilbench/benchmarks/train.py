@@ -13,10 +13,10 @@ import time
 
 import numpy as np
 import numpy.typing as npt
-from hilbench.jit import njit
 
 from hilbench.benchmarks import BenchResult, Figure, run_length_s, time_best
 from hilbench.config.loader import load_section
+from hilbench.jit import njit
 from hilbench.paths import DEFAULT_CONFIG, SCENARIO_DIR
 from hilbench.physics import train as tr
 from hilbench.physics.train import train_step
@@ -40,8 +40,10 @@ def _loop(x: Arr, p: Arr, bc: Arr, eb: Arr, dt: float, n: int, y: Arr) -> None:
 
 
 def _rate_figures(sim_s: float, wall_s: float, steps: int) -> list[Figure]:
-    return [Figure("real-time factor", sim_s / wall_s, "×", ".0f"),
-            Figure("", wall_s / steps * 1e6, " µs per 1 ms step", ".2f")]
+    return [
+        Figure("real-time factor", sim_s / wall_s, "×", ".0f"),
+        Figure("", wall_s / steps * 1e6, " µs per 1 ms step", ".2f"),
+    ]
 
 
 def bench_train_step(sim_seconds: float) -> BenchResult:
@@ -56,8 +58,9 @@ def bench_train_step(sim_seconds: float) -> BenchResult:
     warm = time.perf_counter() - t0
     n = max(1, int(round(sim_seconds / STEP_S)))
     wall = time_best(lambda: _loop(tr.train_initial_state(p, v0), p, bc, eb, STEP_S, n, y), REPEATS)
-    return BenchResult("train.step", warm, f"{n * STEP_S:g} s simulated (best of {REPEATS})",
-                       _rate_figures(n * STEP_S, wall, n))
+    return BenchResult(
+        "train.step", warm, f"{n * STEP_S:g} s simulated (best of {REPEATS})", _rate_figures(n * STEP_S, wall, n)
+    )
 
 
 def bench_train_sim(sim_seconds: float) -> BenchResult:
@@ -77,5 +80,9 @@ def bench_train_sim(sim_seconds: float) -> BenchResult:
 
     wall = time_best(once, REPEATS)
     sim_s = float(runs[-1].x[tr.X_TIME])
-    return BenchResult("train.sim", warm, f"{sc.name}, {sim_s:.1f} s simulated incl. set-up (best of {REPEATS})",
-                       _rate_figures(sim_s, wall, int(round(sim_s / sc.step_s))))
+    return BenchResult(
+        "train.sim",
+        warm,
+        f"{sc.name}, {sim_s:.1f} s simulated incl. set-up (best of {REPEATS})",
+        _rate_figures(sim_s, wall, int(round(sim_s / sc.step_s))),
+    )

@@ -38,8 +38,6 @@ that load on it are not identifiable (no standard error, no interval, left out o
 
 from __future__ import annotations
 
-from hilbench.errors import HilbenchError
-
 import math
 import multiprocessing
 import time
@@ -54,8 +52,18 @@ from scipy import optimize, stats
 from hilbench.calibrate.fitparams import FitParam
 from hilbench.calibrate.model import Model
 from hilbench.calibrate.residuals import Layout, residuals
+from hilbench.errors import HilbenchError
 
-__all__ = ["DEFAULT_BUDGET", "FD_REL_STEP_SIM", "FD_REL_STEP_VALVE_TEST", "LOSSES", "NULL_RATIO", "FitResult", "identifiability", "run_fit"]
+__all__ = [
+    "DEFAULT_BUDGET",
+    "FD_REL_STEP_SIM",
+    "FD_REL_STEP_VALVE_TEST",
+    "LOSSES",
+    "NULL_RATIO",
+    "FitResult",
+    "identifiability",
+    "run_fit",
+]
 
 LOSSES = ("linear", "soft_l1", "huber", "cauchy", "arctan")
 FD_REL_STEP_VALVE_TEST = 1e-3
@@ -197,8 +205,17 @@ class _Evaluator:
         return J
 
 
-def run_fit(model: Model, lay: Layout, *, loss: str = "linear", f_scale: float = 1.0, jobs: int = 1,
-            budget: int = DEFAULT_BUDGET, diff_step: float | None = None, progress: Callable[[int, float], None] | None = None) -> FitResult:
+def run_fit(
+    model: Model,
+    lay: Layout,
+    *,
+    loss: str = "linear",
+    f_scale: float = 1.0,
+    jobs: int = 1,
+    budget: int = DEFAULT_BUDGET,
+    diff_step: float | None = None,
+    progress: Callable[[int, float], None] | None = None,
+) -> FitResult:
     """Fit ``model.params`` to the records of ``lay``; never raises for non-convergence."""
     params = model.params
     x0 = np.array([p.start for p in params])
@@ -206,8 +223,11 @@ def run_fit(model: Model, lay: Layout, *, loss: str = "linear", f_scale: float =
     lb = np.array([p.lo for p in params]) / scale
     ub = np.array([p.hi for p in params]) / scale
     z0 = np.clip(x0 / scale, lb, ub)
-    step = diff_step if diff_step is not None else (
-        FD_REL_STEP_VALVE_TEST if model.kind == "valve_test" else FD_REL_STEP_SIM)
+    step = (
+        diff_step
+        if diff_step is not None
+        else (FD_REL_STEP_VALVE_TEST if model.kind == "valve_test" else FD_REL_STEP_SIM)
+    )
     ev = _Evaluator(model, lay, scale, budget, jobs, step)
     t0 = time.perf_counter()
     converged, reason = False, ""
@@ -224,9 +244,20 @@ def run_fit(model: Model, lay: Layout, *, loss: str = "linear", f_scale: float =
 
     try:
         r0 = ev.fun(z0)
-        res = optimize.least_squares(fun, z0, jac=lambda zz: ev.jac(zz, lb, ub), bounds=(lb, ub), method="trf",
-                                     loss=loss, f_scale=f_scale, x_scale=1.0, ftol=FTOL, xtol=XTOL, gtol=GTOL,
-                                     max_nfev=budget)
+        res = optimize.least_squares(
+            fun,
+            z0,
+            jac=lambda zz: ev.jac(zz, lb, ub),
+            bounds=(lb, ub),
+            method="trf",
+            loss=loss,
+            f_scale=f_scale,
+            x_scale=1.0,
+            ftol=FTOL,
+            xtol=XTOL,
+            gtol=GTOL,
+            max_nfev=budget,
+        )
         z = res.x
         converged = bool(res.status > 0)
         reason = res.message if converged else f"{res.message} (max_nfev {budget})"
@@ -253,12 +284,30 @@ def run_fit(model: Model, lay: Layout, *, loss: str = "linear", f_scale: float =
     # with none (m ≤ n), they are taken as absolute: s² = 1 and a normal quantile (dof = 0)
     dof = max(m - n, 0)
     s2 = float(r @ r) / dof if dof else 1.0
-    out = FitResult(params=list(params), x=x, converged=converged, reason=reason, simulations=ev.n, wall_s=wall,
-                    r0=r0, r=r, jac_log=None if jac_z is None else jac_z * (x / scale)[None, :], dof=dof, s2=s2,
-                    jacobian_at_optimum=jac_at_opt)
-    out.bound_hit = [("lower" if math.isclose(xi, p.lo, rel_tol=1e-6, abs_tol=1e-12) else
-                      "upper" if math.isclose(xi, p.hi, rel_tol=1e-6, abs_tol=1e-12) else None)
-                     for xi, p in zip(x, params)]
+    out = FitResult(
+        params=list(params),
+        x=x,
+        converged=converged,
+        reason=reason,
+        simulations=ev.n,
+        wall_s=wall,
+        r0=r0,
+        r=r,
+        jac_log=None if jac_z is None else jac_z * (x / scale)[None, :],
+        dof=dof,
+        s2=s2,
+        jacobian_at_optimum=jac_at_opt,
+    )
+    out.bound_hit = [
+        (
+            "lower"
+            if math.isclose(xi, p.lo, rel_tol=1e-6, abs_tol=1e-12)
+            else "upper"
+            if math.isclose(xi, p.hi, rel_tol=1e-6, abs_tol=1e-12)
+            else None
+        )
+        for xi, p in zip(x, params)
+    ]
     _statistics(out)
     return out
 
@@ -273,26 +322,38 @@ def identifiability(jac_log: np.ndarray, names: Sequence[str]) -> tuple[np.ndarr
             v = vt[k]
             v = v * (1.0 if v[np.argmax(np.abs(v))] > 0 else -1.0)
             involved = [i for i in range(v.size) if abs(v[i]) > LOADING]
-            nulls.append({"parameters": [names[i] for i in involved],
-                          "direction_log": {names[i]: float(v[i]) for i in involved},
-                          "singular_value_ratio": float(s / smax) if smax else 0.0,
-                          "words": _words([names[i] for i in involved], [float(v[i]) for i in involved])})
+            nulls.append(
+                {
+                    "parameters": [names[i] for i in involved],
+                    "direction_log": {names[i]: float(v[i]) for i in involved},
+                    "singular_value_ratio": float(s / smax) if smax else 0.0,
+                    "words": _words([names[i] for i in involved], [float(v[i]) for i in involved]),
+                }
+            )
     return sv, vt, nulls
 
 
 def _words(names: list[str], v: list[float]) -> str:
     if len(names) == 1:
-        return (f"{names[0]} has no effect on the records (not even over a step of 100× the finite-difference "
-                f"step): they cannot determine it")
+        return (
+            f"{names[0]} has no effect on the records (not even over a step of 100× the finite-difference "
+            f"step): they cannot determine it"
+        )
     if len(names) == 2 and abs(abs(v[0]) - abs(v[1])) < 0.1 * max(abs(v[0]), abs(v[1])):
         if v[0] * v[1] < 0:
-            return (f"{names[0]} and {names[1]} enter the records only as their product: only "
-                    f"{names[0]} × {names[1]} is determined, not each of them")
-        return (f"{names[0]} and {names[1]} enter the records only as their ratio: only "
-                f"{names[0]} / {names[1]} is determined, not each of them")
+            return (
+                f"{names[0]} and {names[1]} enter the records only as their product: only "
+                f"{names[0]} × {names[1]} is determined, not each of them"
+            )
+        return (
+            f"{names[0]} and {names[1]} enter the records only as their ratio: only "
+            f"{names[0]} / {names[1]} is determined, not each of them"
+        )
     terms = " · ".join(f"{n}^{-c / v[0]:+.2f}".replace("^+1.00", "").replace("^-1.00", "^-1") for n, c in zip(names, v))
-    return (f"{', '.join(names)} are determined only in the combination {terms} = const: "
-            f"changing them together along it leaves every record unchanged")
+    return (
+        f"{', '.join(names)} are determined only in the combination {terms} = const: "
+        f"changing them together along it leaves every record unchanged"
+    )
 
 
 def _statistics(out: FitResult) -> None:
@@ -317,7 +378,7 @@ def _statistics(out: FitResult) -> None:
     null_k = len(nulls)
     vk = vt[: sv.size - null_k] if null_k else vt
     sk = sv[: sv.size - null_k]
-    cov_ln_full = out.s2 * (vk.T / sk ** 2) @ vk
+    cov_ln_full = out.s2 * (vk.T / sk**2) @ vk
     cov_ln = cov_ln_full[np.ix_(keep, keep)]
     xk = out.x[keep]
     cov = cov_ln * np.outer(xk, xk)

@@ -88,8 +88,11 @@ def parse_fit(text: str) -> FitSpec:
         if key[0] in RESERVED_SCENARIO_KEYS:
             raise _err(text, f"scenario.{key[0]} is not a number, expected another key")
     elif key[0] not in CONFIG_SECTIONS:
-        raise _err(text, f"expected a key path under {', '.join(CONFIG_SECTIONS)} (config) or "
-                         f"{SCENARIO_PREFIX} (scenario file), got {key[0]!r}")
+        raise _err(
+            text,
+            f"expected a key path under {', '.join(CONFIG_SECTIONS)} (config) or "
+            f"{SCENARIO_PREFIX} (scenario file), got {key[0]!r}",
+        )
     lo = hi = None
     if eq:
         a, colon, b = rhs.partition(":")
@@ -127,8 +130,10 @@ def resolve_fit(spec: FitSpec, data: dict[str, Any], file_of: Any, default_file:
     where = format_key_path(spec.key)
     if not found:
         section = "scenario file" if spec.in_scenario else "scenario's config"
-        raise ConfigError(f"{default_file}: {where}: no such key in the {section} "
-                          f"(--fit {spec.text}: expected an existing numeric parameter)")
+        raise ConfigError(
+            f"{default_file}: {where}: no such key in the {section} "
+            f"(--fit {spec.text}: expected an existing numeric parameter)"
+        )
     src = file_of(where) if file_of is not None else default_file
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise ConfigError(f"{src}: {where}: expected a real-valued parameter to fit, got {value!r}")
@@ -140,6 +145,9 @@ def resolve_fit(spec: FitSpec, data: dict[str, Any], file_of: Any, default_file:
     else:
         lo, hi = spec.lo, spec.hi
         if not lo <= start <= hi:
-            raise _err(spec.text, f"bounds {lo:g}:{hi:g} exclude the start value {start:g} of {where} in {src} "
-                                  f"(expected LO <= {start:g} <= HI)")
+            raise _err(
+                spec.text,
+                f"bounds {lo:g}:{hi:g} exclude the start value {start:g} of {where} in {src} "
+                f"(expected LO <= {start:g} <= HI)",
+            )
     return FitParam(spec.path, spec.key, spec.in_scenario, start, lo, hi, src)

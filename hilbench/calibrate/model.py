@@ -156,9 +156,11 @@ class SimModel(Model):
         self.work = work
         self._n = 0
         self.params = [
-            resolve_fit(s, self.sc_data, self.sc_origins.file_of, str(self.scenario_path)) if s.in_scenario else
-            resolve_fit(s, self.resolved.data, self.resolved.origins.file_of, str(self.config_path))
-            for s in specs]
+            resolve_fit(s, self.sc_data, self.sc_origins.file_of, str(self.scenario_path))
+            if s.in_scenario
+            else resolve_fit(s, self.resolved.data, self.resolved.origins.file_of, str(self.config_path))
+            for s in specs
+        ]
         self._names: tuple[str, ...] | None = None
 
     def span_s(self) -> tuple[float, float]:
@@ -174,18 +176,26 @@ class SimModel(Model):
         sc_set = [(p.key, float(v)) for p, v in zip(self.params, values) if p.in_scenario]
         cfg_file = self.config_path
         if cfg_set:
-            cfg_file = write_override(self.work / f"{tag}.config.yaml", self.config_path,
-                                      override_tree(self.resolved.data, cfg_set, str(self.config_path)))
-        sc_file = write_override(self.work / f"{tag}.scenario.yaml", self.scenario_path,
-                                 {"config": str(cfg_file), **override_tree(self.sc_data, sc_set, str(self.scenario_path))})
+            cfg_file = write_override(
+                self.work / f"{tag}.config.yaml",
+                self.config_path,
+                override_tree(self.resolved.data, cfg_set, str(self.config_path)),
+            )
+        sc_file = write_override(
+            self.work / f"{tag}.scenario.yaml",
+            self.scenario_path,
+            {"config": str(cfg_file), **override_tree(self.sc_data, sc_set, str(self.scenario_path))},
+        )
         try:
             scenario = load_scenario(sc_file)
             ref = type(scenario.brake).RUNNER
             sections = SECTIONS_BY_RUNNER.get(ref, ())
             for p in self.params:
                 if not p.in_scenario and sections and p.key[0] not in sections:
-                    raise ConfigError(f"--fit {p.path}: a brake.kind {type(scenario.brake).KIND} scenario reads only "
-                                      f"{', '.join(sections)} of its config, so this key changes nothing")
+                    raise ConfigError(
+                        f"--fit {p.path}: a brake.kind {type(scenario.brake).KIND} scenario reads only "
+                        f"{', '.join(sections)} of its config, so this key changes nothing"
+                    )
             runner = resolve_object(ref)(scenario)
         finally:
             for f in (sc_file, cfg_file if cfg_set else None):
@@ -210,8 +220,7 @@ class SimModel(Model):
         rec = runner.recording()
         d = rec.data[: rec.n_rows]
         summary = summarize(rec)
-        return Sim(d[:, rec.names.index("time_s")], {n: d[:, i] for i, n in enumerate(rec.names)},
-                   _scalars(summary))
+        return Sim(d[:, rec.names.index("time_s")], {n: d[:, i] for i, n in enumerate(rec.names)}, _scalars(summary))
 
 
 def open_model(scenario_path: Path, config_path: Path | None, specs: list[FitSpec], work: Path) -> Model:

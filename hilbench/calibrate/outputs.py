@@ -46,37 +46,67 @@ def record_stats(fit: FitResult, lay: Layout, r: np.ndarray) -> list[dict[str, A
         chans = []
         for c in rec.channels:
             phys = r[slices[k]] * c.sigma / math.sqrt(c.weight)
-            chans.append({"column": c.label, "signal": c.signal, "samples": int(c.t.size), "sigma": c.sigma,
-                          "weight": c.weight, "rms": float(np.sqrt(np.mean(phys ** 2))),
-                          "mean": float(np.mean(phys))})
+            chans.append(
+                {
+                    "column": c.label,
+                    "signal": c.signal,
+                    "samples": int(c.t.size),
+                    "sigma": c.sigma,
+                    "weight": c.weight,
+                    "rms": float(np.sqrt(np.mean(phys**2))),
+                    "mean": float(np.mean(phys)),
+                }
+            )
             k += 1
         scal = []
         for s in rec.scalars:
             res = float(r[slices[k]][0] * s.sigma / math.sqrt(s.weight))
-            scal.append({"name": s.label, "measured": s.value, "sigma": s.sigma, "weight": s.weight,
-                         "simulated": s.value + res, "residual": res})
+            scal.append(
+                {
+                    "name": s.label,
+                    "measured": s.value,
+                    "sigma": s.sigma,
+                    "weight": s.weight,
+                    "simulated": s.value + res,
+                    "residual": res,
+                }
+            )
             k += 1
         allv = np.concatenate([r[sl] for sl in slices]) if slices else np.zeros(0)
-        out.append({"record": str(rec.path), "kind": rec.kind, "channels": chans, "scalars": scal,
-                    "weighted_rms": float(np.sqrt(np.mean(allv ** 2))) if allv.size else None})
+        out.append(
+            {
+                "record": str(rec.path),
+                "kind": rec.kind,
+                "channels": chans,
+                "scalars": scal,
+                "weighted_rms": float(np.sqrt(np.mean(allv**2))) if allv.size else None,
+            }
+        )
     return out
 
 
-def write_json(out: Path, model: Model, lay: Layout, fit: FitResult, *, loss: str, jobs: int,
-               budget: int, command: str) -> Path:
+def write_json(
+    out: Path, model: Model, lay: Layout, fit: FitResult, *, loss: str, jobs: int, budget: int, command: str
+) -> Path:
     params = []
     for i, p in enumerate(fit.params):
         ident = fit.se[i] is not None
-        params.append({
-            "key": p.path, "source": p.source, "start": p.start, "lower": p.lo, "upper": p.hi,
-            "fitted": float(fit.x[i]) if ident else None,
-            "value_at_end": float(fit.x[i]),
-            "standard_error": fit.se[i],
-            "ci95": list(ci) if (ci := fit.ci[i]) is not None else None,
-            "relative_standard_error": (fit.se[i] / abs(fit.x[i])) if ident and fit.x[i] != 0 else None,
-            "bound_hit": fit.bound_hit[i],
-            "identifiable": ident,
-        })
+        params.append(
+            {
+                "key": p.path,
+                "source": p.source,
+                "start": p.start,
+                "lower": p.lo,
+                "upper": p.hi,
+                "fitted": float(fit.x[i]) if ident else None,
+                "value_at_end": float(fit.x[i]),
+                "standard_error": fit.se[i],
+                "ci95": list(ci) if (ci := fit.ci[i]) is not None else None,
+                "relative_standard_error": (fit.se[i] / abs(fit.x[i])) if ident and fit.x[i] != 0 else None,
+                "bound_hit": fit.bound_hit[i],
+                "identifiable": ident,
+            }
+        )
     data = {
         "hilbench_version": __version__,
         "command": command,
@@ -101,8 +131,9 @@ def write_json(out: Path, model: Model, lay: Layout, fit: FitResult, *, loss: st
         "records_start": record_stats(fit, lay, fit.r0),
         "records": record_stats(fit, lay, fit.r),
         "correlation": {"parameters": [p.path for p in fit.params], "matrix": fit.corr},
-        "covariance": None if fit.cov is None else [[None if not math.isfinite(v) else float(v) for v in row]
-                                                    for row in fit.cov],
+        "covariance": None
+        if fit.cov is None
+        else [[None if not math.isfinite(v) else float(v) for v in row] for row in fit.cov],
         "singular_values_log": fit.singular_values,
         "condition_number": fit.condition_number,
         "jacobian_at_optimum": fit.jacobian_at_optimum,
@@ -119,18 +150,31 @@ def write_yaml(out: Path, model: Model, fit: FitResult) -> list[Path]:
     sc = [(p.key, float(x)) for p, x, ok in zip(fit.params, fit.x, ident) if ok and p.in_scenario]
     left = [p.path for p, ok in zip(fit.params, ident) if not ok]
     status = "converged" if fit.converged else f"NOT converged ({fit.reason})"
-    header = (f"hilbench calibrate: fitted values only ({status}); see calibration.json\n"
-              + (f"not identifiable, left at their start values: {', '.join(left)}\n" if left else ""))
+    header = f"hilbench calibrate: fitted values only ({status}); see calibration.json\n" + (
+        f"not identifiable, left at their start values: {', '.join(left)}\n" if left else ""
+    )
     from hilbench.config.loader import load_yaml
 
     cfg_data, _ = load_yaml(model.config_path)
-    paths = [write_override(out / CALIBRATED_YAML, _rel(model.config_path, out),
-                            override_tree(cfg_data, cfg, str(model.config_path)), header=header)]
+    paths = [
+        write_override(
+            out / CALIBRATED_YAML,
+            _rel(model.config_path, out),
+            override_tree(cfg_data, cfg, str(model.config_path)),
+            header=header,
+        )
+    ]
     if sc:
         sc_data, _ = load_yaml(model.scenario_path)
         tree = override_tree(sc_data, sc, str(model.scenario_path))
-        paths.append(write_override(out / CALIBRATED_SCENARIO, _rel(model.scenario_path, out),
-                                    {"config": CALIBRATED_YAML, **tree}, header=header))
+        paths.append(
+            write_override(
+                out / CALIBRATED_SCENARIO,
+                _rel(model.scenario_path, out),
+                {"config": CALIBRATED_YAML, **tree},
+                header=header,
+            )
+        )
     return paths
 
 

@@ -53,8 +53,10 @@ __all__ = [
 TRACE_SUFFIXES = (".log", ".asc", ".blf", ".trc", ".mf4", ".db")
 DEFAULT_SIGMA_FRACTION = 0.01
 """Default σ of a channel: 1 % of its full scale (max |value| in the record); of a scalar: 1 % of its value."""
-NOT_COMPARED = re.compile(r"time_s$|.*valve.*|.*_opening_.*|.*demand.*|.*target.*|supply_.*|.*temperature.*|wsp_.*"
-                          r"|.*\.(CRC8|AliveCounter|Cycle)$")
+NOT_COMPARED = re.compile(
+    r"time_s$|.*valve.*|.*_opening_.*|.*demand.*|.*target.*|supply_.*|.*temperature.*|wsp_.*"
+    r"|.*\.(CRC8|AliveCounter|Cycle)$"
+)
 """Columns not compared unless a record's ``columns:`` lists them: inputs (valve commands, demands,
 targets), quantities a bench does not measure (temperatures, supply) and E2E counters."""
 TRACE_PERIOD_S = 0.01
@@ -164,8 +166,15 @@ def _read_csv(path: Path) -> tuple[list[str], np.ndarray]:
         raise ConfigError(f"{path}: line {skip + 1}: expected a header row of column names, got an empty line")
     names = [h.strip() for h in header]
     try:
-        data = np.genfromtxt(str(path), delimiter=",", skip_header=skip + 1, dtype=np.float64, invalid_raise=True,
-                             filling_values=np.nan, comments=None)  # type: ignore[call-overload]  # stubs lack comments=None
+        data = np.genfromtxt(
+            str(path),
+            delimiter=",",
+            skip_header=skip + 1,
+            dtype=np.float64,
+            invalid_raise=True,
+            filling_values=np.nan,
+            comments=None,
+        )  # type: ignore[call-overload]  # stubs lack comments=None
     except ValueError as e:
         raise ConfigError(f"{path}: {' '.join(str(e).split())[:160]}") from None
     data = np.atleast_2d(data) if data.size else np.zeros((0, len(names)))
@@ -174,14 +183,15 @@ def _read_csv(path: Path) -> tuple[list[str], np.ndarray]:
     return names, data
 
 
-def _apply_maps(path: Path, names: list[str], data: np.ndarray, maps: Sequence[ColumnMap]
-                ) -> dict[str, np.ndarray]:
+def _apply_maps(path: Path, names: list[str], data: np.ndarray, maps: Sequence[ColumnMap]) -> dict[str, np.ndarray]:
     cols = {n: data[:, i] for i, n in enumerate(names)}
     out = dict(cols)
     for m in maps:
         if m.theirs not in cols:
-            raise ConfigError(f"{path}: --map {m.ours}={m.theirs}: no column {m.theirs!r} "
-                              f"(expected one of: {', '.join(names[:12])}{', ...' if len(names) > 12 else ''})")
+            raise ConfigError(
+                f"{path}: --map {m.ours}={m.theirs}: no column {m.theirs!r} "
+                f"(expected one of: {', '.join(names[:12])}{', ...' if len(names) > 12 else ''})"
+            )
         out.pop(m.theirs, None)
         out[m.ours] = cols[m.theirs] * m.factor + m.offset
     return out
@@ -230,7 +240,9 @@ def session_time_shift(kind: str, info: Mapping[str, Any]) -> float:
     return shift
 
 
-def load_record(path: Path, opts: RecordOptions, *, default_dbc: Path | None) -> tuple[str, list[str], dict[str, np.ndarray], dict[str, Any]]:
+def load_record(
+    path: Path, opts: RecordOptions, *, default_dbc: Path | None
+) -> tuple[str, list[str], dict[str, np.ndarray], dict[str, Any]]:
     """(kind, column names, columns after --map, session info) of ``path``.
 
     :raises ConfigError: unreadable file, bad --map.
@@ -275,16 +287,25 @@ def _full_scale(y: np.ndarray) -> float:
     return fs if fs > 0 else 1.0
 
 
-def check_record(path: Path, opts: RecordOptions, sim_names: Sequence[str], span_s: tuple[float, float], *,
-                 valve_test: bool, summary_keys: Sequence[str], default_dbc: Path | None = None) -> Record:
+def check_record(
+    path: Path,
+    opts: RecordOptions,
+    sim_names: Sequence[str],
+    span_s: tuple[float, float],
+    *,
+    valve_test: bool,
+    summary_keys: Sequence[str],
+    default_dbc: Path | None = None,
+) -> Record:
     """Read a record and match it with the simulation (no simulation is run).
 
     :raises ConfigError: one line naming the file (and key) and what was expected.
     """
     path = Path(path)
     if not path.exists():
-        raise ConfigError(f"{path}: file not found (expected a signals.csv, a session folder, a CAN trace or a "
-                          f"YAML of field results)")
+        raise ConfigError(
+            f"{path}: file not found (expected a signals.csv, a session folder, a CAN trace or a YAML of field results)"
+        )
     if path.suffix.lower() in (".yaml", ".yml") and path.is_file():
         return _field_record(path, opts, sim_names, span_s, summary_keys)
     kind, names, cols, info = load_record(path, opts, default_dbc=default_dbc)
@@ -312,8 +333,9 @@ def check_record(path: Path, opts: RecordOptions, sim_names: Sequence[str], span
         t_fin = t[np.isfinite(t)]
         got = f"{t_fin.min():g}..{t_fin.max():g} s" if t_fin.size else "no finite times"
         win = f" within window {opts.window_s[0]:g}..{opts.window_s[1]:g} s" if opts.window_s else ""
-        raise ConfigError(f"{path}: time_s: expected times{win} overlapping the simulation's {lo:g}..{hi:g} s, "
-                          f"got {got}")
+        raise ConfigError(
+            f"{path}: time_s: expected times{win} overlapping the simulation's {lo:g}..{hi:g} s, got {got}"
+        )
     channels = []
     for label, signal in chosen:
         y = cols[label]
@@ -325,8 +347,9 @@ def check_record(path: Path, opts: RecordOptions, sim_names: Sequence[str], span
     return Record(path, kind, tuple(channels), (), tuple(names))
 
 
-def _compared(path: Path, opts: RecordOptions, names: Sequence[str], sim: set[str], valve_test: bool,
-              bogies: Sequence[int]) -> list[tuple[str, str]]:
+def _compared(
+    path: Path, opts: RecordOptions, names: Sequence[str], sim: set[str], valve_test: bool, bogies: Sequence[int]
+) -> list[tuple[str, str]]:
     """(record column, simulated signal) pairs."""
 
     def target(n: str) -> str | None:
@@ -345,18 +368,20 @@ def _compared(path: Path, opts: RecordOptions, names: Sequence[str], sim: set[st
                 raise ConfigError(f"{path}: columns: no column {c!r} in the record (it has: {_few(names)})")
             s = target(c)
             if s is None:
-                raise ConfigError(f"{path}: columns: {c!r} matches no simulated signal (expected one of: "
-                                  f"{_few(sorted(sim))})")
+                raise ConfigError(
+                    f"{path}: columns: {c!r} matches no simulated signal (expected one of: {_few(sorted(sim))})"
+                )
             out.append((c, s))
         return out
     pairs = [(n, s) for n in names if (s := target(n)) is not None and not NOT_COMPARED.fullmatch(n)]
     if valve_test:  # a valve test's unit: only the tested bogies
-        pairs = [(n, s) for n, s in pairs if not re.fullmatch(r".+_([1-6])", n) or
-                 int(n.rsplit("_", 1)[1]) in bogies]
+        pairs = [(n, s) for n, s in pairs if not re.fullmatch(r".+_([1-6])", n) or int(n.rsplit("_", 1)[1]) in bogies]
     if not pairs:
-        raise ConfigError(f"{path}: no column matches a simulated signal (expected columns such as "
-                          f"{_few([s for s in sorted(sim) if not NOT_COMPARED.fullmatch(s)])}, got {_few(names)}; "
-                          f"use --map OURS=THEIRS)")
+        raise ConfigError(
+            f"{path}: no column matches a simulated signal (expected columns such as "
+            f"{_few([s for s in sorted(sim) if not NOT_COMPARED.fullmatch(s)])}, got {_few(names)}; "
+            f"use --map OURS=THEIRS)"
+        )
     return pairs
 
 
@@ -365,8 +390,9 @@ def _few(names: Sequence[str], n: int = 6) -> str:
     return ", ".join(names[:n]) + (", ..." if len(names) > n else "")
 
 
-def _field_record(path: Path, opts: RecordOptions, sim_names: Sequence[str], span_s: tuple[float, float],
-                  summary_keys: Sequence[str]) -> Record:
+def _field_record(
+    path: Path, opts: RecordOptions, sim_names: Sequence[str], span_s: tuple[float, float], summary_keys: Sequence[str]
+) -> Record:
     try:
         data = yaml.safe_load(path.read_text(encoding="utf-8"))
     except (OSError, yaml.YAMLError) as e:
@@ -384,8 +410,10 @@ def _field_record(path: Path, opts: RecordOptions, sim_names: Sequence[str], spa
                 scalars.append(_level(path, i, lv, sim_names, span_s, opts.weight))
             continue
         if key not in summary_keys:
-            raise ConfigError(f"{path}: {key}: not a figure the simulation reports (expected one of: "
-                              f"{_few(list(summary_keys), 8)}, or levels:)")
+            raise ConfigError(
+                f"{path}: {key}: not a figure the simulation reports (expected one of: "
+                f"{_few(list(summary_keys), 8)}, or levels:)"
+            )
         value, sigma = _value(path, key, raw)
         scalars.append(Scalar(key, value, sigma, opts.weight, summary_key=key))
     if not scalars:
@@ -407,20 +435,23 @@ def _value(path: Path, key: str, raw: Any) -> tuple[float, float]:
     return float(raw), float(sigma)
 
 
-def _level(path: Path, i: int, lv: Any, sim_names: Sequence[str], span_s: tuple[float, float],
-           weight: float) -> Scalar:
+def _level(path: Path, i: int, lv: Any, sim_names: Sequence[str], span_s: tuple[float, float], weight: float) -> Scalar:
     where = f"levels[{i}]"
     if not isinstance(lv, dict) or set(lv) - {"signal", "value", "sigma", "window_s"}:
         raise ConfigError(f"{path}: {where}: expected {{signal, value, window_s[, sigma]}}, got {lv!r}")
     sig = lv.get("signal")
     if sig not in sim_names:
-        raise ConfigError(f"{path}: {where}.signal: {sig!r} matches no simulated signal (expected one of: "
-                          f"{_few([s for s in sim_names if 'pressure' in s])})")
+        raise ConfigError(
+            f"{path}: {where}.signal: {sig!r} matches no simulated signal (expected one of: "
+            f"{_few([s for s in sim_names if 'pressure' in s])})"
+        )
     w = lv.get("window_s")
     if not (isinstance(w, list) and len(w) == 2 and all(isinstance(x, (int, float)) for x in w) and w[0] < w[1]):
         raise ConfigError(f"{path}: {where}.window_s: expected [T0, T1] with T0 < T1 in s, got {w!r}")
     if w[1] < span_s[0] or w[0] > span_s[1]:
-        raise ConfigError(f"{path}: {where}.window_s: expected a window overlapping the simulation's "
-                          f"{span_s[0]:g}..{span_s[1]:g} s, got {w[0]:g}..{w[1]:g} s")
+        raise ConfigError(
+            f"{path}: {where}.window_s: expected a window overlapping the simulation's "
+            f"{span_s[0]:g}..{span_s[1]:g} s, got {w[0]:g}..{w[1]:g} s"
+        )
     value, sigma = _value(path, f"{where}.value", {"value": lv.get("value"), "sigma": lv.get("sigma")})
     return Scalar(f"{sig} {w[0]:g}..{w[1]:g} s", value, sigma, weight, signal=sig, window_s=(float(w[0]), float(w[1])))

@@ -9,8 +9,6 @@ the simulation does not produce (e.g. no standstill) counts as MISSING_RESIDUAL 
 
 from __future__ import annotations
 
-from hilbench.errors import HilbenchError
-
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -18,6 +16,7 @@ import numpy as np
 
 from hilbench.calibrate.model import Sim
 from hilbench.calibrate.records import Channel, Record, Scalar
+from hilbench.errors import HilbenchError
 
 __all__ = ["MISSING_RESIDUAL", "Layout", "layout", "residuals", "simulated_channel", "simulated_scalar"]
 

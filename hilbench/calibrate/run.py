@@ -36,8 +36,15 @@ class Calibration:
     layout: Layout
 
 
-def prepare(scenario: Path, records: Sequence[RecordEntry], fits: Sequence[str], out: Path, *,
-            config: Path | None = None, loss: str = "linear") -> Calibration:
+def prepare(
+    scenario: Path,
+    records: Sequence[RecordEntry],
+    fits: Sequence[str],
+    out: Path,
+    *,
+    config: Path | None = None,
+    loss: str = "linear",
+) -> Calibration:
     """Every check before the first simulation.
 
     :raises ConfigError: one line naming the file/key and what was expected.
@@ -62,13 +69,25 @@ def prepare(scenario: Path, records: Sequence[RecordEntry], fits: Sequence[str],
     span = model.span_s()
     summary_keys = _summary_keys(model)
     default_dbc = _default_dbc(model)
-    recs = [check_record(e.path, e.options, names, span, valve_test=model.kind == "valve_test",
-                         summary_keys=summary_keys, default_dbc=default_dbc) for e in records]
-    t_end = max([float(c.t.max()) for r in recs for c in r.channels] +
-                [s.window_s[1] for r in recs for s in r.scalars if s.window_s is not None] + [0.0])
+    recs = [
+        check_record(
+            e.path,
+            e.options,
+            names,
+            span,
+            valve_test=model.kind == "valve_test",
+            summary_keys=summary_keys,
+            default_dbc=default_dbc,
+        )
+        for e in records
+    ]
+    t_end = max(
+        [float(c.t.max()) for r in recs for c in r.channels]
+        + [s.window_s[1] for r in recs for s in r.scalars if s.window_s is not None]
+        + [0.0]
+    )
     if model.kind == "valve_test":
-        model.set_duration(t_end if any(r.channels or any(s.window_s for s in r.scalars) for r in recs)
-                           else span[1])
+        model.set_duration(t_end if any(r.channels or any(s.window_s for s in r.scalars) for r in recs) else span[1])
     return Calibration(model, recs, layout(recs))
 
 
@@ -90,8 +109,18 @@ def _default_dbc(model: Model) -> Path | None:
         return None
 
 
-def calibrate(cal: Calibration, out: Path, *, loss: str, f_scale: float, jobs: int, budget: int = DEFAULT_BUDGET,
-              diff_step: float | None = None, command: str = "", stream: TextIO | None = None) -> FitResult:
+def calibrate(
+    cal: Calibration,
+    out: Path,
+    *,
+    loss: str,
+    f_scale: float,
+    jobs: int,
+    budget: int = DEFAULT_BUDGET,
+    diff_step: float | None = None,
+    command: str = "",
+    stream: TextIO | None = None,
+) -> FitResult:
     out.mkdir(parents=True, exist_ok=True)
     stream = stream if stream is not None else sys.stderr
 
@@ -99,8 +128,16 @@ def calibrate(cal: Calibration, out: Path, *, loss: str, f_scale: float, jobs: i
         print(f"calibrate: {n} simulations, cost {cost:.6g}", file=stream, flush=True)
 
     try:
-        fit = run_fit(cal.model, cal.layout, loss=loss, f_scale=f_scale, jobs=jobs, budget=budget,
-                      diff_step=diff_step, progress=progress if stream.isatty() else None)
+        fit = run_fit(
+            cal.model,
+            cal.layout,
+            loss=loss,
+            f_scale=f_scale,
+            jobs=jobs,
+            budget=budget,
+            diff_step=diff_step,
+            progress=progress if stream.isatty() else None,
+        )
     finally:
         shutil.rmtree(out / WORK, ignore_errors=True)
     data_path = write_json(out, cal.model, cal.layout, fit, loss=loss, jobs=jobs, budget=budget, command=command)

@@ -96,10 +96,16 @@ def load_study(path: Path) -> Study:
             raise ConfigError(f"{path}: {where}: expected a mapping with file:")
         bad = set(r) - _REC
         if bad:
-            raise ConfigError(f"{path}: {where}.{sorted(bad)[0]}: unknown key (expected one of: {', '.join(sorted(_REC))})")
+            raise ConfigError(
+                f"{path}: {where}.{sorted(bad)[0]}: unknown key (expected one of: {', '.join(sorted(_REC))})"
+            )
         window = r.get("window_s")
-        if window is not None and not (isinstance(window, list) and len(window) == 2 and
-                                       all(isinstance(x, (int, float)) for x in window) and window[0] < window[1]):
+        if window is not None and not (
+            isinstance(window, list)
+            and len(window) == 2
+            and all(isinstance(x, (int, float)) for x in window)
+            and window[0] < window[1]
+        ):
             raise ConfigError(f"{path}: {where}.window_s: expected [T0, T1] with T0 < T1, got {window!r}")
         sigma = r.get("sigma", {}) or {}
         if not isinstance(sigma, dict):
@@ -112,8 +118,9 @@ def load_study(path: Path) -> Study:
         if cols is not None and not (isinstance(cols, list) and all(isinstance(c, str) for c in cols)):
             raise ConfigError(f"{path}: {where}.columns: expected a list of column names")
         bogies = r.get("bogies")
-        if bogies is not None and not (isinstance(bogies, list) and all(isinstance(b, int) and 1 <= b <= 6
-                                                                        for b in bogies)):
+        if bogies is not None and not (
+            isinstance(bogies, list) and all(isinstance(b, int) and 1 <= b <= 6 for b in bogies)
+        ):
             raise ConfigError(f"{path}: {where}.bogies: expected a list of bogie numbers 1..6")
         opts = RecordOptions(
             maps=tuple(parse_map(m, f"{path}: {where}.map:") for m in maps),
@@ -123,7 +130,8 @@ def load_study(path: Path) -> Study:
             sigma=sig,
             time_shift_s=_num(path, f"{where}.time_shift_s", r["time_shift_s"], False) if "time_shift_s" in r else None,
             dbc=rel(r["dbc"], f"{where}.dbc") if "dbc" in r else None,
-            bogies=tuple(bogies) if bogies is not None else None)
+            bogies=tuple(bogies) if bogies is not None else None,
+        )
         recs.append(RecordEntry(rel(r["file"], f"{where}.file"), opts))
     loss = data.get("loss")
     ms = data.get("max_simulations")
@@ -134,4 +142,7 @@ def load_study(path: Path) -> Study:
         config=rel(data["config"], "config") if "config" in data else None,
         loss=str(loss) if loss is not None else None,
         f_scale=_num(path, "f_scale", data["f_scale"]) if "f_scale" in data else None,
-        max_simulations=ms, fits=tuple(fits), records=tuple(recs))
+        max_simulations=ms,
+        fits=tuple(fits),
+        records=tuple(recs),
+    )

@@ -37,8 +37,15 @@ STARTS_4 = """ep_brake:
 """Starts 30 % off TRUE_4 (an ep_brake section to merge over the default)."""
 
 
-def synthetic_record(path: Path, values: Mapping[str, float], *, noise_fraction: float, seed: int,
-                     period_s: float = 0.01, header: str = "") -> dict[str, float]:
+def synthetic_record(
+    path: Path,
+    values: Mapping[str, float],
+    *,
+    noise_fraction: float,
+    seed: int,
+    period_s: float = 0.01,
+    header: str = "",
+) -> dict[str, float]:
     """Write the valve test with ``values`` set as a signals.csv (one row per ``period_s``) with
     Gaussian noise of σ = noise_fraction × the channel's full scale; returns σ per column."""
     m = ValveTestModel(VALVE_TEST, None, [parse_fit(k) for k in values])

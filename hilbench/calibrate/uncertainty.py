@@ -26,14 +26,22 @@ from hilbench.sim.outputs import write_summary_json
 __all__ = ["METRICS", "UNCERTAINTY_JSON", "propagate"]
 
 UNCERTAINTY_JSON = "uncertainty.json"
-METRICS = ("stopping_distance_m", "stopping_time_s", "mean_deceleration_m_s2", "equivalent_response_time_s",
-           "max_jerk_m_s3", *(f"bc_delay_time_s_{b}" for b in range(1, 7)),
-           *(f"bc_build_up_time_s_{b}" for b in range(1, 7)),
-           "time_to_90pct_supply_s", "final_bc_pressure_kpa")
+METRICS = (
+    "stopping_distance_m",
+    "stopping_time_s",
+    "mean_deceleration_m_s2",
+    "equivalent_response_time_s",
+    "max_jerk_m_s3",
+    *(f"bc_delay_time_s_{b}" for b in range(1, 7)),
+    *(f"bc_build_up_time_s_{b}" for b in range(1, 7)),
+    "time_to_90pct_supply_s",
+    "final_bc_pressure_kpa",
+)
 
 
-def propagate(scenario: Path, config: Path | None, calibration: Path, out: Path, *, samples: int = 40,
-              seed: int = 0) -> dict[str, Any]:
+def propagate(
+    scenario: Path, config: Path | None, calibration: Path, out: Path, *, samples: int = 40, seed: int = 0
+) -> dict[str, Any]:
     """:raises ConfigError: unreadable calibration.json, nothing identifiable, bad scenario/config."""
     if samples < 2:
         raise ConfigError(f"--samples: expected an integer >= 2, got {samples}")
@@ -65,13 +73,24 @@ def propagate(scenario: Path, config: Path | None, calibration: Path, out: Path,
         if len(vals) < 2:
             continue
         q = np.quantile(vals, [0.025, 0.5, 0.975])
-        bands[m] = {"median": float(q[1]), "band95": [float(q[0]), float(q[2])], "runs": len(vals),
-                    "std": float(np.std(vals, ddof=1))}
+        bands[m] = {
+            "median": float(q[1]),
+            "band95": [float(q[0]), float(q[2])],
+            "runs": len(vals),
+            "std": float(np.std(vals, ddof=1)),
+        }
     left = [p["key"] for p in params if not p.get("identifiable")]
-    data = {"scenario": str(scenario), "config": None if config is None else str(config),
-            "calibration": str(calibration), "samples": samples, "seed": seed, "sampled_parameters": keys,
-            "not_sampled_not_identifiable": left, "method": "Monte Carlo from N(fitted, covariance), clipped "
-            "to the fit bounds; 2.5/50/97.5 % quantiles", "metrics": bands}
+    data = {
+        "scenario": str(scenario),
+        "config": None if config is None else str(config),
+        "calibration": str(calibration),
+        "samples": samples,
+        "seed": seed,
+        "sampled_parameters": keys,
+        "not_sampled_not_identifiable": left,
+        "method": "Monte Carlo from N(fitted, covariance), clipped to the fit bounds; 2.5/50/97.5 % quantiles",
+        "metrics": bands,
+    }
     Path(out).mkdir(parents=True, exist_ok=True)
     write_summary_json(Path(out) / UNCERTAINTY_JSON, data)
     return data

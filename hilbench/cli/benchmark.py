@@ -18,10 +18,20 @@ def add_parser(subparsers: Any) -> None:
         description="Time each registered benchmark on one pinned CPU core.  The JIT warm-up "
         "(compile or cache load) is reported separately from the timed runs.",
     )
-    p.add_argument("--only", action="append", choices=sorted(BENCHMARKS), metavar="NAME",
-                   help=f"run only this benchmark (repeatable): {', '.join(BENCHMARKS)}")
-    p.add_argument("--sim-seconds", type=float, default=60.0, metavar="S",
-                   help="simulated time per timed run where a benchmark has no own length (default 60)")
+    p.add_argument(
+        "--only",
+        action="append",
+        choices=sorted(BENCHMARKS),
+        metavar="NAME",
+        help=f"run only this benchmark (repeatable): {', '.join(BENCHMARKS)}",
+    )
+    p.add_argument(
+        "--sim-seconds",
+        type=float,
+        default=60.0,
+        metavar="S",
+        help="simulated time per timed run where a benchmark has no own length (default 60)",
+    )
     p.add_argument("--debug", action="store_true", default=argparse.SUPPRESS, help="show tracebacks")
     p.set_defaults(func=_run)
 
@@ -39,8 +49,10 @@ def _run(args: argparse.Namespace) -> int:
     names = args.only or list(BENCHMARKS)
     with pinned_to_one_core() as cpu:
         where = f"pinned to CPU {cpu}" if cpu is not None else "not pinned"
-        print(f"hilbench {__version__} benchmark, {datetime.date.today().isoformat()}, {machine_line()}, {where}",
-              flush=True)
+        print(
+            f"hilbench {__version__} benchmark, {datetime.date.today().isoformat()}, {machine_line()}, {where}",
+            flush=True,
+        )
         for name in names:
             print(resolve_object(BENCHMARKS[name])(args.sim_seconds).line(), flush=True)
     return 0

@@ -22,29 +22,79 @@ def add_parser(subparsers: Any) -> None:
         "and DIR/calibration.html.  Exit code 0, 1 when the fit did not converge or a parameter is not "
         "identifiable, 2 for bad input (before any simulation).",
     )
-    p.add_argument("scenario", type=Path, nargs="?", metavar="SCENARIO.yaml",
-                   help="valve-test or sim scenario (default: scenario: of --calibration)")
-    p.add_argument("--record", dest="records", action="append", default=[], type=Path, metavar="FILE",
-                   help="record: signals.csv, session folder, CAN trace (.log/.asc/.blf/...), field results .yaml")
-    p.add_argument("--fit", dest="fits", action="append", default=[], metavar="KEY.PATH[=LO:HI]",
-                   help="parameter to fit, e.g. ep_brake.tube.diameter_m=0.002:0.004 (default bounds: start/4..4·start)")
-    p.add_argument("--map", dest="maps", action="append", default=[], metavar="OURS=THEIRS[*F][+O]",
-                   help="record column THEIRS is our signal OURS (= THEIRS × F + O), for every --record")
-    p.add_argument("--dbc", type=Path, default=None, metavar="FILE", help="DBC of CAN trace records "
-                   "(default: beside a session's summary.json, else the config's bus.dbc)")
-    p.add_argument("--calibration", type=Path, default=None, metavar="FILE",
-                   help="calibration.yaml: records, fits, weights, windows of a repeatable study")
-    p.add_argument("--config", type=Path, default=None, metavar="CONFIG",
-                   help="configuration instead of the scenario's config")
+    p.add_argument(
+        "scenario",
+        type=Path,
+        nargs="?",
+        metavar="SCENARIO.yaml",
+        help="valve-test or sim scenario (default: scenario: of --calibration)",
+    )
+    p.add_argument(
+        "--record",
+        dest="records",
+        action="append",
+        default=[],
+        type=Path,
+        metavar="FILE",
+        help="record: signals.csv, session folder, CAN trace (.log/.asc/.blf/...), field results .yaml",
+    )
+    p.add_argument(
+        "--fit",
+        dest="fits",
+        action="append",
+        default=[],
+        metavar="KEY.PATH[=LO:HI]",
+        help="parameter to fit, e.g. ep_brake.tube.diameter_m=0.002:0.004 (default bounds: start/4..4·start)",
+    )
+    p.add_argument(
+        "--map",
+        dest="maps",
+        action="append",
+        default=[],
+        metavar="OURS=THEIRS[*F][+O]",
+        help="record column THEIRS is our signal OURS (= THEIRS × F + O), for every --record",
+    )
+    p.add_argument(
+        "--dbc",
+        type=Path,
+        default=None,
+        metavar="FILE",
+        help="DBC of CAN trace records (default: beside a session's summary.json, else the config's bus.dbc)",
+    )
+    p.add_argument(
+        "--calibration",
+        type=Path,
+        default=None,
+        metavar="FILE",
+        help="calibration.yaml: records, fits, weights, windows of a repeatable study",
+    )
+    p.add_argument(
+        "--config", type=Path, default=None, metavar="CONFIG", help="configuration instead of the scenario's config"
+    )
     p.add_argument("--out", type=Path, required=True, metavar="DIR", help="output folder (created)")
     p.add_argument("--jobs", type=int, default=1, metavar="N", help="simulations at a time (default 1)")
     p.add_argument("--loss", default=None, help="linear (default), soft_l1, huber, cauchy or arctan")
-    p.add_argument("--f-scale", type=float, default=None, metavar="S",
-                   help="robust loss: residual (in σ) where it softens (default 1)")
-    p.add_argument("--max-simulations", type=int, default=None, metavar="N",
-                   help="evaluation budget (default 200); over it: calibration.json with converged: false, exit 1")
-    p.add_argument("--diff-step", type=float, default=None, metavar="H",
-                   help="relative finite-difference step (default 1e-3 valve test, 1e-2 sim scenarios)")
+    p.add_argument(
+        "--f-scale",
+        type=float,
+        default=None,
+        metavar="S",
+        help="robust loss: residual (in σ) where it softens (default 1)",
+    )
+    p.add_argument(
+        "--max-simulations",
+        type=int,
+        default=None,
+        metavar="N",
+        help="evaluation budget (default 200); over it: calibration.json with converged: false, exit 1",
+    )
+    p.add_argument(
+        "--diff-step",
+        type=float,
+        default=None,
+        metavar="H",
+        help="relative finite-difference step (default 1e-3 valve test, 1e-2 sim scenarios)",
+    )
     p.add_argument("--debug", action="store_true", default=argparse.SUPPRESS, help="show tracebacks")
     p.set_defaults(func=_run)
 
@@ -75,8 +125,16 @@ def _run(args: argparse.Namespace) -> int:
     config = args.config or (study.config if study else None)
     cal = prepare(scenario, records, fits, args.out, config=config, loss=loss)
     t_ready = time.perf_counter()
-    fit = calibrate(cal, args.out, loss=loss, f_scale=f_scale, jobs=args.jobs, budget=budget,
-                    diff_step=args.diff_step, command="hilbench calibrate " + shlex.join(sys.argv[2:]))
+    fit = calibrate(
+        cal,
+        args.out,
+        loss=loss,
+        f_scale=f_scale,
+        jobs=args.jobs,
+        budget=budget,
+        diff_step=args.diff_step,
+        command="hilbench calibrate " + shlex.join(sys.argv[2:]),
+    )
     for i, p in enumerate(fit.params):
         se, ci = fit.se[i], fit.ci[i]
         if se is None:
@@ -85,8 +143,9 @@ def _run(args: argparse.Namespace) -> int:
             if not (ci is not None):
                 raise HilbenchError("internal error: expected ci is not None")
             hit = f", at its {fit.bound_hit[i]} bound" if fit.bound_hit[i] else ""
-            print(f"  {p.path}: start {p.start:.5g} -> {fit.x[i]:.5g} ± {se:.2g} (95 %: {ci[0]:.5g} … {ci[1]:.5g}"
-                  f"){hit}")
+            print(
+                f"  {p.path}: start {p.start:.5g} -> {fit.x[i]:.5g} ± {se:.2g} (95 %: {ci[0]:.5g} … {ci[1]:.5g}){hit}"
+            )
     for d in fit.not_identifiable:
         print(f"  not identifiable: {d['words']}")
     import json
@@ -96,10 +155,14 @@ def _run(args: argparse.Namespace) -> int:
         for c in rec["channels"]:
             print(f"  {Path(rec['record']).name}: {c['column']} residual RMS {c['rms']:.3g} ({c['samples']} samples)")
         for s in rec["scalars"]:
-            print(f"  {Path(rec['record']).name}: {s['name']} measured {s['measured']:.4g}, simulated "
-                  f"{s['simulated']:.4g}")
+            print(
+                f"  {Path(rec['record']).name}: {s['name']} measured {s['measured']:.4g}, simulated "
+                f"{s['simulated']:.4g}"
+            )
     state = "converged" if fit.converged else f"NOT converged: {fit.reason}"
-    print(f"calibrate: {state} in {fit.simulations} simulations, {fit.wall_s:.1f} s wall for the fit with "
-          f"{args.jobs} job(s) ({time.perf_counter() - t0:.1f} s end to end incl. loading, "
-          f"{t_ready - t0:.1f} s of it checks and set-up) -> {args.out}")
+    print(
+        f"calibrate: {state} in {fit.simulations} simulations, {fit.wall_s:.1f} s wall for the fit with "
+        f"{args.jobs} job(s) ({time.perf_counter() - t0:.1f} s end to end incl. loading, "
+        f"{t_ready - t0:.1f} s of it checks and set-up) -> {args.out}"
+    )
     return exit_code(fit)

@@ -30,8 +30,13 @@ def add_parser(subparsers: Any) -> None:
     g.add_argument("--workers", type=int, metavar="N", help="run on a Dask LocalCluster of N worker processes")
     g.add_argument("--scheduler", metavar="ADDRESS", help="run on an existing Dask cluster, e.g. tcp://host:8786")
     p.add_argument("--resume", action="store_true", help="continue an interrupted campaign in DIR")
-    p.add_argument("--keep", action="append", default=[], metavar="failed|RUN_ID",
-                   help="full session folders (signals.csv, brake test report) for these runs into DIR/runs/")
+    p.add_argument(
+        "--keep",
+        action="append",
+        default=[],
+        metavar="failed|RUN_ID",
+        help="full session folders (signals.csv, brake test report) for these runs into DIR/runs/",
+    )
     p.add_argument("--debug", action="store_true", default=argparse.SUPPRESS, help="show tracebacks")
     p.set_defaults(func=_run)
 
@@ -58,6 +63,8 @@ def _run(args: argparse.Namespace) -> int:
     rows = table.to_pylist()
     n = {st: sum(r.get("verdict") == st for r in rows) for st in ("pass", "marginal", "fail")}
     errors = sum(r["status"] != "ok" for r in rows)
-    print(f"campaign {c.study.name}: {len(rows)} runs ({n['pass']} pass, {n['marginal']} marginal, {n['fail']} fail, "
-          f"{errors} errors) in {res.wall_s:.1f} s -> {page}")
+    print(
+        f"campaign {c.study.name}: {len(rows)} runs ({n['pass']} pass, {n['marginal']} marginal, {n['fail']} fail, "
+        f"{errors} errors) in {res.wall_s:.1f} s -> {page}"
+    )
     return 1 if n["fail"] or errors else 0

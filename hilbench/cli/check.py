@@ -18,14 +18,24 @@ def add_parser(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) 
         "check",
         help="validate the bench DBC against the config and print the bus load",
         description="Check nodes, required messages and signals, units, E2E protection, senders and value "
-                    "ranges (against the model's physical ranges) of the configured DBC, then print the "
-                    "worst-case bus load of the session's frame set at the configured bitrate; exit code 2 when it exceeds "
-                    "bus.max_bus_load.",
+        "ranges (against the model's physical ranges) of the configured DBC, then print the "
+        "worst-case bus load of the session's frame set at the configured bitrate; exit code 2 when it exceeds "
+        "bus.max_bus_load.",
     )
-    p.add_argument("config", type=Path, nargs="?", default=DEFAULT_CONFIG,
-                   help="configuration YAML (default: the embedded configs/default.yaml)")
-    p.add_argument("--max-speed-kmh", type=float, default=None, metavar="V",
-                   help="also check the axle-speed signals cover 0..V km/h")
+    p.add_argument(
+        "config",
+        type=Path,
+        nargs="?",
+        default=DEFAULT_CONFIG,
+        help="configuration YAML (default: the embedded configs/default.yaml)",
+    )
+    p.add_argument(
+        "--max-speed-kmh",
+        type=float,
+        default=None,
+        metavar="V",
+        help="also check the axle-speed signals cover 0..V km/h",
+    )
     p.set_defaults(func=_handle)
 
 
@@ -39,31 +49,49 @@ def _handle(args: argparse.Namespace) -> int:
     bench = load_bench(args.config, max_speed_m_s=v)
     cfg = bench.bus
     dbc = bench.dbc
-    roles = " ".join(f"{n}={'master+' if n == cfg.blending_master else ''}{cfg.role(n)}"
-                     f"{'+controller-only' if n in cfg.controller_only else ''}" for n in BCU_NAMES)
-    loads = [(title, lay.active_bus_load(dbc, layout, cfg.bitrate))
-             for title, layout in (("session frame set", bench.layout),
-                                   ("with the valve test", _with_valve_test(bench.layout)))]
+    roles = " ".join(
+        f"{n}={'master+' if n == cfg.blending_master else ''}{cfg.role(n)}"
+        f"{'+controller-only' if n in cfg.controller_only else ''}"
+        for n in BCU_NAMES
+    )
+    loads = [
+        (title, lay.active_bus_load(dbc, layout, cfg.bitrate))
+        for title, layout in (
+            ("session frame set", bench.layout),
+            ("with the valve test", _with_valve_test(bench.layout)),
+        )
+    ]
     for title, load in loads:
         if load.load > cfg.max_bus_load:
-            raise bench.setup.error("max_bus_load", f"bus load, {title}: {load.load * 100:.1f} % worst case at "
-                                    f"{cfg.bitrate} bit/s, expected at most {cfg.max_bus_load * 100:g} % "
-                                    "(raise the bitrate or the cycle times)")
+            raise bench.setup.error(
+                "max_bus_load",
+                f"bus load, {title}: {load.load * 100:.1f} % worst case at "
+                f"{cfg.bitrate} bit/s, expected at most {cfg.max_bus_load * 100:g} % "
+                "(raise the bitrate or the cycle times)",
+            )
     print(f"{args.config}: OK")
     print(f"DBC {dbc.path} (sha256 {dbc.sha256[:12]}): {len(dbc.messages)} messages, nodes {' '.join(dbc.nodes)}")
     print(f"bus: {cfg.interface} {cfg.channel} at {cfg.bitrate} bit/s; {roles}")
-    print(f"motor cars {', '.join(map(str, bench.motor_cars))}; command source {cfg.command_source}; "
-          f"safe state {cfg.safe_state}; stale after {cfg.stale_after_cycles} cycle times")
+    print(
+        f"motor cars {', '.join(map(str, bench.motor_cars))}; command source {cfg.command_source}; "
+        f"safe state {cfg.safe_state}; stale after {cfg.stale_after_cycles} cycle times"
+    )
     for line in sheet_lines(load_system(args.config)):
         print(line)
-    print(f"safe state electric brake: {cfg.safe_state_electric}; E2E max delta counter {cfg.e2e_max_delta_counter}; "
-          f"live-bus guard {cfg.guard_window_s:g} s")
-    print("freshness (stale, and the node alarmed, after): " + ", ".join(
-        f"{m} {lim * 1e3:g} ms" for m, lim in _freshness(bench).items()))
+    print(
+        f"safe state electric brake: {cfg.safe_state_electric}; E2E max delta counter {cfg.e2e_max_delta_counter}; "
+        f"live-bus guard {cfg.guard_window_s:g} s"
+    )
+    print(
+        "freshness (stale, and the node alarmed, after): "
+        + ", ".join(f"{m} {lim * 1e3:g} ms" for m, lim in _freshness(bench).items())
+    )
     for title, load in loads:
-        print(f"bus load, {title}: {load.load * 100:.1f} % worst case "
-              f"({load.load_no_stuffing * 100:.1f} % without stuff bits), {load.frames_per_s:.0f} frames/s, "
-              f"{load.bits_per_s / 1e3:.1f} kbit/s of {cfg.bitrate / 1e3:g}")
+        print(
+            f"bus load, {title}: {load.load * 100:.1f} % worst case "
+            f"({load.load_no_stuffing * 100:.1f} % without stuff bits), {load.frames_per_s:.0f} frames/s, "
+            f"{load.bits_per_s / 1e3:.1f} kbit/s of {cfg.bitrate / 1e3:g}"
+        )
     return 0
 
 
@@ -93,8 +121,9 @@ def sheet_lines(system: SystemParams) -> list[str]:
     sheet, plant = brake_chain(system), plant_chain(system.train)
     gains = " ".join(f"B{b}={r:.3f}" for b, (r, _, _) in enumerate(ratios, 1))
     springs = " ".join(f"B{b}={fp:.0f}/{fs:.0f}" for b, (_, fp, fs) in enumerate(ratios, 1))
-    masses = " ".join(f"car{k}={p.mass_aw0_kg / s.mass_aw0_kg:.3f}"
-                      for k, (p, s) in enumerate(zip(plant.cars, sheet.cars), 1))
+    masses = " ".join(
+        f"car{k}={p.mass_aw0_kg / s.mass_aw0_kg:.3f}" for k, (p, s) in enumerate(zip(plant.cars, sheet.cars), 1)
+    )
     return [
         f"BCU sheet vs plant, force gain plant/sheet at {NOMINAL_SHOE_SPEED_KMH:g} km/h "
         f"(1.00 = the BCU knows its train exactly): {gains}",

@@ -34,13 +34,20 @@ def add_parser(subparsers: Any) -> None:
         "(exit 2): no other process can reach it; `hilbench run` emulates its BCUs itself there.",
     )
     p.add_argument("--config", type=Path, default=DEFAULT_CONFIG, help="configuration YAML (default: %(default)s)")
-    p.add_argument("--bcu", type=_bcu, action="append", metavar="N",
-                   help="BCU to emulate, 1..6 (repeatable; default: all six)")
+    p.add_argument(
+        "--bcu", type=_bcu, action="append", metavar="N", help="BCU to emulate, 1..6 (repeatable; default: all six)"
+    )
     p.add_argument("--in-process", action="store_true", help="all BCUs in this process, one bus connection")
-    p.add_argument("--max-cycles", type=int, default=None, metavar="N",
-                   help="stop after N PC cycles (default: until Ctrl-C/SIGTERM)")
-    p.add_argument("--force", action="store_true",
-                   help="send even if another node already sends one of these BCUs' IDs")
+    p.add_argument(
+        "--max-cycles",
+        type=int,
+        default=None,
+        metavar="N",
+        help="stop after N PC cycles (default: until Ctrl-C/SIGTERM)",
+    )
+    p.add_argument(
+        "--force", action="store_true", help="send even if another node already sends one of these BCUs' IDs"
+    )
     p.add_argument("--debug", action="store_true", default=argparse.SUPPRESS, help="show tracebacks")
     p.set_defaults(func=_run)
 
@@ -77,8 +84,10 @@ def _run(args: argparse.Namespace) -> int:
     if cfg.interface == "virtual":
         # python-can's virtual bus lives in one process: a standalone emulator could never see a
         # PC frame, would wait forever and never reach --max-cycles
-        raise ConfigError(f"{args.config}: bus.interface: hilbench emulate needs a bus other processes share "
-                          "(socketcan), got 'virtual' (in-process only: hilbench run emulates the BCUs itself)")
+        raise ConfigError(
+            f"{args.config}: bus.interface: hilbench emulate needs a bus other processes share "
+            "(socketcan), got 'virtual' (in-process only: hilbench run emulates the BCUs itself)"
+        )
     if len(names) > 1 and not args.in_process:
         return _children(args, names)
     return serve(bench, names, args.max_cycles, force=args.force)
@@ -97,9 +106,14 @@ def serve(bench: Any, names: list[str], max_cycles: int | None, *, force: bool =
 
     cfg = bench.bus
     emulators = build_emulators(bench, tuple(names))
-    listen_before_send(cfg.interface, cfg.channel,
-                       {tx.frame_id: tx.info.name for b in emulators for tx in b.tx.values()},
-                       window_s=cfg.guard_window_s, force=force, what=" ".join(names))
+    listen_before_send(
+        cfg.interface,
+        cfg.channel,
+        {tx.frame_id: tx.info.name for b in emulators for tx in b.tx.values()},
+        window_s=cfg.guard_window_s,
+        force=force,
+        what=" ".join(names),
+    )
     ids = sorted({fid for b in emulators for fid in b.table.by_id})
     bus = open_bus(cfg, can_filters=frame_filters(ids) if cfg.interface == "socketcan" else None)
     flag = StopFlag()
@@ -118,9 +132,14 @@ def serve(bench: Any, names: list[str], max_cycles: int | None, *, force: bool =
     finally:
         bus.shutdown()
     st = bank.stats()
-    unusable = {b: {m: v for m, v in s["unusable_by_message"].items()} for b, s in st["bcus"].items()
-                if s["unusable_by_message"]}
-    print(f"{' '.join(names)} on {cfg.interface}:{cfg.channel}: {st['cycles']} cycles, "
-          f"{sum(st['unknown_ids'].values())} unknown frames, {st['send_errors']} send errors"
-          + (f", unusable frames {unusable}" if unusable else ""))
+    unusable = {
+        b: {m: v for m, v in s["unusable_by_message"].items()}
+        for b, s in st["bcus"].items()
+        if s["unusable_by_message"]
+    }
+    print(
+        f"{' '.join(names)} on {cfg.interface}:{cfg.channel}: {st['cycles']} cycles, "
+        f"{sum(st['unknown_ids'].values())} unknown frames, {st['send_errors']} send errors"
+        + (f", unusable frames {unusable}" if unusable else "")
+    )
     return 0

@@ -75,64 +75,125 @@ def add_parser(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) 
     mode = p.add_mutually_exclusive_group(required=True)
     mode.add_argument("--to", metavar="CHANNEL", help="send the frames on this bus channel (e.g. vcan0, can0)")
     mode.add_argument("--decode", action="store_true", help="decode with a DBC into --out CSV")
-    mode.add_argument("--resim", action="store_true",
-                      help="re-simulate a hilbench session trace: PC model driven by the recorded BCU frames, "
-                      "compared with the recorded PC frames (writes --out DIR)")
+    mode.add_argument(
+        "--resim",
+        action="store_true",
+        help="re-simulate a hilbench session trace: PC model driven by the recorded BCU frames, "
+        "compared with the recorded PC frames (writes --out DIR)",
+    )
 
     bus = p.add_argument_group("bus replay (--to)")
-    bus.add_argument("--interface", default="virtual",
-                     help="python-can interface: virtual (in process, default), socketcan on a bench, ...")
+    bus.add_argument(
+        "--interface",
+        default="virtual",
+        help="python-can interface: virtual (in process, default), socketcan on a bench, ...",
+    )
     bus.add_argument("--bitrate", type=int, default=500_000, help="bit/s (checked on socketcan, default 500000)")
     bus.add_argument("--fd", action="store_true", help="open the bus in CAN FD mode (for traces with FD frames)")
     bus.add_argument("--speed", type=_positive, default=1.0, help="time factor: 2 = twice as fast (default 1)")
     bus.add_argument("--loop", type=int, default=1, metavar="N", help="play N times (0 = until Ctrl-C; default 1)")
-    bus.add_argument("--loop-gap", type=_non_negative, default=None, metavar="S",
-                     help="trace seconds between passes (default: the mean frame spacing)")
+    bus.add_argument(
+        "--loop-gap",
+        type=_non_negative,
+        default=None,
+        metavar="S",
+        help="trace seconds between passes (default: the mean frame spacing)",
+    )
     bus.add_argument("--error-frames", action="store_true", help="also send error frames")
-    bus.add_argument("--all-nodes", action="store_true",
-                     help="live bus: the trace stands in for every node (else --exclude-node the live ones)")
+    bus.add_argument(
+        "--all-nodes",
+        action="store_true",
+        help="live bus: the trace stands in for every node (else --exclude-node the live ones)",
+    )
     bus.add_argument("--dry-run", action="store_true", help="print what would be sent (frames per ID), send nothing")
-    bus.add_argument("--force", action="store_true",
-                     help="live bus: send even if another node already sends one of the trace's IDs")
+    bus.add_argument(
+        "--force", action="store_true", help="live bus: send even if another node already sends one of the trace's IDs"
+    )
 
     dec = p.add_argument_group("decode (--decode) and re-simulation (--resim)")
-    dec.add_argument("--out", metavar="PATH",
-                     help="--decode: signal file to write (.csv, .parquet, .mf4); --resim: folder")
-    dec.add_argument("--period", type=_positive, default=None, metavar="S",
-                     help="one row every S seconds with last-value hold (default: one row per frame)")
+    dec.add_argument(
+        "--out", metavar="PATH", help="--decode: signal file to write (.csv, .parquet, .mf4); --resim: folder"
+    )
+    dec.add_argument(
+        "--period",
+        type=_positive,
+        default=None,
+        metavar="S",
+        help="one row every S seconds with last-value hold (default: one row per frame)",
+    )
     dec.add_argument("--hold", action="store_true", help="frame rows: repeat the last value in the other cells")
-    dec.add_argument("--choices", action="store_true",
-                     help="value-table signals as their names (default: numbers)")
-    dec.add_argument("--id-mask", type=_mask, default=None, metavar="MASK",
-                     help="match frames to DBC messages on these ID bits only (e.g. 0x1FFFFF00 ignores the "
-                     "source address; as cantools decode --frame-id-mask)")
+    dec.add_argument("--choices", action="store_true", help="value-table signals as their names (default: numbers)")
+    dec.add_argument(
+        "--id-mask",
+        type=_mask,
+        default=None,
+        metavar="MASK",
+        help="match frames to DBC messages on these ID bits only (e.g. 0x1FFFFF00 ignores the "
+        "source address; as cantools decode --frame-id-mask)",
+    )
 
     res = p.add_argument_group("re-simulation (--resim)")
-    res.add_argument("--config", type=Path, default=None,
-                     help="configuration the session ran with (default: summary.json beside the trace)")
-    res.add_argument("--scenario", type=Path, default=None,
-                     help="scenario the session ran (initial speed, load case, track; default: summary.json)")
-    res.add_argument("--tolerance", action="append", default=[], metavar="PATTERN=VALUE",
-                     help="tolerance for <Message>.<Signal> names matching PATTERN (fnmatch), in the signal's "
-                     "unit (default: 2 x the signal's DBC resolution)")
+    res.add_argument(
+        "--config",
+        type=Path,
+        default=None,
+        help="configuration the session ran with (default: summary.json beside the trace)",
+    )
+    res.add_argument(
+        "--scenario",
+        type=Path,
+        default=None,
+        help="scenario the session ran (initial speed, load case, track; default: summary.json)",
+    )
+    res.add_argument(
+        "--tolerance",
+        action="append",
+        default=[],
+        metavar="PATTERN=VALUE",
+        help="tolerance for <Message>.<Signal> names matching PATTERN (fnmatch), in the signal's "
+        "unit (default: 2 x the signal's DBC resolution)",
+    )
 
     sel = p.add_argument_group("selection (--to, --decode)")
-    sel.add_argument("--dbc", type=Path, default=None,
-                     help="DBC file (default: dbc/hilbench.dbc of the checkout when it exists)")
-    sel.add_argument("--start", type=_non_negative, default=0.0, metavar="S",
-                     help="skip the first S seconds of the trace")
-    sel.add_argument("--stop", type=_non_negative, default=None, metavar="S",
-                     help="stop at S seconds from the first frame")
-    sel.add_argument("--channel", action="append", default=[], metavar="CH",
-                     help="only frames of these trace channels (as the reader names them: can0, 0, 1 ...)")
-    sel.add_argument("--id", action="append", default=[], metavar="RULES", dest="ids",
-                     help="only these IDs: 0x123, 0x100-0x1FF, 0x100/0x700 (value/mask), comma-separated")
-    sel.add_argument("--exclude-id", action="append", default=[], metavar="RULES",
-                     help="drop these IDs (same syntax as --id)")
-    sel.add_argument("--exclude-node", action="append", default=[], metavar="NODE",
-                     help="drop every frame the DBC says NODE sends (the device under test), e.g. BCU3")
-    sel.add_argument("--keep-shared", action="store_true",
-                     help="with --exclude-node: keep messages the DBC also lists other senders for")
+    sel.add_argument(
+        "--dbc", type=Path, default=None, help="DBC file (default: dbc/hilbench.dbc of the checkout when it exists)"
+    )
+    sel.add_argument(
+        "--start", type=_non_negative, default=0.0, metavar="S", help="skip the first S seconds of the trace"
+    )
+    sel.add_argument(
+        "--stop", type=_non_negative, default=None, metavar="S", help="stop at S seconds from the first frame"
+    )
+    sel.add_argument(
+        "--channel",
+        action="append",
+        default=[],
+        metavar="CH",
+        help="only frames of these trace channels (as the reader names them: can0, 0, 1 ...)",
+    )
+    sel.add_argument(
+        "--id",
+        action="append",
+        default=[],
+        metavar="RULES",
+        dest="ids",
+        help="only these IDs: 0x123, 0x100-0x1FF, 0x100/0x700 (value/mask), comma-separated",
+    )
+    sel.add_argument(
+        "--exclude-id", action="append", default=[], metavar="RULES", help="drop these IDs (same syntax as --id)"
+    )
+    sel.add_argument(
+        "--exclude-node",
+        action="append",
+        default=[],
+        metavar="NODE",
+        help="drop every frame the DBC says NODE sends (the device under test), e.g. BCU3",
+    )
+    sel.add_argument(
+        "--keep-shared",
+        action="store_true",
+        help="with --exclude-node: keep messages the DBC also lists other senders for",
+    )
     sel.add_argument("--skip-bad", action="store_true", help="skip and count bad input instead of stopping")
     p.set_defaults(func=_handle)
 
@@ -163,8 +224,8 @@ def _non_negative(text: str) -> float:
 
 def _handle(args: argparse.Namespace) -> int:
     from hilbench.errors import ConfigError, DbcError
-    from hilbench.replay.badinput import BadInput
     from hilbench.protocol.dbc import load_trace_dbc
+    from hilbench.replay.badinput import BadInput
     from hilbench.replay.dbcfile import default_dbc
     from hilbench.replay.decode import DecodeStats, decode_trace
     from hilbench.replay.progress import decode_progress
@@ -196,9 +257,20 @@ def _handle(args: argparse.Namespace) -> int:
         stats = DecodeStats()
         bar = decode_progress(trace, sys.stderr)
         try:
-            decode_trace(trace, db, args.out, dbc_path=dbc_path, selection=selection, period_s=args.period,
-                         hold=args.hold, bad=bad, stats=stats, progress=bar.advance if bar else None,
-                         id_mask=args.id_mask, choices=args.choices)
+            decode_trace(
+                trace,
+                db,
+                args.out,
+                dbc_path=dbc_path,
+                selection=selection,
+                period_s=args.period,
+                hold=args.hold,
+                bad=bad,
+                stats=stats,
+                progress=bar.advance if bar else None,
+                id_mask=args.id_mask,
+                choices=args.choices,
+            )
         finally:
             if bar is not None:
                 bar.close()
@@ -231,10 +303,18 @@ def _selection(args: argparse.Namespace, db: Any, dbc_path: Path | None) -> Sele
         if args.exclude_node:
             excluded, shared = ids_sent_by(db, args.exclude_node, dbc_path or "", keep_shared=args.keep_shared)
             if shared:
-                print(f"--exclude-node also drops messages other nodes may send: {', '.join(shared)} "
-                      "(--keep-shared keeps them)")
-        return Selection(start_s=args.start, stop_s=args.stop, channels=channels, include=include,
-                         exclude=exclude, exclude_ids=excluded)
+                print(
+                    f"--exclude-node also drops messages other nodes may send: {', '.join(shared)} "
+                    "(--keep-shared keeps them)"
+                )
+        return Selection(
+            start_s=args.start,
+            stop_s=args.stop,
+            channels=channels,
+            include=include,
+            exclude=exclude,
+            exclude_ids=excluded,
+        )
     except ValueError as e:
         raise ConfigError(str(e).replace("start_s", "--start").replace("stop_s", "--stop")) from e
 
@@ -244,8 +324,9 @@ def _replay(args: argparse.Namespace, trace: Any, selection: Selection, bad: Bad
     from hilbench.replay.player import ReplayOptions, ReplayStats, replay_to_bus
 
     try:
-        options = ReplayOptions(speed=args.speed, loops=args.loop, loop_gap_s=args.loop_gap,
-                                send_error_frames=args.error_frames)
+        options = ReplayOptions(
+            speed=args.speed, loops=args.loop, loop_gap_s=args.loop_gap, send_error_frames=args.error_frames
+        )
     except ValueError as e:
         raise ConfigError(str(e).replace("loops", "--loop")) from e
     from hilbench.replay import guarded
@@ -263,8 +344,7 @@ def _replay(args: argparse.Namespace, trace: Any, selection: Selection, bad: Bad
     stats = ReplayStats()
     interrupted = False
     try:
-        lengths = None if db is None else {(m.frame_id, m.is_extended_frame): (m.name, m.length)
-                                           for m in db.messages}
+        lengths = None if db is None else {(m.frame_id, m.is_extended_frame): (m.name, m.length) for m in db.messages}
         replay_to_bus(trace, bus, selection=selection, options=options, bad=bad, stats=stats, lengths=lengths)
     except KeyboardInterrupt:
         interrupted = True
@@ -306,7 +386,9 @@ def _open(args: argparse.Namespace) -> can.BusABC:
         return can.Bus(interface=args.interface, channel=args.to, fd=True, ignore_config=True)
     except Exception as e:  # backends raise CanError, OSError, ImportError
         reason = str(e).strip().splitlines()[0] if str(e).strip() else type(e).__name__
-        raise TransportError(f"cannot open CAN FD channel {args.to!r} with interface {args.interface!r}: {reason}") from e
+        raise TransportError(
+            f"cannot open CAN FD channel {args.to!r} with interface {args.interface!r}: {reason}"
+        ) from e
 
 
 def _selection_line(counts: SelectionCounts, nodes: list[str]) -> str | None:
@@ -329,17 +411,22 @@ def _print_bad(bad: BadInput) -> None:
             print(f"  {line}")
 
 
-def _print_replay(path: Path, target: str, args: argparse.Namespace, stats: ReplayStats, bad: BadInput,
-                  interrupted: bool) -> None:
+def _print_replay(
+    path: Path, target: str, args: argparse.Namespace, stats: ReplayStats, bad: BadInput, interrupted: bool
+) -> None:
     from hilbench.replay.lateness import format_ns
 
     late = stats.lateness
     passes = f"{stats.loops_done} pass" + ("" if stats.loops_done == 1 else "es")
-    print(f"replay {path} -> {target}: {stats.sent} frames sent in {stats.elapsed_s:.3f} s "
-          f"(speed {args.speed:g}, {passes}){' - interrupted' if interrupted else ''}")
+    print(
+        f"replay {path} -> {target}: {stats.sent} frames sent in {stats.elapsed_s:.3f} s "
+        f"(speed {args.speed:g}, {passes}){' - interrupted' if interrupted else ''}"
+    )
     if late.n:
-        print(f"lateness: p50 {format_ns(late.percentile_ns(0.50))}, p90 {format_ns(late.percentile_ns(0.90))}, "
-              f"p99 {format_ns(late.percentile_ns(0.99))}, max {format_ns(late.max_ns)} ({late.n} frames)")
+        print(
+            f"lateness: p50 {format_ns(late.percentile_ns(0.50))}, p90 {format_ns(late.percentile_ns(0.90))}, "
+            f"p99 {format_ns(late.percentile_ns(0.99))}, max {format_ns(late.max_ns)} ({late.n} frames)"
+        )
     if (line := _selection_line(stats.selection, args.exclude_node)) is not None:
         print(line)
     if stats.error_frames_not_sent:
@@ -351,19 +438,22 @@ def _print_replay(path: Path, target: str, args: argparse.Namespace, stats: Repl
     _print_bad(bad)
 
 
-def _print_decode(path: Path, dbc_path: Path, out: Path, stats: DecodeStats, bad: BadInput,
-                  nodes: list[str]) -> None:
-    print(f"decode {path} with {dbc_path} -> {out}: {stats.frames} frames, {stats.decoded} decoded, "
-          f"{stats.rows} rows")
+def _print_decode(path: Path, dbc_path: Path, out: Path, stats: DecodeStats, bad: BadInput, nodes: list[str]) -> None:
+    print(f"decode {path} with {dbc_path} -> {out}: {stats.frames} frames, {stats.decoded} decoded, {stats.rows} rows")
     if stats.unknown_total:
         top = ", ".join(f"{i}: {n}" for i, n in stats.unknown.most_common(8))
         more = f", ... ({len(stats.unknown)} IDs)" if len(stats.unknown) > 8 else ""
         print(f"not in the DBC: {stats.unknown_total} frames ({top}{more})")
     if stats.matched_nothing:
-        print(f"hilbench: warning: {dbc_path} matches none of the frames of {path}: wrong DBC for this trace?",
-              file=sys.stderr)
-    others = [("remote frames", stats.remote), ("error frames", stats.error),
-              ("frames of messages without signals", stats.no_signals)]
+        print(
+            f"hilbench: warning: {dbc_path} matches none of the frames of {path}: wrong DBC for this trace?",
+            file=sys.stderr,
+        )
+    others = [
+        ("remote frames", stats.remote),
+        ("error frames", stats.error),
+        ("frames of messages without signals", stats.no_signals),
+    ]
     if any(n for _, n in others):
         print("not decoded: " + ", ".join(f"{what} {n}" for what, n in others if n))
     if (line := _selection_line(stats.selection, nodes)) is not None:
@@ -380,11 +470,16 @@ def _print_sizes(path: Path, stats: DecodeStats) -> None:
     """Frames of another length than their DBC message, and frames cantools refuses: summary line on
     stdout, each message named once on stderr (with its first frame)."""
     for name, reason in stats.dbc_refused.items():
-        print(f"hilbench: warning: DBC message {name}: cantools cannot decode it ({reason}): its frames "
-              "are counted, not decoded", file=sys.stderr)
+        print(
+            f"hilbench: warning: DBC message {name}: cantools cannot decode it ({reason}): its frames "
+            "are counted, not decoded",
+            file=sys.stderr,
+        )
     if stats.tp.reassembled or stats.tp.incomplete:
-        print(f"J1939 transport protocol: {stats.tp.reassembled} multi-packet PGs reassembled"
-              + (f", {stats.tp.incomplete} sessions incomplete" if stats.tp.incomplete else ""))
+        print(
+            f"J1939 transport protocol: {stats.tp.reassembled} multi-packet PGs reassembled"
+            + (f", {stats.tp.incomplete} sessions incomplete" if stats.tp.incomplete else "")
+        )
     if stats.short:
         print(f"short frames (signals beyond the received bytes left empty): {_counts(stats.short)}")
     if stats.long:
@@ -395,10 +490,16 @@ def _print_sizes(path: Path, stats: DecodeStats) -> None:
         ident, where, detail = stats.first_size[name]
         n = stats.short[name] + stats.long[name]
         what = "signals beyond the received bytes left empty" if stats.short[name] else "extra bytes ignored"
-        print(f"hilbench: warning: {path}: {where}: frame {ident} has {detail}: {what} "
-              f"({n} frame{'' if n == 1 else 's'} not of the DBC length)", file=sys.stderr)
+        print(
+            f"hilbench: warning: {path}: {where}: frame {ident} has {detail}: {what} "
+            f"({n} frame{'' if n == 1 else 's'} not of the DBC length)",
+            file=sys.stderr,
+        )
     for name in sorted(stats.refused):
         ident, where, reason = stats.first_refused[name]
         n = stats.refused[name]
-        print(f"hilbench: warning: {path}: {where}: frame {ident} does not decode as {name}: {reason} "
-              f"({n} frame{'' if n == 1 else 's'} not decoded)", file=sys.stderr)
+        print(
+            f"hilbench: warning: {path}: {where}: frame {ident} does not decode as {name}: {reason} "
+            f"({n} frame{'' if n == 1 else 's'} not decoded)",
+            file=sys.stderr,
+        )

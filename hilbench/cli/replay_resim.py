@@ -34,7 +34,9 @@ def _tolerances(items: list[str]) -> list[tuple[str, float]]:
                 raise ValueError
             out.append((pattern, float(value)))
         except ValueError:
-            raise ConfigError(f"--tolerance: expected PATTERN=VALUE (e.g. 'PC_AxleSpeed_*=0.01'), got {item!r}") from None
+            raise ConfigError(
+                f"--tolerance: expected PATTERN=VALUE (e.g. 'PC_AxleSpeed_*=0.01'), got {item!r}"
+            ) from None
     return out
 
 
@@ -56,23 +58,30 @@ def run_resim(args: argparse.Namespace, trace: Trace) -> int:
     from hilbench.folder_lock import lock_folder
 
     with lock_folder(args.out):
-        result = resimulate(trace, bench, spec, args.out, tolerances=_tolerances(args.tolerance),
-                            bad=BadInput(skip_bad=args.skip_bad))
+        result = resimulate(
+            trace, bench, spec, args.out, tolerances=_tolerances(args.tolerance), bad=BadInput(skip_bad=args.skip_bad)
+        )
     n = len(result.diffs)
     worst = max(result.diffs.values(), key=lambda d: d.max_abs / d.tolerance if d.tolerance else d.max_abs)
     print(f"resim {trace.path}: {result.cycles} cycles, {n} PC signals compared with the recording -> {args.out}")
     for what, counts in (("short", result.short), ("long", result.long)):
         if counts:
-            print(f"{what} recorded frames (compared on the signals within their bytes): "
-                  + ", ".join(f"{m} {k}" for m, k in sorted(counts.items())))
-    print(f"largest error: {worst.name} {worst.max_abs:.6g} {worst.unit} (tolerance {worst.tolerance:g}) "
-          f"at {worst.t_max_s or 0.0:.3f} s")
+            print(
+                f"{what} recorded frames (compared on the signals within their bytes): "
+                + ", ".join(f"{m} {k}" for m, k in sorted(counts.items()))
+            )
+    print(
+        f"largest error: {worst.name} {worst.max_abs:.6g} {worst.unit} (tolerance {worst.tolerance:g}) "
+        f"at {worst.t_max_s or 0.0:.3f} s"
+    )
     if result.passed:
         print(f"pass: every signal within tolerance (details in {args.out / DIFF_JSON})")
         return 0
     for d in result.failed[:5]:
-        print(f"FAIL {d.name}: {d.first_exceeded_error:+.6g} {d.unit} at {d.first_exceeded_s:.3f} s "
-              f"(tolerance {d.tolerance:g}, max {d.max_abs:.6g} at {d.t_max_s:.3f} s)")
+        print(
+            f"FAIL {d.name}: {d.first_exceeded_error:+.6g} {d.unit} at {d.first_exceeded_s:.3f} s "
+            f"(tolerance {d.tolerance:g}, max {d.max_abs:.6g} at {d.t_max_s:.3f} s)"
+        )
     if len(result.failed) > 5:
         print(f"... {len(result.failed)} of {n} signals out of tolerance (see {args.out / DIFF_JSON})")
     for name, count in result.missing_in_trace.items():

@@ -14,23 +14,36 @@ from typing import Any
 
 def add_parser(subparsers: Any) -> None:
     p: argparse.ArgumentParser = subparsers.add_parser(
-        "report", help="brake test report (HTML + JUnit verdicts) from a session folder",
+        "report",
+        help="brake test report (HTML + JUnit verdicts) from a session folder",
         description="Compute brake metrics from a session folder (sim, run, replay --resim), judge them "
-                    "against a requirements file and write DIR/report.html and DIR/verdicts.xml.")
+        "against a requirements file and write DIR/report.html and DIR/verdicts.xml.",
+    )
     p.add_argument("dir", metavar="DIR", type=Path, help="session folder")
-    p.add_argument("--requirements", metavar="FILE", type=Path, default=None,
-                   help="requirements YAML (default: configs/requirements/default.yaml)")
-    p.add_argument("--compare", metavar="DIR2", type=Path, nargs="+", default=[],
-                   help="other session folders to overlay in DIR/compare.html (parameter study)")
-    p.add_argument("--dbc", metavar="FILE", type=Path, default=None,
-                   help="DBC for message cycle times missing from timing.json")
+    p.add_argument(
+        "--requirements",
+        metavar="FILE",
+        type=Path,
+        default=None,
+        help="requirements YAML (default: configs/requirements/default.yaml)",
+    )
+    p.add_argument(
+        "--compare",
+        metavar="DIR2",
+        type=Path,
+        nargs="+",
+        default=[],
+        help="other session folders to overlay in DIR/compare.html (parameter study)",
+    )
+    p.add_argument(
+        "--dbc", metavar="FILE", type=Path, default=None, help="DBC for message cycle times missing from timing.json"
+    )
     p.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
-    from hilbench.report.build import COMPARE_HTML, write_comparison, write_report
-
     from hilbench.folder_lock import lock_folder
+    from hilbench.report.build import COMPARE_HTML, write_comparison, write_report
 
     if not args.dir.is_dir():
         result = write_report(args.dir, args.requirements, dbc=args.dbc)  # the one-line "not found" error

@@ -26,19 +26,46 @@ def add_parser(subparsers: Any) -> None:
         "progress bar on stderr; the exit code is the worst of the runs'.",
     )
     p.add_argument("scenarios", type=Path, nargs="+", metavar="SCENARIO.yaml")
-    p.add_argument("--out", type=Path, required=True, metavar="DIR",
-                   help="session folder (created); with several scenarios the parent of one folder each")
-    p.add_argument("--requirements", type=Path, metavar="FILE",
-                   help="requirements for the report's verdicts (default configs/requirements/default.yaml)")
-    p.add_argument("--no-report", action="store_true",
-                   help="do not write report.html/verdicts.xml (the exit code then ignores verdicts)")
-    p.add_argument("--jobs", type=int, default=1, metavar="N",
-                   help="several scenarios: run N at a time in worker processes (default 1)")
-    p.add_argument("--config", type=Path, default=None, metavar="CONFIG",
-                   help="one scenario: this configuration instead of the scenario's config (e.g. DIR/calibrated.yaml)")
-    p.add_argument("--uncertainty", type=Path, default=None, metavar="CALIBRATION.json",
-                   help="one scenario: propagate the fitted covariance of hilbench calibrate to the summary "
-                        "metrics by sampling (DIR/uncertainty.json; a 95 %% band per metric)")
+    p.add_argument(
+        "--out",
+        type=Path,
+        required=True,
+        metavar="DIR",
+        help="session folder (created); with several scenarios the parent of one folder each",
+    )
+    p.add_argument(
+        "--requirements",
+        type=Path,
+        metavar="FILE",
+        help="requirements for the report's verdicts (default configs/requirements/default.yaml)",
+    )
+    p.add_argument(
+        "--no-report",
+        action="store_true",
+        help="do not write report.html/verdicts.xml (the exit code then ignores verdicts)",
+    )
+    p.add_argument(
+        "--jobs",
+        type=int,
+        default=1,
+        metavar="N",
+        help="several scenarios: run N at a time in worker processes (default 1)",
+    )
+    p.add_argument(
+        "--config",
+        type=Path,
+        default=None,
+        metavar="CONFIG",
+        help="one scenario: this configuration instead of the scenario's config (e.g. DIR/calibrated.yaml)",
+    )
+    p.add_argument(
+        "--uncertainty",
+        type=Path,
+        default=None,
+        metavar="CALIBRATION.json",
+        help="one scenario: propagate the fitted covariance of hilbench calibrate to the summary "
+        "metrics by sampling (DIR/uncertainty.json; a 95 %% band per metric)",
+    )
     p.add_argument("--samples", type=int, default=40, metavar="N", help="--uncertainty: runs (default 40)")
     p.add_argument("--debug", action="store_true", default=argparse.SUPPRESS, help="show tracebacks")
     p.set_defaults(func=_run)
@@ -50,11 +77,16 @@ def _fmt(v: Any, spec: str) -> str:
 
 def summary_line(s: dict[str, Any], out: Path | str) -> str:
     """The one-line stop summary of a session (what ``hilbench sim`` prints)."""
-    stop = (f"stop {_fmt(s['stopping_distance_m'], '.1f')} m in {_fmt(s['stopping_time_s'], '.2f')} s"
-            if s["stopped"] else f"no standstill within {s['time_limit_s']:g} s")
-    return (f"{s['scenario']}: {s['mode']} {s['load_case']}, v0 {_fmt(s['initial_speed_m_s'], '.2f')} m/s, {stop}, "
-            f"a_m {_fmt(s['mean_deceleration_m_s2'], '.3f')} m/s², t_e {_fmt(s['equivalent_response_time_s'], '.2f')} s, "
-            f"jerk {_fmt(s['max_jerk_m_s3'], '.2f')} m/s³ -> {out}")
+    stop = (
+        f"stop {_fmt(s['stopping_distance_m'], '.1f')} m in {_fmt(s['stopping_time_s'], '.2f')} s"
+        if s["stopped"]
+        else f"no standstill within {s['time_limit_s']:g} s"
+    )
+    return (
+        f"{s['scenario']}: {s['mode']} {s['load_case']}, v0 {_fmt(s['initial_speed_m_s'], '.2f')} m/s, {stop}, "
+        f"a_m {_fmt(s['mean_deceleration_m_s2'], '.3f')} m/s², t_e {_fmt(s['equivalent_response_time_s'], '.2f')} s, "
+        f"jerk {_fmt(s['max_jerk_m_s3'], '.2f')} m/s³ -> {out}"
+    )
 
 
 def print_above(bar: Any, text: str) -> None:
@@ -126,8 +158,10 @@ def _uncertainty(args: argparse.Namespace) -> None:
     from hilbench.calibrate.uncertainty import UNCERTAINTY_JSON, propagate
 
     u = propagate(args.scenarios[0], args.config, args.uncertainty, args.out, samples=args.samples)
-    print(f"uncertainty: {u['samples']} runs sampling {', '.join(u['sampled_parameters'])} from "
-          f"{args.uncertainty} -> {args.out / UNCERTAINTY_JSON}")
+    print(
+        f"uncertainty: {u['samples']} runs sampling {', '.join(u['sampled_parameters'])} from "
+        f"{args.uncertainty} -> {args.out / UNCERTAINTY_JSON}"
+    )
     for m, b in u["metrics"].items():
         lo, hi = b["band95"]
         print(f"  {m}: {b['median']:.4g} (95 % band {lo:.4g} … {hi:.4g})")
@@ -150,15 +184,21 @@ def _run_many(args: argparse.Namespace) -> int:
         sc = load_scenario(path)
         name = folder_name(sc.name)
         if name in seen:
-            raise ConfigError(f"{path}: name: expected a name no other scenario of this run has (each goes to "
-                              f"DIR/<name>), got {sc.name!r} as {seen[name]} does")
+            raise ConfigError(
+                f"{path}: name: expected a name no other scenario of this run has (each goes to "
+                f"DIR/<name>), got {sc.name!r} as {seen[name]} does"
+            )
         seen[name] = path
         validate_scenario(sc)
         jobs.append(BatchJob(i, str(path), str(args.out / name)))
     rc = 0
     with ProgressBar(len(jobs), "sim", sys.stderr, unit="run") as bar:
-        for o in run_batch(jobs, requirements=None if args.no_report else args.requirements,
-                           report=not args.no_report, n_procs=args.jobs):
+        for o in run_batch(
+            jobs,
+            requirements=None if args.no_report else args.requirements,
+            report=not args.no_report,
+            n_procs=args.jobs,
+        ):
             print_above(bar, summary_line(o.summary, o.folder))
             if o.report_line:
                 print(o.report_line, flush=True)

@@ -36,9 +36,14 @@ def add_parser(subparsers: Any) -> None:
     g.add_argument("--workers", type=int, metavar="N", help="run on a Dask LocalCluster of N worker processes")
     g.add_argument("--scheduler", metavar="ADDRESS", help="run on an existing Dask cluster, e.g. tcp://host:8786")
     p.add_argument("--resume", action="store_true", help="continue an interrupted study in DIR (skips finished runs)")
-    p.add_argument("--keep", action="append", default=[], metavar="best:N|failed|RUN_ID",
-                   help="write a full session folder (signals.csv, report) for these runs into DIR/runs/, "
-                        "regenerated from their parameters (repeatable)")
+    p.add_argument(
+        "--keep",
+        action="append",
+        default=[],
+        metavar="best:N|failed|RUN_ID",
+        help="write a full session folder (signals.csv, report) for these runs into DIR/runs/, "
+        "regenerated from their parameters (repeatable)",
+    )
     p.add_argument("--no-report", action="store_true", help="do not write DIR/report.html")
     p.add_argument("--debug", action="store_true", default=argparse.SUPPRESS, help="show tracebacks")
     p.set_defaults(func=_run)
@@ -65,12 +70,30 @@ def _run(args: argparse.Namespace) -> int:
     spec = load_study(args.study)
     if any(k.startswith("best:") for k in keep) and not spec.objectives:
         raise ConfigError(f"--keep best:N: {spec.path} has no objectives: to rank the runs by")
-    return run_and_report(spec, args.out, workers=args.workers, scheduler=args.scheduler, resume=args.resume,
-                          keep=keep, report=not args.no_report, keep_fn=keep_runs)
+    return run_and_report(
+        spec,
+        args.out,
+        workers=args.workers,
+        scheduler=args.scheduler,
+        resume=args.resume,
+        keep=keep,
+        report=not args.no_report,
+        keep_fn=keep_runs,
+    )
 
 
-def run_and_report(spec: Any, out: Path, *, workers: int | None, scheduler: str | None, resume: bool,
-                   keep: list[str], report: bool, keep_fn: Any, title: str = "study") -> int:
+def run_and_report(
+    spec: Any,
+    out: Path,
+    *,
+    workers: int | None,
+    scheduler: str | None,
+    resume: bool,
+    keep: list[str],
+    report: bool,
+    keep_fn: Any,
+    title: str = "study",
+) -> int:
     from hilbench.study.engine import run_study
     from hilbench.study.results import RESULTS, read_results
 
@@ -83,7 +106,9 @@ def run_and_report(spec: Any, out: Path, *, workers: int | None, scheduler: str 
 
         page = write_study_report(spec, out, table, kept)
     rate = res.sim_s / res.wall_s if res.wall_s > 0 else float("nan")
-    print(f"{title} {spec.name}: {res.n_new} runs ({res.n_failed} failed, {res.n_resumed} already done) in "
-          f"{res.wall_s:.1f} s, {res.sim_s:.0f} s of stops simulated ({rate:.0f}x real time) -> "
-          f"{out / RESULTS}" + (f", {page}" if page else ""))
+    print(
+        f"{title} {spec.name}: {res.n_new} runs ({res.n_failed} failed, {res.n_resumed} already done) in "
+        f"{res.wall_s:.1f} s, {res.sim_s:.0f} s of stops simulated ({rate:.0f}x real time) -> "
+        f"{out / RESULTS}" + (f", {page}" if page else "")
+    )
     return 0

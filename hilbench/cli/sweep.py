@@ -28,12 +28,23 @@ def add_parser(subparsers: Any) -> None:
         "Exit code: 1 when a run fails a requirement, 2 for a bad key path or value (before any run).",
     )
     p.add_argument("scenario", type=Path, metavar="SCENARIO.yaml")
-    p.add_argument("--set", dest="sets", action="append", default=[], required=True, metavar="KEY.PATH=V1,V2,...",
-                   help="e.g. ep_brake.inlet_valve.orifice.diameter_m=0.002,0.003 or scenario.initial_speed_kmh=40,60 "
-                        "(repeat for more axes)")
+    p.add_argument(
+        "--set",
+        dest="sets",
+        action="append",
+        default=[],
+        required=True,
+        metavar="KEY.PATH=V1,V2,...",
+        help="e.g. ep_brake.inlet_valve.orifice.diameter_m=0.002,0.003 or scenario.initial_speed_kmh=40,60 "
+        "(repeat for more axes)",
+    )
     p.add_argument("--out", type=Path, required=True, metavar="DIR", help="sweep folder (created)")
-    p.add_argument("--requirements", type=Path, metavar="FILE",
-                   help="requirements for the verdicts (default configs/requirements/default.yaml)")
+    p.add_argument(
+        "--requirements",
+        type=Path,
+        metavar="FILE",
+        help="requirements for the verdicts (default configs/requirements/default.yaml)",
+    )
     p.add_argument("--jobs", type=int, default=1, metavar="N", help="runs at a time in worker processes (default 1)")
     p.add_argument("--debug", action="store_true", default=argparse.SUPPRESS, help="show tracebacks")
     p.set_defaults(func=_run)
@@ -41,9 +52,8 @@ def add_parser(subparsers: Any) -> None:
 
 def _run(args: argparse.Namespace) -> int:
     from hilbench.cli.sim import check_jobs, check_requirements
-    from hilbench.sim.sweep import parse_set
-
     from hilbench.folder_lock import lock_folder
+    from hilbench.sim.sweep import parse_set
 
     check_jobs(args.jobs)
     axes = [parse_set(s) for s in args.sets]
@@ -54,9 +64,9 @@ def _run(args: argparse.Namespace) -> int:
 
 def _sweep(args: argparse.Namespace, axes: list[Any]) -> int:
     from hilbench.cli.sim import print_above, summary_line
+    from hilbench.interrupt import deferred
     from hilbench.report.build import COMPARE_HTML, write_comparison
     from hilbench.report.live import ProgressBar
-    from hilbench.interrupt import deferred
     from hilbench.sim.batch import Outcome, run_batch, signal_exit_code
     from hilbench.sim.sweep import SWEEP_CSV, plan_sweep, write_sweep_csv
 

@@ -39,24 +39,32 @@ def run_valve_session(args: argparse.Namespace) -> int:
     from hilbench.folder_lock import lock_folder
 
     with lock_folder(out):  # held across the session and its report, as for a stop session
-        session = Session(bench, spec, lockstep=lockstep, out_dir=out, trace_format=args.trace_format,
-                          force=args.force)
+        session = Session(bench, spec, lockstep=lockstep, out_dir=out, trace_format=args.trace_format, force=args.force)
         s = session.run()
         names, data = session.samples.columns()
         if not args.no_report:
             s = finish_valve_session(out, names, data, sc, bench)
     timing = json.loads((out / TIMING_JSON).read_text())
-    print(f"{sc.name}: valve test over CAN ({s['session']}) on {bench.bus.interface}:{bench.bus.channel}, "
-          f"bogies {', '.join(map(str, sc.bogies))}, {len(s['bus']['emulated'])} emulated BCU(s)")
+    print(
+        f"{sc.name}: valve test over CAN ({s['session']}) on {bench.bus.interface}:{bench.bus.channel}, "
+        f"bogies {', '.join(map(str, sc.bogies))}, {len(s['bus']['emulated'])} emulated BCU(s)"
+    )
     for b, d in (s.get("valve_test") or {}).get("per_bogie", {}).items():
         first = d["pulses"][0] if d["pulses"] else None
         t90 = d["time_to_90pct_supply_s"]
-        print(f"bogie {b}: {d['n_pulses']} pulses, final BC {d['final_bc_pressure_kpa']:.0f} kPa(g), 90 % of supply "
-              f"after {'n/a' if t90 is None else f'{t90:.2f}'} s" + (
-                  f"; pulse 1: step {first['v2_step_kpa']:.0f} kPa, hold sag {first['hold_decay_kpa']:.1f} kPa"
-                  if first else ""))
-    print(f"{timing['cycles']} cycles in {timing['wall_time_s']:.2f} s wall ({timing['real_time_factor']:.1f}× real "
-          f"time), {timing['overruns']} overruns -> {out}" + ("" if args.no_report else f" ({REPORT_HTML})"))
+        print(
+            f"bogie {b}: {d['n_pulses']} pulses, final BC {d['final_bc_pressure_kpa']:.0f} kPa(g), 90 % of supply "
+            f"after {'n/a' if t90 is None else f'{t90:.2f}'} s"
+            + (
+                f"; pulse 1: step {first['v2_step_kpa']:.0f} kPa, hold sag {first['hold_decay_kpa']:.1f} kPa"
+                if first
+                else ""
+            )
+        )
+    print(
+        f"{timing['cycles']} cycles in {timing['wall_time_s']:.2f} s wall ({timing['real_time_factor']:.1f}× real "
+        f"time), {timing['overruns']} overruns -> {out}" + ("" if args.no_report else f" ({REPORT_HTML})")
+    )
     if s["interrupted"]:
         print(f"interrupted by {s['interrupted']}: the session folder holds everything up to that cycle")
         return 128 + int(signal.Signals[s["interrupted"]])

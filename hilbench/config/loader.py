@@ -161,16 +161,23 @@ def _describe(tp: Any) -> str:
 
 def _check_bounds(value: float, meta: typing.Mapping[str, Any], path: str, origins: Origins) -> None:
     unit = f" {meta.get('unit')}" if meta.get("unit") else ""
-    for key, op, word in (("gt", float.__gt__, ">"), ("ge", float.__ge__, ">="),
-                          ("lt", float.__lt__, "<"), ("le", float.__le__, "<=")):
+    for key, op, word in (
+        ("gt", float.__gt__, ">"),
+        ("ge", float.__ge__, ">="),
+        ("lt", float.__lt__, "<"),
+        ("le", float.__le__, "<="),
+    ):
         lim = meta.get(key)
         if lim is not None and not op(float(value), float(lim)):
             raise origins.error(path, f"expected a value {word} {lim:g}{unit}, got {value!r}")
     if meta.get("le") is None and meta.get("lt") is None:
         top = ceiling(meta.get("unit") or "")
         if top is not None and abs(float(value)) > top:
-            raise origins.error(path, f"expected a value of magnitude <= {top:g}{unit} (physical plausibility "
-                                f"bound of {meta.get('unit')}), got {value!r}")
+            raise origins.error(
+                path,
+                f"expected a value of magnitude <= {top:g}{unit} (physical plausibility "
+                f"bound of {meta.get('unit')}), got {value!r}",
+            )
 
 
 def _convert(tp: Any, value: Any, path: str, origins: Origins, meta: typing.Mapping[str, Any]) -> Any:
@@ -236,8 +243,9 @@ def _convert(tp: Any, value: Any, path: str, origins: Origins, meta: typing.Mapp
         if not isinstance(value, dict):
             raise origins.error(path, f"expected a mapping, got {value!r}")
         kt, vt = get_args(tp) or (str, Any)
-        return {_convert(kt, k, path, origins, {}): _convert(vt, v, f"{path}.{k}", origins, meta)
-                for k, v in value.items()}
+        return {
+            _convert(kt, k, path, origins, {}): _convert(vt, v, f"{path}.{k}", origins, meta) for k, v in value.items()
+        }
     if isinstance(tp, type) and dataclasses.is_dataclass(tp):
         return build(tp, value, path, origins)
     raise TypeError(f"unsupported field type {tp!r} at {path}")

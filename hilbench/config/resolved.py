@@ -36,8 +36,10 @@ def check_sections(data: dict[str, Any], origins: Origins) -> None:
             close = difflib.get_close_matches(str(key), CONFIG_SECTIONS, n=1)
             hint = f"; did you mean {close[0]}?" if close else ""
             file = origins.file_of(str(key))
-            raise ConfigError(f"{file}{_key_line(file, str(key))}: {key}: unknown section (expected one of: "
-                              f"{', '.join(CONFIG_SECTIONS)}){hint}")
+            raise ConfigError(
+                f"{file}{_key_line(file, str(key))}: {key}: unknown section (expected one of: "
+                f"{', '.join(CONFIG_SECTIONS)}){hint}"
+            )
 
 
 @dataclass(frozen=True, slots=True)

@@ -46,8 +46,10 @@ def _check_tree(path: Path, root: yaml.Node) -> None:
             continue
         count += 1
         if count > MAX_NODES:
-            raise ConfigError(f"{path}:{_line(node)}: more than {MAX_NODES} YAML nodes after alias expansion "
-                              "(aliases nested too deep: an alias bomb?)")
+            raise ConfigError(
+                f"{path}:{_line(node)}: more than {MAX_NODES} YAML nodes after alias expansion "
+                "(aliases nested too deep: an alias bomb?)"
+            )
         if isinstance(node, yaml.ScalarNode):
             continue
         if id(node) in on_path:
@@ -59,8 +61,10 @@ def _check_tree(path: Path, root: yaml.Node) -> None:
             for k, v in node.value:
                 if isinstance(k, yaml.ScalarNode) and k.tag != "tag:yaml.org,2002:merge":
                     if k.value in seen:
-                        raise ConfigError(f"{path}:{_line(k)}: {k.value}: duplicate key (first given on line "
-                                          f"{seen[k.value]}; each key once per mapping)")
+                        raise ConfigError(
+                            f"{path}:{_line(k)}: {k.value}: duplicate key (first given on line "
+                            f"{seen[k.value]}; each key once per mapping)"
+                        )
                     seen[k.value] = _line(k)
                 stack.append((v, False))
                 stack.append((k, False))

@@ -19,12 +19,9 @@ brakes in emergency, latched until a valid release command when ``latch_emergenc
 from __future__ import annotations
 
 import numpy as np
-from hilbench.jit import njit
 
 from hilbench.control.layout import (
     CMD_RING_CAP,
-    S_CMD_POS,
-    S_CMD_RING0,
     FAULT_BAD_COMMAND,
     FAULT_BLEND_STALE,
     FAULT_FALLBACK_EMERGENCY,
@@ -44,6 +41,8 @@ from hilbench.control.layout import (
     S_AIR_SPRING_F,
     S_BOGIE,
     S_CAR,
+    S_CMD_POS,
+    S_CMD_RING0,
     S_ELECTRIC_OK,
     S_FAULTS,
     S_FORCE_DEMAND,
@@ -93,12 +92,13 @@ from hilbench.control.layout import (
     Y_WSP_STATE,
 )
 from hilbench.control.pack import (
-    P_CMD_DELAY_K,
     P_A_EMERGENCY,
     P_A_SERVICE_MAX,
     P_BC_MAX_PA,
+    P_CMD_DELAY_K,
     P_CYCLE_S,
     P_ERROR_BAND_PA,
+    P_FADE_START_M_S,
     P_G,
     P_JERK_MAX,
     P_LATCH_EMERGENCY,
@@ -113,7 +113,6 @@ from hilbench.control.pack import (
     P_RHO_TRAILER,
     P_STALE_EMERGENCY,
     P_STALE_HOLD_S,
-    P_FADE_START_M_S,
     P_VT_MAX_SPEED_M_S,
     PC_IS_MOTOR,
     PC_MASS_AW0,
@@ -130,6 +129,7 @@ from hilbench.control.valves import (
     zero_force_pressure_pa,
 )
 from hilbench.control.wsp import wsp_detect, wsp_reference, wsp_valves
+from hilbench.jit import njit
 
 __all__ = ["bcu_init", "bcu_demand", "bcu_control", "load_weighed_mass_kg", "rotating_mass_factor"]
 

@@ -38,7 +38,6 @@ credited); in between, the total follows R within the actuators' model errors.  
 from __future__ import annotations
 
 import numpy as np
-from hilbench.jit import njit
 
 from hilbench.control.layout import (
     BS_CH0,
@@ -55,8 +54,8 @@ from hilbench.control.pack import (
     P_COVER_TRAILER,
     P_CYCLE_S,
     P_EB_DEAD_K,
-    P_EB_RAIL_PER_REPORTED,
     P_EB_LAG_S,
+    P_EB_RAIL_PER_REPORTED,
     P_FADE_END_M_S,
     P_FADE_START_M_S,
     P_FILL_RATE_PA_S,
@@ -73,6 +72,7 @@ from hilbench.control.response_model import (
     filtered_rate,
     lag_factor,
 )
+from hilbench.jit import njit
 
 __all__ = ["blend", "blend_init", "fade_factor"]
 
@@ -116,9 +116,16 @@ def _shape(bs: np.ndarray, p: np.ndarray, i: int, x: float, alpha_up: float) -> 
 
 
 @njit(cache=True)
-def _covered(bs: np.ndarray, p: np.ndarray, wanted_n: float, demand_n: float, cap_sum: float,
-             ebrake_available_n: np.ndarray, ebrake_achieved_n: np.ndarray,
-             out_ebrake_demand_n: np.ndarray) -> tuple[float, float]:
+def _covered(
+    bs: np.ndarray,
+    p: np.ndarray,
+    wanted_n: float,
+    demand_n: float,
+    cap_sum: float,
+    ebrake_available_n: np.ndarray,
+    ebrake_achieved_n: np.ndarray,
+    out_ebrake_demand_n: np.ndarray,
+) -> tuple[float, float]:
     """Requests per car (replacing the capacities cap_k that ``out_ebrake_demand_n`` holds on
     entry); returns (reference, predicted electric force) ``air_response_time`` ahead [N]."""
     dt = p[P_CYCLE_S]
@@ -159,9 +166,19 @@ def _covered(bs: np.ndarray, p: np.ndarray, wanted_n: float, demand_n: float, ca
 
 
 @njit(cache=True)
-def _distribute(bs: np.ndarray, p: np.ndarray, shortfall: float, demand_n: np.ndarray, adhesion_cap_n: np.ndarray,
-                electric_ok: np.ndarray, is_motor_car: np.ndarray, total_dem: float, motor_dem: float,
-                trailer_lim: float, out_air_force_n: np.ndarray) -> None:
+def _distribute(
+    bs: np.ndarray,
+    p: np.ndarray,
+    shortfall: float,
+    demand_n: np.ndarray,
+    adhesion_cap_n: np.ndarray,
+    electric_ok: np.ndarray,
+    is_motor_car: np.ndarray,
+    total_dem: float,
+    motor_dem: float,
+    trailer_lim: float,
+    out_air_force_n: np.ndarray,
+) -> None:
     """Shortfall to the trailer bogies first (each ∝ min(demand, adhesion cap), rising no faster
     than its cylinder fills), the rest to the motor bogies by demand (with no motor demand, to
     every blended bogie by demand); adds to ``out_air_force_n``, remembers the trailers' share."""
@@ -191,10 +208,19 @@ def _distribute(bs: np.ndarray, p: np.ndarray, shortfall: float, demand_n: np.nd
 
 
 @njit(cache=True)
-def blend(demand_n: np.ndarray, adhesion_cap_n: np.ndarray, electric_ok: np.ndarray,
-          is_motor_car: np.ndarray, ebrake_available_n: np.ndarray, ebrake_achieved_n: np.ndarray,
-          speed_m_s: float, p: np.ndarray, bs: np.ndarray, out_air_force_n: np.ndarray,
-          out_ebrake_demand_n: np.ndarray) -> None:
+def blend(
+    demand_n: np.ndarray,
+    adhesion_cap_n: np.ndarray,
+    electric_ok: np.ndarray,
+    is_motor_car: np.ndarray,
+    ebrake_available_n: np.ndarray,
+    ebrake_achieved_n: np.ndarray,
+    speed_m_s: float,
+    p: np.ndarray,
+    bs: np.ndarray,
+    out_air_force_n: np.ndarray,
+    out_ebrake_demand_n: np.ndarray,
+) -> None:
     """Split the bogie demands [N] into air per bogie and electric per car; one call per
     controller cycle advances the blending state ``bs``.
 
@@ -234,10 +260,22 @@ def blend(demand_n: np.ndarray, adhesion_cap_n: np.ndarray, electric_ok: np.ndar
         else:
             trailer_lim += min(demand_n[b], adhesion_cap_n[b])
     phi = fade_factor(p, speed_m_s) if np.isfinite(speed_m_s) else 0.0  # no speed: no electric brake
-    reference, predicted = _covered(bs, p, min(want * phi, cap_sum), total_dem, cap_sum, ebrake_available_n,
-                                    ebrake_achieved_n, out_ebrake_demand_n)
-    _distribute(bs, p, max(0.0, reference - predicted), demand_n, adhesion_cap_n, electric_ok, is_motor_car,
-                total_dem, motor_dem, trailer_lim, out_air_force_n)
+    reference, predicted = _covered(
+        bs, p, min(want * phi, cap_sum), total_dem, cap_sum, ebrake_available_n, ebrake_achieved_n, out_ebrake_demand_n
+    )
+    _distribute(
+        bs,
+        p,
+        max(0.0, reference - predicted),
+        demand_n,
+        adhesion_cap_n,
+        electric_ok,
+        is_motor_car,
+        total_dem,
+        motor_dem,
+        trailer_lim,
+        out_air_force_n,
+    )
     if k_rail != 1.0:
         for k in range(n_cars):
             out_ebrake_demand_n[k] /= k_rail

@@ -25,8 +25,12 @@ def _check_fields(obj: object) -> None:
             continue
         if not math.isfinite(value):
             raise ValueError(f"{f.name}: expected a finite number, got {value!r}")
-        for key, op, word in (("gt", operator.gt, ">"), ("ge", operator.ge, ">="),
-                              ("lt", operator.lt, "<"), ("le", operator.le, "<=")):
+        for key, op, word in (
+            ("gt", operator.gt, ">"),
+            ("ge", operator.ge, ">="),
+            ("lt", operator.lt, "<"),
+            ("le", operator.le, "<="),
+        ):
             lim = f.metadata.get(key)
             if lim is not None and not op(value, lim):
                 raise ValueError(f"{f.name}: expected a value {word} {lim:g} {f.metadata['unit']}, got {value!r}")
@@ -42,8 +46,9 @@ class BogieRigging:
     lever_efficiency: float = param(unit="1", gt=0, le=1, doc="η_r")
     shoe_mu: float = param(unit="1", gt=0, lt=1, doc="nominal μ_s the BCU assumes at shoe_mu_speed_kmh")
     shoe_mu_speed_kmh: float = param(40.0, unit="km/h", ge=0, doc="speed of the nominal μ_s")
-    shoe_mu_slope_per_kmh: float = param(0.0, unit="1/(km/h)", ge=-0.01, le=0.01,
-                                         doc="dμ_s/dv the BCU corrects the target pressure for (0 = none)")
+    shoe_mu_slope_per_kmh: float = param(
+        0.0, unit="1/(km/h)", ge=-0.01, le=0.01, doc="dμ_s/dv the BCU corrects the target pressure for (0 = none)"
+    )
     brake_radius_m: float = param(unit="m", gt=0, doc="Rbr")
     wheel_radius_m: float = param(unit="m", gt=0, doc="Rw")
     units_per_wheelset: int = param(unit="1", ge=1, doc="n_u")
@@ -74,8 +79,10 @@ class CarLoad:
         if self.mass_aw3_kg <= self.mass_aw0_kg:
             raise ValueError(f"mass_aw3_kg: expected > mass_aw0_kg ({self.mass_aw0_kg}), got {self.mass_aw3_kg}")
         if self.air_spring_aw3_pa <= self.air_spring_aw0_pa:
-            raise ValueError(f"air_spring_aw3_pa: expected > air_spring_aw0_pa ({self.air_spring_aw0_pa}), "
-                             f"got {self.air_spring_aw3_pa}")
+            raise ValueError(
+                f"air_spring_aw3_pa: expected > air_spring_aw0_pa ({self.air_spring_aw0_pa}), "
+                f"got {self.air_spring_aw3_pa}"
+            )
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -84,8 +91,9 @@ class BrakeChain:
 
     cars: tuple[CarLoad, ...]
     bogies: tuple[BogieRigging, ...]
-    ebrake_rail_per_reported: float = param(1.0, unit="1", gt=0.5, lt=2.0,
-                                            doc="rail force per unit of the TCU's reported (and requested) force")
+    ebrake_rail_per_reported: float = param(
+        1.0, unit="1", gt=0.5, lt=2.0, doc="rail force per unit of the TCU's reported (and requested) force"
+    )
 
     def __post_init__(self) -> None:
         if not self.cars:

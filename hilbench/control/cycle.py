@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import numpy as np
-from hilbench.jit import njit
 
 from hilbench.control.bcu import bcu_control, bcu_demand
 from hilbench.control.blending import blend
@@ -15,14 +14,25 @@ from hilbench.control.layout import (
     Y_FORCE_DEMAND_N,
 )
 from hilbench.control.pack import PC_IS_MOTOR, car_base
+from hilbench.jit import njit
 
 __all__ = ["control_cycle"]
 
 
 @njit(cache=True)
-def control_cycle(s: np.ndarray, p: np.ndarray, u: np.ndarray, y: np.ndarray, bs: np.ndarray,
-                  ebrake_available_n: np.ndarray, ebrake_achieved_n: np.ndarray, speed_m_s: float,
-                  out_air_force_n: np.ndarray, out_ebrake_demand_n: np.ndarray, dt_s: float) -> None:
+def control_cycle(
+    s: np.ndarray,
+    p: np.ndarray,
+    u: np.ndarray,
+    y: np.ndarray,
+    bs: np.ndarray,
+    ebrake_available_n: np.ndarray,
+    ebrake_achieved_n: np.ndarray,
+    speed_m_s: float,
+    out_air_force_n: np.ndarray,
+    out_ebrake_demand_n: np.ndarray,
+    dt_s: float,
+) -> None:
     """One controller cycle of every bogie: s, u, y are (n_bogies, N_S/N_U/N_Y) arrays, ``bs``
     the blending state (``blend_init``).
 
@@ -42,8 +52,19 @@ def control_cycle(s: np.ndarray, p: np.ndarray, u: np.ndarray, y: np.ndarray, bs
         ok[b] = y[b, Y_ELECTRIC_OK]
     for k in range(n_cars):
         motor[k] = p[car_base(p, k) + PC_IS_MOTOR]
-    blend(demand, cap, ok, motor, ebrake_available_n, ebrake_achieved_n, speed_m_s, p, bs,
-          out_air_force_n, out_ebrake_demand_n)
+    blend(
+        demand,
+        cap,
+        ok,
+        motor,
+        ebrake_available_n,
+        ebrake_achieved_n,
+        speed_m_s,
+        p,
+        bs,
+        out_air_force_n,
+        out_ebrake_demand_n,
+    )
     for b in range(n_bogies):
         u[b, U_AIR_FORCE_N] = out_air_force_n[b]
         u[b, U_BLEND_VALID] = 1.0

@@ -29,9 +29,9 @@ after ``blend``.
 from __future__ import annotations
 
 import numpy as np
-from hilbench.jit import njit
 
-from hilbench.control.pack import PB_AREA_M2, PB_GAIN, PB_SPRING_N, P_N_CARS, P_P_ATM, bogie_base
+from hilbench.control.pack import P_N_CARS, P_P_ATM, PB_AREA_M2, PB_GAIN, PB_SPRING_N, bogie_base
+from hilbench.jit import njit
 
 __all__ = ["CONCEPTS", "HS_ACTIVE", "HS_E_NOW", "HS_E0", "handover_init", "handover_step", "air_force_n"]
 
@@ -57,8 +57,9 @@ def air_force_n(p: np.ndarray, bogie: int, bc_pa: float) -> float:
 
 
 @njit(cache=True)
-def handover_step(hs: np.ndarray, p: np.ndarray, emergency: bool, hold: bool, bc_pa: np.ndarray,
-                  ebrake_demand_n: np.ndarray) -> None:
+def handover_step(
+    hs: np.ndarray, p: np.ndarray, emergency: bool, hold: bool, bc_pa: np.ndarray, ebrake_demand_n: np.ndarray
+) -> None:
     """Adjust ``ebrake_demand_n`` (per car, N, in/out: ``blend``'s result) for the hand-over.
 
     ``bc_pa``: measured BC pressure per bogie (Pa abs, NaN = unknown).

@@ -64,10 +64,10 @@ WSP_REAPPLY = 3
 WSP_TIMEOUT = 4
 
 VS_LAP = 0
-VS_PULSE_FILL = 1      # inlet pulse, then lap (settle) until the period ends
+VS_PULSE_FILL = 1  # inlet pulse, then lap (settle) until the period ends
 VS_PULSE_VENT = 2
-VS_RELEASE_VENT = 3    # full release: exhaust open to near atmosphere (+ tail)
-VS_SETTLE = 4          # reported in y while a pulse period is in its lap part
+VS_RELEASE_VENT = 3  # full release: exhaust open to near atmosphere (+ tail)
+VS_SETTLE = 4  # reported in y while a pulse period is in its lap part
 
 FAULT_STALE_COMMAND = 1
 FAULT_BAD_COMMAND = 2
@@ -116,68 +116,96 @@ Y_VALVE_STATE = 15
 N_Y = 16
 
 # --- state s (private to the kernels; listed for inspection) -------------------------------
-S_BOGIE = 0            # bogie index 0..n-1
-S_CAR = 1              # car index
-S_INIT = 2             # 0 until the first bcu_demand call initialised filters
-S_LAST_MODE = 3        # last valid command
+S_BOGIE = 0  # bogie index 0..n-1
+S_CAR = 1  # car index
+S_INIT = 2  # 0 until the first bcu_demand call initialised filters
+S_LAST_MODE = 3  # last valid command
 S_LAST_DEMAND = 4
 S_LAST_BLENDED = 5
-S_STALE_T = 6          # s since the last valid command
-S_LATCHED = 7          # fallback emergency latched
+S_STALE_T = 6  # s since the last valid command
+S_LATCHED = 7  # fallback emergency latched
 S_MODE_EFF = 8
-S_A_CMD = 9            # jerk-limited deceleration command, m/s²
-S_AIR_SPRING_F = 10    # filtered air-spring pressure, Pa
-S_MASS = 11            # load-weighed car mass, kg
+S_A_CMD = 9  # jerk-limited deceleration command, m/s²
+S_AIR_SPRING_F = 10  # filtered air-spring pressure, Pa
+S_MASS = 11  # load-weighed car mass, kg
 S_FORCE_DEMAND = 12
 S_ELECTRIC_OK = 13
-S_FAULTS = 14          # faults found by bcu_demand this cycle
+S_FAULTS = 14  # faults found by bcu_demand this cycle
 S_VREF = 15
 S_AXLE_PREV0 = 16
 S_AXLE_PREV1 = 17
-S_DECEL0 = 18          # filtered wheel deceleration, m/s² (+ = slowing)
+S_DECEL0 = 18  # filtered wheel deceleration, m/s² (+ = slowing)
 S_DECEL1 = 19
 S_WSP_STATE = 20
-S_WSP_T = 21           # continuous hold/dump time, s
-S_WSP_PULSE_K = 22     # re-apply pulse cycle counter
+S_WSP_T = 21  # continuous hold/dump time, s
+S_WSP_PULSE_K = 22  # re-apply pulse cycle counter
 S_VALVE_STATE = 23
-S_VALVE_K = 24         # cycles since the current pulse started
-S_VALVE_ON_K = 25      # pulse length of the current period, cycles (fractional)
-S_VALVE_DIR = 26       # +1 filling, -1 venting, 0 lapped (hysteresis memory)
-S_TARGET_REF = 27      # target the current pulse was sized for, Pa
-S_VT_K = 28            # valve-test cycle counter
-S_WSP_CRITERIA = 29    # bit 1 Δv, 2 slip, 4 wheel decel (diagnostic)
+S_VALVE_K = 24  # cycles since the current pulse started
+S_VALVE_ON_K = 25  # pulse length of the current period, cycles (fractional)
+S_VALVE_DIR = 26  # +1 filling, -1 venting, 0 lapped (hysteresis memory)
+S_TARGET_REF = 27  # target the current pulse was sized for, Pa
+S_VT_K = 28  # valve-test cycle counter
+S_WSP_CRITERIA = 29  # bit 1 Δv, 2 slip, 4 wheel decel (diagnostic)
 S_VALVE_PERIOD_K = 30  # pulse + lap length of the current period, cycles
-S_VALVE_P_START = 31   # V1 when the pulse was decided, Pa
-S_VALVE_ADAPT = 32     # 1 if the coming rate measurement is usable
-S_RATE_FILL = 33       # BC rate estimate with the inlet open, Pa/s
-S_RATE_VENT = 34       # BC rate estimate with the exhaust open, Pa/s
-S_V1_PREV = 35         # V1 of the previous cycle (settle detection), Pa
-S_CMD_POS = 36         # write index of the command dead-time ring
-S_CMD_RING0 = 37       # ring of (mode, demand, blended) per cycle, CMD_RING_CAP entries
-CMD_RING_CAP = 100     # cycles: the longest command dead time (1 s at a 10 ms cycle)
+S_VALVE_P_START = 31  # V1 when the pulse was decided, Pa
+S_VALVE_ADAPT = 32  # 1 if the coming rate measurement is usable
+S_RATE_FILL = 33  # BC rate estimate with the inlet open, Pa/s
+S_RATE_VENT = 34  # BC rate estimate with the exhaust open, Pa/s
+S_V1_PREV = 35  # V1 of the previous cycle (settle detection), Pa
+S_CMD_POS = 36  # write index of the command dead-time ring
+S_CMD_RING0 = 37  # ring of (mode, demand, blended) per cycle, CMD_RING_CAP entries
+CMD_RING_CAP = 100  # cycles: the longest command dead time (1 s at a 10 ms cycle)
 N_S = S_CMD_RING0 + 3 * CMD_RING_CAP
 
 # --- blending state bs (one per train, kept by the blending master; see blending.py) -------
 # Channels 0..n_cars-1: the electric brake of car k (TCU model); channel n_cars: the shaped
 # blended demand (its ring gives the reference the total follows, see blending.py).
 # After the channels: the last air allocation of each bogie (blending.air_base).
-BS_W_F = 0             # shaped wanted electric force, N (lags a rise, follows a fall)
-BS_W_RATE = 1          # its filtered rate, N/s (must follow BS_W_F)
-BS_D_F = 2             # shaped blended demand, N
-BS_D_RATE = 3          # its filtered rate, N/s (must follow BS_D_F)
-BS_POS = 4             # write index of the input rings (all channels)
-BS_CH0 = 5             # first channel block; channel c at BS_CH0 + c·NBSC
-BSC_MODEL = 0          # electric: modelled achieved force now, N
-BSC_PRED = 1           # electric: corrected prediction air_response_time ahead; reference: the reference, N
-BSC_CAP_PREV = 2       # reported availability of the previous cycle, N
-BSC_CAP_RATE = 3       # its filtered rate, N/s
-BSC_RING0 = 4          # ring of the inputs (requests) of the channel, EB_RING_CAP entries, N
-EB_RING_CAP = 100      # cycles: the longest modelled TCU dead time + 2 cycles
+BS_W_F = 0  # shaped wanted electric force, N (lags a rise, follows a fall)
+BS_W_RATE = 1  # its filtered rate, N/s (must follow BS_W_F)
+BS_D_F = 2  # shaped blended demand, N
+BS_D_RATE = 3  # its filtered rate, N/s (must follow BS_D_F)
+BS_POS = 4  # write index of the input rings (all channels)
+BS_CH0 = 5  # first channel block; channel c at BS_CH0 + c·NBSC
+BSC_MODEL = 0  # electric: modelled achieved force now, N
+BSC_PRED = 1  # electric: corrected prediction air_response_time ahead; reference: the reference, N
+BSC_CAP_PREV = 2  # reported availability of the previous cycle, N
+BSC_CAP_RATE = 3  # its filtered rate, N/s
+BSC_RING0 = 4  # ring of the inputs (requests) of the channel, EB_RING_CAP entries, N
+EB_RING_CAP = 100  # cycles: the longest modelled TCU dead time + 2 cycles
 NBSC = BSC_RING0 + EB_RING_CAP
 
-U_NAMES = ("mode", "demand_m_s2", "blended", "inputs_valid", "air_spring_pa", "ref_speed_m_s",
-           "axle_speed0_m_s", "axle_speed1_m_s", "v1_pressure_pa", "air_force_n", "blend_valid",
-           "pwm_period_s", "pwm_on_s", "pwm_valve")
-Y_NAMES = ("inlet", "exhaust", "target_pa", "wsp_active", "wsp_state", "force_demand_n",
-           "adhesion_cap_n", "electric_ok", "decel_cmd_m_s2", "car_mass_kg", "mode", "faults",
-           "ref_speed_m_s", "air_force_n", "prefill", "valve_state")
+U_NAMES = (
+    "mode",
+    "demand_m_s2",
+    "blended",
+    "inputs_valid",
+    "air_spring_pa",
+    "ref_speed_m_s",
+    "axle_speed0_m_s",
+    "axle_speed1_m_s",
+    "v1_pressure_pa",
+    "air_force_n",
+    "blend_valid",
+    "pwm_period_s",
+    "pwm_on_s",
+    "pwm_valve",
+)
+Y_NAMES = (
+    "inlet",
+    "exhaust",
+    "target_pa",
+    "wsp_active",
+    "wsp_state",
+    "force_demand_n",
+    "adhesion_cap_n",
+    "electric_ok",
+    "decel_cmd_m_s2",
+    "car_mass_kg",
+    "mode",
+    "faults",
+    "ref_speed_m_s",
+    "air_force_n",
+    "prefill",
+    "valve_state",
+)

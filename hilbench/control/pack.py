@@ -8,10 +8,10 @@ Everything is converted to SI absolute values here, once.  Layout: scalar block
 from __future__ import annotations
 
 import numpy as np
-from hilbench.jit import njit
 
 from hilbench.control.brake_chain import BrakeChain
 from hilbench.control.params import ControlParams
+from hilbench.jit import njit
 from hilbench.units import G_M_S2, P_ATM_PA, kmh_to_m_s
 
 __all__ = ["pack_control", "service_step_decel"]
@@ -68,12 +68,12 @@ P_SETTLE_STEP_PA = 48
 P_SETTLE_MAX_K = 49
 P_RELEASE_TAIL_K = 50
 P_CMD_DELAY_K = 51
-P_EB_DEAD_K = 52         # modelled TCU dead time, cycles
-P_EB_LAG_S = 53          # modelled TCU lag, s
-P_AIR_HORIZON_K = 54     # prediction horizon of the electric force for the air, cycles
+P_EB_DEAD_K = 52  # modelled TCU dead time, cycles
+P_EB_LAG_S = 53  # modelled TCU lag, s
+P_AIR_HORIZON_K = 54  # prediction horizon of the electric force for the air, cycles
 P_EB_RATE_FILTER_S = 55
 P_SLACK_FILL_S = 56
-P_BUILD_UP_LAG_S = 57    # s
+P_BUILD_UP_LAG_S = 57  # s
 P_EB_RAIL_PER_REPORTED = 58  # rail force per unit of the TCU's reported/requested force
 P_BLOCKS = 59
 
@@ -111,42 +111,68 @@ def _cycles(period_s: float, cycle_s: float) -> float:
 def pack_control(params: ControlParams, rigging: BrakeChain) -> np.ndarray:
     """Flat parameter vector for the BCU kernels (SI, absolute pressures, cycle counts)."""
     c, kpa = params.cycle_s, 1000.0
-    d, ld, bl, v, w, fb = (params.demand, params.load, params.blending, params.valves,
-                           params.wsp, params.fallback)
+    d, ld, bl, v, w, fb = (params.demand, params.load, params.blending, params.valves, params.wsp, params.fallback)
     n_cars = len(rigging.cars)
     p = np.zeros(P_BLOCKS + n_cars * NPC + 2 * n_cars * NPB)
     scalars = {
-        P_CYCLE_S: c, P_A_SERVICE_MAX: d.service_decel_max_m_s2, P_A_EMERGENCY: d.emergency_decel_m_s2,
-        P_JERK_MAX: d.jerk_max_m_s3, P_RHO_TRAILER: ld.rotating_mass_factor_trailer,
-        P_RHO_MOTOR: ld.rotating_mass_factor_motor, P_LOAD_FILTER_S: ld.filter_s,
-        P_LOAD_MARGIN_PA: ld.implausible_margin_kpa * kpa, P_LOAD_FALLBACK_AW3: ld.fallback_load == "AW3",
-        P_MU_DESIGN: bl.design_adhesion, P_COVER_TRAILER: bl.trailer_cover_fraction,
-        P_FADE_START_M_S: kmh_to_m_s(bl.fade_start_kmh), P_FADE_END_M_S: kmh_to_m_s(bl.fade_end_kmh),
-        P_PREFILL_LEAD_S: bl.prefill_lead_time_s, P_PREFILL_MARGIN_PA: bl.prefill_margin_kpa * kpa,
+        P_CYCLE_S: c,
+        P_A_SERVICE_MAX: d.service_decel_max_m_s2,
+        P_A_EMERGENCY: d.emergency_decel_m_s2,
+        P_JERK_MAX: d.jerk_max_m_s3,
+        P_RHO_TRAILER: ld.rotating_mass_factor_trailer,
+        P_RHO_MOTOR: ld.rotating_mass_factor_motor,
+        P_LOAD_FILTER_S: ld.filter_s,
+        P_LOAD_MARGIN_PA: ld.implausible_margin_kpa * kpa,
+        P_LOAD_FALLBACK_AW3: ld.fallback_load == "AW3",
+        P_MU_DESIGN: bl.design_adhesion,
+        P_COVER_TRAILER: bl.trailer_cover_fraction,
+        P_FADE_START_M_S: kmh_to_m_s(bl.fade_start_kmh),
+        P_FADE_END_M_S: kmh_to_m_s(bl.fade_end_kmh),
+        P_PREFILL_LEAD_S: bl.prefill_lead_time_s,
+        P_PREFILL_MARGIN_PA: bl.prefill_margin_kpa * kpa,
         P_BC_MAX_PA: P_ATM_PA + params.pressure.bc_max_kpa_g * kpa,
-        P_LAP_BAND_PA: v.lap_band_kpa * kpa, P_ERROR_BAND_PA: v.error_band_kpa * kpa,
-        P_PULSE_GAIN: v.pulse_gain, P_PWM_PERIOD_K: _cycles(v.pwm_period_s, c),
-        P_MAX_PULSE_K: _cycles(v.max_pulse_s, c), P_MIN_PULSE_K: _cycles(v.min_pulse_s, c),
-        P_SETTLE_K: float(round(v.settle_s / c)), P_RELEASE_BAND_PA: v.release_band_kpa * kpa,
-        P_FILL_RATE_PA_S: v.fill_rate_kpa_s * kpa, P_VENT_RATE_PA_S: v.vent_rate_kpa_s * kpa,
-        P_VALVE_LAG_S: v.valve_lag_s, P_RATE_ADAPT: v.rate_adapt_gain,
-        P_SETTLE_STEP_PA: v.settle_rate_kpa_s * kpa * c, P_SETTLE_MAX_K: float(round(v.settle_max_s / c)),
+        P_LAP_BAND_PA: v.lap_band_kpa * kpa,
+        P_ERROR_BAND_PA: v.error_band_kpa * kpa,
+        P_PULSE_GAIN: v.pulse_gain,
+        P_PWM_PERIOD_K: _cycles(v.pwm_period_s, c),
+        P_MAX_PULSE_K: _cycles(v.max_pulse_s, c),
+        P_MIN_PULSE_K: _cycles(v.min_pulse_s, c),
+        P_SETTLE_K: float(round(v.settle_s / c)),
+        P_RELEASE_BAND_PA: v.release_band_kpa * kpa,
+        P_FILL_RATE_PA_S: v.fill_rate_kpa_s * kpa,
+        P_VENT_RATE_PA_S: v.vent_rate_kpa_s * kpa,
+        P_VALVE_LAG_S: v.valve_lag_s,
+        P_RATE_ADAPT: v.rate_adapt_gain,
+        P_SETTLE_STEP_PA: v.settle_rate_kpa_s * kpa * c,
+        P_SETTLE_MAX_K: float(round(v.settle_max_s / c)),
         P_RELEASE_TAIL_K: float(round(v.release_tail_s / c)),
         P_CMD_DELAY_K: float(round(d.command_delay_s / c)),
-        P_EB_DEAD_K: float(round(bl.ebrake_dead_time_s / c)), P_EB_LAG_S: bl.ebrake_lag_s,
-        P_AIR_HORIZON_K: float(round(bl.air_response_time_s / c)), P_EB_RATE_FILTER_S: bl.rate_filter_s,
+        P_EB_DEAD_K: float(round(bl.ebrake_dead_time_s / c)),
+        P_EB_LAG_S: bl.ebrake_lag_s,
+        P_AIR_HORIZON_K: float(round(bl.air_response_time_s / c)),
+        P_EB_RATE_FILTER_S: bl.rate_filter_s,
         P_BUILD_UP_LAG_S: bl.build_up_lag_s,
         P_SLACK_FILL_S: v.slack_fill_s,
-        P_WSP_DV_ABS_M_S: kmh_to_m_s(w.speed_diff_abs_kmh), P_WSP_DV_REL: w.speed_diff_rel,
-        P_WSP_SLIP_MAX: w.slip_max, P_WSP_DECEL_MAX: w.wheel_decel_max_m_s2, P_WSP_REACCEL: w.reaccel_m_s2,
+        P_WSP_DV_ABS_M_S: kmh_to_m_s(w.speed_diff_abs_kmh),
+        P_WSP_DV_REL: w.speed_diff_rel,
+        P_WSP_SLIP_MAX: w.slip_max,
+        P_WSP_DECEL_MAX: w.wheel_decel_max_m_s2,
+        P_WSP_REACCEL: w.reaccel_m_s2,
         P_WSP_REAPPLY_DV_M_S: kmh_to_m_s(w.reapply_speed_diff_kmh),
-        P_WSP_PULSE_K: _cycles(w.reapply_pulse_s, c), P_WSP_PERIOD_K: _cycles(w.reapply_period_s, c),
-        P_WSP_TIMER_S: w.safety_timer_s, P_WSP_MIN_SPEED_M_S: kmh_to_m_s(w.min_speed_kmh),
-        P_WSP_REF_DECEL: w.ref_decel_limit_m_s2, P_WSP_REF_ACCEL: w.ref_accel_limit_m_s2,
-        P_WSP_DECEL_FILTER_S: w.decel_filter_s, P_STALE_HOLD_S: fb.stale_hold_s,
-        P_STALE_EMERGENCY: fb.stale_action == "emergency", P_LATCH_EMERGENCY: fb.latch_emergency,
+        P_WSP_PULSE_K: _cycles(w.reapply_pulse_s, c),
+        P_WSP_PERIOD_K: _cycles(w.reapply_period_s, c),
+        P_WSP_TIMER_S: w.safety_timer_s,
+        P_WSP_MIN_SPEED_M_S: kmh_to_m_s(w.min_speed_kmh),
+        P_WSP_REF_DECEL: w.ref_decel_limit_m_s2,
+        P_WSP_REF_ACCEL: w.ref_accel_limit_m_s2,
+        P_WSP_DECEL_FILTER_S: w.decel_filter_s,
+        P_STALE_HOLD_S: fb.stale_hold_s,
+        P_STALE_EMERGENCY: fb.stale_action == "emergency",
+        P_LATCH_EMERGENCY: fb.latch_emergency,
         P_VT_MAX_SPEED_M_S: kmh_to_m_s(params.valve_test.max_speed_kmh),
-        P_N_CARS: n_cars, P_P_ATM: P_ATM_PA, P_G: G_M_S2,
+        P_N_CARS: n_cars,
+        P_P_ATM: P_ATM_PA,
+        P_G: G_M_S2,
         P_EB_RAIL_PER_REPORTED: rigging.ebrake_rail_per_reported,
     }
     for i, value in scalars.items():

@@ -16,7 +16,6 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from hilbench.jit import njit
 
 from hilbench.control.layout import (
     BS_CH0,
@@ -29,6 +28,7 @@ from hilbench.control.layout import (
     NBSC,
 )
 from hilbench.control.pack import P_AIR_HORIZON_K, P_CYCLE_S, P_EB_DEAD_K, P_EB_RATE_FILTER_S
+from hilbench.jit import njit
 
 __all__ = ["lag_factor", "channel_step", "channel_record", "channel_input", "channel_predict", "filtered_rate"]
 
@@ -76,8 +76,7 @@ def channel_input(bs: np.ndarray, ch: int, offset: int) -> float:
 
 
 @njit(cache=True)
-def channel_predict(bs: np.ndarray, p: np.ndarray, ch: int, alpha: float, input_rate: float,
-                    input_max: float) -> float:
+def channel_predict(bs: np.ndarray, p: np.ndarray, ch: int, alpha: float, input_rate: float, input_max: float) -> float:
     """Modelled response of channel ``ch`` ``air_response_time`` ahead: the known inputs (this
     cycle's included), then the newest one extended at ``input_rate`` within [0, input_max];
     the cap extended at its measured rate (never above its present value)."""

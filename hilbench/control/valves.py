@@ -25,7 +25,6 @@ accepted.  Full release vents until V1 has read within ``release_band`` of atmos
 from __future__ import annotations
 
 import numpy as np
-from hilbench.jit import njit
 
 from hilbench.control.layout import (
     S_BOGIE,
@@ -72,6 +71,7 @@ from hilbench.control.pack import (
     PB_SPRING_N,
     bogie_base,
 )
+from hilbench.jit import njit
 
 __all__ = ["target_pressure_pa", "zero_force_pressure_pa", "valve_step", "valve_reset", "valve_state_report"]
 
@@ -134,8 +134,13 @@ def _adapt(s: np.ndarray, p: np.ndarray, meas_pa: float) -> None:
     # so are pulses that touch the piston stroke (up to the zero-force pressure + ε): the air
     # then moves the piston instead of raising the pressure, which says nothing about the rate
     stroke = zero_force_pressure_pa(p, int(s[S_BOGIE])) + p[P_ERROR_BAND_PA]
-    if (s[S_VALVE_ADAPT] < 0.5 or s[S_VALVE_ON_K] < 0.5 * p[P_PWM_PERIOD_K] or gained <= 0.0
-            or effective_s <= 0.0 or min(meas_pa, s[S_VALVE_P_START]) < stroke):
+    if (
+        s[S_VALVE_ADAPT] < 0.5
+        or s[S_VALVE_ON_K] < 0.5 * p[P_PWM_PERIOD_K]
+        or gained <= 0.0
+        or effective_s <= 0.0
+        or min(meas_pa, s[S_VALVE_P_START]) < stroke
+    ):
         return
     i, nominal = (S_RATE_FILL, p[P_FILL_RATE_PA_S]) if direction > 0 else (S_RATE_VENT, p[P_VENT_RATE_PA_S])
     rate = s[i] + p[P_RATE_ADAPT] * (gained / effective_s - s[i])
@@ -204,8 +209,7 @@ def _release_step(s: np.ndarray, p: np.ndarray, meas_pa: float) -> tuple[bool, b
 
 
 @njit(cache=True)
-def valve_step(s: np.ndarray, p: np.ndarray, target_pa: float, meas_pa: float,
-               release: bool) -> tuple[bool, bool]:
+def valve_step(s: np.ndarray, p: np.ndarray, target_pa: float, meas_pa: float, release: bool) -> tuple[bool, bool]:
     """One controller cycle of the three-state valve logic → (inlet, exhaust); never both."""
     if release:
         return _release_step(s, p, meas_pa)

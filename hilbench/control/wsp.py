@@ -34,7 +34,6 @@ REAPPLY pulses the inlet (``reapply_pulse`` every ``reapply_period``).
 from __future__ import annotations
 
 import numpy as np
-from hilbench.jit import njit
 
 from hilbench.control.layout import (
     FAULT_SPEED_SIGNAL,
@@ -69,6 +68,7 @@ from hilbench.control.pack import (
     P_WSP_SLIP_MAX,
     P_WSP_TIMER_S,
 )
+from hilbench.jit import njit
 
 __all__ = ["wsp_reference", "wsp_detect", "wsp_valves", "CRIT_DV", "CRIT_SLIP", "CRIT_DECEL"]
 
@@ -169,8 +169,7 @@ def wsp_detect(s: np.ndarray, p: np.ndarray, dt_s: float, braking: bool) -> None
 
 
 @njit(cache=True)
-def wsp_valves(s: np.ndarray, p: np.ndarray, inlet: bool, exhaust: bool,
-               need_more: bool) -> tuple[bool, bool, bool]:
+def wsp_valves(s: np.ndarray, p: np.ndarray, inlet: bool, exhaust: bool, need_more: bool) -> tuple[bool, bool, bool]:
     """Overlay WSP on the normal valve commands → (inlet, exhaust, overriding).
 
     ``need_more`` = the normal controller is still short of its target by more than ε.

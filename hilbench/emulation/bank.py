@@ -57,8 +57,11 @@ class EmulatorBank:
             # a frame with an ID one of these BCUs sends, from another node: a second sender
             self.foreign[msg.arbitration_id] += 1
             if self.foreign[msg.arbitration_id] == 1:
-                log.warning("another node sends %s (ID %03X), which this emulator sends",
-                            self.dbc.by_id[msg.arbitration_id].name, msg.arbitration_id)
+                log.warning(
+                    "another node sends %s (ID %03X), which this emulator sends",
+                    self.dbc.by_id[msg.arbitration_id].name,
+                    msg.arbitration_id,
+                )
         if msg.is_error_frame or msg.is_remote_frame or msg.is_extended_id:
             self.unknown_ids[msg.arbitration_id | (0x8000_0000 if msg.is_extended_id else 0)] += 1
             return

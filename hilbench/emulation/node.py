@@ -27,9 +27,9 @@ import math
 from collections import deque
 
 import numpy as np
-from hilbench.jit import njit
 
 from hilbench.control import Bcu, bcu_control, bcu_demand, blend, blend_init
+from hilbench.control.handover import CONCEPTS, handover_init, handover_step
 from hilbench.control.layout import (
     FAULT_BAD_COMMAND,
     FAULT_BLEND_STALE,
@@ -39,6 +39,7 @@ from hilbench.control.layout import (
     FAULT_STALE_COMMAND,
     FAULT_TARGET_CLAMPED,
     FAULT_WSP_TIMEOUT,
+    MODE_EMERGENCY,
     U_AIR_SPRING_PA,
     U_AXLE_SPEED0_M_S,
     U_AXLE_SPEED1_M_S,
@@ -57,20 +58,20 @@ from hilbench.control.layout import (
     Y_FAULTS,
     Y_FORCE_DEMAND_N,
     Y_INLET,
+    Y_MODE,
     Y_TARGET_PA,
     Y_WSP_STATE,
 )
-from hilbench.emulation.command_source import GARBAGE, CommandSource
-from hilbench.control.handover import CONCEPTS, handover_init, handover_step
-from hilbench.control.layout import MODE_EMERGENCY, Y_MODE
 from hilbench.control.pack import P_AIR_HORIZON_K, P_CYCLE_S, P_EB_DEAD_K, PC_IS_MOTOR, car_base
+from hilbench.emulation.command_source import GARBAGE, CommandSource
+from hilbench.errors import ConfigError
+from hilbench.jit import njit
 from hilbench.physics import pneumatics as pn
 from hilbench.physics.pneumatic_params import EpBrakeParams
 from hilbench.protocol import layout as lay
 from hilbench.protocol.codec import RxFrame, RxTable, TxFrame
 from hilbench.protocol.dbc import BenchDbc
 from hilbench.units import P_ATM_PA
-from hilbench.errors import ConfigError
 
 __all__ = ["EmulatedBcu", "blend_params", "ep_cycle", "status_faults"]
 
@@ -91,8 +92,9 @@ def status_faults(control_faults: int, inputs_stale: bool) -> int:
 
 
 @njit(cache=False)  # composes ep_step: numba's disk cache would not notice edits of pneumatics
-def ep_cycle(x: np.ndarray, p: np.ndarray, n_units: int, inlet: np.ndarray, exhaust: np.ndarray,
-             n_steps: int, dt_s: float) -> None:
+def ep_cycle(
+    x: np.ndarray, p: np.ndarray, n_units: int, inlet: np.ndarray, exhaust: np.ndarray, n_steps: int, dt_s: float
+) -> None:
     """``n_steps`` EP steps of ``dt_s`` with constant valve commands (one call per cycle)."""
     for _ in range(n_steps):
         pn.ep_step(x, p, n_units, inlet, exhaust, dt_s)
@@ -122,10 +124,21 @@ def blend_params(control_p: np.ndarray, every: int) -> np.ndarray:
 class EmulatedBcu:
     """BCU ``bogie`` (1..6) as a CAN node; see the module docstring for the cycle."""
 
-    def __init__(self, dbc: BenchDbc, bogie: int, control_p: np.ndarray, ep_params: EpBrakeParams | None, *,
-                 master: bool, motor_cars: tuple[int, ...], cycle_s: float, mechanics_dt_s: float,
-                 stale_after_cycles: int = 3, electric_handover: str = "hold_until_air",
-                 max_delta_counter: int = 1) -> None:
+    def __init__(
+        self,
+        dbc: BenchDbc,
+        bogie: int,
+        control_p: np.ndarray,
+        ep_params: EpBrakeParams | None,
+        *,
+        master: bool,
+        motor_cars: tuple[int, ...],
+        cycle_s: float,
+        mechanics_dt_s: float,
+        stale_after_cycles: int = 3,
+        electric_handover: str = "hold_until_air",
+        max_delta_counter: int = 1,
+    ) -> None:
         if not 1 <= bogie <= 6:
             raise ValueError(f"bogie: expected 1..6, got {bogie}")
         if electric_handover not in CONCEPTS:
@@ -230,8 +243,19 @@ class EmulatedBcu:
         bcu_demand(s, c.p, u, y, c.dt_s)
         bcu_control(s, c.p, u, y, c.dt_s)
         if self.master:
-            blend(self._dem.copy(), self._cap.copy(), self._ok.copy(), self._is_motor, self._avail.copy(),
-                  self._ach.copy(), 0.0, c.p, self._bs.copy(), self.air_force_n.copy(), self.ebrake_demand_n.copy())
+            blend(
+                self._dem.copy(),
+                self._cap.copy(),
+                self._ok.copy(),
+                self._is_motor,
+                self._avail.copy(),
+                self._ach.copy(),
+                0.0,
+                c.p,
+                self._bs.copy(),
+                self.air_force_n.copy(),
+                self.ebrake_demand_n.copy(),
+            )
             handover_step(self._hs.copy(), c.p, True, True, self._bc_all.copy(), self.ebrake_demand_n.copy())
         if not self.controller_only:
             ep_cycle(self.ep_x.copy(), self.ep_p, 1, self._inlet, self._exhaust, self.ep_steps, self.ep_dt_s)
@@ -307,9 +331,21 @@ class EmulatedBcu:
             self.v1_pa = pn.ep_v1_pressure_pa(self.ep_x, 0)
             self.bc_pa = pn.ep_bc_pressure_pa(self.ep_x, 0)
         faults = status_faults(int(y[Y_FAULTS]), stale or self.conflict_cycle >= 0)
-        out.append(self._encode(self.tx_status, (
-            (self.v1_pa - P_ATM_PA) / _KPA, (self.bc_pa - P_ATM_PA) / _KPA, (y[Y_TARGET_PA] - P_ATM_PA) / _KPA,
-            y[Y_INLET], 1.0 if y[Y_EXHAUST] >= 0.5 else 0.0, y[Y_WSP_STATE], faults, echo)))
+        out.append(
+            self._encode(
+                self.tx_status,
+                (
+                    (self.v1_pa - P_ATM_PA) / _KPA,
+                    (self.bc_pa - P_ATM_PA) / _KPA,
+                    (y[Y_TARGET_PA] - P_ATM_PA) / _KPA,
+                    y[Y_INLET],
+                    1.0 if y[Y_EXHAUST] >= 0.5 else 0.0,
+                    y[Y_WSP_STATE],
+                    faults,
+                    echo,
+                ),
+            )
+        )
         self.n += 1
         return self._release(out)
 
@@ -330,8 +366,19 @@ class EmulatedBcu:
         frame_cycle = self.n % self._every_demand == 0
         if frame_cycle:  # between the demand frames the allocation is held (see blend_params)
             speed = self.rx_axle.values[2]
-            blend(dem, cap, ok, self._is_motor, self._avail, self._ach, 0.0 if math.isnan(speed) else speed,
-                  self._blend_p, self._bs, self.air_force_n, self.ebrake_demand_n)
+            blend(
+                dem,
+                cap,
+                ok,
+                self._is_motor,
+                self._avail,
+                self._ach,
+                0.0 if math.isnan(speed) else speed,
+                self._blend_p,
+                self._bs,
+                self.air_force_n,
+                self.ebrake_demand_n,
+            )
         bc = self._bc_all
         bc[me] = self.bc_pa
         for b, rx in self.rx_peer_status.items():

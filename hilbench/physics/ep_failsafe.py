@@ -34,16 +34,19 @@ __all__ = ["FailSafeParams", "fallback_target_pa", "fallback_bc_pa"]
 class FailSafeParams:
     """The emergency/relay path of an EP unit with its magnets de-energised."""
 
-    pressure_aw0_kpa_g: float = param(unit="kPa(g)", ge=0.0, le=1000.0,
-                                      doc="relay-valve output (variable-load valve) at AW0")
+    pressure_aw0_kpa_g: float = param(
+        unit="kPa(g)", ge=0.0, le=1000.0, doc="relay-valve output (variable-load valve) at AW0"
+    )
     pressure_aw3_kpa_g: float = param(unit="kPa(g)", ge=0.0, le=1000.0, doc="... at AW3")
     dead_time_s: float = param(unit="s", ge=0.0, le=5.0, doc="magnet drop-out + relay valve dead time")
     time_constant_s: float = param(unit="s", gt=0.0, le=10.0, doc="relay valve first-order fill/vent time constant")
 
     def __post_init__(self) -> None:
         if self.pressure_aw3_kpa_g < self.pressure_aw0_kpa_g:
-            raise ValueError(f"pressure_aw3_kpa_g: expected >= pressure_aw0_kpa_g ({self.pressure_aw0_kpa_g}), "
-                             f"got {self.pressure_aw3_kpa_g}")
+            raise ValueError(
+                f"pressure_aw3_kpa_g: expected >= pressure_aw0_kpa_g ({self.pressure_aw0_kpa_g}), "
+                f"got {self.pressure_aw3_kpa_g}"
+            )
 
 
 def fallback_target_pa(fs: FailSafeParams, air_spring_pa: float, aw0_pa: float, aw3_pa: float) -> float:

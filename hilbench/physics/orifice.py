@@ -14,7 +14,6 @@ from __future__ import annotations
 import math
 
 from hilbench.jit import njit
-
 from hilbench.physics.pneumatic_params import ISO_RHO0_KG_M3, ISO_T0_K
 
 __all__ = ["OrificeConsts", "orifice_consts", "iso6358_flow", "orifice_mass_flow"]
@@ -23,8 +22,7 @@ OrificeConsts = tuple[float, float, float, float]
 """(k = C·ρ0·√T0, b, 1/(1−b), φ(β_lam)/(1−β_lam)): what the kernel needs."""
 
 
-def orifice_consts(sonic_conductance_m3_s_pa: float, critical_ratio: float,
-                   laminar_ratio: float) -> OrificeConsts:
+def orifice_consts(sonic_conductance_m3_s_pa: float, critical_ratio: float, laminar_ratio: float) -> OrificeConsts:
     """Pre-computed kernel constants of one restriction."""
     if not 0.0 <= critical_ratio < laminar_ratio < 1.0:
         raise ValueError(f"need 0 <= b < beta_lam < 1, got b={critical_ratio}, beta_lam={laminar_ratio}")
@@ -36,8 +34,17 @@ def orifice_consts(sonic_conductance_m3_s_pa: float, critical_ratio: float,
 
 
 @njit(cache=True)
-def iso6358_flow(p_a: float, t_a: float, p_b: float, t_b: float, k: float, b: float,
-                 inv_1mb: float, beta_lam: float, lam_slope: float) -> tuple[float, float, float]:
+def iso6358_flow(
+    p_a: float,
+    t_a: float,
+    p_b: float,
+    t_b: float,
+    k: float,
+    b: float,
+    inv_1mb: float,
+    beta_lam: float,
+    lam_slope: float,
+) -> tuple[float, float, float]:
     """Mass flow a→b [kg/s] (negative: b→a) and its partials ∂ṁ/∂p_a, ∂ṁ/∂p_b [kg/(s·Pa)].
 
     ``k`` = C·ρ0·√T0 times the opening fraction; k = 0 gives no flow.
@@ -72,9 +79,15 @@ def iso6358_flow(p_a: float, t_a: float, p_b: float, t_b: float, k: float, b: fl
     return -mdot_u, -d_down, -d_up
 
 
-def orifice_mass_flow(p_a_pa: float, t_a_k: float, p_b_pa: float, t_b_k: float,
-                      sonic_conductance_m3_s_pa: float, critical_ratio: float,
-                      laminar_ratio: float) -> float:
+def orifice_mass_flow(
+    p_a_pa: float,
+    t_a_k: float,
+    p_b_pa: float,
+    t_b_k: float,
+    sonic_conductance_m3_s_pa: float,
+    critical_ratio: float,
+    laminar_ratio: float,
+) -> float:
     """Mass flow a→b [kg/s] through a fully open ISO 6358 restriction (Python helper)."""
     k, b, inv_1mb, lam = orifice_consts(sonic_conductance_m3_s_pa, critical_ratio, laminar_ratio)
     return float(iso6358_flow(p_a_pa, t_a_k, p_b_pa, t_b_k, k, b, inv_1mb, laminar_ratio, lam)[0])

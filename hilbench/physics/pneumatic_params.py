@@ -14,9 +14,9 @@ from dataclasses import dataclass
 from typing import Literal
 
 from hilbench.config.loader import param
+from hilbench.errors import ConfigError
 from hilbench.physics.ep_failsafe import FailSafeParams
 from hilbench.units import P_ATM_PA
-from hilbench.errors import ConfigError
 
 __all__ = [
     "R_AIR_J_KG_K",
@@ -76,8 +76,9 @@ class OrificeParams:
         if self.diameter_m is None or self.discharge_coefficient is None:  # __post_init__ rules this out
             raise ConfigError("orifice: needs sonic_conductance_m3_s_pa or diameter_m + discharge_coefficient")
         area_m2 = math.pi * self.diameter_m**2 / 4.0
-        return self.discharge_coefficient * area_m2 * _st_venant_choked_constant() / (
-            ISO_RHO0_KG_M3 * math.sqrt(ISO_T0_K))
+        return (
+            self.discharge_coefficient * area_m2 * _st_venant_choked_constant() / (ISO_RHO0_KG_M3 * math.sqrt(ISO_T0_K))
+        )
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -162,16 +163,22 @@ class EpBrakeParams:
     dumps (exhaust command 2); None = WSP vents through the EP exhaust and the tube."""
     ambient_temperature_k: float = param(unit="K", ge=200.0, le=350.0, doc="also the wall temperature")
     laminar_pressure_ratio: float = param(unit="-", gt=0.9, lt=1.0, doc="ISO 6358 β_lam regularisation")
-    substeps: int = param(unit="-", ge=1, le=200,
-                          doc="minimum pneumatic sub-steps per ep_step call (raised automatically "
-                              "for chambers that fill in less than 10 sub-steps)")
+    substeps: int = param(
+        unit="-",
+        ge=1,
+        le=200,
+        doc="minimum pneumatic sub-steps per ep_step call (raised automatically "
+        "for chambers that fill in less than 10 sub-steps)",
+    )
     fail_safe: FailSafeParams | None = None
     """The unit with its BCU silent (hilbench.physics.ep_failsafe); None: the PC holds the last pressure."""
 
     def __post_init__(self) -> None:
-        orifices = [("inlet_valve.orifice", self.inlet_valve.orifice),
-                    ("exhaust_valve.orifice", self.exhaust_valve.orifice),
-                    ("tube", self.tube)]
+        orifices = [
+            ("inlet_valve.orifice", self.inlet_valve.orifice),
+            ("exhaust_valve.orifice", self.exhaust_valve.orifice),
+            ("tube", self.tube),
+        ]
         if self.supply.charging_choke is not None:
             orifices.append(("supply.charging_choke", self.supply.charging_choke))
         if self.dump_valve is not None:
@@ -180,4 +187,5 @@ class EpBrakeParams:
             if o.critical_pressure_ratio >= self.laminar_pressure_ratio:
                 raise ValueError(
                     f"{name}.critical_pressure_ratio: expected a value below laminar_pressure_ratio "
-                    f"{self.laminar_pressure_ratio:g}, got {o.critical_pressure_ratio:g}")
+                    f"{self.laminar_pressure_ratio:g}, got {o.critical_pressure_ratio:g}"
+                )

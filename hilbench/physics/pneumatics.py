@@ -22,31 +22,39 @@ import logging
 import math
 
 import numpy as np
-from hilbench.jit import njit
 
+from hilbench.errors import ConfigError
+from hilbench.jit import njit
 from hilbench.physics import pneumatics_layout as _layout
 from hilbench.physics.orifice import orifice_consts
 from hilbench.physics.pneumatic_params import EpBrakeParams, OrificeParams
 from hilbench.physics.pneumatics_layout import *  # noqa: F403  (index constants are part of this API)
 from hilbench.physics.pneumatics_substep import ramp_alpha, reservoir_substep, unit_substep, valve_update
 from hilbench.units import P_ATM_PA
-from hilbench.errors import ConfigError
 
 logger = logging.getLogger(__name__)
 
 _BIG_PA = 1.0e30  # piston thresholds of a rigid (bench) cylinder: never reached
 
 __all__ = [  # noqa: PLE0604  (_layout.__all__ is a list of str, which ruff cannot see through)
-    "pack_ep", "ep_initial_state", "ep_step",
-    "ep_v1_pressure_pa", "ep_bc_pressure_pa", "ep_bc_pressures_pa", "ep_v1_pressures_pa", "ep_pressures_kpa_g",
-    "ep_reservoir_pressure_pa", "ep_mass_inventory_kg", "ep_energy_inventory_j",
+    "pack_ep",
+    "ep_initial_state",
+    "ep_step",
+    "ep_v1_pressure_pa",
+    "ep_bc_pressure_pa",
+    "ep_bc_pressures_pa",
+    "ep_v1_pressures_pa",
+    "ep_pressures_kpa_g",
+    "ep_reservoir_pressure_pa",
+    "ep_mass_inventory_kg",
+    "ep_energy_inventory_j",
     *_layout.__all__,
 ]
 
 
 def _pack_orifice(p: np.ndarray, base: int, o: OrificeParams, beta: float, scale: float) -> None:
     k, b, inv_1mb, lam = orifice_consts(o.sonic_conductance(), o.critical_pressure_ratio, beta)
-    p[base:base + 4] = (k * scale, b, inv_1mb, lam)
+    p[base : base + 4] = (k * scale, b, inv_1mb, lam)
 
 
 def pack_ep(params: EpBrakeParams, n_units: int, units_per_reservoir: int) -> np.ndarray:
@@ -109,8 +117,12 @@ def pack_ep(params: EpBrakeParams, n_units: int, units_per_reservoir: int) -> np
         p[P_DUMP_TAU] = params.dump_valve.ramp_time_constant_s
     p[P_H_MAX] = _max_substep_s(p)
     if 1e-3 / p[P_H_MAX] > params.substeps:
-        logger.info("ep_brake: %d sub-steps per 1 ms needed (configured %d): V1 fills in %.3g ms",
-                    math.ceil(1e-3 / p[P_H_MAX]), params.substeps, p[P_H_MAX] * SUBSTEPS_PER_FILL * 1e3)
+        logger.info(
+            "ep_brake: %d sub-steps per 1 ms needed (configured %d): V1 fills in %.3g ms",
+            math.ceil(1e-3 / p[P_H_MAX]),
+            params.substeps,
+            p[P_H_MAX] * SUBSTEPS_PER_FILL * 1e3,
+        )
     return p
 
 
@@ -161,8 +173,9 @@ def ep_initial_state(p: np.ndarray, n_units: int) -> np.ndarray:
 
 
 @njit(cache=True)
-def ep_step(x: np.ndarray, p: np.ndarray, n_units: int, inlet_cmd: np.ndarray,
-            exhaust_cmd: np.ndarray, dt_s: float) -> None:
+def ep_step(
+    x: np.ndarray, p: np.ndarray, n_units: int, inlet_cmd: np.ndarray, exhaust_cmd: np.ndarray, dt_s: float
+) -> None:
     """Advance all units by dt_s in ``substeps`` sub-steps, or more if the configuration has a
     faster chamber (``P_H_MAX``).  Valve commands: inlet 0/1; exhaust 0 closed, 1 EP exhaust
     open, 2 EP exhaust and the WSP dump valve at the cylinder open (the BCU's WSP dump)."""
@@ -194,8 +207,7 @@ def ep_step(x: np.ndarray, p: np.ndarray, n_units: int, inlet_cmd: np.ndarray,
                 u = X_UNIT0 + i * UX_N
                 s_in = valve_update(x, u + U_IN_OPEN, inlet_cmd[i], h, dead_in, a_in)
                 s_ex = valve_update(x, u + U_EX_OPEN, exhaust_cmd[i], h, dead_ex, a_ex)
-                s_dump = valve_update(x, u + U_DUMP_OPEN, 1.0 if exhaust_cmd[i] >= 1.5 else 0.0, h,
-                                      dead_dump, a_dump)
+                s_dump = valve_update(x, u + U_DUMP_OPEN, 1.0 if exhaust_cmd[i] >= 1.5 else 0.0, h, dead_dump, a_dump)
                 dmi, dei = unit_substep(x, p, u, p_r, t_r, s_in, s_ex, s_dump, h, c1, kq1, kq2)
                 dm += dmi
                 de += dei
@@ -204,6 +216,7 @@ def ep_step(x: np.ndarray, p: np.ndarray, n_units: int, inlet_cmd: np.ndarray,
 
 
 # --- readouts ------------------------------------------------------------------------
+
 
 @njit(cache=True)
 def ep_v1_pressure_pa(x: np.ndarray, i: int) -> float:

@@ -11,15 +11,56 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from hilbench.jit import njit
 
+from hilbench.jit import njit
 from hilbench.physics.orifice import iso6358_flow
 from hilbench.physics.pneumatics_layout import (
-    ACC_H_ATM, ACC_H_SUPPLY, ACC_M_ATM, ACC_M_SUPPLY, ACC_Q_WALL, ACC_W_PISTON, CP, CV, GAMMA,
-    P_AREA_TOTAL, P_BETA_LAM, P_KAPPA, P_ORI_DUMP, P_ORI_CHOKE, P_ORI_EX, P_ORI_IN, P_ORI_TUBE, P_P_CONTACT,
-    P_P_THR, P_PIPE_P, P_SUPPLY_FIXED, P_T_AMB, P_V1, P_V2_DEAD, P_V2_MAX, P_VEHICLE, P_VR, R_E,
-    R_GAS, R_M, R_P, R_T, U_E1, U_E2, U_M1, U_M2, U_MDOT_DUMP, U_MDOT_EX, U_MDOT_IN, U_MDOT_TUBE, U_P1, U_P2,
-    U_T1, U_T2, U_V2, U_XP,
+    ACC_H_ATM,
+    ACC_H_SUPPLY,
+    ACC_M_ATM,
+    ACC_M_SUPPLY,
+    ACC_Q_WALL,
+    ACC_W_PISTON,
+    CP,
+    CV,
+    GAMMA,
+    P_AREA_TOTAL,
+    P_BETA_LAM,
+    P_KAPPA,
+    P_ORI_CHOKE,
+    P_ORI_DUMP,
+    P_ORI_EX,
+    P_ORI_IN,
+    P_ORI_TUBE,
+    P_P_CONTACT,
+    P_P_THR,
+    P_PIPE_P,
+    P_SUPPLY_FIXED,
+    P_T_AMB,
+    P_V1,
+    P_V2_DEAD,
+    P_V2_MAX,
+    P_VEHICLE,
+    P_VR,
+    R_E,
+    R_GAS,
+    R_M,
+    R_P,
+    R_T,
+    U_E1,
+    U_E2,
+    U_M1,
+    U_M2,
+    U_MDOT_DUMP,
+    U_MDOT_EX,
+    U_MDOT_IN,
+    U_MDOT_TUBE,
+    U_P1,
+    U_P2,
+    U_T1,
+    U_T2,
+    U_V2,
+    U_XP,
 )
 from hilbench.units import P_ATM_PA
 
@@ -84,9 +125,20 @@ def cylinder_pressure(e_star: float, v_old: float, p: np.ndarray) -> tuple[float
 
 
 @njit(cache=True)
-def unit_substep(x: np.ndarray, p: np.ndarray, u: int, p_r: float, t_r: float,
-                  s_in: float, s_ex: float, s_dump: float, h: float, c1: float, kq1: float,
-                  kq2: float) -> tuple[float, float]:
+def unit_substep(
+    x: np.ndarray,
+    p: np.ndarray,
+    u: int,
+    p_r: float,
+    t_r: float,
+    s_in: float,
+    s_ex: float,
+    s_dump: float,
+    h: float,
+    c1: float,
+    kq1: float,
+    kq2: float,
+) -> tuple[float, float]:
     """Advance one unit by h; returns (mass, energy) taken from its reservoir.  ``s_dump``:
     opening of the WSP dump valve (V2 → atmosphere at the cylinder)."""
     t_w = p[P_T_AMB]
@@ -95,14 +147,18 @@ def unit_substep(x: np.ndarray, p: np.ndarray, u: int, p_r: float, t_r: float,
     t1 = x[u + U_T1]
     p2 = x[u + U_P2]
     t2 = x[u + U_T2]
-    mi, _, di1 = iso6358_flow(p_r, t_r, p1, t1, p[P_ORI_IN] * s_in, p[P_ORI_IN + 1],
-                              p[P_ORI_IN + 2], beta, p[P_ORI_IN + 3])
-    mt, dt1, dt2 = iso6358_flow(p1, t1, p2, t2, p[P_ORI_TUBE], p[P_ORI_TUBE + 1],
-                                p[P_ORI_TUBE + 2], beta, p[P_ORI_TUBE + 3])
-    me, de1, _ = iso6358_flow(p1, t1, P_ATM_PA, t_w, p[P_ORI_EX] * s_ex, p[P_ORI_EX + 1],
-                              p[P_ORI_EX + 2], beta, p[P_ORI_EX + 3])
-    md, dd2, _ = iso6358_flow(p2, t2, P_ATM_PA, t_w, p[P_ORI_DUMP] * s_dump, p[P_ORI_DUMP + 1],
-                              p[P_ORI_DUMP + 2], beta, p[P_ORI_DUMP + 3])
+    mi, _, di1 = iso6358_flow(
+        p_r, t_r, p1, t1, p[P_ORI_IN] * s_in, p[P_ORI_IN + 1], p[P_ORI_IN + 2], beta, p[P_ORI_IN + 3]
+    )
+    mt, dt1, dt2 = iso6358_flow(
+        p1, t1, p2, t2, p[P_ORI_TUBE], p[P_ORI_TUBE + 1], p[P_ORI_TUBE + 2], beta, p[P_ORI_TUBE + 3]
+    )
+    me, de1, _ = iso6358_flow(
+        p1, t1, P_ATM_PA, t_w, p[P_ORI_EX] * s_ex, p[P_ORI_EX + 1], p[P_ORI_EX + 2], beta, p[P_ORI_EX + 3]
+    )
+    md, dd2, _ = iso6358_flow(
+        p2, t2, P_ATM_PA, t_w, p[P_ORI_DUMP] * s_dump, p[P_ORI_DUMP + 1], p[P_ORI_DUMP + 2], beta, p[P_ORI_DUMP + 3]
+    )
     ti = t_r if p_r >= p1 else t1
     tt = t1 if p1 >= p2 else t2
     te = t1 if p1 >= P_ATM_PA else t_w
@@ -155,10 +211,8 @@ def unit_substep(x: np.ndarray, p: np.ndarray, u: int, p_r: float, t_r: float,
     return -h * mi, -h * CP * ti * mi
 
 
-
 @njit(cache=True)
-def reservoir_substep(x: np.ndarray, p: np.ndarray, r: int, dm: float, de: float,
-                       h: float, kq: float) -> None:
+def reservoir_substep(x: np.ndarray, p: np.ndarray, r: int, dm: float, de: float, h: float, kq: float) -> None:
     """Reservoir: units' draw (dm, de) + check-valve charging choke, or held fixed."""
     if p[P_SUPPLY_FIXED] != 0.0:
         x[ACC_M_SUPPLY] -= dm
@@ -166,8 +220,17 @@ def reservoir_substep(x: np.ndarray, p: np.ndarray, r: int, dm: float, de: float
         return
     t_w = p[P_T_AMB]
     pr = x[r + R_P]
-    mc, _, dcr = iso6358_flow(p[P_PIPE_P], t_w, pr, x[r + R_T], p[P_ORI_CHOKE], p[P_ORI_CHOKE + 1],
-                              p[P_ORI_CHOKE + 2], p[P_BETA_LAM], p[P_ORI_CHOKE + 3])
+    mc, _, dcr = iso6358_flow(
+        p[P_PIPE_P],
+        t_w,
+        pr,
+        x[r + R_T],
+        p[P_ORI_CHOKE],
+        p[P_ORI_CHOKE + 1],
+        p[P_ORI_CHOKE + 2],
+        p[P_BETA_LAM],
+        p[P_ORI_CHOKE + 3],
+    )
     if mc < 0.0:  # check valve
         mc = 0.0
         dcr = 0.0

@@ -26,8 +26,8 @@ import math
 
 import numpy as np
 import numpy.typing as npt
-from hilbench.jit import njit
 
+from hilbench.jit import njit
 from hilbench.physics.train_forces import adhesion_limit, brake_torque_capacity, ebrake_available
 from hilbench.physics.train_layout import *  # noqa: F403  (the index constants are public API)
 from hilbench.physics.wheelset import wheelset_step
@@ -80,9 +80,7 @@ def _couplers(x: Arr, p: Arr, dt: float, y: Arr) -> tuple[float, float]:
         ha = p[ca + C_HCP] - p[ca + C_HC]
         hb = p[cb + C_HCP] - p[cb + C_HC]
         d = (x[X_Q0 + qa + D_XC] + ha * x[X_Q0 + qa + D_TC]) - (x[X_Q0 + qb + D_XC] + hb * x[X_Q0 + qb + D_TC])
-        dd = (x[X_QD0 + qa + D_XC] + ha * x[X_QD0 + qa + D_TC]) - (
-            x[X_QD0 + qb + D_XC] + hb * x[X_QD0 + qb + D_TC]
-        )
+        dd = (x[X_QD0 + qa + D_XC] + ha * x[X_QD0 + qa + D_TC]) - (x[X_QD0 + qb + D_XC] + hb * x[X_QD0 + qb + D_TC])
         y[Y_COUPLER_FORCE0 + k] = p[P_K_CP] * d + p[P_C_CP] * dd
         pe += 0.5 * p[P_K_CP] * d * d
         wd += p[P_C_CP] * dd * dd * dt
@@ -307,9 +305,10 @@ def train_step(x: Arr, p: Arr, bc_pressure_pa: Arr, ebrake_cmd_n: Arr, dt_s: flo
     y[Y_STOPPED] = stopped
 
 
-from hilbench.physics.train_pack import (  # noqa: E402  (re-export)
-    car_mass_kg as car_mass_kg,
-    pack_train as pack_train,
+# re-exports below the kernels (train_pack imports this module's layout)
+from hilbench.physics.train_pack import car_mass_kg as car_mass_kg  # noqa: E402
+from hilbench.physics.train_pack import pack_train as pack_train  # noqa: E402
+from hilbench.physics.train_pack import (  # noqa: E402
     static_air_spring_pressure_pa as static_air_spring_pressure_pa,
-    train_initial_state as train_initial_state,
 )
+from hilbench.physics.train_pack import train_initial_state as train_initial_state  # noqa: E402

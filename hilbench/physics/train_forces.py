@@ -10,8 +10,8 @@ import math
 
 import numpy as np
 import numpy.typing as npt
-from hilbench.jit import njit
 
+from hilbench.jit import njit
 from hilbench.physics.train_layout import (
     C_BC_AREA,
     C_BC_FRS,

@@ -131,17 +131,21 @@ class BrakeRiggingParams:
     """Friction brake chain of one bogie (physics.md §1.6): p_bc → shoe force → torque."""
 
     bc_piston_area_m2: float = param(unit="m²", gt=0, lt=0.2, doc="A_p of one brake cylinder")
-    return_spring_force_n: float = param(unit="N", ge=0,
-                                         doc="F_rs: piston force at the working stroke (shoe contact); "
-                                             "hilbench.system takes it from the EP cylinder's piston")
+    return_spring_force_n: float = param(
+        unit="N",
+        ge=0,
+        doc="F_rs: piston force at the working stroke (shoe contact); "
+        "hilbench.system takes it from the EP cylinder's piston",
+    )
     lever_ratio: float = param(unit="1", gt=0, le=20, doc="i_r")
     lever_efficiency: float = param(unit="1", gt=0, le=1, doc="η_r")
     units_per_wheelset: int = param(unit="1", ge=1, le=8, doc="n_u (one cylinder each)")
     friction_speed_kmh: tuple[float, ...] = param(unit="km/h", ge=0, le=300, doc="μ_s(v) table speeds")
     friction_coefficient: tuple[float, ...] = param(unit="1", gt=0, lt=1, doc="μ_s(v) table values")
     friction_radius_m: float | None = param(None, unit="m", gt=0, lt=0.7, doc="Rbr; null = Rw (tread)")
-    friction_level: float = param(1.0, unit="1", gt=0.3, lt=2.0,
-                                  doc="actual μ_s of this train's blocks relative to the μ_s(v) table")
+    friction_level: float = param(
+        1.0, unit="1", gt=0.3, lt=2.0, doc="actual μ_s of this train's blocks relative to the μ_s(v) table"
+    )
 
     def __post_init__(self) -> None:
         n = len(self.friction_speed_kmh)
@@ -175,9 +179,14 @@ class ElectricBrakeParams:
     fade_start_speed_kmh: float = param(unit="km/h", ge=0, le=60, doc="v_f1: full force above")
     fade_end_speed_kmh: float = param(unit="km/h", ge=0, le=60, doc="v_f0: zero force below")
     torque_radius_m: float | None = param(None, unit="m", gt=0, lt=1, doc="Rebr; null = Rw (force at rail)")
-    achieved_per_reported: float = param(1.0, unit="1", gt=0.5, lt=2.0,
-                                         doc="rail force per unit of the force the TCU reports (gear and "
-                                             "estimation losses); the TCU controls its reported force")
+    achieved_per_reported: float = param(
+        1.0,
+        unit="1",
+        gt=0.5,
+        lt=2.0,
+        doc="rail force per unit of the force the TCU reports (gear and "
+        "estimation losses); the TCU controls its reported force",
+    )
 
     def __post_init__(self) -> None:
         if self.fade_end_speed_kmh > self.fade_start_speed_kmh:

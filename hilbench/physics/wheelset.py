@@ -23,8 +23,8 @@ from __future__ import annotations
 
 import numpy as np
 import numpy.typing as npt
-from hilbench.jit import njit
 
+from hilbench.jit import njit
 from hilbench.physics.train_forces import slide_friction
 from hilbench.physics.train_layout import MODE_ROLL, MODE_SLIDE
 
@@ -43,8 +43,22 @@ def _critical_force(fe: float, t: float, m: float, j: float, rw: float) -> float
 
 
 @njit(cache=True)
-def wheelset_step(p: Arr, xd: float, om: float, mode: float, fe: float, n: float, mu0: float, tb: float,
-                  te: float, tr: float, m: float, j: float, rw: float, dt: float) -> Result:
+def wheelset_step(
+    p: Arr,
+    xd: float,
+    om: float,
+    mode: float,
+    fe: float,
+    n: float,
+    mu0: float,
+    tb: float,
+    te: float,
+    tr: float,
+    m: float,
+    j: float,
+    rw: float,
+    dt: float,
+) -> Result:
     """Advance one wheelset by ``dt`` (see module docstring)."""
     fmax = mu0 * n
     if om != 0.0:

@@ -56,8 +56,9 @@ class IntelLayout:
 
     __slots__ = ("dlc", "fields", "e2e_fields")
 
-    def __init__(self, dlc: int, fields: tuple[tuple[int, int, float, float, int], ...],
-                 e2e_fields: tuple[tuple[int, int], ...]) -> None:
+    def __init__(
+        self, dlc: int, fields: tuple[tuple[int, int, float, float, int], ...], e2e_fields: tuple[tuple[int, int], ...]
+    ) -> None:
         self.dlc = dlc
         self.fields = fields
         self.e2e_fields = e2e_fields
@@ -142,12 +143,36 @@ Validator = Callable[[np.ndarray], "str | None"]
 class RxFrame:
     """Receiver state of one DBC message: E2E check, decoded values, freshness."""
 
-    __slots__ = ("info", "frame_id", "_decode", "_names", "values", "_stage", "checker", "freshness",
-                 "validator", "last_valid_ns", "last_fault", "frames", "usable", "faults", "rejected",
-                 "decode_errors", "_layout")
+    __slots__ = (
+        "info",
+        "frame_id",
+        "_decode",
+        "_names",
+        "values",
+        "_stage",
+        "checker",
+        "freshness",
+        "validator",
+        "last_valid_ns",
+        "last_fault",
+        "frames",
+        "usable",
+        "faults",
+        "rejected",
+        "decode_errors",
+        "_layout",
+    )
 
-    def __init__(self, dbc: BenchDbc, name: str, *, stale_after_cycles: int = 3,
-                 validator: Validator | None = None, max_delta: int = 1, use_cantools: bool = False) -> None:
+    def __init__(
+        self,
+        dbc: BenchDbc,
+        name: str,
+        *,
+        stale_after_cycles: int = 3,
+        validator: Validator | None = None,
+        max_delta: int = 1,
+        use_cantools: bool = False,
+    ) -> None:
         info = dbc.message(name)
         self.info: MessageInfo = info
         self.frame_id = info.frame_id
@@ -219,8 +244,14 @@ class RxFrame:
 
     def stats(self) -> dict[str, Any]:
         lost = self.checker.lost if self.checker is not None else 0
-        return {"frames": self.frames, "usable": self.usable, "rejected": self.rejected,
-                "decode_errors": self.decode_errors, **({"lost (counter jump)": lost} if lost else {}), **{k: v for k, v in sorted(self.faults.items())}}
+        return {
+            "frames": self.frames,
+            "usable": self.usable,
+            "rejected": self.rejected,
+            "decode_errors": self.decode_errors,
+            **({"lost (counter jump)": lost} if lost else {}),
+            **{k: v for k, v in sorted(self.faults.items())},
+        }
 
 
 class RxTable:
@@ -234,8 +265,16 @@ class RxTable:
         self.error_frames = 0
         self.remote_frames = 0
 
-    def feed(self, frame_id: int, data: bytes | bytearray, t_ns: int, *, extended: bool = False,
-             remote: bool = False, error: bool = False) -> RxFrame | None:
+    def feed(
+        self,
+        frame_id: int,
+        data: bytes | bytearray,
+        t_ns: int,
+        *,
+        extended: bool = False,
+        remote: bool = False,
+        error: bool = False,
+    ) -> RxFrame | None:
         """Hand one frame to its receiver; returns it when the frame became its data."""
         if error:
             self.error_frames += 1
@@ -257,8 +296,7 @@ class RxTable:
 
     def stats(self) -> dict[str, Any]:
         """Counts for summary.json: per message, and what was not usable by ID."""
-        bad = {rx.info.name: rx.stats() for rx in self.by_id.values()
-               if rx.frames != rx.usable}
+        bad = {rx.info.name: rx.stats() for rx in self.by_id.values() if rx.frames != rx.usable}
         return {
             "messages": {rx.info.name: rx.stats() for rx in self.by_id.values()},
             "unusable_by_message": bad,

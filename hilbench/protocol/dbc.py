@@ -25,7 +25,17 @@ from cantools.database.can import Database, Message
 
 from hilbench.errors import DbcError
 
-__all__ = ["MessageInfo", "BenchDbc", "load_bench_dbc", "load_trace_dbc", "decode_numbers", "CRC_SIGNAL", "COUNTER_SIGNAL", "PROFILES", "REQUIRED_NODES"]
+__all__ = [
+    "MessageInfo",
+    "BenchDbc",
+    "load_bench_dbc",
+    "load_trace_dbc",
+    "decode_numbers",
+    "CRC_SIGNAL",
+    "COUNTER_SIGNAL",
+    "PROFILES",
+    "REQUIRED_NODES",
+]
 
 CRC_SIGNAL = "CRC8"
 COUNTER_SIGNAL = "AliveCounter"
@@ -104,24 +114,36 @@ def _check_e2e_signal(path: Path, msg: Message, name: str, start: int, length: i
         sig = msg.get_signal_by_name(name)
     except KeyError:
         raise DbcError(f"{path}: message {msg.name}: E2E-protected ({DATA_ID_ATTR}) but has no signal {name}") from None
-    ok = (sig.start == start and sig.length == length and sig.byte_order == "little_endian"
-          and not sig.is_signed and sig.scale == 1 and sig.offset == 0)
+    ok = (
+        sig.start == start
+        and sig.length == length
+        and sig.byte_order == "little_endian"
+        and not sig.is_signed
+        and sig.scale == 1
+        and sig.offset == 0
+    )
     if not ok:
-        raise DbcError(f"{path}: message {msg.name}: signal {name}: expected bits {start}|{length}@1+ (1,0), "
-                       f"got {sig.start}|{sig.length} {sig.byte_order} scale {sig.scale} offset {sig.offset}")
+        raise DbcError(
+            f"{path}: message {msg.name}: signal {name}: expected bits {start}|{length}@1+ (1,0), "
+            f"got {sig.start}|{sig.length} {sig.byte_order} scale {sig.scale} offset {sig.offset}"
+        )
 
 
 def _info(path: Path, msg: Message) -> MessageInfo:
     data_id = int(_attr(msg, DATA_ID_ATTR, 0))
     profile_raw = _attr(msg, PROFILE_ATTR, 0)
-    profile = PROFILES[profile_raw] if isinstance(profile_raw, int) and 0 <= profile_raw < len(PROFILES) else str(profile_raw)
+    profile = (
+        PROFILES[profile_raw] if isinstance(profile_raw, int) and 0 <= profile_raw < len(PROFILES) else str(profile_raw)
+    )
     if profile not in PROFILES:
         raise DbcError(f"{path}: message {msg.name}: {PROFILE_ATTR} {profile!r} is not one of {', '.join(PROFILES)}")
     if msg.is_extended_frame or msg.is_fd:
         raise DbcError(f"{path}: message {msg.name}: the bench bus is classic CAN with 11-bit IDs")
     if not 0 <= msg.length <= 8:
-        raise DbcError(f"{path}:{_bo_line(path, msg.name)}: message {msg.name}: DLC {msg.length}: expected 0..8 data "
-                       "bytes (the bench bus is classic CAN)")
+        raise DbcError(
+            f"{path}:{_bo_line(path, msg.name)}: message {msg.name}: DLC {msg.length}: expected 0..8 data "
+            "bytes (the bench bus is classic CAN)"
+        )
     if data_id:
         _check_e2e_signal(path, msg, CRC_SIGNAL, 0, 8)
         _check_e2e_signal(path, msg, COUNTER_SIGNAL, 8, 4)
@@ -177,7 +199,9 @@ def load_bench_dbc(path: str | Path) -> BenchDbc:
     for i in infos:
         if i.data_id:
             if i.data_id in seen:
-                raise DbcError(f"{path}: message {i.name}: {DATA_ID_ATTR} {i.data_id:#06x} already used by {seen[i.data_id]}")
+                raise DbcError(
+                    f"{path}: message {i.name}: {DATA_ID_ATTR} {i.data_id:#06x} already used by {seen[i.data_id]}"
+                )
             seen[i.data_id] = i.name
         for s in i.senders:
             if s not in nodes:

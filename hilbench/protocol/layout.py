@@ -16,9 +16,24 @@ from hilbench.protocol.busload import BusLoad, bus_load
 from hilbench.protocol.dbc import BenchDbc
 
 __all__ = [
-    "TRAIN_CMD", "AIR_FORCE", "axle_speed", "ebrake", "load", "valve_test", "sim_pressure",
-    "demand", "ebrake_demand", "status", "air_force_message", "REQUIRED_SIGNALS", "BenchLayout",
-    "PhysicalRange", "check_bench", "check_ranges", "active_messages", "active_bus_load",
+    "TRAIN_CMD",
+    "AIR_FORCE",
+    "axle_speed",
+    "ebrake",
+    "load",
+    "valve_test",
+    "sim_pressure",
+    "demand",
+    "ebrake_demand",
+    "status",
+    "air_force_message",
+    "REQUIRED_SIGNALS",
+    "BenchLayout",
+    "PhysicalRange",
+    "check_bench",
+    "check_ranges",
+    "active_messages",
+    "active_bus_load",
 ]
 
 TRAIN_CMD = "PC_TrainCmd"
@@ -62,8 +77,16 @@ def air_force_message(bogie: int) -> str:
 
 
 _AXLE = {"Axle1Speed": "m/s", "Axle2Speed": "m/s", "RefSpeed": "m/s"}
-_STATUS = {"V1Pressure": "kPa", "BcPressure": "kPa", "BcTarget": "kPa", "InletValve": "", "ExhaustValve": "",
-           "Wsp": "", "Faults": "", "Cycle": ""}
+_STATUS = {
+    "V1Pressure": "kPa",
+    "BcPressure": "kPa",
+    "BcTarget": "kPa",
+    "InletValve": "",
+    "ExhaustValve": "",
+    "Wsp": "",
+    "Faults": "",
+    "Cycle": "",
+}
 
 REQUIRED_SIGNALS: dict[str, dict[str, str]] = {
     TRAIN_CMD: {"Mode": "", "LoadCase": "", "BrakeDemand": "m/s2", "Cycle": "", "Blended": ""},
@@ -95,9 +118,16 @@ class BenchLayout:
     cycle_s: float = 0.010
 
     def required(self) -> list[str]:
-        names = [TRAIN_CMD, *(axle_speed(b) for b in range(1, 7)), *(load(k) for k in range(1, 4)),
-                 *(ebrake(k) for k in self.motor_cars), *(demand(b) for b in range(1, 7)), *AIR_FORCE,
-                 *(ebrake_demand(k) for k in self.motor_cars), *(status(b) for b in range(1, 7))]
+        names = [
+            TRAIN_CMD,
+            *(axle_speed(b) for b in range(1, 7)),
+            *(load(k) for k in range(1, 4)),
+            *(ebrake(k) for k in self.motor_cars),
+            *(demand(b) for b in range(1, 7)),
+            *AIR_FORCE,
+            *(ebrake_demand(k) for k in self.motor_cars),
+            *(status(b) for b in range(1, 7)),
+        ]
         names += [valve_test(b) for b in range(1, 7)]
         names += [sim_pressure(b) for b in self.controller_only]
         return names
@@ -144,8 +174,10 @@ def check_bench(dbc: BenchDbc, layout: BenchLayout) -> None:
             raise DbcError(f"{dbc.path}: message {name}: expected a GenMsgCycleTime > 0")
         k = info.cycle_s / layout.cycle_s
         if abs(k - round(k)) > 1e-9 or round(k) < 1:
-            raise DbcError(f"{dbc.path}: message {name}: cycle time {info.cycle_s * 1e3:g} ms is not a multiple "
-                           f"of the bench cycle {layout.cycle_s * 1e3:g} ms")
+            raise DbcError(
+                f"{dbc.path}: message {name}: cycle time {info.cycle_s * 1e3:g} ms is not a multiple "
+                f"of the bench cycle {layout.cycle_s * 1e3:g} ms"
+            )
         problem = _sender_ok(dbc, name, layout)
         if problem:
             raise DbcError(f"{dbc.path}: {problem}")
@@ -173,8 +205,10 @@ def check_ranges(dbc: BenchDbc, ranges: Iterable[PhysicalRange]) -> None:
         lo, hi = info.minimum[i], info.maximum[i]
         if r.low < lo - 1e-9 or r.high > hi + 1e-9:
             unit = info.units[i]
-            raise DbcError(f"{dbc.path}: message {r.message}: signal {r.signal}: range [{lo:g}, {hi:g}] {unit} "
-                           f"does not cover {r.what} [{r.low:g}, {r.high:g}] {unit}")
+            raise DbcError(
+                f"{dbc.path}: message {r.message}: signal {r.signal}: range [{lo:g}, {hi:g}] {unit} "
+                f"does not cover {r.what} [{r.low:g}, {r.high:g}] {unit}"
+            )
 
 
 def active_messages(dbc: BenchDbc, names: Sequence[str]) -> list[tuple[int, float, bool]]:

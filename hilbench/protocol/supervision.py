@@ -70,8 +70,18 @@ class Alarm:
 
 
 class _Watch:
-    __slots__ = ("node", "rx", "expected", "usable", "frames", "anomalies", "silent_ns", "last_check_ns",
-                 "hist_frames", "hist_anomalies")
+    __slots__ = (
+        "node",
+        "rx",
+        "expected",
+        "usable",
+        "frames",
+        "anomalies",
+        "silent_ns",
+        "last_check_ns",
+        "hist_frames",
+        "hist_anomalies",
+    )
 
     def __init__(self, node: str, rx: RxFrame, cycle_ns: int, window: int) -> None:
         if rx.freshness is None:
@@ -91,8 +101,14 @@ class _Watch:
 class Supervisor:
     """Watches the messages of each node; :meth:`check` once per PC cycle."""
 
-    def __init__(self, watched: Mapping[str, Sequence[RxFrame]], *, cycle_ns: int = 10_000_000,
-                 window: int = 4, backstop_factor: float = 10.0) -> None:
+    def __init__(
+        self,
+        watched: Mapping[str, Sequence[RxFrame]],
+        *,
+        cycle_ns: int = 10_000_000,
+        window: int = 4,
+        backstop_factor: float = 10.0,
+    ) -> None:
         for node, frames in watched.items():
             for rx in frames:
                 if rx.freshness is None:
@@ -119,19 +135,40 @@ class Supervisor:
 
     def limits(self) -> dict[str, float]:
         """Freshness limit (s) per supervised message."""
-        return {rx.info.name: rx.freshness.limit_ns / 1e9 for frames in self.watched.values()  # type: ignore[union-attr]
-                for rx in frames}
+        return {
+            rx.info.name: rx.freshness.limit_ns / 1e9  # type: ignore[union-attr]
+            for frames in self.watched.values()
+            for rx in frames
+        }
 
     def foreign(self, message: str) -> None:
         """A frame with an ID the PC sends arrived from another node."""
         self._foreign[message] = self._foreign.get(message, 0) + 1
 
-    def _alarm(self, node: str, rx: RxFrame | None, message: str, reason: str, kind: str, now_ns: int,
-               cycle: int, lateness_ns: int) -> Alarm:
+    def _alarm(
+        self,
+        node: str,
+        rx: RxFrame | None,
+        message: str,
+        reason: str,
+        kind: str,
+        now_ns: int,
+        cycle: int,
+        lateness_ns: int,
+    ) -> Alarm:
         last = None if rx is None or rx.last_valid_ns < 0 else (rx.last_valid_ns - self.t0_ns) / 1e9
         age = None if rx is None or rx.last_valid_ns < 0 else (now_ns - rx.last_valid_ns) / 1e9
-        return Alarm(node=node, message=message, reason=reason, t_s=(now_ns - self.t0_ns) / 1e9, cycle=cycle,
-                     last_valid_t_s=last, kind=kind, age_s=age, lateness_s=lateness_ns / 1e9)
+        return Alarm(
+            node=node,
+            message=message,
+            reason=reason,
+            t_s=(now_ns - self.t0_ns) / 1e9,
+            cycle=cycle,
+            last_valid_t_s=last,
+            kind=kind,
+            age_s=age,
+            lateness_s=lateness_ns / 1e9,
+        )
 
     def check(self, now_ns: int, cycle: int, *, on_time: bool = True, lateness_ns: int = 0) -> list[Alarm]:
         """New alarms at ``now_ns`` (each node at most once).
@@ -143,8 +180,16 @@ class Supervisor:
         new: list[Alarm] = []
         for message, n in self._foreign.items():
             if "PC" not in self.failed and n > 0:
-                a = self._alarm("PC", None, message, f"two senders on {message} (another node sends the PC's ID)",
-                                "foreign_sender", now_ns, cycle, lateness_ns)
+                a = self._alarm(
+                    "PC",
+                    None,
+                    message,
+                    f"two senders on {message} (another node sends the PC's ID)",
+                    "foreign_sender",
+                    now_ns,
+                    cycle,
+                    lateness_ns,
+                )
                 self.failed["PC"] = a
                 new.append(a)
         for node, watches in self._watch.items():
@@ -167,30 +212,56 @@ class Supervisor:
                 elif age_ns >= rx.info.cycle_s * 1e9:  # a frame was due: the PC's overrun
                     self.overrun_misses += 1
                     if len(self.overrun_events) < MAX_EVENTS:
-                        self.overrun_events.append({
-                            "cycle": cycle, "message": rx.info.name, "age_s": age_ns / 1e9,
-                            "lateness_s": lateness_ns / 1e9, "kind": "pc_overrun"})
+                        self.overrun_events.append(
+                            {
+                                "cycle": cycle,
+                                "message": rx.info.name,
+                                "age_s": age_ns / 1e9,
+                                "lateness_s": lateness_ns / 1e9,
+                                "kind": "pc_overrun",
+                            }
+                        )
                 if node in self.failed:
                     continue
                 alarm = None
                 limit_ns = rx.freshness.limit_ns  # type: ignore[union-attr]
-                if (len(w.hist_frames) == self.window and sum(w.hist_anomalies) > 0
-                        and sum(w.hist_frames) > w.expected + max(2.0, w.expected / 2)):
+                if (
+                    len(w.hist_frames) == self.window
+                    and sum(w.hist_anomalies) > 0
+                    and sum(w.hist_frames) > w.expected + max(2.0, w.expected / 2)
+                ):
                     # before the timeout: interleaved sequences also make the frames unusable
-                    alarm = self._alarm(node, rx, rx.info.name, f"two senders on {rx.info.name}", "two_senders",
-                                        now_ns, cycle, lateness_ns)
+                    alarm = self._alarm(
+                        node,
+                        rx,
+                        rx.info.name,
+                        f"two senders on {rx.info.name}",
+                        "two_senders",
+                        now_ns,
+                        cycle,
+                        lateness_ns,
+                    )
                 elif w.silent_ns >= limit_ns or age_ns >= self.backstop_factor * limit_ns:
                     reason = rx.last_fault or "timeout"
-                    alarm = self._alarm(node, rx, rx.info.name, reason, "timeout" if reason == "timeout" else "e2e",
-                                        now_ns, cycle, lateness_ns)
+                    alarm = self._alarm(
+                        node,
+                        rx,
+                        rx.info.name,
+                        reason,
+                        "timeout" if reason == "timeout" else "e2e",
+                        now_ns,
+                        cycle,
+                        lateness_ns,
+                    )
                 if alarm is not None:
                     self.failed[node] = alarm
                     new.append(alarm)
         self.alarms.extend(new)
         return new
 
-    def external(self, node: str, message: str, reason: str, kind: str, now_ns: int, cycle: int,
-                 lateness_ns: int = 0) -> Alarm | None:
+    def external(
+        self, node: str, message: str, reason: str, kind: str, now_ns: int, cycle: int, lateness_ns: int = 0
+    ) -> Alarm | None:
         """An alarm found outside the per-message checks (bus load, babbling node); once per node."""
         if node in self.failed or self.armed_ns < 0:
             return None

@@ -47,7 +47,4 @@ class BadInput:
 
     def summary_lines(self) -> list[str]:
         """One line per reason class: count and the first occurrence."""
-        return [
-            f"skipped {n} x {kind} (first: {self.first[kind]})"
-            for kind, n in sorted(self.counts.items())
-        ]
+        return [f"skipped {n} x {kind} (first: {self.first[kind]})" for kind, n in sorted(self.counts.items())]

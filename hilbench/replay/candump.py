@@ -88,7 +88,9 @@ def _parse_id(hid: str) -> tuple[int, bool, int]:
     return aid, False, 0
 
 
-def iter_candump(lines: Iterable[str], path: Path | str, bad: BadInput, *, need_frames: bool = False) -> Iterator[Frame]:
+def iter_candump(
+    lines: Iterable[str], path: Path | str, bad: BadInput, *, need_frames: bool = False
+) -> Iterator[Frame]:
     """Frames of a candump ``-L`` text, in file order; ``pos`` = line number.
 
     Reports (through ``bad``) malformed lines, a last line cut short (no end of
@@ -104,8 +106,10 @@ def iter_candump(lines: Iterable[str], path: Path | str, bad: BadInput, *, need_
         try:
             if line[-1] != "\n":
                 if len(line) >= MAX_LINE_CHARS:
-                    raise ReplayError(f"{path}: line {lineno}: longer than {MAX_LINE_CHARS} characters: "
-                                      "not a candump log (binary data?)")
+                    raise ReplayError(
+                        f"{path}: line {lineno}: longer than {MAX_LINE_CHARS} characters: "
+                        "not a candump log (binary data?)"
+                    )
                 bad.bad(path, f"line {lineno}", "truncated", "last line has no end of line")
                 continue
             if line[0] != "(":
@@ -165,8 +169,10 @@ def iter_candump(lines: Iterable[str], path: Path | str, bad: BadInput, *, need_
         prev_t = t
         yield (t, aid, ext, flags, data, dlc, int(chan) if chan.isdigit() else chan, lineno)
     if need_frames and prev_t == float("-inf"):
-        raise ReplayError(f"{path}: no CAN frames in {lineno} lines (expected candump -L lines '(<seconds>) "
-                          "<interface> <id>#<hex data>')")
+        raise ReplayError(
+            f"{path}: no CAN frames in {lineno} lines (expected candump -L lines '(<seconds>) "
+            "<interface> <id>#<hex data>')"
+        )
 
 
 def format_frame(frame: Frame, channel: str) -> str:

@@ -318,8 +318,15 @@ class _Ticker:
 class _Run:
     """One decode pass: the table, the trace, the bad-input policy, the stats and the rows."""
 
-    def __init__(self, table: SignalTable, trace: Trace, bad: BadInput, stats: DecodeStats, rows: CsvRows | ParquetRows,
-                 tick: Callable[[int], None] | None = None) -> None:
+    def __init__(
+        self,
+        table: SignalTable,
+        trace: Trace,
+        bad: BadInput,
+        stats: DecodeStats,
+        rows: CsvRows | ParquetRows,
+        tick: Callable[[int], None] | None = None,
+    ) -> None:
         self.table, self.trace, self.bad, self.stats, self.rows = table, trace, bad, stats, rows
         self.tick = tick
 
@@ -347,8 +354,11 @@ class _Run:
             return entry, data, entry.cells
         name = entry.name
         if name not in stats.short and name not in stats.long:
-            stats.first_size[name] = (id_text(aid, ext), self.trace.where(pos),
-                                      f"{n} data bytes, DBC message {name} has {entry.length}")
+            stats.first_size[name] = (
+                id_text(aid, ext),
+                self.trace.where(pos),
+                f"{n} data bytes, DBC message {name} has {entry.length}",
+            )
         if n < entry.length:
             stats.short[name] += 1
             return entry, data, entry.truncated

@@ -42,8 +42,10 @@ def frames_to_send(trace: Any, selection: Selection, *, error_frames: bool, skip
 def require_node_choice(interface: str, channel: str, exclude_node: list[str], all_nodes: bool) -> None:
     if not is_live(interface) or exclude_node or all_nodes:
         return
-    raise ConfigError(f"--to {channel} with --interface {interface} is a live bus: say which nodes the trace "
-                      f"replaces: --exclude-node NODE (nodes live on the bus) or --all-nodes (see --dry-run)")
+    raise ConfigError(
+        f"--to {channel} with --interface {interface} is a live bus: say which nodes the trace "
+        f"replaces: --exclude-node NODE (nodes live on the bus) or --all-nodes (see --dry-run)"
+    )
 
 
 def _name(key: int, names: dict[int, str]) -> str:
@@ -59,7 +61,8 @@ def dry_run_lines(target: str, ids: Counter[int], names: dict[int, str]) -> list
     return lines
 
 
-def guard_replay(interface: str, channel: str, ids: Counter[int], names: dict[int, str], *, window_s: float,
-                 force: bool) -> None:
+def guard_replay(
+    interface: str, channel: str, ids: Counter[int], names: dict[int, str], *, window_s: float, force: bool
+) -> None:
     std = {k: names.get(k, f"{k:03X}") for k in ids if not k & 0x8000_0000}
     listen_before_send(interface, channel, std, window_s=window_s, force=force, what="this replay")

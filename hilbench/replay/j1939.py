@@ -83,8 +83,9 @@ def reassemble(frames: Iterator[Frame], counts: TpCounts) -> Iterator[Frame]:
                 if len(sessions) >= _MAX_SESSIONS and key not in sessions:
                     continue
                 size, n = data[1] | data[2] << 8, data[3]
-                sessions[key] = _Session(data[5] | data[6] << 8 | data[7] << 16, size, n, priority(aid),
-                                         key[1], bytearray())
+                sessions[key] = _Session(
+                    data[5] | data[6] << 8 | data[7] << 16, size, n, priority(aid), key[1], bytearray()
+                )
             elif data[0] == TP_ABORT and sessions.pop(key, None) is not None:
                 counts.incomplete += 1
             continue

@@ -125,8 +125,12 @@ def replay_to_bus(
                     ) from e
                 stats.lateness.add(clock.now_ns() - deadline)
                 stats.sent += 1
-                if lengths is not None and (known := lengths.get((frame[1], frame[2]))) is not None \
-                        and len(frame[4]) != known[1] and not frame[3] & (FLAG_ERROR | FLAG_REMOTE):
+                if (
+                    lengths is not None
+                    and (known := lengths.get((frame[1], frame[2]))) is not None
+                    and len(frame[4]) != known[1]
+                    and not frame[3] & (FLAG_ERROR | FLAG_REMOTE)
+                ):
                     (stats.short if len(frame[4]) < known[1] else stats.long)[known[0]] += 1
             if first_t is None or last_t is None:
                 break

@@ -11,8 +11,8 @@ from __future__ import annotations
 
 from typing import IO, Any
 
-from hilbench.report.live import ProgressBar, format_hms
 from hilbench.replay.traces import Trace
+from hilbench.report.live import ProgressBar, format_hms
 
 __all__ = ["DecodeProgress", "PROGRESS_MIN_BYTES", "decode_progress"]
 
@@ -50,8 +50,11 @@ class DecodeProgress(ProgressBar):
         if self.total:
             frac = min(1.0, self.done / self.total)
             n = round(self.width * frac)
-            parts += [f"[{'#' * n}{'·' * (self.width - n)}]", f"{self.done / 1e6:.1f}/{self.total / 1e6:.1f} MB",
-                      f"{100 * frac:5.1f}%"]
+            parts += [
+                f"[{'#' * n}{'·' * (self.width - n)}]",
+                f"{self.done / 1e6:.1f}/{self.total / 1e6:.1f} MB",
+                f"{100 * frac:5.1f}%",
+            ]
         parts.append(f"{self.frames} frames")
         r = self.rate
         parts.append("-" if r is None else f"{r:.0f} frames/s")
@@ -61,8 +64,9 @@ class DecodeProgress(ProgressBar):
         return "  ".join(parts)
 
 
-def decode_progress(trace: Trace, stream: IO[str] | None = None, *,
-                    min_bytes: int | None = None) -> DecodeProgress | None:
+def decode_progress(
+    trace: Trace, stream: IO[str] | None = None, *, min_bytes: int | None = None
+) -> DecodeProgress | None:
     """A bar for decoding ``trace`` if its file has at least ``min_bytes`` (default :data:`PROGRESS_MIN_BYTES`)."""
     size = trace.path.stat().st_size
     if size < (PROGRESS_MIN_BYTES if min_bytes is None else min_bytes):

@@ -80,10 +80,15 @@ class SignalDiff:
             return None if v is None else round(v, 6)
 
         return {
-            "unit": self.unit, "tolerance": self.tolerance, "samples": self.n, "max_abs_error": self.max_abs,
-            "rms_error": math.sqrt(self.sum_sq / self.n) if self.n else None, "time_of_max_s": t(self.t_max_s),
+            "unit": self.unit,
+            "tolerance": self.tolerance,
+            "samples": self.n,
+            "max_abs_error": self.max_abs,
+            "rms_error": math.sqrt(self.sum_sq / self.n) if self.n else None,
+            "time_of_max_s": t(self.t_max_s),
             "first_divergence_time_s": t(self.first_exceeded_s),
-            "error_at_first_divergence": self.first_exceeded_error, "passed": self.passed,
+            "error_at_first_divergence": self.first_exceeded_error,
+            "passed": self.passed,
         }
 
 
@@ -151,7 +156,9 @@ def _constant(command: tuple[float, float, float]) -> Callable[[float], tuple[fl
     return lambda _t: command
 
 
-def _cycles(frames: Iterator[Frame], cmd_id: int, pc_ids: set[int]) -> Iterator[tuple[list[Frame], dict[int, bytes], Frame]]:
+def _cycles(
+    frames: Iterator[Frame], cmd_id: int, pc_ids: set[int]
+) -> Iterator[tuple[list[Frame], dict[int, bytes], Frame]]:
     """(frames for the PC node, the PC's recorded frames by ID, the train command) per cycle."""
     inbound: list[Frame] = []
     sent: dict[int, bytes] = {}
@@ -166,8 +173,15 @@ def _cycles(frames: Iterator[Frame], cmd_id: int, pc_ids: set[int]) -> Iterator[
             sent[fid] = frame[4]
 
 
-def resimulate(trace: Trace, bench: Bench, spec: RunSpec, out_dir: Path, *,
-               tolerances: list[tuple[str, float]] | None = None, bad: BadInput | None = None) -> ResimResult:
+def resimulate(
+    trace: Trace,
+    bench: Bench,
+    spec: RunSpec,
+    out_dir: Path,
+    *,
+    tolerances: list[tuple[str, float]] | None = None,
+    bad: BadInput | None = None,
+) -> ResimResult:
     """Re-simulate ``trace`` with ``bench`` from the initial state of ``spec``; write ``out_dir``.
 
     :raises ReplayError: the trace does not start at cycle 0, skips a cycle, or was
@@ -175,8 +189,14 @@ def resimulate(trace: Trace, bench: Bench, spec: RunSpec, out_dir: Path, *,
     """
     bad = bad or BadInput()
     cfg = bench.bus
-    pc = PcNode(bench, initial_speed_m_s=spec.initial_speed_m_s, load_case=spec.load_case, track=spec.track,
-                lockstep=True, init_time_s=spec.brake_initiation_time_s)
+    pc = PcNode(
+        bench,
+        initial_speed_m_s=spec.initial_speed_m_s,
+        load_case=spec.load_case,
+        track=spec.track,
+        lockstep=True,
+        init_time_s=spec.brake_initiation_time_s,
+    )
     pc.valve_test = list(spec.valve_test) if spec.valve_test is not None else None
     compared = _Compared(bench, tolerances or [])
     cmd_info = bench.dbc.message(lay.TRAIN_CMD)
@@ -192,16 +212,26 @@ def resimulate(trace: Trace, bench: Bench, spec: RunSpec, out_dir: Path, *,
             t_first = inbound[0][0] if inbound else cmd_frame[0]
         now_ns = round((cmd_frame[0] - t_first) * 1e6) * 1000  # µs-resolution trace times
         for f in inbound:
-            pc.on_frame(f[1], f[4], round((f[0] - t_first) * 1e6) * 1000, extended=f[2],
-                        remote=bool(f[3] & FLAG_REMOTE), error=bool(f[3] & FLAG_ERROR))
+            pc.on_frame(
+                f[1],
+                f[4],
+                round((f[0] - t_first) * 1e6) * 1000,
+                extended=f[2],
+                remote=bool(f[3] & FLAG_REMOTE),
+                error=bool(f[3] & FLAG_ERROR),
+            )
         cmd = decode_numbers(cmd_msg, cmd_frame[4])
         if int(cmd["Cycle"]) != k % 256:
-            raise ReplayError(f"{trace.path}: {trace.where(cmd_frame[7])}: {lay.TRAIN_CMD} of cycle "
-                              f"{int(cmd['Cycle'])} where cycle {k % 256} was expected (re-simulation needs the "
-                              "whole session from its first cycle)")
+            raise ReplayError(
+                f"{trace.path}: {trace.where(cmd_frame[7])}: {lay.TRAIN_CMD} of cycle "
+                f"{int(cmd['Cycle'])} where cycle {k % 256} was expected (re-simulation needs the "
+                "whole session from its first cycle)"
+            )
         if k == 0 and LOAD_CASES[int(cmd["LoadCase"])] != spec.load_case:
-            raise ReplayError(f"{trace.path}: recorded with load case {LOAD_CASES[int(cmd['LoadCase'])]}, the "
-                              f"scenario says {spec.load_case}")
+            raise ReplayError(
+                f"{trace.path}: recorded with load case {LOAD_CASES[int(cmd['LoadCase'])]}, the "
+                f"scenario says {spec.load_case}"
+            )
         pc.mechanics(now_ns)
         samples.add(pc, emergency_decel)
         command = (float(cmd["Mode"]), float(cmd["BrakeDemand"]), float(cmd["Blended"]))
@@ -222,27 +252,54 @@ def resimulate(trace: Trace, bench: Bench, spec: RunSpec, out_dir: Path, *,
     return result
 
 
-def _write(out_dir: Path, bench: Bench, spec: RunSpec, trace: Trace, samples: _Samples, pc: PcNode,
-           result: ResimResult) -> dict[str, Any]:
+def _write(
+    out_dir: Path, bench: Bench, spec: RunSpec, trace: Trace, samples: _Samples, pc: PcNode, result: ResimResult
+) -> dict[str, Any]:
     names, data = samples.columns()
     summary = summarize(SimRecording(names=names, data=data, n_rows=samples.n, events=pc.ev.copy()))
     failed = result.failed
-    verdict = "pass" if result.passed else (
-        f"fail: {failed[0].name} exceeds {failed[0].tolerance:g} {failed[0].unit} at "
-        f"{failed[0].first_exceeded_s:.3f} s" if failed else f"fail: frames missing in the trace: {result.missing_in_trace}")
+    verdict = (
+        "pass"
+        if result.passed
+        else (
+            f"fail: {failed[0].name} exceeds {failed[0].tolerance:g} {failed[0].unit} at "
+            f"{failed[0].first_exceeded_s:.3f} s"
+            if failed
+            else f"fail: frames missing in the trace: {result.missing_in_trace}"
+        )
+    )
     summary.update(
-        scenario=spec.name, scenario_file=spec.scenario_file, load_case=spec.load_case, mode=spec.mode,
-        session="resim", gradient_permille=spec.track.gradient_permille, adhesion=spec.track.adhesion,
-        complete=True, config_file=str(bench.resolved.path), config_hash=bench.resolved.sha256,
-        dbc_file=str(bench.dbc.path), dbc_hash=bench.dbc.sha256, hilbench_version=__version__,
-        trace=str(trace.path), cycles=result.cycles, verdict=verdict)
+        scenario=spec.name,
+        scenario_file=spec.scenario_file,
+        load_case=spec.load_case,
+        mode=spec.mode,
+        session="resim",
+        gradient_permille=spec.track.gradient_permille,
+        adhesion=spec.track.adhesion,
+        complete=True,
+        config_file=str(bench.resolved.path),
+        config_hash=bench.resolved.sha256,
+        dbc_file=str(bench.dbc.path),
+        dbc_hash=bench.dbc.sha256,
+        hilbench_version=__version__,
+        trace=str(trace.path),
+        cycles=result.cycles,
+        verdict=verdict,
+    )
     write_session(out_dir, names=names, data=data, summary=summary, resolved_config=bench.resolved.text)
-    write_summary_json(out_dir / DIFF_JSON, {
-        "trace": str(trace.path), "cycles": result.cycles, "verdict": verdict, "passed": result.passed,
-        "signals": {n: d.as_dict() for n, d in result.diffs.items()},
-        "out_of_tolerance": [d.name for d in failed], "frames_missing_in_trace": result.missing_in_trace,
-        "default_tolerance": f"{DEFAULT_TOLERANCE_LSB:g} x signal resolution",
-    })
+    write_summary_json(
+        out_dir / DIFF_JSON,
+        {
+            "trace": str(trace.path),
+            "cycles": result.cycles,
+            "verdict": verdict,
+            "passed": result.passed,
+            "signals": {n: d.as_dict() for n, d in result.diffs.items()},
+            "out_of_tolerance": [d.name for d in failed],
+            "frames_missing_in_trace": result.missing_in_trace,
+            "default_tolerance": f"{DEFAULT_TOLERANCE_LSB:g} x signal resolution",
+        },
+    )
     return summary
 
 

@@ -51,9 +51,7 @@ def parse_id_rules(text: str) -> tuple[IdRule, ...]:
                 ident = int(item, 0)
                 rules.append(IdRule(low=ident, high=ident, text=item))
         except ValueError:
-            raise ValueError(
-                f"bad ID rule {item!r} (expected 0x123, 0x100-0x1FF or 0x100/0x700)"
-            ) from None
+            raise ValueError(f"bad ID rule {item!r} (expected 0x123, 0x100-0x1FF or 0x100/0x700)") from None
     return tuple(rules)
 
 
@@ -120,9 +118,7 @@ class Selection:
                 counts.other_channel += 1
                 continue
             aid = frame[1]
-            if (include and not any(r.matches(aid) for r in include)) or any(
-                r.matches(aid) for r in exclude
-            ):
+            if (include and not any(r.matches(aid) for r in include)) or any(r.matches(aid) for r in exclude):
                 counts.id_filtered += 1
                 continue
             if exclude_ids and (aid, frame[2]) in exclude_ids:

@@ -55,8 +55,11 @@ class ParquetRows:
         schema = pa.schema([(c, getattr(pa, t)()) for c, t in zip(columns, types, strict=True)])
         self.writer = pq.ParquetWriter(path, schema)
         self._read = pa_csv.ReadOptions(column_names=columns, use_threads=False, block_size=1 << 26)
-        self._convert = pa_csv.ConvertOptions(column_types=dict(zip(columns, schema.types, strict=True)),
-                                              strings_can_be_null=True, quoted_strings_can_be_null=False)
+        self._convert = pa_csv.ConvertOptions(
+            column_types=dict(zip(columns, schema.types, strict=True)),
+            strings_can_be_null=True,
+            quoted_strings_can_be_null=False,
+        )
         self.batch_rows = max(1024, _GROUP_CELLS // max(1, len(columns)))
         self.buf: list[str] = []
         self.n = 0
@@ -64,8 +67,9 @@ class ParquetRows:
     def flush(self) -> None:
         if not self.buf:
             return
-        table: Any = self._pa_csv.read_csv(io.BytesIO("".join(self.buf).encode()), read_options=self._read,
-                                           convert_options=self._convert)
+        table: Any = self._pa_csv.read_csv(
+            io.BytesIO("".join(self.buf).encode()), read_options=self._read, convert_options=self._convert
+        )
         self.writer.write_table(table, row_group_size=len(self.buf))
         self.n += len(self.buf)
         self.buf.clear()

@@ -43,8 +43,10 @@ class CountingLines:
         self.lineno += 1
         if line[-1:] != "\n":
             if len(line) >= MAX_LINE_CHARS:
-                raise ReplayError(f"{self._path}: line {self.lineno}: longer than {MAX_LINE_CHARS} characters: "
-                                  "not a text trace (binary data?)")
+                raise ReplayError(
+                    f"{self._path}: line {self.lineno}: longer than {MAX_LINE_CHARS} characters: "
+                    "not a text trace (binary data?)"
+                )
             self.cut_line = self.lineno
         head = line.lstrip()[:20].lower()
         if head.startswith(("begin triggerblock", ";begin triggerblock")):
@@ -66,9 +68,7 @@ class _LineErrors:
 
     def _line_failed(self, line: str, error: Exception) -> None:
         detail = f"{type(error).__name__}: {error}" if str(error) else type(error).__name__
-        self._bad.bad(
-            self._path, f"line {self.file.lineno}", "malformed line", f"{detail}: {line.strip()[:80]!r}"
-        )
+        self._bad.bad(self._path, f"line {self.file.lineno}", "malformed line", f"{detail}: {line.strip()[:80]!r}")
 
 
 class CheckedASCReader(_LineErrors, can.ASCReader):  # type: ignore[misc]  # file: our CountingLines, a TextIO

@@ -41,7 +41,10 @@ from hilbench.replay.textformats import (
 )
 
 _TEXT_READERS: dict[str, Callable[..., can.io.generic.MessageReader]] = {
-    "asc": CheckedASCReader, "trc": CheckedTRCReader, "csv": CheckedCSVReader}
+    "asc": CheckedASCReader,
+    "trc": CheckedTRCReader,
+    "csv": CheckedCSVReader,
+}
 _BUFFER_BYTES = 1 << 20
 
 
@@ -95,9 +98,7 @@ class Trace:
         if self.fmt in _TEXT_READERS:
             text = io.TextIOWrapper(stream, encoding="utf-8", errors="surrogateescape")
             lines = CountingLines(text, self.path)
-            reader: can.io.generic.MessageReader = _TEXT_READERS[self.fmt](
-                lines, path=self.path, bad=bad
-            )
+            reader: can.io.generic.MessageReader = _TEXT_READERS[self.fmt](lines, path=self.path, bad=bad)
             pos_of: Callable[[], int] = lambda: lines.lineno  # noqa: E731
         elif self.fmt == "blf":
             blf = CheckedBLFReader(stream, path=self.path, bad=bad)
@@ -144,8 +145,14 @@ class Trace:
             raise ReplayError(f"{self.path}: no CAN frames in it (not a {_NAMES[self.fmt]} trace?)")
 
 
-_NAMES = {"asc": "Vector ASC", "blf": "Vector BLF", "trc": "PEAK TRC", "csv": "python-can CSV",
-          "sqlite": "python-can SQLite", "mf4": "MF4"}
+_NAMES = {
+    "asc": "Vector ASC",
+    "blf": "Vector BLF",
+    "trc": "PEAK TRC",
+    "csv": "python-can CSV",
+    "sqlite": "python-can SQLite",
+    "mf4": "MF4",
+}
 
 
 def _id_or_time_problem(frame: Frame) -> str | None:

@@ -32,9 +32,11 @@ def write_trace(path: Path, frames: Iterable[Frame], *, channel: str = "can0") -
         with tempfile.TemporaryDirectory() as tmp:
             plain = Path(tmp) / path.with_suffix("").name
             n = write_trace(plain, frames, channel=channel)
-            with open(plain, "rb") as src, open(path, "wb") as raw, gzip.GzipFile(
-                filename="", mode="wb", fileobj=raw, mtime=0
-            ) as dst:
+            with (
+                open(plain, "rb") as src,
+                open(path, "wb") as raw,
+                gzip.GzipFile(filename="", mode="wb", fileobj=raw, mtime=0) as dst,
+            ):
                 shutil.copyfileobj(src, dst)
             return n
     suffix = path.suffix.lower()

@@ -20,8 +20,8 @@ from typing import Any
 
 import numpy as np
 
-from hilbench.atomicio import write_text_atomic
 from hilbench import __version__
+from hilbench.atomicio import write_text_atomic
 from hilbench.errors import ConfigError
 from hilbench.paths import CONFIG_DIR, DEFAULT_DBC
 from hilbench.report.html import ComparisonPage, ReportPage, render_comparison, render_report
@@ -30,7 +30,12 @@ from hilbench.report.metrics import METRICS, MetricValue, evaluate
 from hilbench.report.plots import comparison_plots, session_plots
 from hilbench.report.recording import MetricUnavailable, Recording
 from hilbench.report.requirements import (
-    Requirements, Verdict, adhesion_class, judge, load_requirements, not_applicable,
+    Requirements,
+    Verdict,
+    adhesion_class,
+    judge,
+    load_requirements,
+    not_applicable,
 )
 from hilbench.report.session import CONFIG, SIGNALS, SUMMARY, InputStatus, SessionFolder, load_session
 from hilbench.report.timing import dbc_cycle_times, message_table
@@ -121,15 +126,20 @@ def _adhesion_text(summary: dict[str, Any], reqs: Requirements) -> str:
     return f"{shown} → class {cls or '? (unclassified)'}" if cls != shown else shown
 
 
-def _header(session: SessionFolder, values: list[MetricValue], reqs: Requirements, verdict: str) -> list[tuple[str, str]]:
+def _header(
+    session: SessionFolder, values: list[MetricValue], reqs: Requirements, verdict: str
+) -> list[tuple[str, str]]:
     """Provenance rows (shown at the end of the report): one ``session`` row, the verdict as the
     banner says it, then what identifies the inputs."""
     s = session.summary
     v0 = next((mv.value for mv in values if mv.name == "initial_speed_m_s"), None)
     cfg_hash = s.get("config_hash")
     if not cfg_hash and session.config_text is not None:
-        cfg_hash = "sha256:" + hashlib.sha256((session.path / CONFIG).read_bytes()).hexdigest() + \
-            " (of config.resolved.yaml; not in summary.json)"
+        cfg_hash = (
+            "sha256:"
+            + hashlib.sha256((session.path / CONFIG).read_bytes()).hexdigest()
+            + " (of config.resolved.yaml; not in summary.json)"
+        )
     kind = s.get("session")
     rows = [
         ("session", f"{session.path}" + (f" ({kind})" if isinstance(kind, str) else "")),
@@ -146,11 +156,24 @@ def _header(session: SessionFolder, values: list[MetricValue], reqs: Requirement
         ("requirements", reqs.path or "(in memory)"),
         ("report generated", _dt.datetime.now(_dt.UTC).strftime("%Y-%m-%d %H:%M:%S UTC")),
     ]
-    known = {"scenario", "mode", "load_case", "adhesion", "config_hash", "dbc_hash", "hilbench_version", "session",
-             "verdict"}
+    known = {
+        "scenario",
+        "mode",
+        "load_case",
+        "adhesion",
+        "config_hash",
+        "dbc_hash",
+        "hilbench_version",
+        "session",
+        "verdict",
+    }
     for k, v in s.items():
-        if k not in known and isinstance(v, (str, int, float)) and re.sub(r"_\d+$", "", k) not in METRICS \
-                and k not in METRICS:
+        if (
+            k not in known
+            and isinstance(v, (str, int, float))
+            and re.sub(r"_\d+$", "", k) not in METRICS
+            and k not in METRICS
+        ):
             rows.append((k, str(v)))
     if isinstance(s.get("verdict"), str):
         rows.append(("supervision verdict (summary.json)", s["verdict"]))
@@ -163,6 +186,7 @@ def _num(values: list[MetricValue], name: str) -> float | None:
 
 def _stop_rows(values: list[MetricValue]) -> list[tuple[str, str]]:
     """The stop in the figures an engineer asks for first (— where not computed)."""
+
     def f(name: str, spec: str, unit: str) -> str:
         v = _num(values, name)
         return "—" if v is None else f"{format(v, spec)} {unit}"
@@ -194,8 +218,9 @@ def _safe_state_t(summary: dict[str, Any]) -> float | None:
     return None
 
 
-def _fault_verdicts(reqs: Requirements, verdicts: list[Verdict], summary: dict[str, Any],
-                    alarms: list[dict[str, Any]]) -> list[Verdict]:
+def _fault_verdicts(
+    reqs: Requirements, verdicts: list[Verdict], summary: dict[str, Any], alarms: list[dict[str, Any]]
+) -> list[Verdict]:
     """A supervision fault: criteria of a service stop are not applicable to a stop that ended in
     the safe state (emergency), and the fault itself is a failed case."""
     t_safe = _safe_state_t(summary)
@@ -211,11 +236,26 @@ def _fault_verdicts(reqs: Requirements, verdicts: list[Verdict], summary: dict[s
             if any("service" in m for m in modes):
                 out[i] = dataclasses.replace(v, status="skipped", message=why)
     first = alarms[0] if alarms else None
-    msg = (f"{first.get('node')} {first.get('message')}: {first.get('reason')} at cycle {first.get('cycle')} "
-           f"(t = {first.get('t_s')} s); {len(alarms)} supervision event(s)" if first is not None
-           else "safe state without a recorded alarm")
-    out.insert(0, Verdict(criterion="supervision", metric="supervision", unit="", limit="no alarm", value=None,
-                          margin=None, status="fail", message=msg, source="bus supervision (summary.json)"))
+    msg = (
+        f"{first.get('node')} {first.get('message')}: {first.get('reason')} at cycle {first.get('cycle')} "
+        f"(t = {first.get('t_s')} s); {len(alarms)} supervision event(s)"
+        if first is not None
+        else "safe state without a recorded alarm"
+    )
+    out.insert(
+        0,
+        Verdict(
+            criterion="supervision",
+            metric="supervision",
+            unit="",
+            limit="no alarm",
+            value=None,
+            margin=None,
+            status="fail",
+            message=msg,
+            source="bus supervision (summary.json)",
+        ),
+    )
     return out
 
 
@@ -224,19 +264,33 @@ def _banner(summary: dict[str, Any], verdicts: list[Verdict], alarms: list[dict[
     t_safe = _safe_state_t(summary)
     if alarms or t_safe is not None:
         a = alarms[0] if alarms else {}
-        head = (f"FAULT: {a.get('node', '?')} {a.get('message', '?')} {a.get('reason', '?')} at cycle "
-                f"{a.get('cycle', '?')}" if a else "FAULT: safe state")
-        why = (f"safe state (emergency) at t = {t_safe:.3f} s; " if t_safe is not None else "") + \
-            f"{len(alarms)} supervision event(s) below; {counts}"
+        head = (
+            f"FAULT: {a.get('node', '?')} {a.get('message', '?')} {a.get('reason', '?')} at cycle {a.get('cycle', '?')}"
+            if a
+            else "FAULT: safe state"
+        )
+        why = (
+            f"safe state (emergency) at t = {t_safe:.3f} s; " if t_safe is not None else ""
+        ) + f"{len(alarms)} supervision event(s) below; {counts}"
         return "fault", head, why
-    overall = "fail" if any(v.status == "fail" for v in verdicts) else (
-        "marginal" if any(v.status == "marginal" for v in verdicts) else "pass")
+    overall = (
+        "fail"
+        if any(v.status == "fail" for v in verdicts)
+        else ("marginal" if any(v.status == "marginal" for v in verdicts) else "pass")
+    )
     interrupted = summary.get("interrupted")
     if interrupted == "operator":
-        return "stopped", f"STOPPED BY THE OPERATOR — {overall.upper()}", \
-            f"the session ended before the scenario did; verdicts cover the run up to the stop; {counts}"
+        return (
+            "stopped",
+            f"STOPPED BY THE OPERATOR — {overall.upper()}",
+            f"the session ended before the scenario did; verdicts cover the run up to the stop; {counts}",
+        )
     if isinstance(interrupted, str) or summary.get("complete") is False:
-        return "fail", f"INCOMPLETE ({interrupted or summary.get('error') or 'not complete'}) — {overall.upper()}", counts
+        return (
+            "fail",
+            f"INCOMPLETE ({interrupted or summary.get('error') or 'not complete'}) — {overall.upper()}",
+            counts,
+        )
     return overall, f"{overall.upper()}: {counts}", ""
 
 
@@ -248,28 +302,41 @@ def _notes(values: list[MetricValue], summary: dict[str, Any], session: SessionF
     if "blended" in mode and sig is not None:
         eb = sig.indexed("ebrake_force_kn")
         motor_cars = [k for k, f in eb.items() if f.size and float(np.nanmax(f)) > 1.0]
-        late = [(mv.index, mv.value) for mv in values if mv.metric == "bc_delay_time_s" and mv.index is not None
-                and mv.value is not None and (mv.index + 1) // 2 in motor_cars]
+        late = [
+            (mv.index, mv.value)
+            for mv in values
+            if mv.metric == "bc_delay_time_s"
+            and mv.index is not None
+            and mv.value is not None
+            and (mv.index + 1) // 2 in motor_cars
+        ]
         if late:
             cells = ", ".join(f"bogie {b}: {v:.2f} s" for b, v in late)
-            notes.append(f"bc_delay_time_s on the motor bogies ({cells}): in a blended stop their electric brake "
-                         "carries the demand and their air comes in only as the electric force fades at low speed, "
-                         "so this delay runs to the fade-out, not to a valve response.")
+            notes.append(
+                f"bc_delay_time_s on the motor bogies ({cells}): in a blended stop their electric brake "
+                "carries the demand and their air comes in only as the electric force fades at low speed, "
+                "so this delay runs to the fade-out, not to a valve response."
+            )
     corr = _num(values, "corrected_stopping_distance_m")
     v0 = _num(values, "initial_speed_m_s")
     v_nom = reqs.eval_settings().nominal_initial_speed_m_s
     if corr is not None and v0 is not None and v_nom:
-        notes.append(f"corrected_stopping_distance_m = {corr:.1f} m is this stop scaled to the nominal initial speed "
-                     f"v_nom = {v_nom:g} m/s ({v_nom * 3.6:.0f} km/h, requirements settings) from v0 = {v0:.2f} m/s: "
-                     "v_nom·t_e + (s − v0·t_e)·(v_nom/v0)², not a measured distance.")
+        notes.append(
+            f"corrected_stopping_distance_m = {corr:.1f} m is this stop scaled to the nominal initial speed "
+            f"v_nom = {v_nom:g} m/s ({v_nom * 3.6:.0f} km/h, requirements settings) from v0 = {v0:.2f} m/s: "
+            "v_nom·t_e + (s − v0·t_e)·(v_nom/v0)², not a measured distance."
+        )
     if summary.get("session") == "lockstep":
-        notes.append("Lock-step session: the loop runs on virtual time, so loop lateness and overruns are 0 by "
-                     "construction (they measure a real-time PC only).")
+        notes.append(
+            "Lock-step session: the loop runs on virtual time, so loop lateness and overruns are 0 by "
+            "construction (they measure a real-time PC only)."
+        )
     return notes
 
 
-def write_report(session_dir: str | Path, requirements: str | Path | Requirements | None = None, *,
-                 dbc: str | Path | None = None) -> ReportResult:
+def write_report(
+    session_dir: str | Path, requirements: str | Path | Requirements | None = None, *, dbc: str | Path | None = None
+) -> ReportResult:
     """Write ``report.html`` and ``verdicts.xml`` into ``session_dir``.
 
     ``requirements``: a file, a loaded :class:`Requirements`, or None for
@@ -300,10 +367,20 @@ def write_report(session_dir: str | Path, requirements: str | Path | Requirement
         title=f"Brake test report — {session.name}",
         header=_header(session, values, reqs, banner[1] + (f" ({banner[2]})" if banner[2] else "")),
         inputs=session.inputs,
-        values=values, summary=session.summary, mismatches=mism, verdicts=verdicts, requirements=reqs.path,
-        plots=plots, skipped_plots=skipped, not_applicable=not_applicable(reqs, rec),
+        values=values,
+        summary=session.summary,
+        mismatches=mism,
+        verdicts=verdicts,
+        requirements=reqs.path,
+        plots=plots,
+        skipped_plots=skipped,
+        not_applicable=not_applicable(reqs, rec),
         messages=message_table(session.timing, rec.settings.dbc_cycle_s) if session.timing else [],
-        banner=banner, stop=_stop_rows(values), alarms=alarms, notes=_notes(values, session.summary, session, reqs))
+        banner=banner,
+        stop=_stop_rows(values),
+        alarms=alarms,
+        notes=_notes(values, session.summary, session, reqs),
+    )
     html_path = d / REPORT_HTML
     write_text_atomic(html_path, render_report(page))
     props = {k: str(session.summary.get(k, "")) for k in ("scenario", "mode", "load_case", "config_hash")}
@@ -312,8 +389,9 @@ def write_report(session_dir: str | Path, requirements: str | Path | Requirement
     return ReportResult(html_path, junit_path, values, verdicts, session.inputs, frozenset(mism))
 
 
-def write_comparison(session_dirs: Sequence[str | Path], out_path: str | Path,
-                     requirements: str | Path | Requirements | None = None) -> Path:
+def write_comparison(
+    session_dirs: Sequence[str | Path], out_path: str | Path, requirements: str | Path | Requirements | None = None
+) -> Path:
     """Overlay the curves of several sessions (a parameter study) in one page."""
     reqs = _requirements(requirements)
     labels, all_values, counts, runs = [], [], [], []
@@ -335,8 +413,14 @@ def write_comparison(session_dirs: Sequence[str | Path], out_path: str | Path,
             except MetricUnavailable:
                 t0 = float(s.signals.col("time_s")[0])
             runs.append((label, s.signals, t0))
-    page = ComparisonPage(f"Session comparison ({len(labels)} sessions)", labels, all_values, counts,
-                          comparison_plots(runs) if runs else [], v_nom_m_s=reqs.eval_settings().nominal_initial_speed_m_s)
+    page = ComparisonPage(
+        f"Session comparison ({len(labels)} sessions)",
+        labels,
+        all_values,
+        counts,
+        comparison_plots(runs) if runs else [],
+        v_nom_m_s=reqs.eval_settings().nominal_initial_speed_m_s,
+    )
     out = Path(out_path)
     write_text_atomic(out, render_comparison(page))
     return out

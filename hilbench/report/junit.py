@@ -9,7 +9,6 @@ limit, margin and (for marginal) the word "MARGINAL" in ``<system-out>``.
 from __future__ import annotations
 
 import io
-
 import xml.etree.ElementTree as ET
 from collections.abc import Mapping, Sequence
 from pathlib import Path
@@ -22,10 +21,25 @@ __all__ = ["junit_tree", "write_junit"]
 def junit_tree(verdicts: Sequence[Verdict], suite: str, properties: Mapping[str, str] | None = None) -> ET.ElementTree:
     fails = sum(v.status == "fail" for v in verdicts)
     skipped = sum(v.status == "skipped" for v in verdicts)
-    root = ET.Element("testsuites", name="hilbench report", tests=str(len(verdicts)), failures=str(fails),
-                      errors="0", skipped=str(skipped), time="0")
-    ts = ET.SubElement(root, "testsuite", name=suite, tests=str(len(verdicts)), failures=str(fails), errors="0",
-                       skipped=str(skipped), time="0")
+    root = ET.Element(
+        "testsuites",
+        name="hilbench report",
+        tests=str(len(verdicts)),
+        failures=str(fails),
+        errors="0",
+        skipped=str(skipped),
+        time="0",
+    )
+    ts = ET.SubElement(
+        root,
+        "testsuite",
+        name=suite,
+        tests=str(len(verdicts)),
+        failures=str(fails),
+        errors="0",
+        skipped=str(skipped),
+        time="0",
+    )
     if properties:
         props = ET.SubElement(ts, "properties")
         for k, v in properties.items():
@@ -33,8 +47,9 @@ def junit_tree(verdicts: Sequence[Verdict], suite: str, properties: Mapping[str,
     for vd in verdicts:
         tc = ET.SubElement(ts, "testcase", classname=f"{suite}.{vd.metric}", name=vd.criterion, time="0")
         if vd.status == "fail":
-            f = ET.SubElement(tc, "failure", message=vd.message, type="LimitViolation" if vd.value is not None
-                              else "NotComputed")
+            f = ET.SubElement(
+                tc, "failure", message=vd.message, type="LimitViolation" if vd.value is not None else "NotComputed"
+            )
             f.text = f"{vd.message}\nsource: {vd.source}"
         elif vd.status == "skipped":
             ET.SubElement(tc, "skipped", message=vd.message)
@@ -45,8 +60,9 @@ def junit_tree(verdicts: Sequence[Verdict], suite: str, properties: Mapping[str,
     return ET.ElementTree(root)
 
 
-def write_junit(path: str | Path, verdicts: Sequence[Verdict], suite: str,
-                properties: Mapping[str, str] | None = None) -> Path:
+def write_junit(
+    path: str | Path, verdicts: Sequence[Verdict], suite: str, properties: Mapping[str, str] | None = None
+) -> Path:
     p = Path(path)
     from hilbench.atomicio import write_text_atomic
 

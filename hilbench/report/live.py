@@ -26,8 +26,20 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import IO, Any, Literal
 
-__all__ = ["LiveSnapshot", "SnapshotSlot", "OperatorCommand", "OperatorConsole", "KeyReader", "LiveView",
-           "LiveViewThread", "ProgressBar", "render_plain", "render_ansi", "format_hms", "KEY_HELP"]
+__all__ = [
+    "LiveSnapshot",
+    "SnapshotSlot",
+    "OperatorCommand",
+    "OperatorConsole",
+    "KeyReader",
+    "LiveView",
+    "LiveViewThread",
+    "ProgressBar",
+    "render_plain",
+    "render_ansi",
+    "format_hms",
+    "KEY_HELP",
+]
 
 MAX_STEP = 7  # service steps B1..B7 (physics.md §3.1)
 KEY_HELP = "[r] release  [1-7] brake step  [+/-] step up/down  [e] emergency  [q] stop session"
@@ -41,21 +53,21 @@ class LiveSnapshot:
 
     t_s: float
     speed_m_s: float
-    distance_m: float                         # since brake initiation (0 before it)
-    command: str = ""                         # e.g. "release", "B4", "EB"
-    bc_pressure_kpa: tuple[float, ...] = ()   # per bogie, gauge
+    distance_m: float  # since brake initiation (0 before it)
+    command: str = ""  # e.g. "release", "B4", "EB"
+    bc_pressure_kpa: tuple[float, ...] = ()  # per bogie, gauge
     bc_target_kpa: tuple[float, ...] = ()
-    ebrake_force_kn: tuple[float, ...] = ()   # achieved, per car
+    ebrake_force_kn: tuple[float, ...] = ()  # achieved, per car
     ebrake_demand_kn: tuple[float, ...] = ()
     wsp_active: tuple[bool, ...] = ()
     alarms: tuple[str, ...] = ()
-    lateness_s: float | None = None           # last cycle
+    lateness_s: float | None = None  # last cycle
     lateness_p99_s: float | None = None
     overruns: int = 0
     frames_per_s: float | None = None
     bus_errors: int = 0
     state: str = "running"
-    t_init_s: float | None = None             # brake initiation t0 (None: not yet)
+    t_init_s: float | None = None  # brake initiation t0 (None: not yet)
 
 
 class SnapshotSlot:
@@ -156,9 +168,11 @@ def alarm_text(a: dict[str, Any]) -> str:
     and whether the PC was late (loop lateness) or the BCU silent (age of its last usable frame)."""
     age = a.get("age_s")
     late, worst = a.get("loop_lateness_s"), a.get("max_loop_lateness_s")
-    text = (f"{a.get('node')} {a.get('message')}: {a.get('reason')} at t = {a.get('t_s', float('nan')):.3f} s "
-            f"(cycle {a.get('cycle')}), "
-            + ("never received" if age is None else f"last usable frame {age * 1e3:.0f} ms before"))
+    text = (
+        f"{a.get('node')} {a.get('message')}: {a.get('reason')} at t = {a.get('t_s', float('nan')):.3f} s "
+        f"(cycle {a.get('cycle')}), "
+        + ("never received" if age is None else f"last usable frame {age * 1e3:.0f} ms before")
+    )
     if late is not None:
         text += f", loop lateness {late * 1e3:.1f} ms then"
     if worst is not None:
@@ -168,18 +182,26 @@ def alarm_text(a: dict[str, Any]) -> str:
 
 def render_plain(s: LiveSnapshot) -> str:
     """One log line (no control characters)."""
-    parts = [f"t={s.t_s:.2f}s", f"v={s.speed_m_s * 3.6:.1f}km/h",
-             f"s={s.distance_m:.1f}m(t0={_f(s.t_init_s, '.2f')}s)",
-             f"cmd={s.command or '-'}"]
+    parts = [
+        f"t={s.t_s:.2f}s",
+        f"v={s.speed_m_s * 3.6:.1f}km/h",
+        f"s={s.distance_m:.1f}m(t0={_f(s.t_init_s, '.2f')}s)",
+        f"cmd={s.command or '-'}",
+    ]
     if s.bc_pressure_kpa:
         parts.append("bc=" + "/".join(f"{p:.0f}" for p in s.bc_pressure_kpa) + "kPa")
     if s.ebrake_force_kn:
         parts.append("ed=" + "/".join(f"{f:.0f}" for f in s.ebrake_force_kn) + "kN")
     if any(s.wsp_active):
         parts.append("wsp=" + ",".join(str(i + 1) for i, a in enumerate(s.wsp_active) if a))
-    parts += [f"late={_f(s.lateness_s, '.2f', 1e3)}ms", f"p99={_f(s.lateness_p99_s, '.2f', 1e3)}ms",
-              f"overruns={s.overruns}", f"fps={_f(s.frames_per_s, '.0f')}", f"buserr={s.bus_errors}",
-              f"state={s.state}"]
+    parts += [
+        f"late={_f(s.lateness_s, '.2f', 1e3)}ms",
+        f"p99={_f(s.lateness_p99_s, '.2f', 1e3)}ms",
+        f"overruns={s.overruns}",
+        f"fps={_f(s.frames_per_s, '.0f')}",
+        f"buserr={s.bus_errors}",
+        f"state={s.state}",
+    ]
     if s.alarms:
         parts.append("ALARM=" + ";".join(s.alarms))
     return " ".join(parts)
@@ -193,15 +215,13 @@ def _bar(value: float, full: float, width: int) -> str:
 def render_ansi(s: LiveSnapshot, *, width: int = 80, bc_full_kpa: float = 500.0, ed_full_kn: float = 100.0) -> str:
     """A full dashboard frame: cursor home, one cleared line per row, clear the rest."""
     bw = max(10, width - 40)
-    head = (f"{_BOLD}hilbench live{_RESET}  t {s.t_s:8.2f} s  state {s.state}  "
-            f"command {_BOLD}{s.command or '-'}{_RESET}")
+    head = f"{_BOLD}hilbench live{_RESET}  t {s.t_s:8.2f} s  state {s.state}  command {_BOLD}{s.command or '-'}{_RESET}"
     since = "brake not initiated" if s.t_init_s is None else f"since brake initiation t0 = {s.t_init_s:.2f} s"
     rows = [head, f"speed {s.speed_m_s * 3.6:6.1f} km/h   distance {s.distance_m:8.1f} m {since}", ""]
     for i, p in enumerate(s.bc_pressure_kpa):
         tgt = s.bc_target_kpa[i] if i < len(s.bc_target_kpa) else None
         wsp = f" {_YEL}WSP{_RESET}" if i < len(s.wsp_active) and s.wsp_active[i] else ""
-        rows.append(f"BC {i + 1} {p:6.0f} kPa {_GRN}{_bar(p, bc_full_kpa, bw)}{_RESET} "
-                    f"set {_f(tgt, '4.0f')}{wsp}")
+        rows.append(f"BC {i + 1} {p:6.0f} kPa {_GRN}{_bar(p, bc_full_kpa, bw)}{_RESET} set {_f(tgt, '4.0f')}{wsp}")
     for k, f in enumerate(s.ebrake_force_kn):
         dem = s.ebrake_demand_kn[k] if k < len(s.ebrake_demand_kn) else None
         rows.append(f"ED {k + 1} {f:6.1f} kN  {_bar(f, ed_full_kn, bw)} dem {_f(dem, '5.1f')}")
@@ -209,8 +229,10 @@ def render_ansi(s: LiveSnapshot, *, width: int = 80, bc_full_kpa: float = 500.0,
     late = _f(s.lateness_s, ".2f", 1e3)
     p99 = _f(s.lateness_p99_s, ".2f", 1e3)
     ovr = f"{_RED}{s.overruns}{_RESET}" if s.overruns else "0"
-    rows.append(f"loop lateness {late} ms (p99 {p99} ms)  overruns {ovr}  "
-                f"frames/s {_f(s.frames_per_s, '.0f')}  bus errors {s.bus_errors}")
+    rows.append(
+        f"loop lateness {late} ms (p99 {p99} ms)  overruns {ovr}  "
+        f"frames/s {_f(s.frames_per_s, '.0f')}  bus errors {s.bus_errors}"
+    )
     rows += [f"{_RED}{_BOLD}ALARM {a}{_RESET}" for a in s.alarms] or [f"{_DIM}no alarms{_RESET}"]
     rows.append(f"{_DIM}{KEY_HELP}{_RESET}")
     return "\x1b[H" + "".join(r + "\x1b[K\n" for r in rows) + "\x1b[J"
@@ -219,9 +241,16 @@ def render_ansi(s: LiveSnapshot, *, width: int = 80, bc_full_kpa: float = 500.0,
 class LiveView:
     """Renders snapshots to ``stream`` at most every ``interval_s`` (ANSI) or ``plain_interval_s``."""
 
-    def __init__(self, stream: IO[str] | None = None, *, tty: bool | None = None, interval_s: float = 0.25,
-                 plain_interval_s: float = 1.0, clock: Callable[[], float] = time.monotonic,
-                 width: int | None = None) -> None:
+    def __init__(
+        self,
+        stream: IO[str] | None = None,
+        *,
+        tty: bool | None = None,
+        interval_s: float = 0.25,
+        plain_interval_s: float = 1.0,
+        clock: Callable[[], float] = time.monotonic,
+        width: int | None = None,
+    ) -> None:
         self.stream = stream or sys.stdout
         self.tty = self.stream.isatty() if tty is None else tty
         self.interval_s = interval_s if self.tty else plain_interval_s
@@ -263,8 +292,15 @@ def _has_size(stream: IO[str]) -> bool:
 class LiveViewThread(threading.Thread):
     """Daemon thread: takes snapshots at ``rate_hz``, renders, polls keys → ``on_command``."""
 
-    def __init__(self, slot: SnapshotSlot, view: LiveView, *, on_command: Callable[[OperatorCommand], None]
-                 | None = None, keys: KeyReader | None = None, rate_hz: float = 4.0) -> None:
+    def __init__(
+        self,
+        slot: SnapshotSlot,
+        view: LiveView,
+        *,
+        on_command: Callable[[OperatorCommand], None] | None = None,
+        keys: KeyReader | None = None,
+        rate_hz: float = 4.0,
+    ) -> None:
         super().__init__(name="hilbench-live", daemon=True)
         self.slot, self.view, self.keys, self.on_command = slot, view, keys, on_command
         self.period_s = 1.0 / rate_hz
@@ -311,9 +347,19 @@ class ProgressBar:
     otherwise a plain line is printed every ``plain_interval_s`` and at the end.
     """
 
-    def __init__(self, total: int | None, label: str = "", stream: IO[str] | None = None, *,
-                 tty: bool | None = None, clock: Callable[[], float] = time.monotonic, interval_s: float = 0.2,
-                 plain_interval_s: float = 5.0, width: int = 30, unit: str = "it") -> None:
+    def __init__(
+        self,
+        total: int | None,
+        label: str = "",
+        stream: IO[str] | None = None,
+        *,
+        tty: bool | None = None,
+        clock: Callable[[], float] = time.monotonic,
+        interval_s: float = 0.2,
+        plain_interval_s: float = 5.0,
+        width: int = 30,
+        unit: str = "it",
+    ) -> None:
         self.total, self.label, self.unit, self.width = total, label, unit, width
         self.stream = stream or sys.stderr
         self.tty = self.stream.isatty() if tty is None else tty

@@ -47,10 +47,23 @@ from hilbench.report.recording import NA, Metric, MetricResult, MetricUnavailabl
 from hilbench.report.signal_ops import Array, Mask, Settled, crossing_time, settled_segment, true_runs, window_slope
 
 __all__ = [
-    "Metric", "METRICS", "MetricValue", "evaluate", "ResponseTimes",
-    "stopping_distance_m", "mean_deceleration_m_s2", "response_times", "equivalent_response_time_s",
-    "corrected_stopping_distance_m", "equivalent_deceleration_m_s2", "release_time_s", "peak_jerk_m_s3",
-    "max_shortfall_pct", "fade_window_s", "electric_step_time_s", "substitution_time_s",
+    "Metric",
+    "METRICS",
+    "MetricValue",
+    "evaluate",
+    "ResponseTimes",
+    "stopping_distance_m",
+    "mean_deceleration_m_s2",
+    "response_times",
+    "equivalent_response_time_s",
+    "corrected_stopping_distance_m",
+    "equivalent_deceleration_m_s2",
+    "release_time_s",
+    "peak_jerk_m_s3",
+    "max_shortfall_pct",
+    "fade_window_s",
+    "electric_step_time_s",
+    "substitution_time_s",
 ]
 
 #: Response-time levels as fractions of the step to the first plateau: t_a ends at 10 %,
@@ -91,23 +104,31 @@ def mean_deceleration_m_s2(v0_m_s: float, s_m: float) -> float:
 
 
 class ResponseTimes(NamedTuple):
-    x0: float          # value at t0
-    final: float       # first plateau level
+    x0: float  # value at t0
+    final: float  # first plateau level
     t10_s: float
     t90_s: float
-    delay_s: float     # t10 − t0
+    delay_s: float  # t10 − t0
     build_up_s: float  # t90 − t10
     plateau: Settled
 
 
-def response_times(t_s: Array, x: Array, t0_s: float, *, band: float, depart: float,
-                   t_to_s: float = float("inf"), smooth_s: float = 0.2, window_s: float = 0.5) -> ResponseTimes | None:
+def response_times(
+    t_s: Array,
+    x: Array,
+    t0_s: float,
+    *,
+    band: float,
+    depart: float,
+    t_to_s: float = float("inf"),
+    smooth_s: float = 0.2,
+    window_s: float = 0.5,
+) -> ResponseTimes | None:
     """Delay (t0 → 10 %) and build-up (10 → 90 %) of ``x`` towards its first plateau.
 
     ``None`` if ``x`` never settles at least ``depart`` away from its t0 value.
     """
-    seg = settled_segment(t_s, x, t0_s, band=band, depart=depart, t_to_s=t_to_s,
-                          smooth_s=smooth_s, window_s=window_s)
+    seg = settled_segment(t_s, x, t0_s, band=band, depart=depart, t_to_s=t_to_s, smooth_s=smooth_s, window_s=window_s)
     if seg is None:
         return None
     x0 = float(np.interp(t0_s, t_s, x))
@@ -158,8 +179,9 @@ def release_time_s(t_s: Array, p: Array, t_release_s: float, *, band: float = BC
     return t10 - t90
 
 
-def peak_jerk_m_s3(t_s: Array, decel_m_s2: Array, t_from_s: float, t_to_s: float,
-                   window_s: float = JERK_WINDOW_S) -> float:
+def peak_jerk_m_s3(
+    t_s: Array, decel_m_s2: Array, t_from_s: float, t_to_s: float, window_s: float = JERK_WINDOW_S
+) -> float:
     """max |slope of the deceleration over ``window_s``| within [t_from, t_to], m/s³."""
     j = window_slope(t_s, decel_m_s2, window_s, t_from_s, t_to_s)
     if j.size == 0:
@@ -190,8 +212,14 @@ def fade_window_s(t_s: Array, e_total_n: Array, t0_s: float, t_end_s: float) -> 
     return t_start, crossing_time(t_s, e_total_n, 0.1 * e_max, t_start, rising=False)
 
 
-def electric_step_time_s(t_s: Array, e_total_n: Array, t_from_s: float, t_to_s: float,
-                         fraction: float = ED_STEP_FRACTION, window_s: float = ED_STEP_WINDOW_S) -> float:
+def electric_step_time_s(
+    t_s: Array,
+    e_total_n: Array,
+    t_from_s: float,
+    t_to_s: float,
+    fraction: float = ED_STEP_FRACTION,
+    window_s: float = ED_STEP_WINDOW_S,
+) -> float:
     """Time of the first electric-force step (loss): a drop of ≥ ``fraction`` of the
     peak within ``window_s``; the step instant is where the force has fallen by 10 %
     of that drop.  nan if there is none."""
@@ -212,8 +240,14 @@ def electric_step_time_s(t_s: Array, e_total_n: Array, t_from_s: float, t_to_s: 
     return crossing_time(t_s, e_total_n, e_pre - 0.1 * float(drop[k]), float(ts[k]), rising=False)
 
 
-def substitution_time_s(t_s: Array, decel_m_s2: Array, demand_m_s2: Array, t_step_s: float,
-                        level: float = SUBSTITUTION_LEVEL, horizon_s: float = 5.0) -> float:
+def substitution_time_s(
+    t_s: Array,
+    decel_m_s2: Array,
+    demand_m_s2: Array,
+    t_step_s: float,
+    level: float = SUBSTITUTION_LEVEL,
+    horizon_s: float = 5.0,
+) -> float:
     """Friction substitution time after an electric-force step at ``t_step_s``, s.
 
     From the step to the first time after the deepest dip (within ``horizon_s``)
@@ -252,20 +286,34 @@ def _mean_decel(r: Recording) -> float:
 def _effort_response(r: Recording) -> ResponseTimes:
     """Response of the total brake effort: ``brake_force_kn`` (Σ retarding brake force) when
     recorded (plateau band 3 %, departure 10 % of its peak), else the train deceleration."""
+
     def f() -> ResponseTimes:
         end = r.t_response_end_s
         if r.has("brake_force_kn"):
             force = r.col("brake_force_kn")
             win = (r.t >= r.t0_s) & (r.t <= end)
             peak = float(np.max(force[win])) if np.any(win) else 0.0
-            rt = None if peak <= 0 else response_times(
-                r.t, force, r.t0_s, band=FORCE_BAND_FRACTION * peak, depart=FORCE_DEPART_FRACTION * peak, t_to_s=end)
+            rt = (
+                None
+                if peak <= 0
+                else response_times(
+                    r.t, force, r.t0_s, band=FORCE_BAND_FRACTION * peak, depart=FORCE_DEPART_FRACTION * peak, t_to_s=end
+                )
+            )
         else:
-            rt = response_times(r.t, r.decel_m_s2, r.t0_s, band=DECEL_BAND_M_S2, depart=DECEL_DEPART_M_S2,
-                                t_to_s=min(end, _jerk_end(r)), smooth_s=0.3)
+            rt = response_times(
+                r.t,
+                r.decel_m_s2,
+                r.t0_s,
+                band=DECEL_BAND_M_S2,
+                depart=DECEL_DEPART_M_S2,
+                t_to_s=min(end, _jerk_end(r)),
+                smooth_s=0.3,
+            )
         if rt is None or not np.isfinite(rt.t90_s):
             raise MetricUnavailable("the brake effort never settles (no fully developed braking)")
         return rt
+
     return r.cached("effort_rt", f)
 
 
@@ -310,6 +358,7 @@ def _wsp_onset_s(r: Recording, b: int) -> float:
 def _bc_response(r: Recording) -> dict[int, ResponseTimes | NA]:
     """Per-bogie BC response towards its first plateau, searched only up to the bogie's
     first WSP activation (a WSP hold is not the application's plateau)."""
+
     def f() -> dict[int, ResponseTimes | NA]:
         out: dict[int, ResponseTimes | NA] = {}
         end = r.t_response_end_s
@@ -323,6 +372,7 @@ def _bc_response(r: Recording) -> dict[int, ResponseTimes | NA]:
             else:
                 out[b] = NA(f"bogie {b}: BC pressure never settles ≥ {BC_DEPART_KPA:g} kPa above its initial value")
         return out
+
     return r.cached("bc_rt", f)
 
 
@@ -338,11 +388,15 @@ def _per_bogie(fn: Callable[[Recording, int, ResponseTimes], float]) -> Callable
             except MetricUnavailable as e:
                 res[b] = NA(f"bogie {b}: {e}")
         return res
+
     return wrapped
 
 
-def _per_target(fn: Callable[[Recording, int, Array, Array, Mask | None], float | NA]) -> Callable[[Recording], MetricResult]:
+def _per_target(
+    fn: Callable[[Recording, int, Array, Array, Mask | None], float | NA],
+) -> Callable[[Recording], MetricResult]:
     """Per bogie with a BC pressure: ``fn(r, b, bc, target, wsp_free)``; NA without a target column."""
+
     def wrapped(r: Recording) -> MetricResult:
         targets = r.indexed("bc_target_kpa")
         res: dict[int, float | NA] = {}
@@ -352,6 +406,7 @@ def _per_target(fn: Callable[[Recording, int, Array, Array, Mask | None], float 
             else:
                 res[b] = fn(r, b, p, targets[b], _wsp_free(r, b))
         return res
+
     return wrapped
 
 
@@ -359,12 +414,19 @@ def _setpoint_error(r: Recording, b: int, p: Array, target: Array, free: Mask | 
     sp = ts.setpoint_error(r.t, p, target, valid=free)
     if sp is None:
         wsp = "" if free is None or np.all(free) else ", WSP inactive"
-        holds = [h for h in ts.held_levels(r.t, target, hold_s=0.0, valid=free) if h.level >= ts.SETPOINT_MIN_TARGET_KPA]
+        holds = [
+            h for h in ts.held_levels(r.t, target, hold_s=0.0, valid=free) if h.level >= ts.SETPOINT_MIN_TARGET_KPA
+        ]
         longest = max(holds, key=lambda h: h.i_end - h.i_start, default=None)
-        best = "" if longest is None else (f"; longest: {(longest.i_end - longest.i_start) * _dt(r):.2f} s "
-                                           f"at {longest.level:.0f} kPa")
-        return NA(f"bogie {b}: no window with the target held (spread ≤ {ts.TARGET_BAND_KPA:g} kPa{wsp}) for "
-                  f"≥ {ts.SETPOINT_SETTLE_S:g} s at ≥ {ts.SETPOINT_MIN_TARGET_KPA:g} kPa{best}")
+        best = (
+            ""
+            if longest is None
+            else (f"; longest: {(longest.i_end - longest.i_start) * _dt(r):.2f} s at {longest.level:.0f} kPa")
+        )
+        return NA(
+            f"bogie {b}: no window with the target held (spread ≤ {ts.TARGET_BAND_KPA:g} kPa{wsp}) for "
+            f"≥ {ts.SETPOINT_SETTLE_S:g} s at ≥ {ts.SETPOINT_MIN_TARGET_KPA:g} kPa{best}"
+        )
     return sp.error_kpa
 
 
@@ -374,10 +436,15 @@ def _overshoot(r: Recording, b: int, p: Array, target: Array, free: Mask | None)
     if pcts:
         return max(pcts)
     if steps:
-        rejected = {**rejected, f"BC not within {ts.REACH_BAND_KPA:g} kPa of the new target before it changed": len(steps)}
+        rejected = {
+            **rejected,
+            f"BC not within {ts.REACH_BAND_KPA:g} kPa of the new target before it changed": len(steps),
+        }
     why = "; ".join(f"{n} rejected: {k}" for k, n in sorted(rejected.items()))
-    return NA(f"bogie {b}: no target step ≥ {ts.STEP_MIN_KPA:g} kPa between levels held ≥ {ts.STEP_HOLD_S:g} s"
-              + (f" ({why})" if why else ""))
+    return NA(
+        f"bogie {b}: no target step ≥ {ts.STEP_MIN_KPA:g} kPa between levels held ≥ {ts.STEP_HOLD_S:g} s"
+        + (f" ({why})" if why else "")
+    )
 
 
 def _ripple(r: Recording, b: int, rt: ResponseTimes) -> float:
@@ -403,8 +470,10 @@ def _shortfall(r: Recording) -> float:
     if np.isnan(t_fs) or np.isnan(t_fe):
         raise MetricUnavailable("no electric brake fade-out in the record")
     end = min(t_fe + 1.0, _jerk_end(r))
-    return _require(max_shortfall_pct(r.t, r.decel_m_s2, r.col("brake_demand_m_s2"), t_fs - 0.5, end),
-                    "no commanded deceleration during the fade-out")
+    return _require(
+        max_shortfall_pct(r.t, r.decel_m_s2, r.col("brake_demand_m_s2"), t_fs - 0.5, end),
+        "no commanded deceleration during the fade-out",
+    )
 
 
 def _substitution(r: Recording) -> float:
@@ -412,9 +481,10 @@ def _substitution(r: Recording) -> float:
     t_step = electric_step_time_s(r.t, r.ebrake_total_n, r.t0_s, end)
     if np.isnan(t_step):
         raise MetricUnavailable("no electric-force step (loss) in the record")
-    return _require(substitution_time_s(r.t, r.decel_m_s2, r.col("brake_demand_m_s2"), t_step,
-                                        horizon_s=max(0.1, end - t_step)),
-                    "deceleration does not recover to 90 % of the demand after the electric-force step")
+    return _require(
+        substitution_time_s(r.t, r.decel_m_s2, r.col("brake_demand_m_s2"), t_step, horizon_s=max(0.1, end - t_step)),
+        "deceleration does not recover to 90 % of the demand after the electric-force step",
+    )
 
 
 def _wsp_runs(r: Recording) -> dict[int, list[tuple[int, int]]]:
@@ -449,66 +519,97 @@ def _max_slip(r: Recording) -> float:
 
 
 METRICS: dict[str, Metric] = {
-    "brake_initiation_time_s": Metric(lambda r: r.t0_s, "s",
-        "t0: first sample with commanded deceleration > 0.01 m/s²"),
+    "brake_initiation_time_s": Metric(
+        lambda r: r.t0_s, "s", "t0: first sample with commanded deceleration > 0.01 m/s²"
+    ),
     "initial_speed_m_s": Metric(lambda r: r.v0_m_s, "m/s", "v0: train speed at brake initiation"),
     "stopping_time_s": Metric(lambda r: r.t_stop_s - r.t0_s, "s", "t0 → standstill (speed reaches 0, or ≤ 0.01 m/s)"),
     "stopping_distance_m": Metric(_stopping_distance, "m", "distance from t0 to standstill"),
     "mean_deceleration_m_s2": Metric(_mean_decel, "m/s²", "v0²/(2 s), distance-based from t0"),
     "peak_deceleration_m_s2": Metric(
-        lambda r: float(np.max(r.decel_m_s2[(r.t >= r.t0_s) & (r.t <= _jerk_end(r))])), "m/s²",
-        "max deceleration (0.2 s moving average) from t0 until speed < 0.5 m/s"),
-    "equivalent_response_time_s": Metric(_t_e, "s",
-        "t_e = t_a + t_b/2 on the total brake force (brake_force_kn; else the deceleration), 10/90 % of its first plateau"),
+        lambda r: float(np.max(r.decel_m_s2[(r.t >= r.t0_s) & (r.t <= _jerk_end(r))])),
+        "m/s²",
+        "max deceleration (0.2 s moving average) from t0 until speed < 0.5 m/s",
+    ),
+    "equivalent_response_time_s": Metric(
+        _t_e,
+        "s",
+        "t_e = t_a + t_b/2 on the total brake force (brake_force_kn; else the deceleration), 10/90 % of its first plateau",
+    ),
     "equivalent_deceleration_m_s2": Metric(
-        lambda r: equivalent_deceleration_m_s2(_stopping_distance(r), r.v0_m_s, _t_e(r)), "m/s²",
-        "a_e = v0²/[2 (s − v0·t_e)]"),
-    "corrected_stopping_distance_m": Metric(_corrected, "m",
-        "v_nom·t_e + (s − v0·t_e)·(v_nom/v0)²: distance corrected to the nominal initial speed"),
-    "max_jerk_m_s3": Metric(_jerk, "m/s³",
-        "max |Δa/Δt| over a 0.5 s window, t0 until speed < 0.5 m/s"),
-    "bc_delay_time_s": Metric(_per_bogie(lambda r, b, rt: rt.delay_s), "s",
-        "per bogie: t0 → BC pressure at 10 % of its first plateau"),
-    "bc_build_up_time_s": Metric(_per_bogie(lambda r, b, rt: rt.build_up_s), "s",
-        "per bogie: BC pressure 10 % → 90 % of its first plateau"),
-    "bc_final_pressure_kpa": Metric(_per_bogie(lambda r, b, rt: rt.final), "kPa",
-        "per bogie: level of the first BC plateau (median, gauge)"),
-    "bc_setpoint_error_kpa": Metric(_per_target(_setpoint_error), "kPa",
+        lambda r: equivalent_deceleration_m_s2(_stopping_distance(r), r.v0_m_s, _t_e(r)),
+        "m/s²",
+        "a_e = v0²/[2 (s − v0·t_e)]",
+    ),
+    "corrected_stopping_distance_m": Metric(
+        _corrected, "m", "v_nom·t_e + (s − v0·t_e)·(v_nom/v0)²: distance corrected to the nominal initial speed"
+    ),
+    "max_jerk_m_s3": Metric(_jerk, "m/s³", "max |Δa/Δt| over a 0.5 s window, t0 until speed < 0.5 m/s"),
+    "bc_delay_time_s": Metric(
+        _per_bogie(lambda r, b, rt: rt.delay_s), "s", "per bogie: t0 → BC pressure at 10 % of its first plateau"
+    ),
+    "bc_build_up_time_s": Metric(
+        _per_bogie(lambda r, b, rt: rt.build_up_s), "s", "per bogie: BC pressure 10 % → 90 % of its first plateau"
+    ),
+    "bc_final_pressure_kpa": Metric(
+        _per_bogie(lambda r, b, rt: rt.final), "kPa", "per bogie: level of the first BC plateau (median, gauge)"
+    ),
+    "bc_setpoint_error_kpa": Metric(
+        _per_target(_setpoint_error),
+        "kPa",
         f"per bogie: mean(BC − bc_target_kpa) over the last {ts.SETPOINT_EVAL_S:g} s of each target level held "
         f"≥ {ts.SETPOINT_SETTLE_S:g} s (spread ≤ {ts.TARGET_BAND_KPA:g} kPa, ≥ {ts.SETPOINT_MIN_TARGET_KPA:g} kPa, "
-        "WSP inactive); the worst window"),
-    "bc_overshoot_pct": Metric(_per_target(_overshoot), "%",
+        "WSP inactive); the worst window",
+    ),
+    "bc_overshoot_pct": Metric(
+        _per_target(_overshoot),
+        "%",
         f"per bogie: max excursion of BC beyond the new target / step size, over target steps "
         f"≥ {ts.STEP_MIN_KPA:g} kPa between levels held ≥ {ts.STEP_HOLD_S:g} s (monotone, WSP inactive), "
-        f"transient until {ts.SETPOINT_SETTLE_S:g} s after arrival; the worst step"),
-    "bc_ripple_kpa": Metric(_per_bogie(_ripple), "kPa",
-        "per bogie: peak-to-peak BC pressure over the plateau after its first 0.5 s (PWM ripple)"),
-    "bc_release_time_s": Metric(_release, "s",
-        "per bogie: BC pressure 90 % → 10 % of its fall after the release command"),
-    "blending_max_shortfall_pct": Metric(_shortfall, "%",
-        "max (demand − achieved deceleration)/demand through the electric fade-out"),
-    "friction_substitution_time_s": Metric(_substitution, "s",
-        "electric-force step → deceleration back at 90 % of the demand"),
-    "wsp_event_count": Metric(lambda r: float(sum(len(v) for v in _wsp_runs(r).values())), "1",
-        "number of WSP activations (rising edges of wsp_active, all bogies)"),
-    "wsp_active_time_s": Metric(lambda r: sum(e - s for v in _wsp_runs(r).values() for s, e in v) * _dt(r), "s",
-        "total WSP-active time, summed over bogies"),
-    "wsp_dump_count": Metric(lambda r: float(len(_wsp_dumps(r))), "1",
-        "exhaust-valve openings while WSP is active (dumps), all bogies"),
-    "wsp_max_dump_time_s": Metric(lambda r: max(_wsp_dumps(r), default=0.0), "s",
-        "longest continuous dump (exhaust open with WSP active)"),
+        f"transient until {ts.SETPOINT_SETTLE_S:g} s after arrival; the worst step",
+    ),
+    "bc_ripple_kpa": Metric(
+        _per_bogie(_ripple),
+        "kPa",
+        "per bogie: peak-to-peak BC pressure over the plateau after its first 0.5 s (PWM ripple)",
+    ),
+    "bc_release_time_s": Metric(
+        _release, "s", "per bogie: BC pressure 90 % → 10 % of its fall after the release command"
+    ),
+    "blending_max_shortfall_pct": Metric(
+        _shortfall, "%", "max (demand − achieved deceleration)/demand through the electric fade-out"
+    ),
+    "friction_substitution_time_s": Metric(
+        _substitution, "s", "electric-force step → deceleration back at 90 % of the demand"
+    ),
+    "wsp_event_count": Metric(
+        lambda r: float(sum(len(v) for v in _wsp_runs(r).values())),
+        "1",
+        "number of WSP activations (rising edges of wsp_active, all bogies)",
+    ),
+    "wsp_active_time_s": Metric(
+        lambda r: sum(e - s for v in _wsp_runs(r).values() for s, e in v) * _dt(r),
+        "s",
+        "total WSP-active time, summed over bogies",
+    ),
+    "wsp_dump_count": Metric(
+        lambda r: float(len(_wsp_dumps(r))), "1", "exhaust-valve openings while WSP is active (dumps), all bogies"
+    ),
+    "wsp_max_dump_time_s": Metric(
+        lambda r: max(_wsp_dumps(r), default=0.0), "s", "longest continuous dump (exhaust open with WSP active)"
+    ),
     "max_wheel_slip": Metric(_max_slip, "1", "max |slip ratio| over all axles after t0"),
-    "wsp_distance_penalty_m": Metric(lambda r: _wsp_penalty(r, False), "m",
-        "stopping distance − reference stopping distance"),
-    "wsp_distance_penalty_pct": Metric(lambda r: _wsp_penalty(r, True), "%",
-        "100·(s − s_ref)/s_ref"),
+    "wsp_distance_penalty_m": Metric(
+        lambda r: _wsp_penalty(r, False), "m", "stopping distance − reference stopping distance"
+    ),
+    "wsp_distance_penalty_pct": Metric(lambda r: _wsp_penalty(r, True), "%", "100·(s − s_ref)/s_ref"),
     **timing.TIMING_METRICS,
 }
 
 
 class MetricValue(NamedTuple):
-    name: str            # full name, e.g. "bc_delay_time_s_3"
-    metric: str          # registry name, e.g. "bc_delay_time_s"
+    name: str  # full name, e.g. "bc_delay_time_s_3"
+    metric: str  # registry name, e.g. "bc_delay_time_s"
     index: int | None  # type: ignore[assignment]  # NamedTuple field shadows tuple.index (fine at runtime)
     value: float | None  # None when unavailable
     unit: str

@@ -29,8 +29,16 @@ from matplotlib.lines import Line2D
 from hilbench.report import timing as timing_mod
 from hilbench.report.session import Signals
 
-__all__ = ["Plot", "PlotUnavailable", "session_plots", "comparison_plots", "png_bytes", "identical_groups",
-           "group_label", "IDENTICAL_KPA"]
+__all__ = [
+    "Plot",
+    "PlotUnavailable",
+    "session_plots",
+    "comparison_plots",
+    "png_bytes",
+    "identical_groups",
+    "group_label",
+    "IDENTICAL_KPA",
+]
 
 DPI = 90
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
@@ -93,8 +101,14 @@ def _plot(fig: Figure, title: str, note: str = "") -> Plot:
     for ax in fig.axes:
         if not ax.has_data():
             continue
-        xl = ax.get_xlabel() or next((a.get_xlabel() for a in fig.axes if a.get_xlabel()
-                                      and _colspan(a) is not None and _colspan(a) == _colspan(ax)), "")
+        xl = ax.get_xlabel() or next(
+            (
+                a.get_xlabel()
+                for a in fig.axes
+                if a.get_xlabel() and _colspan(a) is not None and _colspan(a) == _colspan(ax)
+            ),
+            "",
+        )
         labels.append((xl, ax.get_ylabel()))
     overlaps = _overlaps(fig)
     return Plot(title, png_bytes(fig), tuple(labels), overlaps, note)
@@ -145,8 +159,9 @@ def _axes_legends(axes: Any) -> None:
             ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0, fontsize=8)
 
 
-def identical_groups(cols: dict[int, np.ndarray], extra: dict[int, np.ndarray] | None = None,
-                     tol: float = IDENTICAL_KPA) -> list[list[int]]:
+def identical_groups(
+    cols: dict[int, np.ndarray], extra: dict[int, np.ndarray] | None = None, tol: float = IDENTICAL_KPA
+) -> list[list[int]]:
     """Indices grouped by identical traces (max |difference| ≤ tol, in ``cols`` and ``extra``)."""
     groups: list[list[int]] = []
     for i, x in cols.items():
@@ -176,13 +191,19 @@ def identical_note(groups: list[list[int]], noun: str = "bogie", drawn_once: boo
     return "; ".join(f"{s} identical" + (" (drawn once)" if drawn_once else "") for s in same)
 
 
-def _legend(fig: Figure, handles: Sequence[Any] | None = None, labels: Sequence[str] | None = None,
-            ncols: int = 1) -> None:
+def _legend(
+    fig: Figure, handles: Sequence[Any] | None = None, labels: Sequence[str] | None = None, ncols: int = 1
+) -> None:
     if handles is None:
         fig.legend(loc="outside right upper", fontsize=8, ncols=ncols)
     else:
-        fig.legend(list(handles), list(labels or [str(h.get_label()) for h in handles]),
-                   loc="outside right upper", fontsize=8, ncols=ncols)
+        fig.legend(
+            list(handles),
+            list(labels or [str(h.get_label()) for h in handles]),
+            loc="outside right upper",
+            fontsize=8,
+            ncols=ncols,
+        )
 
 
 def plot_stop(sig: Signals | None, _timing: Any = None, t0: float = 0.0) -> Plot:
@@ -204,8 +225,13 @@ def plot_stop(sig: Signals | None, _timing: Any = None, t0: float = 0.0) -> Plot
         groups = identical_groups(bc)
         colours = ("C3", "C4", "C1", "C5", "C6", "C7")
         for i, g in enumerate(groups):  # the first drawn thickest: a near-identical later one stays visible
-            a3.plot(t, bc[g[0]], color=colours[i % len(colours)], lw=1.0 + 1.2 * (len(groups) - 1 - i) /
-                    max(1, len(groups) - 1), label=group_label(g))
+            a3.plot(
+                t,
+                bc[g[0]],
+                color=colours[i % len(colours)],
+                lw=1.0 + 1.2 * (len(groups) - 1 - i) / max(1, len(groups) - 1),
+                label=group_label(g),
+            )
         note = identical_note(groups)
     a3.set_ylabel("BC pressure [kPa(g)]")
     _mark_t0(axes[:, 0], t0)
@@ -221,16 +247,19 @@ def plot_distance(sig: Signals | None, _timing: Any = None, t0: float = 0.0) -> 
     ax = axes[0, 0]
     after = t >= 0.0
     d = np.asarray(d, dtype=np.float64)
-    ax.plot(t[after], (d - float(np.interp(t0, np.asarray(s.get("time_s"), dtype=np.float64), d)))[after], color="C1",
-            label="distance from t0")
+    ax.plot(
+        t[after],
+        (d - float(np.interp(t0, np.asarray(s.get("time_s"), dtype=np.float64), d)))[after],
+        color="C1",
+        label="distance from t0",
+    )
     ax.set_ylabel("distance from brake initiation [m]")
     _mark_t0([ax], t0)
     _axes_legends([ax])
     return _plot(fig, "Distance from brake initiation")
 
 
-def _per_bogie(sig: Signals | None, base: str, ylabel: str, title: str, t0: float,
-               target: str | None = None) -> Plot:
+def _per_bogie(sig: Signals | None, base: str, ylabel: str, title: str, t0: float, target: str | None = None) -> Plot:
     """Small multiples: one panel per bogie (rows = cars, columns = bogie a/b)."""
     s = _need(sig, "time_s")
     cols = _need_indexed(s, base)
@@ -270,13 +299,15 @@ def _per_bogie(sig: Signals | None, base: str, ylabel: str, title: str, t0: floa
 
 
 def plot_bc(sig: Signals | None, _t: Any = None, t0: float = 0.0) -> Plot:
-    return _per_bogie(sig, "bc_pressure_kpa", "BC [kPa(g)]", "Brake-cylinder pressure per bogie", t0,
-                      target="bc_target_kpa")
+    return _per_bogie(
+        sig, "bc_pressure_kpa", "BC [kPa(g)]", "Brake-cylinder pressure per bogie", t0, target="bc_target_kpa"
+    )
 
 
 def plot_output_chamber(sig: Signals | None, _t: Any = None, t0: float = 0.0) -> Plot:
-    return _per_bogie(sig, "output_chamber_pressure_kpa", "V1 [kPa(g)]",
-                      "Output-chamber (V1, sensor) pressure per bogie", t0)
+    return _per_bogie(
+        sig, "output_chamber_pressure_kpa", "V1 [kPa(g)]", "Output-chamber (V1, sensor) pressure per bogie", t0
+    )
 
 
 def plot_ebrake(sig: Signals | None, _t: Any = None, t0: float = 0.0) -> Plot:
@@ -325,8 +356,9 @@ def plot_valves(sig: Signals | None, _t: Any = None, t0: float = 0.0) -> Plot:
         y0 = (len(inlet) - b) * 4.0
         ax.step(t, y0 + 2.0 + 0.8 * inlet[b], where="post", color="C2", lw=1, label="inlet open" if b == 1 else "_")
         if b in exhaust:
-            ax.step(t, y0 + 1.0 + 0.8 * exhaust[b], where="post", color="C3", lw=1,
-                    label="exhaust open" if b == 1 else "_")
+            ax.step(
+                t, y0 + 1.0 + 0.8 * exhaust[b], where="post", color="C3", lw=1, label="exhaust open" if b == 1 else "_"
+            )
         if b in wsp:
             ax.step(t, y0 + 0.8 * wsp[b], where="post", color="C4", lw=1, label="WSP active" if b == 1 else "_")
         ticks.append(y0 + 1.4)
@@ -374,8 +406,9 @@ PLOTS: tuple[tuple[str, PlotFn], ...] = (
 )
 
 
-def session_plots(sig: Signals | None, timing: dict[str, Any] | None,
-                  t0_s: float | None = None) -> tuple[list[Plot], list[tuple[str, str]]]:
+def session_plots(
+    sig: Signals | None, timing: dict[str, Any] | None, t0_s: float | None = None
+) -> tuple[list[Plot], list[tuple[str, str]]]:
     """All report plots that can be drawn (the stop plot first), and (plot name, reason) for
     those that cannot.  ``t0_s``: brake initiation (default: the first sample)."""
     if t0_s is None:
@@ -394,8 +427,11 @@ def session_plots(sig: Signals | None, timing: dict[str, Any] | None,
 
 def comparison_plots(runs: Sequence[tuple[str, Signals, float]]) -> list[Plot]:
     """Overlay of several sessions ``(label, signals, t0_s)`` on time since brake initiation."""
-    rows = [("speed_m_s", 3.6, "speed [km/h]"), ("accel_m_s2", -1.0, "deceleration [m/s²]"),
-            ("distance_m", 1.0, "distance from brake initiation [m]")]
+    rows = [
+        ("speed_m_s", 3.6, "speed [km/h]"),
+        ("accel_m_s2", -1.0, "deceleration [m/s²]"),
+        ("distance_m", 1.0, "distance from brake initiation [m]"),
+    ]
     fig, axes = _fig(len(rows))
     ax_list = list(axes[:, 0])
     for label, sig, t0 in runs:
@@ -421,8 +457,7 @@ def comparison_plots(runs: Sequence[tuple[str, Signals, float]]) -> list[Plot]:
             ax_list[0].plot(t, np.mean(np.vstack(list(bc.values())), axis=0), lw=1.2, label=label)
         eb = sig.indexed("ebrake_force_kn")
         if eb:
-            ax_list[1].plot(t, np.sum(np.vstack(list(eb.values())), axis=0), lw=1.2,
-                            label=label if not bc else "_")
+            ax_list[1].plot(t, np.sum(np.vstack(list(eb.values())), axis=0), lw=1.2, label=label if not bc else "_")
     ax_list[0].set_ylabel("mean BC pressure [kPa(g)]")
     ax_list[1].set_ylabel("total electric force [kN]")
     _mark_t0(ax_list, None)

@@ -63,8 +63,13 @@ class EvalSettings:
 class Recording:
     """One session's signals and facts, with cached shared events."""
 
-    def __init__(self, signals: Signals | None, summary: dict[str, Any] | None = None,
-                 timing: dict[str, Any] | None = None, settings: EvalSettings | None = None) -> None:
+    def __init__(
+        self,
+        signals: Signals | None,
+        summary: dict[str, Any] | None = None,
+        timing: dict[str, Any] | None = None,
+        settings: EvalSettings | None = None,
+    ) -> None:
         self.signals = signals
         self.summary = summary or {}
         self.timing = timing
@@ -130,6 +135,7 @@ class Recording:
         """Brake initiation: summary.json ``brake_initiation_time_s`` when the session wrote it
         (it knows the command instant; the record only brackets it within one output
         period), else the first sample with ``brake_demand_m_s2 > DEMAND_ON_M_S2``."""
+
         def f() -> float:
             v = self.summary.get("brake_initiation_time_s")
             if isinstance(v, (int, float)) and not isinstance(v, bool) and np.isfinite(v):
@@ -140,6 +146,7 @@ class Recording:
                     raise MetricUnavailable("brake_demand_m_s2 never rises above 0.01 m/s² (no brake applied)")
                 return float(self.t[on[0]])  # a command is a discrete event: first sample, no interpolation
             raise MetricUnavailable("no brake_demand_m_s2 column and no brake_initiation_time_s in summary.json")
+
         return float(self.cached("t0", f))
 
     @property
@@ -151,6 +158,7 @@ class Recording:
         """Standstill: where the speed reaches 0 after initiation (the last two moving samples
         extrapolated to 0, not later than the first stopped sample); if the recorded speed
         never gets to 0 (sensor noise), the first time it is ≤ ``STANDSTILL_M_S``."""
+
         def f() -> float:
             v = self.col("speed_m_s")
             i0 = int(np.searchsorted(self.t, self.t0_s))
@@ -164,16 +172,19 @@ class Recording:
             if np.isnan(ts):
                 raise MetricUnavailable("the train does not reach standstill before the end of the record")
             return ts
+
         return float(self.cached("t_stop", f))
 
     @property
     def t_release_s(self) -> float:
         """First time after initiation that ``brake_demand_m_s2`` returns to ≤ threshold."""
+
         def f() -> float:
             tr = crossing_time(self.t, self.col("brake_demand_m_s2"), DEMAND_ON_M_S2, self.t0_s, rising=False)
             if np.isnan(tr) or tr <= self.t0_s:
                 raise MetricUnavailable("the brake is not released within the record")
             return tr
+
         return float(self.cached("t_release", f))
 
     @property
@@ -198,18 +209,22 @@ class Recording:
 
         From ``accel_m_s2`` (negated) if recorded, else from the speed gradient.
         """
+
         def f() -> Array:
             if self.has("accel_m_s2"):
                 raw = -self.col("accel_m_s2")
             else:
                 raw = -np.gradient(self.col("speed_m_s"), self.t)
             return moving_average(self.t, raw, DECEL_SMOOTH_S)
+
         return self.cached("decel", f)
 
     @property
     def ebrake_total_n(self) -> Array:
         """Sum of achieved electric brake force over cars, N."""
+
         def f() -> Array:
             cols = self.indexed("ebrake_force_kn")
             return np.asarray(np.sum(np.vstack(list(cols.values())), axis=0) * 1e3, dtype=np.float64)
+
         return self.cached("etot", f)

@@ -47,8 +47,18 @@ from hilbench.errors import ConfigError
 from hilbench.report.metrics import METRICS, MetricValue
 from hilbench.report.recording import EvalSettings, Recording
 
-__all__ = ["Criterion", "Requirements", "Verdict", "load_requirements", "judge", "applicable", "not_applicable",
-           "not_applicable_reason", "adhesion_class", "ADHESION_CLASSES"]
+__all__ = [
+    "Criterion",
+    "Requirements",
+    "Verdict",
+    "load_requirements",
+    "judge",
+    "applicable",
+    "not_applicable",
+    "not_applicable_reason",
+    "adhesion_class",
+    "ADHESION_CLASSES",
+]
 
 Status = Literal["pass", "marginal", "fail", "skipped"]
 #: Rail-condition classes a criterion can select with ``adhesion:``.
@@ -59,8 +69,9 @@ ADHESION_CLASSES = ("dry", "wet", "low")
 class Settings:
     nominal_initial_speed_m_s: float | None = param(None, unit="m/s", gt=0, doc="v_nom for the corrected distance")
     reference_stopping_distance_m: float | None = param(None, unit="m", gt=0, doc="reference s for the WSP penalty")
-    dry_adhesion_min: float | None = param(None, unit="1", gt=0, le=1,
-                                           doc="a numeric adhesion μ at or above this is class 'dry', below 'low'")
+    dry_adhesion_min: float | None = param(
+        None, unit="1", gt=0, le=1, doc="a numeric adhesion μ at or above this is class 'dry', below 'low'"
+    )
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -116,9 +127,11 @@ class Requirements:
     path: str = ""
 
     def eval_settings(self, **extra: object) -> EvalSettings:
-        return EvalSettings(nominal_initial_speed_m_s=self.settings.nominal_initial_speed_m_s,
-                            reference_stopping_distance_m=self.settings.reference_stopping_distance_m,
-                            **extra)  # type: ignore[arg-type]  # extra: the optional settings by name, each checked when parsed
+        return EvalSettings(
+            nominal_initial_speed_m_s=self.settings.nominal_initial_speed_m_s,
+            reference_stopping_distance_m=self.settings.reference_stopping_distance_m,
+            **extra,  # type: ignore[arg-type]  # extra: the optional settings by name, each checked when parsed
+        )
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -133,12 +146,15 @@ def load_requirements(path: str | Path) -> Requirements:
     f = build(_File, data, "", origins)
     uses = [i for i, c in enumerate(f.criteria) if c.adhesion]
     if uses and f.settings.dry_adhesion_min is None:
-        raise origins.error(f"criteria[{uses[0]}].adhesion",
-                            "needs settings.dry_adhesion_min (the μ from which a numeric adhesion counts as dry)")
+        raise origins.error(
+            f"criteria[{uses[0]}].adhesion",
+            "needs settings.dry_adhesion_min (the μ from which a numeric adhesion counts as dry)",
+        )
     for i, c in enumerate(f.criteria):
         if c.metric not in METRICS:
-            raise origins.error(f"criteria[{i}].metric",
-                                f"unknown metric {c.metric!r} (known: {', '.join(sorted(METRICS))})")
+            raise origins.error(
+                f"criteria[{i}].metric", f"unknown metric {c.metric!r} (known: {', '.join(sorted(METRICS))})"
+            )
     ids = [c.id for c in f.criteria]
     dup = sorted({x for x in ids if ids.count(x) > 1})
     if dup:
@@ -148,8 +164,8 @@ def load_requirements(path: str | Path) -> Requirements:
 
 @dataclass(frozen=True, slots=True)
 class Verdict:
-    criterion: str       # criterion id (+ "_<index>" for per-index metrics)
-    metric: str          # full metric name
+    criterion: str  # criterion id (+ "_<index>" for per-index metrics)
+    metric: str  # full metric name
     unit: str
     limit: str
     value: float | None
@@ -258,8 +274,7 @@ def judge(reqs: Requirements, rec: Recording, values: list[MetricValue]) -> list
             cid = c.id if mv.index is None else f"{c.id}_{mv.index}"
             if mv.value is None:
                 st: Status = "fail" if c.required else "skipped"
-                out.append(Verdict(cid, mv.name, unit, limit, None, None, st,
-                                   f"not computed: {mv.reason}", c.source))
+                out.append(Verdict(cid, mv.name, unit, limit, None, None, st, f"not computed: {mv.reason}", c.source))
                 continue
             status, margin = _judge_value(c, mv.value)
             u = "" if unit == "1" else f" {unit}"

@@ -143,8 +143,9 @@ def _read_json(path: Path, name: str) -> tuple[dict[str, Any] | None, InputStatu
         return None, InputStatus(name, "invalid", f"cannot read ({e.strerror})")
     except json.JSONDecodeError as e:
         text = path.read_text(encoding="utf-8", errors="replace").rstrip()
-        kind: Literal["truncated", "invalid"] = "truncated" if text.startswith("{") and not text.endswith("}") \
-            else "invalid"
+        kind: Literal["truncated", "invalid"] = (
+            "truncated" if text.startswith("{") and not text.endswith("}") else "invalid"
+        )
         return None, InputStatus(name, kind, f"line {e.lineno}: {e.msg}")
     if not isinstance(obj, dict):
         return None, InputStatus(name, "invalid", f"expected a JSON object, got {type(obj).__name__}")

@@ -39,8 +39,19 @@ import numpy as np
 from hilbench.report.signal_ops import Array, Mask, steady_runs
 
 __all__ = [
-    "TARGET_BAND_KPA", "SETPOINT_SETTLE_S", "SETPOINT_EVAL_S", "SETPOINT_MIN_TARGET_KPA", "STEP_HOLD_S",
-    "STEP_MIN_KPA", "REACH_BAND_KPA", "HeldLevel", "Setpoint", "Step", "held_levels", "setpoint_error", "target_steps",
+    "TARGET_BAND_KPA",
+    "SETPOINT_SETTLE_S",
+    "SETPOINT_EVAL_S",
+    "SETPOINT_MIN_TARGET_KPA",
+    "STEP_HOLD_S",
+    "STEP_MIN_KPA",
+    "REACH_BAND_KPA",
+    "HeldLevel",
+    "Setpoint",
+    "Step",
+    "held_levels",
+    "setpoint_error",
+    "target_steps",
     "step_overshoot_pct",
 ]
 
@@ -74,10 +85,10 @@ class HeldLevel(NamedTuple):
 class Setpoint(NamedTuple):
     """The worst setpoint window of a bogie."""
 
-    error_kpa: float   # mean(BC − target) over the window
+    error_kpa: float  # mean(BC − target) over the window
     t_from_s: float
     t_to_s: float
-    level_kpa: float   # the held target level
+    level_kpa: float  # the held target level
 
 
 class Step(NamedTuple):
@@ -96,19 +107,28 @@ def _n_samples(t_s: Array, duration_s: float) -> int:
     return max(1, int(round(duration_s / dt)))
 
 
-def held_levels(t_s: Array, target: Array, *, hold_s: float, band: float = TARGET_BAND_KPA,
-                valid: Array | Mask | None = None) -> list[HeldLevel]:
+def held_levels(
+    t_s: Array, target: Array, *, hold_s: float, band: float = TARGET_BAND_KPA, valid: Array | Mask | None = None
+) -> list[HeldLevel]:
     """Steady runs of ``target`` (within ``band``, ``valid`` samples only) lasting ≥ ``hold_s``."""
     if len(t_s) < 2:
         return []
     n_hold = _n_samples(t_s, hold_s)
-    return [HeldLevel(i, j, float(np.median(target[i:j])))
-            for i, j in steady_runs(target, band, valid) if j - i >= n_hold]
+    return [
+        HeldLevel(i, j, float(np.median(target[i:j]))) for i, j in steady_runs(target, band, valid) if j - i >= n_hold
+    ]
 
 
-def setpoint_error(t_s: Array, bc: Array, target: Array, *, valid: Array | Mask | None = None,
-                   settle_s: float = SETPOINT_SETTLE_S, eval_s: float = SETPOINT_EVAL_S,
-                   min_target_kpa: float = SETPOINT_MIN_TARGET_KPA) -> Setpoint | None:
+def setpoint_error(
+    t_s: Array,
+    bc: Array,
+    target: Array,
+    *,
+    valid: Array | Mask | None = None,
+    settle_s: float = SETPOINT_SETTLE_S,
+    eval_s: float = SETPOINT_EVAL_S,
+    min_target_kpa: float = SETPOINT_MIN_TARGET_KPA,
+) -> Setpoint | None:
     """Worst mean(BC − target) over the last ``eval_s`` of each target level held ≥ ``settle_s``.
 
     ``None`` when no level ≥ ``min_target_kpa`` is held that long (with ``valid`` true).
@@ -121,15 +141,22 @@ def setpoint_error(t_s: Array, bc: Array, target: Array, *, valid: Array | Mask 
         if h.level < min_target_kpa:
             continue
         i = max(h.i_start, h.i_end - n_eval)
-        err = float(np.mean(bc[i:h.i_end] - target[i:h.i_end]))
+        err = float(np.mean(bc[i : h.i_end] - target[i : h.i_end]))
         if worst is None or abs(err) > abs(worst.error_kpa):
             worst = Setpoint(err, float(t_s[i]), float(t_s[h.i_end - 1]), h.level)
     return worst
 
 
-def target_steps(t_s: Array, target: Array, *, valid: Array | Mask | None = None, hold_s: float = STEP_HOLD_S,
-                 min_step_kpa: float = STEP_MIN_KPA, band: float = TARGET_BAND_KPA,
-                 settle_s: float = SETPOINT_SETTLE_S) -> tuple[list[Step], dict[str, int]]:
+def target_steps(
+    t_s: Array,
+    target: Array,
+    *,
+    valid: Array | Mask | None = None,
+    hold_s: float = STEP_HOLD_S,
+    min_step_kpa: float = STEP_MIN_KPA,
+    band: float = TARGET_BAND_KPA,
+    settle_s: float = SETPOINT_SETTLE_S,
+) -> tuple[list[Step], dict[str, int]]:
     """Qualifying target steps, and the count of rejected candidate steps by reason.
 
     Candidates are consecutive held levels at least ``min_step_kpa`` apart; a candidate is
@@ -164,7 +191,7 @@ def step_overshoot_pct(bc: Array, step: Step, reach_band_kpa: float = REACH_BAND
     """
     d = step.l1 - step.l0
     s = 1.0 if d > 0 else -1.0
-    seg = bc[step.i_from:step.i_end]
+    seg = bc[step.i_from : step.i_end]
     if seg.size == 0:
         return None
     peak = float(np.max(s * (seg - step.l1)))

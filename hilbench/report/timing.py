@@ -20,16 +20,23 @@ The form ``hilbench run`` writes (hilbench/runtime/session.py) is read as well:
 
 from __future__ import annotations
 
-from pathlib import Path
 from collections.abc import Callable
+from pathlib import Path
 from typing import Any, NamedTuple
 
 import numpy as np
 
 from hilbench.report.recording import Metric, MetricUnavailable, Recording
 
-__all__ = ["MessageTiming", "message_table", "lateness", "lateness_percentiles", "histogram", "dbc_cycle_times",
-           "TIMING_METRICS"]
+__all__ = [
+    "MessageTiming",
+    "message_table",
+    "lateness",
+    "lateness_percentiles",
+    "histogram",
+    "dbc_cycle_times",
+    "TIMING_METRICS",
+]
 
 
 class MessageTiming(NamedTuple):
@@ -66,8 +73,17 @@ def message_table(timing: dict[str, Any], dbc_cycle_s: dict[str, float] | None =
             cyc = dbc_cycle_s.get(str(name))
         cnt = _num(m.get("count", m.get("frames")))
         viol = _num(m.get("violations"))
-        out.append(MessageTiming(str(name), None if cnt is None else int(cnt), _sec(m, "mean"), _sec(m, "min"),
-                                 _sec(m, "max"), cyc, None if viol is None else int(viol)))
+        out.append(
+            MessageTiming(
+                str(name),
+                None if cnt is None else int(cnt),
+                _sec(m, "mean"),
+                _sec(m, "min"),
+                _sec(m, "max"),
+                cyc,
+                None if viol is None else int(viol),
+            )
+        )
     return out
 
 
@@ -138,6 +154,7 @@ def _lat(key: str) -> Callable[[Recording], float]:
         if v is None:
             raise MetricUnavailable(f"timing.json has no lateness_s.{key}")
         return v
+
     return f
 
 
@@ -153,6 +170,7 @@ TIMING_METRICS: dict[str, Metric] = {
     "loop_overruns": Metric(_overruns, "1", "real-time loop cycles that missed their deadline (timing.json)"),
     "loop_lateness_p99_s": Metric(_lat("p99"), "s", "99th percentile of loop wake-up lateness"),
     "loop_lateness_max_s": Metric(_lat("max"), "s", "maximum loop wake-up lateness"),
-    "cycle_time_max_deviation_pct": Metric(_cycle_dev, "%",
-        "max over messages of |mean cycle time − DBC cycle time|/DBC cycle time"),
+    "cycle_time_max_deviation_pct": Metric(
+        _cycle_dev, "%", "max over messages of |mean cycle time − DBC cycle time|/DBC cycle time"
+    ),
 }

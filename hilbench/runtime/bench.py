@@ -53,16 +53,25 @@ class Bench:
         return lay.active_bus_load(self.dbc, self.layout, self.bus.bitrate)
 
 
-def physical_ranges(train: TrainParams, chain: BrakeChain, ep: EpBrakeParams, control: ControlParams,
-                    motor: tuple[int, ...], max_speed_m_s: float | None) -> list[lay.PhysicalRange]:
+def physical_ranges(
+    train: TrainParams,
+    chain: BrakeChain,
+    ep: EpBrakeParams,
+    control: ControlParams,
+    motor: tuple[int, ...],
+    max_speed_m_s: float | None,
+) -> list[lay.PhysicalRange]:
     """What the model can put into each signal (in the DBC units: kPa gauge, N, m/s, m/s²)."""
     supply_kpa = (max(ep.supply.initial_pressure_pa, ep.supply.main_pipe_pressure_pa or 0.0) - P_ATM_PA) / 1e3
     out = []
     for b in range(1, 7):
         for sig in ("V1Pressure", "BcPressure"):
             out.append(lay.PhysicalRange(lay.status(b), sig, 0.0, supply_kpa, "the supply pressure"))
-        out.append(lay.PhysicalRange(lay.status(b), "BcTarget", 0.0, control.pressure.bc_max_kpa_g,
-                                     "control.pressure.bc_max_kpa_g"))
+        out.append(
+            lay.PhysicalRange(
+                lay.status(b), "BcTarget", 0.0, control.pressure.bc_max_kpa_g, "control.pressure.bc_max_kpa_g"
+            )
+        )
     a_max = max(control.demand.emergency_decel_m_s2, control.demand.service_decel_max_m_s2)
     rho = max(control.load.rotating_mass_factor_motor, control.load.rotating_mass_factor_trailer)
     for k in range(1, 4):
@@ -75,16 +84,22 @@ def physical_ranges(train: TrainParams, chain: BrakeChain, ep: EpBrakeParams, co
         for b in (2 * k - 1, 2 * k):
             out.append(lay.PhysicalRange(lay.demand(b), "ForceDemand", 0.0, force, f"bogie {b} AW3 maximum demand"))
             out.append(lay.PhysicalRange(lay.demand(b), "AdhesionCap", 0.0, cap, f"bogie {b} AW3 adhesion cap"))
-            out.append(lay.PhysicalRange(lay.air_force_message(b), f"AirForce_B{b}", 0.0, force,
-                                         f"bogie {b} AW3 maximum demand"))
+            out.append(
+                lay.PhysicalRange(
+                    lay.air_force_message(b), f"AirForce_B{b}", 0.0, force, f"bogie {b} AW3 maximum demand"
+                )
+            )
     for k in motor:
         eb = train.car(k - 1).electric_brake
         if eb is None:
-            raise ConfigError(f"train.formation[{k - 1}]: car {k} is a motor car but its car type has no electric_brake")
+            raise ConfigError(
+                f"train.formation[{k - 1}]: car {k} is a motor car but its car type has no electric_brake"
+            )
         for sig in ("Achieved", "Available"):
             out.append(lay.PhysicalRange(lay.ebrake(k), sig, 0.0, eb.max_force_n, f"car {k} electric brake F_e0"))
-        out.append(lay.PhysicalRange(lay.ebrake_demand(k), "EBrakeDemand", 0.0, eb.max_force_n,
-                                     f"car {k} electric brake F_e0"))
+        out.append(
+            lay.PhysicalRange(lay.ebrake_demand(k), "EBrakeDemand", 0.0, eb.max_force_n, f"car {k} electric brake F_e0")
+        )
     out.append(lay.PhysicalRange(lay.TRAIN_CMD, "BrakeDemand", 0.0, a_max, "the emergency/service deceleration"))
     if max_speed_m_s is not None:
         for b in range(1, 7):
@@ -122,8 +137,9 @@ def load_bench(config_path: str | Path, *, valve_test: bool = False, max_speed_m
     train, ep, control = system.train, system.ep_brake, system.control
     cfg = setup.config
     if abs(control.cycle_s - cfg.cycle_s) > 1e-12:
-        raise setup.error("cycle_s", f"expected the controller cycle control.cycle_s = {control.cycle_s} s, "
-                                     f"got {cfg.cycle_s}")
+        raise setup.error(
+            "cycle_s", f"expected the controller cycle control.cycle_s = {control.cycle_s} s, got {cfg.cycle_s}"
+        )
     dbc = load_bench_dbc(setup.dbc_path)
     for node in (*cfg.nodes, cfg.blending_master, *cfg.controller_only):
         if node not in dbc.nodes:
@@ -135,15 +151,27 @@ def load_bench(config_path: str | Path, *, valve_test: bool = False, max_speed_m
     chain = brake_chain(system)
     motor = tuple(k + 1 for k, car in enumerate(chain.cars) if car.is_motor)
     layout = lay.BenchLayout(
-        motor_cars=motor, blending_master=cfg.blending_master,
+        motor_cars=motor,
+        blending_master=cfg.blending_master,
         controller_only=tuple(BCU_NAMES.index(b) + 1 for b in cfg.controller_only),
-        valve_test=valve_test, cycle_s=cfg.cycle_s,
-        command_message=cfg.command_message if cfg.command_source == "bus" else None)
+        valve_test=valve_test,
+        cycle_s=cfg.cycle_s,
+        command_message=cfg.command_message if cfg.command_source == "bus" else None,
+    )
     lay.check_bench(dbc, layout)
     lay.check_ranges(dbc, physical_ranges(train, chain, ep, control, motor, max_speed_m_s))
     try:
         control_p = pack_control(control, chain)
     except ValueError as e:
         raise ConfigError(f"{path}: control: {e}") from None
-    return Bench(resolved=resolved, setup=setup, dbc=dbc, train=train, ep=ep, control=control, chain=chain,
-                 control_p=control_p, layout=layout)
+    return Bench(
+        resolved=resolved,
+        setup=setup,
+        dbc=dbc,
+        train=train,
+        ep=ep,
+        control=control,
+        chain=chain,
+        control_p=control_p,
+        layout=layout,
+    )

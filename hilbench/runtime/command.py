@@ -34,8 +34,10 @@ class ProfileCommand:
         a_em = control.demand.emergency_decel_m_s2
         self.demand = [
             (s.demand_m_s2 if s.demand_m_s2 is not None else service_step_decel(int(s.service_step or 0), control))
-            if s.mode == "service" else (a_em if s.mode == "emergency" else 0.0)
-            for s in spec.steps]
+            if s.mode == "service"
+            else (a_em if s.mode == "emergency" else 0.0)
+            for s in spec.steps
+        ]
 
     def __call__(self, t_s: float) -> tuple[float, float, float]:
         t_rel = t_s - self.t_init_s
@@ -51,14 +53,21 @@ def run_spec(scenario: Scenario, control: ControlParams, *, scenario_file: str =
     """:raises ConfigError: the scenario's brake kind is not a closed-loop driver command."""
     spec = scenario.brake
     if not isinstance(spec, DriverDemand):
-        raise ConfigError(f"{scenario_file or scenario.name}: brake.kind: hilbench run needs a closed-loop "
-                          f"driver command (kind: driver_demand), got {type(spec).KIND!r}")
+        raise ConfigError(
+            f"{scenario_file or scenario.name}: brake.kind: hilbench run needs a closed-loop "
+            f"driver command (kind: driver_demand), got {type(spec).KIND!r}"
+        )
     return RunSpec(
-        name=scenario.name, initial_speed_m_s=kmh_to_m_s(scenario.initial_speed_kmh), load_case=scenario.load_case,
-        track=scenario.track, time_limit_s=scenario.time_limit_s,
+        name=scenario.name,
+        initial_speed_m_s=kmh_to_m_s(scenario.initial_speed_kmh),
+        load_case=scenario.load_case,
+        track=scenario.track,
+        time_limit_s=scenario.time_limit_s,
         brake_initiation_time_s=scenario.brake_initiation_time_s,
-        command=ProfileCommand(spec, control, scenario.brake_initiation_time_s), mode=spec.mode_label,
-        scenario_file=scenario_file)
+        command=ProfileCommand(spec, control, scenario.brake_initiation_time_s),
+        mode=spec.mode_label,
+        scenario_file=scenario_file,
+    )
 
 
 def load_run_spec(path: str | Path, control: ControlParams) -> RunSpec:

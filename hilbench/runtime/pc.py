@@ -23,15 +23,15 @@ import math
 from collections.abc import Callable
 
 import numpy as np
-from hilbench.jit import njit
 
 from hilbench.emulation.node import ep_cycle
+from hilbench.errors import RealtimeError
+from hilbench.jit import njit
 from hilbench.physics import pneumatics as pn
-from hilbench.physics.ep_failsafe import fallback_bc_pa, fallback_target_pa
 from hilbench.physics import train as tr
+from hilbench.physics.ep_failsafe import fallback_bc_pa, fallback_target_pa
 from hilbench.physics.train_pack import pack_train, train_initial_state
 from hilbench.physics.train_params import LOAD_CASES, Track
-from hilbench.errors import RealtimeError
 from hilbench.protocol import layout as lay
 from hilbench.protocol.codec import RxFrame, RxTable, TxFrame
 from hilbench.protocol.e2e import frame_crc
@@ -40,8 +40,19 @@ from hilbench.runtime.bench import Bench
 from hilbench.sim.recording import EV_INITIATED, EV_STOPPED, EV_T_INIT, EV_T_STOP, EV_V0, EV_X_INIT, EV_X_STOP, N_EV
 from hilbench.units import P_ATM_PA
 
-__all__ = ["PcNode", "pc_mechanics", "MODE_EMERGENCY", "S_BC", "S_V1", "S_TARGET", "S_INLET", "S_EXHAUST",
-           "S_WSP", "S_FAULTS", "S_ECHO"]
+__all__ = [
+    "PcNode",
+    "pc_mechanics",
+    "MODE_EMERGENCY",
+    "S_BC",
+    "S_V1",
+    "S_TARGET",
+    "S_INLET",
+    "S_EXHAUST",
+    "S_WSP",
+    "S_FAULTS",
+    "S_ECHO",
+]
 
 MODE_RELEASE = 0
 MODE_EMERGENCY = 2
@@ -53,8 +64,18 @@ S_V1, S_BC, S_TARGET, S_INLET, S_EXHAUST, S_WSP, S_FAULTS, S_ECHO = range(8)
 
 
 @njit(cache=False)  # composes train_step: numba's disk cache would not notice edits of train.py
-def pc_mechanics(x: np.ndarray, p: np.ndarray, bc0_pa: np.ndarray, bc1_pa: np.ndarray, ebrake_n: np.ndarray,
-                 n_steps: int, dt_s: float, y: np.ndarray, bc_pa: np.ndarray, ev: np.ndarray) -> None:
+def pc_mechanics(
+    x: np.ndarray,
+    p: np.ndarray,
+    bc0_pa: np.ndarray,
+    bc1_pa: np.ndarray,
+    ebrake_n: np.ndarray,
+    n_steps: int,
+    dt_s: float,
+    y: np.ndarray,
+    bc_pa: np.ndarray,
+    ev: np.ndarray,
+) -> None:
     """``n_steps`` train steps with BC pressures ramped from bc0 to bc1; records the standstill."""
     for i in range(n_steps):
         w = (i + 1.0) / n_steps
@@ -72,8 +93,16 @@ Command = Callable[[float], "tuple[float, float, float]"]
 
 
 class PcNode:
-    def __init__(self, bench: Bench, *, initial_speed_m_s: float, load_case: str, track: Track,
-                 lockstep: bool, init_time_s: float | None = None) -> None:
+    def __init__(
+        self,
+        bench: Bench,
+        *,
+        initial_speed_m_s: float,
+        load_case: str,
+        track: Track,
+        lockstep: bool,
+        init_time_s: float | None = None,
+    ) -> None:
         cfg = bench.bus
         dbc = bench.dbc
         self.bench = bench
@@ -113,10 +142,16 @@ class PcNode:
             self.co_p = pn.pack_ep(bench.ep, 1, 1)
             self.co_x = {b: pn.ep_initial_state(self.co_p, 1) for b in self.co_bogies}
             self._valve = (np.zeros(1), np.zeros(1))
+
         # receive
         def rx(name: str, validator=None) -> RxFrame:  # type: ignore[no-untyped-def]
-            return RxFrame(dbc, name, stale_after_cycles=cfg.stale_cycles(name), validator=validator,
-                           max_delta=cfg.e2e_max_delta_counter)
+            return RxFrame(
+                dbc,
+                name,
+                stale_after_cycles=cfg.stale_cycles(name),
+                validator=validator,
+                max_delta=cfg.e2e_max_delta_counter,
+            )
 
         self.rx_status = [rx(lay.status(b), self._echo_check) for b in range(1, 7)]
         self.rx_demand = [rx(lay.demand(b)) for b in range(1, 7)]
@@ -142,8 +177,17 @@ class PcNode:
         if self.rx_command is not None:
             watched["DRV"] = [self.rx_command]
         self.supervisor = Supervisor(watched, cycle_ns=self.cycle_ns)
-        self.tx_names = {tx.frame_id: tx.info.name for tx in (self.tx_cmd, *self.tx_axle, *self.tx_ebrake.values(),
-                                                              *self.tx_load, *self.tx_vt, *self.tx_sim.values())}
+        self.tx_names = {
+            tx.frame_id: tx.info.name
+            for tx in (
+                self.tx_cmd,
+                *self.tx_axle,
+                *self.tx_ebrake.values(),
+                *self.tx_load,
+                *self.tx_vt,
+                *self.tx_sim.values(),
+            )
+        }
         """IDs this PC sends: the same ID from another node is a second sender."""
         self.safe_state = False
         self.safe_state_t_s: float | None = None
@@ -161,20 +205,39 @@ class PcNode:
         lag = (self.expected_echo - int(v[S_ECHO])) % 256
         if lag > self.max_lag:
             return f"delayed (echoes cycle {int(v[S_ECHO])}, expected {self.expected_echo}" + (
-                ")" if self.max_lag == 0 else f" at most {self.max_lag} behind)")
+                ")" if self.max_lag == 0 else f" at most {self.max_lag} behind)"
+            )
         return None
 
     def warm_up(self) -> None:
         """Compile/load the mechanics kernel on scratch copies (first real cycle on time)."""
-        pc_mechanics(self.x.copy(), self.train_p, self.bc_prev, self.bc_now, self.ebrake_cmd, 1, self.dt_s,
-                     self.y.copy(), self._bc_tmp, self.ev.copy())
+        pc_mechanics(
+            self.x.copy(),
+            self.train_p,
+            self.bc_prev,
+            self.bc_now,
+            self.ebrake_cmd,
+            1,
+            self.dt_s,
+            self.y.copy(),
+            self._bc_tmp,
+            self.ev.copy(),
+        )
         if self.co_bogies:
             b = self.co_bogies[0]
             ep_cycle(self.co_x[b].copy(), self.co_p, 1, *self._valve, 1, self.dt_s)
 
     # --- receive ----------------------------------------------------------------------------
-    def on_frame(self, frame_id: int, data: bytes | bytearray, t_ns: int, *, extended: bool = False,
-                 remote: bool = False, error: bool = False) -> None:
+    def on_frame(
+        self,
+        frame_id: int,
+        data: bytes | bytearray,
+        t_ns: int,
+        *,
+        extended: bool = False,
+        remote: bool = False,
+        error: bool = False,
+    ) -> None:
         if not extended and not error and not remote and frame_id in self.tx_names:
             info = self.bench.dbc.by_id[frame_id]
             if len(data) == info.dlc and (not info.protected or frame_crc(info.data_id, data) == data[0]):
@@ -201,8 +264,18 @@ class PcNode:
             self.ebrake_cmd[k - 1] = rx.values[0] if rx.fresh(now_ns) else 0.0
         if self.lost:
             self._fail_safe_pressures()
-        pc_mechanics(self.x, self.train_p, self.bc_prev, self.bc_now, self.ebrake_cmd, self.steps, self.dt_s,
-                     self.y, self._bc_tmp, self.ev)
+        pc_mechanics(
+            self.x,
+            self.train_p,
+            self.bc_prev,
+            self.bc_now,
+            self.ebrake_cmd,
+            self.steps,
+            self.dt_s,
+            self.y,
+            self._bc_tmp,
+            self.ev,
+        )
         self.bc_prev[:] = self.bc_now
 
     def bcu_lost(self, bogie: int, last_valid_t_s: float | None, t_s: float) -> None:
@@ -220,8 +293,9 @@ class PcNode:
         cars = self.bench.chain.cars
         for b, (t0, p0) in self.lost.items():
             car = cars[b // 2]
-            target = fallback_target_pa(fs, float(self.y[tr.Y_AIR_SPRING_P0 + b // 2]), car.air_spring_aw0_pa,
-                                        car.air_spring_aw3_pa)
+            target = fallback_target_pa(
+                fs, float(self.y[tr.Y_AIR_SPRING_P0 + b // 2]), car.air_spring_aw0_pa, car.air_spring_aw3_pa
+            )
             self.bc_now[b] = fallback_bc_pa(fs, p0, target, t_end - t0)
 
     def brake_command(self, command: Command, t_s: float) -> tuple[float, float, float]:
@@ -266,8 +340,12 @@ class PcNode:
             out.append((tx.frame_id, bytes(tx.encode((y[a], y[a + 1], ref)))))
         if k % self.every_ebrake == 0:
             for c, tx in self.tx_ebrake.items():
-                out.append((tx.frame_id, bytes(tx.encode(
-                    (y[tr.Y_EBRAKE_ACHIEVED0 + c - 1], y[tr.Y_EBRAKE_AVAILABLE0 + c - 1])))))
+                out.append(
+                    (
+                        tx.frame_id,
+                        bytes(tx.encode((y[tr.Y_EBRAKE_ACHIEVED0 + c - 1], y[tr.Y_EBRAKE_AVAILABLE0 + c - 1]))),
+                    )
+                )
         if k % self.every_load == 0:
             for c, tx in enumerate(self.tx_load):
                 out.append((tx.frame_id, bytes(tx.encode(((y[tr.Y_AIR_SPRING_P0 + c] - P_ATM_PA) / _KPA,)))))

@@ -51,8 +51,7 @@ class TraceRecorder(can.Listener):
         else:
             self._fd = os.open(self.path, os.O_WRONLY | os.O_CREAT | os.O_TRUNC | os.O_CLOEXEC, 0o644)
             self._buf = _Buffer()
-            writer = (_CandumpWriter(self._buf, channel=channel) if fmt == "log"
-                      else can.ASCWriter(self._buf, channel=1))
+            writer = _CandumpWriter(self._buf, channel=channel) if fmt == "log" else can.ASCWriter(self._buf, channel=1)
         self._writer = writer
 
     def on_message_received(self, msg: can.Message) -> None:
@@ -78,7 +77,7 @@ class TraceRecorder(can.Listener):
             buf.truncate()
             view = memoryview(text.encode("utf-8"))
             while view:
-                view = view[os.write(fd, view):]
+                view = view[os.write(fd, view) :]
 
     def on_error(self, exc: Exception) -> None:
         log.error("trace recorder: %s", exc)

@@ -41,8 +41,9 @@ import numpy as np
 
 from hilbench import __version__
 from hilbench.emulation.bank import EmulatorBank
-from hilbench.errors import HilbenchError, RealtimeError
 from hilbench.emulation.node import EmulatedBcu
+from hilbench.errors import HilbenchError, RealtimeError
+from hilbench.folder_lock import lock_folder
 from hilbench.interrupt import Interrupted, StopFlag, stop_on_signals
 from hilbench.physics import train as tr
 from hilbench.physics.train_params import Track
@@ -50,7 +51,6 @@ from hilbench.protocol.supervision import Alarm
 from hilbench.report.live import alarm_text
 from hilbench.runtime.bench import Bench
 from hilbench.runtime.clock import Clock, MonotonicClock, VirtualClock
-from hilbench.folder_lock import lock_folder
 from hilbench.runtime.live_link import LiveLink
 from hilbench.runtime.pc import MODE_EMERGENCY, S_EXHAUST, S_INLET, S_TARGET, S_V1, S_WSP, Command, PcNode
 from hilbench.runtime.recorder import TRACE_SUFFIX, TraceRecorder
@@ -59,15 +59,20 @@ from hilbench.runtime.scheduler import Scheduler, TickLog, percentiles_us
 from hilbench.runtime.signal_rows import RowFormatter
 from hilbench.runtime.timing import CycleTimeStats
 from hilbench.sim.columns import train_columns
-from hilbench.sim.outputs import (RESOLVED_CONFIG, SIGNALS_CSV, SUMMARY_JSON, SignalsStream, write_summary_json,
-                                  write_text_atomic)
+from hilbench.sim.outputs import (
+    RESOLVED_CONFIG,
+    SIGNALS_CSV,
+    SUMMARY_JSON,
+    SignalsStream,
+    write_summary_json,
+    write_text_atomic,
+)
 from hilbench.sim.recording import SimRecording
 from hilbench.sim.summary import summarize
 from hilbench.transport.bus import frame_filters, open_bus
 from hilbench.transport.busmonitor import BusMonitor
 from hilbench.transport.config import BCU_NAMES
 from hilbench.transport.guard import listen_before_send
-
 from hilbench.units import P_ATM_PA
 
 __all__ = ["RunSpec", "Session", "Samples", "TIMING_JSON", "OPERATOR_STOP", "build_emulators", "FaultPlan"]
@@ -105,12 +110,22 @@ class RunSpec:
 
 def build_emulators(bench: Bench, names: tuple[str, ...]) -> list[EmulatedBcu]:
     cfg = bench.bus
-    return [EmulatedBcu(bench.dbc, BCU_NAMES.index(n) + 1, bench.control_p,
-                        None if n in cfg.controller_only else bench.ep,
-                        master=n == cfg.blending_master, motor_cars=bench.motor_cars, cycle_s=cfg.cycle_s,
-                        mechanics_dt_s=cfg.mechanics_dt_s, stale_after_cycles=cfg.stale_after_cycles,
-                        electric_handover=cfg.safe_state_electric, max_delta_counter=cfg.e2e_max_delta_counter)
-            for n in names]
+    return [
+        EmulatedBcu(
+            bench.dbc,
+            BCU_NAMES.index(n) + 1,
+            bench.control_p,
+            None if n in cfg.controller_only else bench.ep,
+            master=n == cfg.blending_master,
+            motor_cars=bench.motor_cars,
+            cycle_s=cfg.cycle_s,
+            mechanics_dt_s=cfg.mechanics_dt_s,
+            stale_after_cycles=cfg.stale_after_cycles,
+            electric_handover=cfg.safe_state_electric,
+            max_delta_counter=cfg.e2e_max_delta_counter,
+        )
+        for n in names
+    ]
 
 
 class Samples:
@@ -166,9 +181,18 @@ _Samples = Samples  # older name (hilbench.replay.resim)
 class Session:
     """One run of ``spec`` on ``bench``; :meth:`run` returns the summary."""
 
-    def __init__(self, bench: Bench, spec: RunSpec, *, lockstep: bool, out_dir: str | Path,
-                 fault_plan: FaultPlan | None = None, trace_format: str | None = None,
-                 live: LiveLink | None = None, force: bool = False) -> None:
+    def __init__(
+        self,
+        bench: Bench,
+        spec: RunSpec,
+        *,
+        lockstep: bool,
+        out_dir: str | Path,
+        fault_plan: FaultPlan | None = None,
+        trace_format: str | None = None,
+        live: LiveLink | None = None,
+        force: bool = False,
+    ) -> None:
         self.bench = bench
         self.force = force
         """Send even if another node already sends one of this session's IDs (live-bus guard)."""
@@ -182,8 +206,14 @@ class Session:
         self.flag = StopFlag()
         cfg = bench.bus
         self.cycle_ns = round(cfg.cycle_s * 1e9)
-        self.pc = PcNode(bench, initial_speed_m_s=spec.initial_speed_m_s, load_case=spec.load_case,
-                         track=spec.track, lockstep=lockstep, init_time_s=spec.brake_initiation_time_s)
+        self.pc = PcNode(
+            bench,
+            initial_speed_m_s=spec.initial_speed_m_s,
+            load_case=spec.load_case,
+            track=spec.track,
+            lockstep=lockstep,
+            init_time_s=spec.brake_initiation_time_s,
+        )
         self.pc.valve_test = list(spec.valve_test) if spec.valve_test is not None else None
         self.emulators = {b.name: b for b in build_emulators(bench, cfg.emulated)}
         self.clock: Clock = VirtualClock() if lockstep else MonotonicClock()
@@ -192,9 +222,13 @@ class Session:
         """PC side only (cpu_ns): the cycle minus what in-process emulators used in lock-step."""
         self._emu_cpu_ns = 0
         self.cycle_times = CycleTimeStats(bench.dbc)
-        self.monitor = BusMonitor(bitrate=cfg.bitrate, max_load=cfg.max_bus_load,
-                                  max_unknown_per_s=cfg.max_unknown_frames_per_s, window_s=0.1,
-                                  sysfs_channel=cfg.channel if cfg.interface == "socketcan" else None)
+        self.monitor = BusMonitor(
+            bitrate=cfg.bitrate,
+            max_load=cfg.max_bus_load,
+            max_unknown_per_s=cfg.max_unknown_frames_per_s,
+            window_s=0.1,
+            sysfs_channel=cfg.channel if cfg.interface == "socketcan" else None,
+        )
         self._known_ids = frozenset(bench.dbc.by_id)
         self.samples = Samples(int(spec.time_limit_s / cfg.cycle_s) + 2)
         self.alarms: list[Alarm] = []
@@ -233,8 +267,14 @@ class Session:
         self._open_recorder().on_message_received(msg)
         self.cycle_times.note(msg.arbitration_id, now_ns)
         self.monitor.note(len(msg.data), not msg.is_extended_id and msg.arbitration_id in self._known_ids)
-        self.pc.on_frame(msg.arbitration_id, msg.data, now_ns, extended=msg.is_extended_id,
-                         remote=msg.is_remote_frame, error=msg.is_error_frame)
+        self.pc.on_frame(
+            msg.arbitration_id,
+            msg.data,
+            now_ns,
+            extended=msg.is_extended_id,
+            remote=msg.is_remote_frame,
+            error=msg.is_error_frame,
+        )
 
     def _drain(self, now_ns: int) -> int:
         n = 0
@@ -249,8 +289,9 @@ class Session:
         channel = self.bench.bus.channel
         for fid, data in frames:
             ts = self._stamp(now_ns) if self.lockstep else time.time()
-            msg = can.Message(arbitration_id=fid, data=data, is_extended_id=False, timestamp=ts, is_rx=False,
-                              channel=channel)
+            msg = can.Message(
+                arbitration_id=fid, data=data, is_extended_id=False, timestamp=ts, is_rx=False, channel=channel
+            )
             try:
                 bus.send(msg)
             except can.CanError as e:
@@ -320,11 +361,21 @@ class Session:
         elapsed_s = (now_ns - self._t0_ns) * 1e-9
         frames = self.recorder.frames if self.recorder is not None else 0
         table = self.pc.table
-        bad = sum(table.unknown_ids.values()) + table.error_frames + sum(
-            rx.frames - rx.usable for rx in table.by_id.values())
-        self.live.on_cycle(k, self.pc, late, int(self.ticks.overrun[:n].sum()),
-                           frames / elapsed_s if elapsed_s > 0 else None, bad,
-                           tuple(alarm_text(self._alarm_record(a)) for a in self.alarms), lateness_p99_s=p99)
+        bad = (
+            sum(table.unknown_ids.values())
+            + table.error_frames
+            + sum(rx.frames - rx.usable for rx in table.by_id.values())
+        )
+        self.live.on_cycle(
+            k,
+            self.pc,
+            late,
+            int(self.ticks.overrun[:n].sum()),
+            frames / elapsed_s if elapsed_s > 0 else None,
+            bad,
+            tuple(alarm_text(self._alarm_record(a)) for a in self.alarms),
+            lateness_p99_s=p99,
+        )
 
     # --- the cycle --------------------------------------------------------------------------
     def _step(self, k: int, deadline_ns: int) -> bool:
@@ -374,14 +425,18 @@ class Session:
         thread: threading.Thread | None = None
         emu_bus: can.BusABC | None = None
         # live-bus guard, then the buses: a busy or unopenable channel fails before anything is written
-        ours = {**self.pc.tx_names, **{tx.frame_id: tx.info.name for b in self.emulators.values()
-                                       for tx in b.tx.values()}}
-        listen_before_send(cfg.interface, cfg.channel, ours, window_s=cfg.guard_window_s, force=self.force,
-                           what="this session")
+        ours = {
+            **self.pc.tx_names,
+            **{tx.frame_id: tx.info.name for b in self.emulators.values() for tx in b.tx.values()},
+        }
+        listen_before_send(
+            cfg.interface, cfg.channel, ours, window_s=cfg.guard_window_s, force=self.force, what="this session"
+        )
         # kernel-side filters on the session's IDs (SocketCAN only: python-can's software filter makes
         # recv(0) return None at the first filtered frame); the babbling rest is counted by BusMonitor
-        self.bus = open_bus(cfg, can_filters=frame_filters(sorted(self._known_ids))
-                            if cfg.interface == "socketcan" else None)
+        self.bus = open_bus(
+            cfg, can_filters=frame_filters(sorted(self._known_ids)) if cfg.interface == "socketcan" else None
+        )
         if self.emulators:
             ids = sorted({fid for b in self.emulators.values() for fid in b.table.by_id})
             # kernel filters on SocketCAN only: python-can's software filtering makes recv(0)
@@ -400,16 +455,21 @@ class Session:
                 self._begin_folder()
             except OSError as e:
                 raise HilbenchError(f"{e.filename or self.out}: cannot write session output ({e.strerror})") from e
-            self.recorder = TraceRecorder(self.out / f"trace{TRACE_SUFFIX[self.trace_format]}", self.trace_format,
-                                          channel=cfg.channel, flush_every=cfg.flush_every_cycles)
+            self.recorder = TraceRecorder(
+                self.out / f"trace{TRACE_SUFFIX[self.trace_format]}",
+                self.trace_format,
+                channel=cfg.channel,
+                flush_every=cfg.flush_every_cycles,
+            )
             self.pc.warm_up()
             for emu in self.emulators.values():
                 emu.warm_up()
             if self.bank is not None and not self.lockstep:
                 bank = self.bank
                 stop_emulators = threading.Event()
-                thread = threading.Thread(target=bank.serve, args=(stop_emulators.is_set, 0.05),
-                                          name="emulators", daemon=True)
+                thread = threading.Thread(
+                    target=bank.serve, args=(stop_emulators.is_set, 0.05), name="emulators", daemon=True
+                )
                 thread.start()
             if self.live is not None:
                 self.live.start()
@@ -455,16 +515,31 @@ class Session:
                 pass
         write_text_atomic(self.out / RESOLVED_CONFIG, self.bench.resolved.text)
         cfg = self.bench.bus
-        write_summary_json(self.out / SUMMARY_JSON, {
-            "provisional": True, "complete": False, "interrupted": None, "error": None,
-            "verdict": "incomplete: the session is running (or was killed before its end)",
-            "scenario": self.spec.name, "scenario_file": self.spec.scenario_file, "load_case": self.spec.load_case,
-            "mode": self.spec.mode, "session": "lockstep" if self.lockstep else "realtime",
-            "pid": os.getpid(), "started_utc": _dt.datetime.now(_dt.UTC).isoformat(timespec="seconds"),
-            "flush_every_cycles": cfg.flush_every_cycles, "cycle_s": cfg.cycle_s,
-            "config_file": str(self.bench.resolved.path), "config_hash": self.bench.resolved.sha256,
-            "dbc_file": str(self.bench.dbc.path), "dbc_hash": self.bench.dbc.sha256, "hilbench_version": __version__,
-            "trace": f"trace{TRACE_SUFFIX[self.trace_format]}"})
+        write_summary_json(
+            self.out / SUMMARY_JSON,
+            {
+                "provisional": True,
+                "complete": False,
+                "interrupted": None,
+                "error": None,
+                "verdict": "incomplete: the session is running (or was killed before its end)",
+                "scenario": self.spec.name,
+                "scenario_file": self.spec.scenario_file,
+                "load_case": self.spec.load_case,
+                "mode": self.spec.mode,
+                "session": "lockstep" if self.lockstep else "realtime",
+                "pid": os.getpid(),
+                "started_utc": _dt.datetime.now(_dt.UTC).isoformat(timespec="seconds"),
+                "flush_every_cycles": cfg.flush_every_cycles,
+                "cycle_s": cfg.cycle_s,
+                "config_file": str(self.bench.resolved.path),
+                "config_hash": self.bench.resolved.sha256,
+                "dbc_file": str(self.bench.dbc.path),
+                "dbc_hash": self.bench.dbc.sha256,
+                "hilbench_version": __version__,
+                "trace": f"trace{TRACE_SUFFIX[self.trace_format]}",
+            },
+        )
         self.signals = SignalsStream(self.out / SIGNALS_CSV, self._rows.names)
         self._rows_streamed = 0
 
@@ -508,42 +583,74 @@ class Session:
         rec = SimRecording(names=names, data=data, n_rows=self.samples.n, events=pc.ev.copy())
         summary = summarize(rec)
         first = self.alarms[0] if self.alarms else None
-        verdict = "pass" if first is None and error is None else (
-            f"fault: {first.text()}" + (f"; safe state {self.bench.bus.safe_state}" if pc.safe_state else "")
-            if first is not None else f"error: {error}")
+        verdict = (
+            "pass"
+            if first is None and error is None
+            else (
+                f"fault: {first.text()}" + (f"; safe state {self.bench.bus.safe_state}" if pc.safe_state else "")
+                if first is not None
+                else f"error: {error}"
+            )
+        )
         summary.update(
-            scenario=self.spec.name, scenario_file=self.spec.scenario_file, load_case=self.spec.load_case,
-            mode=self.spec.mode, session="lockstep" if self.lockstep else "realtime",
-            gradient_permille=self.spec.track.gradient_permille, adhesion=self.spec.track.adhesion,
+            scenario=self.spec.name,
+            scenario_file=self.spec.scenario_file,
+            load_case=self.spec.load_case,
+            mode=self.spec.mode,
+            session="lockstep" if self.lockstep else "realtime",
+            gradient_permille=self.spec.track.gradient_permille,
+            adhesion=self.spec.track.adhesion,
             time_limit_s=self.spec.time_limit_s,
             # an operator stop (live view key q) is a normal end; a signal or an error is not
             complete=error is None and (not self.flag.requested or self.flag.reason == OPERATOR_STOP),
-            interrupted=self.flag.reason, error=error,
-            config_file=str(self.bench.resolved.path), config_hash=self.bench.resolved.sha256,
-            dbc_file=str(self.bench.dbc.path), dbc_hash=self.bench.dbc.sha256, hilbench_version=__version__,
+            interrupted=self.flag.reason,
+            error=error,
+            config_file=str(self.bench.resolved.path),
+            config_hash=self.bench.resolved.sha256,
+            dbc_file=str(self.bench.dbc.path),
+            dbc_hash=self.bench.dbc.sha256,
+            hilbench_version=__version__,
             verdict=verdict,
-            supervision={"alarms": [self._alarm_record(a) for a in self.alarms],
-                         "safe_state": self.bench.bus.safe_state,
-                         "pc_overrun_misses": pc.supervisor.overrun_misses,
-                         "safe_state_electric": self.bench.bus.safe_state_electric,
-                         "safe_state_applied": pc.safe_state, "safe_state_time_s": pc.safe_state_t_s},
-            bus={"interface": self.bench.bus.interface, "channel": self.bench.bus.channel,
-                 "bitrate": self.bench.bus.bitrate, "bus_load_worst_case": self.bench.bus_load().load,
-                 "emulated": sorted(self.emulators), "frames": pc.table.stats(),
-                 "emulator_frames": self.bank.stats() if self.bank is not None else None},
-            trace=f"trace{TRACE_SUFFIX[self.trace_format]}", trace_frames=self.recorder.frames if self.recorder else 0)
+            supervision={
+                "alarms": [self._alarm_record(a) for a in self.alarms],
+                "safe_state": self.bench.bus.safe_state,
+                "pc_overrun_misses": pc.supervisor.overrun_misses,
+                "safe_state_electric": self.bench.bus.safe_state_electric,
+                "safe_state_applied": pc.safe_state,
+                "safe_state_time_s": pc.safe_state_t_s,
+            },
+            bus={
+                "interface": self.bench.bus.interface,
+                "channel": self.bench.bus.channel,
+                "bitrate": self.bench.bus.bitrate,
+                "bus_load_worst_case": self.bench.bus_load().load,
+                "emulated": sorted(self.emulators),
+                "frames": pc.table.stats(),
+                "emulator_frames": self.bank.stats() if self.bank is not None else None,
+            },
+            trace=f"trace{TRACE_SUFFIX[self.trace_format]}",
+            trace_frames=self.recorder.frames if self.recorder else 0,
+        )
         timing = self.ticks.summary(self.bench.bus.cycle_s, self.lockstep)
         sim_s = self.cycles * self.bench.bus.cycle_s
         timing.update(
-            wall_time_s=self.wall_s, warm_up_s=self.warm_up_s, simulated_time_s=sim_s,
+            wall_time_s=self.wall_s,
+            warm_up_s=self.warm_up_s,
+            simulated_time_s=sim_s,
             real_time_factor=sim_s / self.wall_s if self.wall_s > 0 else math.nan,
             pc_cpu_per_cycle_us=percentiles_us(self.pc_cpu.cpu_ns[: self.pc_cpu.n]),
-            realtime_setup=self.rt_notes, message_cycle_times=self.cycle_times.summary(),
-            bus_monitor={"peak_load": self.monitor.peak_load,
-                         "peak_unknown_frames_per_s": self.monitor.peak_unknown_per_s},
-            supervision={"freshness_limits_s": pc.supervisor.limits(),
-                         "pc_overrun_misses": pc.supervisor.overrun_misses,
-                         "events": [a.as_dict() for a in self.alarms] + pc.supervisor.overrun_events})
+            realtime_setup=self.rt_notes,
+            message_cycle_times=self.cycle_times.summary(),
+            bus_monitor={
+                "peak_load": self.monitor.peak_load,
+                "peak_unknown_frames_per_s": self.monitor.peak_unknown_per_s,
+            },
+            supervision={
+                "freshness_limits_s": pc.supervisor.limits(),
+                "pc_overrun_misses": pc.supervisor.overrun_misses,
+                "events": [a.as_dict() for a in self.alarms] + pc.supervisor.overrun_events,
+            },
+        )
         if self.signals is None:  # failed before the folder was begun: nothing streamed
             write_text_atomic(self.out / RESOLVED_CONFIG, self.bench.resolved.text)
             from hilbench.sim.outputs import write_signals_csv

@@ -38,8 +38,12 @@ class CycleTimeStats:
             if t.size >= 2:
                 dt_ms = np.diff(t) / 1e6
                 entry.update(
-                    mean_ms=float(dt_ms.mean()), min_ms=float(dt_ms.min()), max_ms=float(dt_ms.max()),
-                    p50_ms=float(np.percentile(dt_ms, 50)), p99_ms=float(np.percentile(dt_ms, 99)))
+                    mean_ms=float(dt_ms.mean()),
+                    min_ms=float(dt_ms.min()),
+                    max_ms=float(dt_ms.max()),
+                    p50_ms=float(np.percentile(dt_ms, 50)),
+                    p99_ms=float(np.percentile(dt_ms, 99)),
+                )
                 if info.cycle_s > 0:
                     c = info.cycle_s * 1e3
                     entry["violations"] = int(np.count_nonzero((dt_ms < LOW * c) | (dt_ms > HIGH * c)))

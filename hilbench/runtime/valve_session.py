@@ -97,30 +97,47 @@ def valve_test_spec(sc: vt.ValveTestScenario, bench: Bench, *, scenario_file: st
         if abs(n - round(n)) > 1e-9:
             from hilbench.errors import ConfigError
 
-            raise ConfigError(f"{scenario_file or sc.name}: {name}: expected a multiple of the bus cycle "
-                              f"{cycle:g} s (the BCU times its PWM in cycles), got {getattr(sc, name):g}")
-    pwm = tuple((sc.period_s, sc.on_time_s, float(PWM_VALVE_INLET if b in sc.bogies else PWM_VALVE_NONE))
-                for b in range(1, 7))
+            raise ConfigError(
+                f"{scenario_file or sc.name}: {name}: expected a multiple of the bus cycle "
+                f"{cycle:g} s (the BCU times its PWM in cycles), got {getattr(sc, name):g}"
+            )
+    pwm = tuple(
+        (sc.period_s, sc.on_time_s, float(PWM_VALVE_INLET if b in sc.bogies else PWM_VALVE_NONE)) for b in range(1, 7)
+    )
     supply_kpa = (bench.ep.supply.initial_pressure_pa - P_ATM_PA) / 1000.0
-    return RunSpec(name=sc.name, initial_speed_m_s=0.0, load_case="AW0",
-                   time_limit_s=sc.first_pulse_s + bench.control.demand.command_delay_s + sc.max_duration_s + 2 * cycle,
-                   brake_initiation_time_s=sc.first_pulse_s, command=ValveTestCommand(sc.first_pulse_s, cycle),
-                   mode="valve_test", valve_test=pwm, scenario_file=scenario_file, stop_at_standstill=False,
-                   stop_when=ValveTestStop(sc, supply_kpa, cycle))
+    return RunSpec(
+        name=sc.name,
+        initial_speed_m_s=0.0,
+        load_case="AW0",
+        time_limit_s=sc.first_pulse_s + bench.control.demand.command_delay_s + sc.max_duration_s + 2 * cycle,
+        brake_initiation_time_s=sc.first_pulse_s,
+        command=ValveTestCommand(sc.first_pulse_s, cycle),
+        mode="valve_test",
+        valve_test=pwm,
+        scenario_file=scenario_file,
+        stop_at_standstill=False,
+        stop_when=ValveTestStop(sc, supply_kpa, cycle),
+    )
 
 
-def valve_test_summary(names: tuple[str, ...], data: np.ndarray, sc: vt.ValveTestScenario, supply_kpa: float,
-                       cycle_s: float) -> dict[str, Any]:
+def valve_test_summary(
+    names: tuple[str, ...], data: np.ndarray, sc: vt.ValveTestScenario, supply_kpa: float, cycle_s: float
+) -> dict[str, Any]:
     """Per tested bogie, the figures of ``hilbench valve-test`` from session signals (one row per cycle)."""
     col = {n: data[:, i] for i, n in enumerate(names)}
     t = col["time_s"] - cycle_s  # the pressures of a row are those at the end of the previous cycle
     n_on = int(round(sc.on_time_s / cycle_s))
     n_period = int(round(sc.period_s / cycle_s))
     n_0_2 = min(int(round(0.2 / cycle_s)), n_period)
-    out: dict[str, Any] = {"bogies": list(sc.bogies), "period_s": sc.period_s, "on_time_s": sc.on_time_s,
-                           "first_pulse_s": sc.first_pulse_s, "supply_pressure_kpa": supply_kpa,
-                           "time_base": "BCU time: session time - one bus cycle; time to 90 % from the first "
-                                        "inlet opening", "per_bogie": {}}
+    out: dict[str, Any] = {
+        "bogies": list(sc.bogies),
+        "period_s": sc.period_s,
+        "on_time_s": sc.on_time_s,
+        "first_pulse_s": sc.first_pulse_s,
+        "supply_pressure_kpa": supply_kpa,
+        "time_base": "BCU time: session time - one bus cycle; time to 90 % from the first inlet opening",
+        "per_bogie": {},
+    }
     for b in sc.bogies:
         v1, v2, inlet = col[f"output_chamber_pressure_kpa_{b}"], col[f"bc_pressure_kpa_{b}"], col[f"inlet_valve_{b}"]
         on = inlet >= 0.5
@@ -132,8 +149,9 @@ def valve_test_summary(names: tuple[str, ...], data: np.ndarray, sc: vt.ValveTes
             "first_charge_s": t_charge,
             "n_pulses": len(pulses),
             "final_bc_pressure_kpa": float(v2[-1]) if v2.size else None,
-            "time_to_90pct_supply_s": None if t_charge is None else vt.time_to_fraction_s(
-                t, v2, vt.SUPPLY_FRACTION_REPORTED * supply_kpa, t_charge),
+            "time_to_90pct_supply_s": None
+            if t_charge is None
+            else vt.time_to_fraction_s(t, v2, vt.SUPPLY_FRACTION_REPORTED * supply_kpa, t_charge),
             "pulses": pulses,
         }
     charges = [d["first_charge_s"] for d in out["per_bogie"].values() if d["first_charge_s"] is not None]
@@ -141,8 +159,9 @@ def valve_test_summary(names: tuple[str, ...], data: np.ndarray, sc: vt.ValveTes
     return out
 
 
-def finish_valve_session(out: Path, names: tuple[str, ...], data: np.ndarray, sc: vt.ValveTestScenario,
-                         bench: Bench) -> dict[str, Any]:
+def finish_valve_session(
+    out: Path, names: tuple[str, ...], data: np.ndarray, sc: vt.ValveTestScenario, bench: Bench
+) -> dict[str, Any]:
     """Add ``valve_test`` to summary.json, write the valve-test report; returns the summary."""
     path = out / SUMMARY_JSON
     summary: dict[str, Any] = json.loads(path.read_text(encoding="utf-8"))
@@ -173,8 +192,10 @@ def _plot(names: tuple[str, ...], data: np.ndarray, sc: vt.ValveTestScenario, cy
     ax.fill_between(t, 0, col[f"inlet_valve_{b0}"] * top, step="pre", color="0.9", label="inlet valve (status)")
     ax.set_xlabel("BCU time [s]")
     ax.set_ylabel("pressure [kPa(g)]")
-    ax.set_title(f"PWM valve test over CAN {sc.name}: period {sc.period_s:g} s, charge {sc.on_time_s:g} s, "
-                 f"bogies {', '.join(map(str, sc.bogies))}")
+    ax.set_title(
+        f"PWM valve test over CAN {sc.name}: period {sc.period_s:g} s, charge {sc.on_time_s:g} s, "
+        f"bogies {', '.join(map(str, sc.bogies))}"
+    )
     ax.grid(True, alpha=0.3)
     ax.legend(loc="lower right", fontsize=8)
     return png_bytes(fig)
@@ -185,28 +206,60 @@ def _page(summary: dict[str, Any], png: bytes) -> str:
 
     e = html.escape
     vt_s = summary["valve_test"]
-    parts = [f"<h1>Valve test over CAN — {e(str(summary.get('scenario')))}</h1>",
-             f"<div class='banner {'pass' if summary.get('verdict') == 'pass' else 'fail'}'>"
-             f"session {e(str(summary.get('verdict')))}; complete: {e(str(summary.get('complete')))}</div>",
-             "<table>" + "".join(f"<tr><th>{e(k)}</th><td>{e(str(v))}</td></tr>" for k, v in [
-                 ("session", summary.get("session")), ("bus", f"{summary['bus']['interface']}:{summary['bus']['channel']}"),
-                 ("emulated BCUs", ", ".join(summary["bus"]["emulated"]) or "none"),
-                 ("PWM", f"period {vt_s['period_s']:g} s, charge {vt_s['on_time_s']:g} s, first pulse "
-                         f"{vt_s['first_pulse_s']:g} s"),
-                 ("supply (config)", f"{vt_s['supply_pressure_kpa']:.1f} kPa(g)"),
-                 ("time base", vt_s["time_base"]), ("config hash", summary.get("config_hash"))]) + "</table>",
-             f"<figure><img alt='V1 and V2' src='data:image/png;base64,{base64.b64encode(png).decode()}'>"
-             "<figcaption>V1 and V2 per tested bogie from BCUn_Status, inlet valve state</figcaption></figure>"]
+    parts = [
+        f"<h1>Valve test over CAN — {e(str(summary.get('scenario')))}</h1>",
+        f"<div class='banner {'pass' if summary.get('verdict') == 'pass' else 'fail'}'>"
+        f"session {e(str(summary.get('verdict')))}; complete: {e(str(summary.get('complete')))}</div>",
+        "<table>"
+        + "".join(
+            f"<tr><th>{e(k)}</th><td>{e(str(v))}</td></tr>"
+            for k, v in [
+                ("session", summary.get("session")),
+                ("bus", f"{summary['bus']['interface']}:{summary['bus']['channel']}"),
+                ("emulated BCUs", ", ".join(summary["bus"]["emulated"]) or "none"),
+                (
+                    "PWM",
+                    f"period {vt_s['period_s']:g} s, charge {vt_s['on_time_s']:g} s, first pulse "
+                    f"{vt_s['first_pulse_s']:g} s",
+                ),
+                ("supply (config)", f"{vt_s['supply_pressure_kpa']:.1f} kPa(g)"),
+                ("time base", vt_s["time_base"]),
+                ("config hash", summary.get("config_hash")),
+            ]
+        )
+        + "</table>",
+        f"<figure><img alt='V1 and V2' src='data:image/png;base64,{base64.b64encode(png).decode()}'>"
+        "<figcaption>V1 and V2 per tested bogie from BCUn_Status, inlet valve state</figcaption></figure>",
+    ]
     for b, d in vt_s["per_bogie"].items():
         t90 = d["time_to_90pct_supply_s"]
-        parts.append(f"<h2>Bogie {e(b)}: {d['n_pulses']} pulses, final BC {d['final_bc_pressure_kpa']:.1f} kPa(g), "
-                     f"90 % of supply after {'n/a' if t90 is None else f'{t90:.2f} s'}</h2>")
-        parts.append("<table><tr><th>pulse</th><th>start s</th><th>V2 start kPa</th><th>V2 step kPa</th>"
-                     "<th>hold sag kPa</th><th>V1 peak kPa</th><th>V1 jump kPa</th><th>V1 at 0.2 s kPa</th></tr>"
-                     + "".join(f"<tr><td>{i + 1}</td>" + "".join(
-                         f"<td class=num>{p[k]:.{n}f}</td>" for k, n in (
-                             ("start_s", 2), ("v2_start_kpa", 1), ("v2_step_kpa", 1), ("hold_decay_kpa", 1),
-                             ("v1_peak_kpa", 1), ("v1_jump_kpa", 1), ("v1_at_0_2_s_kpa", 1))) + "</tr>"
-                               for i, p in enumerate(d["pulses"])) + "</table>")
-    return (f"<!DOCTYPE html><html><head><meta charset='utf-8'><title>Valve test</title><style>{CSS}</style>"
-            f"</head><body>{''.join(parts)}</body></html>\n")
+        parts.append(
+            f"<h2>Bogie {e(b)}: {d['n_pulses']} pulses, final BC {d['final_bc_pressure_kpa']:.1f} kPa(g), "
+            f"90 % of supply after {'n/a' if t90 is None else f'{t90:.2f} s'}</h2>"
+        )
+        parts.append(
+            "<table><tr><th>pulse</th><th>start s</th><th>V2 start kPa</th><th>V2 step kPa</th>"
+            "<th>hold sag kPa</th><th>V1 peak kPa</th><th>V1 jump kPa</th><th>V1 at 0.2 s kPa</th></tr>"
+            + "".join(
+                f"<tr><td>{i + 1}</td>"
+                + "".join(
+                    f"<td class=num>{p[k]:.{n}f}</td>"
+                    for k, n in (
+                        ("start_s", 2),
+                        ("v2_start_kpa", 1),
+                        ("v2_step_kpa", 1),
+                        ("hold_decay_kpa", 1),
+                        ("v1_peak_kpa", 1),
+                        ("v1_jump_kpa", 1),
+                        ("v1_at_0_2_s_kpa", 1),
+                    )
+                )
+                + "</tr>"
+                for i, p in enumerate(d["pulses"])
+            )
+            + "</table>"
+        )
+    return (
+        f"<!DOCTYPE html><html><head><meta charset='utf-8'><title>Valve test</title><style>{CSS}</style>"
+        f"</head><body>{''.join(parts)}</body></html>\n"
+    )

@@ -24,8 +24,16 @@ from typing import Any, NamedTuple
 
 from hilbench.sim.scenario import Scenario, load_scenario, resolve_object
 
-__all__ = ["BatchJob", "Outcome", "VERDICT_STATUSES", "folder_name", "validate_scenario", "run_job",
-           "run_batch", "signal_exit_code"]
+__all__ = [
+    "BatchJob",
+    "Outcome",
+    "VERDICT_STATUSES",
+    "folder_name",
+    "validate_scenario",
+    "run_job",
+    "run_batch",
+    "signal_exit_code",
+]
 
 VERDICT_STATUSES = ("pass", "marginal", "fail", "skipped")
 _UNSAFE = re.compile(r"[^A-Za-z0-9._=,+\-\[\]]")
@@ -95,8 +103,9 @@ def _ignore_sigint() -> None:
     reset_in_child(signal.SIG_IGN)
 
 
-def run_batch(jobs: Sequence[BatchJob], *, requirements: str | Path | None = None, report: bool = True,
-              n_procs: int = 1) -> Iterator[Outcome]:
+def run_batch(
+    jobs: Sequence[BatchJob], *, requirements: str | Path | None = None, report: bool = True, n_procs: int = 1
+) -> Iterator[Outcome]:
     """Run ``jobs``; yield each :class:`Outcome` as it finishes (in job order when ``n_procs`` is 1)."""
     req = None if requirements is None else str(requirements)
     if n_procs <= 1 or len(jobs) <= 1:

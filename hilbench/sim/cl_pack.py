@@ -20,11 +20,11 @@ __all__ = ["N_SC", "SC_BLENDED", "SC_CYCLE", "SC_DT", "SC_N_SUB", "SC_T_INIT", "
 Arr = npt.NDArray[np.float64]
 
 # sched vector of ClSystem
-SC_T_INIT = 0    # brake initiation time, s
-SC_BLENDED = 1   # 1.0: ep_compound blending, 0.0: pure air
-SC_DT = 2        # mechanics step, s
-SC_CYCLE = 3     # controller cycle, s
-SC_N_SUB = 4     # mechanics steps per controller cycle (integral)
+SC_T_INIT = 0  # brake initiation time, s
+SC_BLENDED = 1  # 1.0: ep_compound blending, 0.0: pure air
+SC_DT = 2  # mechanics step, s
+SC_CYCLE = 3  # controller cycle, s
+SC_N_SUB = 4  # mechanics steps per controller cycle (integral)
 N_SC = 5
 
 
@@ -44,17 +44,17 @@ class ClSystem(NamedTuple):
 class ClState(NamedTuple):
     """Everything ``_run_rows`` updates for one run."""
 
-    x: Arr            # train state
-    y: Arr            # train outputs
-    xe: Arr           # EP brake state (six units)
-    s: Arr            # BCU states (6, N_S)
-    bs: Arr           # blending state
-    u: Arr            # BCU inputs (6, N_U)
-    yc: Arr           # BCU outputs (6, N_Y)
+    x: Arr  # train state
+    y: Arr  # train outputs
+    xe: Arr  # EP brake state (six units)
+    s: Arr  # BCU states (6, N_S)
+    bs: Arr  # blending state
+    u: Arr  # BCU inputs (6, N_U)
+    yc: Arr  # BCU outputs (6, N_Y)
     inlet: Arr
     exhaust: Arr
     bc: Arr
     v1: Arr
     air_force: Arr
     edem: Arr
-    ev: Arr           # events (hilbench.sim.recording EV_*)
+    ev: Arr  # events (hilbench.sim.recording EV_*)

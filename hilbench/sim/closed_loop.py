@@ -22,13 +22,13 @@ import math
 from collections.abc import Callable
 
 import numpy as np
-from hilbench.jit import njit
 
 from hilbench.control import layout as cl
 from hilbench.control.bcu import bcu_init
 from hilbench.control.blending import blend_init
 from hilbench.control.cycle import control_cycle
 from hilbench.errors import ConfigError
+from hilbench.jit import njit
 from hilbench.physics import train as tr
 from hilbench.physics.pneumatics import ep_bc_pressures_pa, ep_initial_state, ep_step, ep_v1_pressures_pa
 from hilbench.physics.train import train_initial_state, train_step
@@ -36,7 +36,15 @@ from hilbench.sim.cl_pack import N_SC, SC_BLENDED, SC_CYCLE, SC_DT, SC_N_SUB, SC
 from hilbench.sim.columns import train_columns
 from hilbench.sim.driver_demand import MODE_CODES, DriverDemand
 from hilbench.sim.recording import (
-    EV_INITIATED, EV_STOPPED, EV_T_INIT, EV_T_STOP, EV_V0, EV_X_INIT, EV_X_STOP, N_EV, SimRecording,
+    EV_INITIATED,
+    EV_STOPPED,
+    EV_T_INIT,
+    EV_T_STOP,
+    EV_V0,
+    EV_X_INIT,
+    EV_X_STOP,
+    N_EV,
+    SimRecording,
 )
 from hilbench.sim.run_loop import run_chunks
 from hilbench.sim.scenario import Scenario
@@ -51,18 +59,18 @@ NB = tr.N_BOGIES
 NC = tr.N_CARS
 
 # --- per-row record of the brake side (besides the train's y) -----------------------------
-R_V1 = 0            # V1 sensor pressure per bogie, Pa abs (6)
-R_BC = R_V1 + NB    # brake-cylinder pressure per bogie, Pa abs (6)
+R_V1 = 0  # V1 sensor pressure per bogie, Pa abs (6)
+R_BC = R_V1 + NB  # brake-cylinder pressure per bogie, Pa abs (6)
 R_TARGET = R_BC + NB
 R_INLET = R_TARGET + NB
 R_EXHAUST = R_INLET + NB
 R_WSP = R_EXHAUST + NB
-R_FDEM = R_WSP + NB       # bogie force demand, N
-R_FAIR = R_FDEM + NB      # air force allocated by blending, N
-R_EDEM = R_FAIR + NB      # electric demand per car, N (3)
-R_DRIVER = R_EDEM + NC    # driver's demand m/s² (service demand, emergency decel, 0 release)
+R_FDEM = R_WSP + NB  # bogie force demand, N
+R_FAIR = R_FDEM + NB  # air force allocated by blending, N
+R_EDEM = R_FAIR + NB  # electric demand per car, N (3)
+R_DRIVER = R_EDEM + NC  # driver's demand m/s² (service demand, emergency decel, 0 release)
 R_MODE = R_DRIVER + 1
-R_RES = R_MODE + 1        # supply reservoir pressure per car, Pa abs (3)
+R_RES = R_MODE + 1  # supply reservoir pressure per car, Pa abs (3)
 N_R = R_RES + NC
 
 
@@ -189,11 +197,14 @@ def closed_loop_columns(y: np.ndarray, r: np.ndarray) -> tuple[tuple[str, ...], 
 def _profile(spec: DriverDemand, a_step: Callable[[int], float]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     t = np.array([s.time_s for s in spec.steps], dtype=np.float64)
     mode = np.array([float(MODE_CODES[s.mode]) for s in spec.steps])
-    dem = np.array([
-        (s.demand_m_s2 if s.demand_m_s2 is not None else a_step(int(s.service_step or 0))) if s.mode == "service"
-        else 0.0
-        for s in spec.steps
-    ])
+    dem = np.array(
+        [
+            (s.demand_m_s2 if s.demand_m_s2 is not None else a_step(int(s.service_step or 0)))
+            if s.mode == "service"
+            else 0.0
+            for s in spec.steps
+        ]
+    )
     return t, mode, dem
 
 
@@ -215,14 +226,16 @@ class ClosedLoopRun:
         if spec.uses_electric_brake and not any(train.car(k).motored for k in range(NC)):
             raise ConfigError(
                 f"scenario {sc.name!r}: brake.blending: 'ep_compound' needs a motor car with an electric brake, "
-                f"but formation {'-'.join(train.formation)} has none (use blending: pure_air)")
+                f"but formation {'-'.join(train.formation)} has none (use blending: pure_air)"
+            )
         self.spec = spec
         cycle_s = self.system.control.cycle_s
         n = cycle_s / sc.step_s
         if abs(n - round(n)) > 1e-6 or abs(sc.output_period_s - cycle_s) > 1e-9:
             raise ConfigError(
                 f"scenario {sc.name!r}: output_period_s: a closed-loop run samples once per controller cycle "
-                f"({cycle_s:g} s, a whole multiple of step_s), got {sc.output_period_s:g}")
+                f"({cycle_s:g} s, a whole multiple of step_s), got {sc.output_period_s:g}"
+            )
         self.n_sub = int(round(n))
         self.cycle_s = cycle_s
         packed = pack_system(self.system, sc.load_case, sc.track, sc.step_s)
@@ -240,10 +253,21 @@ class ClosedLoopRun:
         ep_bc_pressures_pa(xe, NB, bc)
         ep_v1_pressures_pa(xe, NB, v1)
         self.st = ClState(
-            x=train_initial_state(self.p, kmh_to_m_s(sc.initial_speed_kmh)), y=np.zeros(tr.N_Y), xe=xe,
-            s=np.stack([bcu_init(self.pc, b) for b in range(NB)]), bs=blend_init(self.pc),
-            u=np.zeros((NB, cl.N_U)), yc=np.zeros((NB, cl.N_Y)), inlet=np.zeros(NB), exhaust=np.zeros(NB),
-            bc=bc, v1=v1, air_force=np.zeros(NB), edem=np.zeros(NC), ev=np.zeros(N_EV))
+            x=train_initial_state(self.p, kmh_to_m_s(sc.initial_speed_kmh)),
+            y=np.zeros(tr.N_Y),
+            xe=xe,
+            s=np.stack([bcu_init(self.pc, b) for b in range(NB)]),
+            bs=blend_init(self.pc),
+            u=np.zeros((NB, cl.N_U)),
+            yc=np.zeros((NB, cl.N_Y)),
+            inlet=np.zeros(NB),
+            exhaust=np.zeros(NB),
+            bc=bc,
+            v1=v1,
+            air_force=np.zeros(NB),
+            edem=np.zeros(NC),
+            ev=np.zeros(N_EV),
+        )
         n_max = int(math.ceil(sc.time_limit_s / cycle_s - 1e-9)) + 1
         self.out_y = np.zeros((n_max, tr.N_Y))
         self.out_r = np.zeros((n_max, N_R))
@@ -275,15 +299,25 @@ class ClosedLoopRun:
         if self.rows == 0:
             self.first_row()
         self.rows = run_chunks(
-            self.scenario.name, self.rows, self.out_y.shape[0], self.cycle_s, self.st.ev,
+            self.scenario.name,
+            self.rows,
+            self.out_y.shape[0],
+            self.cycle_s,
+            self.st.ev,
             lambda row, end: _run_rows(self.sys, self.st, row, end, self.out_y, self.out_r),
-            stop, lambda: float(self.st.x[tr.X_TIME]))
+            stop,
+            lambda: float(self.st.x[tr.X_TIME]),
+        )
 
     def recording(self) -> SimRecording:
         names, data = closed_loop_columns(self.out_y[: self.rows], self.out_r[: self.rows])
         rec = SimRecording(names=names, data=data, n_rows=self.rows, events=self.events.copy())
         main = self.spec.main_mode
-        rec.meta.update(mode=self.spec.mode_label, runner=self.mode,
-                        load_case=self.scenario.load_case, blending=self.spec.blending, brake_mode=main)
+        rec.meta.update(
+            mode=self.spec.mode_label,
+            runner=self.mode,
+            load_case=self.scenario.load_case,
+            blending=self.spec.blending,
+            brake_mode=main,
+        )
         return rec
-

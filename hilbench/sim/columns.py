@@ -47,8 +47,9 @@ def train_columns(y: Array) -> list[tuple[str, Array]]:
         ("train_accel_m_s2", y[:, tr.Y_ACCEL_COM]),
     ]
     cols += _block("ebrake_available_kn", y[:, tr.Y_EBRAKE_AVAILABLE0 : tr.Y_EBRAKE_AVAILABLE0 + tr.N_CARS] * kn)
-    cols += _block("air_spring_pressure_kpa",
-                   (y[:, tr.Y_AIR_SPRING_P0 : tr.Y_AIR_SPRING_P0 + tr.N_CARS] - P_ATM_PA) * kn)
+    cols += _block(
+        "air_spring_pressure_kpa", (y[:, tr.Y_AIR_SPRING_P0 : tr.Y_AIR_SPRING_P0 + tr.N_CARS] - P_ATM_PA) * kn
+    )
     cols += _block("coupler_force_kn", y[:, tr.Y_COUPLER_FORCE0 : tr.Y_COUPLER_FORCE0 + tr.N_CARS - 1] * kn)
     return cols
 

@@ -15,16 +15,24 @@ from collections.abc import Callable
 
 import numpy as np
 import numpy.typing as npt
-from hilbench.jit import njit
 
 from hilbench.config.loader import load_section
+from hilbench.jit import njit
 from hilbench.physics import train as tr
 from hilbench.physics.train import train_step
 from hilbench.physics.train_forces import bc_pressure_for_torque, brake_torque_capacity
 from hilbench.physics.train_params import TrainParams
 from hilbench.sim.columns import N_U, U_BC0, U_DEMAND, U_EB0, model_columns
 from hilbench.sim.recording import (
-    EV_INITIATED, EV_STOPPED, EV_T_INIT, EV_T_STOP, EV_V0, EV_X_INIT, EV_X_STOP, N_EV, SimRecording,
+    EV_INITIATED,
+    EV_STOPPED,
+    EV_T_INIT,
+    EV_T_STOP,
+    EV_V0,
+    EV_X_INIT,
+    EV_X_STOP,
+    N_EV,
+    SimRecording,
 )
 from hilbench.sim.run_loop import run_chunks
 from hilbench.sim.scenario import ConstantDeceleration, PressureProfile, Scenario
@@ -67,8 +75,7 @@ def _interp_rows(t_pts: Arr, rows: Arr, t: float, out: Arr, off: int) -> None:
 
 
 @njit(cache=True)
-def _inputs(x: Arr, p: Arr, kind: int, sched: Arr, prof_t: Arr, prof_bc: Arr, prof_eb: Arr, dt: float,
-            u: Arr) -> bool:
+def _inputs(x: Arr, p: Arr, kind: int, sched: Arr, prof_t: Arr, prof_bc: Arr, prof_eb: Arr, dt: float, u: Arr) -> bool:
     """Brake inputs for the step starting at x[X_TIME]; returns True once braking is initiated."""
     t_rel = x[tr.X_TIME] - sched[S_T_INIT]
     for i in range(N_U):
@@ -117,8 +124,24 @@ def _probe(x: Arr, p: Arr, u: Arr, y: Arr) -> None:
 
 
 @njit(cache=True)
-def _run_rows(x: Arr, p: Arr, y: Arr, u: Arr, kind: int, sched: Arr, prof_t: Arr, prof_bc: Arr, prof_eb: Arr,
-              dt: float, n_sub: int, row: int, row_end: int, out_y: Arr, out_u: Arr, ev: Arr) -> int:
+def _run_rows(
+    x: Arr,
+    p: Arr,
+    y: Arr,
+    u: Arr,
+    kind: int,
+    sched: Arr,
+    prof_t: Arr,
+    prof_bc: Arr,
+    prof_eb: Arr,
+    dt: float,
+    n_sub: int,
+    row: int,
+    row_end: int,
+    out_y: Arr,
+    out_u: Arr,
+    ev: Arr,
+) -> int:
     """Simulate rows [row, row_end) of ``n_sub`` steps each; returns the next free row.
 
     Ends early at standstill after brake initiation (that step gets its own last row)."""
@@ -194,11 +217,32 @@ class ModelOnlyRun:
             self.out_u[0] = self.u
             self.rows = 1
         self.rows = run_chunks(
-            sc.name, self.rows, self.out_y.shape[0], sc.output_period_s, self.events,
-            lambda row, end: _run_rows(self.x, self.p, self.y, self.u, self.kind, self.sched, self.prof_t,
-                                       self.prof_bc, self.prof_eb, sc.step_s, self.n_sub, row, end,
-                                       self.out_y, self.out_u, self.events),
-            stop, lambda: float(self.x[tr.X_TIME]))
+            sc.name,
+            self.rows,
+            self.out_y.shape[0],
+            sc.output_period_s,
+            self.events,
+            lambda row, end: _run_rows(
+                self.x,
+                self.p,
+                self.y,
+                self.u,
+                self.kind,
+                self.sched,
+                self.prof_t,
+                self.prof_bc,
+                self.prof_eb,
+                sc.step_s,
+                self.n_sub,
+                row,
+                end,
+                self.out_y,
+                self.out_u,
+                self.events,
+            ),
+            stop,
+            lambda: float(self.x[tr.X_TIME]),
+        )
 
     def recording(self) -> SimRecording:
         """Everything recorded so far, as named columns (see :mod:`hilbench.sim.columns`)."""

@@ -22,12 +22,21 @@ import numpy as np
 import numpy.typing as npt
 
 from hilbench.atomicio import fsync_file as _finish
-from hilbench.atomicio import write_all as _write_all
 from hilbench.atomicio import temporary_name, write_text_atomic
+from hilbench.atomicio import write_all as _write_all
 from hilbench.errors import HilbenchError
 
-__all__ = ["SIGNALS_CSV", "SUMMARY_JSON", "RESOLVED_CONFIG", "write_signals_csv", "write_summary_json",
-           "write_session", "write_text_atomic", "SignalsStream", "csv_rows"]
+__all__ = [
+    "SIGNALS_CSV",
+    "SUMMARY_JSON",
+    "RESOLVED_CONFIG",
+    "write_signals_csv",
+    "write_summary_json",
+    "write_session",
+    "write_text_atomic",
+    "SignalsStream",
+    "csv_rows",
+]
 
 SIGNALS_CSV = "signals.csv"
 SUMMARY_JSON = "summary.json"
@@ -116,8 +125,14 @@ def write_summary_json(path: Path, summary: Mapping[str, Any]) -> None:
     write_text_atomic(path, json.dumps(_clean(dict(summary)), indent=2, allow_nan=False) + "\n")
 
 
-def write_session(out_dir: str | Path, *, names: Sequence[str], data: npt.NDArray[np.float64],
-                  summary: Mapping[str, Any], resolved_config: str) -> list[Path]:
+def write_session(
+    out_dir: str | Path,
+    *,
+    names: Sequence[str],
+    data: npt.NDArray[np.float64],
+    summary: Mapping[str, Any],
+    resolved_config: str,
+) -> list[Path]:
     """Write the session folder ``out_dir`` (created if needed); returns the file paths.
 
     :raises HilbenchError: the folder or a file cannot be written.

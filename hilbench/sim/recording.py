@@ -13,8 +13,17 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-__all__ = ["SimRecording", "EV_INITIATED", "EV_T_INIT", "EV_V0", "EV_X_INIT", "EV_STOPPED", "EV_T_STOP",
-           "EV_X_STOP", "N_EV"]
+__all__ = [
+    "SimRecording",
+    "EV_INITIATED",
+    "EV_T_INIT",
+    "EV_V0",
+    "EV_X_INIT",
+    "EV_STOPPED",
+    "EV_T_STOP",
+    "EV_X_STOP",
+    "N_EV",
+]
 
 # event vector (filled inside the njit loops)
 EV_INITIATED = 0

@@ -22,8 +22,16 @@ CHUNK_S = 5.0
 """Simulated time per compiled call between two stop checks, s."""
 
 
-def run_chunks(name: str, rows: int, n_max: int, period_s: float, events: np.ndarray,
-               advance: Callable[[int, int], int], stop: Callable[[], bool], now_s: Callable[[], float]) -> int:
+def run_chunks(
+    name: str,
+    rows: int,
+    n_max: int,
+    period_s: float,
+    events: np.ndarray,
+    advance: Callable[[int, int], int],
+    stop: Callable[[], bool],
+    now_s: Callable[[], float],
+) -> int:
     """Advance until standstill (``events[EV_STOPPED]``), ``n_max`` rows or ``stop()``; returns the rows."""
     chunk = max(1, int(round(CHUNK_S / period_s)))
     while rows < n_max and not events[EV_STOPPED]:

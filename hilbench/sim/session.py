@@ -55,18 +55,29 @@ def _provisional(scenario: Scenario, resolved: Any, out: Path, scenario_file: st
         for name in ("report.html", "verdicts.xml"):
             (out / name).unlink(missing_ok=True)
         write_text_atomic(out / RESOLVED_CONFIG, resolved.text)
-        write_summary_json(out / SUMMARY_JSON, {
-            "provisional": True, "complete": False, "interrupted": None, "error": None,
-            "verdict": "incomplete: the run is going on (or was killed before its end)",
-            "scenario": scenario.name, "scenario_file": scenario_file, "pid": os.getpid(),
-            "config_file": str(scenario.config_path), "config_hash": resolved.sha256,
-            "hilbench_version": __version__})
+        write_summary_json(
+            out / SUMMARY_JSON,
+            {
+                "provisional": True,
+                "complete": False,
+                "interrupted": None,
+                "error": None,
+                "verdict": "incomplete: the run is going on (or was killed before its end)",
+                "scenario": scenario.name,
+                "scenario_file": scenario_file,
+                "pid": os.getpid(),
+                "config_file": str(scenario.config_path),
+                "config_hash": resolved.sha256,
+                "hilbench_version": __version__,
+            },
+        )
     except OSError as e:
         raise HilbenchError(f"{e.filename or out}: cannot write session output ({e.strerror})") from e
 
 
-def _run(scenario: Scenario, runner: Any, resolved: Any, flag: StopFlag, out_dir: Path,
-         scenario_file: str) -> dict[str, Any]:
+def _run(
+    scenario: Scenario, runner: Any, resolved: Any, flag: StopFlag, out_dir: Path, scenario_file: str
+) -> dict[str, Any]:
     error: str | None = None
     summary: dict[str, Any] = {}
     try:

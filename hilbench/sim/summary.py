@@ -25,8 +25,14 @@ import numpy as np
 
 from hilbench.physics.train_layout import N_BOGIES
 from hilbench.report.metrics import (
-    BC_BAND_KPA, BC_DEPART_KPA, FORCE_BAND_FRACTION, FORCE_DEPART_FRACTION, JERK_END_SPEED_M_S,
-    equivalent_response_time_s, peak_jerk_m_s3, response_times,
+    BC_BAND_KPA,
+    BC_DEPART_KPA,
+    FORCE_BAND_FRACTION,
+    FORCE_DEPART_FRACTION,
+    JERK_END_SPEED_M_S,
+    equivalent_response_time_s,
+    peak_jerk_m_s3,
+    response_times,
 )
 from hilbench.report.signal_ops import crossing_time
 from hilbench.sim.recording import SimRecording
@@ -62,8 +68,9 @@ def summarize(rec: SimRecording) -> dict[str, Any]:
     win = (t >= t0) & (t <= t_end)
     peak = float(np.max(force[win])) if np.any(win) else 0.0
     if peak > 0.0:
-        rt = response_times(t, force, t0, band=FORCE_BAND_FRACTION * peak, depart=FORCE_DEPART_FRACTION * peak,
-                            t_to_s=t_end)
+        rt = response_times(
+            t, force, t0, band=FORCE_BAND_FRACTION * peak, depart=FORCE_DEPART_FRACTION * peak, t_to_s=t_end
+        )
         if rt is not None:
             out["equivalent_response_time_s"] = _num(equivalent_response_time_s(rt.delay_s, rt.build_up_s))
     t_jerk = crossing_time(t, rec.column("speed_m_s"), JERK_END_SPEED_M_S, t0, rising=False)

@@ -35,8 +35,17 @@ from hilbench.sim.batch import VERDICT_STATUSES, BatchJob, Outcome, folder_name,
 from hilbench.sim.overrides import Key, override_tree, parse_key_path, write_override
 from hilbench.sim.scenario import MODEL_ONLY_RUNNER, load_scenario
 
-__all__ = ["SweepAxis", "SweepRun", "parse_set", "plan_sweep", "write_sweep_csv", "CSV_METRICS", "SWEEP_CSV",
-           "CONFIG_OVERRIDE", "SCENARIO_OVERRIDE"]
+__all__ = [
+    "SweepAxis",
+    "SweepRun",
+    "parse_set",
+    "plan_sweep",
+    "write_sweep_csv",
+    "CSV_METRICS",
+    "SWEEP_CSV",
+    "CONFIG_OVERRIDE",
+    "SCENARIO_OVERRIDE",
+]
 
 SWEEP_CSV = "sweep.csv"
 CONFIG_OVERRIDE = "sweep.config.yaml"
@@ -49,8 +58,13 @@ SECTIONS_BY_RUNNER: dict[str, tuple[str, ...]] = {
     MODEL_ONLY_RUNNER: ("train",),
 }
 RESERVED_SCENARIO_KEYS = ("name", "config")
-CSV_METRICS = ("stopping_distance_m", "mean_deceleration_m_s2", "equivalent_response_time_s", "max_jerk_m_s3",
-               "bc_build_up_time_s_3")
+CSV_METRICS = (
+    "stopping_distance_m",
+    "mean_deceleration_m_s2",
+    "equivalent_response_time_s",
+    "max_jerk_m_s3",
+    "bc_build_up_time_s_3",
+)
 """summary.json figures in sweep.csv (after the swept values), then stopped and the verdict counts."""
 _NUMBER = re.compile(r"[-+]?(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?")
 
@@ -104,8 +118,11 @@ def parse_set(text: str) -> SweepAxis:
         if key[0] in RESERVED_SCENARIO_KEYS:
             raise _set_error(text, f"scenario.{key[0]} is set per run by the sweep, expected another key")
     elif key[0] not in CONFIG_SECTIONS:
-        raise _set_error(text, f"expected a key path under {', '.join(CONFIG_SECTIONS)} (config) or "
-                               f"{SCENARIO_PREFIX} (scenario file), got {key[0]!r}")
+        raise _set_error(
+            text,
+            f"expected a key path under {', '.join(CONFIG_SECTIONS)} (config) or "
+            f"{SCENARIO_PREFIX} (scenario file), got {key[0]!r}",
+        )
     texts = [v.strip() for v in rhs.split(",")]
     if not rhs.strip() or any(not t for t in texts):
         raise _set_error(text, f"expected one or more comma-separated values, got {rhs!r}")
@@ -183,15 +200,19 @@ def plan_sweep(scenario_path: str | Path, axes: Sequence[SweepAxis], out_dir: st
         cfg_set = [(a.key, v) for a, v in zip(axes, values) if not a.in_scenario]
         cfg_file = base_cfg
         if cfg_set:
-            cfg_file = write_override(folder / CONFIG_OVERRIDE, base_cfg,
-                                      override_tree(cfg_data, cfg_set, str(base_cfg)), header=header)
-        sc_tree = override_tree(sc_data, [(a.key, v) for a, v in zip(axes, values) if a.in_scenario],
-                                str(base_path))
+            cfg_file = write_override(
+                folder / CONFIG_OVERRIDE, base_cfg, override_tree(cfg_data, cfg_set, str(base_cfg)), header=header
+            )
+        sc_tree = override_tree(sc_data, [(a.key, v) for a, v in zip(axes, values) if a.in_scenario], str(base_path))
         # the scenario loader resolves ``config:`` relative to the scenario file: the override sits
         # beside it (a bare file name), the unchanged base config by its absolute path
         cfg_ref = CONFIG_OVERRIDE if cfg_set else str(cfg_file)
-        sc_file = write_override(folder / SCENARIO_OVERRIDE, base_path,
-                                 {"name": f"{base.name}[{label}]", "config": cfg_ref, **sc_tree}, header=header)
+        sc_file = write_override(
+            folder / SCENARIO_OVERRIDE,
+            base_path,
+            {"name": f"{base.name}[{label}]", "config": cfg_ref, **sc_tree},
+            header=header,
+        )
         runs.append(SweepRun(index, label, folder, values, sc_file))
     for run in runs:
         _validate(run, axes)
@@ -204,8 +225,11 @@ def _validate(run: SweepRun, axes: Sequence[SweepAxis]) -> None:
     sections = SECTIONS_BY_RUNNER.get(ref, CONFIG_SECTIONS)
     for a in axes:
         if not a.in_scenario and a.key[0] not in sections:
-            raise _set_error(a.text, f"a brake.kind {type(scenario.brake).KIND} scenario reads only "
-                                     f"{', '.join(sections)} of its config, so this key changes nothing")
+            raise _set_error(
+                a.text,
+                f"a brake.kind {type(scenario.brake).KIND} scenario reads only "
+                f"{', '.join(sections)} of its config, so this key changes nothing",
+            )
     validate_scenario(scenario)
 
 
@@ -213,8 +237,9 @@ def _cell(v: Any) -> Any:
     return "" if v is None else v
 
 
-def write_sweep_csv(path: str | Path, axes: Sequence[SweepAxis], runs: Sequence[SweepRun],
-                    outcomes: dict[int, Outcome]) -> Path:
+def write_sweep_csv(
+    path: str | Path, axes: Sequence[SweepAxis], runs: Sequence[SweepRun], outcomes: dict[int, Outcome]
+) -> Path:
     """One row per finished run, in combination order: run, swept values, figures, verdict counts."""
     p = Path(path)
     f = io.StringIO()  # the whole table, then one atomic replace (never half a file)
@@ -225,7 +250,14 @@ def write_sweep_csv(path: str | Path, axes: Sequence[SweepAxis], runs: Sequence[
         if o is None:
             continue
         counts = o.counts or {}
-        w.writerow([run.label, *(_cell(v) for v in run.values), *(_cell(o.summary.get(m)) for m in CSV_METRICS),
-                    o.summary.get("stopped"), *(_cell(counts.get(s)) for s in VERDICT_STATUSES)])
+        w.writerow(
+            [
+                run.label,
+                *(_cell(v) for v in run.values),
+                *(_cell(o.summary.get(m)) for m in CSV_METRICS),
+                o.summary.get("stopped"),
+                *(_cell(counts.get(s)) for s in VERDICT_STATUSES),
+            ]
+        )
     write_text_atomic(p, f.getvalue())
     return p

@@ -36,16 +36,34 @@ __all__ = ["CAMPAIGN_HTML", "MODES", "Campaign", "load_campaign", "write_campaig
 
 CAMPAIGN_HTML = "campaign.html"
 MODES: dict[str, dict[str, Any]] = {
-    "service": {"kind": "driver_demand", "blending": "ep_compound",
-                "steps": [{"time_s": 0.0, "mode": "service", "service_step": 7}]},
+    "service": {
+        "kind": "driver_demand",
+        "blending": "ep_compound",
+        "steps": [{"time_s": 0.0, "mode": "service", "service_step": 7}],
+    },
     "emergency": {"kind": "driver_demand", "blending": "pure_air", "steps": [{"time_s": 0.0, "mode": "emergency"}]},
-    "blended": {"kind": "driver_demand", "blending": "ep_compound",
-                "steps": [{"time_s": 0.0, "mode": "service", "service_step": 4}]},
-    "pure_air": {"kind": "driver_demand", "blending": "pure_air",
-                 "steps": [{"time_s": 0.0, "mode": "service", "service_step": 7}]},
+    "blended": {
+        "kind": "driver_demand",
+        "blending": "ep_compound",
+        "steps": [{"time_s": 0.0, "mode": "service", "service_step": 4}],
+    },
+    "pure_air": {
+        "kind": "driver_demand",
+        "blending": "pure_air",
+        "steps": [{"time_s": 0.0, "mode": "service", "service_step": 7}],
+    },
 }
-_KEYS = ("name", "scenario", "load_cases", "speeds_kmh", "modes", "adhesion", "requirements", "time_limit_s",
-         "chunk_size")
+_KEYS = (
+    "name",
+    "scenario",
+    "load_cases",
+    "speeds_kmh",
+    "modes",
+    "adhesion",
+    "requirements",
+    "time_limit_s",
+    "chunk_size",
+)
 METRICS = ("stopping_distance_m", "mean_deceleration_m_s2", "equivalent_response_time_s", "max_jerk_m_s3")
 
 
@@ -83,8 +101,10 @@ def load_campaign(path: str | Path) -> Campaign:
     if isinstance(raw_modes, list):
         unknown = [m for m in raw_modes if m not in MODES]
         if unknown:
-            raise ConfigError(f"{path}: modes: unknown mode {unknown[0]!r} (expected one of: {', '.join(MODES)}, "
-                              "or a mapping name -> brake)")
+            raise ConfigError(
+                f"{path}: modes: unknown mode {unknown[0]!r} (expected one of: {', '.join(MODES)}, "
+                "or a mapping name -> brake)"
+            )
         modes = {m: MODES[m] for m in raw_modes}
     elif isinstance(raw_modes, dict) and raw_modes:
         modes = {}
@@ -102,22 +122,30 @@ def load_campaign(path: str | Path) -> Campaign:
     cells = list(itertools.product(loads, speeds, list(modes), adhesion))
     runs = []
     for lc, v, m, a in cells:
-        r: dict[str, Any] = {"scenario.load_case": lc, "scenario.initial_speed_kmh": v,
-                             "scenario.brake": modes[m], "scenario.adhesion": a}
+        r: dict[str, Any] = {
+            "scenario.load_case": lc,
+            "scenario.initial_speed_kmh": v,
+            "scenario.brake": modes[m],
+            "scenario.adhesion": a,
+        }
         if "time_limit_s" in data:
             r["scenario.time_limit_s"] = data["time_limit_s"]
         runs.append(r)
     study_data: dict[str, Any] = {
-        "name": data.get("name") or Path(path).stem, "scenario": data.get("scenario"),
-        "design": {"kind": "list"}, "runs": runs, "metrics": list(METRICS), "requirements": req,
-        "chunk_size": data.get("chunk_size", 32)}
+        "name": data.get("name") or Path(path).stem,
+        "scenario": data.get("scenario"),
+        "design": {"kind": "list"},
+        "runs": runs,
+        "metrics": list(METRICS),
+        "requirements": req,
+        "chunk_size": data.get("chunk_size", 32),
+    }
     spec = study_from_data(study_data, path, base_dir=base)
     labels = tuple(f"{lc} {v:g} km/h {m} {a}" for lc, v, m, a in cells)
     from dataclasses import replace
 
     spec = replace(spec, labels=labels)
-    return Campaign(spec, {"load_case": loads, "speed_kmh": speeds, "mode": list(modes), "adhesion": adhesion},
-                    cells)
+    return Campaign(spec, {"load_case": loads, "speed_kmh": speeds, "mode": list(modes), "adhesion": adhesion}, cells)
 
 
 def write_campaign_page(c: Campaign, out: Path, table: Any, kept: dict[int, Path]) -> Path:
@@ -158,7 +186,7 @@ def write_campaign_page(c: Campaign, out: Path, table: Any, kept: dict[int, Path
                 cells.append(f'<td class="{e(st)}" data-run="{i}">{txt}</td>')
             body.append(f"<tr><th>{e(lc)}</th><th>{v:g}</th>{''.join(cells)}</tr>")
     worst = ['<table id="worst"><tr><th>requirement</th><th>worst margin</th><th>run</th><th>status</th></tr>']
-    for cr in (reqs.criteria if reqs else ()):
+    for cr in reqs.criteria if reqs else ():
         col = f"margin:{cr.id}"
         vals = [(r[col], i) for i, r in rows.items() if r.get(col) is not None]
         if not vals:
@@ -166,15 +194,19 @@ def write_campaign_page(c: Campaign, out: Path, table: Any, kept: dict[int, Path
             continue
         m, i = min(vals)
         st = "fail" if m < 0 else ("marginal" if m < cr.marginal else "pass")
-        worst.append(f"<tr><td>{e(cr.id)}</td><td class=num>{m:.4g}</td><td>{i}: {e(rows[i].get('label', ''))}</td>"
-                     f"<td class={st}>{st}</td></tr>")
+        worst.append(
+            f"<tr><td>{e(cr.id)}</td><td class=num>{m:.4g}</td><td>{i}: {e(rows[i].get('label', ''))}</td>"
+            f"<td class={st}>{st}</td></tr>"
+        )
     summary = ", ".join(f"{n} {k}" for k, n in totals.items() if n)
-    page = (f'<!DOCTYPE html>\n<html lang="en"><head><meta charset="utf-8"><title>Campaign {e(c.study.name)}</title>'
-            f"<style>{CSS}</style></head><body><h1>Type-test campaign — {e(c.study.name)}</h1>"
-            f"<p>{len(c.cells)} runs: {e(summary)}; requirements <code>{e(c.study.requirements)}</code>; "
-            "table <code>results.parquet</code>; cell = the worst verdict of the run (counts F/M/P)</p>"
-            f"<h2>Verdict matrix</h2><table id=matrix>{head}{''.join(body)}</table>"
-            f"<h2>Worst margin per requirement</h2>{''.join(worst)}</table></body></html>\n")
+    page = (
+        f'<!DOCTYPE html>\n<html lang="en"><head><meta charset="utf-8"><title>Campaign {e(c.study.name)}</title>'
+        f"<style>{CSS}</style></head><body><h1>Type-test campaign — {e(c.study.name)}</h1>"
+        f"<p>{len(c.cells)} runs: {e(summary)}; requirements <code>{e(c.study.requirements)}</code>; "
+        "table <code>results.parquet</code>; cell = the worst verdict of the run (counts F/M/P)</p>"
+        f"<h2>Verdict matrix</h2><table id=matrix>{head}{''.join(body)}</table>"
+        f"<h2>Worst margin per requirement</h2>{''.join(worst)}</table></body></html>\n"
+    )
     p = out / CAMPAIGN_HTML
     p.write_text(page, encoding="utf-8")
     return p

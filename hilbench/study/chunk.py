@@ -86,8 +86,12 @@ def criterion_margins(reqs: Any, verdicts: list[Any]) -> dict[str, float | None]
     """Worst (smallest) margin per criterion id over its per-bogie/per-car verdicts."""
     out: dict[str, float | None] = {}
     for c in reqs.criteria:
-        ms = [v.margin for v in verdicts if v.margin is not None and
-              (v.criterion == c.id or (v.criterion.startswith(c.id + "_") and v.criterion[len(c.id) + 1:].isdigit()))]
+        ms = [
+            v.margin
+            for v in verdicts
+            if v.margin is not None
+            and (v.criterion == c.id or (v.criterion.startswith(c.id + "_") and v.criterion[len(c.id) + 1 :].isdigit()))
+        ]
         out[f"margin:{c.id}"] = min(ms) if ms else None
     return out
 
@@ -122,8 +126,14 @@ def run_chunk_timed(task: ChunkTask) -> tuple[list[dict[str, Any]], dict[str, fl
     live: list[tuple[int, Any, Any]] = []
     for run_id, values in task.runs:
         t0 = time.perf_counter()
-        row: dict[str, Any] = {"run_id": run_id, **dict(zip(spec.param_names, values)), "worker": worker,
-                               "attempt": task.attempt, "status": "ok", "error": None}
+        row: dict[str, Any] = {
+            "run_id": run_id,
+            **dict(zip(spec.param_names, values)),
+            "worker": worker,
+            "attempt": task.attempt,
+            "status": "ok",
+            "error": None,
+        }
         if spec.labels:
             row["label"] = spec.labels[run_id]
         rows[run_id] = row

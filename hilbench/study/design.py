@@ -39,8 +39,9 @@ def unit_design(spec: StudySpec) -> np.ndarray:
     if kind == "saltelli":
         from SALib.sample import sobol as sobol_sample
 
-        return np.asarray(sobol_sample.sample(salib_problem(spec), n, calc_second_order=spec.design.second_order,
-                                              seed=seed))
+        return np.asarray(
+            sobol_sample.sample(salib_problem(spec), n, calc_second_order=spec.design.second_order, seed=seed)
+        )
     if kind == "morris":
         from SALib.sample import morris as morris_sample
 

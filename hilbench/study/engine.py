@@ -66,8 +66,14 @@ def study_schema(spec: StudySpec, values: Sequence[tuple[Any, ...]], requirement
         from hilbench.report.requirements import load_requirements
 
         margins = [c.id for c in load_requirements(requirements).criteria]
-    return schema(spec.param_names, numeric, spec.metrics, verdicts=requirements is not None, margins=margins,
-                  labels=bool(spec.labels))
+    return schema(
+        spec.param_names,
+        numeric,
+        spec.metrics,
+        verdicts=requirements is not None,
+        margins=margins,
+        labels=bool(spec.labels),
+    )
 
 
 def validate_study(spec: StudySpec, values: Sequence[tuple[Any, ...]]) -> None:
@@ -99,8 +105,20 @@ def validate_study(spec: StudySpec, values: Sequence[tuple[Any, ...]]) -> None:
 
 
 def _digest(spec: StudySpec) -> str:
-    return hashlib.sha256(repr((spec.path, spec.scenario, spec.design, spec.params, spec.runs, spec.metrics,
-                                spec.requirements, Path(spec.path).read_bytes())).encode()).hexdigest()
+    return hashlib.sha256(
+        repr(
+            (
+                spec.path,
+                spec.scenario,
+                spec.design,
+                spec.params,
+                spec.runs,
+                spec.metrics,
+                spec.requirements,
+                Path(spec.path).read_bytes(),
+            )
+        ).encode()
+    ).hexdigest()
 
 
 def _prepare(spec: StudySpec, out_dir: Path, resume: bool) -> set[int]:
@@ -109,15 +127,17 @@ def _prepare(spec: StudySpec, out_dir: Path, resume: bool) -> set[int]:
     digest = _digest(spec)
     if res.exists() and any(res.glob("part-*.parquet")):
         if not resume:
-            raise ConfigError(f"{res}: results of an earlier study are here (use --resume to continue it, "
-                              "or another --out)")
+            raise ConfigError(
+                f"{res}: results of an earlier study are here (use --resume to continue it, or another --out)"
+            )
         try:
             old = json.loads(meta.read_text(encoding="utf-8")).get("digest")
         except (OSError, ValueError):
             old = None
         if old != digest:
-            raise ConfigError(f"{meta}: the study file changed since these results were written "
-                              "(expected the same study to --resume)")
+            raise ConfigError(
+                f"{meta}: the study file changed since these results were written (expected the same study to --resume)"
+            )
         return done_run_ids(res)
     out_dir.mkdir(parents=True, exist_ok=True)
     meta.write_text(json.dumps({"study": spec.path, "digest": digest}, indent=1) + "\n", encoding="utf-8")
@@ -125,14 +145,32 @@ def _prepare(spec: StudySpec, out_dir: Path, resume: bool) -> set[int]:
 
 
 def _failed_rows(task: ChunkTask, error: str) -> list[dict[str, Any]]:
-    return [{"run_id": r, **({"label": task.spec.labels[r]} if task.spec.labels else {}),
-             **dict(zip(task.spec.param_names, v)), "status": "failed", "error": error,
-             "wall_time_s": None, "worker": None, "attempt": task.attempt} for r, v in task.runs]
+    return [
+        {
+            "run_id": r,
+            **({"label": task.spec.labels[r]} if task.spec.labels else {}),
+            **dict(zip(task.spec.param_names, v)),
+            "status": "failed",
+            "error": error,
+            "wall_time_s": None,
+            "worker": None,
+            "attempt": task.attempt,
+        }
+        for r, v in task.runs
+    ]
 
 
-def run_study(spec: StudySpec, out_dir: str | Path, *, workers: int | None = None, scheduler: str | None = None,
-              resume: bool = False, progress: IO[str] | None = None, local_parallel: bool = True,
-              on_chunk: Callable[[list[dict[str, Any]]], None] | None = None) -> StudyResult:
+def run_study(
+    spec: StudySpec,
+    out_dir: str | Path,
+    *,
+    workers: int | None = None,
+    scheduler: str | None = None,
+    resume: bool = False,
+    progress: IO[str] | None = None,
+    local_parallel: bool = True,
+    on_chunk: Callable[[list[dict[str, Any]]], None] | None = None,
+) -> StudyResult:
     """Run every run of ``spec`` not yet in ``out_dir/results.parquet``.
 
     :raises ConfigError: bad study (before any run), or results that --resume cannot continue.
@@ -172,8 +210,9 @@ def run_study(spec: StudySpec, out_dir: str | Path, *, workers: int | None = Non
                 bar.update(len(rows))
         else:
             timing["compute_s"] = _run_dask(tasks, workers, scheduler, finish, bar)
-    return StudyResult(out, len(values), counts["new"], len(done), counts["failed"],
-                       time.perf_counter() - t_start, sim_s[0], timing)
+    return StudyResult(
+        out, len(values), counts["new"], len(done), counts["failed"], time.perf_counter() - t_start, sim_s[0], timing
+    )
 
 
 def _live_threads(client: Any) -> int:
@@ -183,8 +222,13 @@ def _live_threads(client: Any) -> int:
         return 0
 
 
-def _run_dask(tasks: list[ChunkTask], workers: int | None, scheduler: str | None,
-              finish: Callable[[list[dict[str, Any]]], None], bar: Any) -> float:
+def _run_dask(
+    tasks: list[ChunkTask],
+    workers: int | None,
+    scheduler: str | None,
+    finish: Callable[[list[dict[str, Any]]], None],
+    bar: Any,
+) -> float:
     import dask
     from distributed import Client, KilledWorker, LocalCluster, wait
 
@@ -196,8 +240,14 @@ def _run_dask(tasks: list[ChunkTask], workers: int | None, scheduler: str | None
         cluster = None
     else:
         with dask.config.set({"distributed.scheduler.allowed-failures": 0}):
-            cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, host="127.0.0.1",
-                                   dashboard_address=None, silence_logs=logging.ERROR)
+            cluster = LocalCluster(
+                n_workers=workers,
+                threads_per_worker=1,
+                processes=True,
+                host="127.0.0.1",
+                dashboard_address=None,
+                silence_logs=logging.ERROR,
+            )
             client = Client(cluster)
     try:
         t_submit = time.perf_counter()

@@ -73,11 +73,16 @@ def keep_runs(spec: StudySpec, out: Path, table: Any, keep: list[str]) -> dict[i
         sc_set = [(p.key, x) for p, x in zip(spec.params, v) if p.in_scenario]
         cfg_file = b.config_path
         if cfg_set:
-            cfg_file = write_override(folder / "study.config.yaml", b.config_path,
-                                      override_tree(b.cfg_data, cfg_set, str(b.config_path)), header=header)
+            cfg_file = write_override(
+                folder / "study.config.yaml",
+                b.config_path,
+                override_tree(b.cfg_data, cfg_set, str(b.config_path)),
+                header=header,
+            )
         sc_tree = override_tree(b.sc_data, sc_set, str(b.scenario_path))
-        sc_file = write_override(folder / "study.scenario.yaml", b.scenario_path,
-                                 {**sc_tree, "config": str(cfg_file)}, header=header)
+        sc_file = write_override(
+            folder / "study.scenario.yaml", b.scenario_path, {**sc_tree, "config": str(cfg_file)}, header=header
+        )
         run_job(BatchJob(i, str(sc_file), str(folder)), spec.requirements, report=True)
         kept[i] = folder
     return kept

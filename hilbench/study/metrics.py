@@ -30,9 +30,17 @@ def run_summary(rec: SimRecording, scenario: Scenario, figures: bool = True) -> 
     ``figures=False``: only the facts the report's metrics read (mode, load case, adhesion, ...)."""
     s: dict[str, Any] = summarize(rec) if figures else {"stopped": rec.stopped}
     s.update(rec.meta)
-    s.update(dict(scenario=scenario.name, brake_kind=type(scenario.brake).KIND, load_case=scenario.load_case,
-             gradient_permille=scenario.gradient_permille, adhesion=scenario.adhesion,
-             time_limit_s=scenario.time_limit_s, complete=True))
+    s.update(
+        dict(
+            scenario=scenario.name,
+            brake_kind=type(scenario.brake).KIND,
+            load_case=scenario.load_case,
+            gradient_permille=scenario.gradient_permille,
+            adhesion=scenario.adhesion,
+            time_limit_s=scenario.time_limit_s,
+            complete=True,
+        )
+    )
     return s
 
 
@@ -45,8 +53,9 @@ def _registry_names(names: Sequence[str]) -> list[str]:
     return out
 
 
-def run_figures(rec: SimRecording, scenario: Scenario, names: Sequence[str], reqs: Requirements | None
-                ) -> tuple[dict[str, float | None], list[Verdict]]:
+def run_figures(
+    rec: SimRecording, scenario: Scenario, names: Sequence[str], reqs: Requirements | None
+) -> tuple[dict[str, float | None], list[Verdict]]:
     """``names`` → value (None when not computable); verdicts when ``reqs`` is given."""
     # the report's Recording reads the stop facts (brake initiation, standstill) from the summary
     summary = run_summary(rec, scenario)

@@ -40,7 +40,9 @@ def _f(v: Any) -> str:
 
 def _img(fig: Figure, alt: str) -> str:
     data = base64.b64encode(png_bytes(fig)).decode("ascii")
-    return f'<figure><img alt="{_e(alt)}" src="data:image/png;base64,{data}"><figcaption>{_e(alt)}</figcaption></figure>'
+    return (
+        f'<figure><img alt="{_e(alt)}" src="data:image/png;base64,{data}"><figcaption>{_e(alt)}</figcaption></figure>'
+    )
 
 
 def _column(rows: list[dict[str, Any]], name: str) -> np.ndarray:
@@ -68,8 +70,12 @@ def sensitivity(spec: StudySpec, rows: list[dict[str, Any]], metric: str) -> dic
     from SALib.analyze import morris
 
     r = morris.analyze(problem, u, y, num_levels=spec.design.levels, seed=spec.design.seed)
-    return {"kind": "morris", "mu_star": np.asarray(r["mu_star"]), "mu_star_conf": np.asarray(r["mu_star_conf"]),
-            "sigma": np.asarray(r["sigma"])}
+    return {
+        "kind": "morris",
+        "mu_star": np.asarray(r["mu_star"]),
+        "mu_star_conf": np.asarray(r["mu_star_conf"]),
+        "sigma": np.asarray(r["sigma"]),
+    }
 
 
 def pareto_front(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -108,9 +114,15 @@ def _sens_plot(spec: StudySpec, metric: str, s: dict[str, Any]) -> str:
 
 
 def _sens_table(spec: StudySpec, metric: str, s: dict[str, Any]) -> str:
-    rows = [f"<tr><th>{_e(metric)}</th>" + (
-        "<th>S1</th><th>±95 %</th><th>ST</th><th>±95 %</th>" if s["kind"] == "sobol" else
-        "<th>μ*</th><th>±95 %</th><th>σ</th>") + "</tr>"]
+    rows = [
+        f"<tr><th>{_e(metric)}</th>"
+        + (
+            "<th>S1</th><th>±95 %</th><th>ST</th><th>±95 %</th>"
+            if s["kind"] == "sobol"
+            else "<th>μ*</th><th>±95 %</th><th>σ</th>"
+        )
+        + "</tr>"
+    ]
     for j, n in enumerate(spec.param_names):
         if s["kind"] == "sobol":
             cells = [s["S1"][j], s["S1_conf"][j], s["ST"][j], s["ST_conf"][j]]
@@ -185,8 +197,10 @@ def _feasible_region(spec: StudySpec, rows: list[dict[str, Any]]) -> str:
     ax.set_xlabel(ps[0])
     ax.set_ylabel(ps[1])
     ax.legend(fontsize=8)
-    cons = ", ".join(f"{m}{' ≥ ' + _f(lo) if lo is not None else ''}{' ≤ ' + _f(hi) if hi is not None else ''}"
-                     for m, lo, hi in spec.constraints)
+    cons = ", ".join(
+        f"{m}{' ≥ ' + _f(lo) if lo is not None else ''}{' ≤ ' + _f(hi) if hi is not None else ''}"
+        for m, lo, hi in spec.constraints
+    )
     return _img(fig, f"constraint-feasible region ({cons}): {int(feas.sum())} of {len(rows)} runs")
 
 
@@ -199,13 +213,14 @@ def _summary_table(spec: StudySpec, rows: list[dict[str, Any]]) -> str:
         if v.size == 0:
             out.append(f"<tr><td>{_e(name)}</td><td class=num>0</td><td>—</td><td>—</td><td>—</td></tr>")
             continue
-        out.append(f"<tr><td>{_e(name)}</td><td class=num>{v.size}</td><td class=num>{_f(float(v.min()))}</td>"
-                   f"<td class=num>{_f(float(np.median(v)))}</td><td class=num>{_f(float(v.max()))}</td></tr>")
+        out.append(
+            f"<tr><td>{_e(name)}</td><td class=num>{v.size}</td><td class=num>{_f(float(v.min()))}</td>"
+            f"<td class=num>{_f(float(np.median(v)))}</td><td class=num>{_f(float(v.max()))}</td></tr>"
+        )
     return "".join(out) + "</table>"
 
 
-def _best_table(spec: StudySpec, rows: list[dict[str, Any]], kept: dict[int, Path], out: Path,
-                front: set[int]) -> str:
+def _best_table(spec: StudySpec, rows: list[dict[str, Any]], kept: dict[int, Path], out: Path, front: set[int]) -> str:
     from hilbench.study.keep import select_runs
 
     if spec.objectives:
@@ -224,11 +239,17 @@ def _best_table(spec: StudySpec, rows: list[dict[str, Any]], kept: dict[int, Pat
     body = []
     for i in ids:
         r = by_id[i]
-        link = (f'<a href="{_e(kept[i].relative_to(out).as_posix())}/report.html">{_e(kept[i].name)}</a>'
-                if i in kept else "<span class=muted>not kept (--keep)</span>")
+        link = (
+            f'<a href="{_e(kept[i].relative_to(out).as_posix())}/report.html">{_e(kept[i].name)}</a>'
+            if i in kept
+            else "<span class=muted>not kept (--keep)</span>"
+        )
         mark = " ★" if i in front else ""
-        body.append(f"<tr><td>{i}{mark}</td>" + "".join(f"<td class=num>{_e(_cellv(r.get(c)))}</td>" for c in cols)
-                    + f"<td>{'yes' if feasible(spec, r) else 'no'}</td><td>{link}</td></tr>")
+        body.append(
+            f"<tr><td>{i}{mark}</td>"
+            + "".join(f"<td class=num>{_e(_cellv(r.get(c)))}</td>" for c in cols)
+            + f"<td>{'yes' if feasible(spec, r) else 'no'}</td><td>{link}</td></tr>"
+        )
     note = "<p class=muted>★ on the Pareto front</p>" if front else ""
     return f"<h2>{_e(title)}</h2><table id=best>{head}{''.join(body)}</table>{note}"
 
@@ -240,18 +261,25 @@ def _cellv(v: Any) -> str:
 def write_study_report(spec: StudySpec, out: Path, table: Any, kept: dict[int, Path]) -> Path:
     rows = table.to_pylist()
     n_fail = sum(r["status"] != "ok" for r in rows)
-    parts = [f"<h1>Parameter study — {_e(spec.name)}</h1>",
-             f"<p>{len(rows)} runs ({len(rows) - n_fail} ok, {n_fail} failed); design {_e(spec.design.kind)}"
-             f"{', ' + str(spec.design.samples) + ' samples' if spec.design.samples else ''}, seed "
-             f"{spec.design.seed}; base scenario <code>{_e(spec.scenario)}</code>; table "
-             "<code>results.parquet</code></p>", "<h2>Results summary</h2>", _summary_table(spec, rows)]
+    parts = [
+        f"<h1>Parameter study — {_e(spec.name)}</h1>",
+        f"<p>{len(rows)} runs ({len(rows) - n_fail} ok, {n_fail} failed); design {_e(spec.design.kind)}"
+        f"{', ' + str(spec.design.samples) + ' samples' if spec.design.samples else ''}, seed "
+        f"{spec.design.seed}; base scenario <code>{_e(spec.scenario)}</code>; table "
+        "<code>results.parquet</code></p>",
+        "<h2>Results summary</h2>",
+        _summary_table(spec, rows),
+    ]
     if n_fail:
         errs: dict[str, int] = {}
         for r in rows:
             if r["status"] != "ok":
                 errs[str(r["error"])] = errs.get(str(r["error"]), 0) + 1
-        parts.append("<h3>failed runs</h3><table>" + "".join(
-            f"<tr><td class=num>{n}</td><td>{_e(e)}</td></tr>" for e, n in sorted(errs.items())) + "</table>")
+        parts.append(
+            "<h3>failed runs</h3><table>"
+            + "".join(f"<tr><td class=num>{n}</td><td>{_e(e)}</td></tr>" for e, n in sorted(errs.items()))
+            + "</table>"
+        )
     sens = [(m, sensitivity(spec, rows, m)) for m in spec.metrics] if spec.design.kind in ("saltelli", "morris") else []
     if sens:
         parts.append("<h2>Sensitivity</h2>")
@@ -268,8 +296,10 @@ def write_study_report(spec: StudySpec, out: Path, table: Any, kept: dict[int, P
     if region:
         parts += ["<h2>Feasible region</h2>", region]
     parts.append(_best_table(spec, rows, kept, out, front))
-    page = (f'<!DOCTYPE html>\n<html lang="en"><head><meta charset="utf-8"><title>Study {_e(spec.name)}</title>'
-            f"<style>{CSS}</style></head><body>{''.join(parts)}</body></html>\n")
+    page = (
+        f'<!DOCTYPE html>\n<html lang="en"><head><meta charset="utf-8"><title>Study {_e(spec.name)}</title>'
+        f"<style>{CSS}</style></head><body>{''.join(parts)}</body></html>\n"
+    )
     path = out / REPORT_HTML
     path.write_text(page, encoding="utf-8")
     return path

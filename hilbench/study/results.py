@@ -39,16 +39,27 @@ FIXED_COLUMNS = ("status", "error", "wall_time_s", "sim_time_s", "worker", "atte
 VERDICT_COLUMNS = ("verdict", "n_pass", "n_marginal", "n_fail", "n_skipped")
 
 
-def schema(param_names: Sequence[str], param_numeric: Sequence[bool], metrics: Sequence[str],
-           verdicts: bool = False, margins: Sequence[str] = (), labels: bool = False) -> Any:
+def schema(
+    param_names: Sequence[str],
+    param_numeric: Sequence[bool],
+    metrics: Sequence[str],
+    verdicts: bool = False,
+    margins: Sequence[str] = (),
+    labels: bool = False,
+) -> Any:
     import pyarrow as pa
 
     fields = [pa.field("run_id", pa.int64())] + ([pa.field("label", pa.string())] if labels else [])
     fields += [pa.field(n, pa.float64() if num else pa.string()) for n, num in zip(param_names, param_numeric)]
     fields += [pa.field(m, pa.float64()) for m in metrics]
-    fields += [pa.field("status", pa.string()), pa.field("error", pa.string()),
-               pa.field("wall_time_s", pa.float64()), pa.field("sim_time_s", pa.float64()),
-               pa.field("worker", pa.string()), pa.field("attempt", pa.int64())]
+    fields += [
+        pa.field("status", pa.string()),
+        pa.field("error", pa.string()),
+        pa.field("wall_time_s", pa.float64()),
+        pa.field("sim_time_s", pa.float64()),
+        pa.field("worker", pa.string()),
+        pa.field("attempt", pa.int64()),
+    ]
     if verdicts:
         fields += [pa.field("verdict", pa.string())] + [pa.field(c, pa.int64()) for c in VERDICT_COLUMNS[1:]]
         fields += [pa.field(f"margin:{c}", pa.float64()) for c in margins]

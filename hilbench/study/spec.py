@@ -51,8 +51,18 @@ DISTS = ("uniform", "log_uniform", "normal")
 CONFIG_SECTIONS = ("train", "ep_brake", "control")
 SUMMARY_METRICS = ("stopped", "stopping_time_s", "initial_speed_m_s")
 """summary.json figures besides the report's metrics (``hilbench.report.metrics.METRICS``)."""
-_TOP = ("scenario", "design", "parameters", "runs", "metrics", "objectives", "constraints", "chunk_size",
-        "requirements", "name")
+_TOP = (
+    "scenario",
+    "design",
+    "parameters",
+    "runs",
+    "metrics",
+    "objectives",
+    "constraints",
+    "chunk_size",
+    "requirements",
+    "name",
+)
 _INDEXED = re.compile(r"^(.*)_(\d+)$")
 
 
@@ -155,8 +165,12 @@ def check_metric(path: str, where: str, name: Any) -> str:
         m = _INDEXED.match(name)
         if m and m.group(1) in known:
             return name
-    raise _err(path, where, f"unknown metric {name!r} (expected one of: {', '.join(known)}; per-bogie/per-car "
-                            "metrics with _N, e.g. bc_build_up_time_s_3)")
+    raise _err(
+        path,
+        where,
+        f"unknown metric {name!r} (expected one of: {', '.join(known)}; per-bogie/per-car "
+        "metrics with _N, e.g. bc_build_up_time_s_3)",
+    )
 
 
 def _param(path: str, text: Any, raw: Any, kind: str) -> ParamSpec:
@@ -171,11 +185,18 @@ def _param(path: str, text: Any, raw: Any, kind: str) -> ParamSpec:
     if in_scenario:
         key = key[1:]
         if not key or key[0] in ("name", "config"):
-            raise _err(path, where, "expected a key of the scenario file other than name and config, "
-                                    "e.g. scenario.initial_speed_kmh")
+            raise _err(
+                path,
+                where,
+                "expected a key of the scenario file other than name and config, e.g. scenario.initial_speed_kmh",
+            )
     elif key[0] not in CONFIG_SECTIONS:
-        raise _err(path, where, f"expected a key path under {', '.join(CONFIG_SECTIONS)} (config) or scenario "
-                                f"(scenario file), got {key[0]!r}")
+        raise _err(
+            path,
+            where,
+            f"expected a key path under {', '.join(CONFIG_SECTIONS)} (config) or scenario "
+            f"(scenario file), got {key[0]!r}",
+        )
     if isinstance(raw, list):
         raw = {"values": raw}
     if not isinstance(raw, dict):
@@ -187,8 +208,11 @@ def _param(path: str, text: Any, raw: Any, kind: str) -> ParamSpec:
     if "values" in raw:
         vals = raw["values"]
         if kind != "grid":
-            raise _err(path, f"{where}.values", f"a {kind} design samples ranges: expected low/high "
-                                                "(values: is for a grid design)")
+            raise _err(
+                path,
+                f"{where}.values",
+                f"a {kind} design samples ranges: expected low/high (values: is for a grid design)",
+            )
         if not isinstance(vals, list) or not vals:
             raise _err(path, f"{where}.values", f"expected a non-empty list, got {vals!r}")
         if len({repr(v) for v in vals}) != len(vals):
@@ -331,9 +355,19 @@ def study_from_data(data: dict[str, Any], path: str | Path, *, base_dir: Path | 
         if not Path(req).is_file():
             raise _err(path, "requirements", f"file not found: {req}")
     name = data.get("name") or Path(path).stem
-    return StudySpec(path=path, name=str(name), scenario=str(scen), design=design, params=params, metrics=mets,
-                     runs=runs, objectives=tuple(objectives), constraints=tuple(constraints), chunk_size=chunk,
-                     requirements=req)
+    return StudySpec(
+        path=path,
+        name=str(name),
+        scenario=str(scen),
+        design=design,
+        params=params,
+        metrics=mets,
+        runs=runs,
+        objectives=tuple(objectives),
+        constraints=tuple(constraints),
+        chunk_size=chunk,
+        requirements=req,
+    )
 
 
 def _list_param(path: str, text: str) -> ParamSpec:

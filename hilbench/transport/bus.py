@@ -49,8 +49,9 @@ def check_socketcan_bitrate(channel: str, bitrate: int) -> None:
     if ip is None:
         log.warning("cannot verify the bitrate of %s: the 'ip' tool is missing", channel)
         return
-    out = subprocess.run([ip, "-details", "-json", "link", "show", channel], capture_output=True, text=True,
-                         timeout=5, check=False)
+    out = subprocess.run(
+        [ip, "-details", "-json", "link", "show", channel], capture_output=True, text=True, timeout=5, check=False
+    )
     if out.returncode != 0:
         return  # the open below reports the missing device
     actual = socketcan_bitrate(out.stdout)
@@ -58,17 +59,23 @@ def check_socketcan_bitrate(channel: str, bitrate: int) -> None:
         raise TransportError(
             f"{channel}: bitrate mismatch: the device runs at {actual} bit/s, bus.bitrate is {bitrate} "
             f"(set it with: ip link set {channel} down; ip link set {channel} type can bitrate {bitrate}; "
-            f"ip link set {channel} up)")
+            f"ip link set {channel} up)"
+        )
 
 
-def open_bus(cfg: BusConfig, *, receive_own_messages: bool = False,
-             can_filters: list[dict[str, Any]] | None = None) -> can.BusABC:
+def open_bus(
+    cfg: BusConfig, *, receive_own_messages: bool = False, can_filters: list[dict[str, Any]] | None = None
+) -> can.BusABC:
     """Open the configured bus.
 
     :raises TransportError: channel cannot be opened, unknown interface, bitrate mismatch.
     """
-    kwargs: dict[str, Any] = {"interface": cfg.interface, "channel": cfg.channel, "ignore_config": True,
-                              "receive_own_messages": receive_own_messages}
+    kwargs: dict[str, Any] = {
+        "interface": cfg.interface,
+        "channel": cfg.channel,
+        "ignore_config": True,
+        "receive_own_messages": receive_own_messages,
+    }
     if can_filters is not None:
         kwargs["can_filters"] = can_filters
     if cfg.interface == "socketcan":
@@ -80,4 +87,5 @@ def open_bus(cfg: BusConfig, *, receive_own_messages: bool = False,
     except Exception as e:  # backends raise CanError, OSError, ImportError, even NameError
         reason = str(e).strip().splitlines()[0] if str(e).strip() else type(e).__name__
         raise TransportError(
-            f"cannot open CAN channel {cfg.channel!r} with interface {cfg.interface!r}: {reason}") from e
+            f"cannot open CAN channel {cfg.channel!r} with interface {cfg.interface!r}: {reason}"
+        ) from e

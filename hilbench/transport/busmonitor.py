@@ -28,11 +28,30 @@ def frame_bits(dlc: int) -> float:
 
 
 class BusMonitor:
-    __slots__ = ("bitrate", "max_load", "max_unknown_per_s", "window_ns", "_t0", "_bits", "_unknown", "_frames",
-                 "_sys", "_sys0", "peak_load", "peak_unknown_per_s")
+    __slots__ = (
+        "bitrate",
+        "max_load",
+        "max_unknown_per_s",
+        "window_ns",
+        "_t0",
+        "_bits",
+        "_unknown",
+        "_frames",
+        "_sys",
+        "_sys0",
+        "peak_load",
+        "peak_unknown_per_s",
+    )
 
-    def __init__(self, *, bitrate: int, max_load: float, max_unknown_per_s: float, window_s: float,
-                 sysfs_channel: str | None = None) -> None:
+    def __init__(
+        self,
+        *,
+        bitrate: int,
+        max_load: float,
+        max_unknown_per_s: float,
+        window_s: float,
+        sysfs_channel: str | None = None,
+    ) -> None:
         self.bitrate = bitrate
         self.max_load = max_load
         self.max_unknown_per_s = max_unknown_per_s

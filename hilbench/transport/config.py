@@ -48,40 +48,76 @@ class BusConfig:
     mechanics_dt_s: float = param(0.001, unit="s", gt=0.0, le=0.01, doc="train-model step inside a cycle")
     stale_after_cycles: int = param(3, ge=1, le=100, doc="a message is stale after N of its cycle times")
     freshness_cycles: dict[str, int] = dataclasses.field(
-        default_factory=dict, metadata={"doc": "per message: stale (and its node alarmed) after N of its cycle "
-                                               "times; messages not listed use stale_after_cycles"})
-    e2e_max_delta_counter: int = param(3, ge=1, le=14, doc="E2E: accept a counter jump up to this (delta − 1 lost "
-                                                            "frames, AUTOSAR MaxDeltaCounter); beyond: out of sequence")
+        default_factory=dict,
+        metadata={
+            "doc": "per message: stale (and its node alarmed) after N of its cycle "
+            "times; messages not listed use stale_after_cycles"
+        },
+    )
+    e2e_max_delta_counter: int = param(
+        3,
+        ge=1,
+        le=14,
+        doc="E2E: accept a counter jump up to this (delta − 1 lost "
+        "frames, AUTOSAR MaxDeltaCounter); beyond: out of sequence",
+    )
     max_echo_lag_cycles: int = param(2, ge=0, le=100, doc="real time: BCU status may echo a cycle this old")
-    lockstep_timeout_s: float = param(2.0, unit="s", gt=0.0, le=3600.0,
-                                      doc="lock-step: wall time to wait for external BCUs")
+    lockstep_timeout_s: float = param(
+        2.0, unit="s", gt=0.0, le=3600.0, doc="lock-step: wall time to wait for external BCUs"
+    )
     nodes: dict[str, NodeRole] = dataclasses.field(
-        default_factory=_all_emulated, metadata={"doc": "BCU1..BCU6: emulated (in this process) or external"})
+        default_factory=_all_emulated, metadata={"doc": "BCU1..BCU6: emulated (in this process) or external"}
+    )
     controller_only: tuple[str, ...] = param((), doc="BCUs whose pneumatics the PC simulates (PC_SimPressure)")
     blending_master: str = param("BCU1", doc="the BCU that runs `blend` and sends the distribution")
     safe_state: Literal["emergency", "none"] = param("emergency", doc="reaction to a supervision alarm")
     safe_state_electric: Literal["hold_until_air", "drop"] = param(
-        "hold_until_air", doc="emergency concept: the blending master keeps the electric brake until the air "
-                              "covers it (never brakes less; control.handover), or drops it at once")
-    command_source: Literal["scenario", "bus"] = param("scenario", doc="brake command from the scenario or a bus message")
+        "hold_until_air",
+        doc="emergency concept: the blending master keeps the electric brake until the air "
+        "covers it (never brakes less; control.handover), or drops it at once",
+    )
+    command_source: Literal["scenario", "bus"] = param(
+        "scenario", doc="brake command from the scenario or a bus message"
+    )
     command_message: str = param("DRV_BrakeCtrl", doc="command_source bus: the driver brake controller's message")
     command_mode_signal: str = param("Mode")
     command_demand_signal: str = param("BrakeDemand")
-    trace_format: Literal["log", "asc", "blf"] = param("log", doc="CAN trace of a session: candump -L, Vector ASC or BLF")
-    flush_every_cycles: int = param(10, ge=1, le=1000, doc="trace and signals flushed to disk every N cycles "
-                                    "(after SIGKILL at most the last N cycles are lost)")
-    max_bus_load: float = param(0.8, unit="1", gt=0.0, le=1.0,
-                                doc="bus load limit as a fraction of the bitrate: hilbench check fails (exit 2) when "
-                                    "the worst-case load of the session's frame set (also with the valve test) "
-                                    "exceeds it; a session alarms when the measured load over 100 ms exceeds it")
-    max_unknown_frames_per_s: float = param(50.0, unit="1/s", ge=0.0, le=1e6,
-                                            doc="alarm when frames with IDs outside the DBC exceed this rate "
-                                                "(a babbling node)")
-    allow_network_interface: bool = param(False, doc="opt-in for interfaces that bridge CAN over a network "
-                                                     "(udp_multicast, socketcand)")
-    guard_window_s: float = param(0.3, unit="s", ge=0.0, le=10.0,
-                                  doc="live bus: listen this long before sending; refuse if another node "
-                                      "already sends an ID of ours (--force skips)")
+    trace_format: Literal["log", "asc", "blf"] = param(
+        "log", doc="CAN trace of a session: candump -L, Vector ASC or BLF"
+    )
+    flush_every_cycles: int = param(
+        10,
+        ge=1,
+        le=1000,
+        doc="trace and signals flushed to disk every N cycles (after SIGKILL at most the last N cycles are lost)",
+    )
+    max_bus_load: float = param(
+        0.8,
+        unit="1",
+        gt=0.0,
+        le=1.0,
+        doc="bus load limit as a fraction of the bitrate: hilbench check fails (exit 2) when "
+        "the worst-case load of the session's frame set (also with the valve test) "
+        "exceeds it; a session alarms when the measured load over 100 ms exceeds it",
+    )
+    max_unknown_frames_per_s: float = param(
+        50.0,
+        unit="1/s",
+        ge=0.0,
+        le=1e6,
+        doc="alarm when frames with IDs outside the DBC exceed this rate (a babbling node)",
+    )
+    allow_network_interface: bool = param(
+        False, doc="opt-in for interfaces that bridge CAN over a network (udp_multicast, socketcand)"
+    )
+    guard_window_s: float = param(
+        0.3,
+        unit="s",
+        ge=0.0,
+        le=10.0,
+        doc="live bus: listen this long before sending; refuse if another node "
+        "already sends an ID of ours (--force skips)",
+    )
     realtime: RealtimeConfig = dataclasses.field(default_factory=RealtimeConfig)
 
     def __post_init__(self) -> None:
@@ -99,7 +135,9 @@ class BusConfig:
                 raise ValueError(f"freshness_cycles: {name}: expected an integer 1..100, got {n!r}")
         ratio = self.cycle_s / self.mechanics_dt_s
         if abs(ratio - round(ratio)) > 1e-9:
-            raise ValueError(f"cycle_s: expected a multiple of mechanics_dt_s {self.mechanics_dt_s}, got {self.cycle_s}")
+            raise ValueError(
+                f"cycle_s: expected a multiple of mechanics_dt_s {self.mechanics_dt_s}, got {self.cycle_s}"
+            )
         if not re.fullmatch(r"[A-Za-z0-9_.:/\-]+", self.channel):
             raise ValueError(f"channel: expected an interface/channel name, got {self.channel!r}")
 

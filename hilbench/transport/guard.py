@@ -12,12 +12,11 @@
 
 from __future__ import annotations
 
-from typing import Any
-
 import logging
 import time
 from collections import Counter
 from collections.abc import Collection, Mapping
+from typing import Any
 
 import can
 
@@ -27,11 +26,32 @@ __all__ = ["BENCH_INTERFACES", "NETWORK_INTERFACES", "check_interface", "listen_
 
 log = logging.getLogger(__name__)
 
-BENCH_INTERFACES = frozenset({
-    "socketcan", "pcan", "kvaser", "vector", "ixxat", "virtual", "neovi", "nican", "nixnet", "systec", "etas",
-    "canalystii", "gs_usb", "slcan", "usb2can", "cantact", "seeedstudio", "serial", "robotell", "iscan",
-    "socketcan_native", "socketcan_ctypes",
-})
+BENCH_INTERFACES = frozenset(
+    {
+        "socketcan",
+        "pcan",
+        "kvaser",
+        "vector",
+        "ixxat",
+        "virtual",
+        "neovi",
+        "nican",
+        "nixnet",
+        "systec",
+        "etas",
+        "canalystii",
+        "gs_usb",
+        "slcan",
+        "usb2can",
+        "cantact",
+        "seeedstudio",
+        "serial",
+        "robotell",
+        "iscan",
+        "socketcan_native",
+        "socketcan_ctypes",
+    }
+)
 """python-can interfaces of CAN adapters on the bench PC (and the in-process virtual bus)."""
 NETWORK_INTERFACES = frozenset({"udp_multicast", "socketcand"})
 """python-can interfaces that carry CAN frames over an IP network: opt-in only."""
@@ -41,12 +61,15 @@ def check_interface(interface: str, *, allow_network: bool = False, key: str = "
     """:raises ValueError: unknown interface, or a network bridge without the opt-in."""
     if interface in NETWORK_INTERFACES:
         if not allow_network:
-            raise ValueError(f"{key}: {interface!r} bridges CAN over the network; set "
-                             f"allow_network_interface: true to use it on purpose")
+            raise ValueError(
+                f"{key}: {interface!r} bridges CAN over the network; set "
+                f"allow_network_interface: true to use it on purpose"
+            )
         return
     if interface not in BENCH_INTERFACES:
-        raise ValueError(f"{key}: expected a bench CAN interface ({', '.join(sorted(BENCH_INTERFACES))}), "
-                         f"got {interface!r}")
+        raise ValueError(
+            f"{key}: expected a bench CAN interface ({', '.join(sorted(BENCH_INTERFACES))}), got {interface!r}"
+        )
 
 
 def is_live(interface: str) -> bool:
@@ -61,8 +84,15 @@ def _open(interface: str, channel: str, ids: Collection[int]) -> can.BusABC:
     return can.Bus(**kwargs)
 
 
-def listen_before_send(interface: str, channel: str, ids: Mapping[int, str], *, window_s: float,
-                       force: bool = False, what: str = "this process") -> Counter[int]:
+def listen_before_send(
+    interface: str,
+    channel: str,
+    ids: Mapping[int, str],
+    *,
+    window_s: float,
+    force: bool = False,
+    what: str = "this process",
+) -> Counter[int]:
     """Listen ``window_s`` for frames with the IDs ``ids`` (ID → message name) that ``what`` will send.
 
     Returns the counts seen (empty on the virtual bus or with ``force``).
@@ -89,6 +119,8 @@ def listen_before_send(interface: str, channel: str, ids: Mapping[int, str], *, 
         bus.shutdown()
     if seen:
         busy = ", ".join(f"{ids[i]} ({i:03X}) {n}×" for i, n in sorted(seen.items()))
-        raise BusInUseError(f"{interface}:{channel}: another node already sends {busy} within {window_s:g} s, "
-                            f"which {what} is about to send; refusing (--force sends anyway)")
+        raise BusInUseError(
+            f"{interface}:{channel}: another node already sends {busy} within {window_s:g} s, "
+            f"which {what} is about to send; refusing (--force sends anyway)"
+        )
     return seen

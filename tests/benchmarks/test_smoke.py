@@ -39,8 +39,11 @@ def test_every_benchmark_module_is_registered() -> None:
     for mod in pkgutil.iter_modules(pkg.__path__):
         m = importlib.import_module(f"{pkg.__name__}.{mod.name}")
         for fname, fn in inspect.getmembers(m, inspect.isfunction):
-            if fname.startswith("bench_") and fn.__module__ == m.__name__ and \
-                    list(inspect.signature(fn).parameters)[:1] == ["sim_seconds"]:
+            if (
+                fname.startswith("bench_")
+                and fn.__module__ == m.__name__
+                and list(inspect.signature(fn).parameters)[:1] == ["sim_seconds"]
+            ):
                 found.add(f"{m.__name__}:{fname}")
     assert found <= registered, sorted(found - registered)
 

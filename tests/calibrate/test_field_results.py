@@ -25,14 +25,31 @@ def test_pressure_levels_with_their_windows_fit_the_tube_diameter(tmp_path):
     for name in ("output_chamber_pressure_kpa_1", "bc_pressure_kpa_1"):
         for w0, w1 in windows:
             inside = (sim.t >= w0) & (sim.t <= w1)
-            levels.append(f"  - {{signal: {name}, value: {np.mean(sim.signals[name][inside]):.3f}, "
-                          f"window_s: [{w0}, {w1}], sigma: 1.0}}")
+            levels.append(
+                f"  - {{signal: {name}, value: {np.mean(sim.signals[name][inside]):.3f}, "
+                f"window_s: [{w0}, {w1}], sigma: 1.0}}"
+            )
     record = tmp_path / "field.yaml"
     record.write_text("# synthetic field results\nlevels:\n" + "\n".join(levels) + "\n")
     cfg = config_with(tmp_path / "start.yaml", "ep_brake:\n  tube: {diameter_m: 0.0033}\n")
     out = tmp_path / "cal"
-    assert cli.main(["calibrate", str(VALVE_TEST), "--config", str(cfg), "--record", str(record), "--fit", TUBE,
-                     "--out", str(out)]) == 0
+    assert (
+        cli.main(
+            [
+                "calibrate",
+                str(VALVE_TEST),
+                "--config",
+                str(cfg),
+                "--record",
+                str(record),
+                "--fit",
+                TUBE,
+                "--out",
+                str(out),
+            ]
+        )
+        == 0
+    )
     data = json.loads((out / "calibration.json").read_text())
     (p,) = data["parameters"]
     lo, hi = p["ci95"]

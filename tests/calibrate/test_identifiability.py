@@ -21,8 +21,20 @@ def test_product_of_two_parameters_is_reported_not_identifiable(tmp_path, capsys
     record = tmp_path / "record.csv"
     synthetic_record(record, {H: 16.0, A: 0.08, D: 0.0028}, noise_fraction=0.01, seed=5)
     out = tmp_path / "cal"
-    argv = ["calibrate", str(VALVE_TEST), "--record", str(record), "--out", str(out),
-            "--fit", f"{H}=8:32", "--fit", f"{A}=0.04:0.16", "--fit", f"{D}=0.002:0.004"]
+    argv = [
+        "calibrate",
+        str(VALVE_TEST),
+        "--record",
+        str(record),
+        "--out",
+        str(out),
+        "--fit",
+        f"{H}=8:32",
+        "--fit",
+        f"{A}=0.04:0.16",
+        "--fit",
+        f"{D}=0.002:0.004",
+    ]
     assert cli.main(argv) == 1  # the study cannot determine what it was asked for
     data = json.loads((out / "calibration.json").read_text())
     (null,) = data["not_identifiable"]

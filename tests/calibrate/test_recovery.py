@@ -28,8 +28,19 @@ def test_known_parameters_are_recovered_within_their_95_percent_intervals(tmp_pa
     sigma = synthetic_record(record, TRUE, noise_fraction=0.01, seed=11)
     cfg = config_with(tmp_path / "starts.yaml", STARTS_4)
     out = tmp_path / "cal"
-    argv = ["calibrate", str(VALVE_TEST), "--config", str(cfg), "--record", str(record), "--out", str(out),
-            "--jobs", "2", *(a for k in TRUE for a in ("--fit", k))]
+    argv = [
+        "calibrate",
+        str(VALVE_TEST),
+        "--config",
+        str(cfg),
+        "--record",
+        str(record),
+        "--out",
+        str(out),
+        "--jobs",
+        "2",
+        *(a for k in TRUE for a in ("--fit", k)),
+    ]
     assert cli.main(argv) == 0
     data = json.loads((out / "calibration.json").read_text())
     assert data["converged"] is True and data["not_identifiable"] == []

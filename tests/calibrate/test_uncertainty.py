@@ -23,9 +23,14 @@ def _t90(d: float) -> float:
 
 def test_sampled_band_matches_linearised_propagation(tmp_path):
     cal = tmp_path / "calibration.json"
-    cal.write_text(json.dumps({
-        "parameters": [{"key": TUBE, "fitted": D, "identifiable": True, "lower": D / 4, "upper": 4 * D}],
-        "covariance": [[SE ** 2]]}))
+    cal.write_text(
+        json.dumps(
+            {
+                "parameters": [{"key": TUBE, "fitted": D, "identifiable": True, "lower": D / 4, "upper": 4 * D}],
+                "covariance": [[SE**2]],
+            }
+        )
+    )
     u = propagate(VALVE_TEST, None, cal, tmp_path / "out", samples=40, seed=3)
     band = u["metrics"]["time_to_90pct_supply_s"]
     slope = (_t90(D * 1.02) - _t90(D * 0.98)) / (0.04 * D)

@@ -20,9 +20,13 @@ def _ratios(out: str) -> list[float]:
 
 
 def _check(config: Path) -> str:
-    r = subprocess.run([sys.executable, "-m", "hilbench", "check", str(config)], capture_output=True, text=True,
-                       check=False,
-                       timeout=300)
+    r = subprocess.run(
+        [sys.executable, "-m", "hilbench", "check", str(config)],
+        capture_output=True,
+        text=True,
+        check=False,
+        timeout=300,
+    )
     assert r.returncode == 0, r.stderr
     return r.stdout
 
@@ -42,7 +46,9 @@ def test_check_prints_the_plant_to_sheet_gain_per_bogie():
 def test_a_sheet_that_states_the_plant_reads_one(tmp_path: Path):
     cfg = tmp_path / "exact.yaml"
     sheet = "{rigging: {lever_ratio_efficiency: 1.35}}"
-    cfg.write_text(f"extends: {CONFIG_DIR / 'default.yaml'}\n"
-                   "train:\n  car_types:\n    T: {brake: {friction_level: 1.0}}\n    Mc: {brake: {friction_level: 1.0}}\n"
-                   f"control:\n  bcu_sheet:\n    car_types:\n      T: {sheet}\n      Mc: {sheet}\n")
+    cfg.write_text(
+        f"extends: {CONFIG_DIR / 'default.yaml'}\n"
+        "train:\n  car_types:\n    T: {brake: {friction_level: 1.0}}\n    Mc: {brake: {friction_level: 1.0}}\n"
+        f"control:\n  bcu_sheet:\n    car_types:\n      T: {sheet}\n      Mc: {sheet}\n"
+    )
     assert _ratios(_check(cfg)) == pytest.approx([1.0] * 6, abs=0.0006)

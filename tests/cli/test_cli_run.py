@@ -26,24 +26,64 @@ NO_REFSPEED = re.sub(r" SG_ RefSpeed : .*\n", "", DEFAULT_DBC.read_text(), count
 
 # name: (bus section, files {name: text}, verb args, exit code, expected stderr line with {tmp}, {cfg})
 GOLDEN = {
-    "unknown_node": ("  nodes: {BCU1: emulated, BCU7: external}\n", {}, ["check"], 2,
-                     "{cfg}: bus: nodes: unknown node 'BCU7' (expected BCU1..BCU6)"),
-    "bad_role": ("  nodes: {BCU2: simulated}\n", {}, ["check"], 2,
-                 "{cfg}: bus.nodes.BCU2: expected one of 'emulated', 'external', got 'simulated'"),
-    "unknown_message": ("  command_source: bus\n  command_message: DRV_Nope\n", {}, ["check"], 2,
-                        "{cfg}: bus.command_message: unknown message 'DRV_Nope' (not in hilbench.dbc)"),
-    "unknown_signal": ("  command_source: bus\n  command_demand_signal: Decel\n", {}, ["check"], 2,
-                       "{cfg}: bus.command_demand_signal: message DRV_BrakeCtrl has no signal 'Decel' "
-                       "(it has: Mode, BrakeDemand)"),
-    "dbc_lacks_signal": ("  dbc: nodbc.dbc\n", {"nodbc.dbc": NO_REFSPEED}, ["check"], 2,
-                         "{tmp}/nodbc.dbc: DBC lacks signal RefSpeed in message PC_AxleSpeed_B1"),
-    "dbc_missing": ("  dbc: gone.dbc\n", {}, ["check"], 2, "{tmp}/gone.dbc: cannot read DBC (No such file or directory)"),
-    "cycle_mismatch": ("  cycle_s: 0.02\n", {}, ["check"], 2,
-                       "{cfg}: bus.cycle_s: expected the controller cycle control.cycle_s = 0.01 s, got 0.02"),
+    "unknown_node": (
+        "  nodes: {BCU1: emulated, BCU7: external}\n",
+        {},
+        ["check"],
+        2,
+        "{cfg}: bus: nodes: unknown node 'BCU7' (expected BCU1..BCU6)",
+    ),
+    "bad_role": (
+        "  nodes: {BCU2: simulated}\n",
+        {},
+        ["check"],
+        2,
+        "{cfg}: bus.nodes.BCU2: expected one of 'emulated', 'external', got 'simulated'",
+    ),
+    "unknown_message": (
+        "  command_source: bus\n  command_message: DRV_Nope\n",
+        {},
+        ["check"],
+        2,
+        "{cfg}: bus.command_message: unknown message 'DRV_Nope' (not in hilbench.dbc)",
+    ),
+    "unknown_signal": (
+        "  command_source: bus\n  command_demand_signal: Decel\n",
+        {},
+        ["check"],
+        2,
+        "{cfg}: bus.command_demand_signal: message DRV_BrakeCtrl has no signal 'Decel' (it has: Mode, BrakeDemand)",
+    ),
+    "dbc_lacks_signal": (
+        "  dbc: nodbc.dbc\n",
+        {"nodbc.dbc": NO_REFSPEED},
+        ["check"],
+        2,
+        "{tmp}/nodbc.dbc: DBC lacks signal RefSpeed in message PC_AxleSpeed_B1",
+    ),
+    "dbc_missing": (
+        "  dbc: gone.dbc\n",
+        {},
+        ["check"],
+        2,
+        "{tmp}/gone.dbc: cannot read DBC (No such file or directory)",
+    ),
+    "cycle_mismatch": (
+        "  cycle_s: 0.02\n",
+        {},
+        ["check"],
+        2,
+        "{cfg}: bus.cycle_s: expected the controller cycle control.cycle_s = 0.01 s, got 0.02",
+    ),
     # issue 12 item 11: bus.interface is checked against the interfaces a bench uses (was exit 3 at open)
-    "unknown_interface": ("  interface: nosuchbackend\n", {}, ["run", "--out", "{tmp}/out"], 2,
-                          "{cfg}: bus: interface: expected a bench CAN interface ("
-                          "canalystii, cantact, etas, gs_usb, iscan, ixxat, kvaser, neovi, nican, nixnet, pcan, robotell, seeedstudio, serial, slcan, socketcan, socketcan_ctypes, socketcan_native, systec, usb2can, vector, virtual), got 'nosuchbackend'"),
+    "unknown_interface": (
+        "  interface: nosuchbackend\n",
+        {},
+        ["run", "--out", "{tmp}/out"],
+        2,
+        "{cfg}: bus: interface: expected a bench CAN interface ("
+        "canalystii, cantact, etas, gs_usb, iscan, ixxat, kvaser, neovi, nican, nixnet, pcan, robotell, seeedstudio, serial, slcan, socketcan, socketcan_ctypes, socketcan_native, systec, usb2can, vector, virtual), got 'nosuchbackend'",
+    ),
 }
 
 
@@ -67,8 +107,11 @@ def test_channel_that_cannot_be_opened(tmp_path, capsys):
     err = capsys.readouterr().err.splitlines()
     assert len(err) == 1
     # here AF_CAN is missing (errno 97); on a kernel with CAN the device is missing (errno 19)
-    assert re.fullmatch(r"hilbench: error: cannot open CAN channel 'nosuchcan9' with interface 'socketcan': "
-                        r"\[Errno (97|19)\] .+", err[0]), err
+    assert re.fullmatch(
+        r"hilbench: error: cannot open CAN channel 'nosuchcan9' with interface 'socketcan': "
+        r"\[Errno (97|19)\] .+",
+        err[0],
+    ), err
     assert not (tmp_path / "out" / "trace.log").exists()
 
 
@@ -81,13 +124,17 @@ def test_emulate_with_a_bad_channel(tmp_path, capsys):
 def test_scenario_without_a_driver_command(tmp_path, capsys):
     s = SCENARIO_DIR / "axle_load_80kmh.yaml"
     assert cli.main(["run", "--scenario", str(s), "--out", str(tmp_path / "out")]) == 2
-    assert capsys.readouterr().err == (f"hilbench: error: {s}: brake.kind: hilbench run needs a closed-loop driver "
-                                       "command (kind: driver_demand), got 'constant_deceleration'\n")
+    assert capsys.readouterr().err == (
+        f"hilbench: error: {s}: brake.kind: hilbench run needs a closed-loop driver "
+        "command (kind: driver_demand), got 'constant_deceleration'\n"
+    )
 
 
 def test_bitrate_mismatch(monkeypatch):
-    ip_json = ('[{"ifname":"can0","linkinfo":{"info_kind":"can","info_data":{"bittiming":{"bitrate":250000,'
-               '"sample_point":"0.875"}}}}]')
+    ip_json = (
+        '[{"ifname":"can0","linkinfo":{"info_kind":"can","info_data":{"bittiming":{"bitrate":250000,'
+        '"sample_point":"0.875"}}}}]'
+    )
 
     class Done:
         returncode, stdout = 0, ip_json
@@ -96,9 +143,11 @@ def test_bitrate_mismatch(monkeypatch):
     monkeypatch.setattr(tbus.subprocess, "run", lambda *a, **k: Done())
     with pytest.raises(tbus.TransportError) as e:
         tbus.check_socketcan_bitrate("can0", 500_000)
-    assert str(e.value) == ("can0: bitrate mismatch: the device runs at 250000 bit/s, bus.bitrate is 500000 "
-                            "(set it with: ip link set can0 down; ip link set can0 type can bitrate 500000; "
-                            "ip link set can0 up)")
+    assert str(e.value) == (
+        "can0: bitrate mismatch: the device runs at 250000 bit/s, bus.bitrate is 500000 "
+        "(set it with: ip link set can0 down; ip link set can0 type can bitrate 500000; "
+        "ip link set can0 up)"
+    )
     assert tbus.socketcan_bitrate('[{"ifname":"vcan0","linkinfo":{"info_kind":"vcan"}}]') is None
     tbus.check_socketcan_bitrate("can0", 250_000)  # matching: no error
 
@@ -117,7 +166,8 @@ def test_emulate_refuses_the_virtual_bus(capsys):
     assert cli.main(["emulate", "--max-cycles", "10"]) == 2
     assert capsys.readouterr().err == (
         f"hilbench: error: {DEFAULT_CONFIG}: bus.interface: hilbench emulate needs a bus other processes share "
-        "(socketcan), got 'virtual' (in-process only: hilbench run emulates the BCUs itself)\n")
+        "(socketcan), got 'virtual' (in-process only: hilbench run emulates the BCUs itself)\n"
+    )
 
 
 @pytest.mark.parametrize("verb", ["run", "sim"])
@@ -125,7 +175,7 @@ def test_bad_requirements_refused_before_any_session(verb, tmp_path, capsys, mon
     """Defect (issue 11.6): the requirements file was read only after the session."""
     monkeypatch.setattr(cli, "VERBS", ("run", "sim"))
     out = tmp_path / "out"
-    args = (["run", "--no-live"] if verb == "run" else ["sim", str(SCENARIO_DIR / "ep_compound_45kmh.yaml")])
+    args = ["run", "--no-live"] if verb == "run" else ["sim", str(SCENARIO_DIR / "ep_compound_45kmh.yaml")]
     assert cli.main([*args, "--out", str(out), "--requirements", str(tmp_path / "nope.yaml")]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and str(tmp_path / "nope.yaml") in err
@@ -178,8 +228,11 @@ def test_run_and_sim_name_the_brake_mode_alike():
     from hilbench.sim.closed_loop import ClosedLoopRun
     from hilbench.sim.scenario import load_scenario
 
-    expected = {"ep_compound_45kmh": "service, blended", "pure_air_43kmh": "service, pure air",
-                "emergency_80kmh": "emergency, pure air"}
+    expected = {
+        "ep_compound_45kmh": "service, blended",
+        "pure_air_43kmh": "service, pure air",
+        "emergency_80kmh": "emergency, pure air",
+    }
     for name, mode in expected.items():
         sc = load_scenario(SCENARIO_DIR / f"{name}.yaml")
         bench = load_bench(sc.config_path)

@@ -26,15 +26,18 @@ def only_my_verbs(monkeypatch):
 
 def scenario(tmp_path, name, decel_m_s2, speed_kmh=20):
     path = tmp_path / f"{name}.yaml"
-    path.write_text(f"extends: {BASE}\nname: {name}\ninitial_speed_kmh: {speed_kmh}\n"
-                    f"brake: {{kind: constant_deceleration, deceleration_m_s2: {decel_m_s2}}}\n")
+    path.write_text(
+        f"extends: {BASE}\nname: {name}\ninitial_speed_kmh: {speed_kmh}\n"
+        f"brake: {{kind: constant_deceleration, deceleration_m_s2: {decel_m_s2}}}\n"
+    )
     return path
 
 
 def requirements(tmp_path, min_m_s2):
     path = tmp_path / "req.yaml"
-    path.write_text(f"criteria:\n  - id: decel\n    metric: mean_deceleration_m_s2\n    min: {min_m_s2}\n"
-                    "    marginal: 0.01\n")
+    path.write_text(
+        f"criteria:\n  - id: decel\n    metric: mean_deceleration_m_s2\n    min: {min_m_s2}\n    marginal: 0.01\n"
+    )
     return path
 
 
@@ -48,8 +51,9 @@ def test_several_scenarios_one_folder_each_worst_exit_code(tmp_path, capsys, min
     """0.3 and 1.0 m/s² stops against min 0.5 (the soft one fails → 1) and min 0.2 (both pass → 0)."""
     soft, firm = scenario(tmp_path, "soft", 0.3), scenario(tmp_path, "firm", 1.0)
     out = tmp_path / "out"
-    rc = cli.main(["sim", str(soft), str(firm), "--out", str(out),
-                   "--requirements", str(requirements(tmp_path, min_m_s2))])
+    rc = cli.main(
+        ["sim", str(soft), str(firm), "--out", str(out), "--requirements", str(requirements(tmp_path, min_m_s2))]
+    )
     stdout, stderr = capsys.readouterr()
     assert rc == expected_rc
     assert {p.name for p in out.iterdir()} == {"soft", "firm"}
@@ -71,8 +75,9 @@ def test_a_bad_second_scenario_stops_before_the_first_runs(tmp_path, capsys):
     bad = scenario(tmp_path, "bad", 5.0)
     rc = cli.main(["sim", str(good), str(bad), "--out", str(tmp_path / "out")])
     assert rc == 2
-    assert capsys.readouterr().err == (f"hilbench: error: {bad}: brake.deceleration_m_s2: "
-                                       "expected a value <= 3 m/s², got 5.0\n")
+    assert capsys.readouterr().err == (
+        f"hilbench: error: {bad}: brake.deceleration_m_s2: expected a value <= 3 m/s², got 5.0\n"
+    )
     assert not (tmp_path / "out").exists()
 
 
@@ -84,5 +89,6 @@ def test_two_scenarios_with_the_same_name_are_refused(tmp_path, capsys):
     assert rc == 2
     assert capsys.readouterr().err == (
         f"hilbench: error: {b}: name: expected a name no other scenario of this run has (each goes to "
-        f"DIR/<name>), got 'same' as {a} does\n")
+        f"DIR/<name>), got 'same' as {a} does\n"
+    )
     assert not (tmp_path / "out").exists()

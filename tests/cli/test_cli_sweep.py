@@ -23,36 +23,60 @@ def only_my_verbs(monkeypatch):
 
 # name: (scenario, --set values, expected stderr line with {out})
 GOLDEN = {
-    "unknown_key": (PURE_AIR, ["ep_brake.inlet_valve.orifice.diamter_m=0.002"],
-                    "{out}/diamter_m=0.002/sweep.config.yaml: ep_brake.inlet_valve.orifice.diamter_m: "
-                    f"unknown key (expected one of: {ORIFICE_KEYS})"),
+    "unknown_key": (
+        PURE_AIR,
+        ["ep_brake.inlet_valve.orifice.diamter_m=0.002"],
+        "{out}/diamter_m=0.002/sweep.config.yaml: ep_brake.inlet_valve.orifice.diamter_m: "
+        f"unknown key (expected one of: {ORIFICE_KEYS})",
+    ),
     "bad_value_in_the_last_combination": (
-        PURE_AIR, ["ep_brake.inlet_valve.orifice.diameter_m=0.003,-0.001", "scenario.initial_speed_kmh=20"],
+        PURE_AIR,
+        ["ep_brake.inlet_valve.orifice.diameter_m=0.003,-0.001", "scenario.initial_speed_kmh=20"],
         "{out}/diameter_m=-0.001/sweep.config.yaml: ep_brake.inlet_valve.orifice.diameter_m: "
-        "expected a value > 0 m, got -0.001"),
-    "bad_scenario_value": (PURE_AIR, ["scenario.initial_speed_kmh=20,fast"],
-                           "{out}/initial_speed_kmh=fast/sweep.scenario.yaml: initial_speed_kmh: "
-                           "expected a number, got 'fast'"),
-    "zero_volume": (PURE_AIR, ["ep_brake.output_chamber.volume_m3=1e-4,0"],
-                    "{out}/volume_m3=0/sweep.config.yaml: ep_brake.output_chamber.volume_m3: "
-                    "expected a value > 0 m3, got 0.0"),
-    "mapping_replaced_by_a_number": (PURE_AIR, ["ep_brake.inlet_valve=1"],
-                                     "{out}/inlet_valve=1/sweep.config.yaml: ep_brake.inlet_valve: "
-                                     "expected a mapping, got 1"),
-    "no_such_list_item": (PURE_AIR, ["scenario.brake.steps[1].demand_m_s2=0.5"],
-                          f"{PURE_AIR}: brake.steps: expected an index < 1, got 1"),
-    "not_a_sim_section": (PURE_AIR, ["bus.bitrate=250000"],
-                          "--set bus.bitrate=250000: expected a key path under train, ep_brake, control (config) "
-                          "or scenario (scenario file), got 'bus'"),
-    "key_the_runner_does_not_read": (MODEL_ONLY, ["ep_brake.output_chamber.volume_m3=1e-4,2e-4"],
-                                     "--set ep_brake.output_chamber.volume_m3: a brake.kind constant_deceleration "
-                                     "scenario reads only train of its config, so this key changes nothing"),
-    "overlapping_keys": (PURE_AIR, ["ep_brake.inlet_valve.orifice.diameter_m=0.003",
-                                    "ep_brake.inlet_valve=1"],
-                         "--set ep_brake.inlet_valve: overlaps --set ep_brake.inlet_valve.orifice.diameter_m "
-                         "(each key once)"),
-    "no_values": (PURE_AIR, ["ep_brake.inlet_valve.orifice.diameter_m"],
-                  "--set ep_brake.inlet_valve.orifice.diameter_m: expected KEY.PATH=V1,V2,..."),
+        "expected a value > 0 m, got -0.001",
+    ),
+    "bad_scenario_value": (
+        PURE_AIR,
+        ["scenario.initial_speed_kmh=20,fast"],
+        "{out}/initial_speed_kmh=fast/sweep.scenario.yaml: initial_speed_kmh: expected a number, got 'fast'",
+    ),
+    "zero_volume": (
+        PURE_AIR,
+        ["ep_brake.output_chamber.volume_m3=1e-4,0"],
+        "{out}/volume_m3=0/sweep.config.yaml: ep_brake.output_chamber.volume_m3: expected a value > 0 m3, got 0.0",
+    ),
+    "mapping_replaced_by_a_number": (
+        PURE_AIR,
+        ["ep_brake.inlet_valve=1"],
+        "{out}/inlet_valve=1/sweep.config.yaml: ep_brake.inlet_valve: expected a mapping, got 1",
+    ),
+    "no_such_list_item": (
+        PURE_AIR,
+        ["scenario.brake.steps[1].demand_m_s2=0.5"],
+        f"{PURE_AIR}: brake.steps: expected an index < 1, got 1",
+    ),
+    "not_a_sim_section": (
+        PURE_AIR,
+        ["bus.bitrate=250000"],
+        "--set bus.bitrate=250000: expected a key path under train, ep_brake, control (config) "
+        "or scenario (scenario file), got 'bus'",
+    ),
+    "key_the_runner_does_not_read": (
+        MODEL_ONLY,
+        ["ep_brake.output_chamber.volume_m3=1e-4,2e-4"],
+        "--set ep_brake.output_chamber.volume_m3: a brake.kind constant_deceleration "
+        "scenario reads only train of its config, so this key changes nothing",
+    ),
+    "overlapping_keys": (
+        PURE_AIR,
+        ["ep_brake.inlet_valve.orifice.diameter_m=0.003", "ep_brake.inlet_valve=1"],
+        "--set ep_brake.inlet_valve: overlaps --set ep_brake.inlet_valve.orifice.diameter_m (each key once)",
+    ),
+    "no_values": (
+        PURE_AIR,
+        ["ep_brake.inlet_valve.orifice.diameter_m"],
+        "--set ep_brake.inlet_valve.orifice.diameter_m: expected KEY.PATH=V1,V2,...",
+    ),
 }
 
 
@@ -69,16 +93,27 @@ def test_bad_sweep_gives_one_line_exit_2_and_no_run(case, tmp_path, capsys):
 
 
 def test_bad_jobs(tmp_path, capsys):
-    rc = cli.main(["sweep", str(PURE_AIR), "--set", "scenario.initial_speed_kmh=20", "--jobs", "0",
-                   "--out", str(tmp_path)])
+    rc = cli.main(
+        ["sweep", str(PURE_AIR), "--set", "scenario.initial_speed_kmh=20", "--jobs", "0", "--out", str(tmp_path)]
+    )
     assert rc == 2
     assert capsys.readouterr().err == "hilbench: error: --jobs: expected an integer >= 1, got 0\n"
 
 
 def test_bad_requirements_file_stops_before_any_run(tmp_path, capsys):
     (tmp_path / "req.yaml").write_text("criteria:\n  - metric: no_such_metric\n    min: 1\n")
-    rc = cli.main(["sweep", str(PURE_AIR), "--set", "scenario.initial_speed_kmh=20",
-                   "--requirements", str(tmp_path / "req.yaml"), "--out", str(tmp_path / "s")])
+    rc = cli.main(
+        [
+            "sweep",
+            str(PURE_AIR),
+            "--set",
+            "scenario.initial_speed_kmh=20",
+            "--requirements",
+            str(tmp_path / "req.yaml"),
+            "--out",
+            str(tmp_path / "s"),
+        ]
+    )
     err = capsys.readouterr().err
     assert rc == 2 and err.count("\n") == 1 and "no_such_metric" in err
     assert not (tmp_path / "s").exists()

@@ -33,8 +33,9 @@ print(json.dumps(sorted(m for m in sys.modules if m.split('.')[0] in json.loads(
 
 
 def _loaded_after(argv: list[str]) -> list[str]:
-    out = subprocess.run([sys.executable, "-c", _PROBE, json.dumps(argv), json.dumps(HEAVY)],
-                         capture_output=True, text=True, check=True).stdout
+    out = subprocess.run(
+        [sys.executable, "-c", _PROBE, json.dumps(argv), json.dumps(HEAVY)], capture_output=True, text=True, check=True
+    ).stdout
     return sorted({m.split(".")[0] for m in json.loads(out)})
 
 

@@ -18,8 +18,10 @@ from hilbench.paths import CONFIG_DIR, DEFAULT_DBC, ROOT, SCENARIO_DIR
 
 DEFAULT = CONFIG_DIR / "default.yaml"
 
-BOMB = "".join(f"{a}: &{a} [{','.join([f'*{p}'] * 9) if p else ','.join(['lol'] * 9)}]\n"
-               for p, a in zip([None, *"abcdefgh"], "abcdefghi"))
+BOMB = "".join(
+    f"{a}: &{a} [{','.join([f'*{p}'] * 9) if p else ','.join(['lol'] * 9)}]\n"
+    for p, a in zip([None, *"abcdefgh"], "abcdefghi")
+)
 
 
 def check(capsys, path: Path, *extra: str) -> tuple[int, str]:
@@ -35,7 +37,7 @@ def one_line(err: str) -> str:
 
 
 def test_the_bomb_is_small_and_would_expand_to_a_billion_nodes():
-    assert len(BOMB.encode()) < 500 and 9 ** 9 > 3.8e8
+    assert len(BOMB.encode()) < 500 and 9**9 > 3.8e8
 
 
 @pytest.mark.timeout(120)
@@ -43,33 +45,55 @@ def test_alias_bomb_stops_with_bounded_memory(tmp_path):
     """In a child with a 1 GiB address-space limit (before: 970 MB RSS and rising)."""
     f = tmp_path / "bomb.yaml"
     f.write_text(BOMB)
-    code = ("import resource, sys\n"
-            "resource.setrlimit(resource.RLIMIT_AS, (1 << 30, 1 << 30))\n"
-            "from hilbench.cli.main import main\n"
-            f"sys.exit(main(['check', {str(f)!r}]))\n")
-    p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=110,
-                       env={"PYTHONPATH": str(ROOT), "PATH": "/usr/bin:/bin"})
+    code = (
+        "import resource, sys\n"
+        "resource.setrlimit(resource.RLIMIT_AS, (1 << 30, 1 << 30))\n"
+        "from hilbench.cli.main import main\n"
+        f"sys.exit(main(['check', {str(f)!r}]))\n"
+    )
+    p = subprocess.run(
+        [sys.executable, "-c", code],
+        capture_output=True,
+        text=True,
+        timeout=110,
+        env={"PYTHONPATH": str(ROOT), "PATH": "/usr/bin:/bin"},
+    )
     assert p.returncode == 2, p.stderr
     line = one_line(p.stderr)
-    assert re.fullmatch(rf"hilbench: error: {re.escape(str(f))}:\d+: more than 200000 YAML nodes after alias "
-                        r"expansion .*", line)
+    assert re.fullmatch(
+        rf"hilbench: error: {re.escape(str(f))}:\d+: more than 200000 YAML nodes after alias "
+        r"expansion .*",
+        line,
+    )
     assert resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss < 1 << 20  # KiB: < 1 GiB
 
 
 CASES = {
-    "self_alias": ("extends: {default}\nbus: &x\n  nodes: *x\n",
-                   r"{f}:2: an alias refers to a node that contains it \(recursive YAML\)"),
-    "not_utf8": (b"extends: {default}\nbus:\n  channel: caf\xe9\n",
-                 r"{f}:3: not UTF-8 text \(byte 0xe9 at column 15\)"),
-    "unknown_section": ("extends: {default}\nbsu:\n  channel: x\n",
-                        r"{f}:2: bsu: unknown section \(expected one of: .*\); did you mean bus\?"),
-    "duplicate_key": ("extends: {default}\nbus:\n  channel: a\n  channel: b\n",
-                      r"{f}:4: channel: duplicate key \(first given on line 3.*"),
-    "huge_volume": ("extends: {default}\nep_brake:\n  supply:\n    volume_m3: 1e300\n",
-                    r"{f}: ep_brake\.supply\.volume_m3: expected a value of magnitude <= 10 m3 .*got 1e\+300"),
-    "bus_overload": ("extends: {default}\nbus:\n  bitrate: 125000\n",
-                     r"{f}: bus\.max_bus_load: bus load, session frame set: 189\.1 % worst case at 125000 bit/s, "
-                     r"expected at most 80 % .*"),
+    "self_alias": (
+        "extends: {default}\nbus: &x\n  nodes: *x\n",
+        r"{f}:2: an alias refers to a node that contains it \(recursive YAML\)",
+    ),
+    "not_utf8": (
+        b"extends: {default}\nbus:\n  channel: caf\xe9\n",
+        r"{f}:3: not UTF-8 text \(byte 0xe9 at column 15\)",
+    ),
+    "unknown_section": (
+        "extends: {default}\nbsu:\n  channel: x\n",
+        r"{f}:2: bsu: unknown section \(expected one of: .*\); did you mean bus\?",
+    ),
+    "duplicate_key": (
+        "extends: {default}\nbus:\n  channel: a\n  channel: b\n",
+        r"{f}:4: channel: duplicate key \(first given on line 3.*",
+    ),
+    "huge_volume": (
+        "extends: {default}\nep_brake:\n  supply:\n    volume_m3: 1e300\n",
+        r"{f}: ep_brake\.supply\.volume_m3: expected a value of magnitude <= 10 m3 .*got 1e\+300",
+    ),
+    "bus_overload": (
+        "extends: {default}\nbus:\n  bitrate: 125000\n",
+        r"{f}: bus\.max_bus_load: bus load, session frame set: 189\.1 % worst case at 125000 bit/s, "
+        r"expected at most 80 % .*",
+    ),
 }
 
 
@@ -99,7 +123,7 @@ def test_dbc_message_with_dlc_64(tmp_path, capsys):
     text = DEFAULT_DBC.read_text()
     m = re.search(r"^BO_ (\d+) (\w+): 8 ", text, re.MULTILINE)
     assert m
-    bad = text[: m.start()] + f"BO_ {m.group(1)} {m.group(2)}: 64 " + text[m.end():]
+    bad = text[: m.start()] + f"BO_ {m.group(1)} {m.group(2)}: 64 " + text[m.end() :]
     dbc = tmp_path / "bad.dbc"
     dbc.write_text(bad)
     f = tmp_path / "c.yaml"
@@ -107,8 +131,11 @@ def test_dbc_message_with_dlc_64(tmp_path, capsys):
     rc, err = check(capsys, f)
     line = text[: m.start()].count("\n") + 1
     assert rc == 2
-    assert re.fullmatch(rf"hilbench: error: {re.escape(str(dbc))}:{line}: message {m.group(2)}: DLC 64: expected "
-                        r"0\.\.8 data bytes .*", one_line(err)), err
+    assert re.fullmatch(
+        rf"hilbench: error: {re.escape(str(dbc))}:{line}: message {m.group(2)}: DLC 64: expected "
+        r"0\.\.8 data bytes .*",
+        one_line(err),
+    ), err
 
 
 def test_scenario_extends_a_base_in_another_folder(tmp_path):
@@ -158,7 +185,11 @@ def test_every_numeric_parameter_has_an_upper_bound():
             if not args & {int, float} or any(dataclasses.is_dataclass(a) for a in args):
                 continue
             m = f.metadata
-            if m.get("le") is None and m.get("lt") is None and ceiling(m.get("unit", "")) is None \
-                    and not (f.name == "adhesion"):  # 'dry'/'wet' or μ in (0, 1], checked in __post_init__
+            if (
+                m.get("le") is None
+                and m.get("lt") is None
+                and ceiling(m.get("unit", "")) is None
+                and not (f.name == "adhesion")
+            ):  # 'dry'/'wet' or μ in (0, 1], checked in __post_init__
                 unbounded.append(f"{cls.__name__}.{f.name} [{m.get('unit', '')}]")
     assert unbounded == []

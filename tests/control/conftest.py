@@ -20,8 +20,16 @@ CONFIGS = Path(__file__).resolve().parents[2] / "configs"
 # Values of this test brake chain (independent of any config): 8" BC, i_r·η = 1.5·0.9,
 # 2 tread units per wheelset, μ 0.30, Rbr = Rw = 0.42 m; car masses [S7]; air springs
 # 340 / 630 kPa(g) at AW0 / AW3.
-RIG = {"piston_area_m2": 0.0324, "return_spring_n": 1000.0, "lever_ratio": 1.5, "lever_efficiency": 0.9,
-       "shoe_mu": 0.30, "brake_radius_m": 0.42, "wheel_radius_m": 0.42, "units_per_wheelset": 2}
+RIG = {
+    "piston_area_m2": 0.0324,
+    "return_spring_n": 1000.0,
+    "lever_ratio": 1.5,
+    "lever_efficiency": 0.9,
+    "shoe_mu": 0.30,
+    "brake_radius_m": 0.42,
+    "wheel_radius_m": 0.42,
+    "units_per_wheelset": 2,
+}
 P_AW0 = P_ATM_PA + 340e3
 P_AW3 = P_ATM_PA + 630e3
 MASS = {True: (33000.0, 53900.0), False: (31000.0, 50400.0)}  # motor, trailer: AW0, AW3
@@ -57,8 +65,12 @@ def shipped_control_params(tmp_path_factory: pytest.TempPathFactory) -> ControlP
 
 
 def make_chain(motor: tuple[bool, ...] = (True, False, True), **rig: float) -> BrakeChain:
-    cars = tuple(CarLoad(is_motor=m, mass_aw0_kg=MASS[m][0], mass_aw3_kg=MASS[m][1],
-                         air_spring_aw0_pa=P_AW0, air_spring_aw3_pa=P_AW3) for m in motor)
+    cars = tuple(
+        CarLoad(
+            is_motor=m, mass_aw0_kg=MASS[m][0], mass_aw3_kg=MASS[m][1], air_spring_aw0_pa=P_AW0, air_spring_aw3_pa=P_AW3
+        )
+        for m in motor
+    )
     bogie = BogieRigging(**{**RIG, **rig})
     return BrakeChain(cars=cars, bogies=(bogie,) * (2 * len(motor)))
 
@@ -71,8 +83,10 @@ def chain() -> BrakeChain:
 @pytest.fixture
 def packed(control_params: ControlParams, chain: BrakeChain) -> Callable[..., np.ndarray]:
     """packed(**changes) → p for the shipped params with nested changes (section__field=value)."""
+
     def make(**changes: Any) -> np.ndarray:
         return pack_control(with_changes(control_params, **changes), chain)
+
     return make
 
 

@@ -67,11 +67,11 @@ class AirDelay:
 class Run:
     t: np.ndarray
     v: np.ndarray
-    demand: np.ndarray        # Σ bogie demand, N
-    electric: np.ndarray      # Σ achieved electric force, N
-    air: np.ndarray           # Σ air force, N
-    alloc: np.ndarray         # air allocation per bogie, N (rows: cycles)
-    wanted: np.ndarray        # want·φ(v) (the electric force the fade asks for), N
+    demand: np.ndarray  # Σ bogie demand, N
+    electric: np.ndarray  # Σ achieved electric force, N
+    air: np.ndarray  # Σ air force, N
+    alloc: np.ndarray  # air allocation per bogie, N (rows: cycles)
+    wanted: np.ndarray  # want·φ(v) (the electric force the fade asks for), N
 
     @property
     def total(self) -> np.ndarray:
@@ -101,8 +101,7 @@ def simulate(p, a_goal, v0_kmh, decel, duration_s, tcu, air_dead_s, a_start=0.0)
         wanted = (dem[[0, 1, 4, 5]].sum() + cover * dem[[2, 3]].sum()) * phi
         rows.append((t, v, dem.sum(), achieved.sum(), air_now.sum(), *air, wanted))
     r = np.array(rows)
-    return Run(t=r[:, 0], v=r[:, 1], demand=r[:, 2], electric=r[:, 3], air=r[:, 4], alloc=r[:, 5:11],
-               wanted=r[:, 11])
+    return Run(t=r[:, 0], v=r[:, 1], demand=r[:, 2], electric=r[:, 3], air=r[:, 4], alloc=r[:, 5:11], wanted=r[:, 11])
 
 
 def lagged_ramp(t: np.ndarray, level: float, ramp_s: float, lag_s: float) -> np.ndarray:
@@ -168,8 +167,7 @@ def test_slower_tcu_than_modelled_stays_within_its_timing_error(shipped):
     fade the total errs by at most the fade rate × the timing error (+1 %)."""
     p, dead, lag, air_dead, _ = shipped
     a, v0_kmh = 0.76, 15.0
-    run = simulate(p, a, v0_kmh, a, kmh_to_m_s(v0_kmh) / a + 0.5, Tcu(dead + 0.05, lag + 0.1), air_dead,
-                   a_start=a)
+    run = simulate(p, a, v0_kmh, a, kmh_to_m_s(v0_kmh) / a + 0.5, Tcu(dead + 0.05, lag + 0.1), air_dead, a_start=a)
     level = run.demand[-1]
     fade_rate = run.wanted[run.t >= 2.0][0] * a / (V_F1 - V_F0)  # N/s while φ ramps
     bound = fade_rate * (0.05 + 0.1) + 0.01 * level

@@ -6,8 +6,17 @@ import numpy as np
 
 from hilbench.control.bcu import bcu_demand, bcu_init
 from hilbench.control.layout import (
-    MODE_EMERGENCY, MODE_SERVICE, N_U, N_Y, U_AIR_SPRING_PA, U_DEMAND_M_S2, U_INPUTS_VALID, U_MODE,
-    U_V1_PRESSURE_PA, Y_DECEL_CMD_M_S2, Y_MODE,
+    MODE_EMERGENCY,
+    MODE_SERVICE,
+    N_U,
+    N_Y,
+    U_AIR_SPRING_PA,
+    U_DEMAND_M_S2,
+    U_INPUTS_VALID,
+    U_MODE,
+    U_V1_PRESSURE_PA,
+    Y_DECEL_CMD_M_S2,
+    Y_MODE,
 )
 from hilbench.units import P_ATM_PA
 

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from hilbench.control import Bcu, blend_init, control_cycle
+from hilbench.control.bcu import bcu_init
 from hilbench.control.layout import (
     FAULT_BLEND_STALE,
     FAULT_SENSOR,
@@ -27,7 +28,6 @@ from hilbench.control.layout import (
     Y_PREFILL,
     Y_TARGET_PA,
 )
-from hilbench.control.bcu import bcu_init
 from hilbench.units import P_ATM_PA, kmh_to_m_s
 
 DT = 0.01
@@ -68,8 +68,9 @@ def test_control_cycle_splits_demand_between_air_and_electric(packed, inputs, bl
 def test_wrapper_without_allocation_brakes_own_demand_and_flags_it(packed, inputs):
     bcu = Bcu(packed(), 0)
     bcu.u[:] = inputs()
-    bcu.set_inputs(mode=MODE_SERVICE, demand_m_s2=0.5, blended=1.0, ref_speed_m_s=10.0,
-                   axle_speed0_m_s=10.0, axle_speed1_m_s=10.0)
+    bcu.set_inputs(
+        mode=MODE_SERVICE, demand_m_s2=0.5, blended=1.0, ref_speed_m_s=10.0, axle_speed0_m_s=10.0, axle_speed1_m_s=10.0
+    )
     for _ in range(100):
         bcu.demand()
         bcu.control(None)
@@ -92,8 +93,9 @@ def test_prefill_below_the_fade_start_plus_lead(packed, inputs, control_params, 
     for v, expect in ((v_prefill + 0.3, False), (v_prefill - 0.3, True)):
         bcu = Bcu(p, 0)
         bcu.u[:] = inputs()
-        bcu.set_inputs(mode=MODE_SERVICE, demand_m_s2=a, blended=1.0, ref_speed_m_s=v,
-                       axle_speed0_m_s=v, axle_speed1_m_s=v)
+        bcu.set_inputs(
+            mode=MODE_SERVICE, demand_m_s2=a, blended=1.0, ref_speed_m_s=v, axle_speed0_m_s=v, axle_speed1_m_s=v
+        )
         for _ in range(150):  # a_cmd reaches a after a/j_max ≈ 0.93 s
             bcu.demand()
             bcu.control(0.0)  # the electric brake carries all of this motor bogie's demand

@@ -44,10 +44,17 @@ def run(p, bogie, u, n):
 
 
 @pytest.mark.parametrize("bogie, motor", [(0, True), (2, False), (5, True)])
-@pytest.mark.parametrize("pressure_pa, share", [
-    (P_AW0, 0.0), (P_AW3, 1.0), (P_AW0 + 0.25 * (P_AW3 - P_AW0), 0.25), (P_AW0 + 0.6 * (P_AW3 - P_AW0), 0.6),
-    (P_AW0 - 50e3, 0.0), (P_AW3 + 50e3, 1.0),  # outside AW0..AW3 but within the 100 kPa margin: clamped
-])
+@pytest.mark.parametrize(
+    "pressure_pa, share",
+    [
+        (P_AW0, 0.0),
+        (P_AW3, 1.0),
+        (P_AW0 + 0.25 * (P_AW3 - P_AW0), 0.25),
+        (P_AW0 + 0.6 * (P_AW3 - P_AW0), 0.6),
+        (P_AW0 - 50e3, 0.0),
+        (P_AW3 + 50e3, 1.0),  # outside AW0..AW3 but within the 100 kPa margin: clamped
+    ],
+)
 def test_load_weighing_interpolates_and_clamps(packed, inputs, bogie, motor, pressure_pa, share):
     p = packed(load__filter_s=0.0)
     u = inputs()
@@ -136,13 +143,16 @@ def test_service_demand_clamped_to_zero_and_full_service(packed, inputs, control
 def test_service_steps_map_linearly(control_params):
     n, a_max = control_params.demand.service_steps, control_params.demand.service_decel_max_m_s2
     assert [service_step_decel(k, control_params) for k in range(n + 1)] == pytest.approx(
-        [k * a_max / n for k in range(n + 1)])
+        [k * a_max / n for k in range(n + 1)]
+    )
     with pytest.raises(ValueError, match="step: expected 0..7"):
         service_step_decel(8, control_params)
 
 
-@pytest.mark.parametrize("mode, blended, ok", [
-    (MODE_SERVICE, 1.0, 1.0), (MODE_SERVICE, 0.0, 0.0), (MODE_EMERGENCY, 1.0, 0.0), (MODE_RELEASE, 1.0, 1.0)])
+@pytest.mark.parametrize(
+    "mode, blended, ok",
+    [(MODE_SERVICE, 1.0, 1.0), (MODE_SERVICE, 0.0, 0.0), (MODE_EMERGENCY, 1.0, 0.0), (MODE_RELEASE, 1.0, 1.0)],
+)
 def test_electric_ok_only_for_blended_service_and_its_release_ramp(packed, inputs, mode, blended, ok):
     u = inputs()
     u[U_MODE], u[U_BLENDED], u[U_DEMAND_M_S2] = mode, blended, 0.5

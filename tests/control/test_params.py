@@ -47,8 +47,12 @@ def test_guessed_values_live_in_placeholders_and_sourced_ones_in_control_yaml():
 def test_sheet_lines_carry_unit_and_tag():
     text = (CONFIGS / "placeholders.yaml").read_text().split("\n  bcu_sheet:\n", 1)[1]
     for line in text.splitlines():
-        if ":" in line and not line.strip().startswith("#") and not line.rstrip().endswith(":") \
-                and "motored:" not in line:
+        if (
+            ":" in line
+            and not line.strip().startswith("#")
+            and not line.rstrip().endswith(":")
+            and "motored:" not in line
+        ):
             comment = line.split("#", 1)[1]
             assert any(t in comment for t in ("[G]", "[M]", "[S", "[C]")), line
 
@@ -71,14 +75,15 @@ def test_placeholder_lines_carry_unit_and_tag():
         ("fallback: {stale_action: release}", "control.fallback.stale_action: expected one of"),
         ("demand: {emergency_decel_m_s2: 0.5}", "control.demand: emergency_decel_m_s2: expected >="),
         ("load: {mass_kg: 3}", "control.load.mass_kg: unknown key"),
-        ("cycle_s: 0.005\n  blending: {ebrake_dead_time_s: 0.8}",  # 160 cycles: more than the request ring
-         "control: blending.ebrake_dead_time_s: expected <= 0.49 s"),
+        (
+            "cycle_s: 0.005\n  blending: {ebrake_dead_time_s: 0.8}",  # 160 cycles: more than the request ring
+            "control: blending.ebrake_dead_time_s: expected <= 0.49 s",
+        ),
     ],
 )
 def test_bad_values_refused_with_key_path(tmp_path, override, message):
     top = tmp_path / "bad.yaml"
-    top.write_text(f"extends: [{CONFIGS / 'control.yaml'}, {CONFIGS / 'placeholders.yaml'}]\n"
-                   f"control:\n  {override}\n")
+    top.write_text(f"extends: [{CONFIGS / 'control.yaml'}, {CONFIGS / 'placeholders.yaml'}]\ncontrol:\n  {override}\n")
     with pytest.raises(ConfigError) as e:
         load_section(ControlParams, top, "control")
     assert message in str(e.value)
@@ -86,8 +91,16 @@ def test_bad_values_refused_with_key_path(tmp_path, override, message):
 
 
 def test_brake_chain_validates_at_construction():
-    good = dict(piston_area_m2=0.0324, return_spring_n=1000.0, lever_ratio=1.5, lever_efficiency=0.9,
-                shoe_mu=0.3, brake_radius_m=0.42, wheel_radius_m=0.42, units_per_wheelset=2)
+    good = dict(
+        piston_area_m2=0.0324,
+        return_spring_n=1000.0,
+        lever_ratio=1.5,
+        lever_efficiency=0.9,
+        shoe_mu=0.3,
+        brake_radius_m=0.42,
+        wheel_radius_m=0.42,
+        units_per_wheelset=2,
+    )
     with pytest.raises(ValueError, match="piston_area_m2: expected a value > 0"):
         BogieRigging(**{**good, "piston_area_m2": -1.0})
     with pytest.raises(ValueError, match="lever_efficiency: expected a value <= 1"):

@@ -34,18 +34,26 @@ def forward_bogie_force_n(p_bc_pa, *, area, spring, ratio, eff, mu, rbr, rw, uni
 
 
 RIGS = [
-    dict(area=0.0324, spring=1000.0, ratio=1.5, eff=0.9, mu=0.30, rbr=0.42, rw=0.42, units=2),   # tread
+    dict(area=0.0324, spring=1000.0, ratio=1.5, eff=0.9, mu=0.30, rbr=0.42, rw=0.42, units=2),  # tread
     dict(area=0.0201, spring=1500.0, ratio=2.8, eff=0.95, mu=0.35, rbr=0.25, rw=0.41, units=2),  # disc
     dict(area=0.0507, spring=0.0, ratio=1.0, eff=1.0, mu=0.25, rbr=0.43, rw=0.43, units=1),
 ]
 
 
 def chain_with(rig):
-    bogie = BogieRigging(piston_area_m2=rig["area"], return_spring_n=rig["spring"], lever_ratio=rig["ratio"],
-                         lever_efficiency=rig["eff"], shoe_mu=rig["mu"], brake_radius_m=rig["rbr"],
-                         wheel_radius_m=rig["rw"], units_per_wheelset=rig["units"])
-    car = CarLoad(is_motor=False, mass_aw0_kg=M_AW0, mass_aw3_kg=M_AW3,
-                  air_spring_aw0_pa=P_AW0, air_spring_aw3_pa=P_AW3)
+    bogie = BogieRigging(
+        piston_area_m2=rig["area"],
+        return_spring_n=rig["spring"],
+        lever_ratio=rig["ratio"],
+        lever_efficiency=rig["eff"],
+        shoe_mu=rig["mu"],
+        brake_radius_m=rig["rbr"],
+        wheel_radius_m=rig["rw"],
+        units_per_wheelset=rig["units"],
+    )
+    car = CarLoad(
+        is_motor=False, mass_aw0_kg=M_AW0, mass_aw3_kg=M_AW3, air_spring_aw0_pa=P_AW0, air_spring_aw3_pa=P_AW3
+    )
     return BrakeChain(cars=(car,), bogies=(bogie, bogie))
 
 

@@ -39,8 +39,7 @@ def run(p, n, **inputs):
 @pytest.mark.parametrize("valve, column", [(PWM_VALVE_INLET, 0), (PWM_VALVE_EXHAUST, 1)])
 def test_chosen_valve_is_on_for_the_on_time_of_every_period(packed, period_s, on_s, valve, column):
     period_k, on_k = round(period_s / 0.01), round(on_s / 0.01)
-    _, r = run(packed(), 3 * period_k + 7, mode=MODE_VALVE_TEST, pwm_period_s=period_s, pwm_on_s=on_s,
-               pwm_valve=valve)
+    _, r = run(packed(), 3 * period_k + 7, mode=MODE_VALVE_TEST, pwm_period_s=period_s, pwm_on_s=on_s, pwm_valve=valve)
     k = np.arange(len(r))
     assert np.array_equal(r[:, column], (k % period_k < on_k).astype(float))
     assert np.all(r[:, 1 - column] == 0.0)
@@ -66,7 +65,16 @@ def test_valve_test_restarts_its_period_when_entered(packed):
 
 def test_valve_test_refused_while_moving(packed, control_params):
     v = (control_params.valve_test.max_speed_kmh + 5.0) / 3.6
-    _, r = run(packed(), 10, mode=MODE_VALVE_TEST, pwm_period_s=0.2, pwm_on_s=0.1, pwm_valve=PWM_VALVE_INLET,
-               ref_speed_m_s=v, axle_speed0_m_s=v, axle_speed1_m_s=v)
+    _, r = run(
+        packed(),
+        10,
+        mode=MODE_VALVE_TEST,
+        pwm_period_s=0.2,
+        pwm_on_s=0.1,
+        pwm_valve=PWM_VALVE_INLET,
+        ref_speed_m_s=v,
+        axle_speed0_m_s=v,
+        axle_speed1_m_s=v,
+    )
     assert np.all(r[:, 0] == 0.0) and np.all(r[:, 2] == MODE_RELEASE)
     assert np.all(r[:, 4].astype(int) & FAULT_BAD_COMMAND)

@@ -39,8 +39,7 @@ def flow(c: float, p_a: float, p_b: float) -> float:
 
 
 class Plant:
-    def __init__(self, v1=1e-4, v2=4e-3, c_in=1.5e-8, c_tube=1.5e-8, c_ex=2.0e-8, dead_s=0.01,
-                 leak_c=0.0, p0=P_ATM_PA):
+    def __init__(self, v1=1e-4, v2=4e-3, c_in=1.5e-8, c_tube=1.5e-8, c_ex=2.0e-8, dead_s=0.01, leak_c=0.0, p0=P_ATM_PA):
         self.v1, self.v2, self.c_in, self.c_tube, self.c_ex, self.leak = v1, v2, c_in, c_tube, c_ex, leak_c
         self.p1 = self.p2 = p0
         self.delay = [(0.0, 0.0)] * round(dead_s / H)
@@ -183,8 +182,12 @@ class StrokePlant(Plant):
             self.delay.append((inlet, exhaust))
             i, e = self.delay.pop(0)
             m_t = flow(self.c_tube, self.p1, self.p2)
-            self.p1 += H * RT / self.v1 * (i * flow(self.c_in, P_SUPPLY, self.p1)
-                                           - e * flow(self.c_ex, self.p1, P_ATM_PA) - m_t)
+            self.p1 += (
+                H
+                * RT
+                / self.v1
+                * (i * flow(self.c_in, P_SUPPLY, self.p1) - e * flow(self.c_ex, self.p1, P_ATM_PA) - m_t)
+            )
             self.m2 += H * m_t
             self.p2 = self.pressure(self.m2)
 

@@ -90,9 +90,11 @@ def detect_time(bogie, v, axle0):
 def test_each_criterion_detects_a_slide_on_its_own(packed, inputs, control_params, criterion):
     w = control_params.wsp
     off = dict(wsp__speed_diff_abs_kmh=1000.0, wsp__slip_max=0.99, wsp__wheel_decel_max_m_s2=50.0)
-    on = {"speed_difference": ("wsp__speed_diff_abs_kmh", w.speed_diff_abs_kmh),
-          "slip": ("wsp__slip_max", w.slip_max),
-          "wheel_deceleration": ("wsp__wheel_decel_max_m_s2", w.wheel_decel_max_m_s2)}[criterion]
+    on = {
+        "speed_difference": ("wsp__speed_diff_abs_kmh", w.speed_diff_abs_kmh),
+        "slip": ("wsp__slip_max", w.slip_max),
+        "wheel_deceleration": ("wsp__wheel_decel_max_m_s2", w.wheel_decel_max_m_s2),
+    }[criterion]
     off[on[0]] = on[1]
     p = packed(wsp__decel_filter_s=0.0, **off)
     b = Bogie(p, inputs)
@@ -136,7 +138,7 @@ def test_dump_then_hold_then_pulsed_reapply_then_idle(packed, inputs, control_pa
         v -= A_TRAIN * DT
     log = np.array(b.log[-600:])
     seq = [states[0]] + [s for a, s in zip(states, states[1:]) if s != a]
-    seq = seq[seq.index(WSP_DUMP):]  # an incipient slide may first trigger a short HOLD
+    seq = seq[seq.index(WSP_DUMP) :]  # an incipient slide may first trigger a short HOLD
     assert seq[:3] == [WSP_DUMP, WSP_HOLD, WSP_REAPPLY] and seq[-1] == WSP_IDLE
     dump = log[:, 0] == WSP_DUMP
     assert np.all(log[dump, 2] == 2) and np.all(log[dump, 1] == 0)
@@ -174,7 +176,7 @@ def test_safety_timer_gives_authority_back(packed, inputs, control_params):
     assert np.all(states[first_timeout:] == WSP_TIMEOUT)
     assert np.all(log[first_timeout:, 5].astype(int) & FAULT_WSP_TIMEOUT)
     # authority released: the exhaust shuts and the normal controller refills to its target
-    after = log[first_timeout + 1:]
+    after = log[first_timeout + 1 :]
     assert after[0, 2] == 0.0 and after[0, 1] == 1.0
     eps = control_params.valves.error_band_kpa * 1e3
     assert abs(after[-1, 3] - after[-1, 4]) <= eps and after[:, 3].max() <= after[-1, 4] + eps

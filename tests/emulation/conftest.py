@@ -19,13 +19,22 @@ def bench():
 def service(t_init=0.2, decel=1.0, blended=1.0):
     def command(t):
         return (1.0, decel, blended) if t >= t_init - 1e-9 else (0.0, 0.0, blended)
+
     return command
 
 
 @pytest.fixture
 def short_spec():
     """A 12.5 m/s blended service stop, cut at ``time_limit_s`` (fault tests need only ~1 s)."""
+
     def make(time_limit_s=1.2, **kw):
-        return RunSpec(name="short", initial_speed_m_s=12.5, brake_initiation_time_s=0.2,
-                       time_limit_s=time_limit_s, command=service(), **kw)
+        return RunSpec(
+            name="short",
+            initial_speed_m_s=12.5,
+            brake_initiation_time_s=0.2,
+            time_limit_s=time_limit_s,
+            command=service(),
+            **kw,
+        )
+
     return make

@@ -99,11 +99,11 @@ def test_garbage_frames_are_counted_and_ignored(bench, short_spec, tmp_path):
     cfg = bench.bus
     noise = can.Bus(interface="virtual", channel=cfg.channel, ignore_config=True)
     garbage = [
-        can.Message(arbitration_id=0x7AB, data=b"\x01\x02\x03", is_extended_id=False),        # unknown ID
-        can.Message(arbitration_id=0x201, data=b"\x00" * 3, is_extended_id=False),            # BCU2_Status, DLC 3
-        can.Message(arbitration_id=0x100, data=b"\x55" * 5, is_extended_id=False),            # TrainCmd, bad CRC
-        can.Message(arbitration_id=0x18FF1234, data=b"\x00" * 8, is_extended_id=True),        # foreign J1939
-        can.Message(arbitration_id=0x202, is_remote_frame=True, is_extended_id=False),        # RTR
+        can.Message(arbitration_id=0x7AB, data=b"\x01\x02\x03", is_extended_id=False),  # unknown ID
+        can.Message(arbitration_id=0x201, data=b"\x00" * 3, is_extended_id=False),  # BCU2_Status, DLC 3
+        can.Message(arbitration_id=0x100, data=b"\x55" * 5, is_extended_id=False),  # TrainCmd, bad CRC
+        can.Message(arbitration_id=0x18FF1234, data=b"\x00" * 8, is_extended_id=True),  # foreign J1939
+        can.Message(arbitration_id=0x202, is_remote_frame=True, is_extended_id=False),  # RTR
     ]
 
     def plan(k, emulators):

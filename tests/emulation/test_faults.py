@@ -12,7 +12,10 @@ ONSET = 40
 
 def s_max_delta():
     from hilbench.transport.config import BusConfig
+
     return BusConfig().e2e_max_delta_counter  # fault starts with the frames of this cycle
+
+
 CYCLE_S = 0.01
 
 
@@ -29,16 +32,20 @@ def faults(kind):
             b.disturb("BCU3_Status", kind, gap=s_max_delta())
         else:
             b.disturb("BCU3_Status", kind)
+
     return plan
 
 
-@pytest.mark.parametrize("kind,reason", [
-    ("silence", "timeout"),
-    ("freeze", "counter frozen"),
-    ("skip", "counter skipped"),
-    ("corrupt_crc", "CRC error"),
-    ("delay", "delayed (echoes cycle 40, expected 42)"),
-])
+@pytest.mark.parametrize(
+    "kind,reason",
+    [
+        ("silence", "timeout"),
+        ("freeze", "counter frozen"),
+        ("skip", "counter skipped"),
+        ("corrupt_crc", "CRC error"),
+        ("delay", "delayed (echoes cycle 40, expected 42)"),
+    ],
+)
 def test_fault_detected_within_three_cycles_and_safe_state(bench, short_spec, tmp_path, kind, reason):
     s = Session(bench, short_spec(), lockstep=True, out_dir=tmp_path, fault_plan=faults(kind))
     summary = s.run()
@@ -56,11 +63,10 @@ def test_fault_detected_within_three_cycles_and_safe_state(bench, short_spec, tm
     assert rx.usable == ONSET
     # safe state on the bus: every PC_TrainCmd after the alarm commands emergency, before it service
     with can.LogReader(tmp_path / "trace.log") as reader:
-        cmds = [s.bench.dbc.cantools_message("PC_TrainCmd").decode(m.data) for m in reader
-                if m.arbitration_id == 0x100]
+        cmds = [s.bench.dbc.cantools_message("PC_TrainCmd").decode(m.data) for m in reader if m.arbitration_id == 0x100]
     alarm_cycle = a["cycle"]
-    assert all(c["Mode"] == "Emergency" for c in cmds[alarm_cycle + 1:])
-    assert all(c["Mode"] == "Service" for c in cmds[21:alarm_cycle + 1])
+    assert all(c["Mode"] == "Emergency" for c in cmds[alarm_cycle + 1 :])
+    assert all(c["Mode"] == "Service" for c in cmds[21 : alarm_cycle + 1])
     # the remaining BCUs saw it: pure-air emergency raises their BC targets above the blended service level
     names, data = s.samples.columns()
     for b in (1, 2, 4, 5, 6):

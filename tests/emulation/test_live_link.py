@@ -36,8 +36,9 @@ def test_session_live_view_and_operator_emergency_and_stop(bench, short_spec, tm
     spec = type(spec)(**{**{f: getattr(spec, f) for f in spec.__dataclass_fields__}, "command": override})
     stream = io.StringIO()
     sessions: list[Session] = []
-    live = LiveLink(override, lambda reason: sessions[0].flag.request(reason), stream=stream, keys=False,
-                    every_cycles=5)
+    live = LiveLink(
+        override, lambda reason: sessions[0].flag.request(reason), stream=stream, keys=False, every_cycles=5
+    )
     session = Session(bench, spec, lockstep=True, out_dir=tmp_path / "s", live=live)
     sessions.append(session)
     live.commands.put(OperatorCommand("emergency"))  # acted on at the first cycle

@@ -17,8 +17,11 @@ from hilbench.units import P_ATM_PA
 def with_bus(bench, **changes):
     """``bench`` with changed ``bus`` settings (and the message layout that follows from them)."""
     cfg = replace(bench.setup.config, **changes)
-    layout = replace(bench.layout, controller_only=tuple(int(n[3]) for n in cfg.controller_only),
-                     command_message=cfg.command_message if cfg.command_source == "bus" else None)
+    layout = replace(
+        bench.layout,
+        controller_only=tuple(int(n[3]) for n in cfg.controller_only),
+        command_message=cfg.command_message if cfg.command_source == "bus" else None,
+    )
     lay.check_bench(bench.dbc, layout)
     return replace(bench, setup=replace(bench.setup, config=cfg), layout=layout)
 
@@ -53,11 +56,16 @@ def test_controller_only_bcu_gets_its_pressures_from_the_pc(bench, short_spec, t
 
 def test_pwm_valve_test_over_can(bench, tmp_path):
     period, on = 1.6, 0.4
-    spec = RunSpec(name="pwm", initial_speed_m_s=0.0, brake_initiation_time_s=0.2, time_limit_s=3.4,
-                   stop_at_standstill=False, command=lambda t: (3.0, 0.0, 0.0) if t >= 0.2 else (0.0, 0.0, 0.0),
-                   valve_test=((period, on, 1.0),) * 6)
-    s = Session(replace(bench, layout=replace(bench.layout, valve_test=True)), spec, lockstep=True,
-                out_dir=tmp_path)
+    spec = RunSpec(
+        name="pwm",
+        initial_speed_m_s=0.0,
+        brake_initiation_time_s=0.2,
+        time_limit_s=3.4,
+        stop_at_standstill=False,
+        command=lambda t: (3.0, 0.0, 0.0) if t >= 0.2 else (0.0, 0.0, 0.0),
+        valve_test=((period, on, 1.0),) * 6,
+    )
+    s = Session(replace(bench, layout=replace(bench.layout, valve_test=True)), spec, lockstep=True, out_dir=tmp_path)
     summary = s.run()
     assert summary["verdict"] == "pass"
     names, data = s.samples.columns()
@@ -80,11 +88,21 @@ def test_brake_command_from_a_driver_node(bench, tmp_path):
 
     def plan(k, emulators):
         if k < 150:  # the driver's controller: release, then service 0.9 m/s² from cycle 30; then it dies
-            drv.send(can.Message(arbitration_id=tx.frame_id, data=tx.encode((1.0, 0.9) if k >= 30 else (0.0, 0.0)),
-                                 is_extended_id=False))
+            drv.send(
+                can.Message(
+                    arbitration_id=tx.frame_id,
+                    data=tx.encode((1.0, 0.9) if k >= 30 else (0.0, 0.0)),
+                    is_extended_id=False,
+                )
+            )
 
-    spec = RunSpec(name="driver", initial_speed_m_s=10.0, time_limit_s=3.0, brake_initiation_time_s=99.0,
-                   command=lambda t: (0.0, 0.0, 1.0))
+    spec = RunSpec(
+        name="driver",
+        initial_speed_m_s=10.0,
+        time_limit_s=3.0,
+        brake_initiation_time_s=99.0,
+        command=lambda t: (0.0, 0.0, 1.0),
+    )
     try:
         s = Session(drv_bench, spec, lockstep=True, out_dir=tmp_path, fault_plan=plan)
         summary = s.run()

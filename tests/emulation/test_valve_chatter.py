@@ -27,13 +27,16 @@ from hilbench.sim.driver_demand import DriverDemand
 from hilbench.sim.scenario import load_scenario
 from hilbench.sim.session import run_scenario
 
+
 def _closed_loop() -> list[str]:
     """Every shipped train scenario with a driver command (the valve test has no brake: section)."""
     import yaml
 
-    return sorted(p.stem for p in SCENARIO_DIR.glob("*.yaml")
-                  if "brake" in (yaml.safe_load(p.read_text()) or {})
-                  and isinstance(load_scenario(p).brake, DriverDemand))
+    return sorted(
+        p.stem
+        for p in SCENARIO_DIR.glob("*.yaml")
+        if "brake" in (yaml.safe_load(p.read_text()) or {}) and isinstance(load_scenario(p).brake, DriverDemand)
+    )
 
 
 CLOSED_LOOP = _closed_loop()
@@ -50,8 +53,7 @@ def runs(x: np.ndarray) -> list[tuple[bool, int, int]]:
 
 
 def test_runs_helper():
-    assert runs(np.array([0, 1, 1, 0, 0, 0, 1, 0, 1, 1])) == [(True, 1, 2), (False, 3, 3), (True, 6, 1),
-                                                               (False, 7, 1)]
+    assert runs(np.array([0, 1, 1, 0, 0, 0, 1, 0, 1, 1])) == [(True, 1, 2), (False, 3, 3), (True, 6, 1), (False, 7, 1)]
 
 
 def short_runs(sig, min_cycles: int) -> dict[str, int]:
@@ -66,7 +68,7 @@ def short_runs(sig, min_cycles: int) -> dict[str, int]:
             continue
         b = name.rsplit("_", 1)[1]
         wsp = sig[f"wsp_active_{b}"] > 0.5 if f"wsp_active_{b}" in sig.dtype.names else np.zeros(sig.size, bool)
-        n = sum(1 for _, a, k in runs(sig[name]) if k < min_cycles and not wsp[max(0, a - 1): a + k + 1].any())
+        n = sum(1 for _, a, k in runs(sig[name]) if k < min_cycles and not wsp[max(0, a - 1) : a + k + 1].any())
         if n:
             out[name] = n
     return out

@@ -21,14 +21,15 @@ print(json.dumps({"env_same": dict(os.environ) == before,
 
 
 def _probe(env: dict[str, str]) -> dict[str, object]:
-    out = subprocess.run([sys.executable, "-c", _PROBE], env=env, cwd=ROOT, capture_output=True,
-                         text=True, check=True)
+    out = subprocess.run([sys.executable, "-c", _PROBE], env=env, cwd=ROOT, capture_output=True, text=True, check=True)
     return dict(json.loads(out.stdout))
 
 
 def test_import_hilbench_leaves_environment_unchanged_and_imports_no_numba() -> None:
-    for env in ({**os.environ, "NUMBA_CACHE_DIR": "/nonexistent/base"},
-                {k: v for k, v in os.environ.items() if k != "NUMBA_CACHE_DIR"}):
+    for env in (
+        {**os.environ, "NUMBA_CACHE_DIR": "/nonexistent/base"},
+        {k: v for k, v in os.environ.items() if k != "NUMBA_CACHE_DIR"},
+    ):
         got = _probe(env)
         assert got == {"env_same": True, "heavy": []}, got
 
@@ -43,7 +44,6 @@ def test_kernel_import_keys_numba_cache_without_touching_environment(tmp_path: P
         "print(numba.config.CACHE_DIR)\n"
     )
     env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path)}
-    out = subprocess.run([sys.executable, "-c", probe], env=env, cwd=ROOT, capture_output=True,
-                         text=True, check=True)
+    out = subprocess.run([sys.executable, "-c", probe], env=env, cwd=ROOT, capture_output=True, text=True, check=True)
     cache = Path(out.stdout.strip())
     assert cache.parent == tmp_path and cache.name.startswith("src-"), cache

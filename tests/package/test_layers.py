@@ -18,20 +18,20 @@ PKG = Path(__file__).resolve().parents[2] / "hilbench"
 LAYERS: list[set[str]] = [
     {"errors", "units", "paths", "interrupt", "jit", "atomicio"},  # no hilbench imports at all
     {"config", "folder_lock"},  # YAML loading, schema, resolved config; the --out folder lock
-    {"physics"},               # train and EP brake models (numba kernels)
-    {"control"},               # BCU logic: demand, blending, WSP, valve control
-    {"system"},                # train + six EP brakes + BCUs assembled from a config
-    {"protocol"},              # DBC, codec, E2E, supervision (bytes, no bus)
-    {"transport"},             # opening CAN buses (SocketCAN, virtual)
-    {"emulation"},             # BCU emulators on a bus
-    {"report"},                # metrics, requirements, HTML/JUnit, live view
-    {"sim"},                   # scenarios and offline sessions (virtual prototype)
-    {"study"},                 # parameter studies and campaigns on the sim kernels (Dask, Parquet)
-    {"runtime"},               # PC side of a bench session, real-time loop, recorder
-    {"replay"},                # trace reading, decoding, replay to a bus, re-simulation
-    {"calibrate"},             # `hilbench calibrate`: fits over simulations, records incl. traces
-    {"benchmarks"},            # `hilbench benchmark`
-    {"cli"},                   # argument parsing, verbs
+    {"physics"},  # train and EP brake models (numba kernels)
+    {"control"},  # BCU logic: demand, blending, WSP, valve control
+    {"system"},  # train + six EP brakes + BCUs assembled from a config
+    {"protocol"},  # DBC, codec, E2E, supervision (bytes, no bus)
+    {"transport"},  # opening CAN buses (SocketCAN, virtual)
+    {"emulation"},  # BCU emulators on a bus
+    {"report"},  # metrics, requirements, HTML/JUnit, live view
+    {"sim"},  # scenarios and offline sessions (virtual prototype)
+    {"study"},  # parameter studies and campaigns on the sim kernels (Dask, Parquet)
+    {"runtime"},  # PC side of a bench session, real-time loop, recorder
+    {"replay"},  # trace reading, decoding, replay to a bus, re-simulation
+    {"calibrate"},  # `hilbench calibrate`: fits over simulations, records incl. traces
+    {"benchmarks"},  # `hilbench benchmark`
+    {"cli"},  # argument parsing, verbs
     {"__main__"},
 ]
 
@@ -57,7 +57,8 @@ def _module_name(path: Path) -> str:
 def _is_type_checking(node: ast.If) -> bool:
     t = node.test
     return (isinstance(t, ast.Name) and t.id == "TYPE_CHECKING") or (
-        isinstance(t, ast.Attribute) and t.attr == "TYPE_CHECKING")
+        isinstance(t, ast.Attribute) and t.attr == "TYPE_CHECKING"
+    )
 
 
 def _imports(tree: ast.AST, module: str, is_pkg: bool) -> Iterator[tuple[str, int]]:
@@ -79,8 +80,9 @@ def _imports(tree: ast.AST, module: str, is_pkg: bool) -> Iterator[tuple[str, in
             yield target, node.lineno
             for a in node.names:  # `from hilbench.sim import session` imports a submodule
                 sub = f"{target}.{a.name}"
-                if (PKG.parent / Path(*sub.split("."))).with_suffix(".py").is_file() or \
-                        (PKG.parent / Path(*sub.split(".")) / "__init__.py").is_file():
+                if (PKG.parent / Path(*sub.split("."))).with_suffix(".py").is_file() or (
+                    PKG.parent / Path(*sub.split(".")) / "__init__.py"
+                ).is_file():
                     yield sub, node.lineno
         else:
             yield from _imports(node, module, is_pkg)
@@ -120,8 +122,10 @@ def test_imports_go_down_the_layers_only() -> None:
 
 
 def test_no_import_cycle_between_modules() -> None:
-    graph = {m: sorted({t for t, _ in imps if t.startswith("hilbench.") and t in _graph_keys()})
-             for m, imps in _graph().items()}
+    graph = {
+        m: sorted({t for t, _ in imps if t.startswith("hilbench.") and t in _graph_keys()})
+        for m, imps in _graph().items()
+    }
     state: dict[str, int] = {}
     stack: list[str] = []
     cycles: list[list[str]] = []
@@ -134,7 +138,7 @@ def test_no_import_cycle_between_modules() -> None:
             if t == m or m.startswith(t + "."):
                 continue
             if state.get(t) == 1:
-                cycles.append(stack[stack.index(t):] + [t])
+                cycles.append(stack[stack.index(t) :] + [t])
             elif t not in state:
                 visit(t)
         stack.pop()

@@ -14,9 +14,9 @@ from hilbench.paths import DEFAULT_CONFIG
 from hilbench.physics import pneumatics as pn
 from hilbench.physics.pneumatic_params import EpBrakeParams
 
-R = 287.05          # J/(kg·K), dry air
+R = 287.05  # J/(kg·K), dry air
 GAMMA = 1.4
-RHO0, T0 = 1.185, 293.15   # ISO 6358 reference
+RHO0, T0 = 1.185, 293.15  # ISO 6358 reference
 DT = 1e-3
 
 
@@ -26,8 +26,9 @@ def default_params() -> EpBrakeParams:
 
 def choked_inlet(prm: EpBrakeParams) -> EpBrakeParams:
     """Fixed supply; an inlet small against the tube so that V1 stays below b·p_s (choked)."""
-    inlet = replace(prm.inlet_valve, orifice=replace(prm.inlet_valve.orifice, diameter_m=1.5e-3),
-                    ramp_time_constant_s=1e-3)
+    inlet = replace(
+        prm.inlet_valve, orifice=replace(prm.inlet_valve.orifice, diameter_m=1.5e-3), ramp_time_constant_s=1e-3
+    )
     return replace(prm, inlet_valve=inlet, supply=replace(prm.supply, mode="fixed"))
 
 
@@ -95,8 +96,11 @@ def test_charge_rate_lies_between_isothermal_and_adiabatic_bounds() -> None:
     rate = np.diff(pm[w]) / DT
     assert np.all(rate > iso) and np.all(rate < adi)
     # very strong wall exchange drives the chamber to the isothermal bound
-    hot = replace(prm, output_chamber=replace(prm.output_chamber, heat_transfer_w_m2k=2e4),
-                  brake_cylinder=replace(prm.brake_cylinder, heat_transfer_w_m2k=2e4))
+    hot = replace(
+        prm,
+        output_chamber=replace(prm.output_chamber, heat_transfer_w_m2k=2e4),
+        brake_cylinder=replace(prm.brake_cylinder, heat_transfer_w_m2k=2e4),
+    )
     t, pm, p1 = charge(hot, 1.0)
     rate = np.diff(pm[choked_window(hot, t, p1)]) / DT
     assert rate[-1] == pytest.approx(iso, rel=0.02)
@@ -152,8 +156,9 @@ def test_shared_reservoir_equals_one_unit_with_its_share() -> None:
         pn.ep_step(x1, p1, 1, np.full(1, cmd), np.zeros(1), DT)
     for i in (0, 1):
         assert pn.ep_bc_pressure_pa(x2, i) == pytest.approx(pn.ep_bc_pressure_pa(x1, 0), rel=1e-12)
-    assert pn.ep_reservoir_pressure_pa(x2, p2, 2, 1) == pytest.approx(pn.ep_reservoir_pressure_pa(x1, p1, 1, 0),
-                                                                      rel=1e-12)
+    assert pn.ep_reservoir_pressure_pa(x2, p2, 2, 1) == pytest.approx(
+        pn.ep_reservoir_pressure_pa(x1, p1, 1, 0), rel=1e-12
+    )
 
 
 def test_isolated_reservoir_sag_matches_isothermal_estimate() -> None:
@@ -161,9 +166,12 @@ def test_isolated_reservoir_sag_matches_isothermal_estimate() -> None:
     reservoir has dropped by ΣV_bc·Δp_bc/V_res (physics.md §2.5)."""
     prm = default_params()
     choke = replace(prm.supply.charging_choke, diameter_m=1e-7)
-    prm = replace(prm, supply=replace(prm.supply, charging_choke=choke, heat_transfer_w_m2k=200.0),
-                  output_chamber=replace(prm.output_chamber, heat_transfer_w_m2k=200.0),
-                  brake_cylinder=replace(prm.brake_cylinder, heat_transfer_w_m2k=200.0))
+    prm = replace(
+        prm,
+        supply=replace(prm.supply, charging_choke=choke, heat_transfer_w_m2k=200.0),
+        output_chamber=replace(prm.output_chamber, heat_transfer_w_m2k=200.0),
+        brake_cylinder=replace(prm.brake_cylinder, heat_transfer_w_m2k=200.0),
+    )
     p = pn.pack_ep(prm, 2, 2)
     x = pn.ep_initial_state(p, 2)
     for k in range(40000):
@@ -179,21 +187,29 @@ def test_isolated_reservoir_sag_matches_isothermal_estimate() -> None:
 
 
 @settings(max_examples=25, deadline=None)
-@given(v1_m3=st.floats(1e-6, 1e-3), d_in_m=st.floats(0.5e-3, 8e-3), d_tube_m=st.floats(0.5e-3, 10e-3),
-       d_ex_m=st.floats(0.5e-3, 8e-3), v2_m3=st.floats(0.1e-3, 5e-3),
-       mode=st.sampled_from(["bench", "vehicle"]), substeps=st.integers(1, 3))
-def test_any_geometry_stays_between_atmosphere_and_supply(v1_m3: float, d_in_m: float, d_tube_m: float,
-                                                          d_ex_m: float, v2_m3: float, mode: str,
-                                                          substeps: int) -> None:
+@given(
+    v1_m3=st.floats(1e-6, 1e-3),
+    d_in_m=st.floats(0.5e-3, 8e-3),
+    d_tube_m=st.floats(0.5e-3, 10e-3),
+    d_ex_m=st.floats(0.5e-3, 8e-3),
+    v2_m3=st.floats(0.1e-3, 5e-3),
+    mode=st.sampled_from(["bench", "vehicle"]),
+    substeps=st.integers(1, 3),
+)
+def test_any_geometry_stays_between_atmosphere_and_supply(
+    v1_m3: float, d_in_m: float, d_tube_m: float, d_ex_m: float, v2_m3: float, mode: str, substeps: int
+) -> None:
     """Engineers tune diameters and volumes freely: no overshoot, no NaN, mass conserved."""
     prm = default_params()
     prm = replace(
-        prm, substeps=substeps,
+        prm,
+        substeps=substeps,
         output_chamber=replace(prm.output_chamber, volume_m3=v1_m3),
         inlet_valve=replace(prm.inlet_valve, orifice=replace(prm.inlet_valve.orifice, diameter_m=d_in_m)),
         exhaust_valve=replace(prm.exhaust_valve, orifice=replace(prm.exhaust_valve.orifice, diameter_m=d_ex_m)),
         tube=replace(prm.tube, diameter_m=d_tube_m),
-        brake_cylinder=replace(prm.brake_cylinder, mode=mode, volume_m3=v2_m3))
+        brake_cylinder=replace(prm.brake_cylinder, mode=mode, volume_m3=v2_m3),
+    )
     p = pn.pack_ep(prm, 2, 2)
     x = pn.ep_initial_state(p, 2)
     m0 = pn.ep_mass_inventory_kg(x, p, 2)[0]

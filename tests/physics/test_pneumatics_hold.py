@@ -26,7 +26,7 @@ def test_hold_relaxes_to_wall_temperature_with_the_thermal_time_constants() -> N
     u = pn.X_UNIT0
     for _ in range(1000):  # charge 1 s
         pn.ep_step(x, p, 1, np.ones(1), np.zeros(1), DT)
-    for _ in range(300):   # inlet closed: V1 blows down into V2 and the two equalise
+    for _ in range(300):  # inlet closed: V1 blows down into V2 and the two equalise
         pn.ep_step(x, p, 1, np.zeros(1), np.zeros(1), DT)
     t_w = prm.ambient_temperature_k
     oc, bc = prm.output_chamber, prm.brake_cylinder
@@ -34,7 +34,7 @@ def test_hold_relaxes_to_wall_temperature_with_the_thermal_time_constants() -> N
     t0 = np.array([x[u + pn.U_T1], x[u + pn.U_T2]])
     ha = np.array([oc.heat_transfer_w_m2k * oc.wall_area_m2, bc.heat_transfer_w_m2k * bc.wall_area_m2 * bc.count])
     tau = m * CV / ha
-    assert t0[1] > t_w + 30.0                           # charging heated the BC air
+    assert t0[1] > t_w + 30.0  # charging heated the BC air
     n = int(round(2.0 * tau[1] / DT))
     t = np.arange(1, n + 1) * DT
     temp2 = np.zeros(n)
@@ -43,9 +43,9 @@ def test_hold_relaxes_to_wall_temperature_with_the_thermal_time_constants() -> N
         pn.ep_step(x, p, 1, np.zeros(1), np.zeros(1), DT)
         temp2[k] = x[u + pn.U_T2]
         pres[k] = x[u + pn.U_P2]
-    slope, _ = np.polyfit(t, np.log(temp2 - t_w), 1)    # T − T_w ∝ exp(−t/τ)
+    slope, _ = np.polyfit(t, np.log(temp2 - t_w), 1)  # T − T_w ∝ exp(−t/τ)
     assert -1.0 / slope == pytest.approx(tau[1], rel=0.005)
-    assert np.all(np.diff(pres) < 0.0)                  # the BC pressure sags monotonically
+    assert np.all(np.diff(pres) < 0.0)  # the BC pressure sags monotonically
     # closed form for the pressure: p·V = R·Σ m_i·(T_w + (T_i0 − T_w)·exp(−t/τ_i)) → m·R·T_w/V
     v = oc.volume_m3 + bc.volume_m3 * bc.count
     p_cf = R / v * np.sum(m[:, None] * (t_w + (t0 - t_w)[:, None] * np.exp(-t[None, :] / tau[:, None])), axis=0)

@@ -11,9 +11,9 @@ from hypothesis import strategies as st
 from hilbench.physics.orifice import iso6358_flow, orifice_consts, orifice_mass_flow
 from hilbench.physics.pneumatic_params import OrificeParams
 
-RHO0 = 1.185     # kg/m3, ISO 6358 reference density
-T0 = 293.15      # K, ISO 6358 reference temperature
-C = 1.0e-8       # m3/(s·Pa) = 1 dm3/(s·bar)
+RHO0 = 1.185  # kg/m3, ISO 6358 reference density
+T0 = 293.15  # K, ISO 6358 reference temperature
+C = 1.0e-8  # m3/(s·Pa) = 1 dm3/(s·bar)
 B = 0.4
 BETA = 0.999
 
@@ -80,8 +80,9 @@ def _region(p_a: float, p_b: float) -> tuple[bool, int]:
 @settings(max_examples=200, deadline=None)
 # issue 11.10: the kind of point that failed about 1 seed in 60 (stencil across r = b)
 @example(p_a=5.0e5, ratio=B + 1e-7, t_a=300.0, t_b=300.0)
-@given(p_a=st.floats(1.0e5, 1.0e6), ratio=st.floats(0.05, 1.5), t_a=st.floats(250.0, 400.0),
-       t_b=st.floats(250.0, 400.0))
+@given(
+    p_a=st.floats(1.0e5, 1.0e6), ratio=st.floats(0.05, 1.5), t_a=st.floats(250.0, 400.0), t_b=st.floats(250.0, 400.0)
+)
 def test_partials_match_finite_differences(p_a: float, ratio: float, t_a: float, t_b: float) -> None:
     """The linearly-implicit step relies on ∂ṁ/∂p; check them numerically."""
     p_b = ratio * p_a
@@ -97,11 +98,16 @@ def test_partials_match_finite_differences(p_a: float, ratio: float, t_a: float,
             # the stencil straddles r = b (choked/subsonic) or r = β (subsonic/laminar): ṁ is C¹ at
             # b and only C⁰ at β, so a central difference there has an O(h) error, not O(h²)
             continue
-        fd = (iso6358_flow(pa2, t_a, pb2, t_b, k, b, inv, BETA, lam)[0]
-              - iso6358_flow(pa0, t_a, pb0, t_b, k, b, inv, BETA, lam)[0]) / (2 * h)
+        fd = (
+            iso6358_flow(pa2, t_a, pb2, t_b, k, b, inv, BETA, lam)[0]
+            - iso6358_flow(pa0, t_a, pb0, t_b, k, b, inv, BETA, lam)[0]
+        ) / (2 * h)
         assert analytic == pytest.approx(fd, rel=2e-3, abs=1e-14)
-    assert m == pytest.approx(math.copysign(1.0, p_a - p_b) * iso_formula(max(p_a, p_b), t_a if p_a >= p_b else t_b,
-                                                                           min(p_a, p_b)), rel=1e-12, abs=1e-18)
+    assert m == pytest.approx(
+        math.copysign(1.0, p_a - p_b) * iso_formula(max(p_a, p_b), t_a if p_a >= p_b else t_b, min(p_a, p_b)),
+        rel=1e-12,
+        abs=1e-18,
+    )
 
 
 def test_diameter_conversion_matches_physics_md_rule() -> None:

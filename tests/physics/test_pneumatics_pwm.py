@@ -41,13 +41,13 @@ def test_staircase_v1_above_v2_when_charging_and_sag_in_every_hold(pwm: ValveTes
     assert len(ps) >= 8
     for charging, holding in ps:
         late = charging & (t > t[charging][0] + dead)
-        assert np.all(v1[late] > v2[late])                        # the sensor leads the cylinder
+        assert np.all(v1[late] > v2[late])  # the sensor leads the cylinder
         hold_v2 = v2[holding]
         peak = int(np.argmax(hold_v2))
-        assert peak < len(hold_v2) // 4                           # V2 peaks just after the inlet closes
-        assert np.all(np.diff(hold_v2[peak:]) < 0.0)              # ... then sags for the whole hold
+        assert peak < len(hold_v2) // 4  # V2 peaks just after the inlet closes
+        assert np.all(np.diff(hold_v2[peak:]) < 0.0)  # ... then sags for the whole hold
         ends.append(hold_v2[-1])
-    assert np.all(np.diff(ends) > 0.0)                            # monotone staircase
+    assert np.all(np.diff(ends) > 0.0)  # monotone staircase
 
 
 def test_figures_resemble_physics_md_2_3(pwm: ValveTestResult) -> None:

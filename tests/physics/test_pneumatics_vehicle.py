@@ -30,8 +30,11 @@ def test_piston_stroke_volume_and_work_follow_the_quasi_static_law() -> None:
     for k in range(n):  # slow PWM fill: 20 ms open every 200 ms
         pn.ep_step(x, p, 1, np.full(1, 1.0 if k % 200 < 20 else 0.0), np.zeros(1), DT)
         p2[k], xp[k], v2[k] = x[u + pn.U_P2], x[u + pn.U_XP], x[u + pn.U_V2]
-    stroke = np.clip(((p2 - P_A) * pi.piston_area_m2 - pi.return_spring_preload_n) / pi.return_spring_stiffness_n_m,
-                     0.0, pi.slack_stroke_m)
+    stroke = np.clip(
+        ((p2 - P_A) * pi.piston_area_m2 - pi.return_spring_preload_n) / pi.return_spring_stiffness_n_m,
+        0.0,
+        pi.slack_stroke_m,
+    )
     assert xp == pytest.approx(stroke, abs=1e-9)
     assert v2 == pytest.approx(n_cyl * (pi.dead_volume_m3 + pi.piston_area_m2 * stroke), rel=1e-12)
     assert xp.min() == 0.0 and xp.max() == pytest.approx(pi.slack_stroke_m, rel=1e-12)  # rest → shoe contact

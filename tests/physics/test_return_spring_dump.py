@@ -29,13 +29,14 @@ GAMMA, R_AIR, T_AMB = 1.4, 287.05, 293.15
 
 # --- (a) return spring ----------------------------------------------------------------------
 
+
 def test_brake_chain_subtracts_the_piston_force_at_the_working_stroke():
     system = load_system(VEHICLE)
     pi = system.ep_brake.brake_cylinder.piston
     area = pi.piston_area_m2
-    p_thr = P_ATM_PA + pi.return_spring_preload_n / area              # piston starts to move
+    p_thr = P_ATM_PA + pi.return_spring_preload_n / area  # piston starts to move
     f_ws = pi.return_spring_preload_n + pi.return_spring_stiffness_n_m * pi.slack_stroke_m
-    p_contact = P_ATM_PA + f_ws / area                                  # slack taken up
+    p_contact = P_ATM_PA + f_ws / area  # slack taken up
     packed = pack_system(system, "AW0", Track(), 0.001)
     assert packed.p_ep[pn.P_P_CONTACT] == pytest.approx(p_contact, rel=1e-12)
     c = P_CAR0 + 1 * P_CAR_STRIDE  # the trailer
@@ -56,8 +57,9 @@ def test_brake_chain_subtracts_the_piston_force_at_the_working_stroke():
 
 def test_a_chain_spring_other_than_the_piston_is_refused(tmp_path: Path):
     cfg = tmp_path / "bad.yaml"
-    cfg.write_text(f"extends: {VEHICLE}\ntrain:\n  car_types:\n    T:\n      brake:\n"
-                   f"        return_spring_force_n: 1000.0\n")
+    cfg.write_text(
+        f"extends: {VEHICLE}\ntrain:\n  car_types:\n    T:\n      brake:\n        return_spring_force_n: 1000.0\n"
+    )
     with pytest.raises(ConfigError) as e:
         load_system(cfg)
     msg = str(e.value)
@@ -65,6 +67,7 @@ def test_a_chain_spring_other_than_the_piston_is_refused(tmp_path: Path):
 
 
 # --- (b) WSP dump valve ---------------------------------------------------------------------
+
 
 def _iso6358(p_u: float, t_u: float, p_d: float, c: float, b: float) -> float:
     """ṁ = C·ρ0·p_u·√(T0/T_u)·φ(r), m = 0.5 (physics.md §2.1), subsonic and choked only."""
@@ -87,15 +90,18 @@ def test_dump_valve_blowdown_matches_the_adiabatic_hand_calculation():
     ep = system.ep_brake
     dump = dataclasses.replace(ep.dump_valve, dead_time_s=0.0, ramp_time_constant_s=0.0)
     ep = dataclasses.replace(
-        ep, dump_valve=dump, tube=dataclasses.replace(ep.tube, diameter_m=1e-5),
-        brake_cylinder=dataclasses.replace(ep.brake_cylinder, heat_transfer_w_m2k=0.0))
+        ep,
+        dump_valve=dump,
+        tube=dataclasses.replace(ep.tube, diameter_m=1e-5),
+        brake_cylinder=dataclasses.replace(ep.brake_cylinder, heat_transfer_w_m2k=0.0),
+    )
     p = pn.pack_ep(ep, 1, 1)
     x = pn.ep_initial_state(p, 1)
     vol = ep.brake_cylinder.volume_m3 * ep.brake_cylinder.count
     p0 = P_ATM_PA + 330e3
     _charge_v2(x, p0, vol)
     o = ep.dump_valve.orifice
-    c = 1.99e-3 * o.discharge_coefficient * math.pi * o.diameter_m ** 2 / 4  # C ≈ 1.99e-3·C_d·A (§2.1)
+    c = 1.99e-3 * o.discharge_coefficient * math.pi * o.diameter_m**2 / 4  # C ≈ 1.99e-3·C_d·A (§2.1)
 
     def rhs(_t: float, y: np.ndarray) -> list[float]:
         t_gas = T_AMB * (y[0] / p0) ** ((GAMMA - 1) / GAMMA)  # adiabatic expansion of what stays

@@ -29,8 +29,15 @@ def run(mu, p_kpa, t_s, bc=None):
     p = pack(params, "AW0", 0.0, mu)
     x = tr.train_initial_state(p, V0)
     rows = []
-    step_until(p, x, bc if bc is not None else one_bogie(p_kpa), np.zeros(3), t_s,
-               every=lambda y: rows.append(y.copy()), until_stopped=False)
+    step_until(
+        p,
+        x,
+        bc if bc is not None else one_bogie(p_kpa),
+        np.zeros(3),
+        t_s,
+        every=lambda y: rows.append(y.copy()),
+        until_stopped=False,
+    )
     return params, p, x, np.array(rows)
 
 
@@ -48,7 +55,7 @@ def test_torque_above_adhesion_slides_and_locks():
         assert end[tr.Y_AXLE_SPEED0 + a] == 0.0  # ...on locked wheels (Ω exactly 0, no chatter)
         assert end[tr.Y_SLIP0 + a] == 1.0
         locked = np.flatnonzero(ys[:, tr.Y_AXLE_SPEED0 + a] == 0.0)
-        assert locked.size and np.all(ys[locked[0]:, tr.Y_AXLE_SPEED0 + a] == 0.0)  # stays locked
+        assert locked.size and np.all(ys[locked[0] :, tr.Y_AXLE_SPEED0 + a] == 0.0)  # stays locked
     for a in set(range(12)) - set(BRAKED):
         assert np.all(ys[:, tr.Y_SLIDING0 + a] == 0.0)
         assert np.max(np.abs(ys[:, tr.Y_SLIP0 + a])) < 1e-9
@@ -119,8 +126,13 @@ def test_standstill_is_held_without_chatter():
 
 
 @settings(max_examples=12, deadline=None)
-@given(p_kpa=st.floats(40.0, 450.0), mu=st.floats(0.03, 0.4), grad=st.floats(-20.0, 20.0),
-       v_kmh=st.floats(5.0, 100.0), bogie=st.integers(0, 5))
+@given(
+    p_kpa=st.floats(40.0, 450.0),
+    mu=st.floats(0.03, 0.4),
+    grad=st.floats(-20.0, 20.0),
+    v_kmh=st.floats(5.0, 100.0),
+    bogie=st.integers(0, 5),
+)
 def test_speed_never_negative_while_braking(p_kpa, mu, grad, v_kmh, bogie):
     params = default_params()
     p = pack(params, "AW0", grad, mu)

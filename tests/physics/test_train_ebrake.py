@@ -24,8 +24,7 @@ def step_response(v_kmh, demand_n, t_step_s=0.5, t_end_s=2.0):
     def cmd(t):
         return on if t >= t_step_s - 0.5 * DT else np.zeros(3)
 
-    step_until(p, x, np.full(6, P_ATM_PA), cmd, t_end_s, DT, every=lambda y: rows.append(y.copy()),
-               until_stopped=False)
+    step_until(p, x, np.full(6, P_ATM_PA), cmd, t_end_s, DT, every=lambda y: rows.append(y.copy()), until_stopped=False)
     ys = np.array(rows)
     t = ys[:, tr.Y_TIME]  # time at the end of each step
     return params, t, ys

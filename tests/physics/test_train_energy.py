@@ -15,8 +15,16 @@ from train_support import car_masses, default_params, j_eff, pack, step_until
 from hilbench.physics import train as tr
 from hilbench.units import kmh_to_m_s, kpa_gauge_to_pa_abs
 
-ENERGY_TERMS = (tr.Y_E_KINETIC, tr.Y_E_SPRING, tr.Y_W_SHOE, tr.Y_W_EBRAKE, tr.Y_W_SLIDE, tr.Y_W_DAMPER,
-                tr.Y_W_RESIST, tr.Y_E_GRAVITY)
+ENERGY_TERMS = (
+    tr.Y_E_KINETIC,
+    tr.Y_E_SPRING,
+    tr.Y_W_SHOE,
+    tr.Y_W_EBRAKE,
+    tr.Y_W_SLIDE,
+    tr.Y_W_DAMPER,
+    tr.Y_W_RESIST,
+    tr.Y_E_GRAVITY,
+)
 
 
 def initial_kinetic_energy(params, load_case, v0):
@@ -46,8 +54,14 @@ def test_energy_balance_over_a_full_stop(case):
     x = tr.train_initial_state(p, v0)
     ke0 = initial_kinetic_energy(params, load_case, v0)
     first: list[np.ndarray] = []
-    y = step_until(p, x, np.full(6, kpa_gauge_to_pa_abs(bc_kpa)), np.full(3, eb_n), 120.0,
-                   every=lambda yy: first.append(yy.copy()) if not first else None)
+    y = step_until(
+        p,
+        x,
+        np.full(6, kpa_gauge_to_pa_abs(bc_kpa)),
+        np.full(3, eb_n),
+        120.0,
+        every=lambda yy: first.append(yy.copy()) if not first else None,
+    )
     assert y[tr.Y_STOPPED] == 1.0, "the train must stop"
     assert first[0][tr.Y_E_KINETIC] == pytest.approx(ke0, rel=1e-12)
     e_end = sum(y[i] for i in ENERGY_TERMS)

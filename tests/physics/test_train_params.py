@@ -32,27 +32,46 @@ def override(tmp_path, yaml_text):
     return f
 
 
-@pytest.mark.parametrize("yaml_text, message", [
-    ("  car_types:\n    T:\n      body:\n        aw0: {mass_kg: -1000.0}\n",
-     "train.car_types.T.body.aw0.mass_kg: expected a value > 0 kg, got -1000.0"),
-    ("  car_types:\n    Mc:\n      bogie: {half_wheelbase_m: 0.0}\n",
-     "train.car_types.Mc.bogie.half_wheelbase_m: expected a value > 0 m, got 0.0"),
-    ("  car_types:\n    T:\n      geometry: {bogie_half_distance_m: 1.0}\n",
-     "train.car_types.T: geometry.bogie_half_distance_m: expected > bogie.half_wheelbase_m (1.1 m), got 1"),
-    ("  car_types:\n    T:\n      body:\n        aw3: {mass_kg: 20000.0}\n",
-     "train.car_types.T.body: aw3.mass_kg: expected >= aw2.mass_kg (35800 kg), got 20000"),
-    ("  car_types:\n    Mc:\n      electric_brake: {fade_end_speed_kmh: 12.0}\n",
-     "train.car_types.Mc.electric_brake: fade_end_speed_kmh: expected <= fade_start_speed_kmh (10), got 12"),
-    ("  car_types:\n    Mc:\n      brake: {friction_coefficient: [0.3, 0.3]}\n",
-     "train.car_types.Mc.brake: friction_coefficient: expected 4 values (one per friction_speed_kmh), got 2"),
-    ("  formation: [Mc, X, Mc]\n", "train: formation[1]: unknown car type 'X' (expected one of: T, Mc)"),
-    ("  formation: [Mc, T]\n", "train: formation: expected 3 car types (front to rear), got 2"),
-    ("  coupler: {stiffness_n_m: 1.0e+7, damping_n_s_m: -5.0}\n",
-     "train.coupler.damping_n_s_m: expected a value >= 0 N·s/m, got -5.0"),
-    ("  car_types:\n    T:\n      motored: true\n",
-     "train.car_types.T: motored: a motored car type needs 'drive' and 'electric_brake'"),
-    ("  adhesion: {wet_scale: 0.4, colour: red}\n", "train.adhesion.colour: unknown key"),
-])
+@pytest.mark.parametrize(
+    "yaml_text, message",
+    [
+        (
+            "  car_types:\n    T:\n      body:\n        aw0: {mass_kg: -1000.0}\n",
+            "train.car_types.T.body.aw0.mass_kg: expected a value > 0 kg, got -1000.0",
+        ),
+        (
+            "  car_types:\n    Mc:\n      bogie: {half_wheelbase_m: 0.0}\n",
+            "train.car_types.Mc.bogie.half_wheelbase_m: expected a value > 0 m, got 0.0",
+        ),
+        (
+            "  car_types:\n    T:\n      geometry: {bogie_half_distance_m: 1.0}\n",
+            "train.car_types.T: geometry.bogie_half_distance_m: expected > bogie.half_wheelbase_m (1.1 m), got 1",
+        ),
+        (
+            "  car_types:\n    T:\n      body:\n        aw3: {mass_kg: 20000.0}\n",
+            "train.car_types.T.body: aw3.mass_kg: expected >= aw2.mass_kg (35800 kg), got 20000",
+        ),
+        (
+            "  car_types:\n    Mc:\n      electric_brake: {fade_end_speed_kmh: 12.0}\n",
+            "train.car_types.Mc.electric_brake: fade_end_speed_kmh: expected <= fade_start_speed_kmh (10), got 12",
+        ),
+        (
+            "  car_types:\n    Mc:\n      brake: {friction_coefficient: [0.3, 0.3]}\n",
+            "train.car_types.Mc.brake: friction_coefficient: expected 4 values (one per friction_speed_kmh), got 2",
+        ),
+        ("  formation: [Mc, X, Mc]\n", "train: formation[1]: unknown car type 'X' (expected one of: T, Mc)"),
+        ("  formation: [Mc, T]\n", "train: formation: expected 3 car types (front to rear), got 2"),
+        (
+            "  coupler: {stiffness_n_m: 1.0e+7, damping_n_s_m: -5.0}\n",
+            "train.coupler.damping_n_s_m: expected a value >= 0 N·s/m, got -5.0",
+        ),
+        (
+            "  car_types:\n    T:\n      motored: true\n",
+            "train.car_types.T: motored: a motored car type needs 'drive' and 'electric_brake'",
+        ),
+        ("  adhesion: {wet_scale: 0.4, colour: red}\n", "train.adhesion.colour: unknown key"),
+    ],
+)
 def test_unphysical_values_are_refused_with_the_key_path(tmp_path, yaml_text, message):
     f = override(tmp_path, yaml_text)
     with pytest.raises(ConfigError) as e:

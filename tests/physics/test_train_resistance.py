@@ -53,8 +53,9 @@ def test_no_forces_no_motion_change():
 
 
 def _with_davis(params, a_n=0.0, b=0.0, c=0.0):
-    return dataclasses.replace(params, resistance=dataclasses.replace(
-        params.resistance, davis_a_n=a_n, davis_b_n_s_m=b, davis_c_n_s2_m2=c))
+    return dataclasses.replace(
+        params, resistance=dataclasses.replace(params.resistance, davis_a_n=a_n, davis_b_n_s_m=b, davis_c_n_s2_m2=c)
+    )
 
 
 def test_aerodynamic_drag_acts_on_the_bodies_not_through_the_rail():
@@ -76,14 +77,22 @@ def _quasi_static_rolling(params, load_case, a_n):
     is the only retarding force: an axle torque T_r whose reaction is on the frame (internal
     to the bogie, like a brake)."""
     cars = [params.car(k) for k in range(3)]
-    n_static = np.array([(car_masses(cars[a // 4], load_case)[0] / 4 + car_masses(cars[a // 4], load_case)[1] / 2
-                          + car_masses(cars[a // 4], load_case)[2]) for a in range(12)])
+    n_static = np.array(
+        [
+            (
+                car_masses(cars[a // 4], load_case)[0] / 4
+                + car_masses(cars[a // 4], load_case)[1] / 2
+                + car_masses(cars[a // 4], load_case)[2]
+            )
+            for a in range(12)
+        ]
+    )
     share = n_static / n_static.sum()
     rw = np.array([cars[a // 4].bogie.wheel_radius_m for a in range(12)])
     torques = a_n * share * rw
     j = np.array([j_eff(cars[a // 4]) for a in range(12)])
     m_total = sum(sum(np.array(car_masses(c, load_case)) * (1, 2, 4)) for c in cars)
-    a = np.sum(torques / rw) / (m_total + np.sum(j / rw ** 2))
+    a = np.sum(torques / rw) / (m_total + np.sum(j / rw**2))
     f_rail = (torques - j * a / rw) / rw
     loads = np.zeros(12)
     x_front = 0.0

@@ -25,12 +25,14 @@ def default_params() -> TrainParams:
 
 
 def no_resistance(params: TrainParams) -> TrainParams:
-    return dataclasses.replace(params, resistance=dataclasses.replace(
-        params.resistance, davis_a_n=0.0, davis_b_n_s_m=0.0, davis_c_n_s2_m2=0.0))
+    return dataclasses.replace(
+        params, resistance=dataclasses.replace(params.resistance, davis_a_n=0.0, davis_b_n_s_m=0.0, davis_c_n_s2_m2=0.0)
+    )
 
 
-def pack(params: TrainParams, load_case: str = "AW0", gradient_permille: float = 0.0,
-         adhesion: str | float = "dry") -> np.ndarray:
+def pack(
+    params: TrainParams, load_case: str = "AW0", gradient_permille: float = 0.0, adhesion: str | float = "dry"
+) -> np.ndarray:
     return tr.pack_train(params, load_case, Track(gradient_permille=gradient_permille, adhesion=adhesion))
 
 
@@ -39,7 +41,7 @@ def j_eff(car: CarTypeParams) -> float:
     j = car.bogie.wheelset_spin_inertia_kg_m2
     if car.motored:
         assert car.drive is not None
-        j += car.drive.gear_ratio ** 2 * car.drive.rotor_inertia_kg_m2
+        j += car.drive.gear_ratio**2 * car.drive.rotor_inertia_kg_m2
     return j
 
 
@@ -65,9 +67,16 @@ def static_axle_load(car: CarTypeParams, load_case: str) -> float:
     return (mc / 4 + mb / 2 + mw) * G_M_S2
 
 
-def step_until(p: np.ndarray, x: np.ndarray, bc: np.ndarray | Callable[[float], np.ndarray],
-               eb: np.ndarray | Callable[[float], np.ndarray], t_max_s: float, dt_s: float = 0.001,
-               every: Callable[[np.ndarray], None] | None = None, until_stopped: bool = True) -> np.ndarray:
+def step_until(
+    p: np.ndarray,
+    x: np.ndarray,
+    bc: np.ndarray | Callable[[float], np.ndarray],
+    eb: np.ndarray | Callable[[float], np.ndarray],
+    t_max_s: float,
+    dt_s: float = 0.001,
+    every: Callable[[np.ndarray], None] | None = None,
+    until_stopped: bool = True,
+) -> np.ndarray:
     """Step the kernel from Python until standstill (or ``t_max_s``); returns the last ``y``."""
     y = np.zeros(tr.N_Y)
     n = int(round(t_max_s / dt_s))

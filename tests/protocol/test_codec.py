@@ -17,8 +17,10 @@ DBC = load_bench_dbc(DEFAULT_DBC)
 
 def draw_values(data, info):
     """One value per data signal of ``info``, anywhere in its DBC range."""
-    return [data.draw(st.floats(lo, hi, allow_nan=False), label=sig)
-            for sig, lo, hi in zip(info.signals, info.minimum, info.maximum)]
+    return [
+        data.draw(st.floats(lo, hi, allow_nan=False), label=sig)
+        for sig, lo, hi in zip(info.signals, info.minimum, info.maximum)
+    ]
 
 
 @pytest.mark.parametrize("name", sorted(DBC.messages))
@@ -62,8 +64,14 @@ def test_bad_frames_never_become_data_and_are_counted():
     assert (rx.values == snapshot).all()
     assert rx.last_valid_ns == 10
     stats = table.stats()
-    assert stats["messages"]["BCU2_Status"] == {"frames": 3, "usable": 1, "rejected": 0, "decode_errors": 0,
-                                                "CRC error": 1, "wrong DLC": 1}
+    assert stats["messages"]["BCU2_Status"] == {
+        "frames": 3,
+        "usable": 1,
+        "rejected": 0,
+        "decode_errors": 0,
+        "CRC error": 1,
+        "wrong DLC": 1,
+    }
     assert stats["unknown_ids"] == {"7A5": 1, "01ABCDEFx": 1}
     assert stats["error_frames"] == 1 and stats["remote_frames"] == 1
     assert table.ignored_ids[DBC.message("PC_TrainCmd").frame_id] == 1

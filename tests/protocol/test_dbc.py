@@ -25,8 +25,10 @@ def _write(tmp_path, text):
 def test_embedded_dbc_passes_every_check():
     dbc = load_bench_dbc(DEFAULT_DBC)
     check_bench(dbc, DEFAULT)
-    check_bench(dbc, BenchLayout(motor_cars=(2,), blending_master="BCU4", controller_only=(1, 6),
-                                 command_message="DRV_BrakeCtrl"))
+    check_bench(
+        dbc,
+        BenchLayout(motor_cars=(2,), blending_master="BCU4", controller_only=(1, 6), command_message="DRV_BrakeCtrl"),
+    )
     assert {"PC", "BCU1", "BCU6"} <= set(dbc.nodes)
     assert all(dbc.messages[n].protected for n in DEFAULT.required())
 
@@ -98,9 +100,13 @@ def test_default_set_bus_load_within_half_of_500k():
     dbc = load_bench_dbc(DEFAULT_DBC)
     load = active_bus_load(dbc, DEFAULT, 500_000)
     # independent sum: frames per 10 ms window of the default set, bits from the literature formula
-    per_10ms = (1 * frame_bits(5) + 6 * frame_bits(7) + 6 * frame_bits(8)            # 10 ms
-                + (2 * frame_bits(5) + 6 * frame_bits(6) + 2 * frame_bits(7) + 2 * frame_bits(4)) / 2  # 20 ms
-                + 3 * frame_bits(4) / 10)                                           # 100 ms
+    per_10ms = (
+        1 * frame_bits(5)
+        + 6 * frame_bits(7)
+        + 6 * frame_bits(8)  # 10 ms
+        + (2 * frame_bits(5) + 6 * frame_bits(6) + 2 * frame_bits(7) + 2 * frame_bits(4)) / 2  # 20 ms
+        + 3 * frame_bits(4) / 10
+    )  # 100 ms
     assert load.bits_per_s == pytest.approx(per_10ms * 100)
     assert load.load <= 0.50
     assert bus_load([(8, 0.01, False)], 500_000).load == pytest.approx(135 * 100 / 500_000)

@@ -4,10 +4,10 @@ from __future__ import annotations
 
 import pytest
 
+from hilbench.paths import DEFAULT_DBC
 from hilbench.protocol.codec import TxFrame
 from hilbench.protocol.dbc import load_bench_dbc
 from hilbench.protocol.e2e import E2eChecker, E2eSender, E2eStatus, crc8_autosar, frame_crc
-from hilbench.paths import DEFAULT_DBC
 
 
 def crc8_bitwise(data: bytes) -> int:
@@ -38,11 +38,14 @@ def dbc():
     return load_bench_dbc(DEFAULT_DBC)
 
 
-@pytest.mark.parametrize("name,values", [
-    ("PC_TrainCmd", [1, 2, 0.8, 17, 1]),
-    ("BCU3_Status", [512.25, 301.0, 300.0, 1, 0, 0, 0, 17]),
-    ("PC_AxleSpeed_B6", [12.5, 12.4975, 12.5]),
-])
+@pytest.mark.parametrize(
+    "name,values",
+    [
+        ("PC_TrainCmd", [1, 2, 0.8, 17, 1]),
+        ("BCU3_Status", [512.25, 301.0, 300.0, 1, 0, 0, 0, 17]),
+        ("PC_AxleSpeed_B6", [12.5, 12.4975, 12.5]),
+    ],
+)
 def test_frame_crc_matches_bitwise_hand_computation(dbc, name, values):
     tx = TxFrame(dbc, name)
     for expected_counter in (0, 1, 2):

@@ -37,10 +37,16 @@ def run(fault, fault_cycle=20, cycles=40):
     return alarms, rx
 
 
-@pytest.mark.parametrize("fault,reason", [
-    ("silence", "timeout"), ("freeze", "counter frozen"), ("skip", "counter skipped"),
-    ("corrupt_crc", "CRC error"), ("dlc", "wrong DLC"),
-])
+@pytest.mark.parametrize(
+    "fault,reason",
+    [
+        ("silence", "timeout"),
+        ("freeze", "counter frozen"),
+        ("skip", "counter skipped"),
+        ("corrupt_crc", "CRC error"),
+        ("dlc", "wrong DLC"),
+    ],
+)
 def test_alarm_within_three_cycles(fault, reason):
     alarms, rx = run(fault)
     assert len(alarms) == 1

@@ -77,8 +77,9 @@ CASES = {
     ),
     "ASC bad data byte": (
         "hex.asc",
-        lambda: "".join(_lines("trace.asc")[:8] + [_lines("trace.asc")[8].replace(" d 8 ", " d 8 ZZ ")]
-                        + _lines("trace.asc")[9:]),
+        lambda: "".join(
+            _lines("trace.asc")[:8] + [_lines("trace.asc")[8].replace(" d 8 ", " d 8 ZZ ")] + _lines("trace.asc")[9:]
+        ),
         "line 9: malformed line: ValueError: invalid literal for int() with base 16: 'ZZ': "
         "'200             Rx   d 8 ZZ DB 0F 49 40 00 00 A0 BF'" + SKIP_HINT,
     ),
@@ -155,8 +156,10 @@ def test_bad_input_gives_one_line_with_file_and_position(cli, tmp_path: Path, ca
 def test_unknown_suffix_and_missing_file(cli, tmp_path: Path) -> None:
     (tmp_path / "x.xyz").write_text("")
     rc, _, err = _decode(cli, tmp_path / "x.xyz")
-    assert rc == 2 and err == (f"hilbench: error: {tmp_path / 'x.xyz'}: unknown trace format '.xyz' "
-                               "(known: .asc, .blf, .csv, .db, .log, .mf4, .trc, each also .gz)\n")
+    assert rc == 2 and err == (
+        f"hilbench: error: {tmp_path / 'x.xyz'}: unknown trace format '.xyz' "
+        "(known: .asc, .blf, .csv, .db, .log, .mf4, .trc, each also .gz)\n"
+    )
     rc, _, err = _decode(cli, tmp_path / "none.log")
     assert rc == 2 and err == f"hilbench: error: {tmp_path / 'none.log'}: no such trace file\n"
 
@@ -178,8 +181,17 @@ def test_skip_bad_counts_every_kind(cli, tmp_path: Path) -> None:
     log = _lines("trace.log")
     # 2 malformed lines, 1 frame going backwards (line 7), 1 cut-off last line; a frame shorter than
     # its DBC message (line 13) is no bad input: decoded as far as its bytes go, counted
-    content = (log[:2] + ["garbage\n"] + log[2:5] + [log[1]] + log[5:9] + ["not a frame either\n"]
-               + ["(1700000000.016500) can0 100#0102\n"] + log[9:] + ["(1700000000.300000) can0 1"])
+    content = (
+        log[:2]
+        + ["garbage\n"]
+        + log[2:5]
+        + [log[1]]
+        + log[5:9]
+        + ["not a frame either\n"]
+        + ["(1700000000.016500) can0 100#0102\n"]
+        + log[9:]
+        + ["(1700000000.300000) can0 1"]
+    )
     path = tmp_path / "combo.log"
     path.write_text("".join(content))
     rc, out, err = _decode(cli, path, "--skip-bad")
@@ -214,15 +226,25 @@ def test_short_frame_and_undefined_multiplexer_value_are_warnings_golden(cli, tm
     """Neither refuses the trace (issue 14): each message is named once on stderr, counted on stdout."""
     log = _lines("trace.log")
     path = tmp_path / "short.log"
-    path.write_text("".join(log[:3] + ["(1700000000.002500) can0 100#0102\n", "(1700000000.002600) can0 100#01\n",
-                                       "(1700000000.002700) can0 101#0700000000000000\n"] + log[3:]))
+    path.write_text(
+        "".join(
+            log[:3]
+            + [
+                "(1700000000.002500) can0 100#0102\n",
+                "(1700000000.002600) can0 100#01\n",
+                "(1700000000.002700) can0 101#0700000000000000\n",
+            ]
+            + log[3:]
+        )
+    )
     rc, out, err = _decode(cli, path)
     assert rc == 0, err
     assert err == (
         f"hilbench: warning: {path}: line 4: frame 0x100 has 2 data bytes, DBC message A_Status has 8: signals "
         "beyond the received bytes left empty (2 frames not of the DBC length)\n"
         f"hilbench: warning: {path}: line 6: frame 0x101 does not decode as A_Mux: expected multiplexer id 0 or 1, "
-        "but got 7 (1 frame not decoded)\n")
+        "but got 7 (1 frame not decoded)\n"
+    )
     assert "short frames (signals beyond the received bytes left empty): A_Status 2\n" in out
     assert "not decoded (cantools refuses them): A_Mux 1\n" in out
     # bus replay with the DBC: sent as they are, counted the same way
@@ -234,36 +256,45 @@ def test_short_frame_and_undefined_multiplexer_value_are_warnings_golden(cli, tm
 MORE_CASES = {
     # issue 12 item 13 and issue 14 item 6: (file name, content, expected message after "PATH: ")
     "candump nan timestamp": (
-        "nan.log", lambda: "".join(_lines("trace.log")[:2] + ["(nan) can0 100#0000000000000000\n"]),
-        "line 3: malformed line: timestamp 'nan' is not a finite number: '(nan) can0 100#0000000000000000'"
-        + SKIP_HINT,
+        "nan.log",
+        lambda: "".join(_lines("trace.log")[:2] + ["(nan) can0 100#0000000000000000\n"]),
+        "line 3: malformed line: timestamp 'nan' is not a finite number: '(nan) can0 100#0000000000000000'" + SKIP_HINT,
     ),
     "candump inf timestamp": (
-        "inf.log", lambda: "".join(_lines("trace.log")[:1] + ["(inf) can0 100#00\n"] + _lines("trace.log")[1:]),
+        "inf.log",
+        lambda: "".join(_lines("trace.log")[:1] + ["(inf) can0 100#00\n"] + _lines("trace.log")[1:]),
         "line 2: malformed line: timestamp 'inf' is not a finite number: '(inf) can0 100#00'" + SKIP_HINT,
     ),
     "candump ID beyond 29 bits": (
-        "id.log", lambda: "".join(_lines("trace.log")[:1] + ["(1700000000.000100) can0 FFFFFFFF#00\n"]),
+        "id.log",
+        lambda: "".join(_lines("trace.log")[:1] + ["(1700000000.000100) can0 FFFFFFFF#00\n"]),
         "line 2: malformed line: ID FFFFFFFF is beyond 29 bits (expected 3 or 8 hex digits, at most 1FFFFFFF): "
         "'(1700000000.000100) can0 FFFFFFFF#00'" + SKIP_HINT,
     ),
     "candump 9-digit ID": (
-        "id9.log", lambda: "(1700000000.000100) can0 012345678#00\n",
+        "id9.log",
+        lambda: "(1700000000.000100) can0 012345678#00\n",
         "line 1: malformed line: ID 012345678 is beyond 29 bits (expected 3 or 8 hex digits, at most 1FFFFFFF): "
         "'(1700000000.000100) can0 012345678#00'" + SKIP_HINT,
     ),
     "empty candump": ("empty.log", lambda: "", "no CAN frames (an empty file)"),
-    "candump without frames": ("blank.log", lambda: "\n\n \n", "no CAN frames in 3 lines (expected candump -L "
-                               "lines '(<seconds>) <interface> <id>#<hex data>')"),
+    "candump without frames": (
+        "blank.log",
+        lambda: "\n\n \n",
+        "no CAN frames in 3 lines (expected candump -L lines '(<seconds>) <interface> <id>#<hex data>')",
+    ),
     "empty ASC": ("empty.asc", lambda: "", "no CAN frames (an empty file)"),
     "empty BLF": ("empty.blf", lambda: "", "no CAN frames (an empty file)"),
     "ASC without frames": (
-        "noframes.asc", lambda: "date Mon Jan 1 00:00:00.000 am 2024\nbase hex timestamps absolute\n"
-        "Begin TriggerBlock\nEnd TriggerBlock\n",
+        "noframes.asc",
+        lambda: (
+            "date Mon Jan 1 00:00:00.000 am 2024\nbase hex timestamps absolute\nBegin TriggerBlock\nEnd TriggerBlock\n"
+        ),
         "no CAN frames in it (not a Vector ASC trace?)",
     ),
     "random bytes as ASC": (
-        "random.asc", lambda: _random_text(),
+        "random.asc",
+        lambda: _random_text(),
         "no CAN frames in it (not a Vector ASC trace?)",
     ),
     "empty TRC": ("empty.trc", lambda: "", "no CAN frames (an empty file)"),
@@ -292,15 +323,32 @@ def test_sparse_gigabyte_file_is_one_line_in_bounded_memory(tmp_path: Path, suff
     path = tmp_path / f"sparse{suffix}"
     with open(path, "wb") as f:
         f.truncate(1 << 30)
-    probe = ("import sys, resource; from hilbench.cli.main import main; rc = main(sys.argv[1:]); "
-             "print(rc, resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)")
-    run = subprocess.run([sys.executable, "-c", probe, "replay", str(path), "--decode", "--dbc", str(FIXTURE_DBC),
-                          "--out", str(tmp_path / "o.csv")], capture_output=True, text=True)
+    probe = (
+        "import sys, resource; from hilbench.cli.main import main; rc = main(sys.argv[1:]); "
+        "print(rc, resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)"
+    )
+    run = subprocess.run(
+        [
+            sys.executable,
+            "-c",
+            probe,
+            "replay",
+            str(path),
+            "--decode",
+            "--dbc",
+            str(FIXTURE_DBC),
+            "--out",
+            str(tmp_path / "o.csv"),
+        ],
+        capture_output=True,
+        text=True,
+    )
     rc, peak_kib = map(int, run.stdout.split())
     what = "candump log" if suffix == ".log" else "text trace"
     # (a file this size shows the progress bar on stderr first)
-    assert rc == 2 and run.stderr.splitlines()[-1] == (f"hilbench: error: {path}: line 1: longer than 65536 "
-                                                       f"characters: not a {what} (binary data?)")
+    assert rc == 2 and run.stderr.splitlines()[-1] == (
+        f"hilbench: error: {path}: line 1: longer than 65536 characters: not a {what} (binary data?)"
+    )
     assert run.stderr.count("error") == 1
     assert peak_kib < 300 * 1024, f"peak RSS {peak_kib / 1024:.0f} MiB"
 
@@ -310,9 +358,9 @@ def test_out_errors_golden(cli, tmp_path: Path) -> None:
     (tmp_path / "dir").mkdir()
     cases = {
         str(tmp_path / "dir"): f"--out {tmp_path / 'dir'}: is a directory; expected a file to write, e.g. "
-                               f"{tmp_path / 'dir' / 'signals.csv'}",
+        f"{tmp_path / 'dir' / 'signals.csv'}",
         f"{tmp_path / 'new'}/": f"--out {tmp_path / 'new'}/: is a directory; expected a file to write, e.g. "
-                                f"{tmp_path / 'new' / 'signals.csv'}",
+        f"{tmp_path / 'new' / 'signals.csv'}",
         "/nonexistent/d/x.csv": "--out /nonexistent/d/x.csv: folder /nonexistent/d does not exist",
     }
     for out, message in cases.items():
@@ -324,7 +372,9 @@ def test_out_errors_golden(cli, tmp_path: Path) -> None:
 def test_dbc_error_names_what_stopped_the_load(cli, tmp_path: Path) -> None:
     """Strict load: overlapping signals; non-strict load: an unused VAL_ - the latter stopped it."""
     dbc = tmp_path / "two.dbc"
-    dbc.write_text('VERSION ""\nNS_ :\nBS_:\nBU_: A\nBO_ 256 M: 8 A\n SG_ S : 0|8@1+ (1,0) [0|255] "" A\n'
-                   ' SG_ T : 4|8@1+ (1,0) [0|255] "" A\nVAL_ 256 Nope 0 "a" ;\n')
+    dbc.write_text(
+        'VERSION ""\nNS_ :\nBS_:\nBU_: A\nBO_ 256 M: 8 A\n SG_ S : 0|8@1+ (1,0) [0|255] "" A\n'
+        ' SG_ T : 4|8@1+ (1,0) [0|255] "" A\nVAL_ 256 Nope 0 "a" ;\n'
+    )
     rc, _, err = cli("replay", DATA / "trace.log", "--decode", "--dbc", dbc, "--out", tmp_path / "o.csv")
     assert (rc, err) == (2, f"hilbench: error: {dbc}: cannot load DBC: unused VAL_ entries in DBC: VAL_ 256 Nope\n")

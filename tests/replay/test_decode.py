@@ -49,8 +49,9 @@ def reference_rows(trace: Path, db: Database) -> list[dict[str, str]]:
         if dm.protocol == "j1939":  # a J1939 DBC: source address and priority columns
             fid = cantools.j1939.frame_id_unpack(frame.arbitration_id)
             ids = {"sa": str(fid.source_address), "priority": str(fid.priority)}
-        rows.append({"time_s": f"{frame.timestamp - t0:.6f}", **ids,
-                     **{f"{dm.name}.{k}": str(v) for k, v in values.items()}})
+        rows.append(
+            {"time_s": f"{frame.timestamp - t0:.6f}", **ids, **{f"{dm.name}.{k}": str(v) for k, v in values.items()}}
+        )
     return rows
 
 
@@ -90,8 +91,11 @@ def test_unknown_ids_are_counted_not_fatal(cli, tmp_path: Path) -> None:
     rc, out, err = cli("replay", DATA / "trace.log", "--decode", "--dbc", FIXTURE_DBC, "--out", tmp_path / "s.csv")
     db = cantools.database.load_file(FIXTURE_DBC)
     known = {(m.frame_id, m.is_extended_frame) for m in db.messages}
-    unknown = [m for m in can.LogReader(DATA / "trace.log")
-               if not m.is_error_frame and (m.arbitration_id, m.is_extended_id) not in known]
+    unknown = [
+        m
+        for m in can.LogReader(DATA / "trace.log")
+        if not m.is_error_frame and (m.arbitration_id, m.is_extended_id) not in known
+    ]
     assert rc == 0 and len(unknown) == 10
     assert "not in the DBC: 10 frames (0x7FF: 5, 0x1ABCDEF0x: 5)" in out
     assert "remote frames 1, error frames 1, frames of messages without signals 2" in out
@@ -101,11 +105,13 @@ def test_unknown_ids_are_counted_not_fatal(cli, tmp_path: Path) -> None:
 def test_decode_of_every_format_equals_decode_of_the_log(cli, tmp_path: Path, suffix: str) -> None:
     # TRCWriter cannot store CAN FD frames: compare it with the .log without the FD message
     fd_only = ["--exclude-id", "0x300"] if ".trc" in suffix else []
-    rc, _, err = cli("replay", DATA / "trace.log", "--decode", "--dbc", FIXTURE_DBC, "--out", tmp_path / "log.csv",
-                     *fd_only)
+    rc, _, err = cli(
+        "replay", DATA / "trace.log", "--decode", "--dbc", FIXTURE_DBC, "--out", tmp_path / "log.csv", *fd_only
+    )
     assert rc == 0, err
-    rc, _, err = cli("replay", DATA / f"trace{suffix}", "--decode", "--dbc", FIXTURE_DBC, "--out",
-                     tmp_path / "other.csv")
+    rc, _, err = cli(
+        "replay", DATA / f"trace{suffix}", "--decode", "--dbc", FIXTURE_DBC, "--out", tmp_path / "other.csv"
+    )
     assert rc == 0, err
     assert (tmp_path / "other.csv").read_text() == (tmp_path / "log.csv").read_text()
 
@@ -127,8 +133,9 @@ def _held_reference(trace: Path, db: Database, period_s: float) -> list[dict[str
 
 
 def test_period_rows_hold_the_last_value_at_or_before_each_time(cli, tmp_path: Path) -> None:
-    rc, _, err = cli("replay", DATA / "trace.log", "--decode", "--dbc", FIXTURE_DBC, "--period", "0.025",
-                     "--out", tmp_path / "p.csv")
+    rc, _, err = cli(
+        "replay", DATA / "trace.log", "--decode", "--dbc", FIXTURE_DBC, "--period", "0.025", "--out", tmp_path / "p.csv"
+    )
     assert rc == 0, err
     _, rows = read_csv(tmp_path / "p.csv")
     db = cantools.database.load_file(FIXTURE_DBC)
@@ -137,8 +144,9 @@ def test_period_rows_hold_the_last_value_at_or_before_each_time(cli, tmp_path: P
 
 
 def test_hold_fills_every_cell_with_its_last_value(cli, tmp_path: Path) -> None:
-    rc, _, err = cli("replay", DATA / "trace.log", "--decode", "--dbc", FIXTURE_DBC, "--hold", "--out",
-                     tmp_path / "h.csv")
+    rc, _, err = cli(
+        "replay", DATA / "trace.log", "--decode", "--dbc", FIXTURE_DBC, "--hold", "--out", tmp_path / "h.csv"
+    )
     assert rc == 0, err
     _, rows = read_csv(tmp_path / "h.csv")
     held: dict[str, str] = {}
@@ -172,8 +180,9 @@ def test_third_party_dbc_loads_and_decodes(cli, tmp_path: Path, dbc: Path) -> No
     for msg in db.messages:
         for data in _payloads(msg, rng):
             t += 0.001
-            frames.append((t, msg.frame_id, msg.is_extended_frame, 0x20 | (1 if msg.is_fd else 0), data,
-                           len(data), "can0", 0))
+            frames.append(
+                (t, msg.frame_id, msg.is_extended_frame, 0x20 | (1 if msg.is_fd else 0), data, len(data), "can0", 0)
+            )
     covered = {f[1] for f in frames}
     assert covered >= {m.frame_id for m in db.messages if not m.is_multiplexed()}
     write_trace(tmp_path / "t.log", frames)
@@ -192,8 +201,14 @@ def _dbc_for_ids(trace: Path) -> Database:
             if m.arbitration_id <= (0x1FFFFFFF if m.is_extended_id else 0x7FF):  # samples hold 11-bit 0x4444444
                 lengths[key] = min(lengths.get(key, 64), len(m.data))
     messages = [
-        Message(frame_id=aid, name=f"M{aid:X}{'x' if ext else ''}", length=max(n, 1),
-                signals=[Signal("b0", start=0, length=8)] if n else [], is_extended_frame=ext, is_fd=n > 8)
+        Message(
+            frame_id=aid,
+            name=f"M{aid:X}{'x' if ext else ''}",
+            length=max(n, 1),
+            signals=[Signal("b0", start=0, length=8)] if n else [],
+            is_extended_frame=ext,
+            is_fd=n > 8,
+        )
         for (aid, ext), n in sorted(lengths.items())
     ]
     db = Database(messages=messages)
@@ -240,8 +255,9 @@ def test_decode_streams_in_bounded_memory(tmp_path: Path) -> None:
     path = tmp_path / "big.log"
     with open(path, "w") as f:
         f.writelines(f"(1700000000.{i:06d}) can0 100#{i % 256:02X}00{i % 7:02X}0000000000 R\n" for i in range(400_000))
-    out = subprocess.run([sys.executable, "-c", _MEMORY_PROBE, str(path), str(FIXTURE_DBC)],
-                         check=True, capture_output=True, text=True).stdout.split()
+    out = subprocess.run(
+        [sys.executable, "-c", _MEMORY_PROBE, str(path), str(FIXTURE_DBC)], check=True, capture_output=True, text=True
+    ).stdout.split()
     decoded, before_kib, after_kib = map(int, out)
     assert decoded == 400_000
     assert after_kib - before_kib < 20 * 1024, f"peak RSS grew by {(after_kib - before_kib) / 1024:.0f} MiB"
@@ -271,8 +287,16 @@ def test_peak_rss_of_ten_times_the_frames_grows_less_than_20_percent(tmp_path: P
     for suffix, n in ((".csv", 20_000),):
         peaks = []
         for trace in (f"{n}.log", f"{10 * n}.log"):
-            out = subprocess.run([sys.executable, "-c", _RSS_PROBE, str(tmp_path / trace), str(dbc), suffix],
-                                 check=True, capture_output=True, text=True).stdout.splitlines()[-1].split()
+            out = (
+                subprocess.run(
+                    [sys.executable, "-c", _RSS_PROBE, str(tmp_path / trace), str(dbc), suffix],
+                    check=True,
+                    capture_output=True,
+                    text=True,
+                )
+                .stdout.splitlines()[-1]
+                .split()
+            )
             assert out[0] == "0"
             peaks.append(int(out[1]))
         assert peaks[1] < 1.2 * peaks[0], f"{suffix}: peak RSS {peaks[0] / 1024:.0f} -> {peaks[1] / 1024:.0f} MiB"

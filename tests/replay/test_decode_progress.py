@@ -15,8 +15,10 @@ from hilbench.replay.traces import open_trace
 
 from .helpers import BENCH_DBC, DATA, FIXTURE_DBC
 
-LINE = re.compile(r"decode (?P<name>\S+)  \[[#·]{30}\]  (?P<mb>[\d.]+)/(?P<total>[\d.]+) MB  +(?P<pct>[\d.]+)%  "
-                  r"(?P<frames>\d+) frames  (?P<rate>\d+|-) frames/s  ETA (?P<eta>[\d:]+|-)")
+LINE = re.compile(
+    r"decode (?P<name>\S+)  \[[#·]{30}\]  (?P<mb>[\d.]+)/(?P<total>[\d.]+) MB  +(?P<pct>[\d.]+)%  "
+    r"(?P<frames>\d+) frames  (?P<rate>\d+|-) frames/s  ETA (?P<eta>[\d:]+|-)"
+)
 
 
 def test_large_trace_decode_shows_bytes_frames_and_eta_and_writes_the_same_csv(tmp_path, cli):
@@ -50,8 +52,9 @@ def test_compressed_and_selected_decode_counts_frames_read_and_ends_at_the_file_
     monkeypatch.setattr(progress_mod, "PROGRESS_MIN_BYTES", 0)
     monkeypatch.setattr(decode_mod, "PROGRESS_EVERY_FRAMES", 16)
     n_frames = sum(1 for line in (DATA / "trace.log").read_text().splitlines() if line.startswith("("))
-    rc, _, err = cli("replay", DATA / "trace.log.gz", "--decode", "--out", tmp_path / "s.csv", "--dbc", FIXTURE_DBC,
-                     "--id", "0x100")
+    rc, _, err = cli(
+        "replay", DATA / "trace.log.gz", "--decode", "--out", tmp_path / "s.csv", "--dbc", FIXTURE_DBC, "--id", "0x100"
+    )
     assert rc == 0
     parsed = [LINE.fullmatch(line) for line in err.splitlines()]
     assert all(parsed) and parsed[0]["frames"] == "16"

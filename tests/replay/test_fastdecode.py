@@ -52,7 +52,8 @@ def test_cells_equal_cantools_for_random_payloads(dbc: Path) -> None:
     assert checked > 0
 
 
-@pytest.mark.parametrize(("value", "digits"), [(1, 0), (0.5, 1), (0.25, 2), (0.001, 3), (-100.0, 0),
-                                               (1 / 3, None), (0.1 + 0.2, None)])
+@pytest.mark.parametrize(
+    ("value", "digits"), [(1, 0), (0.5, 1), (0.25, 2), (0.001, 3), (-100.0, 0), (1 / 3, None), (0.1 + 0.2, None)]
+)
 def test_decimals_of_a_scale(value: float, digits: int | None) -> None:
     assert decimals(value) == digits

@@ -39,13 +39,22 @@ def messages(draw: st.DrawFn) -> can.Message:
     t = draw(st.integers(0, 10**12)) / 1e6
     rx = draw(st.booleans())
     if kind == "remote":
-        return can.Message(timestamp=t, arbitration_id=aid, is_extended_id=ext, is_remote_frame=True,
-                           dlc=0, is_rx=rx, channel="vcan0")
+        return can.Message(
+            timestamp=t, arbitration_id=aid, is_extended_id=ext, is_remote_frame=True, dlc=0, is_rx=rx, channel="vcan0"
+        )
     n = draw(st.sampled_from(sorted(FD_LENGTHS)) if kind == "fd" else st.integers(0, 8))
     data = draw(st.binary(min_size=n, max_size=n))
-    return can.Message(timestamp=t, arbitration_id=aid, is_extended_id=ext, data=data, is_fd=kind == "fd",
-                       bitrate_switch=kind == "fd" and draw(st.booleans()),
-                       error_state_indicator=kind == "fd" and draw(st.booleans()), is_rx=rx, channel="vcan0")
+    return can.Message(
+        timestamp=t,
+        arbitration_id=aid,
+        is_extended_id=ext,
+        data=data,
+        is_fd=kind == "fd",
+        bitrate_switch=kind == "fd" and draw(st.booleans()),
+        error_state_indicator=kind == "fd" and draw(st.booleans()),
+        is_rx=rx,
+        channel="vcan0",
+    )
 
 
 @settings(max_examples=300, deadline=None)
@@ -119,8 +128,11 @@ def test_fixture_formats_carry_the_same_frames(suffix: str) -> None:
 
 
 def test_fixture_script_regenerates_the_committed_fixtures(tmp_path: Path) -> None:
-    subprocess.run([sys.executable, ROOT / "scripts" / "make_trace_fixtures.py", "--out", tmp_path],
-                   check=True, capture_output=True)
+    subprocess.run(
+        [sys.executable, ROOT / "scripts" / "make_trace_fixtures.py", "--out", tmp_path],
+        check=True,
+        capture_output=True,
+    )
     for suffix in FIXTURE_SUFFIXES:
         fresh = list(open_trace(tmp_path / f"trace{suffix}").frames(BadInput()))
         committed = list(open_trace(DATA / f"trace{suffix}").frames(BadInput()))

@@ -31,8 +31,9 @@ def _same_cell(text: str, value: object) -> bool:
     return isinstance(value, float) and math.isfinite(value) and value == float(text)
 
 
-@pytest.mark.parametrize("case", ["fixture", "mixed", "fixture --hold", "fixture --period", "fixture --choices",
-                                  "j1939"])
+@pytest.mark.parametrize(
+    "case", ["fixture", "mixed", "fixture --hold", "fixture --period", "fixture --choices", "j1939"]
+)
 def test_parquet_equals_csv_cell_for_cell(cli, tmp_path: Path, case: str, monkeypatch: pytest.MonkeyPatch) -> None:
     import hilbench.replay.sinks
 
@@ -47,8 +48,9 @@ def test_parquet_equals_csv_cell_for_cell(cli, tmp_path: Path, case: str, monkey
         dbc = tmp_path / "j.dbc"
         dbc.write_text(J1939_DBC)
         trace = tmp_path / "j.log"
-        trace.write_text("".join(_line(1.0 + i / 100, 0x0CF00400 | i % 3, True, bytes([i % 256] * 8))
-                                 for i in range(500)))
+        trace.write_text(
+            "".join(_line(1.0 + i / 100, 0x0CF00400 | i % 3, True, bytes([i % 256] * 8)) for i in range(500))
+        )
     if extra == ["--period"]:
         extra = ["--period", "0.005"]
     args = ["replay", trace, "--decode", "--dbc", dbc, *extra]
@@ -77,8 +79,9 @@ def test_parquet_equals_csv_cell_for_cell(cli, tmp_path: Path, case: str, monkey
 
 
 def test_choices_are_cantools_names(cli, tmp_path: Path) -> None:
-    rc, _, err = cli("replay", DATA / "trace.log", "--decode", "--dbc", FIXTURE_DBC, "--choices",
-                     "--out", tmp_path / "s.csv")
+    rc, _, err = cli(
+        "replay", DATA / "trace.log", "--decode", "--dbc", FIXTURE_DBC, "--choices", "--out", tmp_path / "s.csv"
+    )
     assert rc == 0, err
     header, rows = _csv_cells(tmp_path / "s.csv")
     col = header.index("A_Status.Mode")
@@ -86,7 +89,10 @@ def test_choices_are_cantools_names(cli, tmp_path: Path) -> None:
     msg = db.get_message_by_name("A_Status")
     import can
 
-    expected = [str(msg.decode(bytes(m.data))["Mode"]) for m in can.LogReader(DATA / "trace.log")
-                if m.arbitration_id == msg.frame_id and not m.is_extended_id and not m.is_remote_frame]
+    expected = [
+        str(msg.decode(bytes(m.data))["Mode"])
+        for m in can.LogReader(DATA / "trace.log")
+        if m.arbitration_id == msg.frame_id and not m.is_extended_id and not m.is_remote_frame
+    ]
     assert [r[col] for r in rows if r[col]] == expected
     assert set(expected) <= {"release", "service", "emergency"} and expected

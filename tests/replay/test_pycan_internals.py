@@ -32,14 +32,22 @@ def test_installed_python_can_is_in_the_pinned_range() -> None:
 
 
 def test_private_members_the_readers_use_exist_with_their_signatures() -> None:
-    for name in ("LOG_CONTAINER", "LOG_CONTAINER_STRUCT", "NO_COMPRESSION", "OBJ_HEADER_BASE_STRUCT",
-                 "ZLIB_DEFLATE", "BLFParseError"):
+    for name in (
+        "LOG_CONTAINER",
+        "LOG_CONTAINER_STRUCT",
+        "NO_COMPRESSION",
+        "OBJ_HEADER_BASE_STRUCT",
+        "ZLIB_DEFLATE",
+        "BLFParseError",
+    ):
         assert hasattr(can.io.blf, name), f"can.io.blf.{name} is gone"
     assert list(inspect.signature(can.BLFReader._parse_container).parameters) == ["self", "data"]
-    assert list(inspect.signature(can.ASCReader._process_classic_can_frame).parameters) == ["self", "line",
-                                                                                           "msg_kwargs"]
-    assert list(inspect.signature(can.ASCReader._process_fd_can_frame).parameters) == ["self", "line",
-                                                                                      "msg_kwargs"]
+    assert list(inspect.signature(can.ASCReader._process_classic_can_frame).parameters) == [
+        "self",
+        "line",
+        "msg_kwargs",
+    ]
+    assert list(inspect.signature(can.ASCReader._process_fd_can_frame).parameters) == ["self", "line", "msg_kwargs"]
     assert list(inspect.signature(can.TRCReader._parse_line).parameters) == ["self", "line"]
     with can.BLFReader(DATA / "trace.blf") as blf:
         assert blf._tail == b""

@@ -107,8 +107,9 @@ def _line(t: float, aid: int, ext: bool, data: bytes) -> str:
     return f"({t:.6f}) can0 {ident}#{data.hex().upper()}\n"
 
 
-def _reference(db: cantools.database.Database, frames: list[tuple[float, int, bool, bytes]],
-               find) -> tuple[list[dict[str, str]], dict[str, int]]:
+def _reference(
+    db: cantools.database.Database, frames: list[tuple[float, int, bool, bytes]], find
+) -> tuple[list[dict[str, str]], dict[str, int]]:
     """cantools rows (one per frame it decodes) and the frames it refuses, per message."""
     t0 = frames[0][0]
     rows, refused = [], {}
@@ -171,12 +172,21 @@ def test_short_long_and_every_multiplexer_form_decode_as_cantools(cli, tmp_path:
     _assert_same(rows, expected)
     # cantools refuses BadSw (its 'm' switch makes P and Q overlap) and Mux frames with selector 9
     assert set(refused) == {"BadSw", "Mux"}
-    n_short = {m: sum(1 for _, a, _, d in frames if a == db.get_message_by_name(m).frame_id
-                      and len(d) < db.get_message_by_name(m).length)
-               for m in ("Plain", "Mux", "ExtMux", "Six", "BadSw")}
+    n_short = {
+        m: sum(
+            1
+            for _, a, _, d in frames
+            if a == db.get_message_by_name(m).frame_id and len(d) < db.get_message_by_name(m).length
+        )
+        for m in ("Plain", "Mux", "ExtMux", "Six", "BadSw")
+    }
     n_long = sum(1 for _, a, _, d in frames if a == 260 and len(d) > 6)
-    assert "short frames (signals beyond the received bytes left empty): " + ", ".join(
-        f"{m} {n_short[m]}" for m in sorted(n_short)) + "\n" in out
+    assert (
+        "short frames (signals beyond the received bytes left empty): "
+        + ", ".join(f"{m} {n_short[m]}" for m in sorted(n_short))
+        + "\n"
+        in out
+    )
     assert f"long frames (bytes beyond the DBC length ignored): Six {n_long}\n" in out
     assert "not decoded (cantools refuses them): " + ", ".join(f"{m} {refused[m]}" for m in sorted(refused)) in out
     warnings = [w for w in err.splitlines() if "warning" in w]
@@ -210,7 +220,7 @@ def _bam(t: float, priority: int, pgn: int, sa: int, payload: bytes) -> list[tup
     cm = bytes([0x20, len(payload) & 0xFF, len(payload) >> 8, n, 0xFF, pgn & 0xFF, (pgn >> 8) & 0xFF, pgn >> 16])
     out = [(t, _j1939_id(priority, 0xEC00, sa), True, cm)]
     for k in range(n):
-        chunk = payload[7 * k: 7 * k + 7].ljust(7, b"\xff")
+        chunk = payload[7 * k : 7 * k + 7].ljust(7, b"\xff")
         out.append((t + 0.05 * (k + 1), _j1939_id(priority, 0xEB00, sa), True, bytes([k + 1]) + chunk))
     return out
 
@@ -219,8 +229,12 @@ def test_j1939_by_pgn_with_tp_reassembly_decodes_as_cantools(cli, tmp_path: Path
     dbc = tmp_path / "j1939.dbc"
     dbc.write_text(J1939_DBC)
     db = cantools.database.load_file(dbc)
-    assert {m.name: m.protocol for m in db.messages} == {"EEC1": "j1939", "Prop1": "j1939", "EngConfig": "j1939",
-                                                         "Plain11": None}
+    assert {m.name: m.protocol for m in db.messages} == {
+        "EEC1": "j1939",
+        "Prop1": "j1939",
+        "EngConfig": "j1939",
+        "Plain11": None,
+    }
     rng = random.Random(1939)
     frames: list = []
     t = 50.0
@@ -271,16 +285,20 @@ def test_j1939_by_pgn_with_tp_reassembly_decodes_as_cantools(cli, tmp_path: Path
 
 def test_id_mask_matches_on_the_mask_bits_as_cantools(cli, tmp_path: Path) -> None:
     dbc = tmp_path / "mask.dbc"
-    dbc.write_text('VERSION ""\n\nNS_ :\n\nBS_:\n\nBU_: A\n\n'
-                   'BO_ 2454096384 Ext: 8 A\n SG_ K : 0|32@1+ (1,0) [0|4294967295] "" A\n'
-                   ' SG_ L : 55|12@0- (0.25,0) [-512|511.75] "" A\n')
+    dbc.write_text(
+        'VERSION ""\n\nNS_ :\n\nBS_:\n\nBU_: A\n\n'
+        'BO_ 2454096384 Ext: 8 A\n SG_ K : 0|32@1+ (1,0) [0|4294967295] "" A\n'
+        ' SG_ L : 55|12@0- (0.25,0) [-512|511.75] "" A\n'
+    )
     rng = random.Random(7)
     frames = [(10.0 + i * 0.002, 0x12468A00 | rng.randrange(1, 256), True, rng.randbytes(8)) for i in range(300)]
     trace = tmp_path / "mask.log"
     trace.write_text("".join(_line(*f) for f in frames))
     rc, out, err = cli("replay", trace, "--decode", "--dbc", dbc, "--out", tmp_path / "no-mask.csv")
     assert rc == 0 and ", 0 decoded, " in out and "matches none of the frames" in err
-    rc, out, err = cli("replay", trace, "--decode", "--dbc", dbc, "--out", tmp_path / "o.csv", "--id-mask", "0x1FFFFF00")
+    rc, out, err = cli(
+        "replay", trace, "--decode", "--dbc", dbc, "--out", tmp_path / "o.csv", "--id-mask", "0x1FFFFF00"
+    )
     assert rc == 0, err
     masked = cantools.database.load_file(dbc, frame_id_mask=0x1FFFFF00)
     expected, _ = _reference(masked, frames, _by_id)
@@ -295,8 +313,9 @@ def test_bad_id_mask_is_one_line(cli, tmp_path: Path, capsys: pytest.CaptureFixt
     with pytest.raises(SystemExit) as e:
         cli("replay", trace, "--decode", "--out", tmp_path / "o.csv", "--id-mask", "0x40000000")
     err = capsys.readouterr().err
-    assert e.value.code == 2 and err.splitlines()[-1] == ("hilbench replay: error: argument --id-mask: expected a mask in "
-                                               "0x1..0x1FFFFFFF, got '0x40000000'")
+    assert e.value.code == 2 and err.splitlines()[-1] == (
+        "hilbench replay: error: argument --id-mask: expected a mask in 0x1..0x1FFFFFFF, got '0x40000000'"
+    )
 
 
 J1939_THIRD_PARTY = THIRD_PARTY / "cantools-dbc" / "j1939.dbc"
@@ -311,9 +330,14 @@ def test_third_party_j1939_dbc_decodes_by_pgn(cli, tmp_path: Path) -> None:
     for i in range(200):
         msg = db.messages[i % len(db.messages)]
         fid = cantools.j1939.frame_id_unpack(msg.frame_id)
-        aid = cantools.j1939.frame_id_pack(rng.randrange(8), 0, fid.data_page, fid.pdu_format,
-                                           fid.pdu_specific if fid.pdu_format >= 240 else rng.randrange(256),
-                                           rng.randrange(256))
+        aid = cantools.j1939.frame_id_pack(
+            rng.randrange(8),
+            0,
+            fid.data_page,
+            fid.pdu_format,
+            fid.pdu_specific if fid.pdu_format >= 240 else rng.randrange(256),
+            rng.randrange(256),
+        )
         frames.append((i * 0.01, aid, True, rng.randbytes(msg.length)))
     trace = tmp_path / "j.log"
     trace.write_text("".join(_line(*f) for f in frames))

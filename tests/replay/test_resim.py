@@ -49,7 +49,8 @@ def test_unaltered_session_resimulates_exactly(cli, recorded_session: Path, tmp_
     resim = json.loads((tmp_path / "resim" / "summary.json").read_text())
     assert resim["stopping_distance_m"] == recorded["stopping_distance_m"]
     assert (tmp_path / "resim" / "signals.csv").read_text().splitlines()[0] == (
-        (recorded_session / "signals.csv").read_text().splitlines()[0])
+        (recorded_session / "signals.csv").read_text().splitlines()[0]
+    )
 
 
 def test_offset_pressure_of_one_bcu_fails_and_names_signal_and_time(
@@ -73,8 +74,15 @@ def test_offset_pressure_of_one_bcu_fails_and_names_signal_and_time(
 
 def test_tolerance_override_accepts_the_falsified_trace(cli, recorded_session: Path, tmp_path: Path) -> None:
     _offset_bcu3_pressure(recorded_session, tmp_path / "falsified")
-    rc, out, err = cli("replay", tmp_path / "falsified" / "trace.log", "--resim", "--out", tmp_path / "resim",
-                       "--tolerance", "PC_*=1e9")
+    rc, out, err = cli(
+        "replay",
+        tmp_path / "falsified" / "trace.log",
+        "--resim",
+        "--out",
+        tmp_path / "resim",
+        "--tolerance",
+        "PC_*=1e9",
+    )
     assert rc == 0, err
 
 
@@ -112,8 +120,13 @@ def test_short_recorded_frames_compare_the_signals_within_their_bytes(
     assert rc == 0, out + err
     assert f"short recorded frames (compared on the signals within their bytes): PC_AxleSpeed_B1 {n_cut}\n" in out
     diff = json.loads((tmp_path / "resim" / "diff.json").read_text())
-    within = {s.name for s in msg.signals if s.start + s.length <= 48 and s.byte_order == "little_endian"
-              and f"PC_AxleSpeed_B1.{s.name}" in diff["signals"]}  # data signals (not CRC, counter)
+    within = {
+        s.name
+        for s in msg.signals
+        if s.start + s.length <= 48
+        and s.byte_order == "little_endian"
+        and f"PC_AxleSpeed_B1.{s.name}" in diff["signals"]
+    }  # data signals (not CRC, counter)
     assert within, "the DBC changed: pick a message with signals in its first 6 bytes"
     for name in within:
         assert diff["signals"][f"PC_AxleSpeed_B1.{name}"]["max_abs_error"] == 0.0

@@ -32,9 +32,10 @@ def _receive_all(bus: can.BusABC) -> list[can.Message]:
 
 def _replay_on_virtual(path: Path, channel: str, **options: object) -> tuple[list[can.Message], ReplayStats]:
     """Replay ``path`` with a virtual clock; the receiver sees the replay's send-time stamps."""
-    with can.Bus(interface="virtual", channel=channel, preserve_timestamps=True) as tx, can.Bus(
-        interface="virtual", channel=channel
-    ) as rx:
+    with (
+        can.Bus(interface="virtual", channel=channel, preserve_timestamps=True) as tx,
+        can.Bus(interface="virtual", channel=channel) as rx,
+    ):
         stats = replay_to_bus(open_trace(path), tx, options=ReplayOptions(**options), clock=VirtualClock())  # type: ignore[arg-type]
         return _receive_all(rx), stats
 
@@ -128,8 +129,11 @@ def test_speed_window_and_loops_follow_the_trace_times(tmp_path: Path) -> None:
     clock = VirtualClock()
     bus = RecordingBus(clock)
     stats = replay_to_bus(
-        open_trace(path), bus, selection=Selection(start_s=0.25, stop_s=0.75),  # type: ignore[arg-type]
-        options=ReplayOptions(speed=4.0, loops=2), clock=clock,
+        open_trace(path),
+        bus,
+        selection=Selection(start_s=0.25, stop_s=0.75),  # type: ignore[arg-type]
+        options=ReplayOptions(speed=4.0, loops=2),
+        clock=clock,
     )
     selected = [0.3, 0.4, 0.5, 0.6, 0.7]
     t0 = 100.25  # first frame of the file + start offset
@@ -162,7 +166,9 @@ def _all_message_trace(db: cantools.database.can.Database, path: Path, cycles: i
         for m in db.messages:
             t += 0.001
             data = bytes(rng.randrange(256) for _ in range(m.length))
-            frames.append((t, m.frame_id, m.is_extended_frame, 0x20 | (1 if m.is_fd else 0), data, len(data), "can0", 0))
+            frames.append(
+                (t, m.frame_id, m.is_extended_frame, 0x20 | (1 if m.is_fd else 0), data, len(data), "can0", 0)
+            )
             sent.append((m.frame_id, m.is_extended_frame))
     write_trace(path, frames)
     return sent
@@ -170,8 +176,12 @@ def _all_message_trace(db: cantools.database.can.Database, path: Path, cycles: i
 
 @pytest.mark.parametrize(
     ("dbc", "node", "keep_shared"),
-    [(BENCH_DBC, "BCU3", False), (BENCH_DBC, "BCU3", True), (BENCH_DBC, "PC", False),
-     (CANTOOLS_DBCS / "abs.dbc", "ABS", False)],
+    [
+        (BENCH_DBC, "BCU3", False),
+        (BENCH_DBC, "BCU3", True),
+        (BENCH_DBC, "PC", False),
+        (CANTOOLS_DBCS / "abs.dbc", "ABS", False),
+    ],
     ids=["bench-BCU3", "bench-BCU3-keep-shared", "bench-PC", "abs-ABS"],
 )
 def test_exclude_node_removes_exactly_that_nodes_frames(
@@ -181,13 +191,27 @@ def test_exclude_node_removes_exactly_that_nodes_frames(
         pytest.skip(THIRD_PARTY_ABSENT)
     db = cantools.database.load_file(dbc)
     all_ids = _all_message_trace(db, tmp_path / "all.log")
-    own = {(m.frame_id, m.is_extended_frame) for m in db.messages
-           if node in m.senders and not (keep_shared and set(m.senders) != {node})}
+    own = {
+        (m.frame_id, m.is_extended_frame)
+        for m in db.messages
+        if node in m.senders and not (keep_shared and set(m.senders) != {node})
+    }
     assert own and len(own) < len(db.messages)
     channel = f"excl-{node}-{keep_shared}"
     with can.Bus(interface="virtual", channel=channel) as rx:
-        rc, out, err = cli("replay", tmp_path / "all.log", "--to", channel, "--speed", "1e6",
-                           "--dbc", dbc, "--exclude-node", node, *(["--keep-shared"] if keep_shared else []))
+        rc, out, err = cli(
+            "replay",
+            tmp_path / "all.log",
+            "--to",
+            channel,
+            "--speed",
+            "1e6",
+            "--dbc",
+            dbc,
+            "--exclude-node",
+            node,
+            *(["--keep-shared"] if keep_shared else []),
+        )
         got = Counter((m.arbitration_id, m.is_extended_id) for m in _receive_all(rx))
     assert rc == 0, err
     assert got == Counter(i for i in all_ids if i not in own)

@@ -55,8 +55,9 @@ class Stop:
 
     @property
     def stopping_distance(self) -> float:
-        return (self.v0 * self.ta + self.v0 * self.tr - self.a_f * self.tr**2 / 6.0
-                + self.v_ramp_end**2 / (2.0 * self.a_f))
+        return (
+            self.v0 * self.ta + self.v0 * self.tr - self.a_f * self.tr**2 / 6.0 + self.v_ramp_end**2 / (2.0 * self.a_f)
+        )
 
     @property
     def t_e(self) -> float:  # t_a + t_b/2 = (ta + 0.1 tr) + 0.4 tr

@@ -9,8 +9,19 @@ import time
 
 import pytest
 
-from hilbench.report.live import (KEY_HELP, KeyReader, LiveSnapshot, LiveView, LiveViewThread, OperatorCommand,
-                                  OperatorConsole, ProgressBar, SnapshotSlot, render_ansi, render_plain)
+from hilbench.report.live import (
+    KEY_HELP,
+    KeyReader,
+    LiveSnapshot,
+    LiveView,
+    LiveViewThread,
+    OperatorCommand,
+    OperatorConsole,
+    ProgressBar,
+    SnapshotSlot,
+    render_ansi,
+    render_plain,
+)
 
 ANSI = re.compile(r"\x1b\[[0-9;?]*[A-Za-z]")
 
@@ -25,11 +36,22 @@ class FakeClock:
 
 def snap(**kw: object) -> LiveSnapshot:
     base: dict[str, object] = dict(
-        t_s=12.5, speed_m_s=20.0, distance_m=123.45, command="B7",
-        bc_pressure_kpa=(250.0, 301.0, 320.0, 319.0, 0.0, 500.0), bc_target_kpa=(300.0,) * 6,
-        ebrake_force_kn=(50.0, 0.0, 48.0), ebrake_demand_kn=(60.0, 0.0, 60.0),
-        wsp_active=(False, True, False, False, False, True), lateness_s=2.5e-4, lateness_p99_s=1.2e-3,
-        overruns=3, frames_per_s=1800.0, bus_errors=1, t_init_s=1.0)
+        t_s=12.5,
+        speed_m_s=20.0,
+        distance_m=123.45,
+        command="B7",
+        bc_pressure_kpa=(250.0, 301.0, 320.0, 319.0, 0.0, 500.0),
+        bc_target_kpa=(300.0,) * 6,
+        ebrake_force_kn=(50.0, 0.0, 48.0),
+        ebrake_demand_kn=(60.0, 0.0, 60.0),
+        wsp_active=(False, True, False, False, False, True),
+        lateness_s=2.5e-4,
+        lateness_p99_s=1.2e-3,
+        overruns=3,
+        frames_per_s=1800.0,
+        bus_errors=1,
+        t_init_s=1.0,
+    )
     base.update(kw)
     return LiveSnapshot(**base)  # type: ignore[arg-type]
 
@@ -37,11 +59,14 @@ def snap(**kw: object) -> LiveSnapshot:
 def test_plain_line_has_every_field_and_no_control_characters() -> None:
     line = render_plain(snap(alarms=("BCU 3 lost", "overrun burst")))
     assert "\x1b" not in line and "\n" not in line
-    assert line == ("t=12.50s v=72.0km/h s=123.5m(t0=1.00s) cmd=B7 bc=250/301/320/319/0/500kPa ed=50/0/48kN wsp=2,6 "
-                    "late=0.25ms p99=1.20ms overruns=3 fps=1800 buserr=1 state=running "
-                    "ALARM=BCU 3 lost;overrun burst")
+    assert line == (
+        "t=12.50s v=72.0km/h s=123.5m(t0=1.00s) cmd=B7 bc=250/301/320/319/0/500kPa ed=50/0/48kN wsp=2,6 "
+        "late=0.25ms p99=1.20ms overruns=3 fps=1800 buserr=1 state=running "
+        "ALARM=BCU 3 lost;overrun burst"
+    )
     assert render_plain(LiveSnapshot(t_s=0.0, speed_m_s=0.0, distance_m=0.0)) == (
-        "t=0.00s v=0.0km/h s=0.0m(t0=-s) cmd=- late=-ms p99=-ms overruns=0 fps=- buserr=0 state=running")
+        "t=0.00s v=0.0km/h s=0.0m(t0=-s) cmd=- late=-ms p99=-ms overruns=0 fps=- buserr=0 state=running"
+    )
 
 
 def test_ansi_frame_layout_and_bars() -> None:
@@ -102,9 +127,29 @@ def test_operator_keys_map_to_commands_like_a_brake_controller() -> None:
     c = OperatorConsole()
     seq = "3+-----" + "+" * 10 + "ex?q"
     got = [None if (cmd := c.key(ch)) is None else str(cmd) for ch in seq]
-    assert got == ["B3", "B4", "B3", "B2", "B1", "release", "release",
-                   "B1", "B2", "B3", "B4", "B5", "B6", "B7", "B7", "B7", "B7",
-                   "emergency", None, None, "stop"]
+    assert got == [
+        "B3",
+        "B4",
+        "B3",
+        "B2",
+        "B1",
+        "release",
+        "release",
+        "B1",
+        "B2",
+        "B3",
+        "B4",
+        "B5",
+        "B6",
+        "B7",
+        "B7",
+        "B7",
+        "B7",
+        "emergency",
+        None,
+        None,
+        "stop",
+    ]
     assert c.key("r") == OperatorCommand("release") and c.step == 0
     assert c.key("") is None
 
@@ -118,8 +163,9 @@ def test_key_reader_on_a_pty_and_view_thread_step() -> None:
             assert keys.poll(2.0) == "5"
             received: list[OperatorCommand] = []
             slot, out = SnapshotSlot(), io.StringIO()
-            th = LiveViewThread(slot, LiveView(out, tty=False, plain_interval_s=0.0), keys=keys,
-                                on_command=received.append)
+            th = LiveViewThread(
+                slot, LiveView(out, tty=False, plain_interval_s=0.0), keys=keys, on_command=received.append
+            )
             slot.put(snap(command="B5"))
             os.write(master, b"e")
             assert th.step(2.0) == OperatorCommand("emergency")
@@ -173,9 +219,21 @@ def test_alarm_text_says_who_when_and_whether_the_pc_was_late() -> None:
     """issue 11.4: what the live view and the summary line print for a supervision event."""
     from hilbench.report.live import alarm_text
 
-    a = {"node": "BCU1", "message": "BCU1_Demand", "reason": "timeout", "t_s": 10.31, "cycle": 1031,
-         "last_valid_t_s": 10.24, "age_s": 0.07, "loop_lateness_s": 0.0425, "max_loop_lateness_s": 0.042}
-    assert alarm_text(a) == ("BCU1 BCU1_Demand: timeout at t = 10.310 s (cycle 1031), last usable frame 70 ms "
-                             "before, loop lateness 42.5 ms then, 42.0 ms max since that frame")
+    a = {
+        "node": "BCU1",
+        "message": "BCU1_Demand",
+        "reason": "timeout",
+        "t_s": 10.31,
+        "cycle": 1031,
+        "last_valid_t_s": 10.24,
+        "age_s": 0.07,
+        "loop_lateness_s": 0.0425,
+        "max_loop_lateness_s": 0.042,
+    }
+    assert alarm_text(a) == (
+        "BCU1 BCU1_Demand: timeout at t = 10.310 s (cycle 1031), last usable frame 70 ms "
+        "before, loop lateness 42.5 ms then, 42.0 ms max since that frame"
+    )
     assert alarm_text({**a, "age_s": None, "loop_lateness_s": None, "max_loop_lateness_s": None}).endswith(
-        "(cycle 1031), never received")
+        "(cycle 1031), never received"
+    )

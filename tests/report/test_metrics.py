@@ -85,8 +85,13 @@ def test_constant_deceleration_gives_v0_squared_over_2a() -> None:
 
 def test_dead_time_and_ramp_give_known_distance_and_response_time() -> None:
     stop = Stop(v0=22.0, ta=0.4, tr=1.5, a_f=0.9)
-    v = values(rec_of(stop), "stopping_distance_m", "equivalent_response_time_s", "equivalent_deceleration_m_s2",
-               "brake_initiation_time_s")
+    v = values(
+        rec_of(stop),
+        "stopping_distance_m",
+        "equivalent_response_time_s",
+        "equivalent_deceleration_m_s2",
+        "brake_initiation_time_s",
+    )
     # closed form: s = v0·ta + v0·tr − a·tr²/6 + (v0 − a·tr/2)²/(2a)
     s = 22.0 * 0.4 + 22.0 * 1.5 - 0.9 * 1.5**2 / 6 + (22.0 - 0.45 * 1.5) ** 2 / 1.8
     assert v["stopping_distance_m"] == pytest.approx(s, abs=1e-3)
@@ -195,9 +200,16 @@ def test_release_needs_a_release_command() -> None:
 # ---- blending -------------------------------------------------------------------------------------
 def _blended(decel: np.ndarray, e_kn: np.ndarray, v: np.ndarray) -> Recording:
     n = len(T)
-    cols = {"time_s": T, "speed_m_s": v, "distance_m": np.cumsum(v) * DT, "accel_m_s2": -decel,
-            "brake_demand_m_s2": np.where(T >= 1.0, 1.0, 0.0),
-            "ebrake_force_kn_1": e_kn / 2, "ebrake_force_kn_2": np.zeros(n), "ebrake_force_kn_3": e_kn / 2}
+    cols = {
+        "time_s": T,
+        "speed_m_s": v,
+        "distance_m": np.cumsum(v) * DT,
+        "accel_m_s2": -decel,
+        "brake_demand_m_s2": np.where(T >= 1.0, 1.0, 0.0),
+        "ebrake_force_kn_1": e_kn / 2,
+        "ebrake_force_kn_2": np.zeros(n),
+        "ebrake_force_kn_3": e_kn / 2,
+    }
     return Recording(Signals(cols), {"mode": "service"})
 
 
@@ -249,8 +261,16 @@ def test_wsp_events_dumps_and_distance_penalty() -> None:
     cols["wheel_slip_3"] = np.where(wsp, 0.12, 0.0)
     ref = stop.stopping_distance / 1.1  # this stop is 10 % longer than the reference
     rec = Recording(Signals(cols), stop.summary(), None, EvalSettings(reference_stopping_distance_m=ref))
-    got = values(rec, "wsp_event_count", "wsp_active_time_s", "wsp_dump_count", "wsp_max_dump_time_s",
-                 "max_wheel_slip", "wsp_distance_penalty_pct", "wsp_distance_penalty_m")
+    got = values(
+        rec,
+        "wsp_event_count",
+        "wsp_active_time_s",
+        "wsp_dump_count",
+        "wsp_max_dump_time_s",
+        "max_wheel_slip",
+        "wsp_distance_penalty_pct",
+        "wsp_distance_penalty_m",
+    )
     assert got["wsp_event_count"] == 2
     assert got["wsp_active_time_s"] == pytest.approx(1.5, abs=1e-9)
     assert got["wsp_dump_count"] == 3

@@ -80,7 +80,8 @@ def test_report_of_a_sim_session_matches_an_independent_calculation(sim_session:
     expected["equivalent_response_time_s"] = ta + tb / 2
     for b in range(1, 7):
         expected[f"bc_delay_time_s_{b}"], expected[f"bc_build_up_time_s_{b}"] = _rise_times(
-            t, sig[f"bc_pressure_kpa_{b}"], t0, t_stop)
+            t, sig[f"bc_pressure_kpa_{b}"], t0, t_stop
+        )
     assert set(expected) <= set(cells.values), sorted(set(expected) - set(cells.values))
     for k, want in expected.items():
         # times: one 10 ms output sample; the session resolves standstill to the 1 ms step

@@ -15,13 +15,25 @@ from tests.report.synth import Stop, write_session
 
 CHROMIUM = Path("/usr/bin/chromium")
 
-pytestmark = pytest.mark.skipif(not CHROMIUM.exists(), reason="Debian chromium not installed (scripts/test installs it)")
+pytestmark = pytest.mark.skipif(
+    not CHROMIUM.exists(), reason="Debian chromium not installed (scripts/test installs it)"
+)
 
 
 def _chromium(tmp: Path, *args: str) -> subprocess.CompletedProcess[str]:
-    cmd = [str(CHROMIUM), "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
-           "--disable-background-networking", "--disable-component-update", "--disable-sync",
-           f"--user-data-dir={tmp / 'profile'}", *args]
+    cmd = [
+        str(CHROMIUM),
+        "--headless",
+        "--no-sandbox",
+        "--disable-gpu",
+        "--disable-quic",
+        "--no-first-run",
+        "--disable-background-networking",
+        "--disable-component-update",
+        "--disable-sync",
+        f"--user-data-dir={tmp / 'profile'}",
+        *args,
+    ]
     env = {k: v for k, v in os.environ.items() if k != "DBUS_SESSION_BUS_ADDRESS"}
     return subprocess.run(cmd, capture_output=True, text=True, timeout=180, env=env, check=False)
 
@@ -86,8 +98,12 @@ def test_report_and_compare_pages_axis_units_legends_outside_and_first_screen(tm
     from hilbench.report.build import write_comparison
 
     a, b = tmp_path / "a", tmp_path / "b"
-    pairs = {"delays": (0.2, 0.2, 0.3, 0.3, 0.25, 0.4), "ramps": (1.0, 1.0, 1.1, 1.1, 1.2, 1.2),
-             "p_final": (300.0, 300.0, 320.0, 320.0, 300.0, 300.0), "target_offset": (3.0, 3.0, -4.0, -4.0, 0.0, 0.0)}
+    pairs = {
+        "delays": (0.2, 0.2, 0.3, 0.3, 0.25, 0.4),
+        "ramps": (1.0, 1.0, 1.1, 1.1, 1.2, 1.2),
+        "p_final": (300.0, 300.0, 320.0, 320.0, 300.0, 300.0),
+        "target_offset": (3.0, 3.0, -4.0, -4.0, 0.0, 0.0),
+    }
     write_session(a, Stop(tr=1.6, **pairs))  # type: ignore[arg-type]
     write_session(b, Stop(tr=1.2, v0=14.0))
     res = write_report(a)
@@ -95,8 +111,10 @@ def test_report_and_compare_pages_axis_units_legends_outside_and_first_screen(tm
     assert dom.returncode == 0, dom.stderr[-2000:]
     assert _check_plots(dom.stdout) >= 5
     text = dom.stdout
-    order = [text.index(m) for m in ('id="overall"', 'id="stop"', "Stop: speed, deceleration", 'id="verdicts"',
-                                     'id="provenance"')]
+    order = [
+        text.index(m)
+        for m in ('id="overall"', 'id="stop"', "Stop: speed, deceleration", 'id="verdicts"', 'id="provenance"')
+    ]
     assert order == sorted(order)
     # bogies 1–2 and 3–4 identical (5 and 6 differ in delay): said so, drawn once / named per panel
     assert "bogies 1–2 identical (drawn once); bogies 3–4 identical (drawn once)" in text
@@ -111,11 +129,24 @@ def test_report_and_compare_pages_axis_units_legends_outside_and_first_screen(tm
 def test_faulted_session_banner_alarm_table_and_junit(tmp_path: Path) -> None:
     import xml.etree.ElementTree as ET
 
-    alarm = {"node": "BCU1", "message": "BCU1_Demand", "reason": "timeout", "t_s": 10.31, "cycle": 1031,
-             "last_valid_t_s": 10.24, "age_s": 0.07, "loop_lateness_s": 0.042, "max_loop_lateness_s": 0.042,
-             "overruns_since_last_frame": 6}
-    sup = {"alarms": [alarm, {**alarm, "node": "BCU2", "message": "BCU2_Demand"}], "safe_state": "emergency",
-           "safe_state_applied": True, "safe_state_time_s": 10.31}
+    alarm = {
+        "node": "BCU1",
+        "message": "BCU1_Demand",
+        "reason": "timeout",
+        "t_s": 10.31,
+        "cycle": 1031,
+        "last_valid_t_s": 10.24,
+        "age_s": 0.07,
+        "loop_lateness_s": 0.042,
+        "max_loop_lateness_s": 0.042,
+        "overruns_since_last_frame": 6,
+    }
+    sup = {
+        "alarms": [alarm, {**alarm, "node": "BCU2", "message": "BCU2_Demand"}],
+        "safe_state": "emergency",
+        "safe_state_applied": True,
+        "safe_state_time_s": 10.31,
+    }
     write_session(tmp_path, Stop(tr=1.6, extra_summary={"supervision": sup, "verdict": "fault: BCU1"}))
     res = write_report(tmp_path)
     dom = _chromium(tmp_path, "--dump-dom", res.html_path.resolve().as_uri()).stdout

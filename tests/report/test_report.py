@@ -183,7 +183,7 @@ def test_truncated_signals_and_summary_are_reported_not_fatal(tmp_path: Path, pa
 def test_garbage_files_do_not_crash(tmp_path: Path) -> None:
     (tmp_path / "signals.csv").write_text("speed,x\n1,2\n")
     (tmp_path / "summary.json").write_text("[1, 2]")
-    (tmp_path / "timing.json").write_text("{\"overruns\": \"many\"}")
+    (tmp_path / "timing.json").write_text('{"overruns": "many"}')
     res = write_report(tmp_path)
     status = {s.name: s.status for s in res.inputs}
     assert status["signals.csv"] == "invalid" and status["summary.json"] == "invalid"
@@ -199,16 +199,21 @@ def test_timing_evidence_with_dbc_cycle_times(tmp_path: Path) -> None:
     dbc = tmp_path / "bench.dbc"
     dbc.write_text(
         'VERSION ""\n\nNS_ :\n\nBS_:\n\nBU_: BCU1 MODEL\n\n'
-        "BO_ 256 BcuStatus: 8 BCU1\n SG_ Pressure : 0|16@1+ (0.1,0) [0|1000] \"kPa\" MODEL\n\n"
-        "BO_ 512 TrainCmd: 8 MODEL\n SG_ Demand : 0|16@1+ (0.001,0) [0|2] \"m/s2\" BCU1\n\n"
+        'BO_ 256 BcuStatus: 8 BCU1\n SG_ Pressure : 0|16@1+ (0.1,0) [0|1000] "kPa" MODEL\n\n'
+        'BO_ 512 TrainCmd: 8 MODEL\n SG_ Demand : 0|16@1+ (0.001,0) [0|2] "m/s2" BCU1\n\n'
         'BA_DEF_ BO_ "GenMsgCycleTime" INT 0 10000;\nBA_DEF_DEF_ "GenMsgCycleTime" 0;\n'
-        "BA_ \"GenMsgCycleTime\" BO_ 256 10;\nBA_ \"GenMsgCycleTime\" BO_ 512 20;\n")
+        'BA_ "GenMsgCycleTime" BO_ 256 10;\nBA_ "GenMsgCycleTime" BO_ 512 20;\n'
+    )
     timing = {
-        "period_s": 0.001, "cycles": 30000, "overruns": 2,
+        "period_s": 0.001,
+        "cycles": 30000,
+        "overruns": 2,
         "lateness_s": {"p50": 2e-5, "p99": 3e-4, "max": 1.2e-3},
         "lateness_histogram": {"edges_s": [0, 1e-4, 2e-4, 5e-4, 2e-3], "counts": [25000, 4000, 990, 10]},
-        "messages": {"BcuStatus": {"count": 3000, "mean_s": 0.0103, "min_s": 0.008, "max_s": 0.013},
-                     "TrainCmd": {"count": 1500, "mean_s": 0.0200, "dbc_cycle_s": 0.02}},
+        "messages": {
+            "BcuStatus": {"count": 3000, "mean_s": 0.0103, "min_s": 0.008, "max_s": 0.013},
+            "TrainCmd": {"count": 1500, "mean_s": 0.0200, "dbc_cycle_s": 0.02},
+        },
     }
     write_session(tmp_path, Stop(tr=1.6), timing=timing)
     res = write_report(tmp_path, dbc=dbc)
@@ -271,18 +276,31 @@ def test_cli_golden_errors(tmp_path: Path, cli, capsys: pytest.CaptureFixture[st
     req.write_text("criteria:\n  - metric: stoping_distance_m\n    max: 200\n")
     assert cli(["report", str(tmp_path / "s"), "--requirements", str(req)]) == 2
     err = capsys.readouterr().err
-    assert err.startswith(f"hilbench: error: {req}: criteria[0].metric: unknown metric 'stoping_distance_m' "
-                          "(known: bc_build_up_time_s, bc_delay_time_s, ")
+    assert err.startswith(
+        f"hilbench: error: {req}: criteria[0].metric: unknown metric 'stoping_distance_m' "
+        "(known: bc_build_up_time_s, bc_delay_time_s, "
+    )
     assert err.count("\n") == 1 and "stopping_distance_m" in err
 
 
 def test_timing_json_as_written_by_hilbench_run(tmp_path: Path) -> None:
     # the runtime's form: lateness in µs, per-message statistics in ms, no histogram
     timing = {
-        "clock": "monotonic (real time)", "period_s": 0.01, "cycles": 2000, "overruns": 0,
+        "clock": "monotonic (real time)",
+        "period_s": 0.01,
+        "cycles": 2000,
+        "overruns": 0,
         "lateness_us": {"p50": 80.0, "p90": 150.0, "p99": 900.0, "p99.9": 2500.0, "max": 4100.0, "mean": 95.0},
-        "message_cycle_times": {"BCU1_Status": {"frames": 2000, "dbc_cycle_ms": 10.0, "mean_ms": 10.5,
-                                                "min_ms": 9.1, "max_ms": 14.0, "violations": 3}},
+        "message_cycle_times": {
+            "BCU1_Status": {
+                "frames": 2000,
+                "dbc_cycle_ms": 10.0,
+                "mean_ms": 10.5,
+                "min_ms": 9.1,
+                "max_ms": 14.0,
+                "violations": 3,
+            }
+        },
     }
     write_session(tmp_path, Stop(tr=1.6), timing=timing)
     res = write_report(tmp_path)
@@ -294,8 +312,7 @@ def test_timing_json_as_written_by_hilbench_run(tmp_path: Path) -> None:
     assert by["loop_overruns"] == "pass" and by["cycle_time"] == "pass"  # 5 % vs ≤ 10 % (band 2 %)
     text = res.html_path.read_text()
     assert "Loop lateness percentiles" in text and len(parse(text).imgs) == 8
-    assert re.search(r"<td>BCU1_Status</td><td class=num>2000</td><td class=num>10.5</td>.*?<td class=num>3</td>",
-                     text)
+    assert re.search(r"<td>BCU1_Status</td><td class=num>2000</td><td class=num>10.5</td>.*?<td class=num>3</td>", text)
 
 
 class Rows(HTMLParser):
@@ -358,12 +375,16 @@ def test_skipped_verdicts_show_their_reason_in_the_table(tmp_path: Path, passing
     assert "no electric-force step" in rows["friction_substitution"][3]
 
 
-def test_cli_folder_without_session_files_and_missing_dbc(tmp_path: Path, cli, capsys: pytest.CaptureFixture[str]) -> None:  # type: ignore[no-untyped-def]
+def test_cli_folder_without_session_files_and_missing_dbc(
+    tmp_path: Path, cli, capsys: pytest.CaptureFixture[str]
+) -> None:  # type: ignore[no-untyped-def]
     """Defect (issue 11.9): both wrote a report with exit code 0."""
     (tmp_path / "empty").mkdir()
     assert cli(["report", str(tmp_path / "empty")]) == 2
-    assert capsys.readouterr().err == (f"hilbench: error: {tmp_path / 'empty'}: expected a session folder (with "
-                                       "signals.csv or summary.json), found neither\n")
+    assert capsys.readouterr().err == (
+        f"hilbench: error: {tmp_path / 'empty'}: expected a session folder (with "
+        "signals.csv or summary.json), found neither\n"
+    )
     assert not (tmp_path / "empty" / "report.html").exists()
     write_session(tmp_path / "s", Stop(tr=1.6))
     assert cli(["report", str(tmp_path / "s"), "--dbc", str(tmp_path / "missing.dbc")]) == 2

@@ -41,14 +41,20 @@ def test_unknown_metric_refused_with_known_names_on_one_line(tmp_path: Path) -> 
     assert all(name in msg for name in METRICS)
 
 
-@pytest.mark.parametrize("body, expect", [
-    ("  - metric: max_jerk_m_s3\n    maxx: 1\n", "criteria[0].maxx: unknown key"),
-    ("  - metric: max_jerk_m_s3\n", "criteria[0]: expected at least one limit"),
-    ("  - metric: max_jerk_m_s3\n    min: 2\n    max: 1\n", "criteria[0]: min (2) > max (1)"),
-    ("  - metric: max_jerk_m_s3\n    max: 1\n    marginal: -0.1\n", "criteria[0].marginal: expected a value >= 0"),
-    ("  - metric: max_jerk_m_s3\n    max: fast\n", "criteria[0].max: expected a number"),
-    ("  - metric: max_jerk_m_s3\n    max: 1\n  - metric: max_jerk_m_s3\n    max: 2\n", "duplicate id 'max_jerk_m_s3'"),
-])
+@pytest.mark.parametrize(
+    "body, expect",
+    [
+        ("  - metric: max_jerk_m_s3\n    maxx: 1\n", "criteria[0].maxx: unknown key"),
+        ("  - metric: max_jerk_m_s3\n", "criteria[0]: expected at least one limit"),
+        ("  - metric: max_jerk_m_s3\n    min: 2\n    max: 1\n", "criteria[0]: min (2) > max (1)"),
+        ("  - metric: max_jerk_m_s3\n    max: 1\n    marginal: -0.1\n", "criteria[0].marginal: expected a value >= 0"),
+        ("  - metric: max_jerk_m_s3\n    max: fast\n", "criteria[0].max: expected a number"),
+        (
+            "  - metric: max_jerk_m_s3\n    max: 1\n  - metric: max_jerk_m_s3\n    max: 2\n",
+            "duplicate id 'max_jerk_m_s3'",
+        ),
+    ],
+)
 def test_bad_requirements_are_one_line_errors(tmp_path: Path, body: str, expect: str) -> None:
     p = write(tmp_path, "criteria:\n" + body)
     with pytest.raises(ConfigError) as e:
@@ -57,12 +63,15 @@ def test_bad_requirements_are_one_line_errors(tmp_path: Path, body: str, expect:
 
 
 def test_pass_marginal_fail_and_margins(tmp_path: Path) -> None:
-    p = write(tmp_path, """
+    p = write(
+        tmp_path,
+        """
 criteria:
   - {id: lo, metric: mean_deceleration_m_s2, min: 0.8, marginal: 0.05}
   - {id: hi, metric: max_jerk_m_s3, max: 0.75, marginal: 0.05}
   - {id: band, metric: bc_setpoint_error_kpa, max_abs: 10, marginal: 2, index: [1, 2, 3]}
-""")
+""",
+    )
     reqs = load_requirements(p)
     r = rec()
     cases = [
@@ -71,27 +80,37 @@ criteria:
         (0.79, 0.76, "fail", -0.01, "fail", -0.01),
     ]
     for decel, jerk, s1, m1, s2, m2 in cases:
-        vals = [mv("mean_deceleration_m_s2", decel), mv("max_jerk_m_s3", jerk),
-                mv("bc_setpoint_error_kpa", -9.0, 1), mv("bc_setpoint_error_kpa", 11.0, 2),
-                mv("bc_setpoint_error_kpa", 3.0, 3), mv("bc_setpoint_error_kpa", 50.0, 4)]
+        vals = [
+            mv("mean_deceleration_m_s2", decel),
+            mv("max_jerk_m_s3", jerk),
+            mv("bc_setpoint_error_kpa", -9.0, 1),
+            mv("bc_setpoint_error_kpa", 11.0, 2),
+            mv("bc_setpoint_error_kpa", 3.0, 3),
+            mv("bc_setpoint_error_kpa", 50.0, 4),
+        ]
         out = {v.criterion: v for v in judge(reqs, r, vals)}
         assert (out["lo"].status, out["hi"].status) == (s1, s2)
         assert out["lo"].margin == pytest.approx(m1) and out["hi"].margin == pytest.approx(m2)
         # per-index: one verdict per selected bogie (4 not selected)
         assert {k: (v.status, v.margin) for k, v in out.items() if k.startswith("band")} == {
-            "band_1": ("marginal", pytest.approx(1.0)), "band_2": ("fail", pytest.approx(-1.0)),
-            "band_3": ("pass", pytest.approx(7.0))}
+            "band_1": ("marginal", pytest.approx(1.0)),
+            "band_2": ("fail", pytest.approx(-1.0)),
+            "band_3": ("pass", pytest.approx(7.0)),
+        }
 
 
 def test_applicability_by_mode_load_case_scenario_and_demand(tmp_path: Path) -> None:
-    p = write(tmp_path, """
+    p = write(
+        tmp_path,
+        """
 criteria:
   - {id: svc, metric: max_jerk_m_s3, max: 1, mode: service}
   - {id: eb, metric: max_jerk_m_s3, max: 1, mode: [Emergency]}
   - {id: crush, metric: max_jerk_m_s3, max: 1, load_case: [aw3]}
   - {id: scen, metric: max_jerk_m_s3, max: 1, scenario: ["synthetic_*"]}
   - {id: full, metric: max_jerk_m_s3, max: 1, min_demand_m_s2: 0.95}
-""")
+""",
+    )
     reqs = load_requirements(p)
     vals = [mv("max_jerk_m_s3", 0.5)]
     ids = lambda r: {v.criterion for v in judge(reqs, r, vals)}  # noqa: E731
@@ -104,13 +123,20 @@ criteria:
 
 
 def test_missing_metric_is_skipped_unless_required(tmp_path: Path) -> None:
-    p = write(tmp_path, """
+    p = write(
+        tmp_path,
+        """
 criteria:
   - {id: opt, metric: friction_substitution_time_s, max: 1.5}
   - {id: req, metric: stopping_distance_m, max: 300, required: true}
-""")
-    out = {v.criterion: v for v in judge(load_requirements(p), rec(),
-                                         [mv("friction_substitution_time_s", None), mv("stopping_distance_m", None)])}
+""",
+    )
+    out = {
+        v.criterion: v
+        for v in judge(
+            load_requirements(p), rec(), [mv("friction_substitution_time_s", None), mv("stopping_distance_m", None)]
+        )
+    }
     assert out["opt"].status == "skipped" and "not computed: no data" in out["opt"].message
     assert out["req"].status == "fail"
 
@@ -135,12 +161,23 @@ def rec_on(adhesion: object, mode: str = "service") -> Recording:
     return Recording(Signals(st.columns()), st.summary())
 
 
-@pytest.mark.parametrize("adhesion, expect", [
-    ("dry", "dry"), ("wet", "wet"), ("DRY", "dry"),
-    (0.30, "dry"), (0.16, "dry"), (0.159, "low"), (0.05, "low"), (1, "dry"),
-    (None, "dry"),        # not recorded: the scenario default
-    ("icy", ""), (True, ""), (float("nan"), ""),
-])
+@pytest.mark.parametrize(
+    "adhesion, expect",
+    [
+        ("dry", "dry"),
+        ("wet", "wet"),
+        ("DRY", "dry"),
+        (0.30, "dry"),
+        (0.16, "dry"),
+        (0.159, "low"),
+        (0.05, "low"),
+        (1, "dry"),
+        (None, "dry"),  # not recorded: the scenario default
+        ("icy", ""),
+        (True, ""),
+        (float("nan"), ""),
+    ],
+)
 def test_adhesion_class(adhesion: object, expect: str) -> None:
     assert adhesion_class(adhesion, 0.16) == expect
 
@@ -150,13 +187,16 @@ def test_numeric_adhesion_is_unclassified_without_a_threshold() -> None:
 
 
 def test_criteria_apply_by_rail_condition_and_say_why_not(tmp_path: Path) -> None:
-    p = write(tmp_path, """
+    p = write(
+        tmp_path,
+        """
 settings: {dry_adhesion_min: 0.16}
 criteria:
   - {id: perf, metric: mean_deceleration_m_s2, min: 0.8, adhesion: dry}
   - {id: wsp, metric: wsp_max_dump_time_s, max: 7, adhesion: [wet, low]}
   - {id: any, metric: max_jerk_m_s3, max: 1}
-""")
+""",
+    )
     reqs = load_requirements(p)
     vals = [mv("mean_deceleration_m_s2", 0.9), mv("wsp_max_dump_time_s", 1.0), mv("max_jerk_m_s3", 0.5)]
     ids = lambda r: {v.criterion for v in judge(reqs, r, vals)}  # noqa: E731
@@ -167,26 +207,40 @@ criteria:
 
 
 def test_other_not_applicable_reasons_name_the_session_value(tmp_path: Path) -> None:
-    p = write(tmp_path, """
+    p = write(
+        tmp_path,
+        """
 criteria:
   - {id: eb, metric: max_jerk_m_s3, max: 1, mode: emergency}
   - {id: full, metric: max_jerk_m_s3, max: 1, min_demand_m_s2: 0.95}
   - {id: crush, metric: max_jerk_m_s3, max: 1, load_case: AW3}
-""")
+""",
+    )
     why = dict(not_applicable(load_requirements(p), rec(a_f=0.5)))
-    assert why == {"eb": "mode 'service' is not emergency",
-                   "full": "commanded deceleration peaks at 0.5 m/s² < 0.95 m/s²",
-                   "crush": "load case AW2 is not AW3"}
+    assert why == {
+        "eb": "mode 'service' is not emergency",
+        "full": "commanded deceleration peaks at 0.5 m/s² < 0.95 m/s²",
+        "crush": "load case AW2 is not AW3",
+    }
 
 
-@pytest.mark.parametrize("text, expect", [
-    ("criteria:\n  - {metric: max_jerk_m_s3, max: 1, adhesion: dry}\n",
-     "criteria[0].adhesion: needs settings.dry_adhesion_min"),
-    ("settings: {dry_adhesion_min: 0.16}\ncriteria:\n  - {metric: max_jerk_m_s3, max: 1, adhesion: [dry, icy]}\n",
-     "criteria[0]: adhesion: expected classes from dry, wet, low, got 'icy'"),
-    ("settings: {dry_adhesion_min: 1.5}\ncriteria:\n  - {metric: max_jerk_m_s3, max: 1}\n",
-     "settings.dry_adhesion_min: expected a value <= 1"),
-])
+@pytest.mark.parametrize(
+    "text, expect",
+    [
+        (
+            "criteria:\n  - {metric: max_jerk_m_s3, max: 1, adhesion: dry}\n",
+            "criteria[0].adhesion: needs settings.dry_adhesion_min",
+        ),
+        (
+            "settings: {dry_adhesion_min: 0.16}\ncriteria:\n  - {metric: max_jerk_m_s3, max: 1, adhesion: [dry, icy]}\n",
+            "criteria[0]: adhesion: expected classes from dry, wet, low, got 'icy'",
+        ),
+        (
+            "settings: {dry_adhesion_min: 1.5}\ncriteria:\n  - {metric: max_jerk_m_s3, max: 1}\n",
+            "settings.dry_adhesion_min: expected a value <= 1",
+        ),
+    ],
+)
 def test_bad_adhesion_settings_are_one_line_errors(tmp_path: Path, text: str, expect: str) -> None:
     p = write(tmp_path, text)
     with pytest.raises(ConfigError) as e:
@@ -194,11 +248,23 @@ def test_bad_adhesion_settings_are_one_line_errors(tmp_path: Path, text: str, ex
     assert str(e.value).startswith(f"{p}: ") and expect in str(e.value) and "\n" not in str(e.value)
 
 
-PERFORMANCE = {"service_mean_deceleration", "emergency_mean_deceleration", "service_jerk",
-               "emergency_equivalent_response_time", "blending_continuity", "friction_substitution"}
+PERFORMANCE = {
+    "service_mean_deceleration",
+    "emergency_mean_deceleration",
+    "service_jerk",
+    "emergency_equivalent_response_time",
+    "blending_continuity",
+    "friction_substitution",
+}
 WSP = {"wsp_safety_timer", "wsp_activation", "wsp_distance_penalty"}
-PNEUMATIC = {"emergency_bc_delay", "emergency_bc_build_up", "service_bc_build_up", "bc_setpoint", "bc_overshoot",
-             "bc_release"}
+PNEUMATIC = {
+    "emergency_bc_delay",
+    "emergency_bc_build_up",
+    "service_bc_build_up",
+    "bc_setpoint",
+    "bc_overshoot",
+    "bc_release",
+}
 
 
 def test_shipped_defaults_split_dry_performance_from_low_adhesion_wsp() -> None:

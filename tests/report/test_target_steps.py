@@ -29,11 +29,16 @@ def pw(t: np.ndarray, *knots: tuple[float, float]) -> np.ndarray:
     return out
 
 
-def record(t: np.ndarray, bc: dict[int, np.ndarray], target: dict[int, np.ndarray],
-           wsp: dict[int, np.ndarray] | None = None) -> Recording:
+def record(
+    t: np.ndarray, bc: dict[int, np.ndarray], target: dict[int, np.ndarray], wsp: dict[int, np.ndarray] | None = None
+) -> Recording:
     speed = np.maximum(0.0, 15.0 - np.maximum(t - 1.0, 0.0) * 0.5)
-    cols = {"time_s": t, "speed_m_s": speed, "distance_m": np.cumsum(speed) * DT,
-            "brake_demand_m_s2": np.where(t >= 1.0, 0.8, 0.0)}
+    cols = {
+        "time_s": t,
+        "speed_m_s": speed,
+        "distance_m": np.cumsum(speed) * DT,
+        "brake_demand_m_s2": np.where(t >= 1.0, 0.8, 0.0),
+    }
     for b in bc:
         cols[f"bc_pressure_kpa_{b}"] = bc[b]
         cols[f"bc_target_kpa_{b}"] = target[b]
@@ -64,11 +69,33 @@ def motor_bogie(t_end: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     t = grid(t_end)
     # target: a 0.3 s transient to 140 kPa before the electric brake takes over, released for 9 s,
     # pre-fill 30 kPa for 1.2 s, ramp to 350 kPa over 1.5 s as the electric brake fades, held.
-    target = pw(t, (0, 0), (1.5, 0), (2.0, 140), (2.3, 140), (2.7, 0), (12.0, 0), (12.0, 30), (13.2, 30),
-                (14.7, 350), (100, 350))
+    target = pw(
+        t,
+        (0, 0),
+        (1.5, 0),
+        (2.0, 140),
+        (2.3, 140),
+        (2.7, 0),
+        (12.0, 0),
+        (12.0, 30),
+        (13.2, 30),
+        (14.7, 350),
+        (100, 350),
+    )
     # BC: follows, but leads the final ramp and ends 35 kPa above the target, settles 4 kPa below.
-    bc = pw(t, (0, 0), (1.6, 0), (2.1, 150), (2.9, 0), (12.0, 0), (12.1, 30), (13.2, 30), (14.7, 385),
-            (15.2, 346), (100, 346))
+    bc = pw(
+        t,
+        (0, 0),
+        (1.6, 0),
+        (2.1, 150),
+        (2.9, 0),
+        (12.0, 0),
+        (12.1, 30),
+        (13.2, 30),
+        (14.7, 385),
+        (15.2, 346),
+        (100, 346),
+    )
     return t, bc, target
 
 
@@ -99,8 +126,7 @@ def test_blended_motor_bogie_without_a_settled_window_is_skipped_with_the_reason
 def test_trailer_hand_over_is_no_step_and_setpoint_takes_the_worst_window() -> None:
     t = grid(18.0)
     target = pw(t, (0, 0), (1.5, 0), (2.5, 320), (2.7, 320), (4.0, 160), (12.0, 160), (12.0, 320), (100, 320))
-    bc = pw(t, (0, 0), (1.6, 0), (2.7, 300), (4.2, 180), (5.0, 153), (12.0, 153), (12.7, 330), (13.2, 317),
-            (100, 317))
+    bc = pw(t, (0, 0), (1.6, 0), (2.7, 300), (4.2, 180), (5.0, 153), (12.0, 153), (12.7, 330), (13.2, 317), (100, 317))
     steps, rejected = ts.target_steps(t, target)
     # 0 → 160 passes through 320: rejected; 160 → 320 is the step
     assert [(round(s.l0), round(s.l1)) for s in steps] == [(160, 320)]
@@ -129,7 +155,8 @@ def test_falling_step_undershoot_counts_and_steps_below_100_kpa_are_ignored() ->
     # 300 → 150: 10 kPa below the new target = 6.67 % of the step; 150 → 210 (60 kPa, 20 kPa over)
     # is below the smallest step judged
     assert metric(record(t, {1: bc}, {1: target}), "bc_overshoot_pct")[1][0] == pytest.approx(
-        100.0 * 10.0 / 150.0, abs=1e-6)
+        100.0 * 10.0 / 150.0, abs=1e-6
+    )
     value, reason = metric(record(t, {1: bc}, {1: target}), "bc_setpoint_error_kpa")[1]
     assert value == pytest.approx(0.0, abs=1e-9)
 

@@ -25,11 +25,11 @@ import pytest
 from recording_checks import check_folder, same_prefix, short_scenario, signals_rows
 
 import hilbench.cli.main as cli
+from hilbench.folder_lock import LOCK_NAME, lock_folder
 from hilbench.paths import ROOT, SCENARIO_DIR
 from hilbench.runtime import session as session_mod
 from hilbench.runtime.bench import load_bench
 from hilbench.runtime.command import run_spec
-from hilbench.folder_lock import LOCK_NAME, lock_folder
 from hilbench.runtime.session import Session
 from hilbench.sim.scenario import load_scenario
 
@@ -52,6 +52,7 @@ def run_cli(*args: str) -> int:
 
 
 # --- item 1: Ctrl-C during start-up is never swallowed ----------------------------------------
+
 
 class _SwallowsInterrupts:
     """Like numba's cache callback: the handler's KeyboardInterrupt raised in here is only
@@ -87,6 +88,7 @@ def test_a_swallowed_start_up_interrupt_still_ends_the_session(short, tmp_path, 
 
 # --- item 2: every verb, a signal at start-up, in the loop, in the write-out ----------------
 
+
 @pytest.mark.parametrize("sig", SIGS, ids=lambda s: signal.Signals(s).name)
 @pytest.mark.parametrize("where", ["start-up", "loop", "write-out"])
 def test_run_signal_anywhere(where, sig, short, tmp_path, monkeypatch):
@@ -95,8 +97,9 @@ def test_run_signal_anywhere(where, sig, short, tmp_path, monkeypatch):
         monkeypatch.setattr(session_mod.PcNode, "warm_up", lambda self: (real_w(self), kill_self(sig))[0])
     elif where == "loop":
         real_s = Session._step
-        monkeypatch.setattr(Session, "_step",
-                            lambda self, k, d: (kill_self(sig) if k == 37 else None, real_s(self, k, d))[1])
+        monkeypatch.setattr(
+            Session, "_step", lambda self, k, d: (kill_self(sig) if k == 37 else None, real_s(self, k, d))[1]
+        )
     else:
         real_r = Session._write
         monkeypatch.setattr(Session, "_write", lambda self, e: (kill_self(sig), real_r(self, e))[1])
@@ -118,8 +121,9 @@ def test_sim_signal(where, tmp_path, monkeypatch):
 
     if where == "loop":
         real = closed_loop.ClosedLoopRun.run
-        monkeypatch.setattr(closed_loop.ClosedLoopRun, "run",
-                            lambda self, stop: (kill_self(signal.SIGTERM), real(self, stop))[1])
+        monkeypatch.setattr(
+            closed_loop.ClosedLoopRun, "run", lambda self, stop: (kill_self(signal.SIGTERM), real(self, stop))[1]
+        )
     else:
         real_w = outputs.write_signals_csv
 
@@ -150,8 +154,16 @@ def test_sweep_signal_between_runs(tmp_path, monkeypatch):
 
     monkeypatch.setattr(batch, "run_job", job)
     out = tmp_path / "sweep"
-    rc = cli.main(["sweep", str(SCENARIO_DIR / "ep_compound_45kmh.yaml"), "--set",
-                   "scenario.initial_speed_kmh=20,25,30", "--out", str(out)])
+    rc = cli.main(
+        [
+            "sweep",
+            str(SCENARIO_DIR / "ep_compound_45kmh.yaml"),
+            "--set",
+            "scenario.initial_speed_kmh=20,25,30",
+            "--out",
+            str(out),
+        ]
+    )
     assert rc == 143
     lines = (out / "sweep.csv").read_text().splitlines()
     assert len(lines) == 2  # header + the one finished run; the interrupted one stopped before writing
@@ -162,8 +174,7 @@ def test_valve_test_signal_in_write_out(tmp_path, monkeypatch):
     from hilbench.cli import valve_test
 
     real = valve_test.write_outputs
-    monkeypatch.setattr(valve_test, "write_outputs",
-                        lambda *a, **k: (kill_self(signal.SIGINT), real(*a, **k))[1])
+    monkeypatch.setattr(valve_test, "write_outputs", lambda *a, **k: (kill_self(signal.SIGINT), real(*a, **k))[1])
     out = tmp_path / "vt"
     assert cli.main(["valve-test", str(SCENARIO_DIR / "pwm_valve_test.yaml"), "--out", str(out)]) == 130
     check_folder(out, run=False)
@@ -203,6 +214,7 @@ def test_report_signal_keeps_old_report_whole(short, tmp_path, monkeypatch):
 
 # --- item 3: SIGKILL loses at most the last flush interval -----------------------------------
 
+
 def test_sigkill_loss_bound_on_snapshots(short, tmp_path):
     """Snapshots at seeded cycles: rows/frames on disk miss at most flush_every_cycles cycles."""
     scenario = load_scenario(short)
@@ -239,18 +251,48 @@ def test_sigkill_loss_bound_on_snapshots(short, tmp_path):
 def test_sigkill_subprocess_files_parse(short, tmp_path):
     """Real SIGKILLs at seeded moments: every file parses and is a prefix of the uninterrupted run."""
     ref = tmp_path / "ref"
-    p = subprocess.run([sys.executable, "-m", "hilbench", "run", "--no-live", "--no-report", "--out", str(ref),
-                        "--scenario", str(short)], cwd=tmp_path, capture_output=True, text=True,
-                       env=dict(os.environ, PYTHONPATH=str(ROOT)), timeout=300)
+    p = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "hilbench",
+            "run",
+            "--no-live",
+            "--no-report",
+            "--out",
+            str(ref),
+            "--scenario",
+            str(short),
+        ],
+        cwd=tmp_path,
+        capture_output=True,
+        text=True,
+        env=dict(os.environ, PYTHONPATH=str(ROOT)),
+        timeout=300,
+    )
     assert p.returncode == 0, p.stderr
     reference = signals_rows(ref / "signals.csv")
     rng = random.Random(3)
     for trial in range(3):
         out = tmp_path / f"k{trial}"
-        proc = subprocess.Popen([sys.executable, "-m", "hilbench", "run", "--no-live", "--no-report", "--out",
-                                 str(out), "--scenario", str(short)], cwd=tmp_path,
-                                env=dict(os.environ, PYTHONPATH=str(ROOT)),
-                                stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        proc = subprocess.Popen(
+            [
+                sys.executable,
+                "-m",
+                "hilbench",
+                "run",
+                "--no-live",
+                "--no-report",
+                "--out",
+                str(out),
+                "--scenario",
+                str(short),
+            ],
+            cwd=tmp_path,
+            env=dict(os.environ, PYTHONPATH=str(ROOT)),
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.DEVNULL,
+        )
         deadline = time.monotonic() + 200
         while not (out / "trace.log").exists() and time.monotonic() < deadline and proc.poll() is None:
             time.sleep(0.02)
@@ -269,12 +311,21 @@ def test_sigkill_subprocess_files_parse(short, tmp_path):
 
 # --- item 4: one session per folder ------------------------------------------------------------
 
+
 def test_second_session_refuses_with_the_owner(short, tmp_path, capsys):
     out = tmp_path / "out"
-    holder = subprocess.Popen([sys.executable, "-c", "import sys, time\n"
-                               "from hilbench.folder_lock import lock_folder\n"
-                               f"with lock_folder({str(out)!r}):\n print('locked', flush=True)\n time.sleep(600)"],
-                              env=dict(os.environ, PYTHONPATH=str(ROOT)), stdout=subprocess.PIPE, text=True)
+    holder = subprocess.Popen(
+        [
+            sys.executable,
+            "-c",
+            "import sys, time\n"
+            "from hilbench.folder_lock import lock_folder\n"
+            f"with lock_folder({str(out)!r}):\n print('locked', flush=True)\n time.sleep(600)",
+        ],
+        env=dict(os.environ, PYTHONPATH=str(ROOT)),
+        stdout=subprocess.PIPE,
+        text=True,
+    )
     try:
         assert holder.stdout.readline().strip() == "locked"
         rc = run_cli("--out", str(out), "--scenario", str(short))

@@ -39,18 +39,26 @@ def with_bus(bench, **kw):
 def service(t_init=0.2, decel=1.0, blended=1.0):
     def command(t):
         return (1.0, decel, blended) if t >= t_init - 1e-9 else (0.0, 0.0, blended)
+
     return command
 
 
 def spec(time_limit_s, v0=8.0, **kw):
-    return RunSpec(name="campaign", initial_speed_m_s=v0, brake_initiation_time_s=0.2, time_limit_s=time_limit_s,
-                   command=service(), **kw)
+    return RunSpec(
+        name="campaign",
+        initial_speed_m_s=v0,
+        brake_initiation_time_s=0.2,
+        time_limit_s=time_limit_s,
+        command=service(),
+        **kw,
+    )
 
 
 def silence_at(onset, bcu="BCU3"):
     def plan(k, emulators):
         if k == onset:
             emulators[bcu].silence()
+
     return plan
 
 
@@ -92,8 +100,13 @@ def test_safe_state_never_brakes_less(bench, tmp_path, phase):
 def test_drop_concept_brakes_less_the_check_can_fail(bench, tmp_path):
     """The old behaviour, still selectable (``safe_state_electric: drop``), fails the check above."""
     onset = PHASES["mid stop"]
-    s = Session(with_bus(bench, safe_state_electric="drop"), spec(onset * CYCLE_S + 2.5), lockstep=True,
-                out_dir=tmp_path, fault_plan=silence_at(onset))
+    s = Session(
+        with_bus(bench, safe_state_electric="drop"),
+        spec(onset * CYCLE_S + 2.5),
+        lockstep=True,
+        out_dir=tmp_path,
+        fault_plan=silence_at(onset),
+    )
     summary = s.run()
     at_alarm, after = decel_after_alarm(s, summary)
     assert after.min() < at_alarm - 0.2
@@ -101,12 +114,18 @@ def test_drop_concept_brakes_less_the_check_can_fail(bench, tmp_path):
 
 # --- item 6: the failed BCU's cylinder follows the EP unit's fail-safe state ---------------------
 
+
 @pytest.mark.parametrize("load_case", ["AW0", "AW3"])
 def test_silent_bcu_cylinder_goes_to_the_relay_fallback(bench, tmp_path, load_case):
     """Before the fix bogie 3's cylinder was held at its last value for the rest of the session."""
     onset = 200
-    s = Session(bench, spec(onset * CYCLE_S + 3.0, load_case=load_case), lockstep=True, out_dir=tmp_path,
-                fault_plan=silence_at(onset))
+    s = Session(
+        bench,
+        spec(onset * CYCLE_S + 3.0, load_case=load_case),
+        lockstep=True,
+        out_dir=tmp_path,
+        fault_plan=silence_at(onset),
+    )
     summary = s.run()
     (a,) = summary["supervision"]["alarms"]
     fs = bench.ep.fail_safe
@@ -127,6 +146,7 @@ def test_silent_bcu_cylinder_goes_to_the_relay_fallback(bench, tmp_path, load_ca
 
 
 # --- item 7: supervision aged against the PC's own schedule --------------------------------------
+
 
 def test_pc_stall_is_the_pcs_overrun_not_a_bcu_timeout(bench):
     """Before the fix a 50 ms PC stall timed out every BCU at once (wall-time ageing only)."""
@@ -168,6 +188,7 @@ def test_freshness_per_message_from_the_config(bench, tmp_path):
     (a,) = summary["supervision"]["alarms"]
     assert a["cycle"] - (onset - 1) == 6
     import json
+
     timing = json.loads((tmp_path / "timing.json").read_text())
     assert timing["supervision"]["freshness_limits_s"]["BCU3_Status"] == pytest.approx(0.06)
     assert timing["supervision"]["events"][0]["kind"] == "timeout"
@@ -181,6 +202,7 @@ def test_check_prints_the_freshness_limits():
 
 
 # --- item 8: E2E and spoofing -------------------------------------------------------------------
+
 
 class Node:
     """Another node on the session's virtual bus, driven from the fault plan (deterministic)."""
@@ -258,6 +280,7 @@ def test_foreign_valid_release_command_is_never_obeyed(bench, tmp_path):
     assert all(onset <= c <= onset + 2 for c in conflict.values())
     # own safe reaction: every BCU brakes in emergency from then on, whatever the commands say
     from hilbench.control.layout import MODE_EMERGENCY, Y_MODE
+
     assert all(b.ctrl.y[Y_MODE] == MODE_EMERGENCY for b in s.emulators.values())
     c = columns(s)
     for b in range(1, 7):
@@ -287,6 +310,7 @@ def test_counter_jump_up_to_max_delta_is_lost_frames(bench, tmp_path, lost, alar
 
 # --- item 11: live bus guarded --------------------------------------------------------------------
 
+
 def test_listen_before_send_refuses_a_busy_id(monkeypatch):
     from hilbench.errors import BusInUseError
     from hilbench.transport import guard
@@ -307,8 +331,7 @@ def test_listen_before_send_refuses_a_busy_id(monkeypatch):
             guard.listen_before_send("virtual", "guard-test", {0x202: "BCU3_Status"}, window_s=0.3)
         assert e.value.exit_code == 3
         assert guard.listen_before_send("virtual", "guard-test", {0x100: "PC_TrainCmd"}, window_s=0.1) == {}
-        assert guard.listen_before_send("virtual", "guard-test", {0x202: "BCU3_Status"}, window_s=0.3,
-                                        force=True) == {}
+        assert guard.listen_before_send("virtual", "guard-test", {0x202: "BCU3_Status"}, window_s=0.3, force=True) == {}
     finally:
         stop.set()
         t.join()
@@ -329,8 +352,9 @@ def test_replay_to_a_live_bus_needs_a_node_choice_and_dry_run_sends_nothing(repo
     assert out.stdout.startswith("dry run: would send ")
 
 
-@pytest.mark.parametrize("interface,words", [("udp_multicast", "allow_network_interface"),
-                                             ("telnet", "expected a bench CAN interface")])
+@pytest.mark.parametrize(
+    "interface,words", [("udp_multicast", "allow_network_interface"), ("telnet", "expected a bench CAN interface")]
+)
 def test_bus_interface_checked(tmp_path, interface, words):
     cfg = tmp_path / "c.yaml"
     cfg.write_text(f"extends: {DEFAULT_CONFIG}\nbus:\n  interface: {interface}\n")
@@ -349,8 +373,10 @@ def test_network_interface_with_opt_in_is_accepted():
 
 # --- item 10: babbling node, bus load -------------------------------------------------------------
 
-@pytest.mark.parametrize("per_cycle,fid,dlc,kind", [(2, 0x7AB, 2, "babbling"),
-                                                    (40, 0x0F0, 8, "bus_load")])  # DRV_BrakeCtrl: a DBC ID
+
+@pytest.mark.parametrize(
+    "per_cycle,fid,dlc,kind", [(2, 0x7AB, 2, "babbling"), (40, 0x0F0, 8, "bus_load")]
+)  # DRV_BrakeCtrl: a DBC ID
 def test_babbling_node_and_bus_load_are_alarmed(bench, tmp_path, per_cycle, fid, dlc, kind):
     """Before the fix a flood showed only as ``unknown_ids`` in summary.json (no alarm)."""
     onset = 40

@@ -24,8 +24,13 @@ def bench():
 
 
 def spec(**kw):
-    args = dict(name="short", initial_speed_m_s=12.5, brake_initiation_time_s=0.2, time_limit_s=2.0,
-                command=lambda t: (1.0, 1.0, 1.0) if t >= 0.2 else (0.0, 0.0, 1.0))
+    args = dict(
+        name="short",
+        initial_speed_m_s=12.5,
+        brake_initiation_time_s=0.2,
+        time_limit_s=2.0,
+        command=lambda t: (1.0, 1.0, 1.0) if t >= 0.2 else (0.0, 0.0, 1.0),
+    )
     args.update(kw)
     return RunSpec(**args)
 
@@ -80,8 +85,14 @@ def test_interrupted_in_process(bench, tmp_path, how):
 def test_sigterm_to_a_real_time_process_leaves_a_readable_trace(tmp_path):
     out = tmp_path / "run"
     env = dict(os.environ, PYTHONPATH=str(ROOT))
-    proc = subprocess.Popen([sys.executable, "-m", "hilbench", "run", "--realtime", "--out", str(out)],
-                            cwd=tmp_path, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "hilbench", "run", "--realtime", "--out", str(out)],
+        cwd=tmp_path,
+        env=env,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
     trace = out / "trace.log"
     deadline = time.monotonic() + 150
     while time.monotonic() < deadline and proc.poll() is None:

@@ -34,8 +34,9 @@ def test_signals_at_random_moments(tmp_path):
     short = short_scenario(tmp_path)
     for attempt in ("warm-up", "timed"):  # the first may compile the kernels (cache keyed on the sources)
         t0 = time.monotonic()
-        ref = hilbench("run", "--no-live", "--no-report", "--out", str(tmp_path / attempt), "--scenario",
-                       str(short), cwd=tmp_path)
+        ref = hilbench(
+            "run", "--no-live", "--no-report", "--out", str(tmp_path / attempt), "--scenario", str(short), cwd=tmp_path
+        )
         _, err = ref.communicate(timeout=300)
         wall = time.monotonic() - t0
         assert ref.returncode == 0, err

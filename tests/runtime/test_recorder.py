@@ -9,9 +9,17 @@ from hilbench.runtime.recorder import TraceRecorder
 
 
 def frames(n):
-    return [can.Message(timestamp=1_700_000_000.0 + 0.01 * i, arbitration_id=0x100 + i % 7,
-                        data=bytes([i % 256, (i * 7) % 256, 3]), is_extended_id=False, is_rx=bool(i % 2),
-                        channel="vcan0") for i in range(n)]
+    return [
+        can.Message(
+            timestamp=1_700_000_000.0 + 0.01 * i,
+            arbitration_id=0x100 + i % 7,
+            data=bytes([i % 256, (i * 7) % 256, 3]),
+            is_extended_id=False,
+            is_rx=bool(i % 2),
+            channel="vcan0",
+        )
+        for i in range(n)
+    ]
 
 
 @pytest.mark.parametrize("fmt", ["log", "asc", "blf"])
@@ -40,7 +48,7 @@ def test_log_is_readable_before_stop_after_each_flush(tmp_path):
     sent = frames(40)
     try:
         for batch in range(4):
-            for m in sent[batch * 10:(batch + 1) * 10]:
+            for m in sent[batch * 10 : (batch + 1) * 10]:
                 rec.on_message_received(m)
             rec.end_batch()
             if batch % 2 == 1:  # flushed: everything so far is on disk, complete lines only
@@ -60,17 +68,34 @@ def test_log_keeps_remote_frame_dlc_and_error_frame_data(tmp_path):
     with python-can's own reader."""
     path = tmp_path / "t.log"
     rec = TraceRecorder(path, "log", channel="vcan0")
-    sent = [can.Message(timestamp=10.0 + n / 100, arbitration_id=0x1C0 + n, is_extended_id=bool(n % 2),
-                        is_remote_frame=True, dlc=n, channel="vcan0") for n in range(9)]
-    sent.append(can.Message(timestamp=11.0, is_error_frame=True, arbitration_id=0x84, data=bytes([0, 8, 0, 0, 0, 0, 0, 0]),
-                            channel="vcan0"))
+    sent = [
+        can.Message(
+            timestamp=10.0 + n / 100,
+            arbitration_id=0x1C0 + n,
+            is_extended_id=bool(n % 2),
+            is_remote_frame=True,
+            dlc=n,
+            channel="vcan0",
+        )
+        for n in range(9)
+    ]
+    sent.append(
+        can.Message(
+            timestamp=11.0,
+            is_error_frame=True,
+            arbitration_id=0x84,
+            data=bytes([0, 8, 0, 0, 0, 0, 0, 0]),
+            channel="vcan0",
+        )
+    )
     for m in sent:
         rec.on_message_received(m)
     rec.stop()
     with can.LogReader(path) as reader:
         back = list(reader)
     assert [(m.arbitration_id, m.is_extended_id, m.is_remote_frame, m.dlc) for m in back[:9]] == [
-        (m.arbitration_id, m.is_extended_id, True, m.dlc) for m in sent[:9]]
+        (m.arbitration_id, m.is_extended_id, True, m.dlc) for m in sent[:9]
+    ]
     # python-can's reader flags error frames with the bus-error class bit 0x80 only, and drops their
     # data: the line itself keeps class bits and data as candump writes them
     assert back[9].is_error_frame

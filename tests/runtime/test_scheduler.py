@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import time
 
-from hilbench.runtime.clock import MonotonicClock, VirtualClock
 from hilbench.interrupt import StopFlag
+from hilbench.runtime.clock import MonotonicClock, VirtualClock
 from hilbench.runtime.scheduler import Scheduler, TickLog, percentiles_us
 
 P = 10_000_000

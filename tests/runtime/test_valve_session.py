@@ -78,8 +78,7 @@ def test_session_folder_and_its_trace_are_calibration_records_as_they_stand(sess
 
     model = ValveTestModel(SCENARIO, None, [parse_fit("ep_brake.tube.diameter_m")])
     path = session if which == "folder" else session / "trace.log"
-    rec = check_record(path, RecordOptions(), model.signal_names(), model.span_s(), valve_test=True,
-                       summary_keys=[])
+    rec = check_record(path, RecordOptions(), model.signal_names(), model.span_s(), valve_test=True, summary_keys=[])
     assert {c.signal for c in rec.channels} == {"bc_pressure_kpa_1", "output_chamber_pressure_kpa_1"}
     model.set_duration(max(float(c.t.max()) for c in rec.channels))
     lay = layout([rec])

@@ -35,15 +35,20 @@ def test_vcan_vm_without_a_command_prints_its_usage() -> None:
 def test_vcan_vm_refuses_a_timeout_that_is_not_whole_seconds() -> None:
     out = run(VCAN_VM, "--timeout", "1.5m", "true")
     assert (out.returncode, out.stderr) == (
-        2, "vcan-vm: --timeout/--boot-timeout must be whole seconds, got '1.5m'/'120'\n")
+        2,
+        "vcan-vm: --timeout/--boot-timeout must be whole seconds, got '1.5m'/'120'\n",
+    )
 
 
 def test_vcan_vm_without_qemu_names_the_debian_package(tmp_path: Path) -> None:
     (tmp_path / "dirname").symlink_to(shutil.which("dirname") or "/usr/bin/dirname")
     out = run(VCAN_VM, "true", path=str(tmp_path))
     assert (out.returncode, out.stdout, out.stderr) == (
-        3, "", "vcan-vm: qemu-system-x86_64 not found: install the Debian package qemu-system-x86 "
-               "(apt-get install qemu-system-x86)\n")
+        3,
+        "",
+        "vcan-vm: qemu-system-x86_64 not found: install the Debian package qemu-system-x86 "
+        "(apt-get install qemu-system-x86)\n",
+    )
 
 
 def test_vcan_vm_refuses_a_cache_the_vm_cannot_see(tmp_path: Path) -> None:
@@ -55,15 +60,20 @@ def test_vcan_vm_refuses_a_cache_the_vm_cannot_see(tmp_path: Path) -> None:
     if shutil.which("qemu-system-x86_64") is None:
         pytest.skip("qemu not installed: the qemu check comes first")
     assert out.returncode == 2
-    assert out.stderr == (f"vcan-vm: cache {cache} is VM-private inside the VM (/run, /dev are tmpfs there): "
-                          "set VCAN_VM_CACHE elsewhere\n")
+    assert out.stderr == (
+        f"vcan-vm: cache {cache} is VM-private inside the VM (/run, /dev are tmpfs there): "
+        "set VCAN_VM_CACHE elsewhere\n"
+    )
 
 
 @pytest.mark.parametrize("args", [("0",), ("65",), ("two",), ("1", "2")])
 def test_setup_vcan_refuses_a_bad_count(args: tuple[str, ...]) -> None:
     out = run(SETUP_VCAN, *args)
     assert (out.returncode, out.stdout) == (1, "")
-    assert out.stderr == f"setup-vcan: usage: scripts/setup-vcan [N] (N = number of interfaces, 1..64; got '{' '.join(args)}')\n"
+    assert (
+        out.stderr
+        == f"setup-vcan: usage: scripts/setup-vcan [N] (N = number of interfaces, 1..64; got '{' '.join(args)}')\n"
+    )
 
 
 def test_setup_vcan_refuses_a_bad_txqueuelen() -> None:
@@ -74,16 +84,21 @@ def test_setup_vcan_refuses_a_bad_txqueuelen() -> None:
 def test_setup_vcan_without_ip_names_the_debian_package(tmp_path: Path) -> None:
     out = run(SETUP_VCAN, "1", path=str(tmp_path))
     assert (out.returncode, out.stderr) == (
-        1, "setup-vcan: no 'ip' command: install the Debian package iproute2 (apt-get install iproute2)\n")
+        1,
+        "setup-vcan: no 'ip' command: install the Debian package iproute2 (apt-get install iproute2)\n",
+    )
 
 
-@pytest.mark.skipif(os.path.isdir("/sys/module/vcan") or os.geteuid() != 0,
-                    reason="needs root on a kernel without the vcan module")
+@pytest.mark.skipif(
+    os.path.isdir("/sys/module/vcan") or os.geteuid() != 0, reason="needs root on a kernel without the vcan module"
+)
 def test_setup_vcan_on_a_kernel_without_vcan_says_what_to_do() -> None:
     out = run(SETUP_VCAN)
     if out.returncode == 0:
         pytest.skip("this kernel could load vcan after all")
     kernel = os.uname().release
     assert (out.returncode, out.stderr) == (
-        1, f"setup-vcan: kernel {kernel} has no vcan module (modprobe vcan failed): install its extra modules "
-           f"(e.g. linux-modules-extra-{kernel}) or run the tier in scripts/vcan-vm\n")
+        1,
+        f"setup-vcan: kernel {kernel} has no vcan module (modprobe vcan failed): install its extra modules "
+        f"(e.g. linux-modules-extra-{kernel}) or run the tier in scripts/vcan-vm\n",
+    )

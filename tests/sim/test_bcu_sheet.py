@@ -24,8 +24,8 @@ from hilbench.sim.closed_loop import ClosedLoopRun
 from hilbench.sim.scenario import load_scenario
 from hilbench.system import load_system, plant_chain
 
-K = 1.25          # sheet gain ÷ plant gain
-DEMAND = 0.8      # m/s², within the electric capacity and the design adhesion at speed
+K = 1.25  # sheet gain ÷ plant gain
+DEMAND = 0.8  # m/s², within the electric capacity and the design adhesion at speed
 WINDOW_KMH = (35.0, 20.0)  # after the build-up, before the electric fade
 
 
@@ -35,11 +35,16 @@ def _run(blending: str, k_sheet: float):  # type: ignore[no-untyped-def]
     sc = dataclasses.replace(sc, brake=dataclasses.replace(sc.brake, blending=blending, steps=steps))
     system = load_system(sc.config_path)
     # all of the trailer's demand to the motor cars' electric brake while it is available
-    system = dataclasses.replace(system, control=dataclasses.replace(
-        system.control, blending=dataclasses.replace(system.control.blending, trailer_cover_fraction=1.0)))
+    system = dataclasses.replace(
+        system,
+        control=dataclasses.replace(
+            system.control, blending=dataclasses.replace(system.control.blending, trailer_cover_fraction=1.0)
+        ),
+    )
     chain = plant_chain(system.train)  # the BCU that knows its train exactly ...
-    chain = dataclasses.replace(chain, bogies=tuple(dataclasses.replace(b, shoe_mu=b.shoe_mu * k_sheet)
-                                                    for b in chain.bogies))  # ... or over-rates μ by k
+    chain = dataclasses.replace(
+        chain, bogies=tuple(dataclasses.replace(b, shoe_mu=b.shoe_mu * k_sheet) for b in chain.bogies)
+    )  # ... or over-rates μ by k
     run = ClosedLoopRun(sc, system)
     run.pc[:] = pack_control(system.control, chain)
     run.s[:] = np.stack([bcu_init(run.pc, b) for b in range(6)])
@@ -71,8 +76,8 @@ def _masses(system) -> tuple[float, float]:  # type: ignore[no-untyped-def]
         f_per_a += (1 + rho) * m
         j = bg.wheelset_spin_inertia_kg_m2
         if car.motored:
-            j += car.drive.gear_ratio ** 2 * car.drive.rotor_inertia_kg_m2
-        m_eff += m + 4 * j / bg.wheel_radius_m ** 2
+            j += car.drive.gear_ratio**2 * car.drive.rotor_inertia_kg_m2
+        m_eff += m + 4 * j / bg.wheel_radius_m**2
     return f_per_a, m_eff
 
 

@@ -144,9 +144,10 @@ def test_emergency_expectation_from_the_calibrated_chain(sessions):
     m_eff = 0.0
     for k in range(3):
         car, bg = train.car(k), train.car(k).bogie
-        j = bg.wheelset_spin_inertia_kg_m2 + (car.drive.gear_ratio ** 2 * car.drive.rotor_inertia_kg_m2
-                                               if car.motored else 0.0)
-        m_eff += car.body.aw3.mass_kg + 2 * bg.frame_mass_kg + 4 * bg.wheelset_mass_kg + 4 * j / bg.wheel_radius_m ** 2
+        j = bg.wheelset_spin_inertia_kg_m2 + (
+            car.drive.gear_ratio**2 * car.drive.rotor_inertia_kg_m2 if car.motored else 0.0
+        )
+        m_eff += car.body.aw3.mass_kg + 2 * bg.frame_mass_kg + 4 * bg.wheelset_mass_kg + 4 * j / bg.wheel_radius_m**2
     r = train.resistance
     v0 = summary["initial_speed_m_s"] if "initial_speed_m_s" in summary else 80 / 3.6
     vs = np.linspace(1e-3, v0, 2000)

@@ -15,12 +15,30 @@ from hilbench.sim import session
 from hilbench.sim.model_only import ModelOnlyRun
 from hilbench.sim.scenario import PressureProfile, load_scenario
 
-REQUIRED = ["time_s", "speed_m_s", "distance_m", "accel_m_s2", *[f"bc_pressure_kpa_{b}" for b in range(1, 7)],
-            *[f"ebrake_force_kn_{k}" for k in range(1, 4)], *[f"axle_load_kn_{a}" for a in range(1, 13)],
-            *[f"wheel_slip_{a}" for a in range(1, 13)]]
-SUMMARY_KEYS = ["initial_speed_m_s", "stopping_distance_m", "stopping_time_s", "mean_deceleration_m_s2",
-                "equivalent_response_time_s", "max_jerk_m_s3", "brake_initiation_time_s", "load_case", "mode",
-                "config_hash", "hilbench_version", "scenario"]
+REQUIRED = [
+    "time_s",
+    "speed_m_s",
+    "distance_m",
+    "accel_m_s2",
+    *[f"bc_pressure_kpa_{b}" for b in range(1, 7)],
+    *[f"ebrake_force_kn_{k}" for k in range(1, 4)],
+    *[f"axle_load_kn_{a}" for a in range(1, 13)],
+    *[f"wheel_slip_{a}" for a in range(1, 13)],
+]
+SUMMARY_KEYS = [
+    "initial_speed_m_s",
+    "stopping_distance_m",
+    "stopping_time_s",
+    "mean_deceleration_m_s2",
+    "equivalent_response_time_s",
+    "max_jerk_m_s3",
+    "brake_initiation_time_s",
+    "load_case",
+    "mode",
+    "config_hash",
+    "hilbench_version",
+    "scenario",
+]
 
 
 def read_session(out):
@@ -69,8 +87,11 @@ def test_constant_deceleration_session(tmp_path):
 
 def test_pressure_profile_session_with_electric_brake(tmp_path):
     sc = load_scenario(SCENARIO_DIR / "axle_load_80kmh.yaml")
-    prof = PressureProfile(time_s=(0.0, 1.0, 20.0), bc_pressure_kpa=((0.0,) * 6, (160.0,) * 6, (320.0,) * 6),
-                           ebrake_demand_kn=((0.0,) * 3, (40.0, 0.0, 40.0), (40.0, 0.0, 40.0)))
+    prof = PressureProfile(
+        time_s=(0.0, 1.0, 20.0),
+        bc_pressure_kpa=((0.0,) * 6, (160.0,) * 6, (320.0,) * 6),
+        ebrake_demand_kn=((0.0,) * 3, (40.0, 0.0, 40.0), (40.0, 0.0, 40.0)),
+    )
     sc = dataclasses.replace(sc, name="profile", brake=prof, load_case="AW2")
     summary = session.run_loaded(sc, tmp_path)
     on_disk, sig, _ = read_session(tmp_path)

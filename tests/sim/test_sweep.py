@@ -11,8 +11,8 @@ from __future__ import annotations
 import contextlib
 import csv
 import io
-import json
 import itertools
+import json
 import math
 from pathlib import Path
 
@@ -56,9 +56,16 @@ def signals(folder: Path) -> np.ndarray:
 @pytest.fixture(scope="module")
 def orifice_sweep(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, int, str, str]:
     out = tmp_path_factory.mktemp("sweep") / "orifice"
-    rc, stdout, stderr = run_cli("sweep", SCEN / "emergency_80kmh.yaml",
-                                 "--set", f"ep_brake.inlet_valve.orifice.diameter_m={D_SMALL},{D_LARGE}",
-                                 "--set", "scenario.initial_speed_kmh=20", "--out", out)
+    rc, stdout, stderr = run_cli(
+        "sweep",
+        SCEN / "emergency_80kmh.yaml",
+        "--set",
+        f"ep_brake.inlet_valve.orifice.diameter_m={D_SMALL},{D_LARGE}",
+        "--set",
+        "scenario.initial_speed_kmh=20",
+        "--out",
+        out,
+    )
     return out, rc, stdout, stderr
 
 
@@ -147,10 +154,18 @@ def test_sweep_writes_reports_csv_comparison_and_progress(orifice_sweep):
 def test_product_gives_one_row_per_combination(tmp_path):
     """2 speeds × 2 decelerations (model only, two worker processes): 4 rows, each a physical stop."""
     speeds, decels = (15, 20), (0.8, 1.0)
-    rc, _, _ = run_cli("sweep", SCEN / "axle_load_80kmh.yaml", "--jobs", 2,
-                       "--set", "scenario.initial_speed_kmh=" + ",".join(map(str, speeds)),
-                       "--set", "scenario.brake.deceleration_m_s2=" + ",".join(map(str, decels)),
-                       "--out", tmp_path)
+    rc, _, _ = run_cli(
+        "sweep",
+        SCEN / "axle_load_80kmh.yaml",
+        "--jobs",
+        2,
+        "--set",
+        "scenario.initial_speed_kmh=" + ",".join(map(str, speeds)),
+        "--set",
+        "scenario.brake.deceleration_m_s2=" + ",".join(map(str, decels)),
+        "--out",
+        tmp_path,
+    )
     rows = read_rows(tmp_path / "sweep.csv")
     assert rc == max(int(int(r["fail"]) > 0) for r in rows)  # the worst run's report verdict
     got = [(int(r["scenario.initial_speed_kmh"]), float(r["scenario.brake.deceleration_m_s2"])) for r in rows]
@@ -167,8 +182,11 @@ def test_override_through_a_list_changes_one_item(tmp_path):
     base = tmp_path / "base.yaml"
     base.write_text("a: {b: 1, c: 2}\nsteps:\n  - {t: 0.0, x: 1}\n  - {t: 5.0, x: 2}\n")
     data, _ = load_yaml(base)
-    tree = override_tree(data, [(parse_key_path("steps[1].x"), 7), (parse_key_path("a.c"), 3),
-                                (parse_key_path("steps[0].t"), 0.5)], str(base))
+    tree = override_tree(
+        data,
+        [(parse_key_path("steps[1].x"), 7), (parse_key_path("a.c"), 3), (parse_key_path("steps[0].t"), 0.5)],
+        str(base),
+    )
     merged, _ = load_yaml(write_override(tmp_path / "o" / "over.yaml", base, tree))
     assert merged == {"a": {"b": 1, "c": 3}, "steps": [{"t": 0.5, "x": 1}, {"t": 5.0, "x": 7}]}
     assert data["steps"][1]["x"] == 2  # the base data is untouched
@@ -182,16 +200,24 @@ def test_override_refuses_a_missing_list_item(tmp_path):
         override_tree(data, [(parse_key_path("steps[2].t"), 1.0)], str(base))
 
 
-@pytest.mark.parametrize(("text", "message"), [
-    ("ep_brake.output_chamber.volume_m3", "expected KEY.PATH=V1,V2,..."),
-    ("ep_brake.output_chamber.volume_m3=", "expected one or more comma-separated values, got ''"),
-    ("ep_brake.output_chamber.volume_m3=1e-4,,2e-4", "expected one or more comma-separated values, got '1e-4,,2e-4'"),
-    ("ep_brake.output_chamber.volume_m3=0.0001,1e-4", "expected distinct values, got '0.0001' and '1e-4'"),
-    ("bus.bitrate=250000", "expected a key path under train, ep_brake, control (config) or scenario "
-                           "(scenario file), got 'bus'"),
-    ("scenario.config=x.yaml", "scenario.config is set per run by the sweep, expected another key"),
-    ("ep_brake.2x=1", "expected a dotted key path such as ep_brake.output_chamber.volume_m3, got 'ep_brake.2x'"),
-])
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [
+        ("ep_brake.output_chamber.volume_m3", "expected KEY.PATH=V1,V2,..."),
+        ("ep_brake.output_chamber.volume_m3=", "expected one or more comma-separated values, got ''"),
+        (
+            "ep_brake.output_chamber.volume_m3=1e-4,,2e-4",
+            "expected one or more comma-separated values, got '1e-4,,2e-4'",
+        ),
+        ("ep_brake.output_chamber.volume_m3=0.0001,1e-4", "expected distinct values, got '0.0001' and '1e-4'"),
+        (
+            "bus.bitrate=250000",
+            "expected a key path under train, ep_brake, control (config) or scenario (scenario file), got 'bus'",
+        ),
+        ("scenario.config=x.yaml", "scenario.config is set per run by the sweep, expected another key"),
+        ("ep_brake.2x=1", "expected a dotted key path such as ep_brake.output_chamber.volume_m3, got 'ep_brake.2x'"),
+    ],
+)
 def test_bad_set_options(text, message):
     with pytest.raises(ConfigError) as e:
         parse_set(text)

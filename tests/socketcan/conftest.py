@@ -40,4 +40,3 @@ def open_vcan() -> Iterator[OpenVcan]:
 @pytest.fixture
 def can_utils() -> None:
     require_can_utils()
-

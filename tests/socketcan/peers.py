@@ -17,7 +17,18 @@ from types import TracebackType
 import can
 import pytest
 
-__all__ = ["CAN_UTILS", "require_can_utils", "recv_n", "is_probe", "Candump", "cansend", "cansend_spec", "frame_key", "wire_key", "FrameKey"]
+__all__ = [
+    "CAN_UTILS",
+    "require_can_utils",
+    "recv_n",
+    "is_probe",
+    "Candump",
+    "cansend",
+    "cansend_spec",
+    "frame_key",
+    "wire_key",
+    "FrameKey",
+]
 
 CAN_UTILS = ("candump", "canplayer", "cansend")
 PROBE_ID = 0x7FE  # kept out of the frames under test; probe frames are dropped from recordings
@@ -30,15 +41,19 @@ FrameKey = tuple[int, bool, bool, int, bytes]
 def require_can_utils() -> None:
     missing = [p for p in CAN_UTILS if shutil.which(p) is None]
     if missing:
-        pytest.fail(f"{', '.join(missing)} not found: install the Debian package can-utils (apt-get install can-utils)",
-                    pytrace=False)
+        pytest.fail(
+            f"{', '.join(missing)} not found: install the Debian package can-utils (apt-get install can-utils)",
+            pytrace=False,
+        )
 
 
 def is_probe(msg: can.Message) -> bool:
     return not msg.is_extended_id and msg.arbitration_id == PROBE_ID
 
 
-def recv_n(bus: can.BusABC, n: int, timeout_s: float = PEER_TIMEOUT_S, *, drop_probes: bool = False) -> list[can.Message]:
+def recv_n(
+    bus: can.BusABC, n: int, timeout_s: float = PEER_TIMEOUT_S, *, drop_probes: bool = False
+) -> list[can.Message]:
     """Exactly the next ``n`` frames (optionally not counting :class:`Candump`'s probes)."""
     got: list[can.Message] = []
     while len(got) < n:
@@ -91,8 +106,9 @@ class Candump:
         self._out = path.open("w")
         # -r: an 8 MiB socket buffer (~8000 frames): in the VM candump can be descheduled for
         # hundreds of cycles while a session keeps going; the default ~200 frames overflow
-        self._proc = subprocess.Popen(["candump", "-L", "-r", str(RCVBUF_BYTES), channel], stdout=self._out,
-                                      stderr=subprocess.PIPE)
+        self._proc = subprocess.Popen(
+            ["candump", "-L", "-r", str(RCVBUF_BYTES), channel], stdout=self._out, stderr=subprocess.PIPE
+        )
         self._probes = 0
 
     def __enter__(self) -> Candump:
@@ -121,8 +137,9 @@ class Candump:
                 raise AssertionError(f"candump exited with {self._proc.returncode}: {err}")
             if time.monotonic() > deadline:
                 raise AssertionError(f"candump wrote no probe frame within {PEER_TIMEOUT_S} s")
-            self.bus.send(can.Message(arbitration_id=PROBE_ID, data=self._probes.to_bytes(2, "big"),
-                                      is_extended_id=False))
+            self.bus.send(
+                can.Message(arbitration_id=PROBE_ID, data=self._probes.to_bytes(2, "big"), is_extended_id=False)
+            )
             self._probes += 1
             time.sleep(0.05)
 

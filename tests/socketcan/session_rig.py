@@ -26,8 +26,18 @@ import yaml
 import hilbench.cli.main as cli
 from hilbench.paths import SCENARIO_DIR
 
-__all__ = ["BASE_SCENARIO", "SPEED_KMH", "write_scenario", "write_bus_config", "Emulators", "SessionProc",
-           "ForkedCli", "vcan_bus", "SessionResult", "RUN_FLAGS"]
+__all__ = [
+    "BASE_SCENARIO",
+    "SPEED_KMH",
+    "write_scenario",
+    "write_bus_config",
+    "Emulators",
+    "SessionProc",
+    "ForkedCli",
+    "vcan_bus",
+    "SessionResult",
+    "RUN_FLAGS",
+]
 
 BASE_SCENARIO = SCENARIO_DIR / "ep_compound_45kmh.yaml"
 SPEED_KMH = 25.0  # the EP compound stop from a lower speed: ~1000 cycles, affordable in the tcg VM
@@ -55,7 +65,7 @@ class ForkedCli:
         pid = os.fork()
         if pid == 0:  # child: must never return into pytest (a second pytest on the same files)
             signal.signal(signal.SIGINT, signal.SIG_DFL)  # no KeyboardInterrupt here: a SIGINT before
-            rc = 70                                       # main() installs its handler just ends it
+            rc = 70  # main() installs its handler just ends it
             try:
                 try:
                     fd = os.open(log, os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o644)
@@ -121,16 +131,22 @@ def write_bus_config(dirpath: Path, name: str, vehicle_config: Path, **bus: Any)
 
 
 def vcan_bus(lockstep_timeout_s: float) -> dict[str, Any]:
-    return {"interface": "socketcan", "channel": "vcan0", "lockstep_timeout_s": lockstep_timeout_s,
-            "nodes": {f"BCU{i}": "external" for i in range(1, 7)}}
+    return {
+        "interface": "socketcan",
+        "channel": "vcan0",
+        "lockstep_timeout_s": lockstep_timeout_s,
+        "nodes": {f"BCU{i}": "external" for i in range(1, 7)},
+    }
 
 
 class Emulators:
     """Six ``hilbench emulate --config C --bcu N`` processes (one per BCU), each with its own log."""
 
     def __init__(self, config: Path, logdir: Path) -> None:
-        self.procs = {n: ForkedCli(["emulate", "--config", str(config), "--bcu", str(n)], logdir / f"emulate_bcu{n}.txt")
-                      for n in range(1, 7)}
+        self.procs = {
+            n: ForkedCli(["emulate", "--config", str(config), "--bcu", str(n)], logdir / f"emulate_bcu{n}.txt")
+            for n in range(1, 7)
+        }
 
     def output(self, n: int) -> str:
         return self.procs[n].output()
@@ -144,8 +160,9 @@ class Emulators:
                 return time.monotonic() - t0
             dead = [n for n in waiting if self.procs[n].poll() is not None]
             if dead:
-                raise AssertionError(f"emulator BCU{dead[0]} exited with {self.procs[dead[0]].returncode}: "
-                                     f"{self.output(dead[0])[-800:]}")
+                raise AssertionError(
+                    f"emulator BCU{dead[0]} exited with {self.procs[dead[0]].returncode}: {self.output(dead[0])[-800:]}"
+                )
             if time.monotonic() - t0 > timeout_s:
                 raise AssertionError(f"BCU{waiting} not ready within {timeout_s} s")
             time.sleep(0.2)
@@ -184,22 +201,29 @@ class SessionProc:
         self.out = out
         self.trace = out / "trace.log"
         out.mkdir(parents=True, exist_ok=True)
-        self.proc = ForkedCli(["run", str(config), "--scenario", str(scenario), "--lockstep", "--out", str(out), *RUN_FLAGS],
-                              out.parent / f"{out.name}.txt")
+        self.proc = ForkedCli(
+            ["run", str(config), "--scenario", str(scenario), "--lockstep", "--out", str(out), *RUN_FLAGS],
+            out.parent / f"{out.name}.txt",
+        )
 
     def trace_frames(self, frame_id: int) -> list[bytes]:
         """Payloads of one standard ID in the trace so far (flushed every few cycles)."""
         if not self.trace.exists():
             return []
         tag = f" {frame_id:03X}#"
-        return [bytes.fromhex(line.split("#", 1)[1].split()[0])
-                for line in self.trace.read_text(errors="replace").splitlines() if tag in line and "#R" not in line]
+        return [
+            bytes.fromhex(line.split("#", 1)[1].split()[0])
+            for line in self.trace.read_text(errors="replace").splitlines()
+            if tag in line and "#R" not in line
+        ]
 
     def wait_until(self, what: str, done: Callable[[], bool], timeout_s: float = SESSION_TIMEOUT_S) -> None:
         t0 = time.monotonic()
         while not done():
             if self.proc.poll() is not None:
-                raise AssertionError(f"session ended ({self.proc.returncode}) before {what}: {self.proc.output()[-800:]}")
+                raise AssertionError(
+                    f"session ended ({self.proc.returncode}) before {what}: {self.proc.output()[-800:]}"
+                )
             if time.monotonic() - t0 > timeout_s:
                 raise AssertionError(f"no {what} after {timeout_s} s")
             time.sleep(0.5)

@@ -49,14 +49,21 @@ def test_a_real_can_device_reports_its_bitrate_and_a_mismatch_is_refused() -> No
     assert ip is not None
     if json.loads(_ip_json("can0"))[0].get("operstate") not in ("DOWN", None):
         pytest.skip("can0 is up: this test only configures a device that is down")
-    r = subprocess.run([ip, "link", "set", "can0", "type", "can", "bitrate", str(VM_CAN0_BITRATE)],
-                       capture_output=True, text=True, check=False)
+    r = subprocess.run(
+        [ip, "link", "set", "can0", "type", "can", "bitrate", str(VM_CAN0_BITRATE)],
+        capture_output=True,
+        text=True,
+        check=False,
+    )
     if r.returncode != 0:
         pytest.skip(f"cannot set the bitrate of can0: {r.stderr.strip()}")
     text = _ip_json("can0")
     actual = json.loads(text)[0]["linkinfo"]["info_data"]["bittiming"]["bitrate"]
     assert tbus.socketcan_bitrate(text) == actual == VM_CAN0_BITRATE
     tbus.check_socketcan_bitrate("can0", VM_CAN0_BITRATE)  # matching: no error
-    with pytest.raises(TransportError, match=rf"can0: bitrate mismatch: the device runs at {VM_CAN0_BITRATE} "
-                                             r"bit/s, bus.bitrate is 250000"):
+    with pytest.raises(
+        TransportError,
+        match=rf"can0: bitrate mismatch: the device runs at {VM_CAN0_BITRATE} "
+        r"bit/s, bus.bitrate is 250000",
+    ):
         tbus.check_socketcan_bitrate("can0", 250_000)

@@ -26,15 +26,16 @@ TIMESTAMP_TOL_S = 2e-6  # candump prints µs (truncated), python-can's writer ro
 
 
 def test_candump_recording_matches_hilbench_trace_frame_for_frame(
-        open_vcan: OpenVcan, can_utils: None, tmp_path: Path) -> None:
+    open_vcan: OpenVcan, can_utils: None, tmp_path: Path
+) -> None:
     tx, rx = open_vcan(), open_vcan()
     sent = mixed_frames(seed=7, n=300)
     ours = TraceRecorder(tmp_path / "hilbench.log", "log", channel=CHANNEL)
     with Candump(tx, CHANNEL, tmp_path / "candump.log") as dump:
         for k in range(0, len(sent), CHUNK):  # chunks: no socket receive buffer overflows
-            for m in sent[k:k + CHUNK]:
+            for m in sent[k : k + CHUNK]:
                 tx.send(m)
-            for m in recv_n(rx, len(sent[k:k + CHUNK]), drop_probes=True):  # rx hears the probes too
+            for m in recv_n(rx, len(sent[k : k + CHUNK]), drop_probes=True):  # rx hears the probes too
                 ours.on_message_received(m)
         dump_frames = dump.stop()
     ours.stop()
@@ -48,8 +49,7 @@ def test_candump_recording_matches_hilbench_trace_frame_for_frame(
     assert worst <= TIMESTAMP_TOL_S, f"candump and hilbench timestamps differ by up to {worst * 1e6:.1f} µs"
 
 
-def test_hilbench_trace_keeps_the_dlc_of_remote_frames(
-        open_vcan: OpenVcan, can_utils: None, tmp_path: Path) -> None:
+def test_hilbench_trace_keeps_the_dlc_of_remote_frames(open_vcan: OpenVcan, can_utils: None, tmp_path: Path) -> None:
     tx, rx = open_vcan(), open_vcan()
     rtr = [can.Message(arbitration_id=0x1C0 + n, is_extended_id=False, is_remote_frame=True, dlc=n) for n in range(9)]
     ours = TraceRecorder(tmp_path / "hilbench.log", "log", channel=CHANNEL)

@@ -42,7 +42,8 @@ def cycle_values(info, k: int) -> list[float]:  # type: ignore[no-untyped-def]
 
 
 def test_canplayer_replays_a_hilbench_trace_that_hilbench_decodes(
-        open_vcan: OpenVcan, can_utils: None, tmp_path: Path) -> None:
+    open_vcan: OpenVcan, can_utils: None, tmp_path: Path
+) -> None:
     dbc = load_bench_dbc(DEFAULT_DBC)
     tx = {name: TxFrame(dbc, name) for name in MESSAGES}
     expected: dict[str, list[list[float]]] = {name: [] for name in MESSAGES}
@@ -53,8 +54,15 @@ def test_canplayer_replays_a_hilbench_trace_that_hilbench_decodes(
         for name, frame in tx.items():
             values = cycle_values(frame.info, k)
             expected[name].append(values)
-            rec.on_message_received(can.Message(timestamp=t0 + k * CYCLE_S, arbitration_id=frame.frame_id,
-                                                data=frame.encode(values), is_extended_id=False, channel=CHANNEL))
+            rec.on_message_received(
+                can.Message(
+                    timestamp=t0 + k * CYCLE_S,
+                    arbitration_id=frame.frame_id,
+                    data=frame.encode(values),
+                    is_extended_id=False,
+                    channel=CHANNEL,
+                )
+            )
     rec.stop()
 
     ids = [f.frame_id for f in tx.values()]

@@ -46,10 +46,10 @@ def test_malformed_and_foreign_frames_are_counted_and_survived(open_vcan: OpenVc
     def valid() -> bytes:
         return bytes(tx.encode(values))
 
-    good1 = valid()                                   # counter 0
-    bad_crc = bytearray(valid())                      # counter 1, CRC inverted
+    good1 = valid()  # counter 0
+    bad_crc = bytearray(valid())  # counter 1, CRC inverted
     bad_crc[0] ^= 0xFF
-    good2 = valid()                                   # counter 2
+    good2 = valid()  # counter 2
     plan: list[tuple[can.Message, str]] = [
         (can.Message(arbitration_id=info.frame_id, data=good1, is_extended_id=False), "usable"),
         (can.Message(arbitration_id=0x7AB, data=b"\x01\x02", is_extended_id=False), "unknown"),
@@ -72,8 +72,14 @@ def test_malformed_and_foreign_frames_are_counted_and_survived(open_vcan: OpenVc
     outcome = []
     for m in got:
         unknown, remote = sum(table.unknown_ids.values()), table.remote_frames
-        r = table.feed(m.arbitration_id, m.data, int(m.timestamp * 1e9), extended=m.is_extended_id,
-                       remote=m.is_remote_frame, error=m.is_error_frame)
+        r = table.feed(
+            m.arbitration_id,
+            m.data,
+            int(m.timestamp * 1e9),
+            extended=m.is_extended_id,
+            remote=m.is_remote_frame,
+            error=m.is_error_frame,
+        )
         if r is not None:
             outcome.append("usable")
         elif sum(table.unknown_ids.values()) > unknown:

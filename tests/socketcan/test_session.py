@@ -32,8 +32,7 @@ from hilbench.transport.config import BusConfig
 
 from .conftest import CHANNEL
 from .peers import Candump, cansend, require_can_utils, wire_key
-from .session_rig import (RUN_FLAGS, Emulators, SessionProc, SessionResult, vcan_bus, write_bus_config,
-                          write_scenario)
+from .session_rig import RUN_FLAGS, Emulators, SessionProc, SessionResult, vcan_bus, write_bus_config, write_scenario
 
 pytestmark = [pytest.mark.socketcan, pytest.mark.slow]
 
@@ -59,8 +58,12 @@ def _injected() -> list[tuple[can.Message, str]]:
         (can.Message(arbitration_id=0x1ABCDEF0, data=b"\x01" * 8, is_extended_id=True), "unknown 1ABCDEF0x"),
         (can.Message(arbitration_id=status3.frame_id, data=good_len[:3], is_extended_id=False), "wrong DLC"),
         (can.Message(arbitration_id=status3.frame_id, data=bad_crc, is_extended_id=False), "CRC error"),
-        (can.Message(arbitration_id=status3.frame_id, is_remote_frame=True, dlc=status3.length,
-                     is_extended_id=False), "remote"),
+        (
+            can.Message(
+                arbitration_id=status3.frame_id, is_remote_frame=True, dlc=status3.length, is_extended_id=False
+            ),
+            "remote",
+        ),
     ]
 
 
@@ -116,8 +119,10 @@ def vcan_session(rig: Rig) -> Recorded:
     try:
         with Candump(probe_bus, CHANNEL, rig.dir / "candump.log") as dump:
             run = SessionProc(config, rig.scenario, rig.dir / "session")
-            run.wait_until(f"{INJECT_AFTER_CYCLES} cycles", lambda: len(run.trace_frames(TRAIN_CMD.frame_id))
-                           >= INJECT_AFTER_CYCLES)
+            run.wait_until(
+                f"{INJECT_AFTER_CYCLES} cycles",
+                lambda: len(run.trace_frames(TRAIN_CMD.frame_id)) >= INJECT_AFTER_CYCLES,
+            )
             for msg, _ in _injected():
                 cansend(CHANNEL, msg)
             result = run.wait()
@@ -134,7 +139,8 @@ def _signals(out: Path) -> np.ndarray:
 
 
 def test_vcan_session_equals_the_virtual_bus_session_within_1_percent(
-        vcan_session: Recorded, reference: dict[str, Any]) -> None:
+    vcan_session: Recorded, reference: dict[str, Any]
+) -> None:
     """Stopping result and speed/distance profiles within 1 %.  Not bit for bit: across
     processes on an SMP kernel, frames of different sockets are not strictly ordered, so now
     and then the blending master works with an exchange one cycle older (a few kPa on one
@@ -192,7 +198,9 @@ def test_killing_an_emulator_raises_the_alarm_and_the_safe_state(rig: Rig, vcan_
     timeout_s = 3.0  # lock-step wait for a BCU's answer: the dead one costs this per cycle until the alarm
     config = write_bus_config(rig.dir, "kill", rig.vehicle, **vcan_bus(timeout_s))
     run = SessionProc(config, rig.scenario, rig.dir / "kill_session")
-    run.wait_until(f"{KILL_AFTER_CYCLES} cycles", lambda: len(run.trace_frames(TRAIN_CMD.frame_id)) >= KILL_AFTER_CYCLES)
+    run.wait_until(
+        f"{KILL_AFTER_CYCLES} cycles", lambda: len(run.trace_frames(TRAIN_CMD.frame_id)) >= KILL_AFTER_CYCLES
+    )
     rig.emulators.kill(KILLED_BCU)
 
     def modes() -> list[int]:
@@ -212,8 +220,11 @@ def test_killing_an_emulator_raises_the_alarm_and_the_safe_state(rig: Rig, vcan_
     assert s["verdict"].startswith(f"fault: BCU{KILLED_BCU}") and result.returncode != 0
     assert s["interrupted"] and not s["complete"]
     # on the wire (python-can reading the trace back): every PC_TrainCmd after the alarm is emergency
-    sent = [TRAIN_CMD.decode(m.data, decode_choices=False)["Mode"]
-            for m in can.LogReader(result.out / "trace.log") if m.arbitration_id == TRAIN_CMD.frame_id]
-    after = sent[first["cycle"] + 1:]
+    sent = [
+        TRAIN_CMD.decode(m.data, decode_choices=False)["Mode"]
+        for m in can.LogReader(result.out / "trace.log")
+        if m.arbitration_id == TRAIN_CMD.frame_id
+    ]
+    after = sent[first["cycle"] + 1 :]
     assert len(after) >= AFTER_ALARM_CYCLES - 1 and set(after) == {MODE_EMERGENCY}
     assert MODE_EMERGENCY not in sent[:KILL_AFTER_CYCLES]  # a service stop until the kill

@@ -20,24 +20,47 @@ from .conftest import SCEN
 # the first test of a process compiles the closed-loop and batched kernels (minutes on a loaded machine)
 pytestmark = pytest.mark.timeout(1800)
 
-CLOSED_LOOP = sorted(p for p in SCEN.glob("*.yaml")
-                     if (yaml.safe_load(p.read_text()).get("brake") or {}).get("kind") == DriverDemand.KIND)
-METRICS = ["stopping_distance_m", "mean_deceleration_m_s2", "equivalent_response_time_s", "max_jerk_m_s3",
-           "bc_delay_time_s_1", "bc_build_up_time_s_3", "bc_final_pressure_kpa_5", "wsp_event_count",
-           "stopping_time_s"]
+CLOSED_LOOP = sorted(
+    p
+    for p in SCEN.glob("*.yaml")
+    if (yaml.safe_load(p.read_text()).get("brake") or {}).get("kind") == DriverDemand.KIND
+)
+METRICS = [
+    "stopping_distance_m",
+    "mean_deceleration_m_s2",
+    "equivalent_response_time_s",
+    "max_jerk_m_s3",
+    "bc_delay_time_s_1",
+    "bc_build_up_time_s_3",
+    "bc_final_pressure_kpa_5",
+    "wsp_event_count",
+    "stopping_time_s",
+]
 
 
 def test_every_closed_loop_scenario_is_covered():
-    assert {p.stem for p in CLOSED_LOOP} >= {"ep_compound_45kmh", "emergency_80kmh", "pure_air_43kmh",
-                                             "wsp_low_adhesion_60kmh"}
+    assert {p.stem for p in CLOSED_LOOP} >= {
+        "ep_compound_45kmh",
+        "emergency_80kmh",
+        "pure_air_43kmh",
+        "wsp_low_adhesion_60kmh",
+    }
 
 
 @pytest.mark.parametrize("scenario", CLOSED_LOOP, ids=lambda p: p.stem)
 def test_batched_equals_one_at_a_time(scenario, tmp_path):
-    spec = study_from_data({
-        "scenario": str(scenario), "design": {"kind": "list"}, "metrics": METRICS,
-        "runs": [{"ep_brake.inlet_valve.orifice.diameter_m": d, "scenario.initial_speed_kmh": v}
-                 for d, v in ((0.0028, 40.0), (0.0022, 30.0), (0.0034, 25.0))]}, tmp_path / "s.yaml")
+    spec = study_from_data(
+        {
+            "scenario": str(scenario),
+            "design": {"kind": "list"},
+            "metrics": METRICS,
+            "runs": [
+                {"ep_brake.inlet_valve.orifice.diameter_m": d, "scenario.initial_speed_kmh": v}
+                for d, v in ((0.0028, 40.0), (0.0022, 30.0), (0.0034, 25.0))
+            ],
+        },
+        tmp_path / "s.yaml",
+    )
     b = VariantBuilder(spec)
     values = [tuple(r[p.text] for p in spec.params) for r in spec.runs]
     batch = [ClosedLoopRun(*b.build(v)) for v in values]
@@ -63,8 +86,15 @@ def test_batched_equals_one_at_a_time(scenario, tmp_path):
 def test_base_variant_is_the_hilbench_sim_run(tmp_path):
     """No parameter changed → the study's in-memory build is the scenario file's own run."""
     path = SCEN / "ep_compound_45kmh.yaml"
-    spec = study_from_data({"scenario": str(path), "design": {"kind": "list"}, "metrics": METRICS,
-                            "runs": [{"scenario.initial_speed_kmh": 45}]}, tmp_path / "s.yaml")
+    spec = study_from_data(
+        {
+            "scenario": str(path),
+            "design": {"kind": "list"},
+            "metrics": METRICS,
+            "runs": [{"scenario.initial_speed_kmh": 45}],
+        },
+        tmp_path / "s.yaml",
+    )
     b = VariantBuilder(spec)
     [rb] = batch = [ClosedLoopRun(*b.build((45,)))]
     step_batch(batch, parallel=True)

@@ -19,15 +19,29 @@ pytestmark = pytest.mark.timeout(1800)
 
 def test_campaign_matrix_verdicts_and_worst_margins(tmp_path: Path, capsys):
     camp = tmp_path / "camp.yaml"
-    camp.write_text(yaml.safe_dump({
-        "name": "mini", "scenario": str(SCEN / "ep_compound_45kmh.yaml"), "load_cases": ["AW0", "AW3"],
-        "speeds_kmh": [20], "modes": ["emergency", "pure_air"], "adhesion": ["dry"], "time_limit_s": 30}))
+    camp.write_text(
+        yaml.safe_dump(
+            {
+                "name": "mini",
+                "scenario": str(SCEN / "ep_compound_45kmh.yaml"),
+                "load_cases": ["AW0", "AW3"],
+                "speeds_kmh": [20],
+                "modes": ["emergency", "pure_air"],
+                "adhesion": ["dry"],
+                "time_limit_s": 30,
+            }
+        )
+    )
     rc = main(["campaign", str(camp), "--out", str(tmp_path / "out"), "--keep", "0", "--keep", "3"])
     out = capsys.readouterr().out
     assert rc in (0, 1)
     rows = read_results(tmp_path / "out" / RESULTS).to_pylist()
-    assert [r["label"] for r in rows] == ["AW0 20 km/h emergency dry", "AW0 20 km/h pure_air dry",
-                                          "AW3 20 km/h emergency dry", "AW3 20 km/h pure_air dry"]
+    assert [r["label"] for r in rows] == [
+        "AW0 20 km/h emergency dry",
+        "AW0 20 km/h pure_air dry",
+        "AW3 20 km/h emergency dry",
+        "AW3 20 km/h pure_air dry",
+    ]
     assert all(r["status"] == "ok" for r in rows)
     # emergency (not jerk-limited, emergency level) stops shorter than full service pure air
     for lc in (0, 2):

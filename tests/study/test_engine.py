@@ -74,8 +74,9 @@ def test_a_dead_worker_is_retried_once_else_its_runs_fail(short_study, tmp_path,
 
 def _cli(*args: str) -> subprocess.Popen:
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
-    return subprocess.Popen([sys.executable, "-m", "hilbench", *args], env=env, stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True)
+    return subprocess.Popen(
+        [sys.executable, "-m", "hilbench", *args], env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
+    )
 
 
 def test_resume_after_a_kill_at_a_random_moment(short_study, tmp_path):
@@ -111,19 +112,32 @@ def test_resume_refuses_a_changed_study(short_study, tmp_path):
         run_study(load_study(short_study), tmp_path / "out", resume=True)
 
 
-@pytest.mark.parametrize("change, message", [
-    ({"parameters": {"ep_brake.inlet_valve.orifice.diametr_m": {"low": 0.002, "high": 0.003}}},
-     "ep_brake.inlet_valve.orifice.diametr_m: unknown key"),
-    ({"parameters": {"ep_brake.inlet_valve.orifice.diameter_m": {"low": 0.003, "high": 0.003}}},
-     "parameters.ep_brake.inlet_valve.orifice.diameter_m: empty range"),
-    ({"metrics": ["stopping_distanse_m"]}, "metrics[0]: unknown metric 'stopping_distanse_m' (expected one of:"),
-    ({"parameters": {"ep_brake.inlet_valve.orifice.diameter_m": {"low": -0.002, "high": 0.003}}},
-     "parameters.ep_brake.inlet_valve.orifice.diameter_m = -0.002"),
-    ({"design": {"kind": "latin"}}, "design.kind: expected one of grid, list, lhs, sobol, saltelli, morris"),
-])
+@pytest.mark.parametrize(
+    "change, message",
+    [
+        (
+            {"parameters": {"ep_brake.inlet_valve.orifice.diametr_m": {"low": 0.002, "high": 0.003}}},
+            "ep_brake.inlet_valve.orifice.diametr_m: unknown key",
+        ),
+        (
+            {"parameters": {"ep_brake.inlet_valve.orifice.diameter_m": {"low": 0.003, "high": 0.003}}},
+            "parameters.ep_brake.inlet_valve.orifice.diameter_m: empty range",
+        ),
+        ({"metrics": ["stopping_distanse_m"]}, "metrics[0]: unknown metric 'stopping_distanse_m' (expected one of:"),
+        (
+            {"parameters": {"ep_brake.inlet_valve.orifice.diameter_m": {"low": -0.002, "high": 0.003}}},
+            "parameters.ep_brake.inlet_valve.orifice.diameter_m = -0.002",
+        ),
+        ({"design": {"kind": "latin"}}, "design.kind: expected one of grid, list, lhs, sobol, saltelli, morris"),
+    ],
+)
 def test_bad_study_is_one_line_exit_2_before_any_run(tmp_path, capsys, change, message):
-    data = {"scenario": str(SCEN / "emergency_80kmh.yaml"), "design": {"kind": "lhs", "samples": 4, "seed": 1},
-            "parameters": {"scenario.initial_speed_kmh": {"low": 15, "high": 20}}, "metrics": ["stopping_distance_m"]}
+    data = {
+        "scenario": str(SCEN / "emergency_80kmh.yaml"),
+        "design": {"kind": "lhs", "samples": 4, "seed": 1},
+        "parameters": {"scenario.initial_speed_kmh": {"low": 15, "high": 20}},
+        "metrics": ["stopping_distance_m"],
+    }
     data.update(change)
     study = write_study(tmp_path / "bad.yaml", **data)
     rc = main(["study", str(study), "--out", str(tmp_path / "out")])

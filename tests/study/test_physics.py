@@ -24,11 +24,17 @@ def test_bc_build_up_time_falls_as_the_inlet_orifice_grows(tmp_path):
     lasts long enough for the BC plateau the build-up time is measured to (from 20 km/h the
     train stands before the cylinders settle and the metric is not computable)."""
     diam = [0.002, 0.0025, 0.003, 0.0035, 0.004]
-    study = write_study(tmp_path / "orifice.yaml", scenario=str(SCEN / "emergency_80kmh.yaml"),
-                        design={"kind": "grid"},
-                        parameters={"ep_brake.inlet_valve.orifice.diameter_m": {"values": diam},
-                                    "scenario.initial_speed_kmh": {"values": [35]}},
-                        metrics=[f"bc_build_up_time_s_{b}" for b in range(1, 7)], chunk_size=6)
+    study = write_study(
+        tmp_path / "orifice.yaml",
+        scenario=str(SCEN / "emergency_80kmh.yaml"),
+        design={"kind": "grid"},
+        parameters={
+            "ep_brake.inlet_valve.orifice.diameter_m": {"values": diam},
+            "scenario.initial_speed_kmh": {"values": [35]},
+        },
+        metrics=[f"bc_build_up_time_s_{b}" for b in range(1, 7)],
+        chunk_size=6,
+    )
     run_study(load_study(study), tmp_path / "out", local_parallel=False)
     rows = read_results(tmp_path / "out" / RESULTS).to_pylist()
     assert [r["ep_brake.inlet_valve.orifice.diameter_m"] for r in rows] == diam
@@ -57,15 +63,24 @@ def test_sobol_indices_match_the_analytic_answer(tmp_path):
     decelerates at the target): the stopping distance is v0²/(2a); its Sobol indices over
     v0 and a have the closed form above, which the Saltelli study must reproduce within its CIs."""
     scen = tmp_path / "const.yaml"
-    scen.write_text("name: const\nconfig: %s\ninitial_speed_kmh: 30\nload_case: AW0\ntime_limit_s: 40\n"
-                    "brake_initiation_time_s: 0.0\nbrake: {kind: constant_deceleration, deceleration_m_s2: 1.0}\n"
-                    % (SCEN.parent / "default.yaml"), encoding="utf-8")
+    scen.write_text(
+        "name: const\nconfig: %s\ninitial_speed_kmh: 30\nload_case: AW0\ntime_limit_s: 40\n"
+        "brake_initiation_time_s: 0.0\nbrake: {kind: constant_deceleration, deceleration_m_s2: 1.0}\n"
+        % (SCEN.parent / "default.yaml"),
+        encoding="utf-8",
+    )
     v1, v2, a1, a2 = 20.0, 40.0, 0.6, 1.2
-    study = write_study(tmp_path / "sobol.yaml", scenario=str(scen),
-                        design={"kind": "saltelli", "samples": 128, "seed": 7},
-                        parameters={"scenario.initial_speed_kmh": {"low": v1, "high": v2},
-                                    "scenario.brake.deceleration_m_s2": {"low": a1, "high": a2}},
-                        metrics=["stopping_distance_m"], chunk_size=128)
+    study = write_study(
+        tmp_path / "sobol.yaml",
+        scenario=str(scen),
+        design={"kind": "saltelli", "samples": 128, "seed": 7},
+        parameters={
+            "scenario.initial_speed_kmh": {"low": v1, "high": v2},
+            "scenario.brake.deceleration_m_s2": {"low": a1, "high": a2},
+        },
+        metrics=["stopping_distance_m"],
+        chunk_size=128,
+    )
     spec = load_study(study)
     run_study(spec, tmp_path / "out", local_parallel=False)
     rows = read_results(tmp_path / "out" / RESULTS).to_pylist()

@@ -19,8 +19,9 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
-IGNORE = shutil.ignore_patterns(".venv", ".git", ".cache", "runs", ".hypothesis", "__pycache__", "*.egg-info",
-                                "build", ".pytest_cache", "dist")
+IGNORE = shutil.ignore_patterns(
+    ".venv", ".git", ".cache", "runs", ".hypothesis", "__pycache__", "*.egg-info", "build", ".pytest_cache", "dist"
+)
 
 
 def _run(cmd: list[str], cwd: Path, env: dict[str, str], timeout: float = 900) -> subprocess.CompletedProcess[str]:
@@ -37,8 +38,12 @@ def installed(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, dict[str,
     assert r.returncode == 0, r.stderr[-3000:]
     (wheel,) = (tmp / "dist").glob("hilbench-*.whl")
     names = set(zipfile.ZipFile(wheel).namelist())
-    for rel in ("configs/default.yaml", "configs/scenarios/ep_compound_45kmh.yaml",
-                "configs/requirements/default.yaml", "dbc/hilbench.dbc"):
+    for rel in (
+        "configs/default.yaml",
+        "configs/scenarios/ep_compound_45kmh.yaml",
+        "configs/requirements/default.yaml",
+        "dbc/hilbench.dbc",
+    ):
         assert f"hilbench/data/{rel}" in names, rel
     venv = tmp / "venv"
     r = _run([sys.executable, "-m", "venv", str(venv)], tmp, env)
@@ -46,8 +51,9 @@ def installed(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, dict[str,
     py = venv / "bin" / "python"
     r = _run([str(py), "-m", "pip", "install", "-q", "--no-deps", "--no-index", str(wheel)], tmp, env)
     assert r.returncode == 0, r.stderr[-3000:]
-    site = Path(_run([str(py), "-c", "import sysconfig; print(sysconfig.get_paths()['purelib'])"], tmp,
-                     env).stdout.strip())
+    site = Path(
+        _run([str(py), "-c", "import sysconfig; print(sysconfig.get_paths()['purelib'])"], tmp, env).stdout.strip()
+    )
     (site / "zz_test_deps.pth").write_text(sysconfig.get_paths()["purelib"] + "\n")  # numpy, numba, ... only
     env = {**env, "PATH": f"{venv / 'bin'}:{env.get('PATH', '')}", "NUMBA_CACHE_DIR": str(tmp / "numba")}
     return venv, env
@@ -59,7 +65,9 @@ def test_installed_wheel_runs_check_and_a_session_from_an_empty_folder(installed
     venv, env = installed
     work = tmp_path / "empty"
     work.mkdir()
-    code = "import hilbench, hilbench.paths as p; print(hilbench.__file__); print(p.DEFAULT_CONFIG); print(p.DEFAULT_DBC)"
+    code = (
+        "import hilbench, hilbench.paths as p; print(hilbench.__file__); print(p.DEFAULT_CONFIG); print(p.DEFAULT_DBC)"
+    )
     where = _run([str(venv / "bin" / "python"), "-c", code], work, env)
     assert where.returncode == 0, where.stderr
     pkg, cfg, dbc = (Path(x) for x in where.stdout.split())
