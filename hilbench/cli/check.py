@@ -63,11 +63,11 @@ def _handle(args: argparse.Namespace) -> int:
     ]
     for title, load in loads:
         if load.load > cfg.max_bus_load:
-            raise bench.setup.error(
-                "max_bus_load",
+            raise bench.setup.error(  # named at the bitrate: the file that set the bus up
+                "bitrate",
                 f"bus load, {title}: {load.load * 100:.1f} % worst case at "
-                f"{cfg.bitrate} bit/s, expected at most {cfg.max_bus_load * 100:g} % "
-                "(raise the bitrate or the cycle times)",
+                f"{cfg.bitrate} bit/s, expected at most {cfg.max_bus_load * 100:g} % (bus.max_bus_load; "
+                "raise the bitrate or the cycle times)",
             )
     print(f"{args.config}: OK")
     print(f"DBC {dbc.path} (sha256 {dbc.sha256[:12]}): {len(dbc.messages)} messages, nodes {' '.join(dbc.nodes)}")

@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import dataclasses
 import importlib
+import os
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, ClassVar, Literal
@@ -171,7 +172,8 @@ def scenario_from_data(data: dict[str, Any], origins: Any, path: Path) -> Scenar
         cfg = Path(scenario.config)
         # relative to the file that gave ``config:`` (a base scenario in another folder, via extends)
         cfg = cfg if cfg.is_absolute() else (Path(origins.file_of("config")).parent / cfg)
-        scenario = dataclasses.replace(scenario, config=str(cfg.resolve()))
+        # normalised, not resolved: a relative path stays relative, so errors name the file as given
+        scenario = dataclasses.replace(scenario, config=os.path.normpath(cfg))
     if not scenario.config_path.is_file():
         raise ConfigError(f"{origins.file_of('config')}: config: file not found: {scenario.config_path}")
     return scenario

@@ -91,7 +91,7 @@ CASES = {
     ),
     "bus_overload": (
         "extends: {default}\nbus:\n  bitrate: 125000\n",
-        r"{f}: bus\.max_bus_load: bus load, session frame set: 189\.1 % worst case at 125000 bit/s, "
+        r"{f}: bus\.bitrate: bus load, session frame set: 189\.1 % worst case at 125000 bit/s, "
         r"expected at most 80 % .*",
     ),
 }
@@ -189,7 +189,7 @@ def test_every_numeric_parameter_has_an_upper_bound():
                 m.get("le") is None
                 and m.get("lt") is None
                 and ceiling(m.get("unit", "")) is None
-                and not (f.name == "adhesion")
-            ):  # 'dry'/'wet' or μ in (0, 1], checked in __post_init__
+                and f.name not in ("adhesion", "freshness_cycles")
+            ):  # adhesion: 'dry'/'wet' or μ in (0, 1]; freshness_cycles: each 1..100; both checked in __post_init__
                 unbounded.append(f"{cls.__name__}.{f.name} [{m.get('unit', '')}]")
     assert unbounded == []
