@@ -16,8 +16,8 @@ from pathlib import Path
 
 import cantools
 
-from hilbench.replay.frames import FLAG_BRS, FLAG_ERROR, FLAG_FD, FLAG_REMOTE, FLAG_RX, Frame
 from hilbench.replay.writers import write_trace
+from hilbench.transport.frames import FLAG_BRS, FLAG_ERROR, FLAG_FD, FLAG_REMOTE, FLAG_RX, Frame
 
 ROOT = Path(__file__).resolve().parent.parent
 DATA = ROOT / "tests" / "data" / "traces"

@@ -23,9 +23,8 @@ from typing import TYPE_CHECKING
 
 from hilbench.benchmarks import BenchResult, Figure
 from hilbench.protocol.dbc import load_trace_dbc
-from hilbench.replay.candump import format_frame
 from hilbench.replay.dbcfile import default_dbc
-from hilbench.replay.frames import FLAG_FD, FLAG_RX
+from hilbench.transport.frames import FLAG_FD, FLAG_RX, format_frame
 
 N_FRAMES = 1_000_000
 FRAMES_PER_S = N_FRAMES / 60.0  # --sim-seconds 60 (the default): all of them

@@ -23,7 +23,8 @@ from pathlib import Path
 
 from hilbench.errors import ReplayError
 from hilbench.replay.badinput import BadInput
-from hilbench.replay.frames import (
+from hilbench.transport.frames import (
+    CAN_ERR_FLAG,
     FD_LENGTHS,
     FLAG_BRS,
     FLAG_ERROR,
@@ -36,7 +37,6 @@ from hilbench.replay.frames import (
 
 MAX_LINE_CHARS = 1 << 16
 """Longest line read: a longer one is binary data, rejected before it fills memory."""
-CAN_ERR_FLAG = 0x20000000
 CAN_EFF_MASK = 0x1FFFFFFF
 CAN_SFF_MASK = 0x7FF
 _RX = FLAG_RX
@@ -173,21 +173,3 @@ def iter_candump(
             f"{path}: no CAN frames in {lineno} lines (expected candump -L lines '(<seconds>) "
             "<interface> <id>#<hex data>')"
         )
-
-
-def format_frame(frame: Frame, channel: str) -> str:
-    """One candump ``-L`` line (with end of line) as can-utils writes it (``-x`` direction)."""
-    t_s, aid, ext, flags, data, dlc, _ch, _pos = frame
-    if flags & FLAG_ERROR:
-        head = f"{aid | CAN_ERR_FLAG:08X}#"
-        return f"({t_s:.6f}) {channel} {head}{data.hex().upper()}\n"
-    head = f"{aid:08X}#" if ext else f"{aid:03X}#"
-    direction = " R" if flags & FLAG_RX else " T"
-    if flags & FLAG_REMOTE:
-        body = f"R{dlc:X}" if dlc else "R"
-    elif flags & FLAG_FD:
-        fd_flags = (1 if flags & FLAG_BRS else 0) | (2 if flags & FLAG_ESI else 0)
-        body = f"#{fd_flags:X}{data.hex().upper()}"
-    else:
-        body = data.hex().upper()
-    return f"({t_s:.6f}) {channel} {head}{body}{direction}\n"

@@ -46,11 +46,11 @@ from cantools.database.errors import DecodeError
 from hilbench.errors import ReplayError
 from hilbench.replay.badinput import BadInput
 from hilbench.replay.fastdecode import CellsFn, cells_function, column_type, refusal, truncated_cells_function
-from hilbench.replay.frames import FLAG_ERROR, FLAG_REMOTE, Frame, id_text
 from hilbench.replay.j1939 import TpCounts, pgn_of, reassemble
 from hilbench.replay.selection import Selection, SelectionCounts, select
 from hilbench.replay.sinks import CsvRows, ParquetRows, open_rows, output_format
 from hilbench.replay.traces import Trace
+from hilbench.transport.frames import FLAG_ERROR, FLAG_REMOTE, Frame, id_text
 
 _MEMO_IDS = 1 << 16  # frame IDs remembered per table after a PGN or --id-mask match
 PROGRESS_EVERY_FRAMES = 1 << 16

@@ -21,8 +21,8 @@ from typing import Any
 
 from hilbench.errors import ConfigError
 from hilbench.replay.badinput import BadInput
-from hilbench.replay.frames import FLAG_ERROR
 from hilbench.replay.selection import Selection, SelectionCounts, select
+from hilbench.transport.frames import FLAG_ERROR
 from hilbench.transport.guard import is_live, listen_before_send
 
 __all__ = ["frames_to_send", "require_node_choice", "dry_run_lines", "guard_replay"]

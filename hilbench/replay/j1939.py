@@ -19,7 +19,7 @@ from __future__ import annotations
 from collections.abc import Iterator
 from dataclasses import dataclass
 
-from hilbench.replay.frames import FLAG_ERROR, FLAG_REMOTE, Frame
+from hilbench.transport.frames import FLAG_ERROR, FLAG_REMOTE, Frame
 
 PF_TP_CM = 0xEC
 PF_TP_DT = 0xEB

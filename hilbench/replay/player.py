@@ -25,11 +25,11 @@ import can
 
 from hilbench.errors import ReplayError, TransportError
 from hilbench.replay.badinput import BadInput
-from hilbench.replay.frames import FLAG_ERROR, FLAG_REMOTE, describe, to_message
 from hilbench.replay.lateness import LatenessHistogram
 from hilbench.replay.selection import Selection, SelectionCounts, select
 from hilbench.replay.traces import Trace
 from hilbench.runtime.clock import Clock, MonotonicClock
+from hilbench.transport.frames import FLAG_ERROR, FLAG_REMOTE, describe, to_message
 
 
 @dataclass(slots=True)

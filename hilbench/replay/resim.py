@@ -34,7 +34,6 @@ from hilbench.physics.train_params import LOAD_CASES
 from hilbench.protocol import layout as lay
 from hilbench.protocol.dbc import decode_numbers
 from hilbench.replay.badinput import BadInput
-from hilbench.replay.frames import FLAG_ERROR, FLAG_REMOTE, Frame
 from hilbench.replay.traces import Trace
 from hilbench.runtime.bench import Bench
 from hilbench.runtime.pc import PcNode
@@ -42,6 +41,7 @@ from hilbench.runtime.session import RunSpec, _Samples
 from hilbench.sim.outputs import write_session, write_summary_json
 from hilbench.sim.recording import SimRecording
 from hilbench.sim.summary import summarize
+from hilbench.transport.frames import FLAG_ERROR, FLAG_REMOTE, Frame
 
 DIFF_JSON = "diff.json"
 PC_NODE = "PC"

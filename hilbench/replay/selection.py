@@ -13,7 +13,7 @@ from collections.abc import Iterable, Iterator
 from dataclasses import dataclass, field
 from itertools import chain
 
-from hilbench.replay.frames import Frame
+from hilbench.transport.frames import Frame
 
 
 @dataclass(frozen=True, slots=True)

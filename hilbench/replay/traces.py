@@ -32,13 +32,13 @@ from hilbench.replay.badinput import BadInput
 from hilbench.replay.blf import CheckedBLFReader
 from hilbench.replay.candump import MAX_LINE_CHARS, iter_candump
 from hilbench.replay.formats import FORMATS
-from hilbench.replay.frames import FLAG_ERROR, Frame, from_message
 from hilbench.replay.textformats import (
     CheckedASCReader,
     CheckedCSVReader,
     CheckedTRCReader,
     CountingLines,
 )
+from hilbench.transport.frames import FLAG_ERROR, Frame, from_message
 
 _TEXT_READERS: dict[str, Callable[..., can.io.generic.MessageReader]] = {
     "asc": CheckedASCReader,

@@ -19,8 +19,7 @@ from pathlib import Path
 import can
 
 from hilbench.errors import ReplayError
-from hilbench.replay.candump import format_frame
-from hilbench.replay.frames import FLAG_RX, Frame, to_message
+from hilbench.transport.frames import FLAG_RX, Frame, format_frame, to_message
 
 _PYTHON_CAN_SUFFIXES = (".asc", ".blf", ".trc", ".csv")
 

@@ -110,8 +110,7 @@ class _CandumpWriter:
     """
 
     def __init__(self, file: io.StringIO, *, channel: str) -> None:
-        from hilbench.replay.candump import format_frame
-        from hilbench.replay.frames import from_message
+        from hilbench.transport.frames import format_frame, from_message
 
         self.file = file
         self._format, self._frame = format_frame, from_message

@@ -6,7 +6,8 @@ from pathlib import Path
 
 import cantools
 
-from hilbench.benchmarks.replay_big import bench_big_dbc, bench_startup, big_dbc
+from hilbench.benchmarks.replay_big import bench_big_dbc, bench_startup
+from hilbench.replay.synthetic import big_dbc
 
 
 def test_generated_dbc_is_production_size_with_its_features(tmp_path: Path) -> None:

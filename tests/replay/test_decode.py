@@ -278,7 +278,8 @@ def test_peak_rss_of_ten_times_the_frames_grows_less_than_20_percent(tmp_path: P
 
     (Parquet is not held to it: its footer keeps metadata per row group and column, which grows
     with the trace; 5,000 -> 50,000 frames measured 177 -> 240 MiB on 2026-12-16.)"""
-    from hilbench.benchmarks.replay_big import _write_log, big_dbc, big_trace_frames
+    from hilbench.benchmarks.replay_big import _write_log
+    from hilbench.replay.synthetic import big_dbc, big_trace_frames
 
     dbc = tmp_path / "big.dbc"
     big_dbc(dbc)

@@ -13,8 +13,9 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from hilbench.replay.badinput import BadInput
-from hilbench.replay.candump import format_frame, iter_candump
-from hilbench.replay.frames import (
+from hilbench.replay.candump import iter_candump
+from hilbench.replay.traces import open_trace
+from hilbench.transport.frames import (
     FD_LENGTHS,
     FLAG_BRS,
     FLAG_ERROR,
@@ -23,8 +24,8 @@ from hilbench.replay.frames import (
     FLAG_REMOTE,
     FLAG_RX,
     Frame,
+    format_frame,
 )
-from hilbench.replay.traces import open_trace
 
 from .helpers import DATA, FIXTURE_SUFFIXES, ROOT, THIRD_PARTY_ABSENT, or_skip, third_party_traces
 

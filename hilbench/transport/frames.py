@@ -95,3 +95,25 @@ def describe(frame: Frame) -> str:
 
 def id_text(arbitration_id: int, is_extended: bool) -> str:
     return f"0x{arbitration_id:08X}x" if is_extended else f"0x{arbitration_id:03X}"
+
+
+#: the error flag of a SocketCAN ID (``CAN_ERR_FLAG``): candump writes error frames with it
+CAN_ERR_FLAG = 0x20000000
+
+
+def format_frame(frame: Frame, channel: str) -> str:
+    """One candump ``-L`` line (with end of line) as can-utils writes it (``-x`` direction)."""
+    t_s, aid, ext, flags, data, dlc, _ch, _pos = frame
+    if flags & FLAG_ERROR:
+        head = f"{aid | CAN_ERR_FLAG:08X}#"
+        return f"({t_s:.6f}) {channel} {head}{data.hex().upper()}\n"
+    head = f"{aid:08X}#" if ext else f"{aid:03X}#"
+    direction = " R" if flags & FLAG_RX else " T"
+    if flags & FLAG_REMOTE:
+        body = f"R{dlc:X}" if dlc else "R"
+    elif flags & FLAG_FD:
+        fd_flags = (1 if flags & FLAG_BRS else 0) | (2 if flags & FLAG_ESI else 0)
+        body = f"#{fd_flags:X}{data.hex().upper()}"
+    else:
+        body = data.hex().upper()
+    return f"({t_s:.6f}) {channel} {head}{body}{direction}\n"
