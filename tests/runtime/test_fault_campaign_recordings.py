@@ -171,7 +171,7 @@ def test_sweep_signal_between_runs(tmp_path, monkeypatch):
 
 
 def test_valve_test_signal_in_write_out(tmp_path, monkeypatch):
-    from hilbench.cli import valve_test
+    from hilbench.sim import valve_test  # the verb imports write_outputs from here when it runs
 
     real = valve_test.write_outputs
     monkeypatch.setattr(valve_test, "write_outputs", lambda *a, **k: (kill_self(signal.SIGINT), real(*a, **k))[1])
@@ -182,17 +182,17 @@ def test_valve_test_signal_in_write_out(tmp_path, monkeypatch):
 
 
 def test_replay_decode_signal_leaves_no_partial(tmp_path, monkeypatch):
-    from hilbench.replay import decode
+    from hilbench.replay import sinks
 
     session = ROOT / "tests" / "data" / "traces"
     trace = next(p for p in sorted(session.rglob("*.log")))
-    real = decode._Rows.flush
+    real = sinks.CsvRows.flush
 
     def flush(self):
         kill_self(signal.SIGTERM)
         real(self)
 
-    monkeypatch.setattr(decode._Rows, "flush", flush)
+    monkeypatch.setattr(sinks.CsvRows, "flush", flush)
     out = tmp_path / "d.csv"
     assert cli.main(["replay", str(trace), "--decode", "--out", str(out)]) == 143
     assert sorted(p.name for p in tmp_path.iterdir()) == []  # no d.csv.partial, no half d.csv
