@@ -47,8 +47,8 @@ def _run(blending: str, k_sheet: float):  # type: ignore[no-untyped-def]
     )  # ... or over-rates μ by k
     run = ClosedLoopRun(sc, system)
     run.pc[:] = pack_control(system.control, chain)
-    run.s[:] = np.stack([bcu_init(run.pc, b) for b in range(6)])
-    run.bs[:] = blend_init(run.pc)
+    run.st.s[:] = np.stack([bcu_init(run.pc, b) for b in range(6)])
+    run.st.bs[:] = blend_init(run.pc)
     run.run()
     return run.recording(), system
 
