@@ -228,6 +228,8 @@ control:
     # What the BCUs BELIEVE about the vehicle: design values of a parameter sheet, not the plant
     # (physics.md §5.1).  `hilbench check` prints per bogie plant gain ÷ sheet gain.
     ebrake_rail_per_reported: 1.0 # 1      [G] the TCU reports rail force (design)
+    air_credit_fraction: 0.7      # 1      [G] low end of the blocks' μ band ÷ nominal: the emergency
+                                  #          hand-over counts only this share of the sheet's air force
     car_types:
       T:
         motored: false

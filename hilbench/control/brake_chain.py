@@ -94,6 +94,14 @@ class BrakeChain:
     ebrake_rail_per_reported: float = param(
         1.0, unit="1", gt=0.5, lt=2.0, doc="rail force per unit of the TCU's reported (and requested) force"
     )
+    air_credit_fraction: float = param(
+        1.0,
+        unit="1",
+        gt=0.0,
+        le=1.0,
+        doc="share of its own air-force estimate the BCU counts on when it releases the electric brake "
+        "in the emergency hand-over (1 = a BCU that knows its train exactly)",
+    )
 
     def __post_init__(self) -> None:
         if not self.cars:

@@ -13,8 +13,9 @@ emergency and releases it only as far as the air has built up to cover it:
     cover(t)  = Σ_b max(0, F_air,b(p_b(t)) − F_air,b(p_b(t_e)))   over bogies with a known pressure
     E(t)      = min(E(t − cycle), max(0, E(t_e) − cover(t)))        (never rises again)
 
-with F_air,b(p) = G_b·[(p − p_a)·A_p,b − F_rs,b]₊ (physics.md §1.6, the BCU's own rigging
-data), p_b the bogie's measured BC pressure (its ``BCUn_Status``; NaN when stale: that
+with F_air,b(p) = k·G_b·[(p − p_a)·A_p,b − F_rs,b]₊ (physics.md §1.6, the BCU's own rigging
+data; k = ``bcu_sheet.air_credit_fraction``, the low end of the blocks' μ band relative to the
+sheet's nominal μ, because the real blocks may deliver less than the sheet says), p_b the bogie's measured BC pressure (its ``BCUn_Status``; NaN when stale: that
 bogie's air is not credited, so the electric brake is held longer, never shorter) and
 t_e the last cycle before the emergency.  E is shared over the motor cars as it was at
 t_e.  The TCU still limits the achieved force to what it has available (fade-out),
@@ -30,7 +31,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from hilbench.control.pack import P_N_CARS, P_P_ATM, PB_AREA_M2, PB_GAIN, PB_SPRING_N, bogie_base
+from hilbench.control.pack import P_AIR_CREDIT, P_N_CARS, P_P_ATM, PB_AREA_M2, PB_GAIN, PB_SPRING_N, bogie_base
 from hilbench.jit import njit
 
 __all__ = ["CONCEPTS", "HS_ACTIVE", "HS_E_NOW", "HS_E0", "handover_init", "handover_step", "air_force_n"]
@@ -92,6 +93,7 @@ def handover_step(
         pb = bc_pa[b]
         if np.isfinite(pb) and np.isfinite(hs[a0 + b]):
             cover += max(0.0, air_force_n(p, b, pb) - hs[a0 + b])
+    cover *= p[P_AIR_CREDIT]  # the sheet's μ may be above the real blocks': count only the band's low end
     e = min(hs[HS_E_NOW], max(0.0, e0 - cover))
     hs[HS_E_NOW] = e
     share = e / e0

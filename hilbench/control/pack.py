@@ -75,7 +75,8 @@ P_EB_RATE_FILTER_S = 55
 P_SLACK_FILL_S = 56
 P_BUILD_UP_LAG_S = 57  # s
 P_EB_RAIL_PER_REPORTED = 58  # rail force per unit of the TCU's reported/requested force
-P_BLOCKS = 59
+P_AIR_CREDIT = 59  # share of the estimated air force the emergency hand-over counts on
+P_BLOCKS = 60
 
 PC_IS_MOTOR = 0
 PC_MASS_AW0 = 1
@@ -174,6 +175,7 @@ def pack_control(params: ControlParams, rigging: BrakeChain) -> np.ndarray:
         P_P_ATM: P_ATM_PA,
         P_G: G_M_S2,
         P_EB_RAIL_PER_REPORTED: rigging.ebrake_rail_per_reported,
+        P_AIR_CREDIT: rigging.air_credit_fraction,
     }
     for i, value in scalars.items():
         p[i] = float(value)

@@ -82,6 +82,16 @@ class BcuSheetParams:
         doc="rail force per unit of the electric force the TCU "
         "reports (and is asked for); 1 = the TCU reports rail force",
     )
+    air_credit_fraction: float = param(
+        0.7,
+        unit="1",
+        source="[G]",
+        gt=0.0,
+        le=1.0,
+        doc="low end of the blocks' μ band ÷ the sheet's nominal μ: the emergency hand-over credits only "
+        "this share of the air force the sheet predicts, so the electric brake is never released against "
+        "air that the real blocks may not deliver",
+    )
 
     def chain(self, formation: tuple[str, ...]) -> BrakeChain:
         """The brake chain of ``formation`` (front to rear) as the BCUs see it.
@@ -119,4 +129,4 @@ class BcuSheetParams:
                 units_per_wheelset=r.units_per_wheelset,
             )
             bogies += [rig, rig]
-        return BrakeChain(cars=tuple(cars), bogies=tuple(bogies))
+        return BrakeChain(cars=tuple(cars), bogies=tuple(bogies), air_credit_fraction=self.air_credit_fraction)

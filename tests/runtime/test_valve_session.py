@@ -16,14 +16,17 @@ import pytest
 
 import hilbench.cli.main as cli
 from hilbench.calibrate.records import RecordOptions, check_record
-from hilbench.paths import SCENARIO_DIR
+from hilbench.paths import DEFAULT_CONFIG, SCENARIO_DIR
 from hilbench.sim import valve_test as vt
+from hilbench.system import load_system
 
 SCENARIO = SCENARIO_DIR / "pwm_valve_test.yaml"
 # a 21 s lock-step session with six emulated BCUs: ≈ 2 min of CPU, far more wall time on a shared
 # machine (it reached 600 s at a load average above 4); never a timing assertion, only a guard
 pytestmark = pytest.mark.timeout(1800)
 DBC_STEP_KPA = 0.25
+#: the BCUs start a valve test their command delay after the command
+COMMAND_DELAY_S = load_system(DEFAULT_CONFIG).control.demand.command_delay_s
 
 
 @pytest.fixture(scope="module")
@@ -46,7 +49,7 @@ def test_session_over_can_agrees_with_offline_valve_test_within_1_percent(sessio
     on_bus = s["valve_test"]["per_bogie"]["1"]
     ref = offline.summary
     # the BCU starts charging its command delay after the command (control.demand.command_delay_s)
-    assert on_bus["first_charge_s"] == pytest.approx(0.1 + 0.4, abs=1e-6)
+    assert on_bus["first_charge_s"] == pytest.approx(0.1 + COMMAND_DELAY_S, abs=1e-6)
     n = ref["n_pulses"]
     assert on_bus["n_pulses"] >= n  # the session's stop level uses the configured supply (not on the bus)
     for a, b in zip(ref["pulses"], on_bus["pulses"][:n]):
@@ -57,7 +60,7 @@ def test_session_over_can_agrees_with_offline_valve_test_within_1_percent(sessio
     assert on_bus["time_to_90pct_supply_s"] == pytest.approx(ref["time_to_90pct_supply_s"], rel=0.01)
     # the whole V2 trace, on the BCU's time base shifted to the offline first pulse
     sig = np.genfromtxt(session / "signals.csv", delimiter=",", names=True)
-    t = sig["time_s"] - 0.01 - 0.4
+    t = sig["time_s"] - 0.01 - COMMAND_DELAY_S
     d = offline.data
     v2_off = np.interp(t, d[:, 0], d[:, 2])
     inside = (t >= 0) & (t <= d[-1, 0])
