@@ -324,8 +324,9 @@ def test_sparse_gigabyte_file_is_one_line_in_bounded_memory(tmp_path: Path, suff
     with open(path, "wb") as f:
         f.truncate(1 << 30)
     probe = (
-        "import sys, resource; from hilbench.cli.main import main; rc = main(sys.argv[1:]); "
-        "print(rc, resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)"
+        # VmHWM, not ru_maxrss: ru_maxrss survives exec, so it can report the forking pytest's size
+        "import sys; from hilbench.cli.main import main; rc = main(sys.argv[1:]); "
+        "from hilbench.benchmarks.replay_decode import peak_rss_kib; print(rc, peak_rss_kib())"
     )
     run = subprocess.run(
         [

@@ -15,6 +15,7 @@ import sys
 import sysconfig
 import zipfile
 from pathlib import Path
+from xml.etree import ElementTree
 
 import pytest
 
@@ -77,7 +78,11 @@ def test_installed_wheel_runs_check_and_a_session_from_an_empty_folder(installed
     assert r.returncode == 0, r.stderr
     assert f"{cfg}: OK" in r.stdout
     r = _run([str(venv / "bin" / "hilbench"), "run", "--no-live"], work, env, timeout=1500)
-    assert r.returncode == 0, r.stdout[-2000:] + r.stderr[-3000:]
     out = work / "runs" / "ep_compound_45kmh"
     assert (out / "report.html").is_file() and (out / "summary.json").is_file() and (out / "trace.log").is_file()
+    # exit code = the report's verdict (the calibrated train fails two service criteria: README)
+    failures = sum(
+        int(s.get("failures", 0)) for s in ElementTree.parse(out / "verdicts.xml").getroot().iter("testsuite")
+    )
+    assert r.returncode == (1 if failures else 0), r.stdout[-2000:] + r.stderr[-3000:]
     assert sorted(p.name for p in work.iterdir()) == ["runs"]  # nothing else written in the working folder
