@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import dataclasses
 import re
-import resource
 import subprocess
 import sys
 import typing
@@ -65,7 +64,9 @@ def test_alias_bomb_stops_with_bounded_memory(tmp_path):
         r"expansion .*",
         line,
     )
-    assert resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss < 1 << 20  # KiB: < 1 GiB
+    # memory: bounded by the child's 1 GiB RLIMIT_AS above (an unbounded expansion ends in a
+    # MemoryError, not this line). Not ru_maxrss of RUSAGE_CHILDREN: it is the largest child this
+    # pytest process ever waited for (a wheel build, a Dask worker), so it fails in a long run.
 
 
 CASES = {
