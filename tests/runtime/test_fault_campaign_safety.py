@@ -17,6 +17,7 @@ import can
 import numpy as np
 import pytest
 
+from hilbench.control.pack import P_FADE_START_M_S
 from hilbench.paths import DEFAULT_CONFIG
 from hilbench.protocol.codec import TxFrame
 from hilbench.runtime.bench import load_bench
@@ -69,9 +70,10 @@ def columns(session):
 
 # --- item 5: the safe state never brakes less --------------------------------------------------
 
-# onsets over a blended 8 m/s stop at 1.0 m/s² (≈ 8.5 s): build-up, steady electric,
-# mid stop, just before the electric fade (10 km/h), inside the fade / pre-fill
+# onsets over a blended 8 m/s stop at 1.0 m/s² (≈ 10.8 s to standstill): build-up, steady
+# electric, mid stop, just before the electric fade (10 km/h), inside the fade / pre-fill
 PHASES = {"build-up": 30, "steady electric": 200, "mid stop": 500, "before fade": 650, "in fade": 750}
+STOP_S = 12.0  # every session runs to standstill: a fault early in the stop is judged through its fade too
 
 
 def decel_after_alarm(session, summary):
@@ -83,30 +85,66 @@ def decel_after_alarm(session, summary):
     return decel[k], decel[k:][moving]
 
 
-#: Known open defect (issue 12, found after the BCU sheet of issue 10 landed): with the calibrated
-#: plant (its force gain is 0.758 of the sheet's) the hand-over keeps the electric brake as the
-#: air builds, but a fault late in the stop still loses up to 0.09 m/s² once the electric brake
-#: fades, because emergency air alone (capped at 450 kPa(g)) brakes less than the blended service
-#: stop did.  Strict: the day it passes, the marker must go.
-_FADE_DEFECT = pytest.mark.xfail(
-    strict=True, reason="issue 12: late faults lose up to 0.09 m/s² in the electric fade (emergency air < service)"
+@pytest.fixture(scope="module")
+def fault_free(bench, tmp_path_factory):
+    """The same stop without a fault: what the service brake delivers at every moment."""
+    s = Session(bench, spec(STOP_S), lockstep=True, out_dir=tmp_path_factory.mktemp("free"))
+    assert s.run()["supervision"]["alarms"] == []
+    c = columns(s)
+    return -c["accel_m_s2"], c["speed_m_s"]
+
+
+#: Finding about the calibrated train, not a hand-over defect (issue 12): at the build-up the
+#: electric brake had not risen yet (nothing to hold), so the safe state is emergency air alone,
+#: which delivers ≈ 0.83 m/s² (the plant's blocks give 0.758 of the sheet's force, BCU3 sits at
+#: its 300 kPa(g) fail-safe) where the blended full-service stop it replaced delivers 0.92 with
+#: the force-controlled electric brake: 0.09 m/s² less for ≈ 5 s.  Strict: the day it passes,
+#: the marker must go.
+_EMERGENCY_AIR_WEAKER = pytest.mark.xfail(
+    strict=True, reason="issue 12: emergency air (0.83 m/s²) < blended full service (0.92) on the calibrated train"
 )
 
 
 @pytest.mark.parametrize(
-    "phase", [pytest.param(p, marks=_FADE_DEFECT) if p in ("before fade", "in fade") else p for p in PHASES]
+    "phase", [pytest.param(p, marks=_EMERGENCY_AIR_WEAKER) if p == "build-up" else p for p in PHASES]
 )
-def test_safe_state_never_brakes_less(bench, tmp_path, phase):
-    """Before the fix the five remaining BCUs dropped the electric brake at once: 1.01 → 0.59 m/s²."""
+def test_safe_state_never_brakes_less(bench, tmp_path, fault_free, phase):
+    """The transition to the safe state never reduces the braking effort at any moment:
+
+    * against the value at the alarm, wherever the electric brake is still available (speed
+      above the BCU's fade start): only the electric fade, which every stop goes through, may
+      lower the deceleration;
+    * against the same stop without the fault (``fault_free``), at every moment until standstill:
+      the safe state brakes at least what the service brake it replaced would have.
+
+    Before the hand-over the five remaining BCUs dropped the electric brake at once (0.92 →
+    0.55 m/s², see the ``drop`` test); before this test ran each stop to standstill a mid-stop
+    fault was never followed into the fade."""
     onset = PHASES[phase]
-    s = Session(bench, spec(onset * CYCLE_S + 2.5), lockstep=True, out_dir=tmp_path, fault_plan=silence_at(onset))
+    s = Session(bench, spec(STOP_S), lockstep=True, out_dir=tmp_path, fault_plan=silence_at(onset))
     summary = s.run()
     (a,) = summary["supervision"]["alarms"]
     assert (a["node"], a["reason"], a["kind"]) == ("BCU3", "timeout", "timeout")
     assert a["cycle"] - (onset - 1) == 3  # last status in cycle onset-1; alarm 3 cycles later
     assert summary["supervision"]["safe_state_applied"]
-    at_alarm, after = decel_after_alarm(s, summary)
-    assert after.min() >= at_alarm - DECEL_TOL_M_S2, (phase, at_alarm, after.min())
+    k = a["cycle"]
+    c = columns(s)
+    decel, speed = -c["accel_m_s2"], c["speed_m_s"]
+    free_decel, free_speed = fault_free
+    n = min(len(decel), len(free_decel))
+    after = np.arange(k, n)
+    moving = after[(speed[after] > 0.3) & (free_speed[after] > 0.3)]  # a stopped train decelerates 0
+    assert len(moving) > 100
+    electric = moving[speed[moving] > bench.control_p[P_FADE_START_M_S]]
+    if len(electric):
+        assert decel[electric].min() >= decel[k] - DECEL_TOL_M_S2, (phase, decel[k], decel[electric].min())
+    worst = moving[np.argmin(decel[moving] - free_decel[moving])]
+    assert decel[worst] >= free_decel[worst] - DECEL_TOL_M_S2, (
+        phase,
+        c["time_s"][worst],
+        decel[worst],
+        free_decel[worst],
+    )
 
 
 def test_drop_concept_brakes_less_the_check_can_fail(bench, tmp_path):
