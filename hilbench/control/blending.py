@@ -1,8 +1,10 @@
 """Train-level electric-priority blending, trailer first, with fade-out (physics.md §3.3–3.4).
 
-Only bogies whose ``electric_ok`` flag is set (service, blended, valid command) take
-part; every other bogie (pure air, emergency, fallback) gets its own demand as air,
-so pure-air and emergency braking never request electric force.  For the blended set:
+Only cars whose two bogies both have their ``electric_ok`` flag set (service, blended,
+valid command) take part; every other bogie (pure air, emergency, fallback, and the partner
+of such a bogie: its car brakes no electric force, so it has nothing to blend with) gets its
+own demand as air at once, so pure-air and emergency braking never request electric force and
+never wait for the blending's shaped build-up.  For the blended set:
 
 * capacity of motor car k (both bogies blended): cap_k = min(F_avail,k, adhesion_k),
   adhesion_k = Σ bogie adhesion caps (μ_design·m·g);
@@ -82,6 +84,13 @@ def fade_factor(p: np.ndarray, speed_m_s: float) -> float:
     """BCU-side electric ramp φ(v): 1 at v ≥ v_f1, linear to 0 at v_f0, 0 below."""
     v1, v0 = p[P_FADE_START_M_S], p[P_FADE_END_M_S]
     return min(1.0, max(0.0, (speed_m_s - v0) / (v1 - v0)))
+
+
+@njit(cache=True)
+def in_blend(electric_ok: np.ndarray, bogie: int) -> bool:
+    """Whether bogie ``bogie`` takes part in the blending: both bogies of its car are electric-ok."""
+    first = bogie - bogie % 2
+    return electric_ok[first] > 0.5 and electric_ok[first + 1] > 0.5
 
 
 @njit(cache=True)
@@ -187,7 +196,7 @@ def _distribute(
     to_trailers = min(shortfall, trailer_lim)
     rest = shortfall - to_trailers
     for b in range(n_bogies):
-        if electric_ok[b] > 0.5 and is_motor_car[b // 2] <= 0.5 and trailer_lim > 0.0:
+        if in_blend(electric_ok, b) and is_motor_car[b // 2] <= 0.5 and trailer_lim > 0.0:
             share = to_trailers * min(demand_n[b], adhesion_cap_n[b]) / trailer_lim
             limit = bs[base + b] + air_force_rate_n_s(p, b) * p[P_CYCLE_S]
             if share > limit:  # the cylinder could not follow: the motors take the difference
@@ -198,7 +207,7 @@ def _distribute(
         else:
             bs[base + b] = out_air_force_n[b]
     for b in range(n_bogies):
-        if electric_ok[b] <= 0.5:
+        if not in_blend(electric_ok, b):
             continue
         if motor_dem > 0.0:
             if is_motor_car[b // 2] > 0.5:
@@ -236,7 +245,7 @@ def blend(
     cap_sum = 0.0
     for k in range(n_cars):
         out_ebrake_demand_n[k] = 0.0  # capacity cap_k for now, the request after _covered
-        ok = electric_ok[2 * k] > 0.5 and electric_ok[2 * k + 1] > 0.5
+        ok = in_blend(electric_ok, 2 * k)
         dem_k = demand_n[2 * k] + demand_n[2 * k + 1]
         if is_motor_car[k] > 0.5 and ok:
             want += dem_k
@@ -251,7 +260,7 @@ def blend(
     motor_dem = 0.0
     for b in range(2 * n_cars):
         out_air_force_n[b] = 0.0
-        if electric_ok[b] <= 0.5:
+        if not in_blend(electric_ok, b):  # its own demand, at once
             out_air_force_n[b] = demand_n[b]
             continue
         total_dem += demand_n[b]

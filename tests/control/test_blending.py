@@ -106,6 +106,28 @@ def test_a_bogie_out_of_the_blend_brakes_its_own_demand_in_air(packed):
     assert air.sum() + e.sum() == pytest.approx(dem.sum(), rel=1e-6)
 
 
+@pytest.mark.parametrize("out", [4, 2], ids=["motor_car", "trailer_car"])
+def test_the_partner_of_a_bogie_out_of_the_blend_brakes_its_own_demand_at_once(packed, out):
+    """Its car brakes no electric force, so there is nothing to blend with: from the first cycle
+    of a build-up both bogies of the car brake their own demand in air, like a pure-air bogie.
+    Before the fix the partner stayed in the blended set and its air followed the shaped,
+    TCU-delayed reference: bogie 6 (rear motor car) got 0 N for the first 0.45 s of a 0.8 m/s²
+    build-up while its partner braked 14.8 kN."""
+    p = packed()
+    dem, cap = demands(0.8)
+    ok = np.ones(6)
+    ok[out] = 0.0
+    partner = out ^ 1
+    bs = blend_init(p)
+    air, e, achieved = np.zeros(6), np.zeros(3), np.zeros(3)
+    v = kmh_to_m_s(40.0)
+    for _ in range(100):  # 1 s of build-up from rest, ideal electric actuator one cycle late
+        blend(dem, cap, ok, MOTOR, available(v), achieved, v, p, bs, air, e)
+        achieved = np.minimum(e, available(v))
+        assert air[partner] == dem[partner] and air[out] == dem[out]
+        assert e[out // 2] == 0.0
+
+
 def test_electric_request_is_capped_by_design_adhesion(packed):
     p = packed(blending__trailer_cover_fraction=1.0)
     dem, cap = demands(1.0)
