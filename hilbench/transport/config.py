@@ -74,7 +74,8 @@ class BusConfig:
     safe_state_electric: Literal["hold_until_air", "drop"] = param(
         "hold_until_air",
         doc="emergency concept: the blending master keeps the electric brake until the air "
-        "covers it (never brakes less; control.handover), or drops it at once",
+        "covers it, credited with bcu_sheet.air_credit_fraction (never below the service brake it "
+        "replaced, nor below the value at the alarm above the fade; control.handover), or drops it at once",
     )
     command_source: Literal["scenario", "bus"] = param(
         "scenario", doc="brake command from the scenario or a bus message"
