@@ -29,7 +29,7 @@ from collections import deque
 import numpy as np
 
 from hilbench.control import Bcu, bcu_control, bcu_demand, blend, blend_init
-from hilbench.control.handover import CONCEPTS, handover_init, handover_step
+from hilbench.control.handover import CONCEPTS, handover_init, handover_step, service_shadow
 from hilbench.control.layout import (
     FAULT_BAD_COMMAND,
     FAULT_BLEND_STALE,
@@ -40,6 +40,7 @@ from hilbench.control.layout import (
     FAULT_TARGET_CLAMPED,
     FAULT_WSP_TIMEOUT,
     MODE_EMERGENCY,
+    MODE_SERVICE,
     U_AIR_SPRING_PA,
     U_AXLE_SPEED0_M_S,
     U_AXLE_SPEED1_M_S,
@@ -53,6 +54,7 @@ from hilbench.control.layout import (
     U_REF_SPEED_M_S,
     U_V1_PRESSURE_PA,
     Y_ADHESION_CAP_N,
+    Y_DECEL_CMD_M_S2,
     Y_ELECTRIC_OK,
     Y_EXHAUST,
     Y_FAULTS,
@@ -62,7 +64,7 @@ from hilbench.control.layout import (
     Y_TARGET_PA,
     Y_WSP_STATE,
 )
-from hilbench.control.pack import P_AIR_HORIZON_K, P_CYCLE_S, P_EB_DEAD_K, PC_IS_MOTOR, car_base
+from hilbench.control.pack import P_A_SERVICE_MAX, P_AIR_HORIZON_K, P_CYCLE_S, P_EB_DEAD_K, PC_IS_MOTOR, car_base
 from hilbench.emulation.command_source import GARBAGE, CommandSource
 from hilbench.errors import ConfigError
 from hilbench.jit import njit
@@ -206,6 +208,12 @@ class EmulatedBcu:
             self._hs = handover_init(control_p)
             self._hold = electric_handover == "hold_until_air"
             self._bc_all = np.full(6, math.nan)
+            # the service stop an emergency replaced (control.handover.service_shadow): blend inputs
+            self._sh_dem = np.zeros(6)
+            self._sh_cap = np.zeros(6)
+            self._sh_ok = np.zeros(6)
+            self._blend_e = np.zeros(3)  # blend's electric request and air of its last call
+            self._blend_air = np.zeros(6)
             self._bc_index = self.tx_status.info.index("BcPressure")
         self._every_demand = max(1, round(self.tx_demand.info.cycle_s * 1e9 / self.cycle_ns))
         if master:
@@ -256,7 +264,20 @@ class EmulatedBcu:
                 self.air_force_n.copy(),
                 self.ebrake_demand_n.copy(),
             )
-            handover_step(self._hs.copy(), c.p, True, True, self._bc_all.copy(), self.ebrake_demand_n.copy())
+            hs = self._hs.copy()
+            service_shadow(
+                hs,
+                c.p,
+                True,
+                0.0,
+                0.0,
+                self._cap,
+                self._ok,
+                self._sh_dem.copy(),
+                self._sh_cap.copy(),
+                self._sh_ok.copy(),
+            )
+            handover_step(hs, c.p, True, True, self._bc_all.copy(), self.ebrake_demand_n.copy(), self._blend_air.copy())
         if not self.controller_only:
             ep_cycle(self.ep_x.copy(), self.ep_p, 1, self._inlet, self._exhaust, self.ep_steps, self.ep_dt_s)
             pn.ep_v1_pressure_pa(self.ep_x, 0)
@@ -364,12 +385,19 @@ class EmulatedBcu:
             if rx.fresh(now):
                 self._ach[k - 1], self._avail[k - 1] = rx.values[0], rx.values[1]
         frame_cycle = self.n % self._every_demand == 0
+        emergency = int(y[Y_MODE]) == MODE_EMERGENCY
+        u = self.ctrl.u
+        service = u[U_MODE] == MODE_SERVICE and u[U_INPUTS_VALID] > 0.5
+        goal = min(max(u[U_DEMAND_M_S2], 0.0), self.ctrl.p[P_A_SERVICE_MAX]) if service else 0.0
+        sdem, scap, sok = self._sh_dem, self._sh_cap, self._sh_ok
+        service_shadow(self._hs, self.ctrl.p, emergency, y[Y_DECEL_CMD_M_S2], goal, cap, ok, sdem, scap, sok)
+        shadow = emergency and self._hold  # blend on as the service stop would (control.handover)
         if frame_cycle:  # between the demand frames the allocation is held (see blend_params)
             speed = self.rx_axle.values[2]
             blend(
-                dem,
-                cap,
-                ok,
+                sdem if shadow else dem,
+                scap if shadow else cap,
+                sok if shadow else ok,
                 self._is_motor,
                 self._avail,
                 self._ach,
@@ -379,11 +407,16 @@ class EmulatedBcu:
                 self.air_force_n,
                 self.ebrake_demand_n,
             )
+            self._blend_e[:] = self.ebrake_demand_n
+            self._blend_air[:] = self.air_force_n
+            if shadow:  # every bogie brakes its own demand in air: what the frames say
+                self.air_force_n[:] = dem
+        self.ebrake_demand_n[:] = self._blend_e
         bc = self._bc_all
         bc[me] = self.bc_pa
         for b, rx in self.rx_peer_status.items():
             bc[b - 1] = rx.values[self._bc_index] * _KPA + P_ATM_PA if rx.fresh(now) else math.nan
-        handover_step(self._hs, self.ctrl.p, int(y[Y_MODE]) == MODE_EMERGENCY, self._hold, bc, self.ebrake_demand_n)
+        handover_step(self._hs, self.ctrl.p, emergency, self._hold, bc, self.ebrake_demand_n, self._blend_air)
         if frame_cycle:
             a = self.air_force_n
             out.append(self._encode(self.tx_air[0], (a[0], a[1], a[2])))

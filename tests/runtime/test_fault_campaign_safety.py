@@ -94,32 +94,33 @@ def fault_free(bench, tmp_path_factory):
     return -c["accel_m_s2"], c["speed_m_s"]
 
 
-#: Finding about the calibrated train, not a hand-over defect (issue 12): at the build-up the
-#: electric brake had not risen yet (nothing to hold), so the safe state is emergency air alone,
-#: which delivers ≈ 0.83 m/s² (the plant's blocks give 0.758 of the sheet's force, BCU3 sits at
-#: its 300 kPa(g) fail-safe) where the blended full-service stop it replaced delivers 0.92 with
-#: the force-controlled electric brake: 0.09 m/s² less for ≈ 5 s.  Strict: the day it passes,
-#: the marker must go.
-_EMERGENCY_AIR_WEAKER = pytest.mark.xfail(
-    strict=True, reason="issue 12: emergency air (0.83 m/s²) < blended full service (0.92) on the calibrated train"
-)
+def free_decel_at(fault_free, k, speed_m_s):
+    """The fault-free stop's deceleration at the given speeds (interpolated over its braking from
+    cycle ``k`` on, where its speed only falls)."""
+    decel, speed = fault_free[0][k:], fault_free[1][k:]
+    assert np.all(np.diff(speed) <= 0.0)
+    return np.interp(speed_m_s, speed[::-1], decel[::-1])
 
 
-@pytest.mark.parametrize(
-    "phase", [pytest.param(p, marks=_EMERGENCY_AIR_WEAKER) if p == "build-up" else p for p in PHASES]
-)
+@pytest.mark.parametrize("phase", PHASES)
 def test_safe_state_never_brakes_less(bench, tmp_path, fault_free, phase):
     """The transition to the safe state never reduces the braking effort at any moment:
 
+    * against the same stop without the fault (``fault_free``) at the same speed, until the
+      train is below 0.3 m/s: the safe state brakes at least what the service brake it replaced
+      would have.  Compared at the same speed, not the same time: the electric brake's fade is a
+      function of speed, and a safe state that brakes harder reaches the fade earlier — compared at
+      the same time it would be held against a service stop still at speed with its electric brake
+      (at equal speed the remaining stopping distance is then never longer);
     * against the value at the alarm, wherever the electric brake is still available (speed
       above the BCU's fade start): only the electric fade, which every stop goes through, may
-      lower the deceleration;
-    * against the same stop without the fault (``fault_free``), at every moment until standstill:
-      the safe state brakes at least what the service brake it replaced would have.
+      lower the deceleration.
 
     Before the hand-over the five remaining BCUs dropped the electric brake at once (0.92 →
-    0.55 m/s², see the ``drop`` test); before this test ran each stop to standstill a mid-stop
-    fault was never followed into the fade."""
+    0.54 m/s², see the ``drop`` test); with the hand-over holding only the electric brake of the
+    alarm, a fault in the build-up (nothing to hold yet) braked 0.10 m/s² less than the service
+    stop at 7.4 m/s (emergency air alone, 0.74 against 0.84): the service shadow fixed it.  Before
+    this test ran each stop to standstill a mid-stop fault was never followed into the fade."""
     onset = PHASES[phase]
     s = Session(bench, spec(STOP_S), lockstep=True, out_dir=tmp_path, fault_plan=silence_at(onset))
     summary = s.run()
@@ -129,21 +130,19 @@ def test_safe_state_never_brakes_less(bench, tmp_path, fault_free, phase):
     assert summary["supervision"]["safe_state_applied"]
     k = a["cycle"]
     c = columns(s)
-    decel, speed = -c["accel_m_s2"], c["speed_m_s"]
-    free_decel, free_speed = fault_free
-    n = min(len(decel), len(free_decel))
-    after = np.arange(k, n)
-    moving = after[(speed[after] > 0.3) & (free_speed[after] > 0.3)]  # a stopped train decelerates 0
-    assert len(moving) > 100
-    electric = moving[speed[moving] > bench.control_p[P_FADE_START_M_S]]
-    if len(electric):
-        assert decel[electric].min() >= decel[k] - DECEL_TOL_M_S2, (phase, decel[k], decel[electric].min())
-    worst = moving[np.argmin(decel[moving] - free_decel[moving])]
-    assert decel[worst] >= free_decel[worst] - DECEL_TOL_M_S2, (
+    decel, speed = -c["accel_m_s2"][k:], c["speed_m_s"][k:]
+    moving = speed > 0.3  # a stopped train decelerates 0
+    assert moving.sum() > 100
+    electric = moving & (speed > bench.control_p[P_FADE_START_M_S])
+    if electric.any():
+        assert decel[electric].min() >= decel[0] - DECEL_TOL_M_S2, (phase, decel[0], decel[electric].min())
+    free = free_decel_at(fault_free, k, speed[moving])
+    worst = np.argmin(decel[moving] - free)
+    assert decel[moving][worst] >= free[worst] - DECEL_TOL_M_S2, (
         phase,
-        c["time_s"][worst],
-        decel[worst],
-        free_decel[worst],
+        speed[moving][worst],
+        decel[moving][worst],
+        free[worst],
     )
 
 
