@@ -73,9 +73,9 @@ class BusConfig:
     safe_state: Literal["emergency", "none"] = param("emergency", doc="reaction to a supervision alarm")
     safe_state_electric: Literal["hold_until_air", "drop"] = param(
         "hold_until_air",
-        doc="emergency concept: the blending master keeps the electric brake until the air "
-        "covers it, credited with bcu_sheet.air_credit_fraction (never below the service brake it "
-        "replaced, nor below the value at the alarm above the fade; control.handover), or drops it at once",
+        doc="emergency concept: the blending master keeps the electric brake (of the alarm and of the "
+        "service stop it replaced) until the air, credited with bcu_sheet.air_credit_fraction, covers "
+        "it (never below that service stop at the same speed; control.handover), or drops it at once",
     )
     command_source: Literal["scenario", "bus"] = param(
         "scenario", doc="brake command from the scenario or a bus message"
