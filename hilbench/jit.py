@@ -7,8 +7,11 @@ kernel is decorated (numba fixes a kernel's cache folder when it is decorated wi
 
 Why keyed: numba's ``cache=True`` only re-checks the file a kernel is defined in, so a
 kernel that inlines ``train_step``, ``ep_step`` or the BCU kernels from another module would
-load stale machine code after those modules change.  Keying the whole cache on the
-package's source text makes every edit start from a fresh cache.
+load stale machine code after those modules change.  The key is the source text of every
+module that can reach compiled code: the modules that import this one (they define the
+kernels) and, transitively, every hilbench module they import (functions, layout constants
+and parameter packers are captured from there).  An edit anywhere in that closure starts
+from a fresh cache; an edit to the report, the replay decoder or the CLI does not.
 
 ``<base>`` is ``NUMBA_CACHE_DIR`` when set (scripts/_bootstrap.sh sets it), else
 ``.cache/numba`` of the checkout.  The environment is not modified: the folder is set in
@@ -20,6 +23,7 @@ from __future__ import annotations
 
 import hashlib
 import os
+import re
 from collections.abc import Callable
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, TypeVar, overload
@@ -55,10 +59,54 @@ __all__ = ["njit", "prange", "typed_list", "cache_dir"]
 _PKG = Path(__file__).resolve().parent
 
 
+_IMPORT = re.compile(
+    rb"^[ \t]*(?:from[ \t]+(hilbench(?:\.\w+)*)[ \t]+import[ \t]+(?:\(([^)]*)\)|([\w, \t]+))"
+    rb"|import[ \t]+(hilbench(?:\.\w+)*))",
+    re.M,
+)
+"""``from hilbench.a import b, c`` / ``from hilbench.a import (b, ...)`` / ``import hilbench.a``."""
+
+
+def _module_files(dotted: str) -> list[Path]:
+    """The files executed by importing ``dotted`` (its packages' ``__init__.py`` and itself)."""
+    parts = dotted.split(".")[1:]
+    out = []
+    for i in range(len(parts) + 1):
+        base = _PKG.joinpath(*parts[:i])
+        for f in (base / "__init__.py", base.with_suffix(".py")) if i else (_PKG / "__init__.py",):
+            if f.is_file():
+                out.append(f)
+    return out
+
+
+def kernel_sources() -> list[Path]:
+    """Every hilbench source that can reach compiled code (see the module docstring), sorted."""
+    texts = {f: f.read_bytes() for f in _PKG.rglob("*.py")}
+    todo = [
+        g
+        for f, t in texts.items()
+        if b"hilbench.jit" in t or f == _PKG / "jit.py"
+        for g in _module_files(".".join(("hilbench", *f.relative_to(_PKG).with_suffix("").parts)))
+    ]
+    seen: set[Path] = set()
+    while todo:
+        f = todo.pop()
+        if f in seen:
+            continue
+        seen.add(f)
+        for m in _IMPORT.finditer(texts.get(f, b"")):
+            mod = (m.group(1) or m.group(4)).decode()
+            listed = (m.group(2) or m.group(3) or b"").decode()
+            names = [n.split("#")[0].split(" as ")[0].strip() for n in listed.replace("\n", ",").split(",")]
+            for dotted in (mod, *(f"{mod}.{n}" for n in names if n)):
+                todo.extend(g for g in _module_files(dotted) if g not in seen)
+    return sorted(seen)
+
+
 def cache_dir(base: str | None = None) -> str:
     """The keyed cache folder under ``base`` (default: ``NUMBA_CACHE_DIR`` or ``.cache/numba``)."""
     h = hashlib.sha1()
-    for f in sorted(_PKG.rglob("*.py")):
+    for f in kernel_sources():
         h.update(f.relative_to(_PKG).as_posix().encode())
         h.update(f.read_bytes())
     base = base or os.environ.get("NUMBA_CACHE_DIR") or str(_PKG.parent / ".cache" / "numba")

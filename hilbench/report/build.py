@@ -77,7 +77,8 @@ class ReportResult:
 
     def line(self) -> str:
         c = ", ".join(f"{self.count(s)} {s}" for s in ("pass", "marginal", "fail", "skipped"))
-        return f"report {self.html_path} ({c}); JUnit {self.junit_path}"
+        head = next((v.message.split(";")[0] + "; " for v in self.verdicts if v.criterion == "session_complete"), "")
+        return f"{head}report {self.html_path} ({c}); JUnit {self.junit_path}"
 
 
 def _requirements(req: str | Path | Requirements | None) -> Requirements:
@@ -218,6 +219,49 @@ def _safe_state_t(summary: dict[str, Any]) -> float | None:
     return None
 
 
+def incomplete_reason(summary: dict[str, Any] | None) -> str | None:
+    """Why the recorded session is not complete, or None (complete, or stopped by the operator).
+
+    A provisional summary (``provisional: true``, written at the start of a session and
+    replaced at its end) means the session was killed or is still running."""
+    if summary is None:
+        return "no summary.json: the session never started or its folder is damaged"
+    interrupted = summary.get("interrupted")
+    if interrupted == "operator":
+        return None
+    if summary.get("provisional"):
+        pid = summary.get("pid")
+        return "provisional summary: the session was killed or is still running" + (f" (pid {pid})" if pid else "")
+    if isinstance(interrupted, str) and interrupted:
+        return f"interrupted by {interrupted}"
+    if summary.get("error"):
+        return f"ended by an error: {summary.get('error')}"
+    if summary.get("complete") is False:
+        return "summary.json says complete: false"
+    return None
+
+
+def _completeness_verdicts(verdicts: list[Verdict], session: SessionFolder) -> list[Verdict]:
+    """An incomplete recording is a failed case of its own: its verdicts cover only part of the stop."""
+    why = incomplete_reason(session.summary)
+    if why is None:
+        return verdicts
+    return [
+        Verdict(
+            criterion="session_complete",
+            metric="session",
+            unit="",
+            limit="complete",
+            value=None,
+            margin=None,
+            status="fail",
+            message=f"INCOMPLETE: {why}; the verdicts below cover the record up to its end",
+            source="summary.json",
+        ),
+        *verdicts,
+    ]
+
+
 def _fault_verdicts(
     reqs: Requirements, verdicts: list[Verdict], summary: dict[str, Any], alarms: list[dict[str, Any]]
 ) -> list[Verdict]:
@@ -285,12 +329,9 @@ def _banner(summary: dict[str, Any], verdicts: list[Verdict], alarms: list[dict[
             f"STOPPED BY THE OPERATOR — {overall.upper()}",
             f"the session ended before the scenario did; verdicts cover the run up to the stop; {counts}",
         )
-    if isinstance(interrupted, str) or summary.get("complete") is False:
-        return (
-            "fail",
-            f"INCOMPLETE ({interrupted or summary.get('error') or 'not complete'}) — {overall.upper()}",
-            counts,
-        )
+    incomplete = incomplete_reason(summary)
+    if incomplete is not None:
+        return "fail", f"INCOMPLETE ({incomplete}) — {overall.upper()}", counts
     return overall, f"{overall.upper()}: {counts}", ""
 
 
@@ -355,7 +396,7 @@ def write_report(
     rec = Recording.from_session(session, reqs.eval_settings(dbc_cycle_s=_dbc_cycles(session, dbc)))
     values = evaluate(rec)
     alarms = supervision_events(session.summary)
-    verdicts = _fault_verdicts(reqs, judge(reqs, rec, values), session.summary, alarms)
+    verdicts = _completeness_verdicts(_fault_verdicts(reqs, judge(reqs, rec, values), session.summary, alarms), session)
     mism = _mismatches(values, session.summary, rec)
     try:
         t0: float | None = rec.t0_s

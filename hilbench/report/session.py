@@ -106,6 +106,8 @@ def _read_signals(path: Path) -> tuple[Signals | None, InputStatus]:
     body = [ln for ln in lines[1:] if ln.strip()]
     ncol = len(header)
     bad: list[int] = []
+    if len(body) < 2:  # a session killed before its second row (np.loadtxt would warn on none)
+        return None, InputStatus(SIGNALS, "invalid", f"fewer than 2 complete data rows ({len(body)})")
     try:
         data = np.loadtxt(io.StringIO("\n".join(body)), delimiter=",", ndmin=2, dtype=np.float64)
         if body and data.shape[1] != ncol:

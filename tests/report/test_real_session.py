@@ -99,3 +99,47 @@ def test_report_of_a_sim_session_renders(sim_session: Path, tmp_path: Path) -> N
     assert r.returncode == 0 and shot.is_file(), r.stderr[-2000:]
     gray = mpimg.imread(shot)[..., :3].mean(axis=2)
     assert float(gray.var()) > 1e-3
+
+
+def test_a_killed_session_is_reported_incomplete(sim_session: Path, tmp_path: Path) -> None:
+    """A session killed after the provisional summary (SIGKILL, power loss) leaves complete signals
+    of the part recorded: before the fix the report judged them as a finished stop (only the
+    criteria that needed the standstill failed, and a killed session whose record reached the
+    standstill would have passed with exit 0)."""
+    import json
+    import shutil
+    import xml.etree.ElementTree as ET
+
+    from hilbench.cli.main import main
+
+    done = tmp_path / "done"
+    shutil.copytree(sim_session, done)
+    complete = write_report(done)
+    killed = tmp_path / "killed"
+    shutil.copytree(sim_session, killed)
+    summary = json.loads((killed / "summary.json").read_text(encoding="utf-8"))
+    (killed / "summary.json").write_text(
+        json.dumps({**summary, "provisional": True, "complete": False, "pid": 4242}), encoding="utf-8"
+    )
+    res = write_report(killed)
+    assert res.exit_code == 1 and complete.exit_code == 0
+    assert res.count("fail") == complete.count("fail") + 1
+    assert res.line().startswith("INCOMPLETE: provisional summary") and "pid 4242" in res.line()
+    cases = ET.parse(res.junit_path).getroot().iter("testcase")
+    failed = {tc.get("name") for tc in cases if tc.find("failure") is not None}
+    assert "session_complete" in failed
+    assert "INCOMPLETE (provisional summary" in res.html_path.read_text(encoding="utf-8")
+    assert main(["report", str(killed)]) == 1
+
+
+def test_an_operator_stop_is_not_incomplete(sim_session: Path, tmp_path: Path) -> None:
+    """The operator's stop is a deliberate end (its own banner), not a lost recording."""
+    import json
+    import shutil
+
+    d = tmp_path / "stopped"
+    shutil.copytree(sim_session, d)
+    summary = json.loads((d / "summary.json").read_text(encoding="utf-8"))
+    (d / "summary.json").write_text(json.dumps({**summary, "interrupted": "operator"}), encoding="utf-8")
+    res = write_report(d)
+    assert all(v.criterion != "session_complete" for v in res.verdicts)
