@@ -30,6 +30,7 @@ import numpy as np
 
 from hilbench.control import Bcu, bcu_control, bcu_demand, blend, blend_init
 from hilbench.control.handover import CONCEPTS, handover_init, handover_step, service_shadow
+from hilbench.control.inputs import write_inputs
 from hilbench.control.layout import (
     FAULT_BAD_COMMAND,
     FAULT_BLEND_STALE,
@@ -41,18 +42,12 @@ from hilbench.control.layout import (
     FAULT_WSP_TIMEOUT,
     MODE_EMERGENCY,
     MODE_SERVICE,
-    U_AIR_SPRING_PA,
-    U_AXLE_SPEED0_M_S,
-    U_AXLE_SPEED1_M_S,
-    U_BLENDED,
     U_DEMAND_M_S2,
     U_INPUTS_VALID,
     U_MODE,
     U_PWM_ON_S,
     U_PWM_PERIOD_S,
     U_PWM_VALVE,
-    U_REF_SPEED_M_S,
-    U_V1_PRESSURE_PA,
     Y_ADHESION_CAP_N,
     Y_DECEL_CMD_M_S2,
     Y_ELECTRIC_OK,
@@ -308,18 +303,14 @@ class EmulatedBcu:
         cmd = self.rx_cmd.values
         echo = int(cmd[3]) if cmd_usable else (self.last_echo + 1) % 256
         self.last_echo = echo
-        u[U_MODE] = cmd[0]
-        u[U_DEMAND_M_S2] = cmd[2]
-        u[U_BLENDED] = cmd[4]
-        u[U_INPUTS_VALID] = 1.0 if cmd_usable else 0.0
+        mode, demand, blended, valid = float(cmd[0]), float(cmd[2]), float(cmd[4]), 1.0 if cmd_usable else 0.0
         if self.conflict_cycle >= 0:  # conflicting command source: own safe reaction, no command obeyed
-            u[U_MODE] = MODE_EMERGENCY
-            u[U_BLENDED] = 0.0
-            u[U_INPUTS_VALID] = 1.0
+            mode, blended, valid = float(MODE_EMERGENCY), 0.0, 1.0
         stale = not self.rx_axle.fresh(now)
-        ax = self.rx_axle.values
-        u[U_AXLE_SPEED0_M_S], u[U_AXLE_SPEED1_M_S], u[U_REF_SPEED_M_S] = ax[0], ax[1], ax[2]
-        u[U_AIR_SPRING_PA] = (self.rx_load.values[0] * _KPA + P_ATM_PA) if self.rx_load.fresh(now) else math.nan
+        ax0, ax1, ref = (float(v) for v in self.rx_axle.values[:3])
+        if math.isnan(ax0) or math.isnan(ax1) or math.isnan(ref):
+            ax0 = ax1 = ref = 0.0
+        air_spring = (self.rx_load.values[0] * _KPA + P_ATM_PA) if self.rx_load.fresh(now) else math.nan
         if self.rx_vt.fresh(now):
             vt = self.rx_vt.values
             u[U_PWM_PERIOD_S], u[U_PWM_ON_S], u[U_PWM_VALVE] = vt[0], vt[1], vt[2]
@@ -331,9 +322,7 @@ class EmulatedBcu:
                 self.bc_pa = self.rx_sim.values[1] * _KPA + P_ATM_PA
             else:
                 stale = True
-        u[U_V1_PRESSURE_PA] = self.v1_pa
-        if any(math.isnan(v) for v in (u[U_AXLE_SPEED0_M_S], u[U_AXLE_SPEED1_M_S], u[U_REF_SPEED_M_S])):
-            u[U_AXLE_SPEED0_M_S] = u[U_AXLE_SPEED1_M_S] = u[U_REF_SPEED_M_S] = 0.0
+        write_inputs(u, mode, demand, blended, valid, ax0, ax1, ref, air_spring, self.v1_pa)
         c.demand()
         y = c.y
         out: list[tuple[int, bytes]] = []

@@ -24,6 +24,7 @@ from collections.abc import Callable
 
 import numpy as np
 
+from hilbench.control.inputs import N_TS, TS_AIR_SPRING_PA, TS_AXLE0_M_S, TS_AXLE1_M_S, TS_REF_M_S, train_signals
 from hilbench.emulation.node import ep_cycle
 from hilbench.errors import RealtimeError
 from hilbench.jit import njit
@@ -110,6 +111,7 @@ class PcNode:
         self.init_time_s = init_time_s
         self.dt_s = cfg.mechanics_dt_s
         self.steps = cfg.steps_per_cycle
+        self._train_signals = np.zeros((tr.N_BOGIES, N_TS))
         self.cycle_ns = round(cfg.cycle_s * 1e9)
         self.load_case = load_case
         self.train_p = pack_train(bench.train, load_case, track, step_s=self.dt_s)
@@ -333,11 +335,10 @@ class PcNode:
         y = self.y
         t_s = float(self.x[tr.X_TIME])
         out: list[tuple[int, bytes]] = []
-        # reference speed = the highest axle surface speed (what the BCUs share, as in ``hilbench sim``)
-        ref = max(y[tr.Y_AXLE_SPEED0 + a] for a in range(tr.N_AXLES))
+        ts = self._train_signals
+        train_signals(y, ts)  # what each bogie's BCU gets from the train, as in ``hilbench sim``
         for b, tx in enumerate(self.tx_axle):
-            a = tr.Y_AXLE_SPEED0 + 2 * b
-            out.append((tx.frame_id, bytes(tx.encode((y[a], y[a + 1], ref)))))
+            out.append((tx.frame_id, bytes(tx.encode((ts[b, TS_AXLE0_M_S], ts[b, TS_AXLE1_M_S], ts[b, TS_REF_M_S])))))
         if k % self.every_ebrake == 0:
             for c, tx in self.tx_ebrake.items():
                 out.append(
@@ -347,8 +348,8 @@ class PcNode:
                     )
                 )
         if k % self.every_load == 0:
-            for c, tx in enumerate(self.tx_load):
-                out.append((tx.frame_id, bytes(tx.encode(((y[tr.Y_AIR_SPRING_P0 + c] - P_ATM_PA) / _KPA,)))))
+            for c, tx in enumerate(self.tx_load):  # car c's load: the air spring of its bogies 2c, 2c+1
+                out.append((tx.frame_id, bytes(tx.encode(((ts[2 * c, TS_AIR_SPRING_PA] - P_ATM_PA) / _KPA,)))))
         mode, demand, blended = self.brake_command(command, t_s)
         if self.valve_test is not None and k % self.every_vt == 0:
             for b, tx in enumerate(self.tx_vt):
