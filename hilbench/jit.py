@@ -41,6 +41,7 @@ if TYPE_CHECKING:
         boundscheck: bool = ...,
         error_model: str = ...,
         parallel: bool = ...,
+        _nrt: bool = ...,
     ) -> Callable[[_F], _F]: ...
     def njit(*args: Any, **kwargs: Any) -> Any: ...
 

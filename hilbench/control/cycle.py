@@ -16,7 +16,10 @@ from hilbench.control.layout import (
 from hilbench.control.pack import PC_IS_MOTOR, car_base
 from hilbench.jit import njit
 
-__all__ = ["control_cycle"]
+__all__ = ["control_cycle", "control_cycle_into", "N_SCRATCH"]
+
+N_SCRATCH = 4
+"""Rows of the scratch array of :func:`control_cycle_into` (shape (N_SCRATCH, n_bogies))."""
 
 
 @njit(cache=True)
@@ -39,12 +42,45 @@ def control_cycle(
     The caller fills every u row except U_AIR_FORCE_N/U_BLEND_VALID (set here from the
     blending result); ``out_ebrake_demand_n`` (per car) goes to the electric actuators.
     """
+    control_cycle_into(
+        s,
+        p,
+        u,
+        y,
+        bs,
+        ebrake_available_n,
+        ebrake_achieved_n,
+        speed_m_s,
+        out_air_force_n,
+        out_ebrake_demand_n,
+        dt_s,
+        np.empty((N_SCRATCH, s.shape[0])),
+    )
+
+
+@njit(cache=True)
+def control_cycle_into(
+    s: np.ndarray,
+    p: np.ndarray,
+    u: np.ndarray,
+    y: np.ndarray,
+    bs: np.ndarray,
+    ebrake_available_n: np.ndarray,
+    ebrake_achieved_n: np.ndarray,
+    speed_m_s: float,
+    out_air_force_n: np.ndarray,
+    out_ebrake_demand_n: np.ndarray,
+    dt_s: float,
+    scratch: np.ndarray,
+) -> None:
+    """:func:`control_cycle` without allocating: ``scratch`` is a (N_SCRATCH, n_bogies) work
+    array (the closed-loop kernel keeps one per run)."""
     n_bogies = s.shape[0]
     n_cars = n_bogies // 2
-    demand = np.empty(n_bogies)
-    cap = np.empty(n_bogies)
-    ok = np.empty(n_bogies)
-    motor = np.empty(n_cars)
+    demand = scratch[0]
+    cap = scratch[1]
+    ok = scratch[2]
+    motor = scratch[3, :n_cars]
     for b in range(n_bogies):
         bcu_demand(s[b], p, u[b], y[b], dt_s)
         demand[b] = y[b, Y_FORCE_DEMAND_N]

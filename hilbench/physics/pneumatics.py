@@ -172,7 +172,7 @@ def ep_initial_state(p: np.ndarray, n_units: int) -> np.ndarray:
     return x
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)  # no reference counting: the step allocates nothing
 def ep_step(
     x: np.ndarray, p: np.ndarray, n_units: int, inlet_cmd: np.ndarray, exhaust_cmd: np.ndarray, dt_s: float
 ) -> None:
@@ -230,14 +230,14 @@ def ep_bc_pressure_pa(x: np.ndarray, i: int) -> float:
     return x[X_UNIT0 + i * UX_N + U_P2]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def ep_bc_pressures_pa(x: np.ndarray, n_units: int, out: np.ndarray) -> None:
     """Fill ``out[i]`` with the brake-cylinder pressure of every unit [Pa abs]."""
     for i in range(n_units):
         out[i] = x[X_UNIT0 + i * UX_N + U_P2]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def ep_v1_pressures_pa(x: np.ndarray, n_units: int, out: np.ndarray) -> None:
     """Fill ``out[i]`` with the output-chamber (sensor) pressure of every unit [Pa abs]."""
     for i in range(n_units):

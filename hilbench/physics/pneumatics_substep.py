@@ -67,7 +67,7 @@ from hilbench.units import P_ATM_PA
 __all__ = ["valve_update", "wall_heat", "cylinder_pressure", "unit_substep", "reservoir_substep", "ramp_alpha"]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def valve_update(x: np.ndarray, v: int, cmd: float, h: float, dead_s: float, alpha: float) -> float:
     """Dead time + first-order area ramp; a command reverted within the dead time is lost
     (a pulse shorter than the pull-in time does not move the armature).
@@ -99,7 +99,7 @@ def wall_heat(m: float, e: float, kq: float, t_w: float) -> float:
     return m * CV * t
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def cylinder_pressure(e_star: float, v_old: float, p: np.ndarray) -> tuple[float, float]:
     """(p, V) of the cylinders after a sub-step, work −p·ΔV taken implicitly.
 
@@ -124,7 +124,7 @@ def cylinder_pressure(e_star: float, v_old: float, p: np.ndarray) -> tuple[float
     return pr, v_d + kap * (pr - p_thr)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def unit_substep(
     x: np.ndarray,
     p: np.ndarray,
@@ -211,7 +211,7 @@ def unit_substep(
     return -h * mi, -h * CP * ti * mi
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def reservoir_substep(x: np.ndarray, p: np.ndarray, r: int, dm: float, de: float, h: float, kq: float) -> None:
     """Reservoir: units' draw (dm, de) + check-valve charging choke, or held fixed."""
     if p[P_SUPPLY_FIXED] != 0.0:

@@ -35,7 +35,7 @@ from hilbench.physics.wheelset import wheelset_step
 Arr = npt.NDArray[np.float64]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _ebrake_actuators(x: Arr, p: Arr, ebrake_cmd_n: Arr, dt: float, y: Arr) -> None:
     """F_ebr = e^(−τ_d s)/(T_e s + 1)·F_cmd, capped by F_avail(v) (§1.6); exact ZOH discretisation."""
     cap = int(p[P_RING_CAP])
@@ -67,7 +67,7 @@ def _ebrake_actuators(x: Arr, p: Arr, ebrake_cmd_n: Arr, dt: float, y: Arr) -> N
     x[X_RING_POS] = (pos + 1) % cap
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _couplers(x: Arr, p: Arr, dt: float, y: Arr) -> tuple[float, float]:
     """Coupler forces F_cp = k·Δ + c·Δ̇ (tension > 0, §1.2); returns (elastic energy, damper power·dt)."""
     pe = 0.0
@@ -87,7 +87,7 @@ def _couplers(x: Arr, p: Arr, dt: float, y: Arr) -> tuple[float, float]:
     return pe, wd
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)  # no reference counting: the step allocates nothing
 def train_step(x: Arr, p: Arr, bc_pressure_pa: Arr, ebrake_cmd_n: Arr, dt_s: float, y: Arr) -> None:
     """Advance the train state ``x`` in place by ``dt_s`` and fill the outputs ``y``.
 

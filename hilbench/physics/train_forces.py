@@ -35,7 +35,7 @@ from hilbench.physics.train_layout import (
 Arr = npt.NDArray[np.float64]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def adhesion_limit(p: Arr, speed_m_s: float) -> float:
     """μ_max(v): fixed μ, or scaled Curtius–Kniffler 0.161 + 7.5/(v_kmh + 44) (§1.5)."""
     if p[P_ADH_FIXED] > 0.0:
@@ -43,14 +43,14 @@ def adhesion_limit(p: Arr, speed_m_s: float) -> float:
     return p[P_ADH_SCALE] * (0.161 + 7.5 / (abs(speed_m_s) * 3.6 + 44.0))
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def slide_friction(p: Arr, mu0: float, slip_m_s: float) -> float:
     """Polach-type decay μ_k = μ0[(1−A)e^(−B|v_s|) + A] (§1.5)."""
     a = p[P_POLACH_A]
     return mu0 * ((1.0 - a) * math.exp(-p[P_POLACH_B] * abs(slip_m_s)) + a)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def shoe_mu(p: Arr, c: int, speed_m_s: float) -> float:
     """Shoe/pad friction μ_s(v), piecewise linear in the car's table, flat beyond its ends."""
     n = int(p[c + C_MU_N])
@@ -66,14 +66,14 @@ def shoe_mu(p: Arr, c: int, speed_m_s: float) -> float:
     return p[c + C_MU0 + n - 1]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def shoe_force(p: Arr, c: int, bc_pressure_pa: float) -> float:
     """Shoe force of one brake unit F_s = η_r·i_r·[(p_bc − p_a)·A_p − F_rs]₊ (N, §1.6)."""
     f = (bc_pressure_pa - p[P_P_ATM]) * p[c + C_BC_AREA] - p[c + C_BC_FRS]
     return p[c + C_BC_GAIN] * f if f > 0.0 else 0.0
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def brake_torque_capacity(p: Arr, c: int, bc_pressure_pa: float, speed_m_s: float) -> float:
     """Friction-brake torque per wheelset T_p = n_u·μ_s(v)·F_s·Rbr (N·m, §1.6)."""
     return p[c + C_BC_UNITS] * shoe_mu(p, c, speed_m_s) * shoe_force(p, c, bc_pressure_pa) * p[c + C_RBR]
@@ -91,7 +91,7 @@ def bc_pressure_for_torque(p: Arr, c: int, torque_n_m: float, speed_m_s: float) 
     return p[P_P_ATM] + (fs / p[c + C_BC_GAIN] + p[c + C_BC_FRS]) / p[c + C_BC_AREA]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def ebrake_available(p: Arr, c: int, speed_m_s: float) -> float:
     """F_avail(v) = min(F_e0, P_e/v)·φ_fade(v) per motor car at the rail (N, §1.6)."""
     v = abs(speed_m_s)

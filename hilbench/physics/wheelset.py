@@ -42,7 +42,7 @@ def _critical_force(fe: float, t: float, m: float, j: float, rw: float) -> float
     return (j * fe + m * rw * t) / (j + m * rw * rw)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def wheelset_step(
     p: Arr,
     xd: float,

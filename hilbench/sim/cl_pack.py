@@ -58,3 +58,6 @@ class ClState(NamedTuple):
     air_force: Arr
     edem: Arr
     ev: Arr  # events (hilbench.sim.recording EV_*)
+    avail: Arr  # scratch: electric brake force available per car, N (3)
+    ach: Arr  # scratch: electric brake force achieved per car, N (3)
+    cc: Arr  # scratch of control_cycle_into (N_SCRATCH, 6)

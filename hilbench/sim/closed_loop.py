@@ -26,7 +26,7 @@ import numpy as np
 from hilbench.control import layout as cl
 from hilbench.control.bcu import bcu_init
 from hilbench.control.blending import blend_init
-from hilbench.control.cycle import control_cycle
+from hilbench.control.cycle import N_SCRATCH, control_cycle_into
 from hilbench.errors import ConfigError
 from hilbench.jit import njit
 from hilbench.physics import train as tr
@@ -74,18 +74,21 @@ R_RES = R_MODE + 1  # supply reservoir pressure per car, Pa abs (3)
 N_R = R_RES + NC
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _driver(t_rel, prof_t, prof_mode, prof_dem):
-    """(mode, demand m/s²) of the driver's profile at t_rel (release before initiation)."""
+    """(mode, demand m/s²) of the driver's profile at t_rel (release before initiation): the
+    last step with prof_t ≤ t_rel (``searchsorted(side="right") - 1`` of the sorted times)."""
     if t_rel < 0.0:
         return 0.0, 0.0
-    i = np.searchsorted(prof_t, t_rel, side="right") - 1
+    i = -1
+    while i + 1 < prof_t.shape[0] and prof_t[i + 1] <= t_rel:
+        i += 1
     if i < 0:
         return 0.0, 0.0
     return prof_mode[i], prof_dem[i]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _bcu_inputs(x, y, xe, u, mode, demand, blended, v1):
     ep_v1_pressures_pa(xe, NB, v1)
     vref = 0.0
@@ -117,8 +120,7 @@ def _run_rows(sy, st, row, row_end, out_y, out_r):
     cycle_s, n_sub = sy.sched[SC_CYCLE], int(sy.sched[SC_N_SUB])
     x, y, xe, s, bs, u, yc = st.x, st.y, st.xe, st.s, st.bs, st.u, st.yc
     inlet, exhaust, bc, v1, air_force, edem, ev = st.inlet, st.exhaust, st.bc, st.v1, st.air_force, st.edem, st.ev
-    avail = np.empty(NC)
-    ach = np.empty(NC)
+    avail, ach = st.avail, st.ach
     mode, dem = 0.0, 0.0
     while row < row_end:
         # --- controller cycle at the start of the row
@@ -133,7 +135,7 @@ def _run_rows(sy, st, row, row_end, out_y, out_r):
         for k in range(NC):
             avail[k] = y[tr.Y_EBRAKE_AVAILABLE0 + k]
             ach[k] = y[tr.Y_EBRAKE_ACHIEVED0 + k]
-        control_cycle(s, pc, u, yc, bs, avail, ach, vref, air_force, edem, cycle_s)
+        control_cycle_into(s, pc, u, yc, bs, avail, ach, vref, air_force, edem, cycle_s, st.cc)
         for b in range(NB):
             inlet[b] = yc[b, cl.Y_INLET]
             exhaust[b] = yc[b, cl.Y_EXHAUST]
@@ -267,6 +269,9 @@ class ClosedLoopRun:
             air_force=np.zeros(NB),
             edem=np.zeros(NC),
             ev=np.zeros(N_EV),
+            avail=np.zeros(NC),
+            ach=np.zeros(NC),
+            cc=np.zeros((N_SCRATCH, NB)),
         )
         n_max = int(math.ceil(sc.time_limit_s / cycle_s - 1e-9)) + 1
         self.out_y = np.zeros((n_max, tr.N_Y))

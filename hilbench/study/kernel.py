@@ -27,11 +27,56 @@ from hilbench.sim.closed_loop import ClosedLoopRun, _run_rows
 __all__ = ["step_batch"]
 
 
-def _loop(sp, se, sc, spt, spm, spd, ssc, x, nx, y, xe, s, bs, u, yc, inl, exh, bc, v1, af, ed, ev, rows, out_y, out_r):
+def _loop(
+    sp,
+    se,
+    sc,
+    spt,
+    spm,
+    spd,
+    ssc,
+    x,
+    nx,
+    y,
+    xe,
+    s,
+    bs,
+    u,
+    yc,
+    inl,
+    exh,
+    bc,
+    v1,
+    af,
+    ed,
+    ev,
+    av,
+    ac,
+    cc,
+    rows,
+    out_y,
+    out_r,
+):
     for v in prange(sp.shape[0]):
         sy = ClSystem(sp[v], se[v], sc[v], spt[v], spm[v], spd[v], ssc[v])
         st = ClState(
-            x[v, : nx[v]], y[v], xe[v], s[v], bs[v], u[v], yc[v], inl[v], exh[v], bc[v], v1[v], af[v], ed[v], ev[v]
+            x[v, : nx[v]],
+            y[v],
+            xe[v],
+            s[v],
+            bs[v],
+            u[v],
+            yc[v],
+            inl[v],
+            exh[v],
+            bc[v],
+            v1[v],
+            af[v],
+            ed[v],
+            ev[v],
+            av[v],
+            ac[v],
+            cc[v],
         )
         rows[v] = _run_rows(sy, st, rows[v], out_y[v].shape[0], out_y[v], out_r[v])
 
