@@ -176,6 +176,8 @@ def _run_rows(sy, st, row, row_end, out_y, out_r):
 def closed_loop_columns(y: np.ndarray, r: np.ndarray) -> tuple[tuple[str, ...], np.ndarray]:
     """signals.csv columns of a closed-loop run (CONTRACTS.md §5)."""
     kpa = 1e-3
+    # column-major copies: each column below reads contiguous memory (the same values)
+    y, r = np.asfortranarray(y), np.asfortranarray(r)
 
     def block(base: str, a: np.ndarray) -> list[tuple[str, np.ndarray]]:
         return [(f"{base}_{i + 1}", a[:, i]) for i in range(a.shape[1])]

@@ -8,6 +8,7 @@ as the report's :class:`~hilbench.report.recording.Recording` with the summary a
 
 from __future__ import annotations
 
+import math
 import re
 from collections.abc import Sequence
 from typing import Any
@@ -56,15 +57,23 @@ def _registry_names(names: Sequence[str]) -> list[str]:
 def run_figures(
     rec: SimRecording, scenario: Scenario, names: Sequence[str], reqs: Requirements | None
 ) -> tuple[dict[str, float | None], list[Verdict]]:
-    """``names`` → value (None when not computable); verdicts when ``reqs`` is given."""
-    # the report's Recording reads the stop facts (brake initiation, standstill) from the summary
-    summary = run_summary(rec, scenario)
+    """``names`` → value (None when not computable); verdicts when ``reqs`` is given.
+
+    The report's Recording reads one figure of the summary, the brake initiation instant;
+    the summary's own figures (:func:`~hilbench.sim.summary.summarize`, which computes the
+    response times a second time) are computed only for a name the metric registry does
+    not give."""
+    summary = run_summary(rec, scenario, figures=False)
+    t0 = rec.t_init_s
+    summary["brake_initiation_time_s"] = float(t0) if math.isfinite(t0) else None  # as summarize() writes it
     cols = {n: rec.data[: rec.n_rows, i] for i, n in enumerate(rec.names)}
     settings = reqs.eval_settings() if reqs is not None else None
     r = Recording(Signals(cols), summary, None, settings)
     values = evaluate(r, list(METRICS) if reqs is not None else _registry_names(names))
     by_name = {mv.name: mv.value for mv in values}
     out: dict[str, float | None] = {}
+    if any(n not in by_name for n in names):
+        summary = run_summary(rec, scenario)
     for n in names:
         if n in by_name:
             out[n] = by_name[n]
