@@ -17,6 +17,7 @@ import can
 import numpy as np
 import pytest
 
+from hilbench.control.pack import P_FADE_START_M_S
 from hilbench.paths import DEFAULT_CONFIG
 from hilbench.protocol.codec import TxFrame
 from hilbench.runtime.bench import load_bench
@@ -69,9 +70,10 @@ def columns(session):
 
 # --- item 5: the safe state never brakes less --------------------------------------------------
 
-# onsets over a blended 8 m/s stop at 1.0 m/s² (≈ 8.5 s): build-up, steady electric,
-# mid stop, just before the electric fade (10 km/h), inside the fade / pre-fill
+# onsets over a blended 8 m/s stop at 1.0 m/s² (≈ 10.8 s to standstill): build-up, steady
+# electric, mid stop, just before the electric fade (10 km/h), inside the fade / pre-fill
 PHASES = {"build-up": 30, "steady electric": 200, "mid stop": 500, "before fade": 650, "in fade": 750}
+STOP_S = 12.0  # every session runs to standstill: a fault early in the stop is judged through its fade too
 
 
 def decel_after_alarm(session, summary):
@@ -83,30 +85,65 @@ def decel_after_alarm(session, summary):
     return decel[k], decel[k:][moving]
 
 
-#: Known open defect (issue 12, found after the BCU sheet of issue 10 landed): with the calibrated
-#: plant (its force gain is 0.758 of the sheet's) the hand-over keeps the electric brake as the
-#: air builds, but a fault late in the stop still loses up to 0.09 m/s² once the electric brake
-#: fades, because emergency air alone (capped at 450 kPa(g)) brakes less than the blended service
-#: stop did.  Strict: the day it passes, the marker must go.
-_FADE_DEFECT = pytest.mark.xfail(
-    strict=True, reason="issue 12: late faults lose up to 0.09 m/s² in the electric fade (emergency air < service)"
-)
+@pytest.fixture(scope="module")
+def fault_free(bench, tmp_path_factory):
+    """The same stop without a fault: what the service brake delivers at every moment."""
+    s = Session(bench, spec(STOP_S), lockstep=True, out_dir=tmp_path_factory.mktemp("free"))
+    assert s.run()["supervision"]["alarms"] == []
+    c = columns(s)
+    return -c["accel_m_s2"], c["speed_m_s"]
 
 
-@pytest.mark.parametrize(
-    "phase", [pytest.param(p, marks=_FADE_DEFECT) if p in ("before fade", "in fade") else p for p in PHASES]
-)
-def test_safe_state_never_brakes_less(bench, tmp_path, phase):
-    """Before the fix the five remaining BCUs dropped the electric brake at once: 1.01 → 0.59 m/s²."""
+def free_decel_at(fault_free, k, speed_m_s):
+    """The fault-free stop's deceleration at the given speeds (interpolated over its braking from
+    cycle ``k`` on, where its speed only falls)."""
+    decel, speed = fault_free[0][k:], fault_free[1][k:]
+    assert np.all(np.diff(speed) <= 0.0)
+    return np.interp(speed_m_s, speed[::-1], decel[::-1])
+
+
+@pytest.mark.parametrize("phase", PHASES)
+def test_safe_state_never_brakes_less(bench, tmp_path, fault_free, phase):
+    """The transition to the safe state never reduces the braking effort at any moment:
+
+    * against the same stop without the fault (``fault_free``) at the same speed, until the
+      train is below 0.3 m/s: the safe state brakes at least what the service brake it replaced
+      would have.  Compared at the same speed, not the same time: the electric brake's fade is a
+      function of speed, and a safe state that brakes harder reaches the fade earlier — compared at
+      the same time it would be held against a service stop still at speed with its electric brake
+      (at equal speed the remaining stopping distance is then never longer);
+    * against the value at the alarm, wherever the electric brake is still available (speed
+      above the BCU's fade start): only the electric fade, which every stop goes through, may
+      lower the deceleration.
+
+    Before the hand-over the five remaining BCUs dropped the electric brake at once (0.92 →
+    0.54 m/s², see the ``drop`` test); with the hand-over holding only the electric brake of the
+    alarm, a fault in the build-up (nothing to hold yet) braked 0.10 m/s² less than the service
+    stop at 7.4 m/s (emergency air alone, 0.74 against 0.84): the service shadow fixed it.  Before
+    this test ran each stop to standstill a mid-stop fault was never followed into the fade."""
     onset = PHASES[phase]
-    s = Session(bench, spec(onset * CYCLE_S + 2.5), lockstep=True, out_dir=tmp_path, fault_plan=silence_at(onset))
+    s = Session(bench, spec(STOP_S), lockstep=True, out_dir=tmp_path, fault_plan=silence_at(onset))
     summary = s.run()
     (a,) = summary["supervision"]["alarms"]
     assert (a["node"], a["reason"], a["kind"]) == ("BCU3", "timeout", "timeout")
     assert a["cycle"] - (onset - 1) == 3  # last status in cycle onset-1; alarm 3 cycles later
     assert summary["supervision"]["safe_state_applied"]
-    at_alarm, after = decel_after_alarm(s, summary)
-    assert after.min() >= at_alarm - DECEL_TOL_M_S2, (phase, at_alarm, after.min())
+    k = a["cycle"]
+    c = columns(s)
+    decel, speed = -c["accel_m_s2"][k:], c["speed_m_s"][k:]
+    moving = speed > 0.3  # a stopped train decelerates 0
+    assert moving.sum() > 100
+    electric = moving & (speed > bench.control_p[P_FADE_START_M_S])
+    if electric.any():
+        assert decel[electric].min() >= decel[0] - DECEL_TOL_M_S2, (phase, decel[0], decel[electric].min())
+    free = free_decel_at(fault_free, k, speed[moving])
+    worst = np.argmin(decel[moving] - free)
+    assert decel[moving][worst] >= free[worst] - DECEL_TOL_M_S2, (
+        phase,
+        speed[moving][worst],
+        decel[moving][worst],
+        free[worst],
+    )
 
 
 def test_drop_concept_brakes_less_the_check_can_fail(bench, tmp_path):
