@@ -40,7 +40,7 @@ TS_AIR_SPRING_PA = 3  # air-spring (load-weighing) pressure of the bogie's car, 
 N_TS = 4
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def train_signals(y: np.ndarray, out: np.ndarray) -> float:
     """Fill ``out`` (N_BOGIES × N_TS) from the train outputs ``y``; returns the reference speed.
 
@@ -56,7 +56,7 @@ def train_signals(y: np.ndarray, out: np.ndarray) -> float:
     return vref
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def write_inputs(
     u: np.ndarray,
     mode: float,

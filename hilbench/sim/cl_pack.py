@@ -61,3 +61,4 @@ class ClState(NamedTuple):
     avail: Arr  # scratch: electric brake force available per car, N (3)
     ach: Arr  # scratch: electric brake force achieved per car, N (3)
     cc: Arr  # scratch of control_cycle_into (N_SCRATCH, 6)
+    ts: Arr  # scratch: what each bogie's BCU gets from the train (6, N_TS; hilbench.control.inputs)

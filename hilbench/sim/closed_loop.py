@@ -27,6 +27,15 @@ from hilbench.control import layout as cl
 from hilbench.control.bcu import bcu_init
 from hilbench.control.blending import blend_init
 from hilbench.control.cycle import N_SCRATCH, control_cycle_into
+from hilbench.control.inputs import (
+    N_TS,
+    TS_AIR_SPRING_PA,
+    TS_AXLE0_M_S,
+    TS_AXLE1_M_S,
+    TS_REF_M_S,
+    train_signals,
+    write_inputs,
+)
 from hilbench.errors import ConfigError
 from hilbench.jit import njit
 from hilbench.physics import train as tr
@@ -89,21 +98,24 @@ def _driver(t_rel, prof_t, prof_mode, prof_dem):
 
 
 @njit(cache=True, inline="always")
-def _bcu_inputs(x, y, xe, u, mode, demand, blended, v1):
+def _bcu_inputs(y, xe, u, mode, demand, blended, v1, ts):
+    """Every BCU's inputs from the train outputs ``y`` and the EP units' V1 (``hilbench.control.inputs``,
+    the wiring the bench PC and the emulated BCUs use); returns the reference speed."""
     ep_v1_pressures_pa(xe, NB, v1)
-    vref = 0.0
-    for a in range(tr.N_AXLES):
-        vref = max(vref, y[tr.Y_AXLE_SPEED0 + a])
+    vref = train_signals(y, ts)
     for b in range(NB):
-        u[b, cl.U_MODE] = mode
-        u[b, cl.U_DEMAND_M_S2] = demand
-        u[b, cl.U_BLENDED] = blended
-        u[b, cl.U_INPUTS_VALID] = 1.0
-        u[b, cl.U_AIR_SPRING_PA] = y[tr.Y_AIR_SPRING_P0 + b // 2]
-        u[b, cl.U_REF_SPEED_M_S] = vref
-        u[b, cl.U_AXLE_SPEED0_M_S] = y[tr.Y_AXLE_SPEED0 + 2 * b]
-        u[b, cl.U_AXLE_SPEED1_M_S] = y[tr.Y_AXLE_SPEED0 + 2 * b + 1]
-        u[b, cl.U_V1_PRESSURE_PA] = v1[b]
+        write_inputs(
+            u[b],
+            mode,
+            demand,
+            blended,
+            1.0,
+            ts[b, TS_AXLE0_M_S],
+            ts[b, TS_AXLE1_M_S],
+            ts[b, TS_REF_M_S],
+            ts[b, TS_AIR_SPRING_PA],
+            v1[b],
+        )
     return vref
 
 
@@ -131,7 +143,7 @@ def _run_rows(sy, st, row, row_end, out_y, out_r):
             ev[EV_T_INIT] = x[tr.X_TIME]
             ev[EV_V0] = x[tr.X_QD0 + tr.D_XC]
             ev[EV_X_INIT] = x[tr.X_Q0 + tr.D_XC]
-        vref = _bcu_inputs(x, y, xe, u, mode, dem, blended, v1)
+        vref = _bcu_inputs(y, xe, u, mode, dem, blended, v1, st.ts)
         for k in range(NC):
             avail[k] = y[tr.Y_EBRAKE_AVAILABLE0 + k]
             ach[k] = y[tr.Y_EBRAKE_ACHIEVED0 + k]
@@ -274,6 +286,7 @@ class ClosedLoopRun:
             avail=np.zeros(NC),
             ach=np.zeros(NC),
             cc=np.zeros((N_SCRATCH, NB)),
+            ts=np.zeros((NB, N_TS)),
         )
         n_max = int(math.ceil(sc.time_limit_s / cycle_s - 1e-9)) + 1
         self.out_y = np.zeros((n_max, tr.N_Y))

@@ -53,6 +53,7 @@ def _loop(
     av,
     ac,
     cc,
+    ts,
     rows,
     out_y,
     out_r,
@@ -77,6 +78,7 @@ def _loop(
             av[v],
             ac[v],
             cc[v],
+            ts[v],
         )
         rows[v] = _run_rows(sy, st, rows[v], out_y[v].shape[0], out_y[v], out_r[v])
 
