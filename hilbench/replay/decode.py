@@ -47,13 +47,17 @@ from hilbench.errors import ReplayError
 from hilbench.replay.badinput import BadInput
 from hilbench.replay.fastdecode import CellsFn, cells_function, column_type, refusal, truncated_cells_function
 from hilbench.replay.j1939 import TpCounts, pgn_of, reassemble
+from hilbench.replay.rowblock import Canvas, RowBlock
 from hilbench.replay.selection import Selection, SelectionCounts, select
 from hilbench.replay.sinks import CsvRows, ParquetRows, open_rows, output_format
 from hilbench.replay.traces import Trace
+from hilbench.replay.vecdecode import BatchDecoder, batch_decoder
 from hilbench.transport.frames import FLAG_ERROR, FLAG_REMOTE, Frame, id_text
 
 _MEMO_IDS = 1 << 16  # frame IDs remembered per table after a PGN or --id-mask match
 PROGRESS_EVERY_FRAMES = 1 << 16
+BATCH_FRAMES = 1 << 16  # frames per batch of frame rows (their messages' frames decoded together)
+PART_BYTES = 1 << 23  # CSV bytes built and written at once
 """Frames between two ``progress`` calls of :func:`decode_trace`."""
 
 
@@ -69,6 +73,9 @@ class _Entry:
     multiplexed: bool  # frames fill only the signals of their multiplexer branch
     truncated: CellsFn  # cells of a payload shorter than ``length``
     j1939: bool  # a J1939 parameter group: frame rows fill ``sa`` and ``priority``
+    before: int  # signal columns before this message's first
+    k: int  # its number of signals
+    batch: BatchDecoder | None  # frame rows of full-length frames: decoded per batch (numpy)
 
 
 def _merge(held: str, cells: str) -> str:
@@ -125,6 +132,9 @@ class SignalTable:
                 multiplexed=msg.is_multiplexed(),
                 truncated=truncated_cells_function(msg, choices=choices),
                 j1939=msg.protocol == "j1939" and msg.is_extended_frame,
+                before=before,
+                k=k,
+                batch=None if choices and any(s.choices for s in msg.signals) else batch_decoder(msg),
             )
             (self.extended if msg.is_extended_frame else self.standard)[msg.frame_id] = entry
             self._index(msg, entry)
@@ -250,8 +260,10 @@ def decode_trace(
             run = _Run(table, trace, bad, stats, rows, None if upstream else ticker)
             if period_s is not None:
                 run.grid_rows(frames, period_s)
-            else:
+            elif hold:
                 run.frame_rows(frames, hold)
+            else:
+                run.frame_blocks(frames)
             rows.flush()
             stats.rows = rows.n
             stats.frames -= stats.tp.reassembled  # frames read from the trace
@@ -410,6 +422,73 @@ class _Run:
         finally:
             self.stats.frames += n
             self.stats.decoded += decoded
+
+    def frame_blocks(self, frames: Iterator[Frame]) -> None:
+        """Frame rows without hold, a batch of frames at a time: the full-length frames of every
+        batch-decodable message decoded together (:mod:`hilbench.replay.vecdecode`), the rows
+        assembled in bounded buffers (:mod:`hilbench.replay.rowblock`); other frames take
+        :meth:`entry_for` and their message's cells function."""
+        table, stats, rows = self.table, self.stats, self.rows
+        t0 = stats.t_first_s or 0.0
+        standard, extended = table.standard, table.extended
+        j1939 = table.j1939
+        n_signals = len(table.columns) - 1
+        per_batch = BATCH_FRAMES
+        canvas = Canvas()
+        tick, every = self.tick, PROGRESS_EVERY_FRAMES
+        next_tick = every if tick is not None else -1
+        n = decoded = 0
+        it = iter(frames)
+        ids = ""
+        try:
+            while True:
+                want = per_batch if next_tick < 0 else min(per_batch, next_tick - n)
+                block = RowBlock(n_signals)
+                add = block.add
+                groups: dict[int, tuple[BatchDecoder, list[int], list[bytes]]] = {}
+                got = 0
+                for frame in islice(it, want):
+                    got += 1
+                    entry = (extended if frame[2] else standard).get(frame[1])
+                    data = frame[4]
+                    if entry is None or frame[3] & (FLAG_REMOTE | FLAG_ERROR) or len(data) != entry.length:
+                        found = self.entry_for(frame)
+                        if found is None:
+                            continue
+                        entry, data, fn = found
+                        batch = None
+                    else:
+                        batch, fn = entry.batch, entry.cells
+                    if j1939:  # the sa and priority columns
+                        ids = f",{frame[1] & 0xFF},{(frame[1] >> 26) & 7}" if entry.j1939 else ",,"
+                    if batch is not None:
+                        group = groups.get(entry.index)
+                        if group is None:
+                            group = groups[entry.index] = (batch, [], [])
+                        group[1].append(add(f"{frame[0] - t0:.6f}{ids}", entry.before, entry.k, None))
+                        group[2].append(data)
+                        decoded += 1
+                        continue
+                    try:
+                        cells = fn(data)
+                    except DecodeError as e:
+                        self.refuse(entry, frame, e)
+                        continue
+                    add(f"{frame[0] - t0:.6f}{ids}", entry.before, entry.k, cells)
+                    decoded += 1
+                n += got
+                for batch, row_numbers, payloads in groups.values():
+                    block.fill(row_numbers, *batch.packed(payloads))
+                for part, n_rows in block.parts(PART_BYTES, rows.part_rows, canvas):
+                    rows.write_block(part, n_rows)
+                if tick is not None and n == next_tick:
+                    tick(n)
+                    next_tick += every
+                if got < want:
+                    break
+        finally:
+            stats.frames += n
+            stats.decoded += decoded
 
     def frame_rows(self, frames: Iterator[Frame], hold: bool) -> None:
         held = self.table.empty_cells()

@@ -28,16 +28,24 @@ class CsvRows:
     """Batches CSV rows and writes them in one call per batch."""
 
     def __init__(self, path: Path, columns: list[str], types: list[str]) -> None:
-        self.out = open(path, "w", encoding="utf-8", newline="", buffering=1 << 20)  # noqa: SIM115
-        self.out.write(",".join(columns) + "\n")
+        self.out = open(path, "wb", buffering=0)  # noqa: SIM115  (blocks are written whole)
+        self.out.write((",".join(columns) + "\n").encode())
         self.batch_rows = 4096
+        self.part_rows = 1 << 30  # rows per write_block: no limit (the decoder caps its bytes)
         self.buf: list[str] = []
         self.n = 0
 
     def flush(self) -> None:
-        self.out.write("".join(self.buf))
+        if self.buf:
+            self.out.write("".join(self.buf).encode())
         self.n += len(self.buf)
         self.buf.clear()
+
+    def write_block(self, data: bytes | memoryview, n_rows: int) -> None:
+        """CSV rows already encoded (after the rows buffered so far)."""
+        self.flush()
+        self.out.write(data)
+        self.n += n_rows
 
     def close(self) -> None:
         self.out.close()
@@ -61,21 +69,44 @@ class ParquetRows:
             quoted_strings_can_be_null=False,
         )
         self.batch_rows = max(1024, _GROUP_CELLS // max(1, len(columns)))
+        self.part_rows = self.batch_rows  # rows per write_block from the decoder
+        self._pa = pa
+        self._pending: list[Any] = []  # tables not yet written (fewer than batch_rows rows)
+        self._pending_rows = 0
         self.buf: list[str] = []
         self.n = 0
 
     def flush(self) -> None:
-        if not self.buf:
-            return
-        table: Any = self._pa_csv.read_csv(
-            io.BytesIO("".join(self.buf).encode()), read_options=self._read, convert_options=self._convert
-        )
-        self.writer.write_table(table, row_group_size=len(self.buf))
-        self.n += len(self.buf)
-        self.buf.clear()
+        if self.buf:
+            data = "".join(self.buf).encode()
+            self.buf.clear()
+            self.write_block(data, -1)
+
+    def write_block(self, data: bytes | memoryview, n_rows: int) -> None:
+        """CSV rows already encoded (after the rows buffered so far); row groups of ``batch_rows``."""
+        if self.buf:
+            self.flush()
+        table: Any = self._pa_csv.read_csv(io.BytesIO(data), read_options=self._read, convert_options=self._convert)
+        self._pending.append(table)
+        self._pending_rows += table.num_rows
+        self.n += table.num_rows
+        while self._pending_rows >= self.batch_rows:
+            self._group(self.batch_rows)
+
+    def _group(self, n_rows: int) -> None:
+        """Write the first ``n_rows`` pending rows as one row group."""
+        table = self._pa.concat_tables(self._pending)
+        self.writer.write_table(table.slice(0, n_rows), row_group_size=n_rows)
+        rest = table.slice(n_rows)
+        self._pending = [rest] if rest.num_rows else []
+        self._pending_rows = rest.num_rows
 
     def close(self) -> None:
-        self.writer.close()
+        try:
+            if self._pending:  # the rest: the last, shorter row group
+                self._group(self._pending_rows)
+        finally:
+            self.writer.close()
 
 
 def open_rows(path: Path, columns: list[str], types: list[str], fmt: str) -> CsvRows | ParquetRows:
