@@ -78,6 +78,19 @@ class _Entry:
     batch: BatchDecoder | None  # frame rows of full-length frames: decoded per batch (numpy)
 
 
+def _lazy_cells(msg: DbcMessage, choices: bool) -> CellsFn:
+    """:func:`cells_function` of ``msg``, generated at the first call."""
+    fn: CellsFn | None = None
+
+    def cells(data: bytes) -> str:
+        nonlocal fn
+        if fn is None:
+            fn = cells_function(msg, choices=choices)
+        return fn(data)
+
+    return cells
+
+
 def _merge(held: str, cells: str) -> str:
     """Per-signal hold for multiplexed messages: new cells where given, else the held ones."""
     return ",".join([new or old for new, old in zip(cells.split(","), held.split(","), strict=True)])
@@ -119,13 +132,15 @@ class SignalTable:
             if (reason := refusal(msg)) is not None:
                 self.refused[msg.name] = reason
             k = len(msg.signals)
+            batch = None if choices and any(s.choices for s in msg.signals) else batch_decoder(msg)
             self.columns += [f"{msg.name}.{s.name}" for s in msg.signals]
             self.types += [column_type(s, choices=choices) for s in msg.signals]
             entry = _Entry(
                 index=index,
                 name=msg.name,
                 length=msg.length,
-                cells=cells_function(msg, choices=choices),
+                # compiled on first use where frame rows take the batch path (start-up of big DBCs)
+                cells=cells_function(msg, choices=choices) if batch is None else _lazy_cells(msg, choices),
                 prefix="," * (before + 1),
                 suffix="," * (n_signals - before - k),
                 empty="," * (k - 1),
@@ -134,7 +149,7 @@ class SignalTable:
                 j1939=msg.protocol == "j1939" and msg.is_extended_frame,
                 before=before,
                 k=k,
-                batch=None if choices and any(s.choices for s in msg.signals) else batch_decoder(msg),
+                batch=batch,
             )
             (self.extended if msg.is_extended_frame else self.standard)[msg.frame_id] = entry
             self._index(msg, entry)
@@ -444,8 +459,9 @@ class _Run:
             while True:
                 want = per_batch if next_tick < 0 else min(per_batch, next_tick - n)
                 block = RowBlock(n_signals)
-                add = block.add
-                groups: dict[int, tuple[BatchDecoder, list[int], list[bytes]]] = {}
+                heads = block.heads
+                add_head = heads.append
+                groups: dict[int, tuple[_Entry, list[int], list[bytes]]] = {}
                 got = 0
                 for frame in islice(it, want):
                     got += 1
@@ -456,29 +472,32 @@ class _Run:
                         if found is None:
                             continue
                         entry, data, fn = found
-                        batch = None
+                        fast = False
                     else:
-                        batch, fn = entry.batch, entry.cells
+                        fast, fn = entry.batch is not None, entry.cells
                     if j1939:  # the sa and priority columns
                         ids = f",{frame[1] & 0xFF},{(frame[1] >> 26) & 7}" if entry.j1939 else ",,"
-                    if batch is not None:
+                    if fast:
                         group = groups.get(entry.index)
                         if group is None:
-                            group = groups[entry.index] = (batch, [], [])
-                        group[1].append(add(f"{frame[0] - t0:.6f}{ids}", entry.before, entry.k, None))
+                            group = groups[entry.index] = (entry, [], [])
+                        group[1].append(len(heads))
                         group[2].append(data)
-                        decoded += 1
+                        add_head(f"{frame[0] - t0:.6f}{ids}")
                         continue
                     try:
                         cells = fn(data)
                     except DecodeError as e:
                         self.refuse(entry, frame, e)
                         continue
-                    add(f"{frame[0] - t0:.6f}{ids}", entry.before, entry.k, cells)
-                    decoded += 1
+                    block.cells(len(heads), entry.before, entry.k, cells)
+                    add_head(f"{frame[0] - t0:.6f}{ids}")
                 n += got
-                for batch, row_numbers, payloads in groups.values():
-                    block.fill(row_numbers, *batch.packed(payloads))
+                decoded += len(heads)
+                for entry, row_numbers, payloads in groups.values():
+                    batch = entry.batch
+                    if batch is not None:
+                        block.fill(row_numbers, entry.before, entry.k, *batch.packed(payloads))
                 for part, n_rows in block.parts(PART_BYTES, rows.part_rows, canvas):
                     rows.write_block(part, n_rows)
                 if tick is not None and n == next_tick:

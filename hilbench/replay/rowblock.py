@@ -26,52 +26,57 @@ class RowBlock:
 
     def __init__(self, n_signals: int) -> None:
         self.n_signals = n_signals
+        #: per row its head (the caller appends; the row's number is its index)
         self.heads: list[str] = []
-        self.before: list[int] = []  # per row: signal columns before its message's first
-        self.inner: list[int] = []  # per row: commas its cells text replaces (k - 1)
-        self._blobs: list[np.ndarray] = []  # cells bytes, in the order of the segments below
+        self._blobs: list[np.ndarray] = []  # cells bytes of some rows, one after the other
         self._rows: list[np.ndarray] = []  # per blob: its rows
         self._lengths: list[np.ndarray] = []  # per blob: bytes of each of its rows' cells
-        self._slow: list[str] = []  # cells texts given per row (one blob at the end)
-        self._slow_rows: list[int] = []
+        self._first: list[int] = []  # per blob: signal columns before its message's first
+        self._inner: list[int] = []  # per blob: commas a row's cells replace (k - 1)
+        self._slow: list[tuple[int, int, int, str]] = []  # (row, before, k, cells) given one by one
 
-    def add(self, head: str, before: int, k: int, cells: str | None) -> int:
-        """A row; ``cells`` None: given later by :meth:`fill` (for the row number returned)."""
-        row = len(self.heads)
-        self.heads.append(head)
-        self.before.append(before)
-        self.inner.append(k - 1)
-        if cells is not None:
-            self._slow.append(cells)
-            self._slow_rows.append(row)
-        return row
+    def cells(self, row: int, before: int, k: int, cells: str) -> None:
+        """The cells ``c1,...,ck`` of one row, its first in signal column ``before``."""
+        self._slow.append((row, before, k, cells))
 
-    def fill(self, rows: list[int], blob: np.ndarray, lengths: np.ndarray) -> None:
-        """The cells of rows added without: ``blob`` holds them one after the other."""
+    def fill(self, rows: list[int], before: int, k: int, blob: np.ndarray, lengths: np.ndarray) -> None:
+        """The cells of rows of one message (first signal column ``before``), one after the other in ``blob``."""
         self._blobs.append(blob)
         self._rows.append(np.array(rows, dtype=np.int64))
         self._lengths.append(lengths)
+        self._first.append(before)
+        self._inner.append(k - 1)
 
-    def _cells(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(all cells bytes, per row the offset of its cells in them, per row their length)."""
-        if self._slow:
-            encoded = [t.encode() for t in self._slow]
-            self.fill(
-                self._slow_rows,
-                np.frombuffer(b"".join(encoded), dtype=np.uint8),
-                np.fromiter(map(len, encoded), dtype=np.int64, count=len(encoded)),
-            )
-            self._slow, self._slow_rows = [], []
+    def _cells(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """(all cells bytes, and per row: the offset of its cells in them, their length, the signal
+        columns before them, the commas they replace)."""
         n_rows = len(self.heads)
         src = np.zeros(n_rows, dtype=np.int64)
         length = np.zeros(n_rows, dtype=np.int64)
+        before = np.zeros(n_rows, dtype=np.int64)
+        inner = np.zeros(n_rows, dtype=np.int64)
+        blobs = list(self._blobs)
+        base = sum(blob.size for blob in blobs)
+        if self._slow:
+            rows, firsts, ks, texts = zip(*self._slow, strict=True)
+            encoded = [t.encode() for t in texts]
+            r = np.array(rows, dtype=np.int64)
+            lengths = np.fromiter(map(len, encoded), dtype=np.int64, count=len(encoded))
+            src[r] = base + np.cumsum(lengths) - lengths
+            length[r] = lengths
+            before[r] = firsts
+            inner[r] = np.array(ks, dtype=np.int64) - 1
+            blobs.append(np.frombuffer(b"".join(encoded), dtype=np.uint8))
         base = 0
-        for blob, rows, lengths in zip(self._blobs, self._rows, self._lengths, strict=True):
-            src[rows] = base + np.cumsum(lengths) - lengths
-            length[rows] = lengths
+        for blob, r, lengths, first, k1 in zip(
+            self._blobs, self._rows, self._lengths, self._first, self._inner, strict=True
+        ):
+            src[r] = base + np.cumsum(lengths) - lengths
+            length[r] = lengths
+            before[r] = first
+            inner[r] = k1
             base += blob.size
-        blobs = np.concatenate(self._blobs) if self._blobs else np.zeros(0, dtype=np.uint8)
-        return blobs, src, length
+        return (np.concatenate(blobs) if blobs else np.zeros(0, dtype=np.uint8)), src, length, before, inner
 
     def parts(self, max_bytes: int, max_rows: int, canvas: Canvas) -> Iterator[tuple[memoryview, int]]:
         """(CSV bytes, rows) of consecutive parts of the batch, each at most ``max_rows`` rows and
@@ -79,12 +84,12 @@ class RowBlock:
         n_rows = len(self.heads)
         if not n_rows:
             return
-        cells, cell_src, cell_len = self._cells()
+        cells, cell_src, cell_len, before, inner = self._cells()
         heads = np.frombuffer("".join(self.heads).encode(), dtype=np.uint8)
         head_len = np.fromiter(map(len, self.heads), dtype=np.int64, count=n_rows)
         head_src = np.cumsum(head_len) - head_len
-        row_len = head_len + self.n_signals + 1 + cell_len - np.array(self.inner, dtype=np.int64)
-        cell_col = head_len + 1 + np.array(self.before, dtype=np.int64)  # cells' offset in the row
+        row_len = head_len + self.n_signals + 1 + cell_len - inner
+        cell_col = head_len + 1 + before  # cells' offset in the row
         per_part = max(1, min(max_rows, max_bytes // max(1, int(row_len.max()))))
         for a in range(0, n_rows, per_part):
             b = min(n_rows, a + per_part)
