@@ -56,8 +56,9 @@ from hilbench.transport.frames import FLAG_ERROR, FLAG_REMOTE, Frame, id_text
 
 _MEMO_IDS = 1 << 16  # frame IDs remembered per table after a PGN or --id-mask match
 PROGRESS_EVERY_FRAMES = 1 << 16
-BATCH_FRAMES = 1 << 16  # frames per batch of frame rows (their messages' frames decoded together)
+BATCH_FRAMES = 1 << 14  # frames per batch of frame rows (their messages' frames decoded together)
 PART_BYTES = 1 << 23  # CSV bytes built and written at once
+PART_ROWS = 1 << 12  # rows built at once (their index arrays: ~40 bytes per value character)
 """Frames between two ``progress`` calls of :func:`decode_trace`."""
 
 
@@ -498,7 +499,7 @@ class _Run:
                     batch = entry.batch
                     if batch is not None:
                         block.fill(row_numbers, entry.before, entry.k, *batch.packed(payloads))
-                for part, n_rows in block.parts(PART_BYTES, rows.part_rows, canvas):
+                for part, n_rows in block.parts(PART_BYTES, min(PART_ROWS, rows.part_rows), canvas):
                     rows.write_block(part, n_rows)
                 if tick is not None and n == next_tick:
                     tick(n)
