@@ -9,7 +9,6 @@ timed runs.  Figures are printed, never asserted (machine timing is noisy).
 from __future__ import annotations
 
 import os
-import platform
 import time
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
@@ -94,6 +93,8 @@ def pinned_to_one_core() -> Iterator[int | None]:
 
 
 def machine_line() -> str:
+    import platform  # here: its import compiles ~30 regular expressions (0.1 s of `hilbench --help`)
+
     cpu = platform.processor() or platform.machine()
     try:
         with open("/proc/cpuinfo", encoding="utf-8") as f:

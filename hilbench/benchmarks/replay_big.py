@@ -9,12 +9,13 @@ the child.  Side by side in the same run on the same candump input: ``python -m 
 decode`` (output to /dev/null), and the ratio.  Memory: peak RSS of the candump decode of
 N and of 10 N frames (bounded memory: the ratio stays near 1).
 
-``cli.startup``: ``hilbench --help`` (wall and CPU, best of 5) and decoding a 100-frame
+``cli.startup``: ``hilbench --help`` (wall and CPU, best of 5, bytecode cached as in an installed copy) and decoding a 100-frame
 trace with the bench DBC (CPU and peak RSS of the whole process, best of 5).
 """
 
 from __future__ import annotations
 
+import os
 import resource
 import subprocess
 import sys
@@ -45,12 +46,20 @@ def _write_log(path: Path, frames: Iterator[Frame]) -> None:
         f.writelines(format_frame(frame, "can0") for frame in frames)
 
 
+def _child_env() -> dict[str, str]:
+    """The environment of the children: bytecode caching on (PYTHONDONTWRITEBYTECODE would make every
+    start compile hilbench from source, ~0.2 s, which no installed copy does)."""
+    return {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
+
+
 def _run_child(args: list[str], stdin_path: Path | None = None) -> tuple[float, float, int]:
     """(wall s, CPU s, peak RSS KiB) of one child process."""
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
     t0 = time.perf_counter()
     with open(stdin_path or "/dev/null", "rb") as stdin:
-        run = subprocess.run(args, stdin=stdin, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+        run = subprocess.run(
+            args, stdin=stdin, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True, env=_child_env()
+        )
     wall = time.perf_counter() - t0
     after = resource.getrusage(resource.RUSAGE_CHILDREN)
     if run.returncode != 0:
@@ -62,7 +71,11 @@ def _run_child(args: list[str], stdin_path: Path | None = None) -> tuple[float, 
 def _hilbench(args: list[str]) -> tuple[float, int]:
     """(CPU s, peak RSS KiB) of ``hilbench ARGS`` in a child measuring itself."""
     run = subprocess.run(
-        [sys.executable, "-c", _PROBE, *args], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True
+        [sys.executable, "-c", _PROBE, *args],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        text=True,
+        env=_child_env(),
     )
     cpu, rss, rc = run.stderr.strip().splitlines()[-1].split()
     if int(rc) != 0:
