@@ -148,11 +148,12 @@ class BatchDecoder:
                 cols[j] = col
         for j, width, p in self.ieee:
             bits = raw[:, j]
-            values = (
-                bits.astype(np.uint32).view(np.float32).astype(np.float64) if width == 32 else bits.view(np.float64)
-            )
-            if p.scale is not None:
-                values = values * p.scale + p.offset
+            with np.errstate(invalid="ignore"):  # NaN payloads widen to NaN, as struct.unpack gives them
+                values = (
+                    bits.astype(np.uint32).view(np.float32).astype(np.float64) if width == 32 else bits.view(np.float64)
+                )
+                if p.scale is not None:
+                    values = values * p.scale + p.offset
             cols[j] = values.tolist()
         return list(map(self.format, *cols))
 
