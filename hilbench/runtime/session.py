@@ -338,7 +338,7 @@ class Session:
             prev_ok = n == 0 or (self.ticks.lateness_ns[n - 1] < half and not self.ticks.overrun[n - 1])
             on_time = prev_ok and lateness_ns < half
         new = self.pc.supervisor.check(now_ns, k, on_time=on_time, lateness_ns=lateness_ns)
-        if (reason := self.monitor.check(now_ns)) is not None:
+        if (reason := self.monitor.check(now_ns, now_ns - lateness_ns)) is not None:
             kind = "bus_load" if reason.startswith("bus load") else "babbling"
             a = self.pc.supervisor.external("BUS", self.bench.bus.channel, reason, kind, now_ns, k, lateness_ns)
             if a is not None:
@@ -386,6 +386,7 @@ class Session:
         if self.fault_plan is not None:
             self.fault_plan(k, self.emulators)
         if not self.lockstep:
+            self.monitor.sample()  # the kernel's interface counters before the drain (busmonitor)
             self._drain(now)
             self._supervise(k, now, now - deadline_ns)
         pc.mechanics(now)
@@ -644,6 +645,7 @@ class Session:
             bus_monitor={
                 "peak_load": self.monitor.peak_load,
                 "peak_unknown_frames_per_s": self.monitor.peak_unknown_per_s,
+                "kernel_filtered_frames": self.monitor.kernel_unknown_frames,
             },
             supervision={
                 "freshness_limits_s": pc.supervisor.limits(),
