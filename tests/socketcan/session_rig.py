@@ -112,13 +112,15 @@ class ForkedCli:
             time.sleep(0.05)
 
 
-def write_scenario(dirpath: Path) -> Path:
-    """BASE_SCENARIO from SPEED_KMH, its vehicle config made absolute."""
+def write_scenario(dirpath: Path, *, time_limit_s: float | None = None, name: str = "scenario") -> Path:
+    """BASE_SCENARIO from SPEED_KMH, its vehicle config made absolute (optionally cut short)."""
     data = yaml.safe_load(BASE_SCENARIO.read_text())
     data["name"] = f"{data['name']}_from_{SPEED_KMH:g}kmh"
     data["initial_speed_kmh"] = SPEED_KMH
     data["config"] = str((BASE_SCENARIO.parent / data["config"]).resolve())
-    path = dirpath / "scenario.yaml"
+    if time_limit_s is not None:
+        data["time_limit_s"] = time_limit_s
+    path = dirpath / f"{name}.yaml"
     path.write_text(yaml.safe_dump(data, sort_keys=False))
     return path
 
@@ -195,14 +197,15 @@ class SessionResult:
 
 
 class SessionProc:
-    """``hilbench run CONFIG --scenario S --lockstep --out DIR`` in its own process."""
+    """``hilbench run CONFIG --scenario S [--lockstep] --out DIR`` in its own process."""
 
-    def __init__(self, config: Path, scenario: Path, out: Path) -> None:
+    def __init__(self, config: Path, scenario: Path, out: Path, *, lockstep: bool = True) -> None:
         self.out = out
         self.trace = out / "trace.log"
         out.mkdir(parents=True, exist_ok=True)
+        mode = ["--lockstep"] if lockstep else []
         self.proc = ForkedCli(
-            ["run", str(config), "--scenario", str(scenario), "--lockstep", "--out", str(out), *RUN_FLAGS],
+            ["run", str(config), "--scenario", str(scenario), *mode, "--out", str(out), *RUN_FLAGS],
             out.parent / f"{out.name}.txt",
         )
 

@@ -11,6 +11,9 @@ the PC must command the safe state (emergency) on the wire.
 
 from __future__ import annotations
 
+import json
+import shutil
+import subprocess
 from collections import defaultdict
 from collections.abc import Iterator
 from dataclasses import dataclass
@@ -32,7 +35,16 @@ from hilbench.transport.config import BusConfig
 
 from .conftest import CHANNEL
 from .peers import Candump, cansend, require_can_utils, wire_key
-from .session_rig import RUN_FLAGS, Emulators, SessionProc, SessionResult, vcan_bus, write_bus_config, write_scenario
+from .session_rig import (
+    RUN_FLAGS,
+    SESSION_TIMEOUT_S,
+    Emulators,
+    SessionProc,
+    SessionResult,
+    vcan_bus,
+    write_bus_config,
+    write_scenario,
+)
 
 pytestmark = [pytest.mark.socketcan, pytest.mark.slow]
 
@@ -136,6 +148,70 @@ def vcan_session(rig: Rig) -> Recorded:
 
 def _signals(out: Path) -> np.ndarray:
     return np.genfromtxt(out / "signals.csv", delimiter=",", names=True)
+
+
+FLOOD_ID = 0x7AB  # not in the DBC
+FLOOD_FRAMES = 6000  # cangen -n: bursts of 10 frames every 1 ms (~10k frames/s, 2.7x the bitrate's load)
+FLOOD_AFTER_CYCLES = 50
+FLOOD_SESSION_S = 4.0  # simulated: 400 cycles
+
+
+def test_a_babbling_node_is_alarmed_and_the_real_time_session_survives_it(
+    workdir: tuple[Path, Path, Path], reference: dict[str, Any]
+) -> None:
+    """Issue 12 item 10.  A real-time session (six BCUs emulated in the session's process, on
+    vcan0) while ``cangen`` floods vcan0 with a foreign ID mid-session.  Runs before the rig's
+    emulator processes start (they would answer this session's PC too).  Asserted: the PC's
+    socket never saw a flood frame (kernel filter), the monitor counted cangen's frames from
+    the interface counters and raised the bus alarm (load or unknown-ID rate), no BCU alarm,
+    and the session folder is complete.  The loop's timing is printed, never asserted (in the
+    tcg VM a 10 ms cycle cannot be kept anyway; supervision counts those as PC overruns)."""
+    require_can_utils()
+    if shutil.which("cangen") is None:
+        pytest.fail("cangen not found: install the Debian package can-utils", pytrace=False)
+    d, _, vehicle = workdir
+    scenario = write_scenario(d, time_limit_s=FLOOD_SESSION_S, name="flood_scenario")
+    config = write_bus_config(d, "flood", vehicle, interface="socketcan", channel=CHANNEL)
+    run = SessionProc(config, scenario, d / "flood_session", lockstep=False)
+    run.wait_until(
+        f"{FLOOD_AFTER_CYCLES} cycles", lambda: len(run.trace_frames(TRAIN_CMD.frame_id)) >= FLOOD_AFTER_CYCLES
+    )
+    # -p 10: poll and retry on ENOBUFS (no frame silently dropped); -D i: 8 bytes, incrementing
+    flood = subprocess.run(
+        ["cangen", CHANNEL, "-I", f"{FLOOD_ID:03X}", "-L", "8", "-D", "i", "-g", "1", "-c", "10", "-p", "10"]
+        + ["-n", str(FLOOD_FRAMES)],
+        capture_output=True,
+        text=True,
+        timeout=SESSION_TIMEOUT_S,
+    )
+    assert flood.returncode == 0, flood.stderr
+    result = run.wait()
+    s = result.summary
+    timing = json.loads((result.out / "timing.json").read_text())
+    mon = timing["bus_monitor"]
+    print(
+        f"\nflood session: {timing['cycles']} cycles, {timing['overruns']} overruns, PC overrun misses "
+        f"{s['supervision']['pc_overrun_misses']}, lateness p99 {timing['lateness_us'].get('p99', 0):.0f} us, "
+        f"PC CPU/cycle p99 {timing['pc_cpu_per_cycle_us'].get('p99', 0):.0f} us, peak load "
+        f"{mon['peak_load']:.2f}, peak unknown {mon['peak_unknown_frames_per_s']:.0f}/s, "
+        f"kernel-filtered {mon['kernel_filtered_frames']} of {FLOOD_FRAMES}; alarms "
+        f"{[a['reason'] for a in s['supervision']['alarms']]}"
+    )
+    alarms = s["supervision"]["alarms"]
+    assert [a["node"] for a in alarms] == ["BUS"], alarms  # no BCU alarm: the flood is the bus's
+    assert alarms[0]["kind"] in ("bus_load", "babbling"), alarms[0]
+    assert alarms[0]["cycle"] >= FLOOD_AFTER_CYCLES  # not before the flood
+    assert s["verdict"].startswith("fault: BUS") and s["supervision"]["safe_state_applied"]
+    assert result.returncode == 4, result.output[-2000:]  # SessionFault: a fault, not an error or a signal
+    # none of the flood reached Python (kernel filter); every flood frame counted from the
+    # interface counters (a known frame in flight at the last window end at most: one cycle's)
+    assert s["bus"]["frames"]["unknown_ids"] == {}
+    assert abs(mon["kernel_filtered_frames"] - FLOOD_FRAMES) <= 40
+    # the folder is complete: one signals row per cycle, the whole trace readable
+    assert s["complete"] and not s["interrupted"] and s["error"] is None
+    assert len(_signals(result.out)) == timing["cycles"]
+    trace = list(can.LogReader(result.out / "trace.log"))
+    assert len(trace) == s["trace_frames"] and not any(m.arbitration_id == FLOOD_ID for m in trace)
 
 
 def test_vcan_session_equals_the_virtual_bus_session_within_1_percent(
