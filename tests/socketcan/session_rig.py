@@ -37,13 +37,19 @@ __all__ = [
     "vcan_bus",
     "SessionResult",
     "RUN_FLAGS",
+    "REFERENCE_ENV",
+    "reference_session",
+    "host_reference",
+    "sources_key",
 ]
 
 BASE_SCENARIO = SCENARIO_DIR / "ep_compound_45kmh.yaml"
-SPEED_KMH = 25.0  # the EP compound stop from a lower speed: ~1000 cycles, affordable in the tcg VM
+SPEED_KMH = 15.0  # the EP compound stop from a lower speed: ~730 cycles, affordable in the tcg VM
 READY_TIMEOUT_S = 300.0
 SESSION_TIMEOUT_S = 400.0
 RUN_FLAGS = ("--no-report", "--no-live")  # the brake test report and live view are tested elsewhere
+REFERENCE_ENV = "HILBENCH_TIER_REFERENCE"
+"""A folder where scripts/test ran :func:`reference_session` on the host before the VM boot."""
 
 
 class ForkedCli:
@@ -197,13 +203,13 @@ class SessionResult:
 
 
 class SessionProc:
-    """``hilbench run CONFIG --scenario S [--lockstep] --out DIR`` in its own process."""
+    """``hilbench run CONFIG --scenario S --lockstep|--realtime --out DIR`` in its own process."""
 
     def __init__(self, config: Path, scenario: Path, out: Path, *, lockstep: bool = True) -> None:
         self.out = out
         self.trace = out / "trace.log"
         out.mkdir(parents=True, exist_ok=True)
-        mode = ["--lockstep"] if lockstep else []
+        mode = ["--lockstep"] if lockstep else ["--realtime"]
         self.proc = ForkedCli(
             ["run", str(config), "--scenario", str(scenario), *mode, "--out", str(out), *RUN_FLAGS],
             out.parent / f"{out.name}.txt",
@@ -237,3 +243,43 @@ class SessionProc:
     def wait(self, timeout_s: float = SESSION_TIMEOUT_S) -> SessionResult:
         rc = self.proc.wait(timeout_s)
         return SessionResult(self.out, rc, self.proc.output())
+
+
+def sources_key() -> str:
+    """The key of hilbench's sources (the numba cache folder's name): a reference run by other
+    sources is not this code's reference."""
+    from hilbench.jit import cache_dir
+
+    return Path(cache_dir()).name
+
+
+def reference_session(dirpath: Path, *, time_limit_s: float | None = None, name: str = "reference") -> Path:
+    """The tier's scenario on python-can's in-process virtual bus, emulators in process, lock-step
+    (deterministic: the same figures on the host and in the VM).  Also loads every kernel the
+    tier's sessions use into this process.  Returns the session folder."""
+    dirpath.mkdir(parents=True, exist_ok=True)
+    scenario = write_scenario(dirpath, time_limit_s=time_limit_s, name=f"{name}_scenario")
+    vehicle = Path(yaml.safe_load(scenario.read_text())["config"])
+    config = write_bus_config(dirpath, f"{name}_virtual", vehicle, interface="virtual")
+    out = dirpath / name
+    rc = cli.main(["run", str(config), "--scenario", str(scenario), "--lockstep", "--out", str(out), *RUN_FLAGS])
+    if rc != 0:
+        raise AssertionError(f"the reference session on the virtual bus ended with {rc} ({out})")
+    (out / "sources.key").write_text(sources_key() + "\n")
+    return out
+
+
+def host_reference() -> Path | None:
+    """The reference folder scripts/test made on the host for these sources (None: none)."""
+    base = os.environ.get(REFERENCE_ENV)
+    if not base:
+        return None
+    out = Path(base) / "reference"
+    key = out / "sources.key"
+    if not (out / "summary.json").is_file() or not key.is_file() or key.read_text().strip() != sources_key():
+        return None
+    return out
+
+
+if __name__ == "__main__":  # scripts/test: python -m tests.socketcan.session_rig DIR (on the host)
+    reference_session(Path(sys.argv[1]))

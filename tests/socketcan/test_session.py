@@ -1,7 +1,7 @@
 """The bench over real SocketCAN: six ``hilbench emulate`` processes + ``hilbench run --lockstep``.
 
 One rig of six emulator processes serves two sessions.  The first is the EP compound stop
-(from 25 km/h) while ``candump -L`` records vcan0 and ``cansend`` injects foreign and
+(from 15 km/h) while ``candump -L`` records vcan0 and ``cansend`` injects foreign and
 malformed frames mid-session; it must give the same result as the in-process session on
 python-can's virtual bus (within 1 %), candump's recording must match hilbench's own trace
 frame for frame, and the injected frames must be counted without harm.  In the second,
@@ -26,7 +26,6 @@ import numpy as np
 import pytest
 import yaml
 
-import hilbench.cli.main as cli
 from hilbench.paths import DEFAULT_DBC
 from hilbench.protocol.dbc import load_bench_dbc
 from hilbench.protocol.e2e import frame_crc
@@ -36,11 +35,12 @@ from hilbench.transport.config import BusConfig
 from .conftest import CHANNEL
 from .peers import Candump, cansend, require_can_utils, wire_key
 from .session_rig import (
-    RUN_FLAGS,
     SESSION_TIMEOUT_S,
     Emulators,
     SessionProc,
     SessionResult,
+    host_reference,
+    reference_session,
     vcan_bus,
     write_bus_config,
     write_scenario,
@@ -97,12 +97,19 @@ def workdir(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, Path, Path]
 @pytest.fixture(scope="module")
 def reference(workdir: tuple[Path, Path, Path]) -> dict[str, Any]:
     """The same scenario and vehicle on python-can's in-process virtual bus, emulators in process.
-    (Run first: it also compiles/loads every kernel in this process, which the forked
-    emulator and session processes then inherit.)"""
-    d, scenario, vehicle = workdir
-    config = write_bus_config(d, "virtual", vehicle, interface="virtual")
-    out = d / "reference"
-    assert cli.main(["run", str(config), "--scenario", str(scenario), "--lockstep", "--out", str(out), *RUN_FLAGS]) == 0
+
+    Lock-step on the virtual bus is deterministic, so scripts/test runs it on the host before
+    the VM boots (``HILBENCH_TIER_REFERENCE``; taken only when made by these sources): under
+    tcg it cost 159 s of the tier.  Here a 0.1 s session then only loads every kernel into
+    this process, which the forked emulator and session processes inherit.  Without a host
+    reference the whole session runs here."""
+    d, _, _ = workdir
+    out = host_reference()
+    if out is None:
+        out = reference_session(d)
+    else:
+        print(f"\nreference session from the host: {out}")
+        reference_session(d, time_limit_s=0.1, name="kernels")
     return {"summary": SessionResult(out, 0, "").summary, "signals": _signals(out)}
 
 
@@ -153,7 +160,7 @@ def _signals(out: Path) -> np.ndarray:
 FLOOD_ID = 0x7AB  # not in the DBC
 FLOOD_FRAMES = 6000  # cangen -n: bursts of 10 frames every 1 ms (~10k frames/s, 2.7x the bitrate's load)
 FLOOD_AFTER_CYCLES = 50
-FLOOD_SESSION_S = 4.0  # simulated: 400 cycles
+FLOOD_SESSION_S = 2.5  # simulated: 250 cycles
 
 
 def test_a_babbling_node_is_alarmed_and_the_real_time_session_survives_it(
@@ -171,7 +178,12 @@ def test_a_babbling_node_is_alarmed_and_the_real_time_session_survives_it(
         pytest.fail("cangen not found: install the Debian package can-utils", pytrace=False)
     d, _, vehicle = workdir
     scenario = write_scenario(d, time_limit_s=FLOOD_SESSION_S, name="flood_scenario")
-    config = write_bus_config(d, "flood", vehicle, interface="socketcan", channel=CHANNEL)
+    # the tcg VM runs the loop 15-50x slower than the host (every cycle overruns, the emulator
+    # thread answers several cycles late): freshness and echo limits sized for that, so that an
+    # alarm here can only come from the flood
+    config = write_bus_config(
+        d, "flood", vehicle, interface="socketcan", channel=CHANNEL, stale_after_cycles=30, max_echo_lag_cycles=50
+    )
     run = SessionProc(config, scenario, d / "flood_session", lockstep=False)
     run.wait_until(
         f"{FLOOD_AFTER_CYCLES} cycles", lambda: len(run.trace_frames(TRAIN_CMD.frame_id)) >= FLOOD_AFTER_CYCLES
@@ -197,6 +209,7 @@ def test_a_babbling_node_is_alarmed_and_the_real_time_session_survives_it(
         f"kernel-filtered {mon['kernel_filtered_frames']} of {FLOOD_FRAMES}; alarms "
         f"{[a['reason'] for a in s['supervision']['alarms']]}"
     )
+    assert s["session"] == "realtime" and s["bus"]["emulated"] == [f"BCU{i}" for i in range(1, 7)]
     alarms = s["supervision"]["alarms"]
     assert [a["node"] for a in alarms] == ["BUS"], alarms  # no BCU alarm: the flood is the bus's
     assert alarms[0]["kind"] in ("bus_load", "babbling"), alarms[0]
