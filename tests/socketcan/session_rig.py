@@ -118,14 +118,18 @@ class ForkedCli:
             time.sleep(0.05)
 
 
-def write_scenario(dirpath: Path, *, time_limit_s: float | None = None, name: str = "scenario") -> Path:
-    """BASE_SCENARIO from SPEED_KMH, its vehicle config made absolute (optionally cut short)."""
+def write_scenario(
+    dirpath: Path, *, time_limit_s: float | None = None, name: str = "scenario", **overrides: Any
+) -> Path:
+    """BASE_SCENARIO from SPEED_KMH, its vehicle config made absolute (optionally cut short,
+    other scenario keys overridden)."""
     data = yaml.safe_load(BASE_SCENARIO.read_text())
     data["name"] = f"{data['name']}_from_{SPEED_KMH:g}kmh"
     data["initial_speed_kmh"] = SPEED_KMH
     data["config"] = str((BASE_SCENARIO.parent / data["config"]).resolve())
     if time_limit_s is not None:
         data["time_limit_s"] = time_limit_s
+    data.update(overrides)
     path = dirpath / f"{name}.yaml"
     path.write_text(yaml.safe_dump(data, sort_keys=False))
     return path
@@ -253,16 +257,16 @@ def sources_key() -> str:
     return Path(cache_dir()).name
 
 
-def reference_session(dirpath: Path, *, time_limit_s: float | None = None, name: str = "reference") -> Path:
+def reference_session(dirpath: Path, *, name: str = "reference", **scenario: Any) -> Path:
     """The tier's scenario on python-can's in-process virtual bus, emulators in process, lock-step
     (deterministic: the same figures on the host and in the VM).  Also loads every kernel the
     tier's sessions use into this process.  Returns the session folder."""
     dirpath.mkdir(parents=True, exist_ok=True)
-    scenario = write_scenario(dirpath, time_limit_s=time_limit_s, name=f"{name}_scenario")
-    vehicle = Path(yaml.safe_load(scenario.read_text())["config"])
+    path = write_scenario(dirpath, name=f"{name}_scenario", **scenario)
+    vehicle = Path(yaml.safe_load(path.read_text())["config"])
     config = write_bus_config(dirpath, f"{name}_virtual", vehicle, interface="virtual")
     out = dirpath / name
-    rc = cli.main(["run", str(config), "--scenario", str(scenario), "--lockstep", "--out", str(out), *RUN_FLAGS])
+    rc = cli.main(["run", str(config), "--scenario", str(path), "--lockstep", "--out", str(out), *RUN_FLAGS])
     if rc != 0:
         raise AssertionError(f"the reference session on the virtual bus ended with {rc} ({out})")
     (out / "sources.key").write_text(sources_key() + "\n")

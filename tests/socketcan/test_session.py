@@ -100,7 +100,7 @@ def reference(workdir: tuple[Path, Path, Path]) -> dict[str, Any]:
 
     Lock-step on the virtual bus is deterministic, so scripts/test runs it on the host before
     the VM boots (``HILBENCH_TIER_REFERENCE``; taken only when made by these sources): under
-    tcg it cost 159 s of the tier.  Here a 0.1 s session then only loads every kernel into
+    tcg it cost 159 s of the tier.  Here a 0.2 s session then only loads every kernel into
     this process, which the forked emulator and session processes inherit.  Without a host
     reference the whole session runs here."""
     d, _, _ = workdir
@@ -109,7 +109,7 @@ def reference(workdir: tuple[Path, Path, Path]) -> dict[str, Any]:
         out = reference_session(d)
     else:
         print(f"\nreference session from the host: {out}")
-        reference_session(d, time_limit_s=0.1, name="kernels")
+        reference_session(d, name="kernels", time_limit_s=0.2, brake_initiation_time_s=0.1)  # 20 cycles
     return {"summary": SessionResult(out, 0, "").summary, "signals": _signals(out)}
 
 
