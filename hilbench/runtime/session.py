@@ -386,7 +386,7 @@ class Session:
         if self.fault_plan is not None:
             self.fault_plan(k, self.emulators)
         if not self.lockstep:
-            self.monitor.sample()  # the kernel's interface counters before the drain (busmonitor)
+            self.monitor.sample(now, deadline_ns)  # the kernel's interface counters before the drain
             self._drain(now)
             self._supervise(k, now, now - deadline_ns)
         pc.mechanics(now)

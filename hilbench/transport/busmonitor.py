@@ -107,8 +107,16 @@ class BusMonitor:
         if not known:
             self._unknown += 1
 
-    def sample(self) -> None:
-        """Read the kernel's interface counters now (before the PC drains its socket)."""
+    def sample(self, now_ns: int | None = None, scheduled_ns: int | None = None) -> None:
+        """Read the kernel's interface counters now (before the PC drains its socket); with the
+        cycle's times, only where :meth:`check` will then close a window (two file reads per
+        window, not per cycle)."""
+        if self._sys is None:
+            return
+        if now_ns is not None and self._t0 >= 0:
+            sched = now_ns if scheduled_ns is None else scheduled_ns
+            if max(now_ns - self._t0, sched - self._s0) < self.window_ns:
+                return
         self._sampled = self._read_sys()
 
     def _kernel_hidden(self) -> tuple[int, int] | None:

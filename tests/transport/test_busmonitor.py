@@ -93,7 +93,7 @@ def test_kernel_filtered_frames_are_counted_from_the_interface_counters(tmp_path
             m.note(8, True)
         pending = late
         _write_stats(tmp_path, packets, nbytes)
-        m.sample()
+        m.sample(k * CYCLE_NS) if k % 2 else m.sample()  # with the cycle's time: read at window ends only
         if (r := m.check(k * CYCLE_NS)) is not None:
             alarms.append((k, r))
     assert babbled <= m.kernel_unknown_frames <= babbled + in_flight
