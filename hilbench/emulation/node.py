@@ -93,7 +93,7 @@ def status_faults(control_faults: int, inputs_stale: bool) -> int:
     return bits
 
 
-@njit(cache=True)  # composes ep_step: safe to cache, the cache folder is keyed on all of hilbench (hilbench.jit)
+@njit(cache=True)  # composes ep_step: cached, the cache folder is keyed on every kernel source (hilbench.jit)
 def ep_cycle(
     x: np.ndarray, p: np.ndarray, n_units: int, inlet: np.ndarray, exhaust: np.ndarray, n_steps: int, dt_s: float
 ) -> None:

@@ -63,7 +63,7 @@ _KPA = 1000.0
 S_V1, S_BC, S_TARGET, S_INLET, S_EXHAUST, S_WSP, S_FAULTS, S_ECHO = range(8)
 
 
-@njit(cache=True)  # composes train_step: safe to cache, the cache folder is keyed on all of hilbench (hilbench.jit)
+@njit(cache=True)  # composes train_step: cached, the cache folder is keyed on every kernel source (hilbench.jit)
 def pc_mechanics(
     x: np.ndarray,
     p: np.ndarray,
