@@ -13,8 +13,8 @@ from dataclasses import dataclass
 from typing import Any
 
 from hilbench.errors import ConfigError
+from hilbench.sim.key_targets import CONFIG_SECTIONS, RESERVED_SCENARIO_KEYS, SCENARIO_PREFIX
 from hilbench.sim.overrides import Key, format_key_path, parse_key_path
-from hilbench.sim.sweep import CONFIG_SECTIONS, RESERVED_SCENARIO_KEYS, SCENARIO_PREFIX
 
 __all__ = ["DEFAULT_SPAN", "FitParam", "FitSpec", "lookup", "parse_fit", "resolve_fit"]
 

@@ -10,6 +10,7 @@ the first run: a bad key path or value is one line ``FILE: key.path: ...`` and e
 from __future__ import annotations
 
 import argparse
+import signal
 import sys
 from pathlib import Path
 from typing import Any
@@ -68,12 +69,26 @@ def _sweep(args: argparse.Namespace, axes: list[Any]) -> int:
     from hilbench.report.build import COMPARE_HTML, write_comparison
     from hilbench.report.live import ProgressBar
     from hilbench.sim.batch import Outcome, run_batch, signal_exit_code
-    from hilbench.sim.sweep import SWEEP_CSV, plan_sweep, write_sweep_csv
+    from hilbench.sim.sweep import SWEEP_CSV, plan_runs, sweep_spec, write_sweep_csv
+    from hilbench.study.engine import run_study
+    from hilbench.study.results import RESULTS
 
-    runs = plan_sweep(args.scenario, axes, args.out)
+    spec = sweep_spec(args.scenario, axes, args.out, requirements=args.requirements, jobs=args.jobs)
+    runs = plan_runs(spec, axes, args.out)
     outcomes: dict[int, Outcome] = {}
     rc = 0
     try:
+        _drop_stale_results(spec, args.out)
+        # every combination through the study engine (batched kernel, DIR/results.parquet) ...
+        run_study(
+            spec,
+            args.out,
+            workers=None if args.jobs == 1 else args.jobs,
+            resume=True,
+            progress=sys.stderr,
+            local_parallel=False,
+        )
+        # ... then every run kept: its session folder regenerated from its parameters, with its report
         with ProgressBar(len(runs), "sweep", sys.stderr, unit="run") as bar:
             for o in run_batch([r.job() for r in runs], requirements=args.requirements, n_procs=args.jobs):
                 outcomes[o.index] = o
@@ -83,6 +98,8 @@ def _sweep(args: argparse.Namespace, axes: list[Any]) -> int:
                 if (sig := signal_exit_code(o.summary)) is not None:
                     rc = sig
                     break
+    except KeyboardInterrupt as e:  # a signal during the batched runs (the sessions stop cleanly by themselves)
+        rc = 128 + int(getattr(e, "signum", signal.SIGINT))
     finally:
         with deferred():
             csv_path = write_sweep_csv(args.out / SWEEP_CSV, axes, runs, outcomes)
@@ -90,7 +107,26 @@ def _sweep(args: argparse.Namespace, axes: list[Any]) -> int:
     if rc < 128:
         page = write_comparison(done, args.out / COMPARE_HTML, args.requirements)
         fails = sum(1 for o in outcomes.values() if o.exit_code)
-        print(f"sweep: {len(done)} runs ({fails} with a failed requirement) -> {csv_path}, {page}")
+        print(
+            f"sweep: {len(done)} runs ({fails} with a failed requirement) -> {csv_path}, {args.out / RESULTS}, {page}"
+        )
     else:
         print(f"sweep: interrupted after {len(done)} of {len(runs)} runs -> {csv_path}")
     return rc
+
+
+def _drop_stale_results(spec: Any, out: Path) -> None:
+    """An earlier, different sweep's table in DIR is replaced (as its sweep.csv is); the same sweep's
+    is resumed.  A study's table (another study file) is never touched: the engine refuses it."""
+    import json
+
+    from hilbench.study.engine import STUDY_JSON, study_digest
+    from hilbench.study.results import RESULTS
+
+    try:
+        meta = json.loads((out / STUDY_JSON).read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return
+    if meta.get("study") == spec.path and meta.get("digest") != study_digest(spec):
+        for part in (out / RESULTS).glob("part-*.parquet"):
+            part.unlink()

@@ -1,16 +1,20 @@
-"""Parameter study: one session per combination of ``--set KEY.PATH=V1,V2,...`` values.
+"""``hilbench sweep``: the quick form of a study, one run per combination of ``--set KEY.PATH=V1,V2,...``.
 
 Each axis is a key path of the scenario's configuration (``ep_brake.inlet_valve.orifice.
 diameter_m``, ``ep_brake.output_chamber.volume_m3``, ``control.valves.error_band_kpa``,
 ``train....``) or, prefixed ``scenario.``, of the scenario file itself
-(``scenario.initial_speed_kmh``, ``scenario.brake.steps[0].demand_m_s2``).  Values are YAML
-scalars.  The cartesian product of the axes runs one session each in
-``DIR/<name>=<value>,<name>=<value>`` (``name`` = the shortest tail of the key path that
-tells the axes apart; axes with a single value are left out of the name).  Every run folder holds the two override files the run was loaded
-from (``sweep.config.yaml`` extends the scenario's config, ``sweep.scenario.yaml`` extends
-the scenario) beside its session files and report.
+(``scenario.initial_speed_kmh``, ``scenario.brake.steps[0].demand_m_s2``); the same key paths
+as a study file's ``parameters:`` (:mod:`hilbench.sim.key_targets`).  Values are YAML scalars.
 
-:func:`plan_sweep` writes the override files and validates every combination through the
+The sweep is a grid study (:func:`sweep_spec` writes it as ``DIR/sweep.study.yaml``): the
+study engine steps every combination through the batched kernel into ``DIR/results.parquet``,
+then keeps every run as a ``hilbench sim`` session folder ``DIR/<name>=<value>,<name>=<value>``
+(``name`` = the shortest tail of the key path that tells the axes apart; axes with a single
+value are left out of the name), regenerated from the run's parameters, with its report.
+Every run folder holds the two override files the run is loaded from (``sweep.config.yaml``
+extends the scenario's config, ``sweep.scenario.yaml`` extends the scenario).
+
+:func:`plan_runs` writes the override files and validates every combination through the
 strict loader and the runner's own checks before the first run, so a bad key path or value
 stops the sweep with one line ``FILE: key.path: ...``.
 """
@@ -20,44 +24,49 @@ from __future__ import annotations
 import csv
 import io
 import itertools
+import math
 import re
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import yaml
 
 from hilbench.atomicio import write_text_atomic
-from hilbench.config.loader import load_yaml
 from hilbench.errors import ConfigError
 from hilbench.sim.batch import VERDICT_STATUSES, BatchJob, Outcome, folder_name, validate_scenario
-from hilbench.sim.overrides import Key, override_tree, parse_key_path, write_override
+from hilbench.sim.key_targets import CONFIG_SECTIONS, first_overlap, parse_target
+from hilbench.sim.overrides import Key
 from hilbench.sim.scenario import MODEL_ONLY_RUNNER, load_scenario
+
+if TYPE_CHECKING:
+    from hilbench.study.spec import StudySpec
 
 __all__ = [
     "SweepAxis",
     "SweepRun",
     "parse_set",
+    "plan_runs",
     "plan_sweep",
+    "sweep_spec",
     "write_sweep_csv",
     "CSV_METRICS",
     "SWEEP_CSV",
     "CONFIG_OVERRIDE",
     "SCENARIO_OVERRIDE",
+    "STUDY_FILE",
 ]
 
 SWEEP_CSV = "sweep.csv"
-CONFIG_OVERRIDE = "sweep.config.yaml"
-SCENARIO_OVERRIDE = "sweep.scenario.yaml"
-SCENARIO_PREFIX = "scenario"
-CONFIG_SECTIONS = ("train", "ep_brake", "control")
-"""Config sections a sweep may change: the ones ``hilbench sim`` reads."""
+OVERRIDE_STEM = "sweep"
+CONFIG_OVERRIDE = f"{OVERRIDE_STEM}.config.yaml"
+SCENARIO_OVERRIDE = f"{OVERRIDE_STEM}.scenario.yaml"
+STUDY_FILE = "sweep.study.yaml"
 SECTIONS_BY_RUNNER: dict[str, tuple[str, ...]] = {
     "hilbench.sim.closed_loop:ClosedLoopRun": CONFIG_SECTIONS,
     MODEL_ONLY_RUNNER: ("train",),
 }
-RESERVED_SCENARIO_KEYS = ("name", "config")
 CSV_METRICS = (
     "stopping_distance_m",
     "mean_deceleration_m_s2",
@@ -107,22 +116,9 @@ def parse_set(text: str) -> SweepAxis:
     if not eq or not path:
         raise _set_error(text, "expected KEY.PATH=V1,V2,...")
     try:
-        key = parse_key_path(path)
+        key, in_scenario = parse_target(path, "the sweep")
     except ValueError as e:
         raise _set_error(text, str(e)) from None
-    in_scenario = key[0] == SCENARIO_PREFIX
-    if in_scenario:
-        key = key[1:]
-        if not key:
-            raise _set_error(text, "expected a key after scenario., such as scenario.initial_speed_kmh")
-        if key[0] in RESERVED_SCENARIO_KEYS:
-            raise _set_error(text, f"scenario.{key[0]} is set per run by the sweep, expected another key")
-    elif key[0] not in CONFIG_SECTIONS:
-        raise _set_error(
-            text,
-            f"expected a key path under {', '.join(CONFIG_SECTIONS)} (config) or "
-            f"{SCENARIO_PREFIX} (scenario file), got {key[0]!r}",
-        )
     texts = [v.strip() for v in rhs.split(",")]
     if not rhs.strip() or any(not t for t in texts):
         raise _set_error(text, f"expected one or more comma-separated values, got {rhs!r}")
@@ -169,54 +165,87 @@ def _short_names(axes: Sequence[SweepAxis]) -> list[str]:
 def _check_axes(axes: Sequence[SweepAxis]) -> None:
     if not axes:
         raise ConfigError("--set: expected at least one KEY.PATH=V1,V2,...")
-    for i, a in enumerate(axes):
-        for b in axes[:i]:
-            n = min(len(a.key), len(b.key))
-            if a.in_scenario == b.in_scenario and a.key[:n] == b.key[:n]:
-                raise _set_error(a.text, f"overlaps --set {b.text} (each key once)")
+    clash = first_overlap([(a.key, a.in_scenario) for a in axes])
+    if clash is not None:
+        a, b = axes[clash[0]], axes[clash[1]]
+        raise _set_error(a.text, f"overlaps --set {b.text} (each key once)")
 
 
-def plan_sweep(scenario_path: str | Path, axes: Sequence[SweepAxis], out_dir: str | Path) -> list[SweepRun]:
-    """Write every combination's override files under ``out_dir`` and validate each one.
+def sweep_spec(
+    scenario_path: str | Path,
+    axes: Sequence[SweepAxis],
+    out_dir: str | Path,
+    *,
+    requirements: str | Path | None = None,
+    jobs: int = 1,
+) -> StudySpec:
+    """The sweep as a study: ``DIR/sweep.study.yaml`` (a grid design over the ``--set`` values, the
+    :data:`CSV_METRICS`, the verdicts of ``requirements``), written and loaded as ``hilbench study``
+    would; ``hilbench study DIR/sweep.study.yaml`` runs the same runs.
+
+    :raises ConfigError: the base scenario does not load (one line naming its file and key).
+    """
+    from hilbench.report.build import DEFAULT_REQUIREMENTS
+    from hilbench.study.spec import load_study
+
+    _check_axes(axes)
+    base_path = Path(scenario_path).absolute()
+    base = load_scenario(base_path)  # the scenario's own one-line errors, before anything is written
+    n_runs = math.prod(len(a.values) for a in axes)
+    data = {
+        "name": f"sweep {base.name}",
+        "scenario": str(base_path),
+        "design": {"kind": "grid"},
+        "parameters": {a.text: {"values": list(a.values)} for a in axes},
+        "metrics": [*CSV_METRICS, "stopped"],
+        # one chunk per worker (a Dask worker per --jobs), at most 64 variants stepped together
+        "chunk_size": max(1, min(64, -(-n_runs // max(jobs, 1)))),
+        "requirements": str(Path(DEFAULT_REQUIREMENTS if requirements is None else requirements).absolute()),
+    }
+    path = Path(out_dir) / STUDY_FILE
+    path.parent.mkdir(parents=True, exist_ok=True)
+    header = f"# hilbench sweep {base_path} " + " ".join(f"--set {a.text}=..." for a in axes) + "\n"
+    write_text_atomic(path, header + yaml.safe_dump(data, sort_keys=False, allow_unicode=True))
+    return load_study(path)
+
+
+def plan_runs(spec: StudySpec, axes: Sequence[SweepAxis], out_dir: str | Path) -> list[SweepRun]:
+    """Write every combination's override files (through the study engine's kept-run files) under
+    ``out_dir`` and validate each one through the strict loader and the runner's own checks.
 
     :raises ConfigError: the first bad combination (one line naming file and key path).
     """
-    _check_axes(axes)
-    base_path = Path(scenario_path).absolute()
-    base = load_scenario(base_path)
-    base_cfg = base.config_path.absolute()
-    cfg_data, _ = load_yaml(base_cfg)
-    sc_data, _ = load_yaml(base_path)
+    from hilbench.study.design import design_values
+    from hilbench.study.keep import write_run_files
+    from hilbench.study.variants import VariantBuilder
+
+    builder = VariantBuilder(spec)
     names = _short_names(axes)
     # constant axes (one value) stay out of the folder names unless nothing varies
     shown = [i for i, a in enumerate(axes) if len(a.values) > 1] or list(range(len(axes)))
     out = Path(out_dir)
     runs = []
-    for index, combo in enumerate(itertools.product(*(range(len(a.values)) for a in axes))):
+    combos = itertools.product(*(range(len(a.values)) for a in axes))
+    for index, (combo, values) in enumerate(zip(combos, design_values(spec), strict=True)):
         label = ",".join(f"{folder_name(names[i])}={axes[i].labels[combo[i]]}" for i in shown)
         folder = out / label
-        values = tuple(a.values[j] for a, j in zip(axes, combo))
-        header = f"hilbench sweep run {index + 1}: {label}"
-        cfg_set = [(a.key, v) for a, v in zip(axes, values) if not a.in_scenario]
-        cfg_file = base_cfg
-        if cfg_set:
-            cfg_file = write_override(
-                folder / CONFIG_OVERRIDE, base_cfg, override_tree(cfg_data, cfg_set, str(base_cfg)), header=header
-            )
-        sc_tree = override_tree(sc_data, [(a.key, v) for a, v in zip(axes, values) if a.in_scenario], str(base_path))
-        # the scenario loader resolves ``config:`` relative to the scenario file: the override sits
-        # beside it (a bare file name), the unchanged base config by its absolute path
-        cfg_ref = CONFIG_OVERRIDE if cfg_set else str(cfg_file)
-        sc_file = write_override(
-            folder / SCENARIO_OVERRIDE,
-            base_path,
-            {"name": f"{base.name}[{label}]", "config": cfg_ref, **sc_tree},
-            header=header,
+        sc_file = write_run_files(
+            builder,
+            values,
+            folder,
+            header=f"hilbench sweep run {index + 1}: {label}",
+            stem=OVERRIDE_STEM,
+            name=f"{builder.base_scenario.name}[{label}]",
         )
         runs.append(SweepRun(index, label, folder, values, sc_file))
     for run in runs:
         _validate(run, axes)
     return runs
+
+
+def plan_sweep(scenario_path: str | Path, axes: Sequence[SweepAxis], out_dir: str | Path) -> list[SweepRun]:
+    """:func:`sweep_spec` then :func:`plan_runs` (default requirements, one job)."""
+    return plan_runs(sweep_spec(scenario_path, axes, out_dir), axes, out_dir)
 
 
 def _validate(run: SweepRun, axes: Sequence[SweepAxis]) -> None:
@@ -240,7 +269,8 @@ def _cell(v: Any) -> Any:
 def write_sweep_csv(
     path: str | Path, axes: Sequence[SweepAxis], runs: Sequence[SweepRun], outcomes: dict[int, Outcome]
 ) -> Path:
-    """One row per finished run, in combination order: run, swept values, figures, verdict counts."""
+    """One row per kept run (its folder written), in combination order: run, swept values, the figures
+    of its summary.json, verdict counts of its report (the study's own figures: ``results.parquet``)."""
     p = Path(path)
     f = io.StringIO()  # the whole table, then one atomic replace (never half a file)
     w = csv.writer(f, lineterminator="\n")

@@ -34,7 +34,7 @@ from hilbench.study.design import design_values
 from hilbench.study.results import RESULTS, done_run_ids, schema, write_part
 from hilbench.study.spec import StudySpec
 
-__all__ = ["STUDY_JSON", "StudyResult", "run_study", "study_schema", "validate_study"]
+__all__ = ["STUDY_JSON", "StudyResult", "run_study", "study_digest", "study_schema", "validate_study"]
 
 log = logging.getLogger(__name__)
 
@@ -104,7 +104,8 @@ def validate_study(spec: StudySpec, values: Sequence[tuple[Any, ...]]) -> None:
                 raise ConfigError(f"{spec.path}: parameters.{p.text} = {v!r}: {e}") from None
 
 
-def _digest(spec: StudySpec) -> str:
+def study_digest(spec: StudySpec) -> str:
+    """What --resume compares: the study file (path and bytes) and everything it resolved to."""
     return hashlib.sha256(
         repr(
             (
@@ -124,7 +125,7 @@ def _digest(spec: StudySpec) -> str:
 def _prepare(spec: StudySpec, out_dir: Path, resume: bool) -> set[int]:
     res = out_dir / RESULTS
     meta = out_dir / STUDY_JSON
-    digest = _digest(spec)
+    digest = study_digest(spec)
     if res.exists() and any(res.glob("part-*.parquet")):
         if not resume:
             raise ConfigError(

@@ -18,7 +18,7 @@ from hilbench.sim.overrides import override_tree, write_override
 from hilbench.study.design import design_values
 from hilbench.study.spec import StudySpec
 
-__all__ = ["feasible", "keep_runs", "run_folder", "select_runs"]
+__all__ = ["feasible", "keep_runs", "run_folder", "select_runs", "write_run_files"]
 
 RUNS_DIR = "runs"
 
@@ -67,22 +67,36 @@ def keep_runs(spec: StudySpec, out: Path, table: Any, keep: list[str]) -> dict[i
     kept: dict[int, Path] = {}
     for i in ids:
         folder = run_folder(out, i)
-        v = values[i]
-        header = f"hilbench study {spec.name}: run {i}"
-        cfg_set = [(p.key, x) for p, x in zip(spec.params, v) if not p.in_scenario]
-        sc_set = [(p.key, x) for p, x in zip(spec.params, v) if p.in_scenario]
-        cfg_file = b.config_path
-        if cfg_set:
-            cfg_file = write_override(
-                folder / "study.config.yaml",
-                b.config_path,
-                override_tree(b.cfg_data, cfg_set, str(b.config_path)),
-                header=header,
-            )
-        sc_tree = override_tree(b.sc_data, sc_set, str(b.scenario_path))
-        sc_file = write_override(
-            folder / "study.scenario.yaml", b.scenario_path, {**sc_tree, "config": str(cfg_file)}, header=header
-        )
+        sc_file = write_run_files(b, values[i], folder, header=f"hilbench study {spec.name}: run {i}")
         run_job(BatchJob(i, str(sc_file), str(folder)), spec.requirements, report=True)
         kept[i] = folder
     return kept
+
+
+def write_run_files(
+    b: Any, values: tuple[Any, ...], folder: Path, *, header: str, stem: str = "study", name: str | None = None
+) -> Path:
+    """A run's two override files in ``folder`` (``<stem>.config.yaml`` only when a config key
+    varies); returns the scenario file, the one a ``hilbench sim`` session of the run loads.
+
+    ``b`` is the study's :class:`~hilbench.study.variants.VariantBuilder` (base files read once).
+    """
+    params = b.spec.params
+    cfg_set = [(p.key, x) for p, x in zip(params, values) if not p.in_scenario]
+    sc_set = [(p.key, x) for p, x in zip(params, values) if p.in_scenario]
+    # the scenario loader resolves ``config:`` relative to the scenario file: the override sits
+    # beside it (a bare file name, right for a relative --out too), the base config by its absolute path
+    cfg_ref = str(Path(b.config_path).absolute())
+    if cfg_set:
+        cfg_file = write_override(
+            folder / f"{stem}.config.yaml",
+            b.config_path,
+            override_tree(b.cfg_data, cfg_set, str(b.config_path)),
+            header=header,
+        )
+        cfg_ref = cfg_file.name
+    sc_tree = override_tree(b.sc_data, sc_set, str(b.scenario_path))
+    named = {"name": name} if name is not None else {}
+    return write_override(
+        folder / f"{stem}.scenario.yaml", b.scenario_path, {**named, "config": cfg_ref, **sc_tree}, header=header
+    )

@@ -32,7 +32,8 @@ from typing import Any
 
 from hilbench.config.loader import load_yaml
 from hilbench.errors import ConfigError
-from hilbench.sim.overrides import Key, parse_key_path
+from hilbench.sim.key_targets import first_overlap, parse_target
+from hilbench.sim.overrides import Key
 
 __all__ = [
     "DESIGN_KINDS",
@@ -48,7 +49,6 @@ __all__ = [
 
 DESIGN_KINDS = ("grid", "list", "lhs", "sobol", "saltelli", "morris")
 DISTS = ("uniform", "log_uniform", "normal")
-CONFIG_SECTIONS = ("train", "ep_brake", "control")
 SUMMARY_METRICS = ("stopped", "stopping_time_s", "initial_speed_m_s")
 """summary.json figures besides the report's metrics (``hilbench.report.metrics.METRICS``)."""
 _TOP = (
@@ -178,25 +178,9 @@ def _param(path: str, text: Any, raw: Any, kind: str) -> ParamSpec:
     if not isinstance(text, str):
         raise _err(path, "parameters", f"expected key paths as keys, got {text!r}")
     try:
-        key = parse_key_path(text)
+        key, in_scenario = parse_target(text, "the study")
     except ValueError as e:
         raise _err(path, where, str(e)) from None
-    in_scenario = key[0] == "scenario"
-    if in_scenario:
-        key = key[1:]
-        if not key or key[0] in ("name", "config"):
-            raise _err(
-                path,
-                where,
-                "expected a key of the scenario file other than name and config, e.g. scenario.initial_speed_kmh",
-            )
-    elif key[0] not in CONFIG_SECTIONS:
-        raise _err(
-            path,
-            where,
-            f"expected a key path under {', '.join(CONFIG_SECTIONS)} (config) or scenario "
-            f"(scenario file), got {key[0]!r}",
-        )
     if isinstance(raw, list):
         raw = {"values": raw}
     if not isinstance(raw, dict):
@@ -310,11 +294,10 @@ def study_from_data(data: dict[str, Any], path: str | Path, *, base_dir: Path | 
         if not raw_params:
             raise _err(path, "parameters", "expected at least one parameter to vary")
         params = tuple(_param(path, t, r, design.kind) for t, r in raw_params.items())
-    for i, a in enumerate(params):
-        for b in params[:i]:
-            n = min(len(a.key), len(b.key))
-            if a.in_scenario == b.in_scenario and a.key[:n] == b.key[:n]:
-                raise _err(path, f"parameters.{a.text}", f"overlaps {b.text} (each key once)")
+    clash = first_overlap([(p.key, p.in_scenario) for p in params])
+    if clash is not None:
+        a, b = params[clash[0]], params[clash[1]]
+        raise _err(path, f"parameters.{a.text}", f"overlaps {b.text} (each key once)")
     if design.kind in ("saltelli", "morris") and len(params) < 2:
         raise _err(path, "parameters", f"a {design.kind} design needs at least two parameters")
     metrics = data.get("metrics")
