@@ -1,10 +1,12 @@
-"""``hilbench sweep SCENARIO.yaml --set KEY.PATH=V1,V2,... [--set ...] --out DIR``: parameter study.
+"""``hilbench sweep SCENARIO.yaml --set KEY.PATH=V1,V2,... [--set ...] --out DIR``: the quick form of a study.
 
-The cartesian product of the ``--set`` values runs one session each (closed loop or model
-only, as the scenario says) in ``DIR/<name>=<value>,...`` with its report, under a progress
-bar; then ``DIR/sweep.csv`` (one row per run) and ``DIR/compare.html`` (curves overlaid).
-Every combination is written as override files and checked by the strict loader before
-the first run: a bad key path or value is one line ``FILE: key.path: ...`` and exit code 2.
+The cartesian product of the ``--set`` values is a grid study (``DIR/sweep.study.yaml``) run by
+the study engine (batched kernel, ``DIR/results.parquet``; ``--jobs N`` > 1: a Dask LocalCluster
+of N workers); then every run is kept as a session (closed loop or model only, as the scenario
+says) in ``DIR/<name>=<value>,...`` with its report, under a progress bar; then
+``DIR/sweep.csv`` (one row per run) and ``DIR/compare.html`` (curves overlaid).  Every
+combination is written as override files and checked by the strict loader before the first
+run: a bad key path or value is one line ``FILE: key.path: ...`` and exit code 2.
 """
 
 from __future__ import annotations
@@ -22,8 +24,8 @@ def add_parser(subparsers: Any) -> None:
     p = subparsers.add_parser(
         "sweep",
         help="parameter study: one simulated session per combination of --set values",
-        description="Run SCENARIO.yaml once per combination of the --set values (cartesian product), each in "
-        "DIR/<name>=<value>,... with its report; then write DIR/sweep.csv (swept values, stopping distance, mean "
+        description="Run SCENARIO.yaml once per combination of the --set values (cartesian product) through the "
+        "study engine into DIR/results.parquet, and keep each run in DIR/<name>=<value>,... with its report; then write DIR/sweep.csv (swept values, stopping distance, mean "
         "deceleration, t_e, jerk, BC build-up of bogie 3, verdict counts) and DIR/compare.html.  KEY.PATH is a key "
         "path of the scenario's config (train..., ep_brake..., control...) or scenario.KEY of the scenario file.  "
         "Exit code: 1 when a run fails a requirement, 2 for a bad key path or value (before any run).",
@@ -46,7 +48,13 @@ def add_parser(subparsers: Any) -> None:
         metavar="FILE",
         help="requirements for the verdicts (default configs/requirements/default.yaml)",
     )
-    p.add_argument("--jobs", type=int, default=1, metavar="N", help="runs at a time in worker processes (default 1)")
+    p.add_argument(
+        "--jobs",
+        type=int,
+        default=1,
+        metavar="N",
+        help="worker processes: the batched runs on a Dask LocalCluster of N workers, the kept sessions N at a time (default 1)",
+    )
     p.add_argument("--debug", action="store_true", default=argparse.SUPPRESS, help="show tracebacks")
     p.set_defaults(func=_run)
 
