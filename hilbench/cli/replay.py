@@ -34,7 +34,8 @@ test on the bus; messages the DBC lists other senders for too are dropped as
 well (listed) unless --keep-shared.
 
 --decode --out FILE: CSV (or Parquet for FILE.parquet: typed columns, one row
-group per chunk, written streaming) with a column time_s (seconds from the first
+group per chunk, written streaming; or MF4 for FILE.mf4 with asammdf: one channel
+group per message, units, value tables as conversions) with a column time_s (seconds from the first
 frame of the file) and one column per DBC signal named <Message>.<Signal>.  Default
 rows: one per decoded frame, only that message's cells filled (lossless);
 --hold fills the other cells with their last value; --period S writes one row

@@ -47,6 +47,7 @@ from hilbench.errors import ReplayError
 from hilbench.replay.badinput import BadInput
 from hilbench.replay.fastdecode import CellsFn, cells_function, column_type, refusal, truncated_cells_function
 from hilbench.replay.j1939 import TpCounts, pgn_of, reassemble
+from hilbench.replay.mf4sink import Mf4Rows, groups_of, require_asammdf
 from hilbench.replay.rowblock import Canvas, RowBlock
 from hilbench.replay.selection import Selection, SelectionCounts, select
 from hilbench.replay.sinks import CsvRows, ParquetRows, open_rows, output_format
@@ -250,6 +251,10 @@ def decode_trace(
         raise ReplayError(f"--period: expected >= 1e-6 s, got {period_s}")
     bad = bad or BadInput()
     stats = stats or DecodeStats()
+    fmt = output_format(out_path)
+    if fmt == "mf4":  # value tables go into the file as conversions (numbers, their names beside)
+        require_asammdf(out_path)
+        choices = False
     table = SignalTable(db, id_mask=id_mask, choices=choices)
     stats.dbc_refused = dict(table.refused)
     columns = table.columns
@@ -259,7 +264,11 @@ def decode_trace(
     types = ["float64", *(["int64", "int64"] if len(columns) > len(table.columns) else []), *table.types]
     try:
         try:
-            rows = open_rows(tmp, columns, types, output_format(out_path))
+            if fmt == "mf4":
+                groups = groups_of([m for m in db.messages if m.signals], columns, period_s is None and not hold)
+                rows: CsvRows | ParquetRows | Mf4Rows = Mf4Rows(tmp, columns, types, groups)
+            else:
+                rows = open_rows(tmp, columns, types, fmt)
         except OSError as e:
             raise ReplayError(f"{out_path}: cannot write: {e.strerror or e}") from e
         try:
@@ -352,7 +361,7 @@ class _Run:
         trace: Trace,
         bad: BadInput,
         stats: DecodeStats,
-        rows: CsvRows | ParquetRows,
+        rows: CsvRows | ParquetRows | Mf4Rows,
         tick: Callable[[int], None] | None = None,
     ) -> None:
         self.table, self.trace, self.bad, self.stats, self.rows = table, trace, bad, stats, rows

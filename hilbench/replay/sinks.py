@@ -5,7 +5,8 @@ batches to a sink.  :class:`CsvRows` writes them as they are.  :class:`ParquetRo
 each batch with pyarrow's CSV reader into typed columns (``float64`` for scaled signals,
 ``int64`` for integer ones, ``string`` for value-table names; an empty cell is a null) and
 writes it as one row group: streaming, memory bounded by one batch, and every cell equal to
-the CSV's by construction (same text, parsed by pyarrow).
+the CSV's by construction (same text, parsed by pyarrow).  :class:`TypedBatches` is that
+parsing, shared with the MF4 sink (:mod:`hilbench.replay.mf4sink`).
 """
 
 from __future__ import annotations
@@ -15,12 +16,12 @@ from pathlib import Path
 from typing import Any
 
 #: suffix of ``--out`` -> output format
-OUTPUT_FORMATS = {".csv": "csv", ".parquet": "parquet", ".pq": "parquet"}
+OUTPUT_FORMATS = {".csv": "csv", ".parquet": "parquet", ".pq": "parquet", ".mf4": "mf4"}
 _GROUP_CELLS = 1 << 22  # cells per Parquet row group (rows = this / columns, at least 1024)
 
 
 def output_format(path: Path) -> str:
-    """``csv`` or ``parquet`` from the suffix (anything else: csv, as before)."""
+    """``csv``, ``parquet`` or ``mf4`` from the suffix (anything else: csv, as before)."""
     return OUTPUT_FORMATS.get(path.suffix.lower(), "csv")
 
 
@@ -51,30 +52,30 @@ class CsvRows:
         self.out.close()
 
 
-class ParquetRows:
-    """Batches CSV rows, converts each batch to an Arrow table and writes it as one row group."""
+class TypedBatches:
+    """Base of the typed sinks: CSV rows batched and parsed by pyarrow's CSV reader into typed columns
+    (``float64``/``int64``/``uint64``/``string``, an empty cell a null); subclasses write the tables."""
 
-    def __init__(self, path: Path, columns: list[str], types: list[str]) -> None:
+    def __init__(self, columns: list[str], types: list[str], batch_cells: int) -> None:
         import pyarrow as pa
         import pyarrow.csv as pa_csv
-        import pyarrow.parquet as pq
 
-        self._pa_csv = pa_csv
-        schema = pa.schema([(c, getattr(pa, t)()) for c, t in zip(columns, types, strict=True)])
-        self.writer = pq.ParquetWriter(path, schema)
+        self._pa, self._pa_csv = pa, pa_csv
+        self.schema = pa.schema([(c, getattr(pa, t)()) for c, t in zip(columns, types, strict=True)])
         self._read = pa_csv.ReadOptions(column_names=columns, use_threads=False, block_size=1 << 26)
         self._convert = pa_csv.ConvertOptions(
-            column_types=dict(zip(columns, schema.types, strict=True)),
+            column_types=dict(zip(columns, self.schema.types, strict=True)),
             strings_can_be_null=True,
             quoted_strings_can_be_null=False,
         )
-        self.batch_rows = max(1024, _GROUP_CELLS // max(1, len(columns)))
+        self.batch_rows = max(1024, batch_cells // max(1, len(columns)))
         self.part_rows = self.batch_rows  # rows per write_block from the decoder
-        self._pa = pa
-        self._pending: list[Any] = []  # tables not yet written (fewer than batch_rows rows)
-        self._pending_rows = 0
         self.buf: list[str] = []
         self.n = 0
+
+    def parse(self, data: bytes | memoryview) -> Any:
+        """The Arrow table of CSV rows (no header)."""
+        return self._pa_csv.read_csv(io.BytesIO(data), read_options=self._read, convert_options=self._convert)
 
     def flush(self) -> None:
         if self.buf:
@@ -83,10 +84,25 @@ class ParquetRows:
             self.write_block(data, -1)
 
     def write_block(self, data: bytes | memoryview, n_rows: int) -> None:
+        raise NotImplementedError
+
+
+class ParquetRows(TypedBatches):
+    """Batches CSV rows, converts each batch to an Arrow table and writes it as one row group."""
+
+    def __init__(self, path: Path, columns: list[str], types: list[str]) -> None:
+        import pyarrow.parquet as pq
+
+        super().__init__(columns, types, _GROUP_CELLS)
+        self.writer = pq.ParquetWriter(path, self.schema)
+        self._pending: list[Any] = []  # tables not yet written (fewer than batch_rows rows)
+        self._pending_rows = 0
+
+    def write_block(self, data: bytes | memoryview, n_rows: int) -> None:
         """CSV rows already encoded (after the rows buffered so far); row groups of ``batch_rows``."""
         if self.buf:
             self.flush()
-        table: Any = self._pa_csv.read_csv(io.BytesIO(data), read_options=self._read, convert_options=self._convert)
+        table = self.parse(data)
         self._pending.append(table)
         self._pending_rows += table.num_rows
         self.n += table.num_rows

@@ -40,6 +40,7 @@ OWNERS: dict[str, set[str]] = {
     "cantools": {"protocol", "replay"},
     "can": {"transport", "emulation", "runtime", "replay", "cli"},
     "numba": {"jit"},
+    "asammdf": {"replay"},  # MF4 output (hilbench.replay.mf4sink), an optional extra
 }
 
 

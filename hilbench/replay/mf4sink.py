@@ -1,0 +1,164 @@
+"""Decoded rows as an ASAM MDF 4 file (``--out FILE.mf4``), written with asammdf.
+
+One channel group per DBC message (frame rows): its master channel is the time of that
+message's frames (s, from the first frame of the file, as the CSV's ``time_s``), one
+channel per signal named ``<Message>.<Signal>`` with its DBC unit and physical values
+(scale/offset applied: ``float64``, or ``int64``/``uint64`` where cantools gives integers).
+A signal left empty in a row (another multiplexer branch, a short frame) is an invalid
+sample (MDF invalidation bit).  Integer signals with a value table and no scaling carry it
+as an MDF value-to-text conversion: asammdf's ``get(name)`` gives the names, ``get(name,
+raw=True)`` the numbers.  With ``--hold`` or ``--period`` every row holds every signal:
+one channel group ``signals`` with the row times as master.  J1939 DBCs add per group the
+channels ``<Message>.sa`` and ``<Message>.priority``.
+
+The rows arrive as the CSV text of the decoder (:mod:`hilbench.replay.sinks`), parsed per
+batch by pyarrow's CSV reader into typed columns (every sample equal to the CSV cell by
+construction) and kept per group as numpy arrays until :meth:`Mf4Rows.close` writes the
+file: memory grows with the trace (about 9 bytes per decoded signal value).
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from cantools.database.can.message import Message as DbcMessage
+from cantools.database.can.signal import Signal as DbcSignal
+
+from hilbench.errors import ReplayError
+from hilbench.replay.sinks import TypedBatches
+
+_BATCH_CELLS = 1 << 22  # cells parsed per batch (rows = this / columns, at least 1024)
+
+
+def require_asammdf(out_path: Path) -> None:
+    """One line (exit 2) when asammdf is not installed, before any work."""
+    try:
+        import asammdf  # noqa: F401
+    except ImportError as e:
+        raise ReplayError(f"{out_path}: MF4 output needs asammdf: pip install 'hilbench[mf4]'") from e
+
+
+@dataclass(frozen=True, slots=True)
+class _Channel:
+    column: int  # index among the row's columns
+    name: str
+    unit: str
+    comment: str
+    choices: dict[int, str] | None  # value-to-text conversion (integer, unscaled signals)
+
+
+@dataclass(frozen=True, slots=True)
+class _Group:
+    name: str
+    comment: str
+    channels: tuple[_Channel, ...]  # sa/priority first (J1939), then the signals
+    signals: tuple[int, ...]  # columns that decide whether a row belongs to this group
+
+
+def _channel(column: int, name: str, signal: DbcSignal | None) -> _Channel:
+    if signal is None:
+        return _Channel(column, name, "", "", None)
+    choices = None
+    if signal.choices and signal.scale == 1 and signal.offset == 0 and not signal.is_float:
+        choices = {int(k): str(v) for k, v in signal.choices.items()}
+    comment = signal.comment if isinstance(signal.comment, str) else ""
+    return _Channel(column, name, signal.unit or "", comment, choices)
+
+
+def groups_of(messages: list[DbcMessage], columns: list[str], per_message: bool) -> list[_Group]:
+    """Channel groups for ``columns`` (``time_s``, [``sa``, ``priority``,] the signals of ``messages``)."""
+    first = columns.index(f"{messages[0].name}.{messages[0].signals[0].name}") if messages else len(columns)
+    extra = list(range(1, first))  # sa, priority
+    signals: list[tuple[DbcMessage, DbcSignal]] = [(m, s) for m in messages for s in m.signals]
+    if not per_message:
+        chans = [_channel(c, columns[c], None) for c in extra]
+        chans += [_channel(first + i, f"{m.name}.{s.name}", s) for i, (m, s) in enumerate(signals)]
+        return [_Group("signals", "every signal on the row times", tuple(chans), tuple(range(first, len(columns))))]
+    groups = []
+    column = first
+    for m in messages:
+        idx = m.frame_id
+        own = [_channel(column + i, f"{m.name}.{s.name}", s) for i, s in enumerate(m.signals)]
+        chans = [_channel(c, f"{m.name}.{columns[c]}", None) for c in extra] + own
+        comment = f"CAN ID 0x{idx:X}{' (extended)' if m.is_extended_frame else ''}"
+        groups.append(_Group(m.name, comment, tuple(chans), tuple(c.column for c in own)))
+        column += len(m.signals)
+    return groups
+
+
+class Mf4Rows(TypedBatches):
+    """The row sink of :mod:`hilbench.replay.sinks` that writes an MF4 file at :meth:`close`."""
+
+    def __init__(self, path: Path, columns: list[str], types: list[str], groups: list[_Group]) -> None:
+        super().__init__(columns, types, _BATCH_CELLS)
+        self.path = path
+        self.groups = groups
+        # per group: time arrays, and per channel (values, valid) arrays
+        self._times: list[list[np.ndarray]] = [[] for _ in groups]
+        self._values: list[list[list[tuple[np.ndarray, np.ndarray]]]] = [[[] for _ in g.channels] for g in groups]
+        with open(path, "wb"):  # fails now (not after the decode) where the file cannot be written
+            pass
+
+    def write_block(self, data: bytes | memoryview, n_rows: int) -> None:
+        if self.buf:
+            self.flush()
+        table = self.parse(data)
+        self.n += table.num_rows
+        if not table.num_rows:
+            return
+        columns = table.columns
+        valid = {}
+        for c in {c.column for g in self.groups for c in g.channels}:
+            valid[c] = columns[c].is_valid().to_numpy(zero_copy_only=False)
+        time_s = columns[0].to_numpy()
+        for gi, group in enumerate(self.groups):
+            rows = np.zeros(table.num_rows, dtype=bool)
+            for c in group.signals:
+                rows |= valid[c]
+            if not rows.any():
+                continue
+            self._times[gi].append(time_s[rows])
+            for ci, ch in enumerate(group.channels):
+                col = columns[ch.column]
+                fill = 0.0 if self._pa.types.is_floating(col.type) else 0
+                values = col.fill_null(fill).to_numpy()
+                self._values[gi][ci].append((values[rows], valid[ch.column][rows]))
+
+    def close(self) -> None:
+        from asammdf import MDF, Signal
+
+        mdf = MDF(version="4.10")
+        try:
+            for gi, group in enumerate(self.groups):
+                if not self._times[gi]:
+                    continue
+                t = np.concatenate(self._times[gi])
+                signals = []
+                for ci, ch in enumerate(group.channels):
+                    values = np.concatenate([v for v, _ in self._values[gi][ci]])
+                    valid = np.concatenate([m for _, m in self._values[gi][ci]])
+                    conversion: dict[str, object] | None = None
+                    if ch.choices:  # asammdf's dict form of a value-to-text conversion
+                        conversion = {f"val_{i}": k for i, k in enumerate(ch.choices)}
+                        conversion |= {f"text_{i}": v.encode() for i, v in enumerate(ch.choices.values())}
+                        conversion["default"] = b""
+                    signals.append(
+                        Signal(
+                            values,
+                            t,
+                            name=ch.name,
+                            unit=ch.unit,
+                            comment=ch.comment,
+                            conversion=conversion,
+                            invalidation_bits=None if valid.all() else ~valid,
+                        )
+                    )
+                mdf.append(signals, acq_name=group.name, comment=group.comment)
+            written = Path(mdf.save(self.path, overwrite=True))
+        finally:
+            mdf.close()
+        if written != self.path:  # asammdf may add a suffix
+            os.replace(written, self.path)

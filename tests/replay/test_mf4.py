@@ -1,0 +1,149 @@
+"""``replay --decode --out FILE.mf4``: read back with asammdf, every signal's samples and times equal
+cantools' own ``decode_message`` of the same frames (read by python-can's candump reader)."""
+
+from __future__ import annotations
+
+import logging
+import random
+import warnings
+from pathlib import Path
+
+import can
+import cantools
+import numpy as np
+import pytest
+
+from .helpers import BENCH_DBC, DATA, FIXTURE_DBC
+
+NO_ASAMMDF = "MF4 output needs asammdf: pip install 'hilbench[mf4]'"
+
+
+def _bench_trace(path: Path, n: int = 3000, seed: int = 14) -> None:
+    """Random payloads of every message of the bench DBC, 1 ms apart (full length)."""
+    db = cantools.database.load_file(BENCH_DBC)
+    messages = [m for m in db.messages if m.signals]
+    rng = random.Random(seed)
+    lines = []
+    for i in range(n):
+        m = rng.choice(messages)
+        ident = f"{m.frame_id:08X}" if m.is_extended_frame else f"{m.frame_id:03X}"
+        sep = "##0" if m.length > 8 else "#"
+        lines.append(f"({50.0 + i * 0.001:.6f}) can0 {ident}{sep}{rng.randbytes(m.length).hex().upper()}\n")
+    path.write_text("".join(lines))
+
+
+def _reference(trace: Path, dbc: Path) -> dict[str, tuple[list[float], dict[str, list[float | int | None]]]]:
+    """Per message: frame times (from the first frame of the file) and per signal its values
+    (None where cantools decodes no value: another multiplexer branch)."""
+    db = cantools.database.load_file(dbc, strict=False)
+    ref: dict[str, tuple[list[float], dict[str, list[float | int | None]]]] = {}
+    t0 = None
+    for msg in can.CanutilsLogReader(trace):
+        t0 = msg.timestamp if t0 is None else t0
+        if msg.is_remote_frame or msg.is_error_frame:
+            continue
+        try:
+            m = db.get_message_by_frame_id(msg.arbitration_id)
+        except KeyError:
+            continue
+        if m.is_extended_frame != msg.is_extended_id or not m.signals:
+            continue
+        values = m.decode(bytes(msg.data), decode_choices=False)
+        times, signals = ref.setdefault(m.name, ([], {s.name: [] for s in m.signals}))
+        times.append(msg.timestamp - t0)
+        for s in m.signals:
+            signals[s.name].append(values.get(s.name))
+    return ref
+
+
+@pytest.mark.parametrize("case", ["fixture", "bench"])
+def test_mf4_equals_cantools_decode(cli, tmp_path: Path, case: str, caplog: pytest.LogCaptureFixture) -> None:
+    asammdf = pytest.importorskip("asammdf", reason=NO_ASAMMDF)
+    trace, dbc = DATA / "trace.log", FIXTURE_DBC
+    if case == "bench":
+        trace, dbc = tmp_path / "bench.log", BENCH_DBC
+        _bench_trace(trace)
+    out = tmp_path / "s.mf4"
+    rc, _, err = cli("replay", trace, "--decode", "--dbc", dbc, "--out", out)
+    assert rc == 0, err
+    ref = _reference(trace, dbc)
+    assert ref
+    db = cantools.database.load_file(dbc, strict=False)
+    with caplog.at_level(logging.WARNING), warnings.catch_warnings():
+        warnings.simplefilter("error")
+        mdf = asammdf.MDF(out)
+        try:
+            assert mdf.version.startswith("4.")
+            acq = [g.channel_group.acq_name for g in mdf.groups]
+            assert acq == [m.name for m in db.messages if m.name in ref]  # one per message received, DBC order
+            checked = 0
+            for name, (times, signals) in ref.items():
+                m = db.get_message_by_name(name)
+                for s in m.signals:
+                    got = mdf.get(f"{name}.{s.name}", raw=True)
+                    assert got.unit == (s.unit or "")
+                    # asammdf drops invalid samples (another multiplexer branch): compare the rest
+                    want = [(t, v) for t, v in zip(times, signals[s.name], strict=True) if v is not None]
+                    np.testing.assert_allclose(got.timestamps, [t for t, _ in want], rtol=0, atol=1e-6)
+                    assert len(got.samples) == len(want), (name, s.name)
+                    for g, (_, w) in zip(got.samples.tolist(), want, strict=True):
+                        if isinstance(w, int):
+                            assert g == w and got.samples.dtype.kind in "iu", (name, s.name, g, w)
+                        else:
+                            assert g == pytest.approx(float(w), rel=1e-12, abs=1e-12), (name, s.name, g, w)
+                    # the group's master holds every frame of the message, invalidation bits the gaps
+                    full = mdf.get(f"{name}.{s.name}", raw=True, ignore_invalidation_bits=True)
+                    np.testing.assert_allclose(full.timestamps, times, rtol=0, atol=1e-6)
+                    bits = np.zeros(len(times), bool) if full.invalidation_bits is None else full.invalidation_bits
+                    assert list(~bits) == [v is not None for v in signals[s.name]], (name, s.name)
+                    checked += len(want)
+            assert checked > 1000 if case == "bench" else checked > 100
+            if case == "fixture":  # units, and the value table as a value-to-text conversion
+                assert mdf.get("A_Status.Speed").unit == "m/s"
+                assert mdf.get("A_Status.Pressure").unit == "kPa"
+                assert mdf.get("B_Ext.Position").unit == "m"
+                modes = mdf.get("A_Status.Mode")
+                raw = mdf.get("A_Status.Mode", raw=True).samples.tolist()
+                names = {0: b"release", 1: b"service", 2: b"emergency"}
+                assert [bytes(x) for x in modes.samples] == [names.get(r, b"") for r in raw]
+        finally:
+            mdf.close()
+    assert not [r for r in caplog.records if r.levelno >= logging.WARNING], caplog.records
+
+
+def test_mf4_hold_is_one_group_of_every_signal(cli, tmp_path: Path) -> None:
+    """--hold: one channel group, the CSV's rows (same times, same held values)."""
+    import csv
+
+    asammdf = pytest.importorskip("asammdf", reason=NO_ASAMMDF)
+    args = ["replay", DATA / "trace.log", "--decode", "--dbc", FIXTURE_DBC, "--hold"]
+    rc, _, err = cli(*args, "--out", tmp_path / "s.csv")
+    assert rc == 0, err
+    rc, _, err = cli(*args, "--out", tmp_path / "s.mf4")
+    assert rc == 0, err
+    with open(tmp_path / "s.csv", newline="") as f:
+        header, *rows = list(csv.reader(f))
+    mdf = asammdf.MDF(tmp_path / "s.mf4")
+    try:
+        assert len(mdf.groups) == 1
+        for j, name in enumerate(header[1:], 1):
+            got = mdf.get(name, raw=True)  # the valid samples: the CSV's non-empty cells
+            cells = [(float(r[0]), float(r[j])) for r in rows if r[j] != ""]
+            np.testing.assert_allclose(got.timestamps, [t for t, _ in cells], rtol=0, atol=1e-9)
+            assert got.samples.tolist() == [v for _, v in cells]
+            full = mdf.get(name, raw=True, ignore_invalidation_bits=True)
+            np.testing.assert_allclose(full.timestamps, [float(r[0]) for r in rows], rtol=0, atol=1e-9)
+    finally:
+        mdf.close()
+
+
+def test_mf4_without_asammdf_is_one_line(cli, tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """Also where asammdf is installed: its import made to fail."""
+    import sys
+
+    monkeypatch.setitem(sys.modules, "asammdf", None)  # import asammdf -> ImportError
+    out = tmp_path / "x.mf4"
+    rc, _, err = cli("replay", DATA / "trace.log", "--decode", "--dbc", FIXTURE_DBC, "--out", out)
+    assert rc == 2
+    assert err == f"hilbench: error: {out}: MF4 output needs asammdf: pip install 'hilbench[mf4]'\n"
+    assert not out.exists()
