@@ -14,7 +14,8 @@ channels ``<Message>.sa`` and ``<Message>.priority``.
 The rows arrive as the CSV text of the decoder (:mod:`hilbench.replay.sinks`), parsed per
 batch by pyarrow's CSV reader into typed columns (every sample equal to the CSV cell by
 construction) and kept per group as numpy arrays until :meth:`Mf4Rows.close` writes the
-file: memory grows with the trace (about 9 bytes per decoded signal value).
+file: memory grows with the trace (8 bytes per value, 1 per validity flag, 8 per row time).
+A row none of whose group's signals has a value (a 0-byte frame) gives that group no sample.
 """
 
 from __future__ import annotations
@@ -22,6 +23,7 @@ from __future__ import annotations
 import os
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 from cantools.database.can.message import Message as DbcMessage
@@ -30,7 +32,7 @@ from cantools.database.can.signal import Signal as DbcSignal
 from hilbench.errors import ReplayError
 from hilbench.replay.sinks import TypedBatches
 
-_BATCH_CELLS = 1 << 22  # cells parsed per batch (rows = this / columns, at least 1024)
+_BATCH_CELLS = 1 << 21  # cells split into the groups at once (rows = this / columns, at least 1024)
 
 
 def require_asammdf(out_path: Path) -> None:
@@ -99,6 +101,8 @@ class Mf4Rows(TypedBatches):
         # per group: time arrays, and per channel (values, valid) arrays
         self._times: list[list[np.ndarray]] = [[] for _ in groups]
         self._values: list[list[list[tuple[np.ndarray, np.ndarray]]]] = [[[] for _ in g.channels] for g in groups]
+        self._pending: list[Any] = []  # tables not yet split into the groups
+        self._pending_rows = 0
         with open(path, "wb"):  # fails now (not after the decode) where the file cannot be written
             pass
 
@@ -107,6 +111,16 @@ class Mf4Rows(TypedBatches):
             self.flush()
         table = self.parse(data)
         self.n += table.num_rows
+        self._pending.append(table)
+        self._pending_rows += table.num_rows
+        if self._pending_rows >= self.batch_rows:
+            self._split()
+
+    def _split(self) -> None:
+        """The pending rows into the groups' arrays (one pass per batch of ``batch_rows``: the
+        per-channel work is per batch, not per part the decoder hands over)."""
+        table = self._pa.concat_tables(self._pending).combine_chunks()
+        self._pending, self._pending_rows = [], 0
         if not table.num_rows:
             return
         columns = table.columns
@@ -130,6 +144,9 @@ class Mf4Rows(TypedBatches):
     def close(self) -> None:
         from asammdf import MDF, Signal
 
+        self.flush()
+        if self._pending:
+            self._split()
         mdf = MDF(version="4.10")
         try:
             for gi, group in enumerate(self.groups):
