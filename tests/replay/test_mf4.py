@@ -14,6 +14,7 @@ import numpy as np
 import pytest
 
 from .helpers import BENCH_DBC, DATA, FIXTURE_DBC
+from .test_realworld import MIXED_DBC, _line, _mixed_frames
 
 NO_ASAMMDF = "MF4 output needs asammdf: pip install 'hilbench[mf4]'"
 
@@ -48,7 +49,12 @@ def _reference(trace: Path, dbc: Path) -> dict[str, tuple[list[float], dict[str,
             continue
         if m.is_extended_frame != msg.is_extended_id or not m.signals:
             continue
-        values = m.decode(bytes(msg.data), decode_choices=False)
+        try:  # short frames: the signals within the received bytes (as hilbench's rule)
+            values = m.decode(bytes(msg.data), decode_choices=False, allow_truncated=True)
+        except Exception:  # noqa: BLE001  (cantools refuses the frame: hilbench counts it, no row)
+            continue
+        if not values:  # no signal within the bytes: no MF4 sample
+            continue
         times, signals = ref.setdefault(m.name, ([], {s.name: [] for s in m.signals}))
         times.append(msg.timestamp - t0)
         for s in m.signals:
@@ -56,19 +62,24 @@ def _reference(trace: Path, dbc: Path) -> dict[str, tuple[list[float], dict[str,
     return ref
 
 
-@pytest.mark.parametrize("case", ["fixture", "bench"])
+@pytest.mark.parametrize("case", ["fixture", "bench", "mixed"])
 def test_mf4_equals_cantools_decode(cli, tmp_path: Path, case: str, caplog: pytest.LogCaptureFixture) -> None:
     asammdf = pytest.importorskip("asammdf", reason=NO_ASAMMDF)
     trace, dbc = DATA / "trace.log", FIXTURE_DBC
     if case == "bench":
         trace, dbc = tmp_path / "bench.log", BENCH_DBC
         _bench_trace(trace)
+    elif case == "mixed":  # short and long frames, every multiplexer form (tests/replay/test_realworld.py)
+        dbc, trace = tmp_path / "mixed.dbc", tmp_path / "mixed.log"
+        dbc.write_text(MIXED_DBC)
+        trace.write_text("".join(_line(*f) for f in _mixed_frames(3000, seed=16)))
     out = tmp_path / "s.mf4"
     rc, _, err = cli("replay", trace, "--decode", "--dbc", dbc, "--out", out)
     assert rc == 0, err
     ref = _reference(trace, dbc)
     assert ref
     db = cantools.database.load_file(dbc, strict=False)
+    caplog.clear()  # from here: what reading the file logs (the mixed DBC's own warning is the decoder's)
     with caplog.at_level(logging.WARNING), warnings.catch_warnings():
         warnings.simplefilter("error")
         mdf = asammdf.MDF(out)
@@ -97,7 +108,7 @@ def test_mf4_equals_cantools_decode(cli, tmp_path: Path, case: str, caplog: pyte
                     bits = np.zeros(len(times), bool) if full.invalidation_bits is None else full.invalidation_bits
                     assert list(~bits) == [v is not None for v in signals[s.name]], (name, s.name)
                     checked += len(want)
-            assert checked > 1000 if case == "bench" else checked > 100
+            assert checked > 100 if case == "fixture" else checked > 1000
             if case == "fixture":  # units, and the value table as a value-to-text conversion
                 assert mdf.get("A_Status.Speed").unit == "m/s"
                 assert mdf.get("A_Status.Pressure").unit == "kPa"
