@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 from .helpers import BENCH_DBC, DATA, FIXTURE_DBC
-from .test_realworld import MIXED_DBC, _line, _mixed_frames
+from .test_realworld import J1939_DBC, MIXED_DBC, _line, _mixed_frames
 
 NO_ASAMMDF = "MF4 output needs asammdf: pip install 'hilbench[mf4]'"
 
@@ -158,3 +158,25 @@ def test_mf4_without_asammdf_is_one_line(cli, tmp_path: Path, monkeypatch: pytes
     assert rc == 2
     assert err == f"hilbench: error: {out}: MF4 output needs asammdf: pip install 'hilbench[mf4]'\n"
     assert not out.exists()
+
+
+def test_mf4_j1939_groups_carry_source_address_and_priority(cli, tmp_path: Path) -> None:
+    """A J1939 DBC: EEC1 sent at priority 3 from SA 0..2 (the DBC lists priority 6 from 0xFE)."""
+    asammdf = pytest.importorskip("asammdf", reason=NO_ASAMMDF)
+    dbc, trace = tmp_path / "j.dbc", tmp_path / "j.log"
+    dbc.write_text(J1939_DBC)
+    frames = [(1.0 + i / 100, 0x0CF00400 | i % 3, True, bytes([i % 256] * 8)) for i in range(300)]
+    trace.write_text("".join(_line(*f) for f in frames))
+    rc, _, err = cli("replay", trace, "--decode", "--dbc", dbc, "--out", tmp_path / "j.mf4")
+    assert rc == 0, err
+    eec1 = cantools.database.load_file(dbc).get_message_by_name("EEC1")
+    mdf = asammdf.MDF(tmp_path / "j.mf4")
+    try:
+        assert mdf.get("EEC1.sa").samples.tolist() == [aid & 0xFF for _, aid, _, _ in frames]
+        assert mdf.get("EEC1.priority").samples.tolist() == [3] * len(frames)
+        speed = mdf.get("EEC1.EngSpeed")
+        assert speed.unit == "rpm"
+        assert speed.samples.tolist() == [eec1.decode(d)["EngSpeed"] for _, _, _, d in frames]
+        np.testing.assert_allclose(speed.timestamps, [t - 1.0 for t, _, _, _ in frames], rtol=0, atol=1e-6)
+    finally:
+        mdf.close()
