@@ -1,7 +1,7 @@
 """The bench over real SocketCAN: six ``hilbench emulate`` processes + ``hilbench run --lockstep``.
 
 One rig of six emulator processes serves two sessions.  The first is the EP compound stop
-(from 25 km/h) while ``candump -L`` records vcan0 and ``cansend`` injects foreign and
+(from 15 km/h) while ``candump -L`` records vcan0 and ``cansend`` injects foreign and
 malformed frames mid-session; it must give the same result as the in-process session on
 python-can's virtual bus (within 1 %), candump's recording must match hilbench's own trace
 frame for frame, and the injected frames must be counted without harm.  In the second,
@@ -11,6 +11,9 @@ the PC must command the safe state (emergency) on the wire.
 
 from __future__ import annotations
 
+import json
+import shutil
+import subprocess
 from collections import defaultdict
 from collections.abc import Iterator
 from dataclasses import dataclass
@@ -23,7 +26,6 @@ import numpy as np
 import pytest
 import yaml
 
-import hilbench.cli.main as cli
 from hilbench.paths import DEFAULT_DBC
 from hilbench.protocol.dbc import load_bench_dbc
 from hilbench.protocol.e2e import frame_crc
@@ -32,7 +34,17 @@ from hilbench.transport.config import BusConfig
 
 from .conftest import CHANNEL
 from .peers import Candump, cansend, require_can_utils, wire_key
-from .session_rig import RUN_FLAGS, Emulators, SessionProc, SessionResult, vcan_bus, write_bus_config, write_scenario
+from .session_rig import (
+    SESSION_TIMEOUT_S,
+    Emulators,
+    SessionProc,
+    SessionResult,
+    host_reference,
+    reference_session,
+    vcan_bus,
+    write_bus_config,
+    write_scenario,
+)
 
 pytestmark = [pytest.mark.socketcan, pytest.mark.slow]
 
@@ -85,12 +97,19 @@ def workdir(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, Path, Path]
 @pytest.fixture(scope="module")
 def reference(workdir: tuple[Path, Path, Path]) -> dict[str, Any]:
     """The same scenario and vehicle on python-can's in-process virtual bus, emulators in process.
-    (Run first: it also compiles/loads every kernel in this process, which the forked
-    emulator and session processes then inherit.)"""
-    d, scenario, vehicle = workdir
-    config = write_bus_config(d, "virtual", vehicle, interface="virtual")
-    out = d / "reference"
-    assert cli.main(["run", str(config), "--scenario", str(scenario), "--lockstep", "--out", str(out), *RUN_FLAGS]) == 0
+
+    Lock-step on the virtual bus is deterministic, so scripts/test runs it on the host before
+    the VM boots (``HILBENCH_TIER_REFERENCE``; taken only when made by these sources): under
+    tcg it cost 159 s of the tier.  Here a 0.2 s session then only loads every kernel into
+    this process, which the forked emulator and session processes inherit.  Without a host
+    reference the whole session runs here."""
+    d, _, _ = workdir
+    out = host_reference()
+    if out is None:
+        out = reference_session(d)
+    else:
+        print(f"\nreference session from the host: {out}")
+        reference_session(d, name="kernels", time_limit_s=0.2, brake_initiation_time_s=0.1)  # 20 cycles
     return {"summary": SessionResult(out, 0, "").summary, "signals": _signals(out)}
 
 
@@ -136,6 +155,76 @@ def vcan_session(rig: Rig) -> Recorded:
 
 def _signals(out: Path) -> np.ndarray:
     return np.genfromtxt(out / "signals.csv", delimiter=",", names=True)
+
+
+FLOOD_ID = 0x7AB  # not in the DBC
+FLOOD_FRAMES = 6000  # cangen -n: bursts of 10 frames every 1 ms (~10k frames/s, 2.7x the bitrate's load)
+FLOOD_AFTER_CYCLES = 50
+FLOOD_SESSION_S = 2.5  # simulated: 250 cycles
+
+
+def test_a_babbling_node_is_alarmed_and_the_real_time_session_survives_it(
+    workdir: tuple[Path, Path, Path], reference: dict[str, Any]
+) -> None:
+    """Issue 12 item 10.  A real-time session (six BCUs emulated in the session's process, on
+    vcan0) while ``cangen`` floods vcan0 with a foreign ID mid-session.  Runs before the rig's
+    emulator processes start (they would answer this session's PC too).  Asserted: the PC's
+    socket never saw a flood frame (kernel filter), the monitor counted cangen's frames from
+    the interface counters and raised the bus alarm (load or unknown-ID rate), no BCU alarm,
+    and the session folder is complete.  The loop's timing is printed, never asserted (in the
+    tcg VM a 10 ms cycle cannot be kept anyway; supervision counts those as PC overruns)."""
+    require_can_utils()
+    if shutil.which("cangen") is None:
+        pytest.fail("cangen not found: install the Debian package can-utils", pytrace=False)
+    d, _, vehicle = workdir
+    scenario = write_scenario(d, time_limit_s=FLOOD_SESSION_S, name="flood_scenario")
+    # the tcg VM runs the loop 15-50x slower than the host (every cycle overruns, the emulator
+    # thread answers several cycles late): freshness and echo limits sized for that, so that an
+    # alarm here can only come from the flood
+    config = write_bus_config(
+        d, "flood", vehicle, interface="socketcan", channel=CHANNEL, stale_after_cycles=30, max_echo_lag_cycles=50
+    )
+    run = SessionProc(config, scenario, d / "flood_session", lockstep=False)
+    run.wait_until(
+        f"{FLOOD_AFTER_CYCLES} cycles", lambda: len(run.trace_frames(TRAIN_CMD.frame_id)) >= FLOOD_AFTER_CYCLES
+    )
+    # -p 10: poll and retry on ENOBUFS (no frame silently dropped); -D i: 8 bytes, incrementing
+    flood = subprocess.run(
+        ["cangen", CHANNEL, "-I", f"{FLOOD_ID:03X}", "-L", "8", "-D", "i", "-g", "1", "-c", "10", "-p", "10"]
+        + ["-n", str(FLOOD_FRAMES)],
+        capture_output=True,
+        text=True,
+        timeout=SESSION_TIMEOUT_S,
+    )
+    assert flood.returncode == 0, flood.stderr
+    result = run.wait()
+    s = result.summary
+    timing = json.loads((result.out / "timing.json").read_text())
+    mon = timing["bus_monitor"]
+    print(
+        f"\nflood session: {timing['cycles']} cycles, {timing['overruns']} overruns, PC overrun misses "
+        f"{s['supervision']['pc_overrun_misses']}, lateness p99 {timing['lateness_us'].get('p99', 0):.0f} us, "
+        f"PC CPU/cycle p99 {timing['pc_cpu_per_cycle_us'].get('p99', 0):.0f} us, peak load "
+        f"{mon['peak_load']:.2f}, peak unknown {mon['peak_unknown_frames_per_s']:.0f}/s, "
+        f"kernel-filtered {mon['kernel_filtered_frames']} of {FLOOD_FRAMES}; alarms "
+        f"{[a['reason'] for a in s['supervision']['alarms']]}"
+    )
+    assert s["session"] == "realtime" and s["bus"]["emulated"] == [f"BCU{i}" for i in range(1, 7)]
+    alarms = s["supervision"]["alarms"]
+    assert [a["node"] for a in alarms] == ["BUS"], alarms  # no BCU alarm: the flood is the bus's
+    assert alarms[0]["kind"] in ("bus_load", "babbling"), alarms[0]
+    assert alarms[0]["cycle"] >= FLOOD_AFTER_CYCLES  # not before the flood
+    assert s["verdict"].startswith("fault: BUS") and s["supervision"]["safe_state_applied"]
+    assert result.returncode == 4, result.output[-2000:]  # SessionFault: a fault, not an error or a signal
+    # none of the flood reached Python (kernel filter); every flood frame counted from the
+    # interface counters (a known frame in flight at the last window end at most: one cycle's)
+    assert s["bus"]["frames"]["unknown_ids"] == {}
+    assert abs(mon["kernel_filtered_frames"] - FLOOD_FRAMES) <= 40
+    # the folder is complete: one signals row per cycle, the whole trace readable
+    assert s["complete"] and not s["interrupted"] and s["error"] is None
+    assert len(_signals(result.out)) == timing["cycles"]
+    trace = list(can.LogReader(result.out / "trace.log"))
+    assert len(trace) == s["trace_frames"] and not any(m.arbitration_id == FLOOD_ID for m in trace)
 
 
 def test_vcan_session_equals_the_virtual_bus_session_within_1_percent(
