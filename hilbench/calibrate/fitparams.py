@@ -1,6 +1,6 @@
 """``--fit KEY.PATH[=LO:HI]``: which parameters a calibration changes, from where, within what.
 
-KEY.PATH as in ``hilbench sweep`` (:mod:`hilbench.sim.sweep`): a key path of the scenario's
+KEY.PATH as in ``hilbench sweep`` (:mod:`hilbench.study.sweep`): a key path of the scenario's
 configuration under ``train``, ``ep_brake`` or ``control`` (list items as ``key[i]``), or
 ``scenario.KEY`` of the scenario file.  The start value is the value the scenario's config
 (or the scenario) holds; without bounds the parameter may move within [start/4, 4·start]

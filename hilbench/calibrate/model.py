@@ -168,7 +168,7 @@ class SimModel(Model):
 
     def _build(self, values: np.ndarray) -> Any:
         from hilbench.sim.scenario import load_scenario, resolve_object
-        from hilbench.sim.sweep import SECTIONS_BY_RUNNER
+        from hilbench.study.sweep import SECTIONS_BY_RUNNER
 
         self._n += 1
         tag = f"{os.getpid()}-{self._n}"

@@ -62,7 +62,7 @@ def add_parser(subparsers: Any) -> None:
 def _run(args: argparse.Namespace) -> int:
     from hilbench.cli.sim import check_jobs, check_requirements
     from hilbench.folder_lock import lock_folder
-    from hilbench.sim.sweep import parse_set
+    from hilbench.study.sweep import parse_set
 
     check_jobs(args.jobs)
     axes = [parse_set(s) for s in args.sets]
@@ -77,9 +77,9 @@ def _sweep(args: argparse.Namespace, axes: list[Any]) -> int:
     from hilbench.report.build import COMPARE_HTML, write_comparison
     from hilbench.report.live import ProgressBar
     from hilbench.sim.batch import Outcome, run_batch, signal_exit_code
-    from hilbench.sim.sweep import SWEEP_CSV, plan_runs, sweep_spec, write_sweep_csv
     from hilbench.study.engine import run_study
     from hilbench.study.results import RESULTS
+    from hilbench.study.sweep import SWEEP_CSV, plan_runs, sweep_spec, write_sweep_csv
 
     spec = sweep_spec(args.scenario, axes, args.out, requirements=args.requirements, jobs=args.jobs)
     runs = plan_runs(spec, axes, args.out)

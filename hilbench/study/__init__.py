@@ -6,5 +6,6 @@
 chunk together, :mod:`~hilbench.study.metrics` computes the report's figures) →
 :mod:`~hilbench.study.results` (``results.parquet``) → :mod:`~hilbench.study.report`
 (``report.html``), :mod:`~hilbench.study.keep` (kept run folders),
-:mod:`~hilbench.study.campaign` (type-test matrices).
+:mod:`~hilbench.study.campaign` (type-test matrices), :mod:`~hilbench.study.sweep` (``hilbench sweep``:
+``--set`` axes as a grid study).
 """

@@ -135,7 +135,7 @@ def test_relative_out_resolves_the_config_override(case, tmp_path, monkeypatch, 
 
 def test_relative_out_override_files_point_at_each_other(tmp_path, monkeypatch):
     from hilbench.sim.scenario import load_scenario
-    from hilbench.sim.sweep import parse_set, plan_sweep
+    from hilbench.study.sweep import parse_set, plan_sweep
 
     monkeypatch.chdir(tmp_path)
     runs = plan_sweep(PURE_AIR, [parse_set("ep_brake.inlet_valve.orifice.diameter_m=0.002,0.003")], "runs/sw")

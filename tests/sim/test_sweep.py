@@ -24,7 +24,7 @@ import hilbench.cli.main as cli
 from hilbench.config.loader import load_yaml
 from hilbench.errors import ConfigError
 from hilbench.sim.overrides import override_tree, parse_key_path, write_override
-from hilbench.sim.sweep import parse_set
+from hilbench.study.sweep import parse_set
 from hilbench.system import load_system
 
 ROOT = Path(__file__).resolve().parents[2]
