@@ -272,6 +272,14 @@ def _handle(args: argparse.Namespace) -> int:
                 id_mask=args.id_mask,
                 choices=args.choices,
             )
+        except KeyboardInterrupt:
+            if bar is not None:
+                bar.close()
+                bar = None
+            partial = args.out.with_name(args.out.name + ".partial")
+            if partial.exists():
+                print(f"hilbench: {partial}: the rows decoded before the interrupt, kept", file=sys.stderr)
+            raise
         finally:
             if bar is not None:
                 bar.close()
@@ -285,10 +293,18 @@ def _check_out_file(text: str) -> None:
     from hilbench.errors import ConfigError
 
     path = Path(text)
+    if path.is_dir() and path.suffix.lower() in (".parquet", ".pq") and _is_dataset(path):
+        return  # a Parquet dataset folder an earlier decode wrote: replaced at the end
     if text.endswith(("/", "\\")) or path.is_dir():
         raise ConfigError(f"--out {text}: is a directory; expected a file to write, e.g. {path / 'signals.csv'}")
     if not path.parent.is_dir():
         raise ConfigError(f"--out {text}: folder {path.parent} does not exist")
+
+
+def _is_dataset(path: Path) -> bool:
+    from hilbench.replay.parquetsink import is_dataset
+
+    return is_dataset(path)
 
 
 def _selection(args: argparse.Namespace, db: Any, dbc_path: Path | None) -> Selection:

@@ -43,14 +43,16 @@ from cantools.database.can.database import Database
 from cantools.database.can.message import Message as DbcMessage
 from cantools.database.errors import DecodeError
 
+from hilbench import interrupt
 from hilbench.errors import ReplayError
 from hilbench.replay.badinput import BadInput
 from hilbench.replay.fastdecode import CellsFn, cells_function, column_type, refusal, truncated_cells_function
 from hilbench.replay.j1939 import TpCounts, pgn_of, reassemble
 from hilbench.replay.mf4sink import Mf4Rows, groups_of, require_asammdf
+from hilbench.replay.parquetsink import discard_output, replace_output
 from hilbench.replay.rowblock import Canvas, RowBlock
 from hilbench.replay.selection import Selection, SelectionCounts, select
-from hilbench.replay.sinks import CsvRows, ParquetRows, open_rows, output_format
+from hilbench.replay.sinks import CsvRows, TypedBatches, open_rows, output_format
 from hilbench.replay.traces import Trace
 from hilbench.replay.vecdecode import BatchDecoder, batch_decoder
 from hilbench.transport.frames import FLAG_ERROR, FLAG_REMOTE, Frame, id_text
@@ -239,7 +241,11 @@ def decode_trace(
     id_mask: int | None = None,
     choices: bool = False,
 ) -> DecodeStats:
-    """Decode ``trace`` with ``db`` into ``out_path`` (written to a temporary file, renamed at the end).
+    """Decode ``trace`` with ``db`` into ``out_path`` (written as ``<out_path>.partial``, renamed at the end).
+
+    Interrupted (Ctrl-C/SIGTERM: ``KeyboardInterrupt``), the rows decoded so far are kept, the
+    output closed whole (CSV rows, Parquet parts, the MF4 file) and left named ``<out_path>.partial``;
+    any other error removes it.
 
     ``progress(frames, bytes_read)`` is called every :data:`PROGRESS_EVERY_FRAMES` frames
     (after the selection) and once at the end; ``bytes_read`` is the position in the file
@@ -262,11 +268,12 @@ def decode_trace(
         columns = [columns[0], "sa", "priority", *columns[1:]]
     tmp = out_path.with_name(out_path.name + ".partial")
     types = ["float64", *(["int64", "int64"] if len(columns) > len(table.columns) else []), *table.types]
+    keep = False
     try:
         try:
             if fmt == "mf4":
                 groups = groups_of([m for m in db.messages if m.signals], columns, period_s is None and not hold)
-                rows: CsvRows | ParquetRows | Mf4Rows = Mf4Rows(tmp, columns, types, groups)
+                rows: CsvRows | TypedBatches = Mf4Rows(tmp, columns, types, groups)
             else:
                 rows = open_rows(tmp, columns, types, fmt)
         except OSError as e:
@@ -294,12 +301,16 @@ def decode_trace(
             stats.frames -= stats.tp.reassembled  # frames read from the trace
             if ticker is not None:
                 ticker(ticker.frames if upstream else stats.frames)
+        except KeyboardInterrupt:
+            keep = True  # what was decoded stays, under the .partial name
+            raise
         finally:
-            rows.close()
-        os.replace(tmp, out_path)
+            with interrupt.deferred():  # a second signal does not cut the footer or the file short
+                rows.close()
+        replace_output(tmp, out_path)
     finally:
-        if tmp.exists():
-            tmp.unlink()
+        if not keep:
+            discard_output(tmp)
     return stats
 
 
@@ -361,7 +372,7 @@ class _Run:
         trace: Trace,
         bad: BadInput,
         stats: DecodeStats,
-        rows: CsvRows | ParquetRows | Mf4Rows,
+        rows: CsvRows | TypedBatches,
         tick: Callable[[int], None] | None = None,
     ) -> None:
         self.table, self.trace, self.bad, self.stats, self.rows = table, trace, bad, stats, rows

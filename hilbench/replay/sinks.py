@@ -1,12 +1,11 @@
-"""Where decoded rows go: a CSV file, or a Parquet file with typed columns (by ``--out`` suffix).
+"""Where decoded rows go: a CSV file, a Parquet dataset or an MF4 file (by ``--out`` suffix).
 
 The decoder builds every row as CSV text (one f-string per frame, the fast path) and hands
-batches to a sink.  :class:`CsvRows` writes them as they are.  :class:`ParquetRows` parses
+batches to a sink.  :class:`CsvRows` writes them as they are.  :class:`TypedBatches` parses
 each batch with pyarrow's CSV reader into typed columns (``float64`` for scaled signals,
-``int64`` for integer ones, ``string`` for value-table names; an empty cell is a null) and
-writes it as one row group: streaming, memory bounded by one batch, and every cell equal to
-the CSV's by construction (same text, parsed by pyarrow).  :class:`TypedBatches` is that
-parsing, shared with the MF4 sink (:mod:`hilbench.replay.mf4sink`).
+``int64`` for integer ones, ``string`` for value-table names; an empty cell is a null), every
+cell equal to the CSV's by construction (same text, parsed by pyarrow); its subclasses write
+the tables: :mod:`hilbench.replay.parquetsink` (Parquet) and :mod:`hilbench.replay.mf4sink` (MF4).
 """
 
 from __future__ import annotations
@@ -17,7 +16,6 @@ from typing import Any
 
 #: suffix of ``--out`` -> output format
 OUTPUT_FORMATS = {".csv": "csv", ".parquet": "parquet", ".pq": "parquet", ".mf4": "mf4"}
-_GROUP_CELLS = 1 << 22  # cells per Parquet row group (rows = this / columns, at least 1024)
 
 
 def output_format(path: Path) -> str:
@@ -86,44 +84,14 @@ class TypedBatches:
     def write_block(self, data: bytes | memoryview, n_rows: int) -> None:
         raise NotImplementedError
 
-
-class ParquetRows(TypedBatches):
-    """Batches CSV rows, converts each batch to an Arrow table and writes it as one row group."""
-
-    def __init__(self, path: Path, columns: list[str], types: list[str]) -> None:
-        import pyarrow.parquet as pq
-
-        super().__init__(columns, types, _GROUP_CELLS)
-        self.writer = pq.ParquetWriter(path, self.schema)
-        self._pending: list[Any] = []  # tables not yet written (fewer than batch_rows rows)
-        self._pending_rows = 0
-
-    def write_block(self, data: bytes | memoryview, n_rows: int) -> None:
-        """CSV rows already encoded (after the rows buffered so far); row groups of ``batch_rows``."""
-        if self.buf:
-            self.flush()
-        table = self.parse(data)
-        self._pending.append(table)
-        self._pending_rows += table.num_rows
-        self.n += table.num_rows
-        while self._pending_rows >= self.batch_rows:
-            self._group(self.batch_rows)
-
-    def _group(self, n_rows: int) -> None:
-        """Write the first ``n_rows`` pending rows as one row group."""
-        table = self._pa.concat_tables(self._pending)
-        self.writer.write_table(table.slice(0, n_rows), row_group_size=n_rows)
-        rest = table.slice(n_rows)
-        self._pending = [rest] if rest.num_rows else []
-        self._pending_rows = rest.num_rows
-
     def close(self) -> None:
-        try:
-            if self._pending:  # the rest: the last, shorter row group
-                self._group(self._pending_rows)
-        finally:
-            self.writer.close()
+        raise NotImplementedError
 
 
-def open_rows(path: Path, columns: list[str], types: list[str], fmt: str) -> CsvRows | ParquetRows:
-    return ParquetRows(path, columns, types) if fmt == "parquet" else CsvRows(path, columns, types)
+def open_rows(path: Path, columns: list[str], types: list[str], fmt: str) -> CsvRows | TypedBatches:
+    """The CSV sink, or for ``parquet`` the dataset folder ``path`` (:mod:`hilbench.replay.parquetsink`)."""
+    if fmt == "parquet":
+        from hilbench.replay.parquetsink import ParquetParts
+
+        return ParquetParts(path, columns, types)
+    return CsvRows(path, columns, types)

@@ -8,6 +8,8 @@ import math
 from pathlib import Path
 
 import cantools
+import pandas as pd
+import pyarrow.dataset as ds
 import pyarrow.parquet as pq
 import pytest
 
@@ -35,9 +37,10 @@ def _same_cell(text: str, value: object) -> bool:
     "case", ["fixture", "mixed", "fixture --hold", "fixture --period", "fixture --choices", "j1939"]
 )
 def test_parquet_equals_csv_cell_for_cell(cli, tmp_path: Path, case: str, monkeypatch: pytest.MonkeyPatch) -> None:
-    import hilbench.replay.sinks
+    from hilbench.replay import parquetsink
 
-    monkeypatch.setattr(hilbench.replay.sinks, "_GROUP_CELLS", 1024)  # row groups of 1024 rows
+    monkeypatch.setattr(parquetsink, "GROUP_CELLS", 1024)  # row groups of 1024 rows
+    monkeypatch.setattr(parquetsink, "PART_CHUNKS", 1)  # one row group per part: many parts, read in order
     trace, dbc, extra = DATA / "trace.log", FIXTURE_DBC, case.split()[1:]
     if case == "mixed":
         dbc = tmp_path / "mixed.dbc"
@@ -74,8 +77,12 @@ def test_parquet_equals_csv_cell_for_cell(cli, tmp_path: Path, case: str, monkey
         assert schema["A_Status.Mode"] == ("string" if "--choices" in extra else "int64")
     if case == "j1939":
         assert schema["sa"] == schema["priority"] == "int64"
-    # streamed: one row group per chunk of 1024 rows
-    assert pq.ParquetFile(tmp_path / "s.parquet").metadata.num_row_groups == -(-len(rows) // 1024)
+    # streamed: one row group per chunk of 1024 rows, one part per row group here
+    parts = parquetsink.part_files(tmp_path / "s.parquet")
+    assert [pq.ParquetFile(p).metadata.num_row_groups for p in parts] == [1] * -(-len(rows) // 1024)
+    # pandas and pyarrow.dataset read the folder as the same one table
+    assert pd.read_parquet(tmp_path / "s.parquet").equals(table.to_pandas())
+    assert ds.dataset(tmp_path / "s.parquet").to_table().equals(table)
 
 
 def test_choices_are_cantools_names(cli, tmp_path: Path) -> None:

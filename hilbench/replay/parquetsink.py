@@ -1,0 +1,148 @@
+"""``--out FILE.parquet``: decoded rows as a Parquet dataset folder, written in bounded memory.
+
+``FILE.parquet`` is a folder of part files ``part-000000.parquet``, ``part-000001.parquet``
+… in trace order, every part with the full schema (``time_s``, [``sa``, ``priority``,]
+one typed column per DBC signal), so ``pyarrow.parquet.read_table(FILE.parquet)``,
+``pandas.read_parquet(FILE.parquet)`` and ``pyarrow.dataset.dataset(FILE.parquet)`` read
+it as one table, rows in the CSV's order (pyarrow discovers the parts sorted by name),
+and any tool reading a folder of same-schema Parquet files can read it too.
+
+Why a folder: pyarrow's ``ParquetWriter`` keeps the metadata of every column chunk it has
+written until it writes the file's footer (measured ~0.82 kB of RSS per column chunk,
+whatever the statistics/dictionary/compression options: ~2 MB per row group of a
+2,352-signal DBC), so one file's writer grows with the trace.  Here a part is closed
+(footer written, fsync'ed, renamed from ``.part-NNNNNN.parquet.tmp``) once it holds
+:data:`PART_CHUNKS` column chunks (row groups × columns, at least one row group), which
+bounds the writer's metadata to ~13 MB whatever the trace length.  A part that is cut
+off (SIGKILL) stays a hidden ``.tmp`` file, which pyarrow's dataset discovery ignores:
+the folder holds whole parts only.  Statistics are written for ``time_s`` only (a
+filter on time skips row groups); on a wide DBC they would be most of the footer.
+
+The rows are parsed from the decoder's CSV text by pyarrow's CSV reader
+(:class:`~hilbench.replay.sinks.TypedBatches`): every cell equals the CSV's by construction.
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+from pathlib import Path
+from typing import Any
+
+from hilbench.replay.sinks import TypedBatches
+
+__all__ = ["GROUP_CELLS", "PART_CHUNKS", "ParquetParts", "is_dataset", "part_files", "replace_output"]
+
+GROUP_CELLS = 1 << 22  # cells per row group (rows = this / columns, at least 1024)
+PART_CHUNKS = 1 << 14  # column chunks per part file (its footer metadata, held until the part closes)
+PART_GLOB = "part-*.parquet"
+
+
+def part_files(folder: Path) -> list[Path]:
+    """The whole parts of a dataset folder, in row order."""
+    return sorted(folder.glob(PART_GLOB))
+
+
+def is_dataset(folder: Path) -> bool:
+    """``folder`` holds nothing but parts (whole or cut off) of a decode: it may be replaced."""
+    return all(p.match(PART_GLOB) or p.match(".part-*.parquet.tmp") for p in folder.iterdir())
+
+
+def replace_output(tmp: Path, out: Path) -> None:
+    """Move the finished output ``tmp`` (a file or a dataset folder) to ``out``, replacing what was
+    there (a file; a dataset folder is moved aside first, then removed)."""
+    if not tmp.is_dir():
+        os.replace(tmp, out)
+        return
+    old = None
+    if out.is_dir():
+        old = out.with_name(f".{out.name}.{os.getpid()}.old")
+        os.replace(out, old)
+    elif out.exists():
+        out.unlink()
+    os.replace(tmp, out)
+    if old is not None:
+        shutil.rmtree(old)
+
+
+def discard_output(tmp: Path) -> None:
+    """Remove an unfinished output (file or folder) if there is one."""
+    if tmp.is_dir():
+        shutil.rmtree(tmp)
+    elif tmp.exists():
+        tmp.unlink()
+
+
+class ParquetParts(TypedBatches):
+    """Row groups of ``batch_rows`` rows, at most ``groups_per_part`` per part file of ``folder``."""
+
+    def __init__(self, folder: Path, columns: list[str], types: list[str]) -> None:
+        import pyarrow.parquet as pq
+
+        super().__init__(columns, types, GROUP_CELLS)
+        self._pq = pq
+        if folder.is_dir() and is_dataset(folder):  # left by an interrupted run
+            shutil.rmtree(folder)
+        folder.mkdir()
+        self.folder = folder
+        self.groups_per_part = max(1, PART_CHUNKS // len(columns))
+        self.parts = 0  # part files finished
+        self._writer: Any = None
+        self._groups = 0  # row groups in the open part
+        self._pending: list[Any] = []  # tables not yet written (fewer than batch_rows rows)
+        self._pending_rows = 0
+
+    def _part(self, n: int) -> Path:
+        return self.folder / f"part-{n:06d}.parquet"
+
+    def _tmp(self) -> Path:
+        return self.folder / f".{self._part(self.parts).name}.tmp"
+
+    def write_block(self, data: bytes | memoryview, n_rows: int) -> None:
+        """CSV rows already encoded (after the rows buffered so far); row groups of ``batch_rows``."""
+        if self.buf:
+            self.flush()
+        table = self.parse(data)
+        self._pending.append(table)
+        self._pending_rows += table.num_rows
+        self.n += table.num_rows
+        while self._pending_rows >= self.batch_rows:
+            self._group(self.batch_rows)
+
+    def _group(self, n_rows: int) -> None:
+        """Write the first ``n_rows`` pending rows as one row group (of the open part, or a new one)."""
+        table = self._pa.concat_tables(self._pending)
+        if self._writer is None:
+            self._open()
+        self._writer.write_table(table.slice(0, n_rows), row_group_size=n_rows)
+        self._groups += 1
+        rest = table.slice(n_rows)
+        self._pending = [rest] if rest.num_rows else []
+        self._pending_rows = rest.num_rows
+        if self._groups >= self.groups_per_part:
+            self._close_part()
+
+    def _open(self) -> None:
+        self._writer = self._pq.ParquetWriter(self._tmp(), self.schema, write_statistics=["time_s"])
+        self._groups = 0
+
+    def _close_part(self) -> None:
+        writer, self._writer = self._writer, None
+        writer.close()
+        tmp = self._tmp()
+        with open(tmp, "rb") as f:
+            os.fsync(f.fileno())
+        os.replace(tmp, self._part(self.parts))
+        self.parts += 1
+
+    def close(self) -> None:
+        """The rest as the last, shorter row group; the open part finished (an empty part with the
+        schema when no row was written, so the folder reads as a table of 0 rows)."""
+        try:
+            if self._pending:
+                self._group(self._pending_rows)
+        finally:
+            if self._writer is None and not self.parts:
+                self._open()
+            if self._writer is not None:
+                self._close_part()
