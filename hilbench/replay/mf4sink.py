@@ -13,8 +13,12 @@ channels ``<Message>.sa`` and ``<Message>.priority``.
 
 The rows arrive as the CSV text of the decoder (:mod:`hilbench.replay.sinks`), parsed per
 batch by pyarrow's CSV reader into typed columns (every sample equal to the CSV cell by
-construction) and kept per group as numpy arrays until :meth:`Mf4Rows.close` writes the
-file: memory grows with the trace (8 bytes per value, 1 per validity flag, 8 per row time).
+construction), split into the groups and written streaming: once :data:`FLUSH_CELLS` samples
+are buffered, every group's are written, its first as an asammdf ``append`` (the channel
+group, units, conversions), then ``extend`` (one more LZ-compressed data block in asammdf's
+temporary file, beside the output) so memory stays bounded whatever the trace length;
+:meth:`Mf4Rows.close` saves the file (copying the blocks).  Groups are in DBC order among
+the messages seen before the first write, then in order of their first samples.
 A row none of whose group's signals has a value (a 0-byte frame) gives that group no sample.
 """
 
@@ -33,6 +37,8 @@ from hilbench.errors import ReplayError
 from hilbench.replay.sinks import TypedBatches
 
 _BATCH_CELLS = 1 << 21  # cells split into the groups at once (rows = this / columns, at least 1024)
+FLUSH_CELLS = 1 << 22  # samples (times and values) buffered before they are written
+_PIECES = 16  # a group's buffered pieces joined into one beyond this (few large arrays, not many small)
 
 
 def require_asammdf(out_path: Path) -> None:
@@ -91,20 +97,65 @@ def groups_of(messages: list[DbcMessage], columns: list[str], per_message: bool)
     return groups
 
 
+class _Pending:
+    """A group's samples not yet written: pieces of (times, values per channel, valid per channel)."""
+
+    __slots__ = ("pieces", "rows")
+
+    def __init__(self) -> None:
+        self.pieces: list[tuple[np.ndarray, list[np.ndarray], list[np.ndarray]]] = []
+        self.rows = 0
+
+    def add(self, t: np.ndarray, values: list[np.ndarray], valid: list[np.ndarray]) -> None:
+        self.pieces.append((t, values, valid))
+        self.rows += len(t)
+        if len(self.pieces) >= _PIECES:
+            self.pieces = [self._joined()]
+
+    def _joined(self) -> tuple[np.ndarray, list[np.ndarray], list[np.ndarray]]:
+        if len(self.pieces) == 1:
+            return self.pieces[0]
+        times, values, valid = zip(*self.pieces, strict=True)
+        return (
+            np.concatenate(times),
+            [np.concatenate(c) for c in zip(*values, strict=True)],
+            [np.concatenate(c) for c in zip(*valid, strict=True)],
+        )
+
+    def take(self) -> tuple[np.ndarray, list[np.ndarray], list[np.ndarray]]:
+        joined = self._joined()
+        self.pieces, self.rows = [], 0
+        return joined
+
+
+def _conversion(choices: dict[int, str] | None) -> dict[str, object] | None:
+    """asammdf's dict form of a value-to-text conversion."""
+    if not choices:
+        return None
+    conversion: dict[str, object] = {f"val_{i}": k for i, k in enumerate(choices)}
+    conversion |= {f"text_{i}": v.encode() for i, v in enumerate(choices.values())}
+    conversion["default"] = b""
+    return conversion
+
+
 class Mf4Rows(TypedBatches):
-    """The row sink of :mod:`hilbench.replay.sinks` that writes an MF4 file at :meth:`close`."""
+    """The row sink of :mod:`hilbench.replay.sinks` that writes an MF4 file, streaming."""
 
     def __init__(self, path: Path, columns: list[str], types: list[str], groups: list[_Group]) -> None:
+        from asammdf import MDF
+
         super().__init__(columns, types, _BATCH_CELLS)
         self.path = path
         self.groups = groups
-        # per group: time arrays, and per channel (values, valid) arrays
-        self._times: list[list[np.ndarray]] = [[] for _ in groups]
-        self._values: list[list[list[tuple[np.ndarray, np.ndarray]]]] = [[[] for _ in g.channels] for g in groups]
+        self._waiting = [_Pending() for _ in groups]
+        self._index: list[int | None] = [None] * len(groups)  # channel group in the file, once written
+        self._cells = 0  # samples buffered in _waiting
         self._pending: list[Any] = []  # tables not yet split into the groups
         self._pending_rows = 0
         with open(path, "wb"):  # fails now (not after the decode) where the file cannot be written
             pass
+        # the samples go to asammdf's temporary file: beside the output (not a RAM-backed /tmp)
+        self._mdf = MDF(version="4.10", temporary_folder=str(path.parent))
 
     def write_block(self, data: bytes | memoryview, n_rows: int) -> None:
         if self.buf:
@@ -117,7 +168,7 @@ class Mf4Rows(TypedBatches):
             self._split()
 
     def _split(self) -> None:
-        """The pending rows into the groups' arrays (one pass per batch of ``batch_rows``: the
+        """The pending rows into the groups' buffers (one pass per batch of ``batch_rows``: the
         per-channel work is per batch, not per part the decoder hands over)."""
         table = self._pa.concat_tables(self._pending).combine_chunks()
         self._pending, self._pending_rows = [], 0
@@ -134,46 +185,55 @@ class Mf4Rows(TypedBatches):
                 rows |= valid[c]
             if not rows.any():
                 continue
-            self._times[gi].append(time_s[rows])
-            for ci, ch in enumerate(group.channels):
+            values, masks = [], []
+            for ch in group.channels:
                 col = columns[ch.column]
                 fill = 0.0 if self._pa.types.is_floating(col.type) else 0
-                values = col.fill_null(fill).to_numpy()
-                self._values[gi][ci].append((values[rows], valid[ch.column][rows]))
+                values.append(col.fill_null(fill).to_numpy()[rows])
+                masks.append(valid[ch.column][rows])
+            t = time_s[rows]
+            self._waiting[gi].add(t, values, masks)
+            self._cells += len(t) * (1 + len(values))
+        if self._cells >= FLUSH_CELLS:
+            self._write()
+
+    def _write(self) -> None:
+        """Every group's buffered samples into the file (its channel group at its first samples)."""
+        from asammdf import Signal
+
+        mdf = self._mdf
+        for gi, group in enumerate(self.groups):
+            if not self._waiting[gi].rows:
+                continue
+            t, values, valid = self._waiting[gi].take()
+            index = self._index[gi]
+            if index is not None:
+                mdf.extend(index, [(t, None), *((v, ~m) for v, m in zip(values, valid, strict=True))])
+                continue
+            # invalidation bits on every channel from the start: later blocks may need them
+            signals = [
+                Signal(
+                    v,
+                    t,
+                    name=ch.name,
+                    unit=ch.unit,
+                    comment=ch.comment,
+                    conversion=_conversion(ch.choices),
+                    invalidation_bits=~m,
+                )
+                for ch, v, m in zip(group.channels, values, valid, strict=True)
+            ]
+            mdf.append(signals, acq_name=group.name, comment=group.comment)
+            self._index[gi] = len(mdf.groups) - 1
+        self._cells = 0
 
     def close(self) -> None:
-        from asammdf import MDF, Signal
-
-        self.flush()
-        if self._pending:
-            self._split()
-        mdf = MDF(version="4.10")
+        mdf = self._mdf
         try:
-            for gi, group in enumerate(self.groups):
-                if not self._times[gi]:
-                    continue
-                t = np.concatenate(self._times[gi])
-                signals = []
-                for ci, ch in enumerate(group.channels):
-                    values = np.concatenate([v for v, _ in self._values[gi][ci]])
-                    valid = np.concatenate([m for _, m in self._values[gi][ci]])
-                    conversion: dict[str, object] | None = None
-                    if ch.choices:  # asammdf's dict form of a value-to-text conversion
-                        conversion = {f"val_{i}": k for i, k in enumerate(ch.choices)}
-                        conversion |= {f"text_{i}": v.encode() for i, v in enumerate(ch.choices.values())}
-                        conversion["default"] = b""
-                    signals.append(
-                        Signal(
-                            values,
-                            t,
-                            name=ch.name,
-                            unit=ch.unit,
-                            comment=ch.comment,
-                            conversion=conversion,
-                            invalidation_bits=None if valid.all() else ~valid,
-                        )
-                    )
-                mdf.append(signals, acq_name=group.name, comment=group.comment)
+            self.flush()
+            if self._pending:
+                self._split()
+            self._write()
             written = Path(mdf.save(self.path, overwrite=True))
         finally:
             mdf.close()

@@ -62,9 +62,17 @@ def _reference(trace: Path, dbc: Path) -> dict[str, tuple[list[float], dict[str,
     return ref
 
 
-@pytest.mark.parametrize("case", ["fixture", "bench", "mixed"])
-def test_mf4_equals_cantools_decode(cli, tmp_path: Path, case: str, caplog: pytest.LogCaptureFixture) -> None:
+@pytest.mark.parametrize("case", ["fixture", "bench", "mixed", "bench streamed", "mixed streamed"])
+def test_mf4_equals_cantools_decode(
+    cli, tmp_path: Path, case: str, caplog: pytest.LogCaptureFixture, monkeypatch: pytest.MonkeyPatch
+) -> None:
     asammdf = pytest.importorskip("asammdf", reason=NO_ASAMMDF)
+    if case.endswith(" streamed"):  # written in blocks of 1,024 rows: one append, then extends
+        from hilbench.replay import mf4sink
+
+        monkeypatch.setattr(mf4sink, "_BATCH_CELLS", 1)
+        monkeypatch.setattr(mf4sink, "FLUSH_CELLS", 1)
+        case = case.split()[0]
     trace, dbc = DATA / "trace.log", FIXTURE_DBC
     if case == "bench":
         trace, dbc = tmp_path / "bench.log", BENCH_DBC
