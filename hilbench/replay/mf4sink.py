@@ -37,7 +37,7 @@ from hilbench.errors import ReplayError
 from hilbench.replay.sinks import TypedBatches
 
 _BATCH_CELLS = 1 << 21  # cells split into the groups at once (rows = this / columns, at least 1024)
-FLUSH_CELLS = 1 << 22  # samples (times and values) buffered before they are written
+FLUSH_CELLS = 1 << 20  # samples (times and values) buffered before they are written
 _PIECES = 16  # a group's buffered pieces joined into one beyond this (few large arrays, not many small)
 
 

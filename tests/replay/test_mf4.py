@@ -188,3 +188,23 @@ def test_mf4_j1939_groups_carry_source_address_and_priority(cli, tmp_path: Path)
         np.testing.assert_allclose(speed.timestamps, [t - 1.0 for t, _, _, _ in frames], rtol=0, atol=1e-6)
     finally:
         mdf.close()
+
+
+@pytest.mark.slow
+def test_mf4_peak_rss_independent_of_trace_length(tmp_path: Path) -> None:
+    """10x the frames of the 2,352-signal DBC (250 channel groups): the peak grows by < 5 %.
+
+    Before the sink streamed, every sample stayed in memory until the file was written
+    (measured 2026-12-23 with this test on the earlier sink: 254 MiB at 5,000 frames, 277 MiB at 50,000).
+    Written every 65,536 samples here, so the long trace takes many ``extend`` blocks.
+    """
+    asammdf = pytest.importorskip("asammdf", reason=NO_ASAMMDF)
+    from .test_parquet_memory import peak_kib, short_and_long
+
+    setup = "import hilbench.replay.mf4sink as m; m.FLUSH_CELLS = 1 << 16"
+    dbc, short, long = short_and_long(tmp_path, 5_000, 50_000)
+    small = peak_kib(setup, short, dbc, tmp_path / "s.mf4")
+    large = peak_kib(setup, long, dbc, tmp_path / "l.mf4")
+    assert large < 1.05 * small, f"peak RSS {small / 1024:.0f} MiB at 5,000 frames, {large / 1024:.0f} MiB at 50,000"
+    with asammdf.MDF(tmp_path / "l.mf4") as mdf:  # every frame is a sample of its message's group
+        assert sum(g.channel_group.cycles_nr for g in mdf.groups) == 50_000
