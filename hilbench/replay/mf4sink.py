@@ -199,6 +199,10 @@ class Mf4Rows(TypedBatches):
 
     def _write(self) -> None:
         """Every group's buffered samples into the file (its channel group at its first samples)."""
+        with self.whole():  # an asammdf call cut short leaves its group unsaveable
+            self._write_groups()
+
+    def _write_groups(self) -> None:
         from asammdf import Signal
 
         mdf = self._mdf
@@ -229,6 +233,7 @@ class Mf4Rows(TypedBatches):
 
     def close(self) -> None:
         mdf = self._mdf
+        self.closing = True
         try:
             self.flush()
             if self._pending:

@@ -112,15 +112,16 @@ class ParquetParts(TypedBatches):
     def _group(self, n_rows: int) -> None:
         """Write the first ``n_rows`` pending rows as one row group (of the open part, or a new one)."""
         table = self._pa.concat_tables(self._pending)
-        if self._writer is None:
-            self._open()
-        self._writer.write_table(table.slice(0, n_rows), row_group_size=n_rows)
-        self._groups += 1
-        rest = table.slice(n_rows)
-        self._pending = [rest] if rest.num_rows else []
-        self._pending_rows = rest.num_rows
-        if self._groups >= self.groups_per_part:
-            self._close_part()
+        with self.whole():  # written and taken off the pending rows together
+            if self._writer is None:
+                self._open()
+            self._writer.write_table(table.slice(0, n_rows), row_group_size=n_rows)
+            self._groups += 1
+            rest = table.slice(n_rows)
+            self._pending = [rest] if rest.num_rows else []
+            self._pending_rows = rest.num_rows
+            if self._groups >= self.groups_per_part:
+                self._close_part()
 
     def _open(self) -> None:
         self._writer = self._pq.ParquetWriter(self._tmp(), self.schema, write_statistics=["time_s"])
@@ -138,6 +139,7 @@ class ParquetParts(TypedBatches):
     def close(self) -> None:
         """The rest as the last, shorter row group; the open part finished (an empty part with the
         schema when no row was written, so the folder reads as a table of 0 rows)."""
+        self.closing = True
         try:
             if self._pending:
                 self._group(self._pending_rows)

@@ -11,8 +11,12 @@ the tables: :mod:`hilbench.replay.parquetsink` (Parquet) and :mod:`hilbench.repl
 from __future__ import annotations
 
 import io
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
+
+from hilbench import interrupt
 
 #: suffix of ``--out`` -> output format
 OUTPUT_FORMATS = {".csv": "csv", ".parquet": "parquet", ".pq": "parquet", ".mf4": "mf4"}
@@ -70,6 +74,18 @@ class TypedBatches:
         self.part_rows = self.batch_rows  # rows per write_block from the decoder
         self.buf: list[str] = []
         self.n = 0
+        self.closing = False  # set by close(): a signal during it never stops it
+
+    @contextmanager
+    def whole(self) -> Iterator[None]:
+        """A write of the subclass's file that must not stop half-way (a row group, an MF4 block):
+        a SIGINT/SIGTERM during it is raised after it (not during :meth:`close`, which finishes)."""
+        before = interrupt.pending()
+        with interrupt.deferred():
+            yield
+            after = interrupt.pending()
+        if after is not None and before is None and not self.closing:
+            raise interrupt.Interrupted(after)
 
     def parse(self, data: bytes | memoryview) -> Any:
         """The Arrow table of CSV rows (no header)."""
