@@ -103,3 +103,37 @@ def test_choices_are_cantools_names(cli, tmp_path: Path) -> None:
     ]
     assert [r[col] for r in rows if r[col]] == expected
     assert set(expected) <= {"release", "service", "emergency"} and expected
+
+
+def test_parquet_replaces_an_earlier_dataset_and_refuses_other_folders(cli, tmp_path: Path) -> None:
+    """``--out X.parquet`` again replaces the folder an earlier decode wrote (or a file of that name);
+    a folder holding anything else is refused (one line, exit 2) and left as it was."""
+    args = ["replay", DATA / "trace.log", "--decode", "--dbc", FIXTURE_DBC, "--out"]
+    out = tmp_path / "s.parquet"
+    out.write_bytes(b"an older single-file output")
+    for _ in range(2):
+        rc, _, err = cli(*args, out)
+        assert rc == 0, err
+        assert out.is_dir() and [p.name for p in out.iterdir()] == ["part-000000.parquet"]
+        assert pq.read_table(out).num_rows > 0
+    assert [p.name for p in tmp_path.iterdir()] == ["s.parquet"]  # no .partial, no moved-aside folder
+    other = tmp_path / "other.parquet"
+    other.mkdir()
+    (other / "notes.txt").write_text("mine")
+    rc, _, err = cli(*args, other)
+    assert (rc, err) == (
+        2,
+        f"hilbench: error: --out {other}: is a directory; expected a file to write, e.g. {other / 'signals.csv'}\n",
+    )
+    assert [p.name for p in other.iterdir()] == ["notes.txt"]
+
+
+def test_parquet_of_no_rows_reads_as_an_empty_table(cli, tmp_path: Path) -> None:
+    """A selection that keeps no frame: the folder still reads as a table (0 rows, every column)."""
+    out = tmp_path / "s.parquet"
+    rc, _, err = cli("replay", DATA / "trace.log", "--decode", "--dbc", FIXTURE_DBC, "--id", "0x7FF", "--out", out)
+    assert rc == 0, err
+    rc, _, err = cli("replay", DATA / "trace.log", "--decode", "--dbc", FIXTURE_DBC, "--out", tmp_path / "s.csv")
+    header, _ = _csv_cells(tmp_path / "s.csv")
+    table = pq.read_table(out)
+    assert table.num_rows == 0 and table.column_names == header
