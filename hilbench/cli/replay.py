@@ -33,9 +33,10 @@ frames the DBC says NODE sends, so the replay never fights the device under
 test on the bus; messages the DBC lists other senders for too are dropped as
 well (listed) unless --keep-shared.
 
---decode --out FILE: CSV (or Parquet for FILE.parquet: typed columns, one row
-group per chunk, written streaming; or MF4 for FILE.mf4 with asammdf: one channel
-group per message, units, value tables as conversions) with a column time_s (seconds from the first
+--decode --out FILE: CSV (or Parquet for FILE.parquet: a dataset folder of typed
+part files, read as one table by pyarrow.parquet.read_table / pandas.read_parquet;
+or MF4 for FILE.mf4 with asammdf: one channel group per message, units, value
+tables as conversions; all written streaming; Ctrl-C keeps FILE.partial) with a column time_s (seconds from the first
 frame of the file) and one column per DBC signal named <Message>.<Signal>.  Default
 rows: one per decoded frame, only that message's cells filled (lossless);
 --hold fills the other cells with their last value; --period S writes one row

@@ -240,6 +240,10 @@ class Mf4Rows(TypedBatches):
                 self._split()
             self._write()
             written = Path(mdf.save(self.path, overwrite=True))
+        except BaseException:
+            if (named := self.path.with_suffix(".mf4")) != self.path:
+                named.unlink(missing_ok=True)  # asammdf's name for the file of a save cut short
+            raise
         finally:
             mdf.close()
         if written != self.path:  # asammdf may add a suffix
