@@ -29,6 +29,7 @@ import shutil
 from pathlib import Path
 from typing import Any
 
+from hilbench.errors import ReplayError
 from hilbench.replay.sinks import TypedBatches
 
 __all__ = ["GROUP_CELLS", "PART_CHUNKS", "ParquetParts", "is_dataset", "part_files", "replace_output"]
@@ -56,6 +57,8 @@ def replace_output(tmp: Path, out: Path) -> None:
         return
     old = None
     if out.is_dir():
+        if not is_dataset(out):  # never removes a folder of other files (the CLI refuses it first)
+            raise ReplayError(f"{out}: is a folder of other files than a decode's parts; not replaced")
         old = out.with_name(f".{out.name}.{os.getpid()}.old")
         os.replace(out, old)
     elif out.exists():

@@ -137,3 +137,19 @@ def test_parquet_of_no_rows_reads_as_an_empty_table(cli, tmp_path: Path) -> None
     header, _ = _csv_cells(tmp_path / "s.csv")
     table = pq.read_table(out)
     assert table.num_rows == 0 and table.column_names == header
+
+
+def test_decode_never_replaces_a_folder_of_other_files(tmp_path: Path) -> None:
+    """Library callers too (the CLI refuses such an --out first): the folder stays, the output is removed."""
+    from hilbench.errors import ReplayError
+    from hilbench.protocol.dbc import load_trace_dbc
+    from hilbench.replay.decode import decode_trace
+    from hilbench.replay.traces import open_trace
+
+    out = tmp_path / "s.parquet"
+    out.mkdir()
+    (out / "notes.txt").write_text("mine")
+    with pytest.raises(ReplayError, match="not replaced"):
+        decode_trace(open_trace(DATA / "trace.log"), load_trace_dbc(FIXTURE_DBC), out, dbc_path=FIXTURE_DBC)
+    assert [p.name for p in tmp_path.iterdir()] == ["s.parquet"]
+    assert [p.name for p in out.iterdir()] == ["notes.txt"]
