@@ -39,12 +39,16 @@ from itertools import islice
 from pathlib import Path
 from typing import BinaryIO
 
+import numpy as np
+
 from cantools.database.can.database import Database
 from cantools.database.can.message import Message as DbcMessage
 from cantools.database.errors import DecodeError
 
 from hilbench.errors import ReplayError
 from hilbench.replay.badinput import BadInput
+from hilbench.replay.frameblock import FrameBlock
+from hilbench.replay.numtext import micro_text
 from hilbench.replay.fastdecode import CellsFn, cells_function, column_type, refusal, truncated_cells_function
 from hilbench.replay.j1939 import TpCounts, pgn_of, reassemble
 from hilbench.replay.mf4sink import Mf4Rows, groups_of, require_asammdf
@@ -52,7 +56,7 @@ from hilbench.replay.rowblock import Canvas, RowBlock
 from hilbench.replay.selection import Selection, SelectionCounts, select
 from hilbench.replay.sinks import CsvRows, ParquetRows, open_rows, output_format
 from hilbench.replay.traces import Trace
-from hilbench.replay.vecdecode import BatchDecoder, batch_decoder
+from hilbench.replay.vecdecode import BatchDecoder, CellTable, batch_decoder
 from hilbench.transport.frames import FLAG_ERROR, FLAG_REMOTE, Frame, id_text
 
 _MEMO_IDS = 1 << 16  # frame IDs remembered per table after a PGN or --id-mask match
@@ -130,6 +134,9 @@ class SignalTable:
         #: message name -> cantools' reason, for DBC messages cantools cannot decode (malformed DBC)
         self.refused: dict[str, str] = {}
         before = 0
+        #: the messages whose full-length frames are decoded a block at a time (CellTable)
+        self.cell_table = CellTable()
+        vec: dict[int, tuple[int, int, int, int, bool]] = {}  # key -> (key, slot, length, before, j1939)
         for index, msg in enumerate(messages):
             if (reason := refusal(msg)) is not None:
                 self.refused[msg.name] = reason
@@ -155,8 +162,18 @@ class SignalTable:
             )
             (self.extended if msg.is_extended_frame else self.standard)[msg.frame_id] = entry
             self._index(msg, entry)
+            key = 2 * msg.frame_id + msg.is_extended_frame
+            vec.pop(key, None)  # the last message of an ID is the one decoded, as in the dicts
+            if batch is not None and (slot := self.cell_table.add(msg)) is not None:
+                vec[key] = (key, slot, msg.length, before, entry.j1939)
             before += k
         self.n_messages = len(messages)
+        keyed = sorted(vec.values())
+        #: sorted ``2 * frame_id + extended`` of the CellTable messages, and per key its slot, length,
+        #: first signal column and whether it is a J1939 parameter group
+        self.vec_keys, self.vec_slot, self.vec_length, self.vec_before, self.vec_j1939 = (
+            np.array([v[i] for v in keyed], dtype=np.int64) for i in range(5)
+        )
 
     def _index(self, msg: DbcMessage, entry: _Entry | None) -> None:
         if msg.protocol == "j1939" and msg.is_extended_frame:
@@ -366,6 +383,7 @@ class _Run:
     ) -> None:
         self.table, self.trace, self.bad, self.stats, self.rows = table, trace, bad, stats, rows
         self.tick = tick
+        self.canvas = Canvas()
 
     def entry_for(self, frame: Frame) -> tuple[_Entry, bytes, CellsFn] | None:
         """Slow path of both row layouts: classify a frame; (entry, payload, cells function) when decodable."""
@@ -449,75 +467,113 @@ class _Run:
             self.stats.decoded += decoded
 
     def frame_blocks(self, frames: Iterator[Frame]) -> None:
-        """Frame rows without hold, a batch of frames at a time: the full-length frames of every
-        batch-decodable message decoded together (:mod:`hilbench.replay.vecdecode`), the rows
-        assembled in bounded buffers (:mod:`hilbench.replay.rowblock`); other frames take
-        :meth:`entry_for` and their message's cells function."""
-        table, stats, rows = self.table, self.stats, self.rows
-        t0 = stats.t_first_s or 0.0
-        standard, extended = table.standard, table.extended
-        j1939 = table.j1939
-        n_signals = len(table.columns) - 1
-        per_batch = BATCH_FRAMES
-        canvas = Canvas()
-        tick, every = self.tick, PROGRESS_EVERY_FRAMES
-        next_tick = every if tick is not None else -1
+        """Frame rows without hold, a block of frames at a time: the full-length frames of the
+        messages of :class:`~hilbench.replay.vecdecode.CellTable` found by a sorted-key search and
+        decoded and written as text together (no per-frame Python), the rows assembled in bounded
+        buffers (:mod:`hilbench.replay.rowblock`); other batch-decodable messages per message
+        (:class:`~hilbench.replay.vecdecode.BatchDecoder`), every other frame by :meth:`entry_for`
+        and its message's cells function."""
+        stats = self.stats
         n = decoded = 0
-        it = iter(frames)
-        ids = ""
         try:
-            while True:
-                want = per_batch if next_tick < 0 else min(per_batch, next_tick - n)
-                block = RowBlock(n_signals)
-                heads = block.heads
-                add_head = heads.append
-                groups: dict[int, tuple[_Entry, list[int], list[bytes]]] = {}
-                got = 0
-                for frame in islice(it, want):
-                    got += 1
-                    entry = (extended if frame[2] else standard).get(frame[1])
-                    data = frame[4]
-                    if entry is None or frame[3] & (FLAG_REMOTE | FLAG_ERROR) or len(data) != entry.length:
-                        found = self.entry_for(frame)
-                        if found is None:
-                            continue
-                        entry, data, fn = found
-                        fast = False
-                    else:
-                        fast, fn = entry.batch is not None, entry.cells
-                    if j1939:  # the sa and priority columns
-                        ids = f",{frame[1] & 0xFF},{(frame[1] >> 26) & 7}" if entry.j1939 else ",,"
-                    if fast:
-                        group = groups.get(entry.index)
-                        if group is None:
-                            group = groups[entry.index] = (entry, [], [])
-                        group[1].append(len(heads))
-                        group[2].append(data)
-                        add_head(f"{frame[0] - t0:.6f}{ids}")
-                        continue
-                    try:
-                        cells = fn(data)
-                    except DecodeError as e:
-                        self.refuse(entry, frame, e)
-                        continue
-                    block.cells(len(heads), entry.before, entry.k, cells)
-                    add_head(f"{frame[0] - t0:.6f}{ids}")
+            for block, got in self._blocks(frames):
                 n += got
-                decoded += len(heads)
-                for entry, row_numbers, payloads in groups.values():
-                    batch = entry.batch
-                    if batch is not None:
-                        block.fill(row_numbers, entry.before, entry.k, *batch.packed(payloads))
-                for part, n_rows in block.parts(PART_BYTES, min(PART_ROWS, rows.part_rows), canvas):
-                    rows.write_block(part, n_rows)
-                if tick is not None and n == next_tick:
-                    tick(n)
-                    next_tick += every
-                if got < want:
-                    break
+                decoded += self._block_rows(block)
+                if self.tick is not None and n % PROGRESS_EVERY_FRAMES == 0:
+                    self.tick(n)
         finally:
             stats.frames += n
             stats.decoded += decoded
+
+    def _blocks(self, frames: Iterator[Frame]) -> Iterator[tuple[FrameBlock, int]]:
+        """Blocks of at most :data:`BATCH_FRAMES` frames, ending on every progress tick."""
+        every = PROGRESS_EVERY_FRAMES
+        n = 0
+        it = iter(frames)
+        while True:
+            want = min(BATCH_FRAMES, every - n % every)
+            chunk = list(islice(it, want))
+            if chunk:
+                n += len(chunk)
+                yield FrameBlock.of(chunk), len(chunk)
+            if len(chunk) < want:
+                return
+
+    def _block_rows(self, block: FrameBlock) -> int:
+        """Decode and write the rows of one block; returns the rows written."""
+        table, rows = self.table, self.rows
+        t0 = self.stats.t_first_s or 0.0
+        n = len(block)
+        keys = table.vec_keys
+        fast = np.zeros(n, dtype=bool)
+        where = np.zeros(n, dtype=np.int64)
+        if keys.size:
+            where = np.minimum(np.searchsorted(keys, 2 * block.aid + block.ext), keys.size - 1)
+            fast = (
+                (keys[where] == 2 * block.aid + block.ext)
+                & (block.flags & (FLAG_REMOTE | FLAG_ERROR) == 0)
+                & (block.length == table.vec_length[where])
+            )
+        keep = fast.copy()
+        j1939 = table.j1939
+        pg = (table.vec_j1939[where] != 0) & fast if j1939 else fast  # rows with sa and priority
+        groups: dict[int, tuple[_Entry, list[int], list[bytes]]] = {}
+        slow: list[tuple[int, int, int, str]] = []
+        for i in np.flatnonzero(~fast).tolist():
+            frame = block.frame(i)
+            found = self.entry_for(frame)
+            if found is None:
+                continue
+            entry, data, fn = found
+            if j1939:
+                pg[i] = entry.j1939
+            if entry.batch is not None and fn is entry.cells:  # full length: this message's batch
+                group = groups.get(entry.index)
+                if group is None:
+                    group = groups[entry.index] = (entry, [], [])
+                group[1].append(i)
+                group[2].append(data)
+                keep[i] = True
+                continue
+            try:
+                cells = fn(data)
+            except DecodeError as e:
+                self.refuse(entry, frame, e)
+                continue
+            slow.append((i, entry.before, entry.k, cells))
+            keep[i] = True
+        row_of = np.cumsum(keep) - 1
+        kept = np.flatnonzero(keep)
+        heads = self._heads(block, kept, t0, pg[kept] if j1939 else None)
+        out = RowBlock(len(table.columns) - 1, heads)
+        if fast.any():
+            hit = where[fast]
+            blob, offsets, lengths = table.cell_table.cells(block.data[fast], table.vec_slot[hit])
+            k = table.cell_table.k(table.vec_slot[hit])
+            out.fill(row_of[fast], table.vec_before[hit], k, blob, lengths, offsets)
+        for entry, frame_numbers, payloads in groups.values():
+            assert entry.batch is not None
+            out.fill(row_of[frame_numbers], entry.before, entry.k, *entry.batch.packed(payloads))
+        for i, before, k_cells, cells in slow:
+            out.cells(int(row_of[i]), before, k_cells, cells)
+        for part, n_rows in out.parts(PART_BYTES, min(PART_ROWS, rows.part_rows), self.canvas):
+            rows.write_block(part, n_rows)
+        return int(kept.size)
+
+    def _heads(
+        self, block: FrameBlock, kept: np.ndarray, t0: float, pg: np.ndarray | None
+    ) -> list[str] | tuple[np.ndarray, np.ndarray]:
+        """The time column of the rows of frames ``kept`` (and with ``pg``, J1939 DBCs: ``sa`` and
+        ``priority`` where it is set, else empty)."""
+        rel = block.t[kept] - t0
+        if pg is None and (text := micro_text(rel)) is not None:
+            return text
+        heads = [f"{r:.6f}" for r in rel.tolist()]
+        if pg is not None:
+            aid = block.aid[kept]
+            for h, (a, is_pg) in enumerate(zip(aid.tolist(), pg.tolist(), strict=True)):
+                heads[h] += f",{a & 0xFF},{(a >> 26) & 7}" if is_pg else ",,"
+        return heads
 
     def frame_rows(self, frames: Iterator[Frame], hold: bool) -> None:
         held = self.table.empty_cells()

@@ -14,6 +14,7 @@ width.  The batch is written in parts of a bounded number of bytes (:meth:`RowBl
 from __future__ import annotations
 
 from collections.abc import Iterator
+from typing import Any
 
 import numpy as np
 
@@ -24,39 +25,57 @@ _NL = ord("\n")
 class RowBlock:
     """The rows of one batch: heads, and per row its message cells text and their first column."""
 
-    def __init__(self, n_signals: int) -> None:
+    def __init__(self, n_signals: int, heads: list[str] | tuple[np.ndarray, np.ndarray] | None = None) -> None:
         self.n_signals = n_signals
-        #: per row its head (the caller appends; the row's number is its index)
-        self.heads: list[str] = []
-        self._blobs: list[np.ndarray] = []  # cells bytes of some rows, one after the other
-        self._rows: list[np.ndarray] = []  # per blob: its rows
-        self._lengths: list[np.ndarray] = []  # per blob: bytes of each of its rows' cells
-        self._first: list[int] = []  # per blob: signal columns before its message's first
-        self._inner: list[int] = []  # per blob: commas a row's cells replace (k - 1)
+        #: per row its head (the caller appends; the row's number is its index), unless given as
+        #: (bytes of every head one after the other, length of each)
+        self.heads: list[str] = heads if isinstance(heads, list) else []
+        self._head_blob = heads if isinstance(heads, tuple) else None
+        # per blob: (cells bytes, its rows, offset of each row's cells in it, their length,
+        # signal columns before them, commas they replace: k - 1)
+        self._fills: list[tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, Any, Any]] = []
         self._slow: list[tuple[int, int, int, str]] = []  # (row, before, k, cells) given one by one
+
+    @property
+    def n_rows(self) -> int:
+        return len(self.heads) if self._head_blob is None else len(self._head_blob[1])
 
     def cells(self, row: int, before: int, k: int, cells: str) -> None:
         """The cells ``c1,...,ck`` of one row, its first in signal column ``before``."""
         self._slow.append((row, before, k, cells))
 
-    def fill(self, rows: list[int], before: int, k: int, blob: np.ndarray, lengths: np.ndarray) -> None:
-        """The cells of rows of one message (first signal column ``before``), one after the other in ``blob``."""
-        self._blobs.append(blob)
-        self._rows.append(np.array(rows, dtype=np.int64))
-        self._lengths.append(lengths)
-        self._first.append(before)
-        self._inner.append(k - 1)
+    def fill(
+        self,
+        rows: list[int] | np.ndarray,
+        before: int | np.ndarray,
+        k: int | np.ndarray,
+        blob: np.ndarray,
+        lengths: np.ndarray,
+        offsets: np.ndarray | None = None,
+    ) -> None:
+        """The cells of rows (first signal column ``before``, ``k`` cells: per row or for all) in
+        ``blob``, at ``offsets`` (default: one after the other)."""
+        lengths = np.asarray(lengths, dtype=np.int64)
+        if offsets is None:
+            offsets = np.cumsum(lengths) - lengths
+        self._fills.append((blob, np.asarray(rows, dtype=np.int64), offsets, lengths, before, np.asarray(k) - 1))
 
     def _cells(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """(all cells bytes, and per row: the offset of its cells in them, their length, the signal
         columns before them, the commas they replace)."""
-        n_rows = len(self.heads)
+        n_rows = self.n_rows
         src = np.zeros(n_rows, dtype=np.int64)
         length = np.zeros(n_rows, dtype=np.int64)
         before = np.zeros(n_rows, dtype=np.int64)
         inner = np.zeros(n_rows, dtype=np.int64)
-        blobs = list(self._blobs)
-        base = sum(blob.size for blob in blobs)
+        blobs = [f[0] for f in self._fills]
+        base = 0
+        for blob, r, offsets, lengths, first, k1 in self._fills:
+            src[r] = base + offsets
+            length[r] = lengths
+            before[r] = first
+            inner[r] = k1
+            base += blob.size
         if self._slow:
             rows, firsts, ks, texts = zip(*self._slow, strict=True)
             encoded = [t.encode() for t in texts]
@@ -67,26 +86,20 @@ class RowBlock:
             before[r] = firsts
             inner[r] = np.array(ks, dtype=np.int64) - 1
             blobs.append(np.frombuffer(b"".join(encoded), dtype=np.uint8))
-        base = 0
-        for blob, r, lengths, first, k1 in zip(
-            self._blobs, self._rows, self._lengths, self._first, self._inner, strict=True
-        ):
-            src[r] = base + np.cumsum(lengths) - lengths
-            length[r] = lengths
-            before[r] = first
-            inner[r] = k1
-            base += blob.size
         return (np.concatenate(blobs) if blobs else np.zeros(0, dtype=np.uint8)), src, length, before, inner
 
     def parts(self, max_bytes: int, max_rows: int, canvas: Canvas) -> Iterator[tuple[memoryview, int]]:
         """(CSV bytes, rows) of consecutive parts of the batch, each at most ``max_rows`` rows and
         ``max_bytes`` bytes (or one row); each part is valid until the next is asked for."""
-        n_rows = len(self.heads)
+        n_rows = self.n_rows
         if not n_rows:
             return
         cells, cell_src, cell_len, before, inner = self._cells()
-        heads = np.frombuffer("".join(self.heads).encode(), dtype=np.uint8)
-        head_len = np.fromiter(map(len, self.heads), dtype=np.int64, count=n_rows)
+        if self._head_blob is not None:
+            heads, head_len = self._head_blob
+        else:
+            heads = np.frombuffer("".join(self.heads).encode(), dtype=np.uint8)
+            head_len = np.fromiter(map(len, self.heads), dtype=np.int64, count=n_rows)
         head_src = np.cumsum(head_len) - head_len
         row_len = head_len + self.n_signals + 1 + cell_len - inner
         cell_col = head_len + 1 + before  # cells' offset in the row

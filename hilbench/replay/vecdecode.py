@@ -26,7 +26,9 @@ from cantools.database.can.message import Message as DbcMessage
 from cantools.database.conversion import IdentityConversion, LinearConversion, LinearIntegerConversion
 
 from hilbench.replay.fastdecode import format_spec, refusal
+from hilbench.replay.numtext import MAX_MAGNITUDE, fixed_text
 
+_COMMA = ord(",")
 _EXACT_BITS = 52  # a scaled raw value of at most this many bits is exact in float64 and int64 products
 
 
@@ -162,3 +164,125 @@ def batch_decoder(msg: DbcMessage) -> BatchDecoder | None:
     """The batch decoder of a plain message of at most 8 bytes, or None (see the module doc)."""
     plans = _plan(msg)
     return None if plans is None else BatchDecoder(msg, plans)
+
+
+@dataclass(frozen=True, slots=True)
+class _Fixed:
+    """A signal's cells as fixed-point text: value = (raw * s + o) / 10**n, sign of ``raw * fs + fo``."""
+
+    s: int
+    o: int
+    n: int
+    float_sign: bool  # the sign of the float64 ``raw * fs + fo`` (as cantools computes it) is the text's
+    fs: float
+    fo: float
+
+
+_FIXED_BOUND = 1 << 48  # |value| * 10**n below this: the float64 value rounds to the exact decimal
+
+
+def _fixed(p: _Plan) -> _Fixed | None:
+    """How a plain integer signal's cells are written by :func:`~hilbench.replay.numtext.fixed_text`
+    with the text of its format spec (None: another text, e.g. shortest repr of an odd scale)."""
+    if p.ieee or p.length > 59:  # magnitudes within numtext.MAX_MAGNITUDE
+        return None
+    top = 1 << p.length
+    if p.scale is None:
+        return _Fixed(1, 0, 0, False, 1.0, 0.0)
+    if type(p.scale) is int and type(p.offset) is int:
+        if top * abs(p.scale) + abs(p.offset) > MAX_MAGNITUDE:
+            return None
+        return _Fixed(p.scale, p.offset, 0, False, 1.0, 0.0)
+    if not p.spec.startswith("."):
+        return None  # shortest repr
+    n = int(p.spec[1:-1])
+    s, o = round(p.scale * 10**n), round(p.offset * 10**n)
+    if float(p.scale) != float(f"{s}e-{n}") or float(p.offset) != float(f"{o}e-{n}"):
+        return None
+    if (top * abs(p.scale) + abs(p.offset)) * 10**n >= _FIXED_BOUND:
+        return None
+    return _Fixed(s, o, n, True, float(p.scale), float(p.offset))
+
+
+class CellTable:
+    """The cells of many frames of many plain messages at once: one numpy pass over every cell of a
+    block (no loop over messages or frames), the text written by :func:`~hilbench.replay.numtext.fixed_text`.
+
+    Messages are added with :meth:`add` (those whose every signal is integer or short-decimal
+    scaled; others return False and keep :class:`BatchDecoder`).  The text of a cell is that of
+    :func:`~hilbench.replay.fastdecode.cells_function`: ``format(raw * scale + offset, ".Nf")`` of
+    the float64 cantools computes equals the exact decimal ``(raw * S + O) / 10**N`` for values
+    below ``2**48 / 10**N`` (the float is within 1e-15 relative), and its sign (``-0.0``) is taken
+    from that float.
+    """
+
+    def __init__(self) -> None:
+        self._params: list[tuple[Any, ...]] = []
+        self._first: list[int] = []
+        self._k: list[int] = []
+        self._frozen: tuple[np.ndarray, ...] | None = None
+
+    def add(self, msg: DbcMessage) -> int | None:
+        """The slot of ``msg`` in the table, or None when its cells need another path."""
+        plans = _plan(msg)
+        if plans is None or not plans:
+            return None
+        fixed = [_fixed(p) for p in plans]
+        if any(f is None for f in fixed):
+            return None
+        slot = len(self._first)
+        self._first.append(len(self._params))
+        self._k.append(len(plans))
+        for p, f in zip(plans, fixed, strict=True):
+            assert f is not None
+            sext = 64 - p.length if p.signed else 0
+            self._params.append((p.big, p.shift, p.mask, sext, f.s, f.o, f.n, f.float_sign, f.fs, f.fo))
+        self._frozen = None
+        return slot
+
+    def _arrays(self) -> tuple[np.ndarray, ...]:
+        if self._frozen is None:
+            cols = list(zip(*self._params, strict=True)) if self._params else [()] * 10
+            types = (bool, np.uint64, np.uint64, np.uint64, np.int64, np.int64, np.int64, bool, np.float64, np.float64)
+            arrays = [np.array(c, dtype=t) for c, t in zip(cols, types, strict=True)]
+            self._frozen = (
+                *arrays,
+                np.array(self._first, dtype=np.int64),
+                np.array(self._k, dtype=np.int64),
+            )
+        return self._frozen
+
+    def k(self, slots: np.ndarray) -> np.ndarray:
+        """Cells per frame of messages ``slots``."""
+        return self._arrays()[11][slots]
+
+    def cells(self, data: np.ndarray, slots: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``data``: (n, 8) uint8 payloads (zero-padded), ``slots``: their messages.  Returns (text of all
+        cells, each followed by a comma; per frame the offset of its cells in it and their length
+        ``"v1,...,vk"`` without the last comma)."""
+        big, shift, mask, sext, s, o, dec, fsign, fs, fo, first, ks = self._arrays()
+        n = len(slots)
+        k = ks[slots]
+        total = int(k.sum())
+        row_first = np.cumsum(k) - k
+        frame = np.repeat(np.arange(n), k)
+        sig = np.repeat(first[slots] - row_first, k) + np.arange(total)
+        words = np.ascontiguousarray(data).reshape(n, 8)
+        le = words.view("<u8")[:, 0].astype(np.uint64)
+        be = words.view(">u8")[:, 0].astype(np.uint64)
+        raw = (np.where(big[sig], be[frame], le[frame]) >> shift[sig]) & mask[sig]
+        e = sext[sig]
+        ints = (raw << e).view(np.int64) >> e.astype(np.int64)
+        x = ints * s[sig] + o[sig]
+        negative = x < 0
+        floats = np.flatnonzero(fsign[sig])
+        if floats.size:
+            fsig = sig[floats]
+            negative[floats] = np.signbit(ints[floats].astype(np.float64) * fs[fsig] + fo[fsig])
+        blob, length = fixed_text(np.abs(x), dec[sig], negative, sep=_COMMA)
+        ends = np.cumsum(length + 1)
+        row_end = ends[row_first + k - 1] - 1  # the last cell's comma
+        row_start = np.empty(n, dtype=np.int64)
+        row_start[0:1] = 0
+        row_start[1:] = ends[row_first[1:] - 1]
+        return blob, row_start, row_end - row_start
