@@ -40,18 +40,17 @@ from pathlib import Path
 from typing import BinaryIO
 
 import numpy as np
-
 from cantools.database.can.database import Database
 from cantools.database.can.message import Message as DbcMessage
 from cantools.database.errors import DecodeError
 
 from hilbench.errors import ReplayError
 from hilbench.replay.badinput import BadInput
-from hilbench.replay.frameblock import FrameBlock
-from hilbench.replay.numtext import micro_text
 from hilbench.replay.fastdecode import CellsFn, cells_function, column_type, refusal, truncated_cells_function
+from hilbench.replay.frameblock import FrameBlock
 from hilbench.replay.j1939 import TpCounts, pgn_of, reassemble
 from hilbench.replay.mf4sink import Mf4Rows, groups_of, require_asammdf
+from hilbench.replay.numtext import micro_text
 from hilbench.replay.rowblock import Canvas, RowBlock
 from hilbench.replay.selection import Selection, SelectionCounts, select
 from hilbench.replay.sinks import CsvRows, ParquetRows, open_rows, output_format
@@ -290,22 +289,28 @@ def decode_trace(
             raise ReplayError(f"{out_path}: cannot write: {e.strerror or e}") from e
         try:
             ticker = None if progress is None else _Ticker(progress)
-            raw_frames = trace.frames(bad, on_open=ticker.pos.attach if ticker is not None else None)
-            # progress counts the frames read: before a selection (one more generator layer,
-            # small beside the selection's own), else in the decode loop (no extra cost)
-            upstream = ticker is not None and selection is not None and not selection.trivial
-            if upstream and ticker is not None:
-                raw_frames = ticker.counted(raw_frames)
-            stats.t_first_s, frames = select(raw_frames, selection, stats.selection)
-            if table.j1939:
-                frames = reassemble(frames, stats.tp)
-            run = _Run(table, trace, bad, stats, rows, None if upstream else ticker)
-            if period_s is not None:
-                run.grid_rows(frames, period_s)
-            elif hold:
-                run.frame_rows(frames, hold)
+            on_open = ticker.pos.attach if ticker is not None else None
+            trivial = selection is None or selection.trivial
+            upstream = ticker is not None and not trivial
+            if trace.fmt == "candump" and trivial and not table.j1939 and period_s is None and not hold:
+                # the bulk path: lines parsed, frames decoded and rows written a block at a time
+                _Run(table, trace, bad, stats, rows, ticker).frame_blocks(blocks=trace.blocks(bad, on_open=on_open))
             else:
-                run.frame_blocks(frames)
+                raw_frames = trace.frames(bad, on_open=on_open)
+                # progress counts the frames read: before a selection (one more generator layer,
+                # small beside the selection's own), else in the decode loop (no extra cost)
+                if upstream and ticker is not None:
+                    raw_frames = ticker.counted(raw_frames)
+                stats.t_first_s, frames = select(raw_frames, selection, stats.selection)
+                if table.j1939:
+                    frames = reassemble(frames, stats.tp)
+                run = _Run(table, trace, bad, stats, rows, None if upstream else ticker)
+                if period_s is not None:
+                    run.grid_rows(frames, period_s)
+                elif hold:
+                    run.frame_rows(frames, hold)
+                else:
+                    run.frame_blocks(frames)
             rows.flush()
             stats.rows = rows.n
             stats.frames -= stats.tp.reassembled  # frames read from the trace
@@ -318,6 +323,27 @@ def decode_trace(
         if tmp.exists():
             tmp.unlink()
     return stats
+
+
+def _tuple_blocks(frames: Iterator[Frame]) -> Iterator[FrameBlock]:
+    """Blocks of :data:`BATCH_FRAMES` frame tuples."""
+    it = iter(frames)
+    while chunk := list(islice(it, BATCH_FRAMES)):
+        yield FrameBlock.of(chunk)
+
+
+def _resliced(blocks: Iterator[FrameBlock]) -> Iterator[FrameBlock]:
+    """The same frames in blocks of at most :data:`BATCH_FRAMES`, each ending where the frame count
+    reaches a multiple of :data:`PROGRESS_EVERY_FRAMES` (where progress is reported)."""
+    n = 0
+    for block in blocks:
+        a = 0
+        while a < len(block):
+            every = PROGRESS_EVERY_FRAMES
+            b = min(len(block), a + BATCH_FRAMES, a + every - n % every)
+            yield block if (a, b) == (0, len(block)) else block.select(np.arange(a, b))
+            n += b - a
+            a = b
 
 
 class _Position:
@@ -466,38 +492,27 @@ class _Run:
             self.stats.frames += n
             self.stats.decoded += decoded
 
-    def frame_blocks(self, frames: Iterator[Frame]) -> None:
-        """Frame rows without hold, a block of frames at a time: the full-length frames of the
-        messages of :class:`~hilbench.replay.vecdecode.CellTable` found by a sorted-key search and
-        decoded and written as text together (no per-frame Python), the rows assembled in bounded
+    def frame_blocks(self, frames: Iterator[Frame] | None = None, blocks: Iterator[FrameBlock] | None = None) -> None:
+        """Frame rows without hold, a block of frames at a time (``blocks`` as a bulk reader gives
+        them, else blocks of the tuples ``frames``): the full-length frames of the messages of
+        :class:`~hilbench.replay.vecdecode.CellTable` found by a sorted-key search and decoded
+        and written as text together (no per-frame Python), the rows assembled in bounded
         buffers (:mod:`hilbench.replay.rowblock`); other batch-decodable messages per message
         (:class:`~hilbench.replay.vecdecode.BatchDecoder`), every other frame by :meth:`entry_for`
         and its message's cells function."""
         stats = self.stats
         n = decoded = 0
         try:
-            for block, got in self._blocks(frames):
-                n += got
+            for block in _resliced(_tuple_blocks(frames or iter(())) if blocks is None else blocks):
+                if stats.t_first_s is None:
+                    stats.t_first_s = float(block.t[0])
+                n += len(block)
                 decoded += self._block_rows(block)
                 if self.tick is not None and n % PROGRESS_EVERY_FRAMES == 0:
                     self.tick(n)
         finally:
             stats.frames += n
             stats.decoded += decoded
-
-    def _blocks(self, frames: Iterator[Frame]) -> Iterator[tuple[FrameBlock, int]]:
-        """Blocks of at most :data:`BATCH_FRAMES` frames, ending on every progress tick."""
-        every = PROGRESS_EVERY_FRAMES
-        n = 0
-        it = iter(frames)
-        while True:
-            want = min(BATCH_FRAMES, every - n % every)
-            chunk = list(islice(it, want))
-            if chunk:
-                n += len(chunk)
-                yield FrameBlock.of(chunk), len(chunk)
-            if len(chunk) < want:
-                return
 
     def _block_rows(self, block: FrameBlock) -> int:
         """Decode and write the rows of one block; returns the rows written."""
@@ -516,8 +531,10 @@ class _Run:
             )
         keep = fast.copy()
         j1939 = table.j1939
-        pg = (table.vec_j1939[where] != 0) & fast if j1939 else fast  # rows with sa and priority
-        groups: dict[int, tuple[_Entry, list[int], list[bytes]]] = {}
+        pg = np.zeros(n, dtype=bool)  # J1939 DBCs: rows with sa and priority
+        if j1939 and keys.size:
+            pg = (table.vec_j1939[where] != 0) & fast
+        groups: dict[int, tuple[BatchDecoder, _Entry, list[int], list[bytes]]] = {}
         slow: list[tuple[int, int, int, str]] = []
         for i in np.flatnonzero(~fast).tolist():
             frame = block.frame(i)
@@ -530,9 +547,9 @@ class _Run:
             if entry.batch is not None and fn is entry.cells:  # full length: this message's batch
                 group = groups.get(entry.index)
                 if group is None:
-                    group = groups[entry.index] = (entry, [], [])
-                group[1].append(i)
-                group[2].append(data)
+                    group = groups[entry.index] = (entry.batch, entry, [], [])
+                group[2].append(i)
+                group[3].append(data)
                 keep[i] = True
                 continue
             try:
@@ -551,9 +568,8 @@ class _Run:
             blob, offsets, lengths = table.cell_table.cells(block.data[fast], table.vec_slot[hit])
             k = table.cell_table.k(table.vec_slot[hit])
             out.fill(row_of[fast], table.vec_before[hit], k, blob, lengths, offsets)
-        for entry, frame_numbers, payloads in groups.values():
-            assert entry.batch is not None
-            out.fill(row_of[frame_numbers], entry.before, entry.k, *entry.batch.packed(payloads))
+        for batch, entry, frame_numbers, payloads in groups.values():
+            out.fill(row_of[frame_numbers], entry.before, entry.k, *batch.packed(payloads))
         for i, before, k_cells, cells in slow:
             out.cells(int(row_of[i]), before, k_cells, cells)
         for part, n_rows in out.parts(PART_BYTES, min(PART_ROWS, rows.part_rows), self.canvas):

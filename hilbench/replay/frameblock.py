@@ -27,19 +27,19 @@ class FrameBlock:
     tuples: list[Frame] | None = None  # every frame, when built from them
     special: dict[int, Frame] | None = None  # else the frames a row cannot be rebuilt from (over 8 bytes)
     pos: np.ndarray | None = None  # else per frame its position (line number)
-    channel: str | int = ""
 
     def __len__(self) -> int:
         return len(self.t)
 
     def frame(self, i: int) -> Frame:
-        """Frame ``i`` as a tuple."""
+        """Frame ``i`` as a tuple.  A block read in bulk keeps no channel (nothing the decoder
+        uses): frames rebuilt from its columns have channel ``""``."""
         if self.tuples is not None:
             return self.tuples[i]
         if self.special and i in self.special:
             return self.special[i]
         n = int(self.length[i])
-        assert self.pos is not None
+        pos = -1 if self.pos is None else int(self.pos[i])
         return (
             float(self.t[i]),
             int(self.aid[i]),
@@ -47,8 +47,26 @@ class FrameBlock:
             int(self.flags[i]),
             self.data[i, :n].tobytes(),
             n,
-            self.channel,
-            int(self.pos[i]),
+            "",
+            pos,
+        )
+
+    def select(self, rows: np.ndarray) -> FrameBlock:
+        """The block of frames ``rows`` (increasing indices)."""
+        special = None
+        if self.special:
+            new = {int(old): j for j, old in enumerate(rows.tolist()) if old in self.special}
+            special = {j: self.special[old] for old, j in new.items()}
+        return FrameBlock(
+            t=self.t[rows],
+            aid=self.aid[rows],
+            ext=self.ext[rows],
+            flags=self.flags[rows],
+            length=self.length[rows],
+            data=self.data[rows],
+            tuples=None if self.tuples is None else [self.tuples[i] for i in rows.tolist()],
+            special=special,
+            pos=None if self.pos is None else self.pos[rows],
         )
 
     @classmethod

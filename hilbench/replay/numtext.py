@@ -85,8 +85,7 @@ def micro_text(seconds: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
     whole = np.floor(seconds)
     scaled = (seconds - whole) * 1e6
     if seconds.size and (
-        not (seconds.min() >= 0.0 and seconds.max() < 1e11)
-        or (np.abs(scaled - np.floor(scaled) - 0.5) < 1e-6).any()
+        not (seconds.min() >= 0.0 and seconds.max() < 1e11) or (np.abs(scaled - np.floor(scaled) - 0.5) < 1e-6).any()
     ):
         return None
     micro = whole.astype(np.int64) * 1_000_000 + np.rint(scaled).astype(np.int64)

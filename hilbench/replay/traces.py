@@ -30,8 +30,9 @@ from can.util import dlc2len
 from hilbench.errors import ReplayError
 from hilbench.replay.badinput import BadInput
 from hilbench.replay.blf import CheckedBLFReader
-from hilbench.replay.candump import MAX_LINE_CHARS, iter_candump
+from hilbench.replay.candump import CHUNK_BYTES, MAX_LINE_CHARS, candump_blocks, iter_candump
 from hilbench.replay.formats import FORMATS
+from hilbench.replay.frameblock import FrameBlock
 from hilbench.replay.textformats import (
     CheckedASCReader,
     CheckedCSVReader,
@@ -46,6 +47,7 @@ _TEXT_READERS: dict[str, Callable[..., can.io.generic.MessageReader]] = {
     "csv": CheckedCSVReader,
 }
 _BUFFER_BYTES = 1 << 20
+_GZ_PIECE = 8192  # bytes per read of a compressed candump stream (as the text reader's)
 
 
 @dataclass(frozen=True, slots=True)
@@ -71,17 +73,7 @@ class Trace:
         progress by its ``tell()``; SQLite traces are read from the path, not through it.
         """
         with ExitStack() as stack:
-            try:
-                raw: BinaryIO = stack.enter_context(open(self.path, "rb", buffering=_BUFFER_BYTES))
-            except OSError as e:
-                raise ReplayError(f"{self.path}: cannot read trace: {e.strerror or e}") from e
-            if os.fstat(raw.fileno()).st_size == 0:
-                raise ReplayError(f"{self.path}: no CAN frames (an empty file)")
-            if on_open is not None:
-                on_open(raw)
-            stream: BinaryIO = raw
-            if self.compressed:
-                stream = stack.enter_context(gzip.GzipFile(fileobj=raw, mode="rb"))  # type: ignore[assignment]  # GzipFile is a binary stream
+            raw, stream = self._open(stack, on_open)
             try:
                 if self.fmt == "candump":
                     text = io.TextIOWrapper(stream, encoding="utf-8", errors="surrogateescape")
@@ -90,8 +82,39 @@ class Trace:
                 else:
                     yield from self._pycan_frames(stream, bad)
             except (EOFError, zlib.error, gzip.BadGzipFile) as e:
-                where = f"byte offset {raw.tell()}" + (" (compressed)" if self.compressed else "")
-                bad.bad(self.path, where, "truncated", f"compressed stream: {e}")
+                self._cut(raw, bad, e)
+
+    def blocks(self, bad: BadInput, on_open: Callable[[BinaryIO], None] | None = None) -> Iterator[FrameBlock]:
+        """The checked frames of a candump trace as blocks (:func:`candump_blocks`): the same
+        frames, reports and errors as :meth:`frames`, parsed a chunk of lines at a time."""
+        if self.fmt != "candump":
+            raise ValueError(f"{self.path}: blocks are read from candump traces only")
+        with ExitStack() as stack:
+            raw, stream = self._open(stack, on_open)
+            try:
+                piece = _GZ_PIECE if self.compressed else CHUNK_BYTES
+                yield from candump_blocks(stream, self.path, bad, need_frames=True, piece=piece)
+            except (EOFError, zlib.error, gzip.BadGzipFile) as e:
+                self._cut(raw, bad, e)
+
+    def _open(self, stack: ExitStack, on_open: Callable[[BinaryIO], None] | None) -> tuple[BinaryIO, BinaryIO]:
+        """(the file, the stream of its bytes: decompressed for ``.gz``), closed with ``stack``."""
+        try:
+            raw: BinaryIO = stack.enter_context(open(self.path, "rb", buffering=_BUFFER_BYTES))
+        except OSError as e:
+            raise ReplayError(f"{self.path}: cannot read trace: {e.strerror or e}") from e
+        if os.fstat(raw.fileno()).st_size == 0:
+            raise ReplayError(f"{self.path}: no CAN frames (an empty file)")
+        if on_open is not None:
+            on_open(raw)
+        stream: BinaryIO = raw
+        if self.compressed:
+            stream = stack.enter_context(gzip.GzipFile(fileobj=raw, mode="rb"))  # type: ignore[assignment]  # GzipFile is a binary stream
+        return raw, stream
+
+    def _cut(self, raw: BinaryIO, bad: BadInput, e: Exception) -> None:
+        where = f"byte offset {raw.tell()}" + (" (compressed)" if self.compressed else "")
+        bad.bad(self.path, where, "truncated", f"compressed stream: {e}")
 
     def _pycan_frames(self, stream: BinaryIO, bad: BadInput) -> Iterator[Frame]:
         lines: CountingLines | None = None

@@ -227,14 +227,13 @@ class CellTable:
         plans = _plan(msg)
         if plans is None or not plans:
             return None
-        fixed = [_fixed(p) for p in plans]
-        if any(f is None for f in fixed):
+        fixed = [f for p in plans if (f := _fixed(p)) is not None]
+        if len(fixed) < len(plans):
             return None
         slot = len(self._first)
         self._first.append(len(self._params))
         self._k.append(len(plans))
         for p, f in zip(plans, fixed, strict=True):
-            assert f is not None
             sext = 64 - p.length if p.signed else 0
             self._params.append((p.big, p.shift, p.mask, sext, f.s, f.o, f.n, f.float_sign, f.fs, f.fo))
         self._frozen = None
@@ -254,7 +253,8 @@ class CellTable:
 
     def k(self, slots: np.ndarray) -> np.ndarray:
         """Cells per frame of messages ``slots``."""
-        return self._arrays()[11][slots]
+        k: np.ndarray = self._arrays()[11][slots]
+        return k
 
     def cells(self, data: np.ndarray, slots: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """``data``: (n, 8) uint8 payloads (zero-padded), ``slots``: their messages.  Returns (text of all
