@@ -32,10 +32,12 @@ if TYPE_CHECKING:
     from hilbench.transport.frames import Frame
 
 N_FRAMES = 100_000
+# peak RSS from VmHWM: ru_maxrss survives exec on Linux (it would be the bench process's own peak)
 _PROBE = (
     "import resource, sys; from hilbench.cli.main import main; rc = main(sys.argv[1:]); "
     "r = resource.getrusage(resource.RUSAGE_SELF); "
-    "print(r.ru_utime + r.ru_stime, r.ru_maxrss, rc, file=sys.stderr)"
+    "hwm = [int(l.split()[1]) for l in open('/proc/self/status') if l.startswith('VmHWM:')] or [r.ru_maxrss]; "
+    "print(r.ru_utime + r.ru_stime, hwm[0], rc, file=sys.stderr)"
 )
 
 

@@ -224,6 +224,9 @@ def _non_negative(text: str) -> float:
 
 
 def _handle(args: argparse.Namespace) -> int:
+    from hilbench.replay.pycan import import_can
+
+    import_can()  # before anything imports python-can: its asammdf import deferred to MF4 use (start-up)
     from hilbench.errors import ConfigError, DbcError
     from hilbench.protocol.dbc import load_trace_dbc
     from hilbench.replay.badinput import BadInput

@@ -35,6 +35,7 @@ import os
 from collections import Counter
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
+from functools import partial
 from itertools import islice
 from pathlib import Path
 from typing import BinaryIO
@@ -83,14 +84,14 @@ class _Entry:
     batch: BatchDecoder | None  # frame rows of full-length frames: decoded per batch (numpy)
 
 
-def _lazy_cells(msg: DbcMessage, choices: bool) -> CellsFn:
-    """:func:`cells_function` of ``msg``, generated at the first call."""
+def _lazy(make: Callable[[], CellsFn]) -> CellsFn:
+    """The cells function ``make()`` returns, made at the first call (start-up of big DBCs)."""
     fn: CellsFn | None = None
 
     def cells(data: bytes) -> str:
         nonlocal fn
         if fn is None:
-            fn = cells_function(msg, choices=choices)
+            fn = make()
         return fn(data)
 
     return cells
@@ -140,20 +141,27 @@ class SignalTable:
             if (reason := refusal(msg)) is not None:
                 self.refused[msg.name] = reason
             k = len(msg.signals)
-            batch = None if choices and any(s.choices for s in msg.signals) else batch_decoder(msg)
+            plain = not (choices and any(s.choices for s in msg.signals))  # cells are numbers
+            # full-length frames: every cell of a block at once (CellTable), else per message
+            slot = self.cell_table.add(msg) if plain else None
+            batch = batch_decoder(msg) if plain and slot is None else None
             self.columns += [f"{msg.name}.{s.name}" for s in msg.signals]
             self.types += [column_type(s, choices=choices) for s in msg.signals]
             entry = _Entry(
                 index=index,
                 name=msg.name,
                 length=msg.length,
-                # compiled on first use where frame rows take the batch path (start-up of big DBCs)
-                cells=cells_function(msg, choices=choices) if batch is None else _lazy_cells(msg, choices),
+                # compiled on first use where frame rows take a batch path (start-up of big DBCs)
+                cells=(
+                    cells_function(msg, choices=choices)
+                    if batch is None and slot is None
+                    else _lazy(partial(cells_function, msg, choices=choices))
+                ),
                 prefix="," * (before + 1),
                 suffix="," * (n_signals - before - k),
                 empty="," * (k - 1),
                 multiplexed=msg.is_multiplexed(),
-                truncated=truncated_cells_function(msg, choices=choices),
+                truncated=_lazy(partial(truncated_cells_function, msg, choices=choices)),
                 j1939=msg.protocol == "j1939" and msg.is_extended_frame,
                 before=before,
                 k=k,
@@ -163,7 +171,7 @@ class SignalTable:
             self._index(msg, entry)
             key = 2 * msg.frame_id + msg.is_extended_frame
             vec.pop(key, None)  # the last message of an ID is the one decoded, as in the dicts
-            if batch is not None and (slot := self.cell_table.add(msg)) is not None:
+            if slot is not None:
                 vec[key] = (key, slot, msg.length, before, entry.j1939)
             before += k
         self.n_messages = len(messages)

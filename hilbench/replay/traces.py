@@ -33,6 +33,7 @@ from hilbench.replay.blf import CheckedBLFReader
 from hilbench.replay.candump import CHUNK_BYTES, MAX_LINE_CHARS, candump_blocks, iter_candump
 from hilbench.replay.formats import FORMATS
 from hilbench.replay.frameblock import FrameBlock
+from hilbench.replay.pycan import mf4_ready
 from hilbench.replay.textformats import (
     CheckedASCReader,
     CheckedCSVReader,
@@ -207,6 +208,7 @@ def _open_other(path: Path, fmt: str, stream: BinaryIO) -> can.io.generic.Messag
             return can.SqliteReader(path)
         except sqlite3.DatabaseError as e:
             raise ReplayError(f"{path}: not a python-can SQLite trace: {e}") from e
+    mf4_ready()
     try:
         return can.MF4Reader(stream)
     except NotImplementedError as e:
