@@ -18,7 +18,7 @@ import random
 import subprocess
 import sys
 from pathlib import Path
-from typing import Any
+from typing import Any, Literal, cast
 
 import cantools
 import numpy as np
@@ -126,10 +126,10 @@ def test_bulk_reader_reads_a_big_trace_as_the_line_reader(tmp_path: Path) -> Non
     frames = [(*f[:5], len(f[4]), *f[6:]) for f in frames]
     path = tmp_path / "t.log"
     write_trace(path, frames)
-    with open(path, "rb") as f:
-        bulk = [b.frame(i)[:6] for b in candump_blocks(f, path, BadInput()) for i in range(len(b))]
-    with open(path, encoding="ascii") as f:
-        lines = [fr[:6] for fr in iter_candump(f, path, BadInput())]
+    with open(path, "rb") as raw:
+        bulk = [b.frame(i)[:6] for b in candump_blocks(raw, path, BadInput()) for i in range(len(b))]
+    with open(path, encoding="ascii") as text:
+        lines = [fr[:6] for fr in iter_candump(text, path, BadInput())]
     assert bulk == lines and len(bulk) == 40_000
 
 
@@ -156,6 +156,13 @@ def test_time_text_is_python_format_or_declines() -> None:
     assert micro_text(np.array([-1.0])) is None
 
 
+_LAYOUT: list[tuple[int, Literal["little_endian", "big_endian"], bool]] = [
+    (0, "little_endian", True),
+    (8, "little_endian", False),
+    (23, "big_endian", True),
+]
+
+
 def _odd_scale_dbc(path: Path) -> Database:
     """Scales and offsets whose float products land near zero from either side (``-0.0`` cells)."""
     scales = [(-0.1, 0.0), (0.1, -0.3), (0.01, 0.07), (0.5, -40.0), (-0.25, 1.5), (0.3, -0.9), (2, 100), (1, 0)]
@@ -170,15 +177,15 @@ def _odd_scale_dbc(path: Path) -> Database:
                 is_signed=signed,
                 conversion=BaseConversion.factory(scale=scale, offset=offset, is_float=False),
             )
-            for j, (start, order, signed) in enumerate(
-                [(0, "little_endian", True), (8, "little_endian", False), (23, "big_endian", True)]
-            )
+            for j, (start, order, signed) in enumerate(_LAYOUT)
         ]
         messages.append(Message(frame_id=0x200 + i, name=f"M{i}", length=3, signals=signals))
     db = Database(messages=messages)
     db.refresh()
     path.write_text(db.as_dbc_string())
-    return cantools.database.load_file(path)
+    loaded = cantools.database.load_file(path)
+    assert isinstance(loaded, Database)
+    return loaded
 
 
 def test_block_cells_are_cantools_values_as_python_formats_them(tmp_path: Path) -> None:
@@ -200,7 +207,7 @@ def test_block_cells_are_cantools_values_as_python_formats_them(tmp_path: Path) 
     negative_zero = 0
     for row, frame in zip(rows, frames, strict=True):
         msg = by_id[frame[1]]
-        values = msg.decode(frame[4], decode_choices=False)
+        values = cast("dict[str, float]", msg.decode(frame[4], decode_choices=False))
         assert row[0] == f"{frame[0] - frames[0][0]:.6f}"
         for sig in msg.signals:
             text = row[col[f"{msg.name}.{sig.name}"]]
