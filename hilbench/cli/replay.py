@@ -228,8 +228,8 @@ def _handle(args: argparse.Namespace) -> int:
 
     import_can()  # before anything imports python-can: its asammdf import deferred to MF4 use (start-up)
     from hilbench.errors import ConfigError, DbcError
-    from hilbench.protocol.dbc import load_trace_dbc
     from hilbench.replay.badinput import BadInput
+    from hilbench.replay.dbccache import load_dbc
     from hilbench.replay.dbcfile import default_dbc
     from hilbench.replay.decode import DecodeStats, decode_trace
     from hilbench.replay.progress import decode_progress
@@ -250,7 +250,7 @@ def _handle(args: argparse.Namespace) -> int:
         if dbc_path is None:
             what = "--decode" if args.decode else "--exclude-node"
             raise DbcError(f"{what} needs a DBC: pass --dbc FILE (dbc/hilbench.dbc does not exist)")
-        db = load_trace_dbc(dbc_path)
+        db = load_dbc(dbc_path)  # load_trace_dbc through the parsed-DBC cache (start-up of big DBCs)
     selection = _selection(args, db, dbc_path)
     bad = BadInput(skip_bad=args.skip_bad)
     if args.decode:

@@ -15,6 +15,12 @@ def _no_open_virtual_buses(can_leak_check: None) -> Iterator[None]:
     yield
 
 
+@pytest.fixture(autouse=True)
+def _own_dbc_cache(tmp_path_factory: pytest.TempPathFactory, monkeypatch: pytest.MonkeyPatch) -> None:
+    """The parsed-DBC cache of the tests in a temporary dir, not the user's."""
+    monkeypatch.setenv("HILBENCH_DBC_CACHE", str(tmp_path_factory.mktemp("dbc-cache")))
+
+
 CliRunner = Callable[..., tuple[int, str, str]]
 
 
