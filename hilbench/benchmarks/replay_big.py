@@ -48,10 +48,16 @@ def _write_log(path: Path, frames: Iterator[Frame]) -> None:
         f.writelines(format_frame(frame, "can0") for frame in frames)
 
 
+_DBC_CACHE: dict[str, str] = {}  # HILBENCH_DBC_CACHE of the children (a temporary dir per benchmark)
+
+
 def _child_env() -> dict[str, str]:
     """The environment of the children: bytecode caching on (PYTHONDONTWRITEBYTECODE would make every
-    start compile hilbench from source, ~0.2 s, which no installed copy does)."""
-    return {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
+    start compile hilbench from source, ~0.2 s, which no installed copy does); the parsed-DBC cache
+    in the benchmark's own temporary dir (cold at its first decode, as a new DBC is)."""
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
+    env.update(_DBC_CACHE)
+    return env
 
 
 def _run_child(args: list[str], stdin_path: Path | None = None) -> tuple[float, float, int]:
@@ -71,7 +77,8 @@ def _run_child(args: list[str], stdin_path: Path | None = None) -> tuple[float, 
 
 
 def _hilbench(args: list[str]) -> tuple[float, int]:
-    """(CPU s, peak RSS KiB) of ``hilbench ARGS`` in a child measuring itself."""
+    """(CPU s, peak RSS KiB) of ``hilbench ARGS`` in a child measuring itself.  An ``--out`` file is
+    removed afterwards (so no child pays for unlinking an earlier output of hundreds of MB)."""
     run = subprocess.run(
         [sys.executable, "-c", _PROBE, *args],
         stdout=subprocess.DEVNULL,
@@ -79,6 +86,8 @@ def _hilbench(args: list[str]) -> tuple[float, int]:
         text=True,
         env=_child_env(),
     )
+    if "--out" in args:
+        Path(args[args.index("--out") + 1]).unlink(missing_ok=True)
     cpu, rss, rc = run.stderr.strip().splitlines()[-1].split()
     if int(rc) != 0:
         raise RuntimeError(f"hilbench {' '.join(args)}: exit {rc}: {run.stderr.strip()[-300:]}")
@@ -100,7 +109,12 @@ def bench_big_dbc(sim_seconds: float, n_frames: int = N_FRAMES) -> BenchResult:
             write_trace(tmp / f"big{suffix}", big_trace_frames(n_frames // 4))
         _write_log(tmp / "big10.log", big_trace_frames(10 * n_frames))
         _write_log(tmp / "big4.log", big_trace_frames(n_frames // 4))
+        _write_log(tmp / "big100.log", big_trace_frames(100))
         prep_s = time.perf_counter() - t0
+        _DBC_CACHE["HILBENCH_DBC_CACHE"] = str(tmp / "dbc-cache")
+        small = ["replay", str(tmp / "big100.log"), "--decode", "--dbc", str(dbc), "--out", str(tmp / "s.csv")]
+        cold_s, _ = _hilbench(small)  # parses the DBC and caches it
+        warm_s, small_rss = _hilbench(small)
         figures = []
         cpu, rss = _hilbench(["replay", str(log), "--decode", "--dbc", str(dbc), "--out", str(tmp / "o.csv")])
         hb_rate = n_frames / cpu
@@ -126,10 +140,16 @@ def bench_big_dbc(sim_seconds: float, n_frames: int = N_FRAMES) -> BenchResult:
         )
         figures.append(Figure("peak RSS", rss / 1024, " MiB", ".0f"))
         figures.append(Figure("at 10x frames", rss10 / 1024, " MiB", ".0f"))
+        figures.append(Figure("100 frames: cold DBC cache", cold_s, " s CPU", ".3f"))
+        figures.append(Figure("cached", warm_s, " s CPU", ".3f"))
+        figures.append(Figure("", small_rss / 1024, " MiB", ".0f"))
+    _DBC_CACHE.clear()
     what = (
         f"{n_frames} frames, generated DBC of {N_MESSAGES} messages / {n_signals} signals -> CSV, "
         "end to end per CPU s of the child (ASC/BLF/TRC/parquet: a quarter of the frames; marginal: the "
-        "extra CPU of 10N frames over N, i.e. without start-up; warm-up = writing the files)"
+        "extra CPU of 10N frames over N, i.e. without start-up; the DBC parsed once, then from the "
+        "parsed-DBC cache; 100 frames: the whole process with the DBC parsed (cold) and cached; "
+        "warm-up = writing the files)"
     )
     return BenchResult(name="replay.big_dbc", warmup_s=prep_s, what=what, figures=figures)
 
@@ -146,12 +166,14 @@ def bench_startup(sim_seconds: float) -> BenchResult:
         t0 = time.perf_counter()
         write_bench_trace(dbc, tmp / "t.log", 100)
         prep_s = time.perf_counter() - t0
+        _DBC_CACHE["HILBENCH_DBC_CACHE"] = str(tmp / "dbc-cache")
         bare_runs = [_run_child([sys.executable, "-c", "pass"]) for _ in range(5)]
         help_runs = [_run_child([sys.executable, "-m", "hilbench", "--help"]) for _ in range(5)]
         decode_runs = [
             _hilbench(["replay", str(tmp / "t.log"), "--decode", "--dbc", str(dbc), "--out", str(tmp / "o.csv")])
             for _ in range(5)
         ]
+    _DBC_CACHE.clear()
     figures = [
         Figure("bare interpreter (python -c pass)", min(c for _, c, _ in bare_runs), " s CPU", ".3f"),
         Figure("--help", min(w for w, _, _ in help_runs), " s wall", ".3f"),
@@ -162,6 +184,7 @@ def bench_startup(sim_seconds: float) -> BenchResult:
     return BenchResult(
         name="cli.startup",
         warmup_s=prep_s,
-        what=f"whole processes (interpreter start included), best of 5, {dbc.name}",
+        what=f"whole processes (interpreter start included), best of 5, {dbc.name} (parsed-DBC cache warm "
+        "after the first)",
         figures=figures,
     )
