@@ -22,9 +22,12 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from hilbench.benchmarks import BenchResult, Figure
-from hilbench.protocol.dbc import load_trace_dbc
-from hilbench.replay.dbcfile import default_dbc
-from hilbench.transport.frames import FLAG_FD, FLAG_RX, format_frame
+from hilbench.replay.pycan import import_can
+
+import_can()  # before python-can is imported, as the replay verb does (asammdf, with pandas, only for MF4)
+from hilbench.protocol.dbc import load_trace_dbc  # noqa: E402
+from hilbench.replay.dbcfile import default_dbc  # noqa: E402
+from hilbench.transport.frames import FLAG_FD, FLAG_RX, format_frame  # noqa: E402
 
 N_FRAMES = 1_000_000
 FRAMES_PER_S = N_FRAMES / 60.0  # --sim-seconds 60 (the default): all of them

@@ -143,13 +143,14 @@ def _problem(line: str, lineno: int) -> tuple[Frame | None, tuple[str, str] | No
     """(frame or None, None) of a complete line, or (None, (kind, detail)) when it is malformed."""
     try:
         return _line_frame(line, lineno), None
-    except _Malformed as e:
-        return None, ("malformed line", f"{e.args[0]}: {line.strip()[:80]!r}")
-    except ValueError:
-        return None, (
-            "malformed line",
-            f"expected '(<seconds>) <interface> <id>#<hex data>': {line.strip()[:80]!r}",
-        )
+    except ValueError as e:  # _Malformed too
+        return None, _malformed(e, line)
+
+
+def _malformed(e: ValueError, line: str) -> tuple[str, str]:
+    """(kind, detail) of a malformed line."""
+    what = e.args[0] if isinstance(e, _Malformed) else "expected '(<seconds>) <interface> <id>#<hex data>'"
+    return "malformed line", f"{what}: {line.strip()[:80]!r}"
 
 
 def _too_long(path: Path | str, lineno: int) -> ReplayError:
@@ -181,9 +182,10 @@ def iter_candump(
                 raise _too_long(path, lineno)
             bad.bad(path, f"line {lineno}", "truncated", "last line has no end of line")
             continue
-        frame, problem = _problem(line, lineno)
-        if problem is not None:
-            bad.bad(path, f"line {lineno}", *problem)
+        try:
+            frame = _line_frame(line, lineno)
+        except ValueError as e:  # _Malformed too
+            bad.bad(path, f"line {lineno}", *_malformed(e, line))
             continue
         if frame is None:
             continue
