@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import os
 import socket
+from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
@@ -44,6 +45,19 @@ def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item
     for item in items:
         if "socketcan" in item.keywords:
             item.add_marker(skip)
+
+
+@pytest.fixture(scope="session", autouse=True)
+def _session_dbc_cache(tmp_path_factory: pytest.TempPathFactory) -> Iterator[None]:
+    """The parsed-DBC cache (hilbench/replay/dbccache.py) of the whole run, subprocesses included,
+    in a temporary dir instead of the user's ~/.cache/hilbench/dbc (tests/replay: one per test)."""
+    old = os.environ.get("HILBENCH_DBC_CACHE")
+    os.environ["HILBENCH_DBC_CACHE"] = str(tmp_path_factory.mktemp("dbc-cache-session"))
+    yield
+    if old is None:
+        os.environ.pop("HILBENCH_DBC_CACHE", None)
+    else:
+        os.environ["HILBENCH_DBC_CACHE"] = old
 
 
 @pytest.fixture

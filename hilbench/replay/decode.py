@@ -35,10 +35,12 @@ import os
 from collections import Counter
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
+from functools import partial
 from itertools import islice
 from pathlib import Path
 from typing import BinaryIO
 
+import numpy as np
 from cantools.database.can.database import Database
 from cantools.database.can.message import Message as DbcMessage
 from cantools.database.errors import DecodeError
@@ -47,14 +49,16 @@ from hilbench import interrupt
 from hilbench.errors import ReplayError
 from hilbench.replay.badinput import BadInput
 from hilbench.replay.fastdecode import CellsFn, cells_function, column_type, refusal, truncated_cells_function
+from hilbench.replay.frameblock import FrameBlock
 from hilbench.replay.j1939 import TpCounts, pgn_of, reassemble
 from hilbench.replay.mf4sink import Mf4Rows, groups_of, require_asammdf
+from hilbench.replay.numtext import micro_text
 from hilbench.replay.parquetsink import discard_output, replace_output
 from hilbench.replay.rowblock import Canvas, RowBlock
 from hilbench.replay.selection import Selection, SelectionCounts, select
 from hilbench.replay.sinks import CsvRows, TypedBatches, open_rows, output_format
 from hilbench.replay.traces import Trace
-from hilbench.replay.vecdecode import BatchDecoder, batch_decoder
+from hilbench.replay.vecdecode import BatchDecoder, CellTable, batch_decoder
 from hilbench.transport.frames import FLAG_ERROR, FLAG_REMOTE, Frame, id_text
 
 _MEMO_IDS = 1 << 16  # frame IDs remembered per table after a PGN or --id-mask match
@@ -82,14 +86,14 @@ class _Entry:
     batch: BatchDecoder | None  # frame rows of full-length frames: decoded per batch (numpy)
 
 
-def _lazy_cells(msg: DbcMessage, choices: bool) -> CellsFn:
-    """:func:`cells_function` of ``msg``, generated at the first call."""
+def _lazy(make: Callable[[], CellsFn]) -> CellsFn:
+    """The cells function ``make()`` returns, made at the first call (start-up of big DBCs)."""
     fn: CellsFn | None = None
 
     def cells(data: bytes) -> str:
         nonlocal fn
         if fn is None:
-            fn = cells_function(msg, choices=choices)
+            fn = make()
         return fn(data)
 
     return cells
@@ -132,24 +136,34 @@ class SignalTable:
         #: message name -> cantools' reason, for DBC messages cantools cannot decode (malformed DBC)
         self.refused: dict[str, str] = {}
         before = 0
+        #: the messages whose full-length frames are decoded a block at a time (CellTable)
+        self.cell_table = CellTable()
+        vec: dict[int, tuple[int, int, int, int, bool]] = {}  # key -> (key, slot, length, before, j1939)
         for index, msg in enumerate(messages):
             if (reason := refusal(msg)) is not None:
                 self.refused[msg.name] = reason
             k = len(msg.signals)
-            batch = None if choices and any(s.choices for s in msg.signals) else batch_decoder(msg)
+            plain = not (choices and any(s.choices for s in msg.signals))  # cells are numbers
+            # full-length frames: every cell of a block at once (CellTable), else per message
+            slot = self.cell_table.add(msg) if plain else None
+            batch = batch_decoder(msg) if plain and slot is None else None
             self.columns += [f"{msg.name}.{s.name}" for s in msg.signals]
             self.types += [column_type(s, choices=choices) for s in msg.signals]
             entry = _Entry(
                 index=index,
                 name=msg.name,
                 length=msg.length,
-                # compiled on first use where frame rows take the batch path (start-up of big DBCs)
-                cells=cells_function(msg, choices=choices) if batch is None else _lazy_cells(msg, choices),
+                # compiled on first use where frame rows take a batch path (start-up of big DBCs)
+                cells=(
+                    cells_function(msg, choices=choices)
+                    if batch is None and slot is None
+                    else _lazy(partial(cells_function, msg, choices=choices))
+                ),
                 prefix="," * (before + 1),
                 suffix="," * (n_signals - before - k),
                 empty="," * (k - 1),
                 multiplexed=msg.is_multiplexed(),
-                truncated=truncated_cells_function(msg, choices=choices),
+                truncated=_lazy(partial(truncated_cells_function, msg, choices=choices)),
                 j1939=msg.protocol == "j1939" and msg.is_extended_frame,
                 before=before,
                 k=k,
@@ -157,8 +171,18 @@ class SignalTable:
             )
             (self.extended if msg.is_extended_frame else self.standard)[msg.frame_id] = entry
             self._index(msg, entry)
+            key = 2 * msg.frame_id + msg.is_extended_frame
+            vec.pop(key, None)  # the last message of an ID is the one decoded, as in the dicts
+            if slot is not None:
+                vec[key] = (key, slot, msg.length, before, entry.j1939)
             before += k
         self.n_messages = len(messages)
+        keyed = sorted(vec.values())
+        #: sorted ``2 * frame_id + extended`` of the CellTable messages, and per key its slot, length,
+        #: first signal column and whether it is a J1939 parameter group
+        self.vec_keys, self.vec_slot, self.vec_length, self.vec_before, self.vec_j1939 = (
+            np.array([v[i] for v in keyed], dtype=np.int64) for i in range(5)
+        )
 
     def _index(self, msg: DbcMessage, entry: _Entry | None) -> None:
         if msg.protocol == "j1939" and msg.is_extended_frame:
@@ -280,22 +304,28 @@ def decode_trace(
             raise ReplayError(f"{out_path}: cannot write: {e.strerror or e}") from e
         try:
             ticker = None if progress is None else _Ticker(progress)
-            raw_frames = trace.frames(bad, on_open=ticker.pos.attach if ticker is not None else None)
-            # progress counts the frames read: before a selection (one more generator layer,
-            # small beside the selection's own), else in the decode loop (no extra cost)
-            upstream = ticker is not None and selection is not None and not selection.trivial
-            if upstream and ticker is not None:
-                raw_frames = ticker.counted(raw_frames)
-            stats.t_first_s, frames = select(raw_frames, selection, stats.selection)
-            if table.j1939:
-                frames = reassemble(frames, stats.tp)
-            run = _Run(table, trace, bad, stats, rows, None if upstream else ticker)
-            if period_s is not None:
-                run.grid_rows(frames, period_s)
-            elif hold:
-                run.frame_rows(frames, hold)
+            on_open = ticker.pos.attach if ticker is not None else None
+            trivial = selection is None or selection.trivial
+            upstream = ticker is not None and not trivial
+            if trace.fmt == "candump" and trivial and not table.j1939 and period_s is None and not hold:
+                # the bulk path: lines parsed, frames decoded and rows written a block at a time
+                _Run(table, trace, bad, stats, rows, ticker).frame_blocks(blocks=trace.blocks(bad, on_open=on_open))
             else:
-                run.frame_blocks(frames)
+                raw_frames = trace.frames(bad, on_open=on_open)
+                # progress counts the frames read: before a selection (one more generator layer,
+                # small beside the selection's own), else in the decode loop (no extra cost)
+                if upstream and ticker is not None:
+                    raw_frames = ticker.counted(raw_frames)
+                stats.t_first_s, frames = select(raw_frames, selection, stats.selection)
+                if table.j1939:
+                    frames = reassemble(frames, stats.tp)
+                run = _Run(table, trace, bad, stats, rows, None if upstream else ticker)
+                if period_s is not None:
+                    run.grid_rows(frames, period_s)
+                elif hold:
+                    run.frame_rows(frames, hold)
+                else:
+                    run.frame_blocks(frames)
             rows.flush()
             stats.rows = rows.n
             stats.frames -= stats.tp.reassembled  # frames read from the trace
@@ -312,6 +342,27 @@ def decode_trace(
         if not keep:
             discard_output(tmp)
     return stats
+
+
+def _tuple_blocks(frames: Iterator[Frame]) -> Iterator[FrameBlock]:
+    """Blocks of :data:`BATCH_FRAMES` frame tuples."""
+    it = iter(frames)
+    while chunk := list(islice(it, BATCH_FRAMES)):
+        yield FrameBlock.of(chunk)
+
+
+def _resliced(blocks: Iterator[FrameBlock]) -> Iterator[FrameBlock]:
+    """The same frames in blocks of at most :data:`BATCH_FRAMES`, each ending where the frame count
+    reaches a multiple of :data:`PROGRESS_EVERY_FRAMES` (where progress is reported)."""
+    n = 0
+    for block in blocks:
+        a = 0
+        while a < len(block):
+            every = PROGRESS_EVERY_FRAMES
+            b = min(len(block), a + BATCH_FRAMES, a + every - n % every)
+            yield block if (a, b) == (0, len(block)) else block.select(np.arange(a, b))
+            n += b - a
+            a = b
 
 
 class _Position:
@@ -377,6 +428,7 @@ class _Run:
     ) -> None:
         self.table, self.trace, self.bad, self.stats, self.rows = table, trace, bad, stats, rows
         self.tick = tick
+        self.canvas = Canvas()
 
     def entry_for(self, frame: Frame) -> tuple[_Entry, bytes, CellsFn] | None:
         """Slow path of both row layouts: classify a frame; (entry, payload, cells function) when decodable."""
@@ -459,76 +511,104 @@ class _Run:
             self.stats.frames += n
             self.stats.decoded += decoded
 
-    def frame_blocks(self, frames: Iterator[Frame]) -> None:
-        """Frame rows without hold, a batch of frames at a time: the full-length frames of every
-        batch-decodable message decoded together (:mod:`hilbench.replay.vecdecode`), the rows
-        assembled in bounded buffers (:mod:`hilbench.replay.rowblock`); other frames take
-        :meth:`entry_for` and their message's cells function."""
-        table, stats, rows = self.table, self.stats, self.rows
-        t0 = stats.t_first_s or 0.0
-        standard, extended = table.standard, table.extended
-        j1939 = table.j1939
-        n_signals = len(table.columns) - 1
-        per_batch = BATCH_FRAMES
-        canvas = Canvas()
-        tick, every = self.tick, PROGRESS_EVERY_FRAMES
-        next_tick = every if tick is not None else -1
+    def frame_blocks(self, frames: Iterator[Frame] | None = None, blocks: Iterator[FrameBlock] | None = None) -> None:
+        """Frame rows without hold, a block of frames at a time (``blocks`` as a bulk reader gives
+        them, else blocks of the tuples ``frames``): the full-length frames of the messages of
+        :class:`~hilbench.replay.vecdecode.CellTable` found by a sorted-key search and decoded
+        and written as text together (no per-frame Python), the rows assembled in bounded
+        buffers (:mod:`hilbench.replay.rowblock`); other batch-decodable messages per message
+        (:class:`~hilbench.replay.vecdecode.BatchDecoder`), every other frame by :meth:`entry_for`
+        and its message's cells function."""
+        stats = self.stats
         n = decoded = 0
-        it = iter(frames)
-        ids = ""
         try:
-            while True:
-                want = per_batch if next_tick < 0 else min(per_batch, next_tick - n)
-                block = RowBlock(n_signals)
-                heads = block.heads
-                add_head = heads.append
-                groups: dict[int, tuple[_Entry, list[int], list[bytes]]] = {}
-                got = 0
-                for frame in islice(it, want):
-                    got += 1
-                    entry = (extended if frame[2] else standard).get(frame[1])
-                    data = frame[4]
-                    if entry is None or frame[3] & (FLAG_REMOTE | FLAG_ERROR) or len(data) != entry.length:
-                        found = self.entry_for(frame)
-                        if found is None:
-                            continue
-                        entry, data, fn = found
-                        fast = False
-                    else:
-                        fast, fn = entry.batch is not None, entry.cells
-                    if j1939:  # the sa and priority columns
-                        ids = f",{frame[1] & 0xFF},{(frame[1] >> 26) & 7}" if entry.j1939 else ",,"
-                    if fast:
-                        group = groups.get(entry.index)
-                        if group is None:
-                            group = groups[entry.index] = (entry, [], [])
-                        group[1].append(len(heads))
-                        group[2].append(data)
-                        add_head(f"{frame[0] - t0:.6f}{ids}")
-                        continue
-                    try:
-                        cells = fn(data)
-                    except DecodeError as e:
-                        self.refuse(entry, frame, e)
-                        continue
-                    block.cells(len(heads), entry.before, entry.k, cells)
-                    add_head(f"{frame[0] - t0:.6f}{ids}")
-                n += got
-                decoded += len(heads)
-                for entry, row_numbers, payloads in groups.values():
-                    batch = entry.batch
-                    if batch is not None:
-                        block.fill(row_numbers, entry.before, entry.k, *batch.packed(payloads))
-                for part, n_rows in block.parts(PART_BYTES, min(PART_ROWS, rows.part_rows), canvas):
-                    rows.write_block(part, n_rows)
-                if tick is not None and n == next_tick:
-                    tick(n)
-                    next_tick += every
-                if got < want:
-                    break
+            for block in _resliced(_tuple_blocks(frames or iter(())) if blocks is None else blocks):
+                if stats.t_first_s is None:
+                    stats.t_first_s = float(block.t[0])
+                n += len(block)
+                decoded += self._block_rows(block)
+                if self.tick is not None and n % PROGRESS_EVERY_FRAMES == 0:
+                    self.tick(n)
         finally:
             stats.frames += n
             stats.decoded += decoded
+
+    def _block_rows(self, block: FrameBlock) -> int:
+        """Decode and write the rows of one block; returns the rows written."""
+        table, rows = self.table, self.rows
+        t0 = self.stats.t_first_s or 0.0
+        n = len(block)
+        keys = table.vec_keys
+        fast = np.zeros(n, dtype=bool)
+        where = np.zeros(n, dtype=np.int64)
+        if keys.size:
+            where = np.minimum(np.searchsorted(keys, 2 * block.aid + block.ext), keys.size - 1)
+            fast = (
+                (keys[where] == 2 * block.aid + block.ext)
+                & (block.flags & (FLAG_REMOTE | FLAG_ERROR) == 0)
+                & (block.length == table.vec_length[where])
+            )
+        keep = fast.copy()
+        j1939 = table.j1939
+        pg = np.zeros(n, dtype=bool)  # J1939 DBCs: rows with sa and priority
+        if j1939 and keys.size:
+            pg = (table.vec_j1939[where] != 0) & fast
+        groups: dict[int, tuple[BatchDecoder, _Entry, list[int], list[bytes]]] = {}
+        slow: list[tuple[int, int, int, str]] = []
+        for i in np.flatnonzero(~fast).tolist():
+            frame = block.frame(i)
+            found = self.entry_for(frame)
+            if found is None:
+                continue
+            entry, data, fn = found
+            if j1939:
+                pg[i] = entry.j1939
+            if entry.batch is not None and fn is entry.cells:  # full length: this message's batch
+                group = groups.get(entry.index)
+                if group is None:
+                    group = groups[entry.index] = (entry.batch, entry, [], [])
+                group[2].append(i)
+                group[3].append(data)
+                keep[i] = True
+                continue
+            try:
+                cells = fn(data)
+            except DecodeError as e:
+                self.refuse(entry, frame, e)
+                continue
+            slow.append((i, entry.before, entry.k, cells))
+            keep[i] = True
+        row_of = np.cumsum(keep) - 1
+        kept = np.flatnonzero(keep)
+        heads = self._heads(block, kept, t0, pg[kept] if j1939 else None)
+        out = RowBlock(len(table.columns) - 1, heads)
+        if fast.any():
+            hit = where[fast]
+            blob, offsets, lengths = table.cell_table.cells(block.data[fast], table.vec_slot[hit])
+            k = table.cell_table.k(table.vec_slot[hit])
+            out.fill(row_of[fast], table.vec_before[hit], k, blob, lengths, offsets)
+        for batch, entry, frame_numbers, payloads in groups.values():
+            out.fill(row_of[frame_numbers], entry.before, entry.k, *batch.packed(payloads))
+        for i, before, k_cells, cells in slow:
+            out.cells(int(row_of[i]), before, k_cells, cells)
+        for part, n_rows in out.parts(PART_BYTES, min(PART_ROWS, rows.part_rows), self.canvas):
+            rows.write_block(part, n_rows)
+        return int(kept.size)
+
+    def _heads(
+        self, block: FrameBlock, kept: np.ndarray, t0: float, pg: np.ndarray | None
+    ) -> list[str] | tuple[np.ndarray, np.ndarray]:
+        """The time column of the rows of frames ``kept`` (and with ``pg``, J1939 DBCs: ``sa`` and
+        ``priority`` where it is set, else empty)."""
+        rel = block.t[kept] - t0
+        if pg is None and (text := micro_text(rel)) is not None:
+            return text
+        heads = [f"{r:.6f}" for r in rel.tolist()]
+        if pg is not None:
+            aid = block.aid[kept]
+            for h, (a, is_pg) in enumerate(zip(aid.tolist(), pg.tolist(), strict=True)):
+                heads[h] += f",{a & 0xFF},{(a >> 26) & 7}" if is_pg else ",,"
+        return heads
 
     def frame_rows(self, frames: Iterator[Frame], hold: bool) -> None:
         held = self.table.empty_cells()

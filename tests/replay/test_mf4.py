@@ -199,9 +199,9 @@ def test_mf4_peak_rss_independent_of_trace_length(tmp_path: Path) -> None:
     Written every 65,536 samples here, so the long trace takes many ``extend`` blocks.
     """
     asammdf = pytest.importorskip("asammdf", reason=NO_ASAMMDF)
-    from .test_parquet_memory import peak_kib, short_and_long
+    from .test_parquet_memory import SMALL_READS, peak_kib, short_and_long
 
-    setup = "import hilbench.replay.mf4sink as m; m.FLUSH_CELLS = 1 << 16"
+    setup = f"import hilbench.replay.mf4sink as m; m.FLUSH_CELLS = 1 << 16; {SMALL_READS}"
     dbc, short, long = short_and_long(tmp_path, 5_000, 50_000)
     small = peak_kib(setup, short, dbc, tmp_path / "s.mf4")
     large = peak_kib(setup, long, dbc, tmp_path / "l.mf4")

@@ -21,7 +21,12 @@ from hilbench.replay.synthetic import big_dbc, big_trace_frames
 from hilbench.replay.writers import write_trace
 
 #: run in the probe before the CLI: small row groups (1,024 rows), so a short trace has many
-PARQUET_SETUP = "import hilbench.replay.parquetsink as p; p.GROUP_CELLS = 1 << 16"
+#: the candump reader's bulk blocks (512 KiB of text, ~10,000 frames, decoded as one block) made
+#: smaller than the short trace, so that both traces reach the reader's and the sink's steady
+#: state (with 512 KiB blocks the MF4 peak rose 255 -> 277 -> 287 -> 290 MiB at 5, 20, 50 and
+#: 100 thousand frames: the first block's fill, then flat)
+SMALL_READS = "import hilbench.replay.candump as c; c.CHUNK_BYTES = 1 << 16"
+PARQUET_SETUP = f"import hilbench.replay.parquetsink as p; p.GROUP_CELLS = 1 << 16; {SMALL_READS}"
 
 _PROBE = """
 import sys
