@@ -10,6 +10,7 @@ A run whose parameters the loader refuses, or whose metrics cannot be computed, 
 from __future__ import annotations
 
 import os
+import sys
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -37,6 +38,60 @@ class ChunkTask:
     attempt: int = 1
 
 
+class RecordPool:
+    """Closed-loop record buffers (``out_y``, ``out_r``) reused from chunk to chunk.
+
+    A runner allocates its whole record for the time limit (≈ 10 MB for a 60 s limit) and a run
+    writes a fraction of it; fresh pages cost a fault each on first write, inside the kernel's
+    time.  A runner of the next chunk gets a buffer pair of the same shapes back, zeroed where
+    the last run wrote (so it is all zeros, as the runner's own ``np.zeros`` was)."""
+
+    MAX = 1024  # buffer pairs kept (only the rows a run wrote are resident)
+
+    def __init__(self) -> None:
+        self.free: dict[tuple[Any, ...], list[tuple[Any, Any, int]]] = {}
+
+    def lend(self, runner: Any) -> None:
+        key = (runner.out_y.shape, runner.out_r.shape)
+        if runner.rows == 0 and self.free.get(key):
+            y, r, used = self.free[key].pop()
+            y[:used] = 0.0
+            r[:used] = 0.0
+            runner.out_y, runner.out_r = y, r
+
+    def give_back(self, runner: Any) -> None:
+        key = (runner.out_y.shape, runner.out_r.shape)
+        if sum(len(v) for v in self.free.values()) < self.MAX:
+            self.free.setdefault(key, []).append((runner.out_y, runner.out_r, runner.rows))
+        del runner.out_y, runner.out_r
+
+    def clear(self) -> None:
+        self.free.clear()
+
+
+_POOL = RecordPool()
+_MALLOC_TUNED = [False]
+
+
+def _tune_malloc() -> None:
+    """Fix glibc's mmap threshold at 1 MiB (once per process).
+
+    glibc raises the threshold to the size of each freed mmapped block; after the first chunk
+    a runner's 10 MB ``np.zeros`` then comes from the heap and is memset (≈ 8 ms a runner,
+    measured) instead of mapped lazily zeroed.  No-op where there is no glibc."""
+    if _MALLOC_TUNED[0]:
+        return
+    _MALLOC_TUNED[0] = True
+    if not sys.platform.startswith("linux"):
+        return
+    try:
+        import ctypes
+
+        ctypes.CDLL("libc.so.6").mallopt(-3, 1 << 20)  # M_MMAP_THRESHOLD (fixes it: no dynamic raise)
+    except (OSError, AttributeError):
+        pass
+
+
 def _builder(spec: StudySpec) -> Any:
     from hilbench.study.variants import VariantBuilder
 
@@ -58,6 +113,8 @@ def _requirements(path: str | None) -> Any:
 
 
 def _worker_name() -> str:
+    if "distributed" not in sys.modules:  # not on a Dask worker (and no 1-2 s import to find that out)
+        return "local"
     try:
         from distributed import get_worker
 
@@ -114,13 +171,15 @@ def run_chunk_timed(task: ChunkTask) -> tuple[list[dict[str, Any]], dict[str, fl
     from hilbench.physics.train_layout import X_TIME
     from hilbench.sim.closed_loop import ClosedLoopRun
     from hilbench.study.kernel import step_batch
-    from hilbench.study.metrics import run_figures
+    from hilbench.study.metrics import fast_plan, run_figures, stop_figures
 
     worker = _worker_name()
     _fault_hook(task, worker)
+    _tune_malloc()
     spec = task.spec
     reqs = _requirements(task.requirements)
     builder = _builder(spec)
+    plan = fast_plan(spec.metrics) if reqs is None else None  # the compiled pass over the record
     rows: dict[int, dict[str, Any]] = {}
     own: dict[int, float] = {}
     live: list[tuple[int, Any, Any]] = []
@@ -141,7 +200,10 @@ def run_chunk_timed(task: ChunkTask) -> tuple[list[dict[str, Any]], dict[str, fl
             scenario, system = builder.build(values)
             from hilbench.study.variants import make_runner
 
-            live.append((run_id, scenario, make_runner(scenario, system)))
+            runner = make_runner(scenario, system)
+            if isinstance(runner, ClosedLoopRun):
+                _POOL.lend(runner)
+            live.append((run_id, scenario, runner))
         except Exception as e:  # noqa: BLE001 - a bad variant is a failed row, not a failed study
             row.update(status="failed", error=f"{type(e).__name__}: {e}")
         own[run_id] = time.perf_counter() - t0
@@ -168,7 +230,11 @@ def run_chunk_timed(task: ChunkTask) -> tuple[list[dict[str, Any]], dict[str, fl
             if not isinstance(runner, ClosedLoopRun):
                 runner.run()
             row["sim_time_s"] = float(runner.x[X_TIME])
-            figures, verdicts = run_figures(runner.recording(), scenario, spec.metrics, reqs)
+            fast = stop_figures(runner, plan) if plan is not None and isinstance(runner, ClosedLoopRun) else None
+            if fast is not None:
+                figures, verdicts = fast, list[Any]()
+            else:
+                figures, verdicts = run_figures(runner.recording(), scenario, spec.metrics, reqs)
             row.update(figures)
             if reqs is not None:
                 row["verdict"] = _worst(verdicts)
@@ -180,6 +246,9 @@ def run_chunk_timed(task: ChunkTask) -> tuple[list[dict[str, Any]], dict[str, fl
         own[run_id] += time.perf_counter() - t0
         if isinstance(runner, ClosedLoopRun):
             own[run_id] += kernel_s * steps[id(runner)] / total_steps
+    if kernel_s > 0.0:  # the kernel wrote only rows [0, rows) of each record
+        for r in batch:
+            _POOL.give_back(r)
     for run_id, row in rows.items():
         row["wall_time_s"] = own[run_id]
     timing = {"build_s": build_s, "kernel_s": kernel_s, "metrics_s": time.perf_counter() - t_metrics}
