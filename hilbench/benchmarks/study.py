@@ -20,9 +20,13 @@ import io
 import tempfile
 import time
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from hilbench.benchmarks import BenchResult, Figure, pinned_to_one_core
 from hilbench.paths import CONFIG_DIR, SCENARIO_DIR
+
+if TYPE_CHECKING:
+    from hilbench.study.chunk import ChunkTask
 
 __all__ = ["bench_sim_e2e", "bench_study_dask", "bench_study_e2e", "bench_study_kernel"]
 
@@ -95,33 +99,81 @@ def _x_time() -> int:
     return X_TIME
 
 
+def _small_study(tmp: Path, samples: int) -> Path:
+    """The e2e study cut to ``samples`` variants, written next to it in ``tmp`` (absolute scenario path)."""
+    import yaml
+
+    data = yaml.safe_load(STUDY.read_text(encoding="utf-8"))
+    data["scenario"] = str((STUDY.parent / data["scenario"]).resolve())
+    data["design"]["samples"] = samples
+    out = tmp / f"{STUDY.stem}_{samples}.yaml"
+    out.write_text(yaml.safe_dump(data, sort_keys=False), encoding="utf-8")
+    return out
+
+
+def _cold_cli(tmp: Path) -> tuple[float, float]:
+    """(wall s, simulated s) of ``hilbench study STUDY --out DIR`` as a fresh process on this core:
+    interpreter start, imports, JIT cache load, the study, the last Parquet row."""
+    import os
+    import subprocess
+    import sys
+
+    from hilbench.study.results import RESULTS, read_results
+
+    out = tmp / "cold"
+    env = dict(os.environ, NUMBA_NUM_THREADS="1")
+    t0 = time.perf_counter()
+    subprocess.run(
+        [sys.executable, "-m", "hilbench.cli.main", "study", str(STUDY), "--out", str(out)],
+        check=True,
+        env=env,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
+    wall = time.perf_counter() - t0
+    table = read_results(out / RESULTS)
+    return wall, float(sum(v or 0.0 for v in table.column("sim_time_s").to_pylist()))
+
+
 def bench_study_e2e(sim_seconds: float) -> BenchResult:
     del sim_seconds
+    import os
+
     from hilbench.study.engine import run_study
     from hilbench.study.spec import load_study
 
     with pinned_to_one_core(), tempfile.TemporaryDirectory() as tmp:
         t0 = time.perf_counter()
         single_s, single_sim, single_steps = _single_kernel()  # also the JIT warm-up of the kernels
+        # the batched kernel, the metric pass, pyarrow, scipy's LHS: loaded before the clock
+        run_study(
+            load_study(_small_study(Path(tmp), 2)), Path(tmp) / "warm", progress=io.StringIO(), local_parallel=False
+        )
         warm = time.perf_counter() - t0
-        t0 = time.perf_counter()
+        load0 = os.getloadavg()[0]
+        t0, c0 = time.perf_counter(), time.process_time()
         spec = load_study(STUDY)
         res = run_study(spec, Path(tmp) / "out", progress=io.StringIO(), local_parallel=False)
-        wall = time.perf_counter() - t0
+        wall, cpu = time.perf_counter() - t0, time.process_time() - c0
+        cold_wall, cold_sim = _cold_cli(Path(tmp))
+        load1 = os.getloadavg()[0]
     tm = res.timing
     rest = wall - tm["build_s"] - tm["kernel_s"] - tm["metrics_s"]
     return BenchResult(
         "study.e2e",
         warm,
-        f"{res.n_runs} variants of {SCENARIO.stem}, one core, study file to "
-        f"last Parquet row ({res.sim_s:.0f} s simulated, {wall:.1f} s wall)",
+        f"{res.n_runs} variants of {SCENARIO.stem}, one core, study file to last Parquet row "
+        f"({res.sim_s:.0f} s simulated, {wall:.1f} s wall, {cpu:.1f} s CPU; load average {load0:.1f} → {load1:.1f})",
         [
             Figure("end to end", res.sim_s / wall, "× real time", ".0f"),
+            Figure("per CPU s", res.sim_s / cpu, "× real time", ".0f"),
             Figure("kernel", 100 * tm["kernel_s"] / wall, " %", ".1f"),
+            Figure("kernel CPU", 100 * tm["kernel_cpu_s"] / cpu, " % of CPU", ".1f"),
             Figure("variant build", 100 * tm["build_s"] / wall, " %", ".1f"),
             Figure("metrics", 100 * tm["metrics_s"] / wall, " %", ".1f"),
             Figure("runner overhead", 100 * rest / wall, " %", ".1f"),
             Figure("single-run kernel", single_sim / single_s, "× real time", ".0f"),
+            Figure("cold `hilbench study` process", cold_sim / cold_wall, "× real time", ".0f"),
         ],
     )
 
@@ -130,15 +182,21 @@ def bench_study_dask(sim_seconds: float) -> BenchResult:
     del sim_seconds
     import dataclasses
     import logging
+    import os
 
     from distributed import Client, LocalCluster
 
+    from hilbench.study.chunk import ChunkTask
+    from hilbench.study.design import design_values
     from hilbench.study.engine import run_study
     from hilbench.study.spec import DesignSpec, load_study
 
     spec = load_study(STUDY)
     spec = dataclasses.replace(spec, design=DesignSpec("lhs", 128, spec.design.seed), chunk_size=16)
+    warm_task = ChunkTask(spec, ((0, design_values(spec)[0]),))
     rates: dict[int, float] = {}
+    cpu_per_run: dict[int, float] = {}
+    loads: list[float] = []
     warm = 0.0
     with tempfile.TemporaryDirectory() as tmp:
         for n in (1, 2):
@@ -154,29 +212,35 @@ def bench_study_dask(sim_seconds: float) -> BenchResult:
                 ) as cluster,
                 Client(cluster) as c,
             ):
-                c.run(_warm_worker)
+                c.run(_warm_worker, warm_task)  # kernels, metric pass, the study's base files: loaded
                 warm = max(warm, time.perf_counter() - t0)
+                loads.append(os.getloadavg()[0])
+                cpu0 = c.run(time.process_time)
                 res = run_study(spec, Path(tmp) / f"w{n}", scheduler=cluster.scheduler_address, progress=io.StringIO())
+                cpu1 = c.run(time.process_time)
+                loads.append(os.getloadavg()[0])
             rates[n] = res.n_new / res.timing["compute_s"]
+            cpu_per_run[n] = sum(cpu1[w] - cpu0[w] for w in cpu1) / res.n_new
     return BenchResult(
         "study.dask",
         warm,
-        "128 variants of the blended 45 km/h stop in chunks of 16, LocalCluster "
-        "on loopback (workers warm; first submit to last result)",
+        "128 variants of the blended 45 km/h stop in chunks of 16, LocalCluster on loopback (workers warm: "
+        "kernels, metric pass and base files loaded; first submit to last result; load average "
+        f"{min(loads):.1f}–{max(loads):.1f})",
         [
             Figure("1 worker", rates[1], " runs/s", ".1f"),
             Figure("2 workers", rates[2], " runs/s", ".1f"),
             Figure("speed-up", rates[2] / rates[1], "×", ".2f"),
+            Figure("worker CPU per run, 1 worker", cpu_per_run[1] * 1e3, " ms", ".1f"),
+            Figure("2 workers", cpu_per_run[2] * 1e3, " ms", ".1f"),
         ],
     )
 
 
-def _warm_worker() -> None:
-    from hilbench.sim.closed_loop import ClosedLoopRun
-    from hilbench.sim.scenario import load_scenario
-    from hilbench.study.kernel import step_batch
+def _warm_worker(task: ChunkTask) -> None:
+    from hilbench.study.chunk import run_chunk
 
-    step_batch([ClosedLoopRun(load_scenario(SCENARIO))])
+    run_chunk(task)
 
 
 def bench_sim_e2e(sim_seconds: float) -> BenchResult:

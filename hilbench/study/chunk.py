@@ -167,7 +167,8 @@ def run_chunk(task: ChunkTask) -> list[dict[str, Any]]:
 
 def run_chunk_timed(task: ChunkTask) -> tuple[list[dict[str, Any]], dict[str, float]]:
     """:func:`run_chunk` plus where its time went: ``build_s`` (variants and runners),
-    ``kernel_s`` (the batched compiled call), ``metrics_s`` (model-only runs included)."""
+    ``kernel_s`` (the batched compiled call; ``kernel_cpu_s`` its process CPU time),
+    ``metrics_s`` (model-only runs included)."""
     from hilbench.physics.train_layout import X_TIME
     from hilbench.sim.closed_loop import ClosedLoopRun
     from hilbench.study.kernel import step_batch
@@ -209,11 +210,11 @@ def run_chunk_timed(task: ChunkTask) -> tuple[list[dict[str, Any]], dict[str, fl
         own[run_id] = time.perf_counter() - t0
     build_s = sum(own.values())
     batch = [r for _, _, r in live if isinstance(r, ClosedLoopRun)]
-    t0 = time.perf_counter()
-    kernel_s = 0.0
+    t0, c0 = time.perf_counter(), time.process_time()
+    kernel_s = kernel_cpu_s = 0.0
     try:
         step_batch(batch, parallel=task.parallel)
-        kernel_s = time.perf_counter() - t0
+        kernel_s, kernel_cpu_s = time.perf_counter() - t0, time.process_time() - c0
     except Exception as e:  # noqa: BLE001
         for run_id, _, r in live:
             if isinstance(r, ClosedLoopRun):
@@ -251,5 +252,10 @@ def run_chunk_timed(task: ChunkTask) -> tuple[list[dict[str, Any]], dict[str, fl
             _POOL.give_back(r)
     for run_id, row in rows.items():
         row["wall_time_s"] = own[run_id]
-    timing = {"build_s": build_s, "kernel_s": kernel_s, "metrics_s": time.perf_counter() - t_metrics}
+    timing = {
+        "build_s": build_s,
+        "kernel_s": kernel_s,
+        "metrics_s": time.perf_counter() - t_metrics,
+        "kernel_cpu_s": kernel_cpu_s,
+    }
     return [rows[r] for r, _ in task.runs], timing

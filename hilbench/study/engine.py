@@ -51,8 +51,8 @@ class StudyResult:
     wall_s: float
     sim_s: float
     timing: dict[str, float]
-    """Local runs: build_s, kernel_s, metrics_s summed over the chunks; Dask: compute_s (first
-    submit to last result)."""
+    """Local runs: build_s, kernel_s, metrics_s, kernel_cpu_s summed over the chunks; Dask:
+    compute_s (first submit to last result)."""
 
 
 def _is_num(v: Any) -> bool:
@@ -254,7 +254,8 @@ def _run_dask(
         t_submit = time.perf_counter()
         queue = list(tasks)
         pending: dict[Any, ChunkTask] = {}
-        while queue or pending:
+
+        def top_up() -> None:
             # at most one chunk per live worker thread: nothing waits behind a running chunk on
             # a worker, so a worker's death can only be blamed on the chunk it was running
             free = _live_threads(client) - len(pending)
@@ -262,6 +263,9 @@ def _run_dask(
                 t = queue.pop(0)
                 pending[client.submit(run_chunk, t, pure=False)] = t
                 free -= 1
+
+        while queue or pending:
+            top_up()
             if not pending:
                 time.sleep(0.2)  # every worker gone (a nanny restarts them)
                 continue
@@ -269,18 +273,21 @@ def _run_dask(
                 done = wait(list(pending), timeout=0.5, return_when="FIRST_COMPLETED").done
             except TimeoutError:  # nothing finished within 0.5 s: look at the workers again
                 continue
+            finished: list[list[dict[str, Any]]] = []
             for fut in done:
                 task = pending.pop(fut)
                 try:
-                    rows = fut.result()
+                    finished.append(fut.result())
                 except KilledWorker as e:
                     if task.attempt == 1:
                         log.warning("chunk from run %d: worker died, retrying once", task.runs[0][0])
                         queue.insert(0, replace(task, attempt=2))
                         continue
-                    rows = _failed_rows(task, f"worker died on both attempts ({type(e).__name__})")
+                    finished.append(_failed_rows(task, f"worker died on both attempts ({type(e).__name__})"))
                 except Exception as e:  # noqa: BLE001 - any task error becomes failed rows
-                    rows = _failed_rows(task, f"{type(e).__name__}: {e}")
+                    finished.append(_failed_rows(task, f"{type(e).__name__}: {e}"))
+            top_up()  # the freed workers get their next chunk before this process writes Parquet
+            for rows in finished:
                 finish(rows)
                 bar.update(len(rows))
         return time.perf_counter() - t_submit
