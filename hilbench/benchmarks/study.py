@@ -16,6 +16,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import io
 import tempfile
 import time
@@ -26,7 +27,10 @@ from hilbench.benchmarks import BenchResult, Figure, pinned_to_one_core
 from hilbench.paths import CONFIG_DIR, SCENARIO_DIR
 
 if TYPE_CHECKING:
+    from collections.abc import Iterator
+
     from hilbench.study.chunk import ChunkTask
+    from hilbench.study.spec import StudySpec
 
 __all__ = ["bench_sim_e2e", "bench_study_dask", "bench_study_e2e", "bench_study_kernel"]
 
@@ -181,19 +185,46 @@ def bench_study_e2e(sim_seconds: float) -> BenchResult:
 def bench_study_dask(sim_seconds: float) -> BenchResult:
     del sim_seconds
     import dataclasses
-    import logging
-    import os
-
-    from distributed import Client, LocalCluster
 
     from hilbench.study.chunk import ChunkTask
     from hilbench.study.design import design_values
-    from hilbench.study.engine import run_study
     from hilbench.study.spec import DesignSpec, load_study
 
     spec = load_study(STUDY)
     spec = dataclasses.replace(spec, design=DesignSpec("lhs", 128, spec.design.seed), chunk_size=16)
     warm_task = ChunkTask(spec, ((0, design_values(spec)[0]),))
+    with _all_cores():  # `hilbench benchmark` pins itself to one core, and worker processes inherit it
+        return _dask_rates(spec, warm_task)
+
+
+@contextlib.contextmanager
+def _all_cores() -> Iterator[None]:
+    """Every CPU of the machine allowed for the block (and the processes it starts)."""
+    import os
+
+    if not hasattr(os, "sched_setaffinity"):
+        yield
+        return
+    old = os.sched_getaffinity(0)
+    try:
+        os.sched_setaffinity(0, set(range(os.cpu_count() or 1)))
+    except OSError:
+        pass
+    try:
+        yield
+    finally:
+        os.sched_setaffinity(0, old)
+
+
+def _dask_rates(spec: StudySpec, warm_task: ChunkTask) -> BenchResult:
+    import logging
+    import os
+
+    from distributed import Client, LocalCluster
+
+    from hilbench.study.engine import run_study
+
+    logging.getLogger("distributed").setLevel(logging.WARNING)  # the cluster's start/stop chatter
     rates: dict[int, float] = {}
     cpu_per_run: dict[int, float] = {}
     loads: list[float] = []
@@ -224,7 +255,8 @@ def bench_study_dask(sim_seconds: float) -> BenchResult:
     return BenchResult(
         "study.dask",
         warm,
-        "128 variants of the blended 45 km/h stop in chunks of 16, LocalCluster on loopback (workers warm: "
+        "128 variants of the blended 45 km/h stop in chunks of 16, LocalCluster on loopback, every core allowed "
+        f"({len(os.sched_getaffinity(0)) if hasattr(os, 'sched_getaffinity') else '?'} CPUs; workers warm: "
         "kernels, metric pass and base files loaded; first submit to last result; load average "
         f"{min(loads):.1f}–{max(loads):.1f})",
         [
