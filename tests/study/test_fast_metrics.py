@@ -109,3 +109,54 @@ def test_fast_pass_equals_the_report(scenario, tmp_path):
                 assert fast[n] is None, n
             else:
                 assert fast[n] == pytest.approx(report[n], rel=1e-9, abs=1e-12), n
+
+
+def _registry(run: SimpleNamespace, names: list[str]) -> dict[str, float | None]:
+    """The report's numpy registry on the same record (signals.csv columns, t0 from the summary)."""
+    from hilbench.report.metrics import evaluate
+    from hilbench.report.recording import Recording
+    from hilbench.report.session import Signals
+
+    col_names, data = cl.closed_loop_columns(run.out_y[: run.rows], run.out_r[: run.rows])
+    rec = Recording(Signals({n: data[:, i] for i, n in enumerate(col_names)}), {"brake_initiation_time_s": 1.0})
+    bases = sorted({n if n in FAST_NAMES else n.rsplit("_", 1)[0] for n in names})
+    by_name = {v.name: v.value for v in evaluate(rec, bases)}
+    return {n: by_name.get(n) for n in names}
+
+
+def _cut_before_standstill(run: SimpleNamespace) -> None:
+    run.rows = 801  # record ends at 8 s, the train still moving
+
+
+def _released_early(run: SimpleNamespace) -> None:
+    t = run.out_y[:, tl.Y_TIME]
+    run.out_r[t >= 1.8, cl.R_DRIVER] = 0.0  # release command before the BC pressure settles
+
+
+def _never_quite_stops(run: SimpleNamespace) -> None:
+    v = run.out_y[:, tl.Y_SPEED]
+    run.out_y[:, tl.Y_SPEED] = np.maximum(v, 0.005)  # sensor floor: standstill is ≤ 0.01 m/s
+
+
+def _slow_force(run: SimpleNamespace) -> None:
+    t = run.out_y[:, tl.Y_TIME]
+    run.out_y[:, tl.Y_BRAKE_FORCE] = 100e3 * (1.0 - np.exp(-np.clip(t - 1.0, 0.0, None) / 0.7))
+
+
+@pytest.mark.parametrize("edit", [_cut_before_standstill, _released_early, _never_quite_stops, _slow_force])
+def test_fast_pass_equals_the_report_on_edge_cases(edit):
+    run = _synthetic()
+    edit(run)
+    fast = stop_figures(run, fast_plan(ALL))
+    report = _registry(run, ALL)
+    assert fast is not None
+    for n in ALL:
+        if report[n] is None:
+            assert fast[n] is None, n
+        else:
+            assert fast[n] == pytest.approx(report[n], rel=1e-9, abs=1e-12), n
+    if edit is _cut_before_standstill:
+        assert fast["stopping_distance_m"] is None
+        assert fast["equivalent_response_time_s"] is not None
+    if edit is _released_early:
+        assert fast["bc_build_up_time_s_1"] is None  # the plateau search ends at the release
