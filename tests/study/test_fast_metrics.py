@@ -30,6 +30,15 @@ PER_BOGIE = [
 ALL = [*FAST_NAMES, *PER_BOGIE]
 
 
+def _assert_same(fast: dict[str, float | None] | None, report: dict[str, float | None]) -> None:
+    assert fast is not None
+    for n in ALL:
+        if report[n] is None:
+            assert fast[n] is None, n
+        else:
+            assert fast[n] == pytest.approx(report[n], rel=1e-9, abs=1e-12), n
+
+
 def _ramp(t: np.ndarray, t_a: float, t_b: float, level: float) -> np.ndarray:
     return np.clip((t - t_a) / (t_b - t_a), 0.0, 1.0) * level
 
@@ -103,12 +112,7 @@ def test_fast_pass_equals_the_report(scenario, tmp_path):
     for (sc, _), run in zip(built, runners):
         fast = stop_figures(run, plan)
         report, _ = run_figures(run.recording(), sc, ALL, None)
-        assert fast is not None
-        for n in ALL:
-            if report[n] is None:
-                assert fast[n] is None, n
-            else:
-                assert fast[n] == pytest.approx(report[n], rel=1e-9, abs=1e-12), n
+        _assert_same(fast, report)
 
 
 def _registry(run: SimpleNamespace, names: list[str]) -> dict[str, float | None]:
@@ -149,12 +153,7 @@ def test_fast_pass_equals_the_report_on_edge_cases(edit):
     edit(run)
     fast = stop_figures(run, fast_plan(ALL))
     report = _registry(run, ALL)
-    assert fast is not None
-    for n in ALL:
-        if report[n] is None:
-            assert fast[n] is None, n
-        else:
-            assert fast[n] == pytest.approx(report[n], rel=1e-9, abs=1e-12), n
+    _assert_same(fast, report)
     if edit is _cut_before_standstill:
         assert fast["stopping_distance_m"] is None
         assert fast["equivalent_response_time_s"] is not None
