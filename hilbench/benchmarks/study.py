@@ -116,8 +116,8 @@ def _small_study(tmp: Path, samples: int) -> Path:
 
 
 def _cold_cli(tmp: Path) -> tuple[float, float]:
-    """(wall s, simulated s) of ``hilbench study STUDY --out DIR`` as a fresh process on this core:
-    interpreter start, imports, JIT cache load, the study, the last Parquet row."""
+    """(wall s, simulated s) of ``hilbench study STUDY --out DIR --no-report`` as a fresh process on
+    this core: interpreter start, imports, JIT cache load, the study, the last Parquet row."""
     import os
     import subprocess
     import sys
@@ -128,7 +128,7 @@ def _cold_cli(tmp: Path) -> tuple[float, float]:
     env = dict(os.environ, NUMBA_NUM_THREADS="1")
     t0 = time.perf_counter()
     subprocess.run(
-        [sys.executable, "-m", "hilbench.cli.main", "study", str(STUDY), "--out", str(out)],
+        [sys.executable, "-m", "hilbench.cli.main", "study", str(STUDY), "--out", str(out), "--no-report"],
         check=True,
         env=env,
         stdout=subprocess.DEVNULL,
@@ -177,7 +177,7 @@ def bench_study_e2e(sim_seconds: float) -> BenchResult:
             Figure("metrics", 100 * tm["metrics_s"] / wall, " %", ".1f"),
             Figure("runner overhead", 100 * rest / wall, " %", ".1f"),
             Figure("single-run kernel", single_sim / single_s, "× real time", ".0f"),
-            Figure("cold `hilbench study` process", cold_sim / cold_wall, "× real time", ".0f"),
+            Figure("cold `hilbench study --no-report` process", cold_sim / cold_wall, "× real time", ".0f"),
         ],
     )
 
@@ -217,22 +217,26 @@ def _all_cores() -> Iterator[None]:
 
 
 def _dask_rates(spec: StudySpec, warm_task: ChunkTask) -> BenchResult:
+    """Both clusters started and warm, then the study on 1, 2, 1, 2 workers: best of 2 each
+    (interleaved, so a change of the machine's load hits both)."""
     import logging
     import os
 
     from distributed import Client, LocalCluster
 
     from hilbench.study.engine import run_study
+    from hilbench.study.results import RESULTS, read_results
 
     logging.getLogger("distributed").setLevel(logging.WARNING)  # the cluster's start/stop chatter
-    rates: dict[int, float] = {}
-    cpu_per_run: dict[int, float] = {}
+    rates: dict[int, list[float]] = {1: [], 2: []}
+    cpu_per_run: dict[int, list[float]] = {1: [], 2: []}
+    busy: dict[int, list[float]] = {1: [], 2: []}  # runs' own wall time / (workers × compute time)
     loads: list[float] = []
-    warm = 0.0
-    with tempfile.TemporaryDirectory() as tmp:
+    t0 = time.perf_counter()
+    with tempfile.TemporaryDirectory() as tmp, contextlib.ExitStack() as stack:
+        clusters = {}
         for n in (1, 2):
-            t0 = time.perf_counter()
-            with (
+            cluster = stack.enter_context(
                 LocalCluster(
                     n_workers=n,
                     threads_per_worker=1,
@@ -240,31 +244,44 @@ def _dask_rates(spec: StudySpec, warm_task: ChunkTask) -> BenchResult:
                     host="127.0.0.1",
                     dashboard_address=None,
                     silence_logs=logging.ERROR,
-                ) as cluster,
-                Client(cluster) as c,
-            ):
-                c.run(_warm_worker, warm_task)  # kernels, metric pass, the study's base files: loaded
-                warm = max(warm, time.perf_counter() - t0)
+                )
+            )
+            client = stack.enter_context(Client(cluster))
+            client.run(_warm_worker, warm_task)  # kernels, metric pass, the study's base files: loaded
+            clusters[n] = (cluster, client)
+        warm = time.perf_counter() - t0
+        for rep in range(2):
+            for n, (cluster, client) in clusters.items():
                 loads.append(os.getloadavg()[0])
-                cpu0 = c.run(time.process_time)
-                res = run_study(spec, Path(tmp) / f"w{n}", scheduler=cluster.scheduler_address, progress=io.StringIO())
-                cpu1 = c.run(time.process_time)
-                loads.append(os.getloadavg()[0])
-            rates[n] = res.n_new / res.timing["compute_s"]
-            cpu_per_run[n] = sum(cpu1[w] - cpu0[w] for w in cpu1) / res.n_new
+                cpu0 = client.run(time.process_time)
+                res = run_study(
+                    spec, Path(tmp) / f"w{n}-{rep}", scheduler=cluster.scheduler_address, progress=io.StringIO()
+                )
+                cpu1 = client.run(time.process_time)
+                rates[n].append(res.n_new / res.timing["compute_s"])
+                cpu_per_run[n].append(sum(cpu1[w] - cpu0[w] for w in cpu1) / res.n_new)
+                table = read_results(Path(tmp) / f"w{n}-{rep}" / RESULTS)
+                busy[n].append(
+                    sum(v or 0.0 for v in table.column("wall_time_s").to_pylist()) / (n * res.timing["compute_s"])
+                )
+        loads.append(os.getloadavg()[0])
+    best = {n: max(v) for n, v in rates.items()}
+    runs = "; ".join(f"{n} worker{'s' if n > 1 else ''} " + ", ".join(f"{r:.1f}" for r in v) for n, v in rates.items())
     return BenchResult(
         "study.dask",
         warm,
         "128 variants of the blended 45 km/h stop in chunks of 16, LocalCluster on loopback, every core allowed "
         f"({len(os.sched_getaffinity(0)) if hasattr(os, 'sched_getaffinity') else '?'} CPUs; workers warm: "
-        "kernels, metric pass and base files loaded; first submit to last result; load average "
-        f"{min(loads):.1f}–{max(loads):.1f})",
+        "kernels, metric pass and base files loaded; first submit to last result; runs 1, 2, 1, 2 workers, "
+        f"best of 2 each; all runs/s: {runs}; load average {min(loads):.1f}–{max(loads):.1f})",
         [
-            Figure("1 worker", rates[1], " runs/s", ".1f"),
-            Figure("2 workers", rates[2], " runs/s", ".1f"),
-            Figure("speed-up", rates[2] / rates[1], "×", ".2f"),
-            Figure("worker CPU per run, 1 worker", cpu_per_run[1] * 1e3, " ms", ".1f"),
-            Figure("2 workers", cpu_per_run[2] * 1e3, " ms", ".1f"),
+            Figure("1 worker", best[1], " runs/s", ".1f"),
+            Figure("2 workers", best[2], " runs/s", ".1f"),
+            Figure("speed-up", best[2] / best[1], "×", ".2f"),
+            Figure("worker CPU per run, 1 worker", min(cpu_per_run[1]) * 1e3, " ms", ".1f"),
+            Figure("2 workers", min(cpu_per_run[2]) * 1e3, " ms", ".1f"),
+            Figure("workers busy in their runs, 1 worker", 100 * max(busy[1]), " %", ".1f"),
+            Figure("2 workers", 100 * max(busy[2]), " %", ".1f"),
         ],
     )
 
