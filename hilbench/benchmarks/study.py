@@ -4,12 +4,15 @@
   stop stepped together in one compiled call on one core, µs per variant-step (1 ms step),
   beside the single-run kernel (``ClosedLoopRun.run()``) timed in the same benchmark.
 * ``study.e2e``: end to end on one core, from reading ``configs/studies/blended_45kmh_lhs.yaml``
-  (1,000 LHS variants) to the last Parquet row: simulated s per wall s, and where the time
-  went (variant build, batched kernel, metrics, the rest = runner overhead: design,
-  validation, Parquet writes, progress).
+  (1,000 LHS variants) to the last Parquet row, in-process after a 2-variant warm-up study:
+  simulated s per wall s and per CPU s, and where the time went (variant build, batched
+  kernel, metrics, the rest = runner overhead: design, validation, Parquet writes, progress);
+  then the same study as a cold ``hilbench study --no-report`` process on that core.
 * ``study.dask``: the same study cut to 128 variants on a Dask LocalCluster of 1 and of 2
-  workers (cluster started and every worker's kernels loaded before the clock starts):
-  throughput ratio.
+  workers (both clusters started and every worker warm from one real chunk before the clock;
+  every core allowed, the benchmark CLI pins itself to one), run 1, 2, 1, 2 workers: best
+  throughput ratio, worker CPU per run, and the share of the compute window the workers
+  spend inside their runs (the engine's own dispatch losses).
 * ``sim.e2e``: one ``hilbench sim`` of the blended 45 km/h stop end to end in-process (YAML
   load and checks, run, session files) with and without the brake test report, beside its kernel.
 """
