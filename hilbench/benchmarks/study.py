@@ -38,6 +38,8 @@ if TYPE_CHECKING:
 __all__ = ["bench_sim_e2e", "bench_study_dask", "bench_study_e2e", "bench_study_kernel"]
 
 STUDY = CONFIG_DIR / "studies" / "blended_45kmh_lhs.yaml"
+SMOKE_BELOW_S = 1.0
+"""``sim_seconds`` below this (the smoke test's tiny size): study.e2e/study.dask run 4/8 variants."""
 SCENARIO = SCENARIO_DIR / "ep_compound_45kmh.yaml"
 
 
@@ -118,7 +120,7 @@ def _small_study(tmp: Path, samples: int) -> Path:
     return out
 
 
-def _cold_cli(tmp: Path) -> tuple[float, float]:
+def _cold_cli(tmp: Path, study: Path) -> tuple[float, float]:
     """(wall s, simulated s) of ``hilbench study STUDY --out DIR --no-report`` as a fresh process on
     this core: interpreter start, imports, JIT cache load, the study, the last Parquet row."""
     import os
@@ -131,7 +133,7 @@ def _cold_cli(tmp: Path) -> tuple[float, float]:
     env = dict(os.environ, NUMBA_NUM_THREADS="1")
     t0 = time.perf_counter()
     subprocess.run(
-        [sys.executable, "-m", "hilbench.cli.main", "study", str(STUDY), "--out", str(out), "--no-report"],
+        [sys.executable, "-m", "hilbench.cli.main", "study", str(study), "--out", str(out), "--no-report"],
         check=True,
         env=env,
         stdout=subprocess.DEVNULL,
@@ -143,7 +145,6 @@ def _cold_cli(tmp: Path) -> tuple[float, float]:
 
 
 def bench_study_e2e(sim_seconds: float) -> BenchResult:
-    del sim_seconds
     import os
 
     from hilbench.study.engine import run_study
@@ -159,10 +160,11 @@ def bench_study_e2e(sim_seconds: float) -> BenchResult:
         warm = time.perf_counter() - t0
         load0 = os.getloadavg()[0]
         t0, c0 = time.perf_counter(), time.process_time()
-        spec = load_study(STUDY)
+        study = STUDY if sim_seconds >= SMOKE_BELOW_S else _small_study(Path(tmp), 4)
+        spec = load_study(study)
         res = run_study(spec, Path(tmp) / "out", progress=io.StringIO(), local_parallel=False)
         wall, cpu = time.perf_counter() - t0, time.process_time() - c0
-        cold_wall, cold_sim = _cold_cli(Path(tmp))
+        cold_wall, cold_sim = _cold_cli(Path(tmp), study)
         load1 = os.getloadavg()[0]
     tm = res.timing
     rest = wall - tm["build_s"] - tm["kernel_s"] - tm["metrics_s"]
@@ -186,7 +188,6 @@ def bench_study_e2e(sim_seconds: float) -> BenchResult:
 
 
 def bench_study_dask(sim_seconds: float) -> BenchResult:
-    del sim_seconds
     import dataclasses
 
     from hilbench.study.chunk import ChunkTask
@@ -194,7 +195,8 @@ def bench_study_dask(sim_seconds: float) -> BenchResult:
     from hilbench.study.spec import DesignSpec, load_study
 
     spec = load_study(STUDY)
-    spec = dataclasses.replace(spec, design=DesignSpec("lhs", 128, spec.design.seed), chunk_size=16)
+    n, chunk = (128, 16) if sim_seconds >= SMOKE_BELOW_S else (8, 2)
+    spec = dataclasses.replace(spec, design=DesignSpec("lhs", n, spec.design.seed), chunk_size=chunk)
     warm_task = ChunkTask(spec, ((0, design_values(spec)[0]),))
     with _all_cores():  # `hilbench benchmark` pins itself to one core, and worker processes inherit it
         return _dask_rates(spec, warm_task)
@@ -273,7 +275,8 @@ def _dask_rates(spec: StudySpec, warm_task: ChunkTask) -> BenchResult:
     return BenchResult(
         "study.dask",
         warm,
-        "128 variants of the blended 45 km/h stop in chunks of 16, LocalCluster on loopback, every core allowed "
+        f"{spec.design.samples} variants of the blended 45 km/h stop in chunks of {spec.chunk_size}, "
+        "LocalCluster on loopback, every core allowed "
         f"({len(os.sched_getaffinity(0)) if hasattr(os, 'sched_getaffinity') else '?'} CPUs; workers warm: "
         "kernels, metric pass and base files loaded; first submit to last result; runs 1, 2, 1, 2 workers, "
         f"best of 2 each; all runs/s: {runs}; load average {min(loads):.1f}–{max(loads):.1f})",
