@@ -172,7 +172,7 @@ def run_chunk_timed(task: ChunkTask) -> tuple[list[dict[str, Any]], dict[str, fl
     from hilbench.physics.train_layout import X_TIME
     from hilbench.sim.closed_loop import ClosedLoopRun
     from hilbench.study.kernel import step_batch
-    from hilbench.study.metrics import fast_plan, run_figures, stop_figures
+    from hilbench.study.metrics import run_figures, split_fast, stop_figures
 
     worker = _worker_name()
     _fault_hook(task, worker)
@@ -180,7 +180,8 @@ def run_chunk_timed(task: ChunkTask) -> tuple[list[dict[str, Any]], dict[str, fl
     spec = task.spec
     reqs = _requirements(task.requirements)
     builder = _builder(spec)
-    plan = fast_plan(spec.metrics) if reqs is None else None  # the compiled pass over the record
+    # the compiled pass over the record for the names it computes, the report for the others
+    plan, rest = split_fast(spec.metrics) if reqs is None else (None, list(spec.metrics))
     rows: dict[int, dict[str, Any]] = {}
     own: dict[int, float] = {}
     live: list[tuple[int, Any, Any]] = []
@@ -232,10 +233,13 @@ def run_chunk_timed(task: ChunkTask) -> tuple[list[dict[str, Any]], dict[str, fl
                 runner.run()
             row["sim_time_s"] = float(runner.x[X_TIME])
             fast = stop_figures(runner, plan) if plan is not None and isinstance(runner, ClosedLoopRun) else None
-            if fast is not None:
-                figures, verdicts = fast, list[Any]()
-            else:
+            if fast is None:
                 figures, verdicts = run_figures(runner.recording(), scenario, spec.metrics, reqs)
+            elif rest:
+                figures, verdicts = run_figures(runner.recording(), scenario, rest, None)
+                figures.update(fast)
+            else:
+                figures, verdicts = fast, list[Any]()
             row.update(figures)
             if reqs is not None:
                 row["verdict"] = _worst(verdicts)

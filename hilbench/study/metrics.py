@@ -34,7 +34,7 @@ from hilbench.sim.summary import summarize
 from hilbench.study import fast_metrics as fm
 from hilbench.units import P_ATM_PA
 
-__all__ = ["FAST_NAMES", "FastPlan", "fast_plan", "run_figures", "run_summary", "stop_figures"]
+__all__ = ["FAST_NAMES", "FastPlan", "fast_plan", "run_figures", "run_summary", "split_fast", "stop_figures"]
 
 _INDEXED = re.compile(r"^(.*)_(\d+)$")
 
@@ -83,6 +83,12 @@ def fast_plan(names: Sequence[str]) -> FastPlan | None:
             return None
         bogies[int(m.group(2)) - 1] = True
     return FastPlan(tuple(names), bogies, "equivalent_response_time_s" in names)
+
+
+def split_fast(names: Sequence[str]) -> tuple[FastPlan | None, list[str]]:
+    """(the plan for the names :func:`stop_figures` computes, the other names)."""
+    fast = [n for n in names if fast_plan([n]) is not None]
+    return (fast_plan(fast) if fast else None), [n for n in names if n not in fast]
 
 
 def _finite(x: float) -> float | None:

@@ -159,3 +159,35 @@ def test_fast_pass_equals_the_report_on_edge_cases(edit):
         assert fast["equivalent_response_time_s"] is not None
     if edit is _released_early:
         assert fast["bc_build_up_time_s_1"] is None  # the plateau search ends at the release
+
+
+def test_a_chunk_with_mixed_metrics_gives_the_report_figures(short_study):
+    """Fast names through the compiled pass, the others (jerk, overshoot) through the report:
+    each row equals the report's figures of the same run computed alone."""
+    from hilbench.study.chunk import ChunkTask, run_chunk
+    from hilbench.study.design import design_values
+    from hilbench.study.spec import load_study
+
+    names = ["stopping_distance_m", "max_jerk_m_s3", "bc_build_up_time_s_3", "bc_overshoot_pct_3", "stopped"]
+    spec = load_study(short_study)
+    spec = study_from_data({**_study_data(spec), "metrics": names}, spec.path)
+    runs = tuple(enumerate(design_values(spec)))[:3]
+    rows = run_chunk(ChunkTask(spec, runs))
+    b = VariantBuilder(spec)
+    for (_, v), row in zip(runs, rows):
+        sc, system = b.build(v)
+        single = ClosedLoopRun(sc, system)
+        single.run()
+        report, _ = run_figures(single.recording(), sc, names, None)
+        for n in names:
+            if report[n] is None:
+                assert row[n] is None, n
+            else:
+                assert row[n] == pytest.approx(report[n], rel=1e-9, abs=1e-12), n
+
+
+def _study_data(spec):
+    import yaml
+
+    with open(spec.path, encoding="utf-8") as f:
+        return yaml.safe_load(f)
