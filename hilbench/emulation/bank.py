@@ -24,6 +24,7 @@ import can
 from hilbench.emulation.node import EmulatedBcu
 from hilbench.protocol import layout as lay
 from hilbench.protocol.dbc import BenchDbc
+from hilbench.transport.frame_io import FrameIO
 
 __all__ = ["EmulatorBank"]
 
@@ -34,6 +35,7 @@ class EmulatorBank:
     def __init__(self, dbc: BenchDbc, bus: can.BusABC, bcus: Sequence[EmulatedBcu]) -> None:
         self.dbc = dbc
         self.bus = bus
+        self.io = FrameIO(bus)
         self.bcus = sorted(bcus, key=lambda b: b.bogie)
         self.subscribers: dict[int, list[EmulatedBcu]] = {}
         for b in self.bcus:
@@ -96,7 +98,7 @@ class EmulatorBank:
 
     def _send(self, frame_id: int, data: bytes) -> None:
         try:
-            self.bus.send(can.Message(arbitration_id=frame_id, data=data, is_extended_id=False))
+            self.io.send(frame_id, data, 0.0)
         except can.CanError as e:
             self.send_errors += 1
             if self.send_errors == 1:
@@ -104,12 +106,10 @@ class EmulatorBank:
 
     def poll(self) -> int:
         """Handle every frame already received; returns how many."""
-        n = 0
-        recv = self.bus.recv
-        while (msg := recv(0.0)) is not None:
+        msgs = self.io.drain()
+        for msg in msgs:
             self.handle(msg)
-            n += 1
-        return n
+        return len(msgs)
 
     def serve(self, stop: Callable[[], bool], timeout_s: float = 0.1) -> None:
         """Blocking loop until ``stop()`` is true."""
@@ -118,6 +118,7 @@ class EmulatorBank:
             msg = recv(timeout_s)
             if msg is not None:
                 self.handle(msg)
+                self.poll()  # what arrived meanwhile, in one operation
 
     def stats(self) -> dict[str, Any]:
         return {

@@ -330,41 +330,41 @@ class PcNode:
             ev[EV_V0] = self.x[tr.X_QD0 + tr.D_XC]
             ev[EV_X_INIT] = self.x[tr.X_Q0 + tr.D_XC]
 
-    def frames(self, k: int, command: Command) -> list[tuple[int, bytes]]:
-        """The PC's frames of cycle k, ``PC_TrainCmd`` last."""
+    def frames(self, k: int, command: Command) -> list[tuple[int, bytearray]]:
+        """The PC's frames of cycle k, ``PC_TrainCmd`` last (each a fresh bytearray: the sender's to keep)."""
         y = self.y
         t_s = float(self.x[tr.X_TIME])
-        out: list[tuple[int, bytes]] = []
+        out: list[tuple[int, bytearray]] = []
         ts = self._train_signals
         train_signals(y, ts)  # what each bogie's BCU gets from the train, as in ``hilbench sim``
         for b, tx in enumerate(self.tx_axle):
-            out.append((tx.frame_id, bytes(tx.encode((ts[b, TS_AXLE0_M_S], ts[b, TS_AXLE1_M_S], ts[b, TS_REF_M_S])))))
+            out.append((tx.frame_id, tx.encode((ts[b, TS_AXLE0_M_S], ts[b, TS_AXLE1_M_S], ts[b, TS_REF_M_S]))))
         if k % self.every_ebrake == 0:
             for c, tx in self.tx_ebrake.items():
                 out.append(
                     (
                         tx.frame_id,
-                        bytes(tx.encode((y[tr.Y_EBRAKE_ACHIEVED0 + c - 1], y[tr.Y_EBRAKE_AVAILABLE0 + c - 1]))),
+                        tx.encode((y[tr.Y_EBRAKE_ACHIEVED0 + c - 1], y[tr.Y_EBRAKE_AVAILABLE0 + c - 1])),
                     )
                 )
         if k % self.every_load == 0:
             for c, tx in enumerate(self.tx_load):  # car c's load: the air spring of its bogies 2c, 2c+1
-                out.append((tx.frame_id, bytes(tx.encode(((ts[2 * c, TS_AIR_SPRING_PA] - P_ATM_PA) / _KPA,)))))
+                out.append((tx.frame_id, tx.encode(((ts[2 * c, TS_AIR_SPRING_PA] - P_ATM_PA) / _KPA,))))
         mode, demand, blended = self.brake_command(command, t_s)
         if self.valve_test is not None and k % self.every_vt == 0:
             for b, tx in enumerate(self.tx_vt):
-                out.append((tx.frame_id, bytes(tx.encode(self.valve_test[b]))))
+                out.append((tx.frame_id, tx.encode(self.valve_test[b])))
         for b, tx in self.tx_sim.items():
             if b - 1 in self.lost:
                 continue
             v1, bc = self._simulate(b)
-            out.append((tx.frame_id, bytes(tx.encode((v1, bc)))))
+            out.append((tx.frame_id, tx.encode((v1, bc))))
         self.note_initiation(t_s, mode, demand)
         self.command = (mode, demand, blended)
         load_case = float(LOAD_CASES.index(self.load_case))
         self.expected_echo = k % 256
         self.answered[:] = False
-        out.append((self.tx_cmd.frame_id, bytes(self.tx_cmd.encode((mode, load_case, demand, k % 256, blended)))))
+        out.append((self.tx_cmd.frame_id, self.tx_cmd.encode((mode, load_case, demand, k % 256, blended))))
         return out
 
     def _simulate(self, bogie: int) -> tuple[float, float]:

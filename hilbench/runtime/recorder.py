@@ -58,6 +58,25 @@ class TraceRecorder(can.Listener):
         self._writer.on_message_received(msg)
         self.frames += 1
 
+    def record(self, t_s: float, arbitration_id: int, data: bytes | bytearray, *, rx: bool, channel: str) -> None:
+        """One classic 11-bit data frame, written as :meth:`on_message_received` writes the
+        ``can.Message`` of it (the loop's own sends: no message object for ``.log``)."""
+        w = self._writer
+        if isinstance(w, _CandumpWriter):
+            w.data_frame(t_s, arbitration_id, False, data, rx, channel)
+        else:
+            w.on_message_received(
+                can.Message(
+                    timestamp=t_s,
+                    arbitration_id=arbitration_id,
+                    is_extended_id=False,
+                    data=data,
+                    is_rx=rx,
+                    channel=channel,
+                )
+            )
+        self.frames += 1
+
     def end_batch(self) -> bool:
         """End of one cycle; True when this one flushed the trace to the file."""
         self._batches += 1
@@ -113,19 +132,44 @@ class _CandumpWriter:
         from hilbench.transport.frames import format_frame, from_message
 
         self.file = file
+        self._write = file.write
         self._format, self._frame = format_frame, from_message
         self.channel = channel
         self._last_t: float | None = None
+        self._names: dict[object, str] = {}
 
-    def on_message_received(self, msg: can.Message) -> None:
-        t = msg.timestamp or 0.0
+    def _channel(self, ch: object) -> str:
+        """The candump interface name of a frame's channel (``can<N>`` for a number), cached."""
+        try:
+            return self._names[ch]
+        except (KeyError, TypeError):  # TypeError: an unhashable channel object
+            c = ch if ch is not None else self.channel
+            name = f"can{c}" if isinstance(c, int) or (isinstance(c, str) and c.isdigit()) else str(c)
+            if isinstance(ch, str | int | None) and len(self._names) < 64:
+                self._names[ch] = name
+            return name
+
+    def _time(self, t: float) -> float:
         if self._last_t is not None and t < self._last_t:
             t = self._last_t
         self._last_t = t
-        ch = msg.channel if msg.channel is not None else self.channel
-        channel = f"can{ch}" if isinstance(ch, int) or (isinstance(ch, str) and ch.isdigit()) else str(ch)
+        return t
+
+    def data_frame(
+        self, t: float, arbitration_id: int, extended: bool, data: bytes | bytearray, rx: bool, channel: object
+    ) -> None:
+        """A classic data frame: the line :func:`format_frame` writes for it, without the frame record."""
+        t = self._time(t or 0.0)
+        head = f"{arbitration_id:08X}#" if extended else f"{arbitration_id:03X}#"
+        self._write(f"({t:.6f}) {self._channel(channel)} {head}{data.hex().upper()}{' R' if rx else ' T'}\n")
+
+    def on_message_received(self, msg: can.Message) -> None:
+        if not (msg.is_fd or msg.is_remote_frame or msg.is_error_frame):
+            self.data_frame(msg.timestamp, msg.arbitration_id, msg.is_extended_id, msg.data, msg.is_rx, msg.channel)
+            return
+        t = self._time(msg.timestamp or 0.0)
         frame = self._frame(msg, 0)
-        self.file.write(self._format((t, *frame[1:]), channel))
+        self._write(self._format((t, *frame[1:]), self._channel(msg.channel)))
 
     def stop(self) -> None:
         self.file.close()

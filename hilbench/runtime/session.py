@@ -31,7 +31,7 @@ import math
 import os
 import threading
 import time
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -72,6 +72,7 @@ from hilbench.sim.summary import summarize
 from hilbench.transport.bus import frame_filters, open_bus
 from hilbench.transport.busmonitor import BusMonitor
 from hilbench.transport.config import BCU_NAMES
+from hilbench.transport.frame_io import FrameIO
 from hilbench.transport.guard import listen_before_send
 from hilbench.units import P_ATM_PA
 
@@ -233,6 +234,8 @@ class Session:
         self.samples = Samples(int(spec.time_limit_s / cfg.cycle_s) + 2)
         self.alarms: list[Alarm] = []
         self.bus: can.BusABC | None = None
+        self.io: FrameIO | None = None
+        """The loop's send/drain on ``bus`` (python-can; its virtual bus without deep copies)."""
         self.bank: EmulatorBank | None = None
         self.recorder: TraceRecorder | None = None
         self.signals: SignalsStream | None = None
@@ -262,44 +265,49 @@ class Session:
         return self.recorder
 
     def _on_msg(self, msg: can.Message, now_ns: int) -> None:
-        if self.lockstep:
-            msg.timestamp = self._stamp(now_ns)
-        self._open_recorder().on_message_received(msg)
-        self.cycle_times.note(msg.arbitration_id, now_ns)
-        self.monitor.note(len(msg.data), not msg.is_extended_id and msg.arbitration_id in self._known_ids)
-        self.pc.on_frame(
-            msg.arbitration_id,
-            msg.data,
-            now_ns,
-            extended=msg.is_extended_id,
-            remote=msg.is_remote_frame,
-            error=msg.is_error_frame,
-        )
+        self._on_msgs((msg,), now_ns)
+
+    def _on_msgs(self, msgs: Sequence[can.Message], now_ns: int) -> None:
+        """Received frames: trace, cycle times, bus monitor, then the PC (per frame, in order)."""
+        record = self._open_recorder().on_message_received
+        note_time, note_bus, on_frame = self.cycle_times.note, self.monitor.note, self.pc.on_frame
+        known = self._known_ids
+        stamp = self._stamp(now_ns) if self.lockstep else None
+        for msg in msgs:
+            if stamp is not None:
+                msg.timestamp = stamp
+            record(msg)
+            fid, ext, data = msg.arbitration_id, msg.is_extended_id, msg.data
+            note_time(fid, now_ns)
+            note_bus(len(data), not ext and fid in known)
+            on_frame(fid, data, now_ns, extended=ext, remote=msg.is_remote_frame, error=msg.is_error_frame)
 
     def _drain(self, now_ns: int) -> int:
-        n = 0
-        recv = self._open_bus().recv
-        while (msg := recv(0.0)) is not None:
-            self._on_msg(msg, now_ns)
-            n += 1
-        return n
+        if self.io is None:
+            raise RealtimeError("session: bus used before run() opened it")
+        msgs = self.io.drain()
+        if msgs:
+            self._on_msgs(msgs, now_ns)
+        return len(msgs)
 
-    def _send(self, frames: list[tuple[int, bytes]], now_ns: int) -> None:
-        bus, recorder = self._open_bus(), self._open_recorder()
+    def _send(self, frames: Sequence[tuple[int, bytes | bytearray]], now_ns: int) -> None:
+        recorder = self._open_recorder()
+        if self.io is None:
+            raise RealtimeError("session: bus used before run() opened it")
+        send, record = self.io.send, recorder.record
+        note_time, note_bus = self.cycle_times.note, self.monitor.note
         channel = self.bench.bus.channel
+        stamp = self._stamp(now_ns) if self.lockstep else None
         for fid, data in frames:
-            ts = self._stamp(now_ns) if self.lockstep else time.time()
-            msg = can.Message(
-                arbitration_id=fid, data=data, is_extended_id=False, timestamp=ts, is_rx=False, channel=channel
-            )
+            ts = time.time() if stamp is None else stamp
             try:
-                bus.send(msg)
+                send(fid, data, ts)
             except can.CanError as e:
                 log.warning("send of %03X failed: %s", fid, e)
                 continue
-            recorder.on_message_received(msg)
-            self.cycle_times.note(fid, now_ns)
-            self.monitor.note(len(data), True)
+            record(ts, fid, data, rx=False, channel=channel)
+            note_time(fid, now_ns)
+            note_bus(len(data), True)
 
     def _wait_answers(self, now_ns: int) -> None:
         """Lock-step: until every BCU not in fault echoed this cycle (or cannot any more)."""
@@ -438,6 +446,7 @@ class Session:
         self.bus = open_bus(
             cfg, can_filters=frame_filters(sorted(self._known_ids)) if cfg.interface == "socketcan" else None
         )
+        self.io = FrameIO(self.bus, channel=cfg.channel)
         if self.emulators:
             ids = sorted({fid for b in self.emulators.values() for fid in b.table.by_id})
             # kernel filters on SocketCAN only: python-can's software filtering makes recv(0)

@@ -100,3 +100,62 @@ def test_log_keeps_remote_frame_dlc_and_error_frame_data(tmp_path):
     # data: the line itself keeps class bits and data as candump writes them
     assert back[9].is_error_frame
     assert path.read_text().splitlines()[9].split()[2] == "20000084#0008000000000000"
+
+
+def _reference_lines(msgs, channel):
+    """candump lines from the frame record and formatter the replay side shares (not the fast path)."""
+    from hilbench.transport.frames import format_frame, from_message
+
+    out, last = [], None
+    for m in msgs:
+        t = m.timestamp or 0.0
+        t = last if last is not None and t < last else t
+        last = t
+        ch = m.channel if m.channel is not None else channel
+        name = f"can{ch}" if isinstance(ch, int) or (isinstance(ch, str) and ch.isdigit()) else str(ch)
+        out.append(format_frame((t, *from_message(m, 0)[1:]), name))
+    return "".join(out)
+
+
+def test_log_lines_of_the_data_frame_path_equal_the_frame_formatter(tmp_path):
+    """Data frames take a direct line (no frame record); every kind of frame must still give
+    the line of :func:`format_frame`, also through :meth:`TraceRecorder.record`."""
+    msgs = [
+        can.Message(
+            timestamp=100.0 + 0.001 * i - (0.5 if i == 7 else 0.0),  # one frame back in time: clamped
+            arbitration_id=(0x1ABCDEF0 + i) if i % 4 == 1 else 0x100 + i,
+            is_extended_id=i % 4 == 1,
+            is_remote_frame=i % 9 == 5,
+            is_error_frame=i % 11 == 10,
+            is_fd=i % 13 == 12,
+            bitrate_switch=i % 13 == 12,
+            dlc=3 if i % 9 == 5 else None,
+            data=None if i % 9 == 5 else bytes(range(i % 9)),
+            is_rx=bool(i % 2),
+            channel=("vcan0", 0, "1", None)[i % 4],
+        )
+        for i in range(40)
+    ]
+    path = tmp_path / "t.log"
+    rec = TraceRecorder(path, "log", channel="hilbench0")
+    for i, m in enumerate(msgs):
+        if i % 3 == 0 and not (m.is_extended_id or m.is_remote_frame or m.is_error_frame or m.is_fd):
+            rec.record(m.timestamp, m.arbitration_id, bytes(m.data), rx=m.is_rx, channel=m.channel)
+        else:
+            rec.on_message_received(m)
+    rec.stop()
+    assert path.read_text() == _reference_lines(msgs, "hilbench0")
+
+
+@pytest.mark.parametrize("fmt", ["asc", "blf"])
+def test_record_reads_back_in_python_cans_formats(tmp_path, fmt):
+    path = tmp_path / f"t.{fmt}"
+    rec = TraceRecorder(path, fmt)
+    for i in range(30):
+        rec.record(50.0 + 0.01 * i, 0x200 + i, bytes([i, 255 - i]), rx=bool(i % 2), channel="vcan0")
+    rec.stop()
+    with can.LogReader(path) as reader:
+        back = list(reader)
+    assert [(m.arbitration_id, bytes(m.data), m.is_rx) for m in back] == [
+        (0x200 + i, bytes([i, 255 - i]), bool(i % 2)) for i in range(30)
+    ]
