@@ -36,6 +36,8 @@ __all__ = ["TxFrame", "RxFrame", "RxTable", "FAULT_TEXT"]
 
 log = logging.getLogger(__name__)
 
+_OK, _INITIAL = E2eStatus.OK, E2eStatus.INITIAL
+
 FAULT_TEXT = {
     E2eStatus.CRC_ERROR: "CRC error",
     E2eStatus.FROZEN: "counter frozen",
@@ -54,7 +56,7 @@ class IntelLayout:
     multiplexed signals).
     """
 
-    __slots__ = ("dlc", "fields", "e2e_fields")
+    __slots__ = ("dlc", "fields", "e2e_fields", "_masks", "_rx")
 
     def __init__(
         self, dlc: int, fields: tuple[tuple[int, int, float, float, int], ...], e2e_fields: tuple[tuple[int, int], ...]
@@ -62,6 +64,12 @@ class IntelLayout:
         self.dlc = dlc
         self.fields = fields
         self.e2e_fields = e2e_fields
+        # per field, computed once: (start, mask, scale, offset) and, to unpack, the sign bit and 2**length
+        self._masks = tuple((start, (1 << n) - 1, scale, offset) for start, n, scale, offset, _ in fields)
+        self._rx = tuple(
+            (start, (1 << n) - 1, scale, offset, (1 << (n - 1)) if signed else 0, 1 << n)
+            for start, n, scale, offset, signed in fields
+        )
 
     @classmethod
     def build(cls, msg: Any, signals: Sequence[str]) -> IntelLayout | None:
@@ -78,26 +86,28 @@ class IntelLayout:
 
     def pack(self, values: Sequence[float]) -> bytearray:
         word = 0
-        for (start, length, scale, offset, _signed), v in zip(self.fields, values):
-            word |= (round((v - offset) / scale) & ((1 << length) - 1)) << start
+        for (start, mask, scale, offset), v in zip(self._masks, values):
+            word |= (round((v - offset) / scale) & mask) << start
         return bytearray(word.to_bytes(self.dlc, "little"))
 
     def clamp_pack(self, values: Sequence[float], bounds: Sequence[tuple[float, float]]) -> bytearray:
         """:meth:`pack` of ``values`` clamped to ``bounds`` (NaN → the lower bound)."""
         word = 0
-        for (start, length, scale, offset, _signed), (lo, hi), v in zip(self.fields, bounds, values):
+        for (start, mask, scale, offset), (lo, hi), v in zip(self._masks, bounds, values):
             v = float(v)  # numpy scalars make round() 5× slower
             v = lo if not v >= lo else (hi if v > hi else v)
-            word |= (round((v - offset) / scale) & ((1 << length) - 1)) << start
+            word |= (round((v - offset) / scale) & mask) << start
         return bytearray(word.to_bytes(self.dlc, "little"))
 
     def unpack(self, data: bytes | bytearray, out: np.ndarray) -> None:
         word = int.from_bytes(data, "little")
-        for i, (start, length, scale, offset, signed) in enumerate(self.fields):
-            raw = (word >> start) & ((1 << length) - 1)
-            if signed and raw >> (length - 1):
-                raw -= 1 << length
+        i = 0
+        for start, mask, scale, offset, sign, wrap in self._rx:
+            raw = (word >> start) & mask
+            if raw & sign:  # sign is 0 for unsigned fields
+                raw -= wrap
             out[i] = raw * scale + offset
+            i += 1
 
 
 class TxFrame:
@@ -198,7 +208,7 @@ class RxFrame:
         self.frames += 1
         if self.checker is not None:
             status = self.checker.check(data)
-            if not status.usable:
+            if status is not _OK and status is not _INITIAL:  # not status.usable, without the property
                 text = FAULT_TEXT[status]
                 self.faults[text] += 1
                 self.last_fault = text

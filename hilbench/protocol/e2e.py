@@ -36,6 +36,8 @@ __all__ = [
     "CRC_XOROUT",
     "crc8_autosar",
     "frame_crc",
+    "crc_seed",
+    "seeded_crc",
     "E2eStatus",
     "E2eSender",
     "E2eChecker",
@@ -70,14 +72,24 @@ def crc8_autosar(data: bytes | bytearray, start: int = 0) -> int:
     return crc ^ CRC_XOROUT
 
 
+def crc_seed(data_id: int) -> int:
+    """The CRC register after the data ID's two bytes (low, high): the same for every frame of a message."""
+    crc = _TABLE[CRC_INIT ^ (data_id & 0xFF)]
+    return _TABLE[crc ^ ((data_id >> 8) & 0xFF)]
+
+
+def seeded_crc(seed: int, data: bytes | bytearray) -> int:
+    """:func:`frame_crc` from :func:`crc_seed` of the data ID: ``data[1:]`` only."""
+    table = _TABLE
+    crc = seed
+    for b in data[1:]:
+        crc = table[crc ^ b]
+    return crc ^ CRC_XOROUT
+
+
 def frame_crc(data_id: int, data: bytes | bytearray) -> int:
     """CRC of a frame: data ID (low, high byte) then ``data[1:]``."""
-    table = _TABLE
-    crc = table[CRC_INIT ^ (data_id & 0xFF)]
-    crc = table[crc ^ ((data_id >> 8) & 0xFF)]
-    for i in range(1, len(data)):
-        crc = table[crc ^ data[i]]
-    return crc ^ CRC_XOROUT
+    return seeded_crc(crc_seed(data_id), data)
 
 
 class E2eStatus(enum.IntEnum):
@@ -104,12 +116,13 @@ class Disturbance:
 class E2eSender:
     """Writes counter and CRC into outgoing frames of one message."""
 
-    __slots__ = ("data_id", "counter", "_disturb")
+    __slots__ = ("data_id", "counter", "_disturb", "_seed")
 
     MODES = ("freeze", "skip", "corrupt_crc")
 
     def __init__(self, data_id: int, first_counter: int = 0) -> None:
         self.data_id = data_id
+        self._seed = crc_seed(data_id)
         self.counter = first_counter % COUNTER_MODULO
         self._disturb: Disturbance | None = None
 
@@ -148,7 +161,7 @@ class E2eSender:
                 if d.count == 0:
                     self._disturb = None
         data[1] = (data[1] & 0xF0) | c
-        crc = frame_crc(self.data_id, data)
+        crc = seeded_crc(self._seed, data)
         data[0] = crc ^ 0xFF if corrupt else crc
         self.counter = nxt % COUNTER_MODULO
 
@@ -156,12 +169,13 @@ class E2eSender:
 class E2eChecker:
     """Checks CRC and counter continuity of one received message."""
 
-    __slots__ = ("data_id", "dlc", "max_delta", "last_counter", "lost")
+    __slots__ = ("data_id", "dlc", "max_delta", "last_counter", "lost", "_seed")
 
     def __init__(self, data_id: int, dlc: int, max_delta: int = 1) -> None:
         if not 1 <= max_delta < COUNTER_MODULO - 1:
             raise ValueError(f"max_delta: expected 1..{COUNTER_MODULO - 2}, got {max_delta}")
         self.data_id = data_id
+        self._seed = crc_seed(data_id)
         self.dlc = dlc
         self.max_delta = max_delta
         self.last_counter = -1
@@ -174,7 +188,7 @@ class E2eChecker:
     def check(self, data: bytes | bytearray) -> E2eStatus:
         if len(data) != self.dlc:
             return E2eStatus.WRONG_LENGTH
-        if frame_crc(self.data_id, data) != data[0]:
+        if seeded_crc(self._seed, data) != data[0]:
             return E2eStatus.CRC_ERROR
         counter = data[1] & 0x0F
         last = self.last_counter

@@ -42,6 +42,7 @@ __all__ = ["Alarm", "Supervisor", "KINDS"]
 
 KINDS = ("timeout", "e2e", "two_senders", "foreign_sender", "bus_load", "babbling", "pc_overrun")
 _ANOMALIES = ("counter frozen", "counter skipped")
+_FROZEN, _SKIPPED = _ANOMALIES
 MAX_EVENTS = 1000
 
 
@@ -197,7 +198,8 @@ class Supervisor:
                 rx = w.rx
                 got_usable = rx.usable - w.usable
                 got_frames = rx.frames - w.frames
-                anomalies = sum(rx.faults[f] for f in _ANOMALIES)
+                faults = rx.faults
+                anomalies = faults.get(_FROZEN, 0) + faults.get(_SKIPPED, 0)  # the _ANOMALIES counts
                 w.hist_frames.append(got_frames)
                 w.hist_anomalies.append(anomalies - w.anomalies)
                 w.usable, w.frames, w.anomalies = rx.usable, rx.frames, anomalies

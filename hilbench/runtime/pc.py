@@ -335,10 +335,11 @@ class PcNode:
         y = self.y
         t_s = float(self.x[tr.X_TIME])
         out: list[tuple[int, bytearray]] = []
-        ts = self._train_signals
-        train_signals(y, ts)  # what each bogie's BCU gets from the train, as in ``hilbench sim``
+        train_signals(y, self._train_signals)  # what each bogie's BCU gets from the train, as in ``hilbench sim``
+        ts = self._train_signals.tolist()  # Python floats: cheaper to index and to encode than numpy scalars
         for b, tx in enumerate(self.tx_axle):
-            out.append((tx.frame_id, tx.encode((ts[b, TS_AXLE0_M_S], ts[b, TS_AXLE1_M_S], ts[b, TS_REF_M_S]))))
+            row = ts[b]
+            out.append((tx.frame_id, tx.encode((row[TS_AXLE0_M_S], row[TS_AXLE1_M_S], row[TS_REF_M_S]))))
         if k % self.every_ebrake == 0:
             for c, tx in self.tx_ebrake.items():
                 out.append(
@@ -349,7 +350,7 @@ class PcNode:
                 )
         if k % self.every_load == 0:
             for c, tx in enumerate(self.tx_load):  # car c's load: the air spring of its bogies 2c, 2c+1
-                out.append((tx.frame_id, tx.encode(((ts[2 * c, TS_AIR_SPRING_PA] - P_ATM_PA) / _KPA,))))
+                out.append((tx.frame_id, tx.encode(((ts[2 * c][TS_AIR_SPRING_PA] - P_ATM_PA) / _KPA,))))
         mode, demand, blended = self.brake_command(command, t_s)
         if self.valve_test is not None and k % self.every_vt == 0:
             for b, tx in enumerate(self.tx_vt):

@@ -129,6 +129,10 @@ def build_emulators(bench: Bench, names: tuple[str, ...]) -> list[EmulatedBcu]:
     ]
 
 
+_STATUS_BLOCKS = np.array([S_V1, S_TARGET, S_INLET, S_EXHAUST])
+"""Status signals of the sample columns 6..29, in column order (one block of six bogies each)."""
+
+
 class Samples:
     """Preallocated sample rows: train outputs y and the BCU-side columns."""
 
@@ -148,10 +152,7 @@ class Samples:
         e = self.extra[i]
         st = pc.status
         e[0:6] = (pc.bc_prev - P_ATM_PA) / 1e3
-        e[6:12] = st[:, S_V1]
-        e[12:18] = st[:, S_TARGET]
-        e[18:24] = st[:, S_INLET]
-        e[24:30] = st[:, S_EXHAUST]
+        e[6:30] = st[:, _STATUS_BLOCKS].T.ravel()  # V1, target, inlet, exhaust: 6 bogies each
         e[30:36] = (st[:, S_WSP] >= 1) & (st[:, S_WSP] <= 3)
         e[36:39] = pc.ebrake_cmd / 1e3
         mode, demand, _ = pc.command

@@ -44,5 +44,5 @@ class RowFormatter:
     def line(self, i: int) -> str:
         s = self.samples
         x = np.concatenate((s.y[i], s.extra[i]))[self.src]
-        row = np.where(self.scaled, (x - self.p) * self.k, x - self.p)
+        row = (x - self.p) * self.k  # k is exactly 1.0 where not scaled: the same numbers as x - p there
         return self._fmt % tuple(row.tolist())
