@@ -159,9 +159,17 @@ class _CandumpWriter:
         self, t: float, arbitration_id: int, extended: bool, data: bytes | bytearray, rx: bool, channel: object
     ) -> None:
         """A classic data frame: the line :func:`format_frame` writes for it, without the frame record."""
-        t = self._time(t or 0.0)
+        t = t or 0.0
+        last = self._last_t
+        if last is not None and t < last:
+            t = last
+        self._last_t = t
+        try:
+            name = self._names[channel]
+        except (KeyError, TypeError):
+            name = self._channel(channel)
         head = f"{arbitration_id:08X}#" if extended else f"{arbitration_id:03X}#"
-        self._write(f"({t:.6f}) {self._channel(channel)} {head}{data.hex().upper()}{' R' if rx else ' T'}\n")
+        self._write(f"({t:.6f}) {name} {head}{data.hex().upper()}{' R' if rx else ' T'}\n")
 
     def on_message_received(self, msg: can.Message) -> None:
         if not (msg.is_fd or msg.is_remote_frame or msg.is_error_frame):

@@ -44,6 +44,8 @@ class TickLog:
         self.work_ns = np.zeros(capacity, np.int64)
         self.overrun = np.zeros(capacity, np.bool_)
         self.n = 0
+        self.overruns = 0
+        """Cycles with ``overrun`` set so far (kept as they are added)."""
 
     def _grow(self) -> None:
         for name in ("lateness_ns", "cpu_ns", "work_ns", "overrun"):
@@ -60,6 +62,7 @@ class TickLog:
         self.cpu_ns[i] = cpu_ns
         self.work_ns[i] = work_ns
         self.overrun[i] = overrun
+        self.overruns += bool(overrun)
         self.n = i + 1
 
     def summary(self, period_s: float, virtual: bool) -> dict[str, Any]:

@@ -83,6 +83,8 @@ log = logging.getLogger(__name__)
 TIMING_JSON = "timing.json"
 OPERATOR_STOP = "operator"
 """``summary.interrupted`` of a session the operator stopped (live view key q): a normal end."""
+LIVE_P99_EVERY = 100
+"""Cycles between recomputations of the live view's lateness p99 (1 s at 10 ms: the view renders at a few Hz)."""
 FaultPlan = Callable[[int, Mapping[str, EmulatedBcu]], None]
 """Called at the start of every cycle k with the in-process emulators (fault injection)."""
 
@@ -246,6 +248,8 @@ class Session:
         self._epoch = time.time()
         self._t0_ns = 0
         self.rt_notes: list[str] = []
+        self._live_p99: tuple[int, float] | None = None
+        """(cycles, s) of the lateness p99 the live view shows (recomputed every LIVE_P99_EVERY cycles)."""
         self.wall_s = 0.0
         """Wall time of the cycle loop (the kernels' compile/load before it: ``warm_up_s``)."""
         self.warm_up_s = 0.0
@@ -366,7 +370,10 @@ class Session:
             raise RealtimeError("session: live update without a live view")
         n = self.ticks.n
         late = float(self.ticks.lateness_ns[n - 1]) * 1e-9 if n and not self.lockstep else None
-        p99 = float(np.percentile(self.ticks.lateness_ns[:n], 99)) * 1e-9 if n and not self.lockstep else None
+        if n and not self.lockstep and (self._live_p99 is None or n - self._live_p99[0] >= LIVE_P99_EVERY):
+            # a percentile sorts every cycle so far: once per LIVE_P99_EVERY cycles, not per snapshot
+            self._live_p99 = (n, float(np.percentile(self.ticks.lateness_ns[:n], 99)) * 1e-9)
+        p99 = self._live_p99[1] if self._live_p99 is not None else None
         elapsed_s = (now_ns - self._t0_ns) * 1e-9
         frames = self.recorder.frames if self.recorder is not None else 0
         table = self.pc.table
@@ -379,7 +386,7 @@ class Session:
             k,
             self.pc,
             late,
-            int(self.ticks.overrun[:n].sum()),
+            self.ticks.overruns,
             frames / elapsed_s if elapsed_s > 0 else None,
             bad,
             tuple(alarm_text(self._alarm_record(a)) for a in self.alarms),

@@ -7,6 +7,7 @@ percentiles, and violations — intervals outside [0.5, 1.5] × ``GenMsgCycleTim
 
 from __future__ import annotations
 
+from array import array
 from collections import defaultdict
 from typing import Any
 
@@ -22,7 +23,8 @@ LOW, HIGH = 0.5, 1.5
 class CycleTimeStats:
     def __init__(self, dbc: BenchDbc) -> None:
         self.dbc = dbc
-        self._times: defaultdict[int, list[int]] = defaultdict(list)
+        # machine ints (8 bytes a frame, no object each): a long real-time session notes ~2000 frames/s
+        self._times: defaultdict[int, array[int]] = defaultdict(lambda: array("q"))
 
     def note(self, frame_id: int, t_ns: int) -> None:
         self._times[frame_id].append(t_ns)
@@ -33,7 +35,7 @@ class CycleTimeStats:
             info = self.dbc.by_id.get(fid)
             if info is None:
                 continue
-            t = np.asarray(self._times[fid], np.int64)
+            t = np.array(self._times[fid], np.int64)
             entry: dict[str, Any] = {"frames": int(t.size), "dbc_cycle_ms": info.cycle_s * 1e3}
             if t.size >= 2:
                 dt_ms = np.diff(t) / 1e6

@@ -51,7 +51,7 @@ def test_overrun_when_work_exceeds_the_period():
 
     Scheduler(clock, P, log).run(step, max_cycles=5)
     assert list(log.overrun[:5]) == [False, False, True, False, False]
-    assert log.summary(0.01, True)["overruns"] == 1
+    assert log.summary(0.01, True)["overruns"] == 1 == log.overruns
 
 
 def test_stop_flag_and_step_return_end_the_loop():
