@@ -6,7 +6,12 @@
   measured apart and excluded).  Goal: p99 ≤ 1 ms.  Beside it the same PC work in a 5 s
   *real-time* session (monotonic deadlines, the emulators serving the virtual bus from their
   own thread; CPU time of the loop thread, ``time.thread_time``), so the two can be compared
-  (issue 12 item 9: real time cost about twice lock-step).
+  (issue 12 item 9: real time cost about twice lock-step).  Third, the lock-step session again
+  *paced*: its virtual clock also waits out each 10 ms period on the wall clock, so the loop
+  idles between cycles as in real time, with the same work and no emulator thread.  Paced
+  lock-step costs what real time costs (measured 2026-12-23): the real-time surplus is the
+  idle time itself — caches, TLB and branch predictors cold after other processes (and the
+  emulator thread) ran — not work that only real time does.
 * ``can.lockstep``: a 60 s lock-step session (80 km/h, blended service 0.36 m/s²: about a 60 s
   stop) with six emulated BCUs on the virtual bus; real-time factor on the wall clock and on
   the process CPU time.  Goal: ≥ 10× real time.
@@ -24,17 +29,38 @@ from typing import Any
 from hilbench.benchmarks import BenchResult, Figure, run_length_s
 from hilbench.paths import DEFAULT_CONFIG, SCENARIO_DIR
 from hilbench.runtime.bench import load_bench
+from hilbench.runtime.clock import MonotonicClock, VirtualClock
 from hilbench.runtime.command import load_run_spec
 from hilbench.runtime.session import TIMING_JSON, RunSpec, Session
 
 __all__ = ["bench_pc_cycle", "bench_lockstep"]
 
 
-def _session(spec: RunSpec, config: Path, lockstep: bool = True) -> tuple[dict[str, Any], float, float]:
+class _PacedVirtualClock(VirtualClock):
+    """Virtual (lock-step) time whose waits also last until the same deadline on the wall clock."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self._wall = MonotonicClock()
+        self._t0: int | None = None
+
+    def sleep_until_ns(self, t_ns: int) -> None:
+        if self._t0 is None:
+            self._t0 = self._wall.now_ns() - t_ns
+        self._wall.sleep_until_ns(self._t0 + t_ns)
+        super().sleep_until_ns(t_ns)
+
+
+def _session(
+    spec: RunSpec, config: Path, lockstep: bool = True, paced: bool = False
+) -> tuple[dict[str, Any], float, float]:
     bench = load_bench(config)
     with tempfile.TemporaryDirectory() as d:
         c0 = time.process_time()
-        Session(bench, spec, lockstep=lockstep, out_dir=d).run()
+        session = Session(bench, spec, lockstep=lockstep, out_dir=d)
+        if paced:
+            session.clock = _PacedVirtualClock()
+        session.run()
         cpu = time.process_time() - c0
         timing = json.loads((Path(d) / TIMING_JSON).read_text())
     return timing, cpu, timing["simulated_time_s"]
@@ -55,6 +81,7 @@ def bench_pc_cycle(sim_seconds: float) -> BenchResult:
     rt_spec = RunSpec(**{**{f: getattr(spec, f) for f in spec.__dataclass_fields__}, "time_limit_s": 5.0})
     rt, _, rt_s = _session(rt_spec, DEFAULT_CONFIG, lockstep=False)
     rpc = rt["pc_cpu_per_cycle_us"]
+    paced = _session(rt_spec, DEFAULT_CONFIG, paced=True)[0]["pc_cpu_per_cycle_us"]
     return BenchResult(
         "can.pc_cycle",
         warm,
@@ -67,6 +94,8 @@ def bench_pc_cycle(sim_seconds: float) -> BenchResult:
             Figure("real time p50", rpc["p50"], " µs", ".0f"),
             Figure("p99", rpc["p99"], " µs", ".0f"),
             Figure("max", rpc["max"], " µs", ".0f"),
+            Figure("lock-step paced at real time (5 s) p50", paced["p50"], " µs", ".0f"),
+            Figure("p99", paced["p99"], " µs", ".0f"),
         ],
     )
 
