@@ -31,7 +31,7 @@ import math
 import os
 import threading
 import time
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -72,6 +72,7 @@ from hilbench.sim.summary import summarize
 from hilbench.transport.bus import frame_filters, open_bus
 from hilbench.transport.busmonitor import BusMonitor
 from hilbench.transport.config import BCU_NAMES
+from hilbench.transport.frame_io import FrameIO
 from hilbench.transport.guard import listen_before_send
 from hilbench.units import P_ATM_PA
 
@@ -82,6 +83,8 @@ log = logging.getLogger(__name__)
 TIMING_JSON = "timing.json"
 OPERATOR_STOP = "operator"
 """``summary.interrupted`` of a session the operator stopped (live view key q): a normal end."""
+LIVE_P99_EVERY = 100
+"""Cycles between recomputations of the live view's lateness p99 (1 s at 10 ms: the view renders at a few Hz)."""
 FaultPlan = Callable[[int, Mapping[str, EmulatedBcu]], None]
 """Called at the start of every cycle k with the in-process emulators (fault injection)."""
 
@@ -128,6 +131,10 @@ def build_emulators(bench: Bench, names: tuple[str, ...]) -> list[EmulatedBcu]:
     ]
 
 
+_STATUS_BLOCKS = np.array([S_V1, S_TARGET, S_INLET, S_EXHAUST])
+"""Status signals of the sample columns 6..29, in column order (one block of six bogies each)."""
+
+
 class Samples:
     """Preallocated sample rows: train outputs y and the BCU-side columns."""
 
@@ -147,10 +154,7 @@ class Samples:
         e = self.extra[i]
         st = pc.status
         e[0:6] = (pc.bc_prev - P_ATM_PA) / 1e3
-        e[6:12] = st[:, S_V1]
-        e[12:18] = st[:, S_TARGET]
-        e[18:24] = st[:, S_INLET]
-        e[24:30] = st[:, S_EXHAUST]
+        e[6:30] = st[:, _STATUS_BLOCKS].T.ravel()  # V1, target, inlet, exhaust: 6 bogies each
         e[30:36] = (st[:, S_WSP] >= 1) & (st[:, S_WSP] <= 3)
         e[36:39] = pc.ebrake_cmd / 1e3
         mode, demand, _ = pc.command
@@ -233,6 +237,8 @@ class Session:
         self.samples = Samples(int(spec.time_limit_s / cfg.cycle_s) + 2)
         self.alarms: list[Alarm] = []
         self.bus: can.BusABC | None = None
+        self.io: FrameIO | None = None
+        """The loop's send/drain on ``bus`` (python-can; its virtual bus without deep copies)."""
         self.bank: EmulatorBank | None = None
         self.recorder: TraceRecorder | None = None
         self.signals: SignalsStream | None = None
@@ -242,6 +248,8 @@ class Session:
         self._epoch = time.time()
         self._t0_ns = 0
         self.rt_notes: list[str] = []
+        self._live_p99: tuple[int, float] | None = None
+        """(cycles, s) of the lateness p99 the live view shows (recomputed every LIVE_P99_EVERY cycles)."""
         self.wall_s = 0.0
         """Wall time of the cycle loop (the kernels' compile/load before it: ``warm_up_s``)."""
         self.warm_up_s = 0.0
@@ -262,44 +270,49 @@ class Session:
         return self.recorder
 
     def _on_msg(self, msg: can.Message, now_ns: int) -> None:
-        if self.lockstep:
-            msg.timestamp = self._stamp(now_ns)
-        self._open_recorder().on_message_received(msg)
-        self.cycle_times.note(msg.arbitration_id, now_ns)
-        self.monitor.note(len(msg.data), not msg.is_extended_id and msg.arbitration_id in self._known_ids)
-        self.pc.on_frame(
-            msg.arbitration_id,
-            msg.data,
-            now_ns,
-            extended=msg.is_extended_id,
-            remote=msg.is_remote_frame,
-            error=msg.is_error_frame,
-        )
+        self._on_msgs((msg,), now_ns)
+
+    def _on_msgs(self, msgs: Sequence[can.Message], now_ns: int) -> None:
+        """Received frames: trace, cycle times, bus monitor, then the PC (per frame, in order)."""
+        record = self._open_recorder().on_message_received
+        note_time, note_bus, on_frame = self.cycle_times.note, self.monitor.note, self.pc.on_frame
+        known = self._known_ids
+        stamp = self._stamp(now_ns) if self.lockstep else None
+        for msg in msgs:
+            if stamp is not None:
+                msg.timestamp = stamp
+            record(msg)
+            fid, ext, data = msg.arbitration_id, msg.is_extended_id, msg.data
+            note_time(fid, now_ns)
+            note_bus(len(data), not ext and fid in known)
+            on_frame(fid, data, now_ns, extended=ext, remote=msg.is_remote_frame, error=msg.is_error_frame)
 
     def _drain(self, now_ns: int) -> int:
-        n = 0
-        recv = self._open_bus().recv
-        while (msg := recv(0.0)) is not None:
-            self._on_msg(msg, now_ns)
-            n += 1
-        return n
+        if self.io is None:
+            raise RealtimeError("session: bus used before run() opened it")
+        msgs = self.io.drain()
+        if msgs:
+            self._on_msgs(msgs, now_ns)
+        return len(msgs)
 
-    def _send(self, frames: list[tuple[int, bytes]], now_ns: int) -> None:
-        bus, recorder = self._open_bus(), self._open_recorder()
+    def _send(self, frames: Sequence[tuple[int, bytes | bytearray]], now_ns: int) -> None:
+        recorder = self._open_recorder()
+        if self.io is None:
+            raise RealtimeError("session: bus used before run() opened it")
+        send, record = self.io.send, recorder.record
+        note_time, note_bus = self.cycle_times.note, self.monitor.note
         channel = self.bench.bus.channel
+        stamp = self._stamp(now_ns) if self.lockstep else None
         for fid, data in frames:
-            ts = self._stamp(now_ns) if self.lockstep else time.time()
-            msg = can.Message(
-                arbitration_id=fid, data=data, is_extended_id=False, timestamp=ts, is_rx=False, channel=channel
-            )
+            ts = time.time() if stamp is None else stamp
             try:
-                bus.send(msg)
+                send(fid, data, ts)
             except can.CanError as e:
                 log.warning("send of %03X failed: %s", fid, e)
                 continue
-            recorder.on_message_received(msg)
-            self.cycle_times.note(fid, now_ns)
-            self.monitor.note(len(data), True)
+            record(ts, fid, data, rx=False, channel=channel)
+            note_time(fid, now_ns)
+            note_bus(len(data), True)
 
     def _wait_answers(self, now_ns: int) -> None:
         """Lock-step: until every BCU not in fault echoed this cycle (or cannot any more)."""
@@ -357,7 +370,10 @@ class Session:
             raise RealtimeError("session: live update without a live view")
         n = self.ticks.n
         late = float(self.ticks.lateness_ns[n - 1]) * 1e-9 if n and not self.lockstep else None
-        p99 = float(np.percentile(self.ticks.lateness_ns[:n], 99)) * 1e-9 if n and not self.lockstep else None
+        if n and not self.lockstep and (self._live_p99 is None or n - self._live_p99[0] >= LIVE_P99_EVERY):
+            # a percentile sorts every cycle so far: once per LIVE_P99_EVERY cycles, not per snapshot
+            self._live_p99 = (n, float(np.percentile(self.ticks.lateness_ns[:n], 99)) * 1e-9)
+        p99 = self._live_p99[1] if self._live_p99 is not None else None
         elapsed_s = (now_ns - self._t0_ns) * 1e-9
         frames = self.recorder.frames if self.recorder is not None else 0
         table = self.pc.table
@@ -370,7 +386,7 @@ class Session:
             k,
             self.pc,
             late,
-            int(self.ticks.overrun[:n].sum()),
+            self.ticks.overruns,
             frames / elapsed_s if elapsed_s > 0 else None,
             bad,
             tuple(alarm_text(self._alarm_record(a)) for a in self.alarms),
@@ -438,6 +454,7 @@ class Session:
         self.bus = open_bus(
             cfg, can_filters=frame_filters(sorted(self._known_ids)) if cfg.interface == "socketcan" else None
         )
+        self.io = FrameIO(self.bus, channel=cfg.channel)
         if self.emulators:
             ids = sorted({fid for b in self.emulators.values() for fid in b.table.by_id})
             # kernel filters on SocketCAN only: python-can's software filtering makes recv(0)
