@@ -52,8 +52,8 @@ from hilbench.replay.fastdecode import CellsFn, cells_function, column_type, ref
 from hilbench.replay.frameblock import FrameBlock
 from hilbench.replay.j1939 import TpCounts, pgn_of, reassemble
 from hilbench.replay.mf4sink import Mf4Rows, groups_of, require_asammdf
-from hilbench.replay.numtext import micro_text
-from hilbench.replay.parquetsink import discard_output, replace_output
+from hilbench.replay.numtext import micro_text, micro_ticks
+from hilbench.replay.parquetsink import Cells, ParquetParts, discard_output, replace_output
 from hilbench.replay.rowblock import Canvas, RowBlock
 from hilbench.replay.selection import Selection, SelectionCounts, select
 from hilbench.replay.sinks import CsvRows, TypedBatches, open_rows, output_format
@@ -344,6 +344,35 @@ def decode_trace(
     return stats
 
 
+_PARSE = {"float64": float, "int64": int, "uint64": int, "string": str}
+
+
+def _time_values(rel: np.ndarray) -> np.ndarray:
+    """The values of the ``time_s`` cells of times ``rel``: ``f"{r:.6f}"`` read back as floats."""
+    if (micro := micro_ticks(rel)) is not None:
+        values: np.ndarray = micro / 1e6  # one correctly rounded division: the nearest double to the text
+        return values
+    return np.array([float(f"{r:.6f}") for r in rel.tolist()], dtype=np.float64)
+
+
+def _text_cells(texts: list[tuple[int, int, str]], first: int, types: list[str]) -> Cells:
+    """Cells ``(rows, columns, values, values)`` of rows given as text ``"v1,...,vk"`` (row, signal
+    column of v1, text): every non-empty cell parsed as its column's type (Python objects)."""
+    parse = [_PARSE[t] for t in types]
+    r: list[int] = []
+    c: list[int] = []
+    v: list[object] = []
+    for row, before, text in texts:
+        for j, cell in enumerate(text.split(","), before):
+            if cell:
+                r.append(row)
+                c.append(first + j)
+                v.append(parse[j](cell))
+    values = np.empty(len(v), dtype=object)
+    values[:] = v
+    return np.array(r, dtype=np.int64), np.array(c, dtype=np.int64), values, values
+
+
 def _tuple_blocks(frames: Iterator[Frame]) -> Iterator[FrameBlock]:
     """Blocks of :data:`BATCH_FRAMES` frame tuples."""
     it = iter(frames)
@@ -580,6 +609,9 @@ class _Run:
             keep[i] = True
         row_of = np.cumsum(keep) - 1
         kept = np.flatnonzero(keep)
+        if isinstance(rows, ParquetParts):
+            self._typed_rows(rows, block, fast, where, row_of, kept, t0, pg[kept] if j1939 else None, groups, slow)
+            return int(kept.size)
         heads = self._heads(block, kept, t0, pg[kept] if j1939 else None)
         out = RowBlock(len(table.columns) - 1, heads)
         if fast.any():
@@ -594,6 +626,44 @@ class _Run:
         for part, n_rows in out.parts(PART_BYTES, min(PART_ROWS, rows.part_rows), self.canvas):
             rows.write_block(part, n_rows)
         return int(kept.size)
+
+    def _typed_rows(
+        self,
+        rows: ParquetParts,
+        block: FrameBlock,
+        fast: np.ndarray,
+        where: np.ndarray,
+        row_of: np.ndarray,
+        kept: np.ndarray,
+        t0: float,
+        pg: np.ndarray | None,
+        groups: dict[int, tuple[BatchDecoder, _Entry, list[int], list[bytes]]],
+        slow: list[tuple[int, int, int, str]],
+    ) -> None:
+        """The rows of :meth:`_block_rows` handed to the Parquet sink as numbers (no CSV text): the
+        cells of :class:`~hilbench.replay.vecdecode.CellTable` messages as it computes them, the
+        text cells of the other paths as Python parses them (the value of the CSV cell)."""
+        table = self.table
+        n_rows = int(kept.size)
+        first = 3 if table.j1939 else 1  # column of the first signal
+        every = np.arange(n_rows, dtype=np.int64)
+        time_s = _time_values(block.t[kept] - t0)
+        cells: list[Cells] = [(every, np.zeros(n_rows, dtype=np.int64), time_s, time_s)]
+        if pg is not None and pg.any():
+            at = np.flatnonzero(pg)
+            aid = block.aid[kept][at]
+            for col, value in ((1, aid & 0xFF), (2, (aid >> 26) & 7)):
+                cells.append((at, np.full(at.size, col, dtype=np.int64), value, value))
+        if fast.any():
+            hit = where[fast]
+            frame, j, ints, floats = table.cell_table.values(block.data[fast], table.vec_slot[hit])
+            cells.append((row_of[fast][frame], first + table.vec_before[hit][frame] + j, ints, floats))
+        texts = [(int(row_of[i]), before, text) for i, before, _k, text in slow]
+        for batch, entry, frame_numbers, payloads in groups.values():
+            texts += zip(row_of[frame_numbers].tolist(), [entry.before] * len(payloads), batch.cells(payloads))
+        if texts:
+            cells.append(_text_cells(texts, first, table.types))
+        rows.put(n_rows, cells)
 
     def _heads(
         self, block: FrameBlock, kept: np.ndarray, t0: float, pg: np.ndarray | None

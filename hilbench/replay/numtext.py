@@ -79,14 +79,21 @@ def fixed_text(
 
 def micro_text(seconds: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
     """``format(s, ".6f")`` of every float64 ``s`` as :func:`fixed_text` output, or None when that
-    cannot be told for all of them without Python's formatting: negative, beyond 1e11 s, or within
-    1e-6 µs of a half microsecond.  The whole seconds are split off exactly (``s - floor(s)``), so
-    ``fraction * 1e6`` is within 1e-9 µs of the exact value and rounds as ``s`` does."""
+    cannot be told for all of them without Python's formatting (see :func:`micro_ticks`)."""
+    micro = micro_ticks(seconds)
+    return None if micro is None else fixed_text(micro, 6, None)
+
+
+def micro_ticks(seconds: np.ndarray) -> np.ndarray | None:
+    """The microseconds (int64) ``format(s, ".6f")`` writes for every float64 ``s``, or None when
+    that cannot be told for all of them without Python's formatting: negative, beyond 1e11 s, or
+    within 1e-6 µs of a half microsecond.  The whole seconds are split off exactly (``s - floor(s)``),
+    so ``fraction * 1e6`` is within 1e-9 µs of the exact value and rounds as ``s`` does."""
     whole = np.floor(seconds)
     scaled = (seconds - whole) * 1e6
     if seconds.size and (
         not (seconds.min() >= 0.0 and seconds.max() < 1e11) or (np.abs(scaled - np.floor(scaled) - 0.5) < 1e-6).any()
     ):
         return None
-    micro = whole.astype(np.int64) * 1_000_000 + np.rint(scaled).astype(np.int64)
-    return fixed_text(micro, 6, None)
+    micro: np.ndarray = whole.astype(np.int64) * 1_000_000 + np.rint(scaled).astype(np.int64)
+    return micro

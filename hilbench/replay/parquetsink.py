@@ -18,23 +18,38 @@ off (SIGKILL) stays a hidden ``.tmp`` file, which pyarrow's dataset discovery ig
 the folder holds whole parts only.  Statistics are written for ``time_s`` only (a
 filter on time skips row groups); on a wide DBC they would be most of the footer.
 
-The rows are parsed from the decoder's CSV text by pyarrow's CSV reader
-(:class:`~hilbench.replay.sinks.TypedBatches`): every cell equals the CSV's by construction.
+Frame rows (the decoder's block path) arrive as numbers, never as text: per block the cells
+``(row, column, value)`` of its frames (:meth:`ParquetParts.put`), scattered into one
+column-major buffer per value type (``float64``/``int64``/``uint64``; value-table names as
+Python strings) with a validity mask, a row group of :data:`GROUP_CELLS` cells at a time;
+each column is an Arrow array over its row of the buffer (zero copy, the mask packed to
+Arrow's validity bitmap), the buffers reused for the next row group.  Every value is the
+one of the CSV cell's text (see :meth:`~hilbench.replay.vecdecode.CellTable.values`).
+Rows with ``--hold`` or ``--period`` (every cell filled, from the per-frame decoder's text) are
+parsed from that CSV text by pyarrow's CSV reader (:class:`~hilbench.replay.sinks.TypedBatches`).
+
+Writer options (measured with the 2,352-signal DBC, row groups of 1,782 rows: 57 ms per
+row group without dictionaries, 75 ms with): dictionary encoding only for the string
+columns (names of value tables repeat; on numbers it cost ~30 % and made larger files),
+snappy compression (``none``: as fast within 2 %, files ~5 % larger; ``zstd``: ~30 % slower).
 """
 
 from __future__ import annotations
 
 import os
 import shutil
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
+
+import numpy as np
 
 from hilbench.errors import ReplayError
 from hilbench.replay.sinks import TypedBatches
 
 __all__ = ["GROUP_CELLS", "PART_CHUNKS", "ParquetParts", "is_dataset", "part_files", "replace_output"]
 
-GROUP_CELLS = 1 << 22  # cells per row group (rows = this / columns, at least 1024)
+GROUP_CELLS = 1 << 23  # cells per row group (rows = this / columns, at least 1024)
 PART_CHUNKS = 1 << 14  # column chunks per part file (its footer metadata, held until the part closes)
 PART_GLOB = "part-*.parquet"
 
@@ -94,6 +109,7 @@ class ParquetParts(TypedBatches):
         self._groups = 0  # row groups in the open part
         self._pending: list[Any] = []  # tables not yet written (fewer than batch_rows rows)
         self._pending_rows = 0
+        self._cells = _CellBuffer(self._pa, self.schema, self.batch_rows)
 
     def _part(self, n: int) -> Path:
         return self.folder / f"part-{n:06d}.parquet"
@@ -101,10 +117,44 @@ class ParquetParts(TypedBatches):
     def _tmp(self) -> Path:
         return self.folder / f".{self._part(self.parts).name}.tmp"
 
+    def put(self, n_rows: int, cells: Sequence[Cells]) -> None:
+        """The next ``n_rows`` rows, given as their cells (every other cell is empty): per source
+        ``(rows, columns, ints, floats)``, rows numbered from 0 in this block, the value of a cell
+        ``ints[i]`` in an integer or string column, ``floats[i]`` in a float one."""
+        if self.buf or self._pending:
+            self.flush()
+            if self._pending:
+                self._group(self._pending_rows)  # the text rows before these, in order
+        buffer = self._cells
+        a = 0
+        while a < n_rows:
+            b = min(n_rows, a + buffer.cap - buffer.fill)
+            for rows, cols, ints, floats in cells:
+                sel = (rows >= a) & (rows < b) if (a, b) != (0, n_rows) else slice(None)
+                buffer.scatter(rows[sel] - a, cols[sel], ints[sel], floats[sel])
+            buffer.fill += b - a
+            self.n += b - a
+            a = b
+            if buffer.fill == buffer.cap:
+                self._write_buffer()
+
+    def _write_buffer(self) -> None:
+        buffer = self._cells
+        with self.whole():  # written and taken off the buffer together
+            if self._writer is None:
+                self._open()
+            self._writer.write_table(buffer.table(), row_group_size=buffer.fill)
+            buffer.clear()
+            self._groups += 1
+            if self._groups >= self.groups_per_part:
+                self._close_part()
+
     def write_block(self, data: bytes | memoryview, n_rows: int) -> None:
         """CSV rows already encoded (after the rows buffered so far); row groups of ``batch_rows``."""
         if self.buf:
             self.flush()
+        if self._cells.fill:
+            self._write_buffer()  # the typed rows before these, in order
         table = self.parse(data)
         self._pending.append(table)
         self._pending_rows += table.num_rows
@@ -127,7 +177,10 @@ class ParquetParts(TypedBatches):
                 self._close_part()
 
     def _open(self) -> None:
-        self._writer = self._pq.ParquetWriter(self._tmp(), self.schema, write_statistics=["time_s"])
+        strings = [f.name for f in self.schema if self._pa.types.is_string(f.type)]
+        self._writer = self._pq.ParquetWriter(
+            self._tmp(), self.schema, write_statistics=["time_s"], use_dictionary=strings, compression="snappy"
+        )
         self._groups = 0
 
     def _close_part(self) -> None:
@@ -146,8 +199,79 @@ class ParquetParts(TypedBatches):
         try:
             if self._pending:
                 self._group(self._pending_rows)
+            if self._cells.fill:
+                self._write_buffer()
         finally:
             if self._writer is None and not self.parts:
                 self._open()
             if self._writer is not None:
                 self._close_part()
+
+
+#: cells of rows handed to :meth:`ParquetParts.put`: (rows, columns, ints, floats), numpy arrays of
+#: one length (``ints``/``floats`` may be the same array, e.g. of Python objects)
+Cells = tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]
+
+_KINDS = {"double": np.float64, "int64": np.int64, "uint64": np.uint64, "string": object}
+
+
+class _CellBuffer:
+    """``cap`` rows of every column: one column-major matrix per value type and a validity mask."""
+
+    def __init__(self, pa: Any, schema: Any, cap: int) -> None:
+        self._pa = pa
+        self.schema = schema
+        self.cap = cap
+        self.fill = 0
+        kinds = [str(f.type) for f in schema]
+        self.valid = np.zeros((len(kinds), cap), dtype=bool)
+        #: per type: its matrix, and per column of that type (in schema order) its column index
+        self.mats: dict[str, np.ndarray] = {}
+        self.members: dict[str, np.ndarray] = {}
+        self.kind = np.zeros(len(kinds), dtype=np.int64)  # per column: index of its type in mats
+        self.slot = np.zeros(len(kinds), dtype=np.int64)  # per column: its row in its type's matrix
+        for t, (name, dtype) in enumerate(_KINDS.items()):
+            cols = np.array([c for c, k in enumerate(kinds) if k == name], dtype=np.int64)
+            self.kind[cols] = t
+            self.slot[cols] = np.arange(cols.size)
+            self.members[name] = cols
+            self.mats[name] = (
+                np.full((cols.size, cap), None, dtype=object) if dtype is object else np.zeros((cols.size, cap), dtype)
+            )
+
+    def scatter(self, rows: np.ndarray, cols: np.ndarray, ints: np.ndarray, floats: np.ndarray) -> None:
+        """Cells at ``rows`` (from :attr:`fill`) of ``cols``: ``floats`` in float columns, else ``ints``."""
+        if not rows.size:
+            return
+        r = rows + self.fill
+        self.valid[cols, r] = True
+        kind = self.kind[cols]
+        for t, name in enumerate(self.mats):
+            if not self.members[name].size:
+                continue
+            sel = kind == t
+            if sel.all():
+                self.mats[name][self.slot[cols], r] = floats if name == "double" else ints
+            elif sel.any():
+                self.mats[name][self.slot[cols[sel]], r[sel]] = (floats if name == "double" else ints)[sel]
+
+    def table(self) -> Any:
+        """The :attr:`fill` rows as an Arrow table (numeric columns over the matrices, no copy)."""
+        pa, n = self._pa, self.fill
+        bits = np.packbits(self.valid[:, :n], axis=1, bitorder="little")
+        arrays: list[Any] = [None] * len(self.kind)
+        for name, mat in self.mats.items():
+            for j, c in enumerate(self.members[name].tolist()):
+                field = self.schema.field(c)
+                if name == "string":
+                    arrays[c] = pa.array(mat[j, :n], type=field.type, mask=~self.valid[c, :n])
+                else:
+                    validity = None if self.valid[c, :n].all() else pa.py_buffer(bits[c])
+                    arrays[c] = pa.Array.from_buffers(field.type, n, [validity, pa.py_buffer(mat[j, :n])])
+        return pa.Table.from_arrays(arrays, schema=self.schema)
+
+    def clear(self) -> None:
+        self.valid[:, : self.fill] = False
+        if self.members["string"].size:
+            self.mats["string"][:, : self.fill] = None
+        self.fill = 0

@@ -29,6 +29,7 @@ from hilbench.replay.fastdecode import format_spec, refusal
 from hilbench.replay.numtext import MAX_MAGNITUDE, fixed_text
 
 _COMMA = ord(",")
+_POW10F = np.array([10.0**n for n in range(19)])  # exact doubles up to 10**18 (10**22 is the last)
 _EXACT_BITS = 52  # a scaled raw value of at most this many bits is exact in float64 and int64 products
 
 
@@ -256,17 +257,18 @@ class CellTable:
         k: np.ndarray = self._arrays()[11][slots]
         return k
 
-    def cells(self, data: np.ndarray, slots: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """``data``: (n, 8) uint8 payloads (zero-padded), ``slots``: their messages.  Returns (text of all
-        cells, each followed by a comma; per frame the offset of its cells in it and their length
-        ``"v1,...,vk"`` without the last comma)."""
+    def _fixed(self, data: np.ndarray, slots: np.ndarray) -> tuple[np.ndarray, ...]:
+        """Per cell of the frames (frame by frame, signals in DBC order): the fixed-point value
+        ``x`` (int64, the cell is ``x / 10**dec``), ``dec``, whether its text is negative, its frame
+        and its signal's index in the message."""
         big, shift, mask, sext, s, o, dec, fsign, fs, fo, first, ks = self._arrays()
         n = len(slots)
         k = ks[slots]
         total = int(k.sum())
         row_first = np.cumsum(k) - k
         frame = np.repeat(np.arange(n), k)
-        sig = np.repeat(first[slots] - row_first, k) + np.arange(total)
+        j = np.arange(total) - np.repeat(row_first, k)
+        sig = np.repeat(first[slots], k) + j
         words = np.ascontiguousarray(data).reshape(n, 8)
         le = words.view("<u8")[:, 0].astype(np.uint64)
         be = words.view(">u8")[:, 0].astype(np.uint64)
@@ -279,7 +281,28 @@ class CellTable:
         if floats.size:
             fsig = sig[floats]
             negative[floats] = np.signbit(ints[floats].astype(np.float64) * fs[fsig] + fo[fsig])
-        blob, length = fixed_text(np.abs(x), dec[sig], negative, sep=_COMMA)
+        return x, dec[sig], negative, frame, j
+
+    def values(self, data: np.ndarray, slots: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """The cells of :meth:`cells` as numbers: per cell (its frame, its signal's index in the
+        message, the int64 value, the float64 value), the float the nearest to the cell's decimal
+        text (``|x| / 10**dec`` is one correctly rounded division of exact doubles, ``|x| < 2**48``;
+        the sign, ``-0.0`` included, the text's) and the int the text's for integer signals
+        (``dec = 0``, any float column's int is not used)."""
+        x, dec, negative, frame, j = self._fixed(data, slots)
+        floats = np.abs(x).astype(np.float64) / _POW10F[dec]
+        np.negative(floats, out=floats, where=negative)
+        return frame, j, x, floats
+
+    def cells(self, data: np.ndarray, slots: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``data``: (n, 8) uint8 payloads (zero-padded), ``slots``: their messages.  Returns (text of all
+        cells, each followed by a comma; per frame the offset of its cells in it and their length
+        ``"v1,...,vk"`` without the last comma)."""
+        n = len(slots)
+        k = self._arrays()[11][slots]
+        row_first = np.cumsum(k) - k
+        x, dec, negative, _frame, _j = self._fixed(data, slots)
+        blob, length = fixed_text(np.abs(x), dec, negative, sep=_COMMA)
         ends = np.cumsum(length + 1)
         row_end = ends[row_first + k - 1] - 1  # the last cell's comma
         row_start = np.empty(n, dtype=np.int64)
