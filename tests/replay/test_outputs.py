@@ -153,3 +153,60 @@ def test_decode_never_replaces_a_folder_of_other_files(tmp_path: Path) -> None:
         decode_trace(open_trace(DATA / "trace.log"), load_trace_dbc(FIXTURE_DBC), out, dbc_path=FIXTURE_DBC)
     assert [p.name for p in tmp_path.iterdir()] == ["s.parquet"]
     assert [p.name for p in out.iterdir()] == ["notes.txt"]
+
+
+@pytest.mark.parametrize("choices", [False, True])
+def test_parquet_of_a_wide_dbc_equals_cantools_and_the_csv(
+    cli, tmp_path: Path, choices: bool, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """The generated production-style DBC (little- and big-endian, signed, scaled with offsets, value
+    tables) over many row groups and parts, with frames cut short every 97th: every Parquet cell is
+    cantools' value (integers as int64, names with --choices) and the CSV's, and every empty cell
+    a null."""
+    from hilbench.replay import parquetsink
+    from hilbench.replay.synthetic import big_dbc, big_trace_frames
+    from hilbench.replay.writers import write_trace
+
+    monkeypatch.setattr(parquetsink, "GROUP_CELLS", 1 << 16)  # row groups of 1024 rows
+    monkeypatch.setattr(parquetsink, "PART_CHUNKS", 1000)  # two row groups per part (~370 columns)
+    dbc = tmp_path / "wide.dbc"
+    big_dbc(dbc, n_messages=40)
+    frames = [f if i % 97 else (*f[:4], f[4][:5], 5, *f[6:]) for i, f in enumerate(big_trace_frames(5000, 40))]
+    trace = tmp_path / "wide.log"
+    write_trace(trace, frames)
+    args = ["replay", trace, "--decode", "--dbc", dbc, *(["--choices"] if choices else [])]
+    for out in ("s.csv", "s.parquet"):
+        rc, _, err = cli(*args, "--out", tmp_path / out)
+        assert rc == 0, err
+    assert len(parquetsink.part_files(tmp_path / "s.parquet")) == 3  # 5 row groups
+    header, rows = _csv_cells(tmp_path / "s.csv")
+    table = pq.read_table(tmp_path / "s.parquet")
+    assert table.column_names == header and table.num_rows == len(rows) == len(frames)
+    columns = {name: table.column(name).to_pylist() for name in header}
+    for i, row in enumerate(rows):
+        for j, text in enumerate(row):
+            assert _same_cell(text, columns[header[j]][i]), (i, header[j], text, columns[header[j]][i])
+    db = cantools.database.load_file(dbc)
+    schema = {f.name: str(f.type) for f in table.schema}
+    seen = set()
+    for i, (t, aid, _ext, _flags, data, *_rest) in enumerate(frames):
+        assert columns["time_s"][i] == pytest.approx(t - frames[0][0], abs=1e-6)
+        msg = db.get_message_by_frame_id(aid)
+        expected = msg.decode(data, decode_choices=choices, allow_truncated=True)
+        for sig in msg.signals:
+            name = f"{msg.name}.{sig.name}"
+            value = columns[name][i]
+            if sig.name not in expected:
+                assert value is None, (i, name)
+                continue
+            want = expected[sig.name]
+            if choices and sig.choices:
+                assert (schema[name], value) == ("string", str(want)), (i, name)
+            elif isinstance(want, int):
+                assert (schema[name], value) == ("int64", want), (i, name)
+            else:
+                assert schema[name] == "double" and value == pytest.approx(want, rel=1e-12, abs=1e-12), (i, name)
+            seen.add((sig.byte_order, sig.is_signed, sig.scale != 1, bool(sig.choices), isinstance(want, int)))
+    # every kind of signal was met: both byte orders, signed, scaled, value tables
+    assert {s[0] for s in seen} == {"little_endian", "big_endian"}
+    assert any(s[1] for s in seen) and any(s[2] for s in seen) and any(s[3] for s in seen)
