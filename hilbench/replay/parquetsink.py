@@ -258,16 +258,22 @@ class _CellBuffer:
     def table(self) -> Any:
         """The :attr:`fill` rows as an Arrow table (numeric columns over the matrices, no copy)."""
         pa, n = self._pa, self.fill
-        bits = np.packbits(self.valid[:, :n], axis=1, bitorder="little")
+        valid = self.valid[:, :n]
+        full: list[bool] = list(valid.all(axis=1))
+        bits = np.packbits(valid, axis=1, bitorder="little")  # (columns, bytes): row c is column c's bitmap
+        bitmaps, step = pa.py_buffer(bits), bits.shape[1]
         arrays: list[Any] = [None] * len(self.kind)
         for name, mat in self.mats.items():
-            for j, c in enumerate(self.members[name].tolist()):
-                field = self.schema.field(c)
-                if name == "string":
-                    arrays[c] = pa.array(mat[j, :n], type=field.type, mask=~self.valid[c, :n])
-                else:
-                    validity = None if self.valid[c, :n].all() else pa.py_buffer(bits[c])
-                    arrays[c] = pa.Array.from_buffers(field.type, n, [validity, pa.py_buffer(mat[j, :n])])
+            members = self.members[name].tolist()
+            if name == "string":
+                for j, c in enumerate(members):
+                    arrays[c] = pa.array(mat[j, :n], type=pa.string(), mask=~valid[c])
+                continue
+            kind = self.schema.field(members[0]).type if members else None
+            data, width = pa.py_buffer(mat), mat.dtype.itemsize * self.cap  # row j: column members[j]
+            for j, c in enumerate(members):
+                validity = None if full[c] else bitmaps.slice(c * step, step)
+                arrays[c] = pa.Array.from_buffers(kind, n, [validity, data.slice(j * width, n * mat.dtype.itemsize)])
         return pa.Table.from_arrays(arrays, schema=self.schema)
 
     def clear(self) -> None:
