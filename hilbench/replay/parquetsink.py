@@ -259,7 +259,7 @@ class _CellBuffer:
         """The :attr:`fill` rows as an Arrow table (numeric columns over the matrices, no copy)."""
         pa, n = self._pa, self.fill
         valid = self.valid[:, :n]
-        full: list[bool] = list(valid.all(axis=1))
+        full: list[bool] = np.asarray(valid.all(axis=1)).tolist()
         bits = np.packbits(valid, axis=1, bitorder="little")  # (columns, bytes): row c is column c's bitmap
         bitmaps, step = pa.py_buffer(bits), bits.shape[1]
         arrays: list[Any] = [None] * len(self.kind)
