@@ -113,7 +113,6 @@ def bench_big_dbc(sim_seconds: float, n_frames: int = N_FRAMES) -> BenchResult:
         for suffix in (".asc", ".blf", ".trc"):
             write_trace(tmp / f"big{suffix}", big_trace_frames(n_frames // 4))
         _write_log(tmp / "big10.log", big_trace_frames(10 * n_frames))
-        _write_log(tmp / "big4.log", big_trace_frames(n_frames // 4))
         _write_log(tmp / "big100.log", big_trace_frames(100))
         prep_s = time.perf_counter() - t0
         _DBC_CACHE["HILBENCH_DBC_CACHE"] = str(tmp / "dbc-cache")
@@ -129,10 +128,9 @@ def bench_big_dbc(sim_seconds: float, n_frames: int = N_FRAMES) -> BenchResult:
                 ["replay", str(tmp / f"big{suffix}"), "--decode", "--dbc", str(dbc), "--out", str(tmp / "o.csv")]
             )
             figures.append(Figure(suffix[1:].upper(), (n_frames // 4) / c, " frames/CPU-s", ".3g"))
-        cpu_pq, _ = _hilbench(
-            ["replay", str(tmp / "big4.log"), "--decode", "--dbc", str(dbc), "--out", str(tmp / "o.parquet")]
-        )
-        figures.append(Figure("candump->parquet", (n_frames // 4) / cpu_pq, " frames/CPU-s", ".3g"))
+        cpu_pq, rss_pq = _hilbench(["replay", str(log), "--decode", "--dbc", str(dbc), "--out", str(tmp / "o.parquet")])
+        figures.append(Figure("candump->parquet", n_frames / cpu_pq, " frames/CPU-s", ".3g"))
+        figures.append(Figure("its peak RSS", rss_pq / 1024, " MiB", ".0f"))
         _, cpu_ct, _ = _run_child([sys.executable, "-m", "cantools", "decode", str(dbc)], stdin_path=log)
         ct_rate = n_frames / cpu_ct
         figures.append(Figure("cantools decode", ct_rate, " frames/CPU-s", ".3g"))
@@ -151,7 +149,7 @@ def bench_big_dbc(sim_seconds: float, n_frames: int = N_FRAMES) -> BenchResult:
     _DBC_CACHE.clear()
     what = (
         f"{n_frames} frames, generated DBC of {N_MESSAGES} messages / {n_signals} signals -> CSV, "
-        "end to end per CPU s of the child (ASC/BLF/TRC/parquet: a quarter of the frames; marginal: the "
+        "end to end per CPU s of the child (ASC/BLF/TRC: a quarter of the frames; parquet: all of them; marginal: the "
         "extra CPU of 10N frames over N, i.e. without start-up; the DBC parsed once, then from the "
         "parsed-DBC cache; 100 frames: the whole process with the DBC parsed (cold) and cached; "
         "warm-up = writing the files)"
