@@ -28,10 +28,13 @@ one of the CSV cell's text (see :meth:`~hilbench.replay.vecdecode.CellTable.valu
 Rows with ``--hold`` or ``--period`` (every cell filled, from the per-frame decoder's text) are
 parsed from that CSV text by pyarrow's CSV reader (:class:`~hilbench.replay.sinks.TypedBatches`).
 
-Writer options (measured with the 2,352-signal DBC, row groups of 1,782 rows: 57 ms per
-row group without dictionaries, 75 ms with): dictionary encoding only for the string
-columns (names of value tables repeat; on numbers it cost ~30 % and made larger files),
-snappy compression (``none``: as fast within 2 %, files ~5 % larger; ``zstd``: ~30 % slower).
+Writer options (measured on a row group the decoder built: 3,565 rows of the 2,352-signal
+DBC, 99.6 % nulls): dictionary encoding only for the string columns (value-table names
+repeat; on the numbers it cost 69 -> 87 ms per row group and made the file 16 % larger),
+snappy compression (``none``: 3 % faster, 55 % larger; ``zstd``: 23 % slower, no smaller).
+Row groups of :data:`GROUP_CELLS` = 2**23 cells: the writer's cost per row falls with their
+size (32, 19, 16 µs per row of that DBC at 1,782, 3,565, 7,128 rows) and the buffers grow
+with it (9 bytes per cell: peak RSS 185, 221, 295 MiB end to end at 2**22, 2**23, 2**24).
 """
 
 from __future__ import annotations
