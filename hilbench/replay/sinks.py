@@ -6,6 +6,9 @@ each batch with pyarrow's CSV reader into typed columns (``float64`` for scaled 
 ``int64`` for integer ones, ``string`` for value-table names; an empty cell is a null), every
 cell equal to the CSV's by construction (same text, parsed by pyarrow); its subclasses write
 the tables: :mod:`hilbench.replay.parquetsink` (Parquet) and :mod:`hilbench.replay.mf4sink` (MF4).
+The Parquet sink also takes frame rows of the block decoder as numbers
+(:meth:`~hilbench.replay.parquetsink.ParquetParts.put`, no text); the CSV reader is its path for
+``--hold``/``--period`` rows.
 """
 
 from __future__ import annotations
