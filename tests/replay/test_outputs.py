@@ -13,7 +13,7 @@ import pyarrow.dataset as ds
 import pyarrow.parquet as pq
 import pytest
 
-from .helpers import DATA, FIXTURE_DBC
+from .helpers import DATA, FIXTURE_DBC, THIRD_PARTY
 from .test_realworld import J1939_DBC, MIXED_DBC, _line, _mixed_frames
 
 
@@ -23,13 +23,16 @@ def _csv_cells(path: Path) -> tuple[list[str], list[list[str]]]:
     return rows[0], rows[1:]
 
 
-def _same_cell(text: str, value: object) -> bool:
+def _same_cell(text: str, value: object, nan: bool = False) -> bool:
+    """The Parquet ``value`` is the CSV cell ``text`` (with ``nan``: NaN is written ``nan``)."""
     if text == "":
         return value is None
     if isinstance(value, str):
         return value == text
     if isinstance(value, int) and not isinstance(value, bool):
         return str(value) == text
+    if nan and isinstance(value, float) and math.isnan(value):
+        return text == "nan"
     return isinstance(value, float) and math.isfinite(value) and value == float(text)
 
 
@@ -210,3 +213,40 @@ def test_parquet_of_a_wide_dbc_equals_cantools_and_the_csv(
     # every kind of signal was met: both byte orders, signed, scaled, value tables
     assert {s[0] for s in seen} == {"little_endian", "big_endian"}
     assert any(s[1] for s in seen) and any(s[2] for s in seen) and any(s[3] for s in seen)
+
+
+CANTOOLS_DBCS = sorted((THIRD_PARTY / "cantools-dbc").glob("*.dbc"))
+
+
+@pytest.mark.skipif(not CANTOOLS_DBCS, reason=f"needs {THIRD_PARTY / 'cantools-dbc'} (absent)")
+@pytest.mark.parametrize("dbc", CANTOOLS_DBCS, ids=lambda p: p.stem)
+def test_parquet_equals_csv_with_third_party_dbcs(cli, tmp_path: Path, dbc: Path) -> None:
+    """cantools' own test DBCs (IEEE floats, CAN FD, J1939, multiplexed, signed, value tables): random
+    payloads of every message, every 13th frame 3 bytes short, with and without --choices."""
+    import random
+
+    from hilbench.replay.writers import write_trace
+    from hilbench.transport.frames import FLAG_FD, FLAG_RX
+
+    db = cantools.database.load_file(dbc, strict=False)
+    messages = [m for m in db.messages if m.signals]
+    rng = random.Random(1)
+    frames = []
+    for i in range(1500):
+        m = messages[i % len(messages)]
+        n = m.length if i % 13 else max(0, m.length - 3)
+        flags = FLAG_RX | (FLAG_FD if m.length > 8 else 0)
+        frames.append((i * 1e-3, m.frame_id, m.is_extended_frame, flags, rng.randbytes(n), n, "can0", 0))
+    trace = tmp_path / "t.log"
+    write_trace(trace, frames)
+    for extra in ([], ["--choices"]):
+        for out in ("s.csv", "s.parquet"):
+            rc, _, err = cli("replay", trace, "--decode", "--dbc", dbc, *extra, "--out", tmp_path / out)
+            assert rc == 0, err
+        header, rows = _csv_cells(tmp_path / "s.csv")
+        table = pq.read_table(tmp_path / "s.parquet")
+        assert table.column_names == header and table.num_rows == len(rows) > 0
+        columns = [table.column(name).to_pylist() for name in header]
+        for i, row in enumerate(rows):
+            for j, text in enumerate(row):
+                assert _same_cell(text, columns[j][i], nan=True), (extra, i, header[j], text, columns[j][i])
