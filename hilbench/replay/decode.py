@@ -56,7 +56,7 @@ from hilbench.replay.numtext import micro_text, micro_ticks
 from hilbench.replay.parquetsink import Cells, ParquetParts, discard_output, replace_output
 from hilbench.replay.rowblock import Canvas, RowBlock
 from hilbench.replay.selection import Selection, SelectionCounts, select
-from hilbench.replay.sinks import CsvRows, TypedBatches, open_rows, output_format
+from hilbench.replay.sinks import CsvRows, TypedBatches, output_format
 from hilbench.replay.traces import Trace
 from hilbench.replay.vecdecode import BatchDecoder, CellTable, batch_decoder
 from hilbench.transport.frames import FLAG_ERROR, FLAG_REMOTE, Frame, id_text
@@ -298,8 +298,10 @@ def decode_trace(
             if fmt == "mf4":
                 groups = groups_of([m for m in db.messages if m.signals], columns, period_s is None and not hold)
                 rows: CsvRows | TypedBatches = Mf4Rows(tmp, columns, types, groups)
+            elif fmt == "parquet":
+                rows = ParquetParts(tmp, columns, types)  # the dataset folder (parquetsink)
             else:
-                rows = open_rows(tmp, columns, types, fmt)
+                rows = CsvRows(tmp, columns, types)
         except OSError as e:
             raise ReplayError(f"{out_path}: cannot write: {e.strerror or e}") from e
         try:

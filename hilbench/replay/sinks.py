@@ -105,12 +105,3 @@ class TypedBatches:
 
     def close(self) -> None:
         raise NotImplementedError
-
-
-def open_rows(path: Path, columns: list[str], types: list[str], fmt: str) -> CsvRows | TypedBatches:
-    """The CSV sink, or for ``parquet`` the dataset folder ``path`` (:mod:`hilbench.replay.parquetsink`)."""
-    if fmt == "parquet":
-        from hilbench.replay.parquetsink import ParquetParts
-
-        return ParquetParts(path, columns, types)
-    return CsvRows(path, columns, types)

@@ -181,7 +181,12 @@ def test_valve_test_signal_in_write_out(tmp_path, monkeypatch):
     assert (out / "valve_test.png").read_bytes().endswith(b"IEND\xaeB`\x82")  # a whole PNG
 
 
-def test_replay_decode_signal_leaves_no_partial(tmp_path, monkeypatch):
+def test_replay_decode_signal_keeps_a_whole_partial_and_no_half_output(tmp_path, monkeypatch, capsys):
+    """SIGTERM at a flush: exit 143, nothing under the output's own name, and ``d.csv.partial``
+    (named on stderr) a whole CSV: its header and complete rows, the first rows of the full
+    decode (issue 12 item 2; issue 14: what was decoded is kept, never half a file)."""
+    import csv
+
     from hilbench.replay import sinks
 
     session = ROOT / "tests" / "data" / "traces"
@@ -195,7 +200,17 @@ def test_replay_decode_signal_leaves_no_partial(tmp_path, monkeypatch):
     monkeypatch.setattr(sinks.CsvRows, "flush", flush)
     out = tmp_path / "d.csv"
     assert cli.main(["replay", str(trace), "--decode", "--out", str(out)]) == 143
-    assert sorted(p.name for p in tmp_path.iterdir()) == []  # no d.csv.partial, no half d.csv
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["d.csv.partial"]  # no half d.csv
+    assert "d.csv.partial" in capsys.readouterr().err
+    with open(tmp_path / "d.csv.partial", newline="") as f:
+        kept = list(csv.reader(f))
+    monkeypatch.undo()
+    full_out = tmp_path / "full" / "d.csv"
+    full_out.parent.mkdir()
+    assert cli.main(["replay", str(trace), "--decode", "--out", str(full_out)]) == 0
+    with open(full_out, newline="") as f:
+        full = list(csv.reader(f))
+    assert len(kept) >= 1 and kept == full[: len(kept)]
 
 
 def test_report_signal_keeps_old_report_whole(short, tmp_path, monkeypatch):
