@@ -41,7 +41,7 @@ if TYPE_CHECKING:
         *,
         cache: bool = ...,
         inline: str = ...,
-        fastmath: bool = ...,
+        fastmath: bool | set[str] = ...,
         boundscheck: bool = ...,
         error_model: str = ...,
         parallel: bool = ...,
@@ -55,7 +55,14 @@ else:
     from numba import njit, prange
     from numba.typed import List as typed_list
 
-__all__ = ["njit", "prange", "typed_list", "cache_dir"]
+__all__ = ["FAST", "njit", "prange", "typed_list", "cache_dir"]
+
+FAST = {"arcp", "contract"}
+"""LLVM fast-math flags of the hot step kernels: ``arcp`` (a division may become a multiplication
+by the reciprocal, so several divisions by one value share one) and ``contract`` (a·b + c may be
+one fused multiply-add).  Both only change rounding in the last bits; neither assumes finite
+values (no ``nnan``/``ninf``: ``isfinite`` checks and NaN propagation keep their meaning) nor
+reorders sums (no ``reassoc``)."""
 
 _PKG = Path(__file__).resolve().parent
 

@@ -147,13 +147,13 @@ def bcu_init(p: np.ndarray, bogie_index: int) -> np.ndarray:
     return s
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def rotating_mass_factor(p: np.ndarray, car: int) -> float:
     """ρ of car ``car`` (by its type)."""
     return p[P_RHO_MOTOR] if p[car_base(p, car) + PC_IS_MOTOR] > 0.5 else p[P_RHO_TRAILER]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def load_weighed_mass_kg(p: np.ndarray, car: int, air_spring_pa: float) -> float:
     """Car mass from the air-spring pressure: linear AW0→AW3, clamped to [m_AW0, m_AW3]."""
     c = car_base(p, car)
@@ -163,7 +163,7 @@ def load_weighed_mass_kg(p: np.ndarray, car: int, air_spring_pa: float) -> float
     return m0 + x * (m3 - m0)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _load(s: np.ndarray, p: np.ndarray, u: np.ndarray, dt_s: float) -> int:
     """Filter the load signal, check plausibility, update S_MASS; returns fault bits."""
     car = int(s[S_CAR])
@@ -181,7 +181,7 @@ def _load(s: np.ndarray, p: np.ndarray, u: np.ndarray, dt_s: float) -> int:
     return 0
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _delayed_command(s: np.ndarray, p: np.ndarray, u: np.ndarray) -> tuple[float, float, float]:
     """The train command ``command_delay_s`` ago (a ring of CMD_RING_CAP cycles in ``s``).
 
@@ -203,7 +203,7 @@ def _delayed_command(s: np.ndarray, p: np.ndarray, u: np.ndarray) -> tuple[float
     return s[r], s[r + 1], s[r + 2]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _command(s: np.ndarray, p: np.ndarray, u: np.ndarray, dt_s: float) -> int:
     """Validate the train command, apply the stale/bad-command fallback; sets S_MODE_EFF."""
     mode, demand, blended = _delayed_command(s, p, u)
@@ -233,7 +233,7 @@ def _command(s: np.ndarray, p: np.ndarray, u: np.ndarray, dt_s: float) -> int:
     return faults
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _jerk_limited_decel(s: np.ndarray, p: np.ndarray, dt_s: float) -> None:
     """a_cmd → the mode's deceleration at ±j_max; emergency jumps (not jerk-limited)."""
     mode = int(s[S_MODE_EFF])
@@ -250,7 +250,7 @@ def _jerk_limited_decel(s: np.ndarray, p: np.ndarray, dt_s: float) -> None:
     s[S_A_CMD] = min(max(goal, s[S_A_CMD] - step), s[S_A_CMD] + step)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def bcu_demand(s: np.ndarray, p: np.ndarray, u: np.ndarray, y: np.ndarray, dt_s: float) -> None:
     """Stage 1: command + fallback, load weighing, jerk-limited force demand, WSP detection."""
     car = int(s[S_CAR])
@@ -278,7 +278,7 @@ def bcu_demand(s: np.ndarray, p: np.ndarray, u: np.ndarray, y: np.ndarray, dt_s:
     y[Y_FAULTS] = faults
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _valve_test(s: np.ndarray, p: np.ndarray, u: np.ndarray) -> tuple[bool, bool]:
     """PWM pass-through: the chosen valve is on for the first on-time cycles of every period."""
     cyc = p[P_CYCLE_S]
@@ -291,7 +291,7 @@ def _valve_test(s: np.ndarray, p: np.ndarray, u: np.ndarray) -> tuple[bool, bool
     return on and valve == PWM_VALVE_INLET, on and valve == PWM_VALVE_EXHAUST
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _target(s: np.ndarray, p: np.ndarray, force_n: float) -> tuple[float, bool, int]:
     """Air force → (target Pa abs, release?, fault bits); clamped to the load's emergency maximum."""
     bogie, car = int(s[S_BOGIE]), int(s[S_CAR])
@@ -305,7 +305,7 @@ def _target(s: np.ndarray, p: np.ndarray, force_n: float) -> tuple[float, bool, 
     return target, False, 0
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def bcu_control(s: np.ndarray, p: np.ndarray, u: np.ndarray, y: np.ndarray, dt_s: float) -> None:
     """Stage 3: air force → target BC pressure → inlet/exhaust (with WSP, valve test, pre-fill)."""
     faults = int(s[S_FAULTS])

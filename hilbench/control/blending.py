@@ -79,21 +79,21 @@ from hilbench.jit import njit
 __all__ = ["blend", "blend_init", "fade_factor"]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def fade_factor(p: np.ndarray, speed_m_s: float) -> float:
     """BCU-side electric ramp φ(v): 1 at v ≥ v_f1, linear to 0 at v_f0, 0 below."""
     v1, v0 = p[P_FADE_START_M_S], p[P_FADE_END_M_S]
     return min(1.0, max(0.0, (speed_m_s - v0) / (v1 - v0)))
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def in_blend(electric_ok: np.ndarray, bogie: int) -> bool:
     """Whether bogie ``bogie`` takes part in the blending: both bogies of its car are electric-ok."""
     first = bogie - bogie % 2
     return electric_ok[first] > 0.5 and electric_ok[first + 1] > 0.5
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def air_base(n_cars: int) -> int:
     """Offset of the per-bogie block (last trailer air allocation, N) in ``bs``."""
     return BS_CH0 + (n_cars + 1) * NBSC
@@ -106,14 +106,14 @@ def blend_init(p: np.ndarray) -> np.ndarray:
     return np.zeros(air_base(n_cars) + 2 * n_cars)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def air_force_rate_n_s(p: np.ndarray, bogie: int) -> float:
     """Rise of the bogie's air force with the inlet open [N/s]: nominal fill rate × A_p × gain."""
     b = bogie_base(p, bogie)
     return p[P_FILL_RATE_PA_S] * p[b + PB_AREA_M2] * p[b + PB_GAIN]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _shape(bs: np.ndarray, p: np.ndarray, i: int, x: float, alpha_up: float) -> float:
     """Shaped value of ``x`` in bs[i]: a first-order lag while rising, ``x`` itself when falling;
     returns its filtered rate [N/s] (kept in bs[i + 1])."""
@@ -124,7 +124,7 @@ def _shape(bs: np.ndarray, p: np.ndarray, i: int, x: float, alpha_up: float) -> 
     return bs[i + 1]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _covered(
     bs: np.ndarray,
     p: np.ndarray,
@@ -133,10 +133,12 @@ def _covered(
     cap_sum: float,
     ebrake_available_n: np.ndarray,
     ebrake_achieved_n: np.ndarray,
+    k_rail: float,
     out_ebrake_demand_n: np.ndarray,
 ) -> tuple[float, float]:
     """Requests per car (replacing the capacities cap_k that ``out_ebrake_demand_n`` holds on
-    entry); returns (reference, predicted electric force) ``air_response_time`` ahead [N]."""
+    entry); returns (reference, predicted electric force) ``air_response_time`` ahead [N].
+    The TCU figures are in its reported units: ``k_rail`` × them is the rail force."""
     dt = p[P_CYCLE_S]
     d = int(p[P_EB_DEAD_K])
     alpha_up = lag_factor(p, p[P_BUILD_UP_LAG_S])
@@ -152,11 +154,11 @@ def _covered(
     for k in range(n_cars):
         cap_k = out_ebrake_demand_n[k]
         share = cap_k / cap_sum if cap_sum > 0.0 else 0.0
-        model_now = channel_step(bs, p, k, ebrake_available_n[k], alpha)
+        model_now = channel_step(bs, p, k, ebrake_available_n[k] * k_rail, alpha)
         out_ebrake_demand_n[k] = request * share
         channel_record(bs, k, out_ebrake_demand_n[k])
         ahead = channel_predict(bs, p, k, alpha, w_rate * share, cap_k)
-        corrected = max(ahead + ebrake_achieved_n[k] - model_now, 0.0)  # Smith predictor
+        corrected = max(ahead + ebrake_achieved_n[k] * k_rail - model_now, 0.0)  # Smith predictor
         bs[BS_CH0 + k * NBSC + BSC_PRED] = corrected
         if cap_k > 0.0:  # cars out of the blend: their bogies brake their own demand in air
             predicted += corrected
@@ -174,7 +176,7 @@ def _covered(
     return max(reference, 0.0), predicted
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _distribute(
     bs: np.ndarray,
     p: np.ndarray,
@@ -216,7 +218,7 @@ def _distribute(
             out_air_force_n[b] += rest * demand_n[b] / total_dem
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def blend(
     demand_n: np.ndarray,
     adhesion_cap_n: np.ndarray,
@@ -237,10 +239,7 @@ def blend(
     (reported) units; the sheet's factor ``P_EB_RAIL_PER_REPORTED`` converts them to the rail
     force the blending balances against the demand."""
     n_cars = is_motor_car.shape[0]
-    k_rail = p[P_EB_RAIL_PER_REPORTED]
-    if k_rail != 1.0:
-        ebrake_available_n = ebrake_available_n * k_rail
-        ebrake_achieved_n = ebrake_achieved_n * k_rail
+    k_rail = p[P_EB_RAIL_PER_REPORTED]  # applied where the TCU figures are read (x·1.0 is exact; no copies)
     want = 0.0
     cap_sum = 0.0
     for k in range(n_cars):
@@ -249,7 +248,7 @@ def blend(
         dem_k = demand_n[2 * k] + demand_n[2 * k + 1]
         if is_motor_car[k] > 0.5 and ok:
             want += dem_k
-            cap = min(ebrake_available_n[k], adhesion_cap_n[2 * k] + adhesion_cap_n[2 * k + 1])
+            cap = min(ebrake_available_n[k] * k_rail, adhesion_cap_n[2 * k] + adhesion_cap_n[2 * k + 1])
             out_ebrake_demand_n[k] = max(cap, 0.0)
             cap_sum += out_ebrake_demand_n[k]
         elif ok:
@@ -270,7 +269,15 @@ def blend(
             trailer_lim += min(demand_n[b], adhesion_cap_n[b])
     phi = fade_factor(p, speed_m_s) if np.isfinite(speed_m_s) else 0.0  # no speed: no electric brake
     reference, predicted = _covered(
-        bs, p, min(want * phi, cap_sum), total_dem, cap_sum, ebrake_available_n, ebrake_achieved_n, out_ebrake_demand_n
+        bs,
+        p,
+        min(want * phi, cap_sum),
+        total_dem,
+        cap_sum,
+        ebrake_available_n,
+        ebrake_achieved_n,
+        k_rail,
+        out_ebrake_demand_n,
     )
     _distribute(
         bs,

@@ -93,13 +93,13 @@ PB_MU_V_NOM = 4  # speed of the nominal μ (m/s)
 NPB = 5
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def car_base(p: np.ndarray, car: int) -> int:
     """Offset of car block ``car`` in ``p``."""
     return P_BLOCKS + car * NPC
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def bogie_base(p: np.ndarray, bogie: int) -> int:
     """Offset of bogie block ``bogie`` in ``p``."""
     return P_BLOCKS + int(p[P_N_CARS]) * NPC + bogie * NPB

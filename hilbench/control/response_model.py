@@ -33,20 +33,20 @@ from hilbench.jit import njit
 __all__ = ["lag_factor", "channel_step", "channel_record", "channel_input", "channel_predict", "filtered_rate"]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def lag_factor(p: np.ndarray, lag_s: float) -> float:
     """α = 1 − e^(−Δt/T) of one controller cycle for a first-order lag T (1 without a lag)."""
     return 1.0 if lag_s <= 0.0 else 1.0 - math.exp(-p[P_CYCLE_S] / lag_s)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def filtered_rate(p: np.ndarray, rate: float, prev: float, now: float) -> float:
     """One update of a first-order filtered finite-difference rate [unit/s]."""
     dt = p[P_CYCLE_S]
     return rate + dt / (p[P_EB_RATE_FILTER_S] + dt) * ((now - prev) / dt - rate)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def channel_step(bs: np.ndarray, p: np.ndarray, ch: int, cap: float, alpha: float) -> float:
     """Advance channel ``ch`` over the last cycle (input: the one of d + 1 cycles ago, within
     [0, cap]); tracks the cap's rate; returns the modelled response now."""
@@ -63,19 +63,19 @@ def channel_step(bs: np.ndarray, p: np.ndarray, ch: int, cap: float, alpha: floa
     return f
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def channel_record(bs: np.ndarray, ch: int, value: float) -> None:
     """Store this cycle's input of channel ``ch`` (all rings advance once per blend call)."""
     bs[BS_CH0 + ch * NBSC + BSC_RING0 + int(bs[BS_POS])] = value
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def channel_input(bs: np.ndarray, ch: int, offset: int) -> float:
     """Input of channel ``ch`` given ``offset`` cycles from now (≤ 0: this cycle's or earlier)."""
     return bs[BS_CH0 + ch * NBSC + BSC_RING0 + (int(bs[BS_POS]) + offset) % EB_RING_CAP]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def channel_predict(bs: np.ndarray, p: np.ndarray, ch: int, alpha: float, input_rate: float, input_max: float) -> float:
     """Modelled response of channel ``ch`` ``air_response_time`` ahead: the known inputs (this
     cycle's included), then the newest one extended at ``input_rate`` within [0, input_max];

@@ -89,14 +89,14 @@ def target_pressure_pa(p: np.ndarray, bogie: int, force_n: float, speed_m_s: flo
     return p[P_P_ATM] + (force_n / gain + p[b + PB_SPRING_N]) / p[b + PB_AREA_M2]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def zero_force_pressure_pa(p: np.ndarray, bogie: int) -> float:
     """Pressure at which the piston just overcomes the return spring [Pa abs]."""
     b = bogie_base(p, bogie)
     return p[P_P_ATM] + p[b + PB_SPRING_N] / p[b + PB_AREA_M2]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def valve_reset(s: np.ndarray, p: np.ndarray) -> None:
     """Forget the controller's phase (after WSP or valve-test authority); keeps the rate estimates."""
     s[S_VALVE_STATE] = VS_LAP
@@ -108,7 +108,7 @@ def valve_reset(s: np.ndarray, p: np.ndarray) -> None:
         s[S_RATE_VENT] = p[P_VENT_RATE_PA_S]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _pulse_cycles(s: np.ndarray, p: np.ndarray, error_pa: float, direction: float, meas_pa: float) -> float:
     """Pulse length [cycles, fractional] for |e|: gain·|e|/rate + lag (+ the slack stroke's fill
     time for the part of [p_0 − ε, p_0] still ahead of a fill: p_0 is the zero-force pressure of
@@ -123,7 +123,7 @@ def _pulse_cycles(s: np.ndarray, p: np.ndarray, error_pa: float, direction: floa
     return min(max(on_s / p[P_CYCLE_S], p[P_MIN_PULSE_K]), p[P_MAX_PULSE_K])
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _adapt(s: np.ndarray, p: np.ndarray, meas_pa: float) -> None:
     """Move the rate estimate of the last pulse's valve towards the measured |Δp|/(t_on − lag),
     for pulses of at least half a PWM period, within [1/4, 4]× the configured rate."""
@@ -147,7 +147,7 @@ def _adapt(s: np.ndarray, p: np.ndarray, meas_pa: float) -> None:
     s[i] = min(max(rate, 0.25 * nominal), 4.0 * nominal)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _decide(s: np.ndarray, p: np.ndarray, target_pa: float, meas_pa: float) -> None:
     """Start a pulse or lap, from the settled error (hysteresis via S_VALVE_DIR)."""
     e = target_pa - meas_pa
@@ -169,7 +169,7 @@ def _decide(s: np.ndarray, p: np.ndarray, target_pa: float, meas_pa: float) -> N
     s[S_VALVE_DIR] = 0.0
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _follow_target(s: np.ndarray, p: np.ndarray, target_pa: float) -> None:
     """During a pulse: a target moving the pulse's way lengthens it; moving against it by > ε ends it."""
     k = s[S_VALVE_K]
@@ -188,7 +188,7 @@ def _follow_target(s: np.ndarray, p: np.ndarray, target_pa: float) -> None:
         s[S_TARGET_REF] = target_pa
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _release_step(s: np.ndarray, p: np.ndarray, meas_pa: float) -> tuple[bool, bool]:
     """Full release: vent until V1 has been within release_band of atmosphere for
     ``release_tail`` cycles (V1 reads low while venting); a released unit re-vents above ε."""
@@ -208,7 +208,7 @@ def _release_step(s: np.ndarray, p: np.ndarray, meas_pa: float) -> tuple[bool, b
     return False, st == VS_RELEASE_VENT
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def valve_step(s: np.ndarray, p: np.ndarray, target_pa: float, meas_pa: float, release: bool) -> tuple[bool, bool]:
     """One controller cycle of the three-state valve logic → (inlet, exhaust); never both."""
     if release:
@@ -232,7 +232,7 @@ def valve_step(s: np.ndarray, p: np.ndarray, target_pa: float, meas_pa: float, r
     return on and st == VS_PULSE_FILL, on and st == VS_PULSE_VENT
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def valve_state_report(s: np.ndarray) -> int:
     """VS_* for the outputs: a pulse period in its lap part reports VS_SETTLE."""
     st = int(s[S_VALVE_STATE])

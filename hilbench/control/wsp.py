@@ -77,7 +77,7 @@ CRIT_SLIP = 2
 CRIT_DECEL = 4
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def wsp_reference(s: np.ndarray, p: np.ndarray, u: np.ndarray, dt_s: float) -> int:
     """Reference speed and filtered wheel decelerations (call once per cycle, first).
 
@@ -108,7 +108,7 @@ def wsp_reference(s: np.ndarray, p: np.ndarray, u: np.ndarray, dt_s: float) -> i
     return faults
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def wsp_detect(s: np.ndarray, p: np.ndarray, dt_s: float, braking: bool) -> None:
     """Criteria and state transitions; ``braking`` = a brake demand is being applied."""
     vref = s[S_VREF]
@@ -168,7 +168,7 @@ def wsp_detect(s: np.ndarray, p: np.ndarray, dt_s: float, braking: bool) -> None
     s[S_WSP_STATE] = st
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def wsp_valves(s: np.ndarray, p: np.ndarray, inlet: bool, exhaust: bool, need_more: bool) -> tuple[bool, bool, bool]:
     """Overlay WSP on the normal valve commands → (inlet, exhaust, overriding).
 

@@ -33,7 +33,7 @@ def orifice_consts(sonic_conductance_m3_s_pa: float, critical_ratio: float, lami
     return (k, critical_ratio, inv_1mb, lam_slope)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def iso6358_flow(
     p_a: float,
     t_a: float,

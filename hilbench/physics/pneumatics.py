@@ -24,7 +24,7 @@ import math
 import numpy as np
 
 from hilbench.errors import ConfigError
-from hilbench.jit import njit
+from hilbench.jit import FAST, njit
 from hilbench.physics import pneumatics_layout as _layout
 from hilbench.physics.orifice import orifice_consts
 from hilbench.physics.pneumatic_params import EpBrakeParams, OrificeParams
@@ -40,6 +40,8 @@ __all__ = [  # noqa: PLE0604  (_layout.__all__ is a list of str, which ruff cann
     "pack_ep",
     "ep_initial_state",
     "ep_step",
+    "ep_step_consts",
+    "ep_advance",
     "ep_v1_pressure_pa",
     "ep_bc_pressure_pa",
     "ep_bc_pressures_pa",
@@ -172,29 +174,53 @@ def ep_initial_state(p: np.ndarray, n_units: int) -> np.ndarray:
     return x
 
 
-@njit(cache=True, _nrt=False)  # no reference counting: the step allocates nothing
-def ep_step(
-    x: np.ndarray, p: np.ndarray, n_units: int, inlet_cmd: np.ndarray, exhaust_cmd: np.ndarray, dt_s: float
-) -> None:
-    """Advance all units by dt_s in ``substeps`` sub-steps, or more if the configuration has a
-    faster chamber (``P_H_MAX``).  Valve commands: inlet 0/1; exhaust 0 closed, 1 EP exhaust
-    open, 2 EP exhaust and the WSP dump valve at the cylinder open (the BCU's WSP dump)."""
-    if n_units != int(p[P_N_UNITS]):
-        raise ValueError("ep_step: n_units differs from the packed parameters")
+EpConsts = tuple[int, float, float, float, float, float, float, float, float, float, float, float, float, float]
+"""What one ``ep_step`` of a given dt needs besides ``x`` and ``p`` (:func:`ep_step_consts`)."""
+
+
+@njit(cache=True, inline="always")
+def ep_step_consts(p: np.ndarray, dt_s: float) -> EpConsts:
+    """The sub-step count and every constant of a sub-step for steps of ``dt_s``: computed once per
+    run by the closed-loop kernel (three of them are exponentials), once per call by ``ep_step``."""
     nsub = max(int(p[P_SUBSTEPS]), int(math.ceil(dt_s / p[P_H_MAX] - 1e-9)))
     h = dt_s / nsub
+    return (
+        nsub,
+        h,
+        GAMMA * R_GAS * h / p[P_V1],  # c1
+        h * p[P_HA_1] / CV,  # kq1
+        h * p[P_HA_2] / CV,  # kq2
+        h * p[P_HA_R] / CV,  # kqr
+        ramp_alpha(h, p[P_IN_TAU]),
+        ramp_alpha(h, p[P_EX_TAU]),
+        ramp_alpha(h, p[P_DUMP_TAU]),
+        GAMMA * R_GAS * h,  # grh
+        (GAMMA - 1.0) / p[P_V1],  # g1_v1
+        1.0 / p[P_AREA_TOTAL],  # inv_area
+        GAMMA * R_GAS * h * p[P_T_AMB] / p[P_VR],  # cr: the charging choke's implicit factor
+        (GAMMA - 1.0) / p[P_VR],  # g1_vr
+    )
+
+
+@njit(cache=True, _nrt=False, error_model="numpy", fastmath=FAST)  # no reference counting: allocates nothing
+def ep_advance(
+    x: np.ndarray,
+    p: np.ndarray,
+    n_units: int,
+    inlet_cmd: np.ndarray,
+    exhaust_cmd: np.ndarray,
+    dt_s: float,
+    k: EpConsts,
+) -> None:
+    """:func:`ep_step` with its constants ``k = ep_step_consts(p, dt_s)`` given."""
+    if n_units != int(p[P_N_UNITS]):
+        raise ValueError("ep_step: n_units differs from the packed parameters")
+    nsub, h, c1, kq1, kq2, kqr, a_in, a_ex, a_dump, grh, g1_v1, inv_area, cr, g1_vr = k
     upr = int(p[P_UNITS_PER_RES])
     n_res = int(p[P_N_RES])
     rb0 = ep_reservoir_base(n_units)
-    c1 = GAMMA * R_GAS * h / p[P_V1]
-    kq1 = h * p[P_HA_1] / CV
-    kq2 = h * p[P_HA_2] / CV
-    kqr = h * p[P_HA_R] / CV
-    a_in = ramp_alpha(h, p[P_IN_TAU])
-    a_ex = ramp_alpha(h, p[P_EX_TAU])
     dead_in = p[P_IN_DEAD]
     dead_ex = p[P_EX_DEAD]
-    a_dump = ramp_alpha(h, p[P_DUMP_TAU])
     dead_dump = p[P_DUMP_DEAD]
     for _ in range(nsub):
         for g in range(n_res):
@@ -208,11 +234,21 @@ def ep_step(
                 s_in = valve_update(x, u + U_IN_OPEN, inlet_cmd[i], h, dead_in, a_in)
                 s_ex = valve_update(x, u + U_EX_OPEN, exhaust_cmd[i], h, dead_ex, a_ex)
                 s_dump = valve_update(x, u + U_DUMP_OPEN, 1.0 if exhaust_cmd[i] >= 1.5 else 0.0, h, dead_dump, a_dump)
-                dmi, dei = unit_substep(x, p, u, p_r, t_r, s_in, s_ex, s_dump, h, c1, kq1, kq2)
+                dmi, dei = unit_substep(x, p, u, p_r, t_r, s_in, s_ex, s_dump, h, c1, kq1, kq2, grh, g1_v1, inv_area)
                 dm += dmi
                 de += dei
-            reservoir_substep(x, p, r, dm, de, h, kqr)
+            reservoir_substep(x, p, r, dm, de, h, kqr, cr, g1_vr)
     x[X_TIME_S] += dt_s
+
+
+@njit(cache=True, _nrt=False)  # no reference counting: the step allocates nothing
+def ep_step(
+    x: np.ndarray, p: np.ndarray, n_units: int, inlet_cmd: np.ndarray, exhaust_cmd: np.ndarray, dt_s: float
+) -> None:
+    """Advance all units by dt_s in ``substeps`` sub-steps, or more if the configuration has a
+    faster chamber (``P_H_MAX``).  Valve commands: inlet 0/1; exhaust 0 closed, 1 EP exhaust
+    open, 2 EP exhaust and the WSP dump valve at the cylinder open (the BCU's WSP dump)."""
+    ep_advance(x, p, n_units, inlet_cmd, exhaust_cmd, dt_s, ep_step_consts(p, dt_s))
 
 
 # --- readouts ------------------------------------------------------------------------

@@ -24,7 +24,6 @@ from hilbench.physics.pneumatics_layout import (
     CP,
     CV,
     GAMMA,
-    P_AREA_TOTAL,
     P_BETA_LAM,
     P_KAPPA,
     P_ORI_CHOKE,
@@ -37,13 +36,10 @@ from hilbench.physics.pneumatics_layout import (
     P_PIPE_P,
     P_SUPPLY_FIXED,
     P_T_AMB,
-    P_V1,
     P_V2_DEAD,
     P_V2_MAX,
     P_VEHICLE,
-    P_VR,
     R_E,
-    R_GAS,
     R_M,
     R_P,
     R_T,
@@ -91,12 +87,15 @@ def valve_update(x: np.ndarray, v: int, cmd: float, h: float, dead_s: float, alp
     return s
 
 
-@njit(cache=True)
-def wall_heat(m: float, e: float, kq: float, t_w: float) -> float:
-    """Implicit wall heat exchange over a sub-step: new internal energy (kq = h·hA/c_v)."""
-    a = kq / m
-    t = (e / (m * CV) + a * t_w) / (1.0 + a)
-    return m * CV * t
+INV_CV = 1.0 / CV
+
+
+@njit(cache=True, inline="always")
+def wall_heat(m: float, e: float, kq: float, t_w: float) -> tuple[float, float]:
+    """Implicit wall heat exchange over a sub-step: (new internal energy, new temperature),
+    kq = h·hA/c_v.  T' = (E/(m·c_v) + a·T_w)/(1 + a) with a = kq/m, i.e. (E/c_v + kq·T_w)/(m + kq)."""
+    t = (e * INV_CV + kq * t_w) / (m + kq)
+    return m * CV * t, t
 
 
 @njit(cache=True, inline="always")
@@ -138,9 +137,14 @@ def unit_substep(
     c1: float,
     kq1: float,
     kq2: float,
+    grh: float,
+    g1_v1: float,
+    inv_area: float,
 ) -> tuple[float, float]:
     """Advance one unit by h; returns (mass, energy) taken from its reservoir.  ``s_dump``:
-    opening of the WSP dump valve (V2 → atmosphere at the cylinder)."""
+    opening of the WSP dump valve (V2 → atmosphere at the cylinder).  Constants of the
+    sub-step (:func:`hilbench.physics.pneumatics.ep_step_consts`): c1 = γ·R·h/V1, kq = h·hA/c_v,
+    grh = γ·R·h, g1_v1 = (γ−1)/V1, inv_area = 1/(total piston area)."""
     t_w = p[P_T_AMB]
     beta = p[P_BETA_LAM]
     p1 = x[u + U_P1]
@@ -165,7 +169,7 @@ def unit_substep(
     td = t2 if p2 >= P_ATM_PA else t_w
     v2 = x[u + U_V2]
     dvdp = p[P_KAPPA] if p[P_P_THR] < p2 < p[P_P_CONTACT] else 0.0
-    c2 = GAMMA * R_GAS * h / (v2 + GAMMA * p2 * dvdp)
+    c2 = grh / (v2 + GAMMA * p2 * dvdp)
     # linearly-implicit Euler: flows at the end-of-step pressures p + δ (T frozen)
     a11 = 1.0 - c1 * (ti * di1 - tt * dt1 - te * de1)
     a12 = c1 * tt * dt2
@@ -173,9 +177,9 @@ def unit_substep(
     a22 = 1.0 - c2 * (tt * dt2 - td * dd2)
     r1 = c1 * (ti * mi - tt * mt - te * me)
     r2 = c2 * (tt * mt - td * md)
-    det = a11 * a22 - a12 * a21
-    d1 = (r1 * a22 - a12 * r2) / det
-    d2 = (a11 * r2 - a21 * r1) / det
+    inv_det = 1.0 / (a11 * a22 - a12 * a21)
+    d1 = (r1 * a22 - a12 * r2) * inv_det
+    d2 = (a11 * r2 - a21 * r1) * inv_det
     mi += di1 * d1
     mt += dt1 * d1 + dt2 * d2
     me += de1 * d1
@@ -191,8 +195,8 @@ def unit_substep(
     e2 = x[u + U_E2] + h * CP * (tt * mt - td * md)
     x[ACC_M_ATM] += h * (me + md)
     x[ACC_H_ATM] += h * CP * (te * me + td * md)
-    e1q = wall_heat(m1, e1, kq1, t_w)
-    e2q = wall_heat(m2, e2, kq2, t_w)
+    e1q, t1q = wall_heat(m1, e1, kq1, t_w)
+    e2q, _ = wall_heat(m2, e2, kq2, t_w)
     x[ACC_Q_WALL] += (e1q - e1) + (e2q - e2)
     p2n, v2n = cylinder_pressure(e2q, v2, p)
     work = p2n * (v2n - v2)
@@ -200,20 +204,23 @@ def unit_substep(
     x[ACC_W_PISTON] += work
     x[u + U_M1] = m1
     x[u + U_E1] = e1q
-    x[u + U_P1] = (GAMMA - 1.0) * e1q / p[P_V1]
-    x[u + U_T1] = e1q / (m1 * CV)
+    x[u + U_P1] = g1_v1 * e1q
+    x[u + U_T1] = t1q
     x[u + U_M2] = m2
     x[u + U_E2] = e2n
     x[u + U_P2] = p2n
     x[u + U_T2] = e2n / (m2 * CV)
     x[u + U_V2] = v2n
-    x[u + U_XP] = (v2n - p[P_V2_DEAD]) / p[P_AREA_TOTAL]
+    x[u + U_XP] = (v2n - p[P_V2_DEAD]) * inv_area
     return -h * mi, -h * CP * ti * mi
 
 
 @njit(cache=True, inline="always")
-def reservoir_substep(x: np.ndarray, p: np.ndarray, r: int, dm: float, de: float, h: float, kq: float) -> None:
-    """Reservoir: units' draw (dm, de) + check-valve charging choke, or held fixed."""
+def reservoir_substep(
+    x: np.ndarray, p: np.ndarray, r: int, dm: float, de: float, h: float, kq: float, cr: float, g1_vr: float
+) -> None:
+    """Reservoir: units' draw (dm, de) + check-valve charging choke, or held fixed.
+    cr = γ·R·h·T_w/V_R (the choke's implicit factor), g1_vr = (γ−1)/V_R."""
     if p[P_SUPPLY_FIXED] != 0.0:
         x[ACC_M_SUPPLY] -= dm
         x[ACC_H_SUPPLY] -= de
@@ -234,18 +241,17 @@ def reservoir_substep(x: np.ndarray, p: np.ndarray, r: int, dm: float, de: float
     if mc < 0.0:  # check valve
         mc = 0.0
         dcr = 0.0
-    vr = p[P_VR]
-    mc = mc / (1.0 - GAMMA * R_GAS * h / vr * t_w * dcr)
+    mc = mc / (1.0 - cr * dcr)
     m = x[r + R_M] + dm + h * mc
     e = x[r + R_E] + de + h * CP * t_w * mc
     x[ACC_M_SUPPLY] += h * mc
     x[ACC_H_SUPPLY] += h * CP * t_w * mc
-    eq = wall_heat(m, e, kq, t_w)
+    eq, tq = wall_heat(m, e, kq, t_w)
     x[ACC_Q_WALL] += eq - e
     x[r + R_M] = m
     x[r + R_E] = eq
-    x[r + R_P] = (GAMMA - 1.0) * eq / vr
-    x[r + R_T] = eq / (m * CV)
+    x[r + R_P] = g1_vr * eq
+    x[r + R_T] = tq
 
 
 @njit(cache=True)

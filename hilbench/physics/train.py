@@ -27,7 +27,7 @@ import math
 import numpy as np
 import numpy.typing as npt
 
-from hilbench.jit import njit
+from hilbench.jit import FAST, njit
 from hilbench.physics.train_forces import adhesion_limit, brake_torque_capacity, ebrake_available
 from hilbench.physics.train_layout import *  # noqa: F403  (the index constants are public API)
 from hilbench.physics.wheelset import wheelset_step
@@ -54,17 +54,23 @@ def _ebrake_actuators(x: Arr, p: Arr, ebrake_cmd_n: Arr, dt: float, y: Arr) -> N
         avail = ebrake_available(p, c, v)
         ring = X_RING0 + k * cap
         x[ring + pos] = max(ebrake_cmd_n[k], 0.0)
-        nd = int(p[c + C_E_DEAD] / dt + 0.5)
-        if nd > cap - 1:
-            nd = cap - 1
-        target = min(x[ring + (pos - nd) % cap], avail)
+        if dt == p[P_STEP_NOM]:  # the nominal step: discretisation packed (no division, no exp)
+            nd = int(p[c + C_E_ND_NOM])
+            alpha = p[c + C_E_ALPHA_NOM]
+        else:
+            nd = int(p[c + C_E_DEAD] / dt + 0.5)
+            if nd > cap - 1:
+                nd = cap - 1
+            alpha = 1.0 - math.exp(-dt / p[c + C_E_LAG])
+        i_old = pos - nd
+        target = min(x[ring + (i_old + cap if i_old < 0 else i_old)], avail)  # (pos - nd) mod cap, 0 <= nd < cap
         f = x[X_EF0 + k]
-        f += (1.0 - math.exp(-dt / p[c + C_E_LAG])) * (target - f)
+        f += alpha * (target - f)
         f = min(max(f, 0.0), avail)
         x[X_EF0 + k] = f
         y[Y_EBRAKE_ACHIEVED0 + k] = f
         y[Y_EBRAKE_AVAILABLE0 + k] = avail
-    x[X_RING_POS] = (pos + 1) % cap
+    x[X_RING_POS] = pos + 1 if pos + 1 < cap else 0
 
 
 @njit(cache=True, inline="always")
@@ -87,7 +93,7 @@ def _couplers(x: Arr, p: Arr, dt: float, y: Arr) -> tuple[float, float]:
     return pe, wd
 
 
-@njit(cache=True, _nrt=False)  # no reference counting: the step allocates nothing
+@njit(cache=True, _nrt=False, error_model="numpy", fastmath=FAST)  # no reference counting: allocates nothing
 def train_step(x: Arr, p: Arr, bc_pressure_pa: Arr, ebrake_cmd_n: Arr, dt_s: float, y: Arr) -> None:
     """Advance the train state ``x`` in place by ``dt_s`` and fill the outputs ``y``.
 
@@ -135,6 +141,11 @@ def train_step(x: Arr, p: Arr, bc_pressure_pa: Arr, ebrake_cmd_n: Arr, dt_s: flo
         csx = p[c + C_CSX]
         ksz = p[c + C_KSZ]
         csz = p[c + C_CSZ]
+        inv_mc = p[c + C_INV_MC]
+        inv_jc = p[c + C_INV_JC]
+        inv_mb = p[c + C_INV_MB]
+        inv_jb = p[c + C_INV_JB]
+        wk = (p[c + C_INV_MW], p[c + C_INV_JW], p[c + C_INV_RW], p[c + C_INV_ROLL])
         te_axle = x[X_EF0 + k] * p[c + C_E_RAIL_PER_REP] * 0.25 * p[c + C_REBR]
         res_share = p[c + C_RES_SHARE]
         xc = x[q + D_XC]
@@ -205,7 +216,7 @@ def train_step(x: Arr, p: Arr, bc_pressure_pa: Arr, ebrake_cmd_n: Arr, dt_s: flo
                 tb_cap = brake_torque_capacity(p, c, p_bc, vw)
                 tr = res_share * (p[P_DAVIS_A] + p[P_DAVIS_B] * vw) * rw  # rolling part, at the axle
                 xd1, om1, mode1, fr, tba, tea, tra = wheelset_step(
-                    p, xd, om, x[X_WMODE0 + a], fe, n_pos, mu0, tb_cap, te_axle, tr, mw, jw, rw, dt
+                    p, xd, om, x[X_WMODE0 + a], fe, n_pos, mu0, tb_cap, te_axle, tr, mw, jw, rw, dt, wk
                 )
                 # energy: the torques' work on the wheel; the rail contact takes the rest
                 xdm = 0.5 * (xd + xd1)
@@ -244,9 +255,9 @@ def train_step(x: Arr, p: Arr, bc_pressure_pa: Arr, ebrake_cmd_n: Arr, dt_s: flo
             y[g + D_ZB + ob] = fzb
             y[g + D_TB + ob] = mtb
             ke += 0.5 * (mb * (vxb * vxb + vzb * vzb) + jb * vtb * vtb)
-            nvxb = vxb + fxb / mb * dt
-            nvzb = vzb + fzb / mb * dt
-            nvtb = vtb + mtb / jb * dt
+            nvxb = vxb + fxb * inv_mb * dt
+            nvzb = vzb + fzb * inv_mb * dt
+            nvtb = vtb + mtb * inv_jb * dt
             e_grav += mb * gsin * 0.5 * (vxb + nvxb) * dt
             w_shoe -= t_frame_b * 0.5 * (vtb + nvtb) * dt
             w_eb -= t_frame_e * 0.5 * (vtb + nvtb) * dt
@@ -262,9 +273,9 @@ def train_step(x: Arr, p: Arr, bc_pressure_pa: Arr, ebrake_cmd_n: Arr, dt_s: flo
         y[g + D_ZC] = fzc
         y[g + D_TC] = mtc
         ke += 0.5 * (mc * (vxc * vxc + vzc * vzc) + jc * vtc * vtc)
-        nvxc = vxc + fxc / mc * dt
-        nvzc = vzc + fzc / mc * dt
-        nvtc = vtc + mtc / jc * dt
+        nvxc = vxc + fxc * inv_mc * dt
+        nvzc = vzc + fzc * inv_mc * dt
+        nvtc = vtc + mtc * inv_jc * dt
         e_grav += mc * gsin * 0.5 * (vxc + nvxc) * dt
         w_res += f_aero * 0.5 * (vxc + nvxc) * dt
         sum_mdv += mc * (nvxc - vxc)

@@ -74,7 +74,7 @@ P_P_ATM = 14  # Pa
 P_M_TOTAL = 15  # total translating mass (kg)
 P_M_EFF_TOTAL = 16  # total mass + Σ J_eff/Rw² (kg)
 P_CAR0 = 20
-P_CAR_STRIDE = 64
+P_CAR_STRIDE = 72
 
 # --- parameters p: per-car block at P_CAR0 + k*P_CAR_STRIDE (per-element values already summed)
 C_MOTORED = 0
@@ -124,6 +124,17 @@ C_MU_V0 = 43  # speeds (m/s), MAX_MU_POINTS slots
 C_MU0 = 51  # μ values (table × friction_level), MAX_MU_POINTS slots
 C_E_RAIL_PER_REP = 59  # electric rail force per unit of the force the TCU reports (achieved/reported)
 C_AERO_SHARE = 60  # share of the train's aerodynamic drag C·v² on this car's body
+# derived at pack time (the step kernel multiplies instead of dividing; same quantities)
+C_E_ALPHA_NOM = 61  # 1 − exp(−step/T_e) of the electric actuator at the nominal step P_STEP_NOM
+C_E_ND_NOM = 62  # dead time in nominal steps, round(τ_d/step), at most ring capacity − 1
+C_INV_MC = 63  # 1/body mass (1/kg)
+C_INV_JC = 64  # 1/body pitch inertia
+C_INV_MB = 65  # 1/frame mass
+C_INV_JB = 66  # 1/frame pitch inertia
+C_INV_MW = 67  # 1/wheelset mass
+C_INV_JW = 68  # 1/J_eff
+C_INV_RW = 69  # 1/Rw (1/m)
+C_INV_ROLL = 70  # 1/(J_eff + m_w·Rw²): the rolling wheelset's critical force F_cr = (J·F_e + m·Rw·T)·this
 P_LEN = P_CAR0 + N_CARS * P_CAR_STRIDE
 
 # --- outputs y

@@ -22,9 +22,11 @@ from hilbench.physics.train_layout import (
     C_CPZ,
     C_CSX,
     C_CSZ,
+    C_E_ALPHA_NOM,
     C_E_DEAD,
     C_E_F0,
     C_E_LAG,
+    C_E_ND_NOM,
     C_E_P,
     C_E_RAIL_PER_REP,
     C_E_VF0,
@@ -36,6 +38,14 @@ from hilbench.physics.train_layout import (
     C_HBC2,
     C_HC,
     C_HCP,
+    C_INV_JB,
+    C_INV_JC,
+    C_INV_JW,
+    C_INV_MB,
+    C_INV_MC,
+    C_INV_MW,
+    C_INV_ROLL,
+    C_INV_RW,
     C_JB,
     C_JC,
     C_JW,
@@ -237,7 +247,27 @@ def pack_train(params: TrainParams, load_case: str, track: Track, *, step_s: flo
         p[c + C_AERO_SHARE] = 1.0 / N_CARS
     p[P_M_TOTAL] = sum(p[c + C_MCAR] for c in cars)
     p[P_M_EFF_TOTAL] = sum(p[c + C_MEFF] for c in cars)
+    for c in cars:
+        _pack_derived(p, c, step_s, cap)
     return p
+
+
+def _pack_derived(p: FloatArray, c: int, step_s: float, cap: int) -> None:
+    """The car block's derived slots: reciprocals and the electric actuator's discretisation at
+    the nominal step (what ``train_step`` would otherwise divide or exponentiate every step)."""
+    p[c + C_E_ALPHA_NOM] = 1.0 - math.exp(-step_s / p[c + C_E_LAG])
+    p[c + C_E_ND_NOM] = float(min(int(p[c + C_E_DEAD] / step_s + 0.5), cap - 1))
+    for inv, val in (
+        (C_INV_MC, C_MC),
+        (C_INV_JC, C_JC),
+        (C_INV_MB, C_MB),
+        (C_INV_JB, C_JB),
+        (C_INV_MW, C_MW),
+        (C_INV_JW, C_JW),
+        (C_INV_RW, C_RW),
+    ):
+        p[c + inv] = 1.0 / p[c + val]
+    p[c + C_INV_ROLL] = 1.0 / (p[c + C_JW] + p[c + C_MW] * p[c + C_RW] * p[c + C_RW])
 
 
 def train_initial_state(p: FloatArray, speed_m_s: float) -> FloatArray:

@@ -32,14 +32,15 @@ Arr = npt.NDArray[np.float64]
 Result = tuple[float, float, float, float, float, float, float]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _sign(v: float) -> float:
     return 1.0 if v > 0.0 else (-1.0 if v < 0.0 else 0.0)
 
 
-@njit(cache=True)
-def _critical_force(fe: float, t: float, m: float, j: float, rw: float) -> float:
-    return (j * fe + m * rw * t) / (j + m * rw * rw)
+@njit(cache=True, inline="always")
+def _critical_force(fe: float, t: float, m: float, j: float, rw: float, inv_roll: float) -> float:
+    """F_cr = (J·F_e + m·Rw·T)/(J + m·Rw²); ``inv_roll`` = 1/(J + m·Rw²)."""
+    return (j * fe + m * rw * t) * inv_roll
 
 
 @njit(cache=True, inline="always")
@@ -58,15 +59,17 @@ def wheelset_step(
     j: float,
     rw: float,
     dt: float,
+    inv: tuple[float, float, float, float],
 ) -> Result:
-    """Advance one wheelset by ``dt`` (see module docstring)."""
+    """Advance one wheelset by ``dt`` (see module docstring); ``inv`` = (1/m, 1/J, 1/Rw, 1/(J + m·Rw²))."""
+    inv_m, inv_j, inv_rw, inv_roll = inv
     fmax = mu0 * n
     if om != 0.0:
         # ---------------- wheel turning: shoe and resistance slip, kinetic torques
         s_om = _sign(om)
         te_on = te if om > 0.0 else 0.0
         t = s_om * (tb + tr) + te_on
-        fcr = _critical_force(fe, t, m, j, rw)
+        fcr = _critical_force(fe, t, m, j, rw, inv_roll)
         vs = xd - rw * om
         sv = _sign(vs) if vs != 0.0 else _sign(fcr)
         if mode == MODE_ROLL and abs(fcr) > fmax:
@@ -74,12 +77,12 @@ def wheelset_step(
             sv = _sign(fcr)  # v_s is 0 (± rounding) on the transition: slide the way F_cr pushes
         if mode == MODE_ROLL:
             fr = fcr
-            acc = (fe - fr) / m
-            alpha = acc / rw
+            acc = (fe - fr) * inv_m
+            alpha = acc * inv_rw
         else:
             fr = sv * slide_friction(p, mu0, vs) * n
-            acc = (fe - fr) / m
-            alpha = (rw * fr - t) / j
+            acc = (fe - fr) * inv_m
+            alpha = (rw * fr - t) * inv_j
         xd1 = xd + acc * dt
         om1 = om + alpha * dt
         scale = 1.0
@@ -113,9 +116,9 @@ def wheelset_step(
             mode = MODE_SLIDE  # brake holds the wheel, the rail does not: locked slide
         else:
             th = _sign(t_req) * tb  # brake slips: the wheelset starts rolling
-            fcr = _critical_force(fe, th, m, j, rw)
+            fcr = _critical_force(fe, th, m, j, rw, inv_roll)
             if abs(fcr) <= fmax:
-                acc = (fe - fcr) / m
+                acc = (fe - fcr) * inv_m
                 return xd + acc * dt, om + acc / rw * dt, MODE_ROLL, fcr, th, 0.0, 0.0
             mode = MODE_SLIDE
     # sliding on the rail with Ω = 0
@@ -128,8 +131,8 @@ def wheelset_step(
         alpha = 0.0
     else:
         th = _sign(t_req) * tb
-        alpha = (t_req - th) / j
-    acc = (fe - fr) / m
+        alpha = (t_req - th) * inv_j
+    acc = (fe - fr) * inv_m
     xd1 = xd + acc * dt
     om1 = alpha * dt
     vs1 = xd1 - rw * om1
@@ -138,7 +141,7 @@ def wheelset_step(
             # locked wheel stops sliding: the rail takes the remaining momentum
             fr += m * xd1 / dt
             return 0.0, 0.0, MODE_ROLL, fr, th, 0.0, 0.0
-        fcr = _critical_force(fe, th, m, j, rw)
+        fcr = _critical_force(fe, th, m, j, rw, inv_roll)
         if abs(fcr) <= fmax:
             vc = (m * xd1 + j * om1 / rw) / (m + j / (rw * rw))
             fr += m * (xd1 - vc) / dt

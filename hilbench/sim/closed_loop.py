@@ -8,7 +8,7 @@ Everything runs inside one njit loop per chunk of simulated time (no Python per 
   over their intercommunication), the V1 sensor pressure, and the electric brake force the
   TCUs report (achieved, available); :func:`~hilbench.control.cycle.control_cycle` runs
   demand → blending → valve control and returns valve commands and the electric demand;
-* every mechanics step (1 ms): ``ep_step`` (pneumatic sub-steps inside) with the latched
+* every mechanics step (1 ms): ``ep_step`` (``ep_advance``; pneumatic sub-steps inside) with the latched
   valve commands → brake-cylinder pressures → ``train_step`` with those pressures and the
   electric demand (actuator lag, dead time and availability inside the train model).
 
@@ -39,7 +39,13 @@ from hilbench.control.inputs import (
 from hilbench.errors import ConfigError
 from hilbench.jit import njit
 from hilbench.physics import train as tr
-from hilbench.physics.pneumatics import ep_bc_pressures_pa, ep_initial_state, ep_step, ep_v1_pressures_pa
+from hilbench.physics.pneumatics import (
+    ep_advance,
+    ep_bc_pressures_pa,
+    ep_initial_state,
+    ep_step_consts,
+    ep_v1_pressures_pa,
+)
 from hilbench.physics.train import train_initial_state, train_step
 from hilbench.sim.cl_pack import N_SC, SC_BLENDED, SC_CYCLE, SC_DT, SC_N_SUB, SC_T_INIT, ClState, ClSystem
 from hilbench.sim.columns import train_columns
@@ -119,7 +125,7 @@ def _bcu_inputs(y, xe, u, mode, demand, blended, v1, ts):
     return vref
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _run_rows(sy, st, row, row_end, out_y, out_r):
     """Simulate rows [row, row_end) of one controller cycle (``n_sub`` steps) each.
 
@@ -133,6 +139,7 @@ def _run_rows(sy, st, row, row_end, out_y, out_r):
     x, y, xe, s, bs, u, yc = st.x, st.y, st.xe, st.s, st.bs, st.u, st.yc
     inlet, exhaust, bc, v1, air_force, edem, ev = st.inlet, st.exhaust, st.bc, st.v1, st.air_force, st.edem, st.ev
     avail, ach = st.avail, st.ach
+    ek = ep_step_consts(pe, dt)  # the EP sub-step constants, once per call instead of every step
     mode, dem = 0.0, 0.0
     while row < row_end:
         # --- controller cycle at the start of the row
@@ -154,7 +161,7 @@ def _run_rows(sy, st, row, row_end, out_y, out_r):
         # --- mechanics + pneumatics for the cycle
         stopped = False
         for _ in range(n_sub):
-            ep_step(xe, pe, NB, inlet, exhaust, dt)
+            ep_advance(xe, pe, NB, inlet, exhaust, dt, ek)
             ep_bc_pressures_pa(xe, NB, bc)
             train_step(x, p, bc, edem, dt, y)
             if ev[EV_INITIATED] == 1.0 and y[tr.Y_STOPPED] == 1.0:
