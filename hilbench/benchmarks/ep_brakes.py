@@ -1,5 +1,6 @@
 """EP brake benchmark for :data:`hilbench.benchmarks.BENCHMARKS` (``ep_brakes``): µs of compute
-per 1 ms step of ``ep_step`` for 6 units (2 per reservoir), in one njit loop.
+per 1 ms step of ``ep_step`` for 6 units (2 per reservoir), in one njit loop; also ``ep_advance``
+with the sub-step constants computed once (``ep_step_consts``), as the closed-loop kernel runs it.
 
 Two load cases:
 
@@ -31,9 +32,12 @@ REPEATS = 3
 
 
 @njit(cache=True)
-def _loop(x: np.ndarray, p: np.ndarray, n_steps: int, dt_s: float, pwm: bool) -> float:
+def _loop(x: np.ndarray, p: np.ndarray, n_steps: int, dt_s: float, pwm: bool, hoisted: bool) -> float:
+    """``n_steps`` steps of ``ep_step``, or (``hoisted``) of ``ep_advance`` with the sub-step
+    constants computed once, as the closed-loop kernel runs it."""
     ic = np.zeros(N_UNITS)
     ec = np.zeros(N_UNITS)
+    k_once = pn.ep_step_consts(p, dt_s)
     for k in range(n_steps):
         if pwm:
             t = k * dt_s
@@ -41,7 +45,10 @@ def _loop(x: np.ndarray, p: np.ndarray, n_steps: int, dt_s: float, pwm: bool) ->
                 phase = (t + 0.27 * i) % 1.6
                 ic[i] = 1.0 if phase < 0.4 else 0.0
                 ec[i] = 1.0 if 1.2 < phase < 1.3 else 0.0
-        pn.ep_step(x, p, N_UNITS, ic, ec, dt_s)
+        if hoisted:
+            pn.ep_advance(x, p, N_UNITS, ic, ec, dt_s, k_once)
+        else:
+            pn.ep_step(x, p, N_UNITS, ic, ec, dt_s)
     return float(x[pn.X_UNIT0 + pn.U_P2])
 
 
@@ -50,13 +57,15 @@ def bench_ep_brakes(sim_seconds: float, params: EpBrakeParams | None = None) -> 
     prm = params or load_section(EpBrakeParams, DEFAULT_CONFIG, "ep_brake")
     p = pn.pack_ep(prm, N_UNITS, UNITS_PER_RESERVOIR)
     t0 = time.perf_counter()
-    _loop(pn.ep_initial_state(p, N_UNITS), p, 10, STEP_S, True)
+    _loop(pn.ep_initial_state(p, N_UNITS), p, 10, STEP_S, True, False)
+    _loop(pn.ep_initial_state(p, N_UNITS), p, 10, STEP_S, True, True)
     warm = time.perf_counter() - t0
     n = max(1, int(round(sim_seconds / STEP_S)))
     charged = pn.ep_initial_state(p, N_UNITS)
-    _loop(charged, p, 3000, STEP_S, True)
-    pwm = time_best(lambda: _loop(pn.ep_initial_state(p, N_UNITS), p, n, STEP_S, True), REPEATS)
-    hold = time_best(lambda: _loop(charged.copy(), p, n, STEP_S, False), REPEATS)
+    _loop(charged, p, 3000, STEP_S, True, False)
+    pwm = time_best(lambda: _loop(pn.ep_initial_state(p, N_UNITS), p, n, STEP_S, True, False), REPEATS)
+    hold = time_best(lambda: _loop(charged.copy(), p, n, STEP_S, False, False), REPEATS)
+    pwm_h = time_best(lambda: _loop(pn.ep_initial_state(p, N_UNITS), p, n, STEP_S, True, True), REPEATS)
     return BenchResult(
         NAME,
         warm,
@@ -64,5 +73,6 @@ def bench_ep_brakes(sim_seconds: float, params: EpBrakeParams | None = None) -> 
         [
             Figure("µs per 1 ms step: PWM", pwm / n * 1e6, "", ".2f"),
             Figure("all valves closed", hold / n * 1e6, "", ".2f"),
+            Figure("PWM, constants once per run (as in the closed loop)", pwm_h / n * 1e6, "", ".2f"),
         ],
     )

@@ -32,6 +32,12 @@ SCENARIO = SCENARIO_DIR / "ep_compound_45kmh.yaml"
 
 def _single_kernel() -> tuple[float, float, int]:
     """(wall s, simulated s, 1 ms steps) of one ClosedLoopRun.run() of the blended stop (best of 3)."""
+    wall, sim_s, steps, _ = _single_kernel_times()
+    return wall, sim_s, steps
+
+
+def _single_kernel_times() -> tuple[float, float, int, float]:
+    """:func:`_single_kernel` and the process CPU s (best of the same 3 runs)."""
     from hilbench.physics.train_layout import X_TIME
     from hilbench.sim.closed_loop import ClosedLoopRun
     from hilbench.sim.scenario import load_scenario
@@ -40,15 +46,16 @@ def _single_kernel() -> tuple[float, float, int]:
     sc = load_scenario(SCENARIO)
     system = load_system(sc.config_path)
     ClosedLoopRun(sc, system).run()
-    best, sim_s = float("inf"), 0.0
+    best, cpu, sim_s = float("inf"), float("inf"), 0.0
     for _ in range(3):
         r = ClosedLoopRun(sc, system)
         r.first_row()
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         r.run()
         best = min(best, time.perf_counter() - t0)
+        cpu = min(cpu, time.process_time() - c0)
         sim_s = float(r.x[X_TIME])
-    return best, sim_s, int(round(sim_s / sc.step_s))
+    return best, sim_s, int(round(sim_s / sc.step_s)), cpu
 
 
 def bench_study_kernel(sim_seconds: float) -> BenchResult:
@@ -66,25 +73,29 @@ def bench_study_kernel(sim_seconds: float) -> BenchResult:
         t0 = time.perf_counter()
         step_batch([ClosedLoopRun(*b.build(values[0]))])
         warm = time.perf_counter() - t0
-        best, steps = float("inf"), 0
+        best, cpu, steps = float("inf"), float("inf"), 0
         for _ in range(2):
             runners = [ClosedLoopRun(*b.build(v)) for v in values]
             for r in runners:
                 r.first_row()
-            t0 = time.perf_counter()
-            step_batch(runners)
+            t0, c0 = time.perf_counter(), time.process_time()
+            step_batch(runners)  # stacking the 64 variants' arrays + the one compiled call
             best = min(best, time.perf_counter() - t0)
+            cpu = min(cpu, time.process_time() - c0)
             steps = sum(int(round(float(r.x[_x_time()]) / r.scenario.step_s)) for r in runners)
-        single_s, single_sim, single_steps = _single_kernel()
+        single_s, single_sim, single_steps, single_cpu = _single_kernel_times()
     return BenchResult(
         "study.kernel",
         warm,
-        f"64 variants of {SCENARIO.stem} in one batched call, one core (best of 2); single run in the same process",
+        f"64 variants of {SCENARIO.stem} in one batched call (step_batch: stacking + kernel), one core "
+        "(best of 2); single run (ClosedLoopRun.run) in the same process; wall clock, then process CPU",
         [
             Figure("batched", best / steps * 1e6, " µs per variant-step", ".2f"),
             Figure("= per variant", steps * 1e-3 / best, "× real time", ".0f"),
             Figure("single-run kernel", single_s / single_steps * 1e6, " µs per step", ".2f"),
             Figure("=", single_sim / single_s, "× real time", ".0f"),
+            Figure("CPU: batched", cpu / steps * 1e6, " µs per variant-step", ".2f"),
+            Figure("single-run", single_cpu / single_steps * 1e6, " µs per step", ".2f"),
         ],
     )
 

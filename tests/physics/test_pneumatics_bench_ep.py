@@ -11,6 +11,10 @@ def test_registered_and_reports_per_step_cost() -> None:
     assert resolve_object(BENCHMARKS[NAME]) is bench_ep_brakes
     r = bench_ep_brakes(0.5)
     assert r.name == NAME and r.warmup_s >= 0.0
-    assert [f.label for f in r.figures] == ["µs per 1 ms step: PWM", "all valves closed"]
+    assert [f.label for f in r.figures] == [
+        "µs per 1 ms step: PWM",
+        "all valves closed",
+        "PWM, constants once per run (as in the closed loop)",
+    ]
     assert all(f.value > 0.0 for f in r.figures)
     assert "µs per 1 ms step" in r.line()
