@@ -9,14 +9,17 @@ import pytest
 from train_support import default_params, pack, step_until
 
 from hilbench.physics import train as tr
+from hilbench.physics.train_params import Track
 from hilbench.units import P_ATM_PA, kmh_to_m_s
 
 DT = 0.001
 
 
-def step_response(v_kmh, demand_n, t_step_s=0.5, t_end_s=2.0):
+def step_response(v_kmh, demand_n, t_step_s=0.5, t_end_s=2.0, pack_step_s=None):
+    """Electric step response at 1 ms steps; ``pack_step_s``: pack for another nominal step, so the
+    kernel discretises the actuator per step instead of using the packed constants."""
     params = default_params()
-    p = pack(params, "AW0")
+    p = pack(params, "AW0") if pack_step_s is None else tr.pack_train(params, "AW0", Track(), step_s=pack_step_s)
     x = tr.train_initial_state(p, kmh_to_m_s(v_kmh))
     rows = []
     on = np.full(3, demand_n)  # also to car 2, a trailer: its demand must be ignored
@@ -30,9 +33,10 @@ def step_response(v_kmh, demand_n, t_step_s=0.5, t_end_s=2.0):
     return params, t, ys
 
 
-def test_dead_time_and_63_percent_at_the_lag_constant():
+@pytest.mark.parametrize("pack_step_s", [None, 0.0005], ids=["nominal step", "step not the packed one"])
+def test_dead_time_and_63_percent_at_the_lag_constant(pack_step_s):
     f_cmd = 10e3
-    params, t, ys = step_response(60.0, f_cmd)
+    params, t, ys = step_response(60.0, f_cmd, pack_step_s=pack_step_s)
     eb = params.car(0).electric_brake
     assert eb is not None and params.car(2).electric_brake == eb and not params.car(1).motored
     tau_d, t_e = eb.dead_time_s, eb.lag_s
