@@ -7,7 +7,6 @@ import socket
 from pathlib import Path
 
 import pytest
-from hypothesis import settings
 
 ROOT = Path(__file__).resolve().parent.parent
 #: Third-party traces and DBCs (python-can's and cantools' test files), read in place:
@@ -17,10 +16,17 @@ THIRD_PARTY = SHARED_TRACES / "third-party"
 THIRD_PARTY_ABSENT = f"{THIRD_PARTY} is absent (third-party traces/DBCs; set HILBENCH_SHARED_TRACES)"
 
 
-# Hypothesis: CI runs a fixed, derandomised example set (reproducible); locally the default
-# random search.  Select with HYPOTHESIS_PROFILE=ci (.ci/run does) or CI=1.
-settings.register_profile("ci", derandomize=True, deadline=None, database=None, print_blob=True)
-settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE") or ("ci" if os.environ.get("CI") else "default"))
+def pytest_configure(config: pytest.Config) -> None:
+    """Hypothesis: CI runs a fixed, derandomised example set (reproducible); locally the default
+    random search.  Select with HYPOTHESIS_PROFILE=ci (.ci/run does) or CI=1.  Not in the
+    socketcan tier run alone (tests.socketcan.lean: no hypothesis test there, and importing
+    hypothesis costs 0.2 s of host CPU, seconds under the VM's tcg)."""
+    if config.pluginmanager.has_plugin("tests.socketcan.lean"):
+        return
+    from hypothesis import settings
+
+    settings.register_profile("ci", derandomize=True, deadline=None, database=None, print_blob=True)
+    settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE") or ("ci" if os.environ.get("CI") else "default"))
 
 
 def have_socketcan() -> bool:

@@ -1,4 +1,4 @@
-"""A bench on vcan0 from separate processes: six ``hilbench emulate --bcu N`` and ``hilbench run``.
+"""A bench on vcan0 from separate processes: ``hilbench emulate`` (two processes) and ``hilbench run``.
 
 The rig writes its own configuration (the scenario's vehicle config with the bus on
 SocketCAN vcan0 and every BCU external), starts the emulators and waits for their
@@ -152,38 +152,54 @@ def vcan_bus(lockstep_timeout_s: float) -> dict[str, Any]:
 
 
 class Emulators:
-    """Six ``hilbench emulate --config C --bcu N`` processes (one per BCU), each with its own log."""
+    """``hilbench emulate --config C`` processes on vcan0, each with its own log: the BCUs in
+    ``alone`` one per process (a test can kill one BCU's process), the others together in one
+    (``--in-process``: one bus connection, frames between them delivered inside the process).
 
-    def __init__(self, config: Path, logdir: Path) -> None:
-        self.procs = {
-            n: ForkedCli(["emulate", "--config", str(config), "--bcu", str(n)], logdir / f"emulate_bcu{n}.txt")
-            for n in range(1, 7)
-        }
+    Not six processes: each ``hilbench emulate`` loads the bench (YAML, DBC) and warms its
+    kernels, 0.3-0.7 s of host CPU, and then wakes for every frame on the bus; under tcg six
+    of them took 73-100 s to be ready and slowed every lock-step cycle.  Three processes on
+    the bus (the PC, the five, the one) still exercise SocketCAN between separate sockets.
+    """
+
+    def __init__(self, config: Path, logdir: Path, *, alone: tuple[int, ...] = ()) -> None:
+        together = tuple(n for n in range(1, 7) if n not in alone)
+        groups = [g for g in (together, *((n,) for n in alone)) if g]
+        self.procs: dict[tuple[int, ...], ForkedCli] = {}
+        for g in groups:
+            argv = ["emulate", "--config", str(config), *(a for n in g for a in ("--bcu", str(n)))]
+            if len(g) > 1:
+                argv.append("--in-process")
+            self.procs[g] = ForkedCli(argv, logdir / f"emulate_bcu{''.join(map(str, g))}.txt")
+
+    def _group(self, n: int) -> tuple[int, ...]:
+        return next(g for g in self.procs if n in g)
 
     def output(self, n: int) -> str:
-        return self.procs[n].output()
+        return self.procs[self._group(n)].output()
 
     def wait_ready(self, timeout_s: float = READY_TIMEOUT_S) -> float:
-        """Seconds until every emulator printed its ready line (after its warm-up)."""
+        """Seconds until every emulator process printed its ready line (after its warm-up)."""
         t0 = time.monotonic()
         while True:
-            waiting = [n for n in self.procs if "ready on socketcan:vcan0" not in self.output(n)]
+            waiting = [g for g, p in self.procs.items() if "ready on socketcan:vcan0" not in p.output()]
             if not waiting:
                 return time.monotonic() - t0
-            dead = [n for n in waiting if self.procs[n].poll() is not None]
+            dead = [g for g in waiting if self.procs[g].poll() is not None]
             if dead:
-                raise AssertionError(
-                    f"emulator BCU{dead[0]} exited with {self.procs[dead[0]].returncode}: {self.output(dead[0])[-800:]}"
-                )
+                p = self.procs[dead[0]]
+                raise AssertionError(f"emulator of BCU{dead[0]} exited with {p.returncode}: {p.output()[-800:]}")
             if time.monotonic() - t0 > timeout_s:
-                raise AssertionError(f"BCU{waiting} not ready within {timeout_s} s")
+                raise AssertionError(f"emulators of BCU{waiting} not ready within {timeout_s} s")
             time.sleep(0.2)
 
     def kill(self, n: int) -> None:
-        """SIGKILL: the BCU dies without a word, as a controller losing power would."""
-        self.procs[n].kill()
+        """SIGKILL BCU ``n``'s process: the BCU dies without a word, as a controller losing power would."""
+        g = self._group(n)
+        assert g == (n,), f"BCU{n} shares its process with BCU{g}: start it in `alone`"
+        self.procs[g].kill()
 
-    def stop(self) -> dict[int, str]:
+    def stop(self) -> dict[tuple[int, ...], str]:
         """SIGINT every live emulator (each prints its statistics line), return all outputs."""
         for p in self.procs.values():
             p.send_signal(signal.SIGINT)
@@ -192,7 +208,7 @@ class Emulators:
                 p.wait(timeout_s=60)
             except AssertionError:
                 pass
-        return {n: self.output(n) for n in self.procs}
+        return {g: p.output() for g, p in self.procs.items()}
 
 
 @dataclass
@@ -251,10 +267,14 @@ class SessionProc:
 
 def sources_key() -> str:
     """The key of hilbench's sources (the numba cache folder's name): a reference run by other
-    sources is not this code's reference."""
-    from hilbench.jit import cache_dir
+    sources is not this code's reference.  Read from ``numba.config.CACHE_DIR``, which
+    ``import hilbench.jit`` sets to ``cache_dir()``: computing it again reads and hashes every
+    hilbench source (0.7 s on the host, ~6,500 stat calls: many seconds under tcg over the VM's 9p)."""
+    import numba
 
-    return Path(cache_dir()).name
+    import hilbench.jit  # noqa: F401  (sets numba.config.CACHE_DIR)
+
+    return Path(numba.config.CACHE_DIR).name  # type: ignore[attr-defined]  # numba.config is untyped
 
 
 def reference_session(dirpath: Path, *, name: str = "reference", **scenario: Any) -> Path:

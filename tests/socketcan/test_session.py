@@ -1,6 +1,8 @@
-"""The bench over real SocketCAN: six ``hilbench emulate`` processes + ``hilbench run --lockstep``.
+"""The bench over real SocketCAN: ``hilbench emulate`` processes + ``hilbench run --lockstep``.
 
-One rig of six emulator processes serves two sessions.  The first is the EP compound stop
+One rig of emulator processes serves two sessions: BCU4 in a process of its own (the second
+session kills it), BCU1-3, 5 and 6 in another (``hilbench emulate --in-process``), the PC in a
+third.  The first is the EP compound stop
 (from 15 km/h) while ``candump -L`` records vcan0 and ``cansend`` injects foreign and
 malformed frames mid-session; it must give the same result as the in-process session on
 python-can's virtual bus (within 1 %), candump's recording must match hilbench's own trace
@@ -117,9 +119,12 @@ def reference(workdir: tuple[Path, Path, Path]) -> dict[str, Any]:
 def rig(workdir: tuple[Path, Path, Path], reference: dict[str, Any]) -> Iterator[Rig]:
     require_can_utils()
     d, scenario, vehicle = workdir
-    emus = Emulators(write_bus_config(d, "emulators", vehicle, **vcan_bus(60.0)), d)
+    emus = Emulators(write_bus_config(d, "emulators", vehicle, **vcan_bus(60.0)), d, alone=(KILLED_BCU,))
     try:
-        print(f"\nsix emulator processes ready after {emus.wait_ready():.1f} s")
+        print(
+            f"\nemulator processes (BCU{'+'.join(''.join(map(str, g)) for g in emus.procs)}) ready after "
+            f"{emus.wait_ready():.1f} s"
+        )
         yield Rig(d, scenario, vehicle, emus)
     finally:
         emus.stop()
