@@ -16,6 +16,7 @@ import sys
 import threading
 import time
 import traceback
+from collections import defaultdict
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
@@ -228,6 +229,8 @@ class SessionProc:
     def __init__(self, config: Path, scenario: Path, out: Path, *, lockstep: bool = True) -> None:
         self.out = out
         self.trace = out / "trace.log"
+        self._parsed = 0  # bytes of the trace parsed by trace_frames
+        self._payloads: defaultdict[int, list[bytes]] = defaultdict(list)
         out.mkdir(parents=True, exist_ok=True)
         mode = ["--lockstep"] if lockstep else ["--realtime"]
         self.proc = ForkedCli(
@@ -236,15 +239,25 @@ class SessionProc:
         )
 
     def trace_frames(self, frame_id: int) -> list[bytes]:
-        """Payloads of one standard ID in the trace so far (flushed every few cycles)."""
+        """Payloads of one standard ID in the trace so far (flushed every few cycles).
+
+        Parses only the lines appended since the last call (a line not yet complete waits for
+        the next): the tests poll this every 0.5 s while the session runs, and re-reading the
+        whole growing trace each time took CPU from the session's processes under tcg."""
         if not self.trace.exists():
             return []
-        tag = f" {frame_id:03X}#"
-        return [
-            bytes.fromhex(line.split("#", 1)[1].split()[0])
-            for line in self.trace.read_text(errors="replace").splitlines()
-            if tag in line and "#R" not in line
-        ]
+        with self.trace.open("rb") as f:
+            if f.seek(0, os.SEEK_END) < self._parsed:  # a new file: start over
+                self._parsed, self._payloads = 0, defaultdict(list)
+            f.seek(self._parsed)
+            chunk = f.read()
+        end = chunk.rfind(b"\n") + 1
+        self._parsed += end
+        for line in chunk[:end].decode(errors="replace").splitlines():
+            ident, _, data = line.split()[2].partition("#") if line.count(" ") >= 2 else ("", "", "")
+            if len(ident) == 3 and not data.startswith("R"):
+                self._payloads[int(ident, 16)].append(bytes.fromhex(data))
+        return list(self._payloads[frame_id])
 
     def wait_until(self, what: str, done: Callable[[], bool], timeout_s: float = SESSION_TIMEOUT_S) -> None:
         t0 = time.monotonic()
