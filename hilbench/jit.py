@@ -24,7 +24,7 @@ from __future__ import annotations
 import hashlib
 import os
 import re
-from collections.abc import Callable
+from collections.abc import Callable, Collection
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, TypeVar, overload
 
@@ -75,26 +75,28 @@ _IMPORT = re.compile(
 """``from hilbench.a import b, c`` / ``from hilbench.a import (b, ...)`` / ``import hilbench.a``."""
 
 
-def _module_files(dotted: str) -> list[Path]:
-    """The files executed by importing ``dotted`` (its packages' ``__init__.py`` and itself)."""
+def _module_files(dotted: str, known: Collection[Path]) -> list[Path]:
+    """The files executed by importing ``dotted`` (its packages' ``__init__.py`` and itself),
+    looked up in ``known`` (the package's files: no ``stat`` per candidate, which cost
+    0.5-0.7 s per process on the host and ~90 s over the vcan VM's 9p share)."""
     parts = dotted.split(".")[1:]
     out = []
     for i in range(len(parts) + 1):
         base = _PKG.joinpath(*parts[:i])
         for f in (base / "__init__.py", base.with_suffix(".py")) if i else (_PKG / "__init__.py",):
-            if f.is_file():
+            if f in known:
                 out.append(f)
     return out
 
 
-def kernel_sources() -> list[Path]:
-    """Every hilbench source that can reach compiled code (see the module docstring), sorted."""
+def _kernel_texts() -> dict[Path, bytes]:
+    """Path -> bytes of every hilbench source that can reach compiled code (see the module docstring)."""
     texts = {f: f.read_bytes() for f in _PKG.rglob("*.py")}
     todo = [
         g
         for f, t in texts.items()
         if b"hilbench.jit" in t or f == _PKG / "jit.py"
-        for g in _module_files(".".join(("hilbench", *f.relative_to(_PKG).with_suffix("").parts)))
+        for g in _module_files(".".join(("hilbench", *f.relative_to(_PKG).with_suffix("").parts)), texts)
     ]
     seen: set[Path] = set()
     while todo:
@@ -107,16 +109,21 @@ def kernel_sources() -> list[Path]:
             listed = (m.group(2) or m.group(3) or b"").decode()
             names = [n.split("#")[0].split(" as ")[0].strip() for n in listed.replace("\n", ",").split(",")]
             for dotted in (mod, *(f"{mod}.{n}" for n in names if n)):
-                todo.extend(g for g in _module_files(dotted) if g not in seen)
-    return sorted(seen)
+                todo.extend(g for g in _module_files(dotted, texts) if g not in seen)
+    return {f: texts[f] for f in sorted(seen)}
+
+
+def kernel_sources() -> list[Path]:
+    """Every hilbench source that can reach compiled code (see the module docstring), sorted."""
+    return list(_kernel_texts())
 
 
 def cache_dir(base: str | None = None) -> str:
     """The keyed cache folder under ``base`` (default: ``NUMBA_CACHE_DIR`` or ``.cache/numba``)."""
     h = hashlib.sha1()
-    for f in kernel_sources():
+    for f, text in _kernel_texts().items():
         h.update(f.relative_to(_PKG).as_posix().encode())
-        h.update(f.read_bytes())
+        h.update(text)
     base = base or os.environ.get("NUMBA_CACHE_DIR") or str(_PKG.parent / ".cache" / "numba")
     if os.path.basename(base.rstrip("/")).startswith("src-"):
         base = os.path.dirname(base.rstrip("/"))  # already keyed (set by an older hilbench)
