@@ -27,7 +27,7 @@ from hilbench.replay.pycan import import_can
 import_can()  # before python-can is imported, as the replay verb does (asammdf, with pandas, only for MF4)
 from hilbench.protocol.dbc import load_trace_dbc  # noqa: E402
 from hilbench.replay.dbcfile import default_dbc  # noqa: E402
-from hilbench.transport.frames import FLAG_FD, FLAG_RX, format_frame  # noqa: E402
+from hilbench.transport.frames import FLAG_FD, FLAG_RX, Frame, format_frame  # noqa: E402
 
 N_FRAMES = 1_000_000
 FRAMES_PER_S = N_FRAMES / 60.0  # --sim-seconds 60 (the default): all of them
@@ -63,7 +63,9 @@ def write_bench_trace(dbc_path: Path, path: Path, n_frames: int, seed: int = 1) 
                 if t_ms % cycle_ms == 0 and n < n_frames:
                     data = payloads[n % len(payloads)]
                     flags = FLAG_RX | (FLAG_FD if m.is_fd else 0)
-                    frame = (1.7e9 + t_ms / 1000, m.frame_id, m.is_extended_frame, flags, data, len(data), "can0", 0)
+                    frame = Frame(
+                        1.7e9 + t_ms / 1000, m.frame_id, m.is_extended_frame, flags, data, len(data), "can0", 0
+                    )
                     lines.append(format_frame(frame, "can0"))
                     n += 1
             out.writelines(lines)

@@ -136,7 +136,7 @@ def _line_frame(line: str, lineno: int) -> Frame | None:
             raise _Malformed(f"{dlc} data bytes in a classic CAN frame (use '##' for CAN FD)")
     flags |= err
     chan = parts[0]
-    return (t, aid, ext, flags, data, dlc, int(chan) if chan.isdigit() else chan, lineno)
+    return tuple.__new__(Frame, (t, aid, ext, flags, data, dlc, int(chan) if chan.isdigit() else chan, lineno))
 
 
 def _problem(line: str, lineno: int) -> tuple[Frame | None, tuple[str, str] | None]:
@@ -189,10 +189,10 @@ def iter_candump(
             continue
         if frame is None:
             continue
-        if frame[0] < prev_t:
-            bad.bad(path, f"line {lineno}", *_backwards(frame[0], prev_t))
+        if frame.t_s < prev_t:
+            bad.bad(path, f"line {lineno}", *_backwards(frame.t_s, prev_t))
             continue
-        prev_t = frame[0]
+        prev_t = frame.t_s
         yield frame
     if need_frames and prev_t == float("-inf"):
         raise ReplayError(

@@ -501,7 +501,11 @@ class _Run:
         stats, name = self.stats, entry.name
         if name not in stats.refused:
             reason = " ".join(str(error).split()) or type(error).__name__
-            stats.first_refused[name] = (id_text(frame[1], frame[2]), self.trace.where(frame[7]), reason)
+            stats.first_refused[name] = (
+                id_text(frame.arbitration_id, frame.is_extended_id),
+                self.trace.where(frame.pos),
+                reason,
+            )
         stats.refused[name] += 1
 
     def decoded(self, frames: Iterator[Frame]) -> Iterator[tuple[float, _Entry, str, int]]:
@@ -518,9 +522,9 @@ class _Run:
                 for frame in it if tick is None else islice(it, every):
                     n += 1
                     # fast path: a plain data frame of a known ID with the DBC length
-                    entry = (extended if frame[2] else standard).get(frame[1])
-                    data = frame[4]
-                    if entry is None or frame[3] & (FLAG_REMOTE | FLAG_ERROR) or len(data) != entry.length:
+                    entry = (extended if frame.is_extended_id else standard).get(frame.arbitration_id)
+                    data = frame.data
+                    if entry is None or frame.flags & (FLAG_REMOTE | FLAG_ERROR) or len(data) != entry.length:
                         found = self.entry_for(frame)
                         if found is None:
                             continue
@@ -534,7 +538,7 @@ class _Run:
                         self.refuse(entry, frame, e)
                         continue
                     decoded += 1
-                    yield frame[0] - t0, entry, cells, frame[1]
+                    yield frame.t_s - t0, entry, cells, frame.arbitration_id
                 if tick is None or n - start < every:
                     break
                 tick(n)

@@ -40,7 +40,7 @@ class FrameBlock:
             return self.special[i]
         n = int(self.length[i])
         pos = -1 if self.pos is None else int(self.pos[i])
-        return (
+        return Frame(
             float(self.t[i]),
             int(self.aid[i]),
             bool(self.ext[i]),

@@ -33,9 +33,9 @@ def frames_to_send(trace: Any, selection: Selection, *, error_frames: bool, skip
     ids: Counter[int] = Counter()
     _, frames = select(trace.frames(BadInput(skip_bad=skip_bad)), selection, SelectionCounts())
     for frame in frames:
-        if frame[3] & FLAG_ERROR and not error_frames:
+        if frame.flags & FLAG_ERROR and not error_frames:
             continue
-        ids[frame[1] | (0x8000_0000 if frame[2] else 0)] += 1
+        ids[frame.arbitration_id | (0x8000_0000 if frame.is_extended_id else 0)] += 1
     return ids
 
 

@@ -66,13 +66,13 @@ def reassemble(frames: Iterator[Frame], counts: TpCounts) -> Iterator[Frame]:
     sessions: dict[tuple[int, int], _Session] = {}
     for frame in frames:
         yield frame
-        if not frame[2] or frame[3] & (FLAG_REMOTE | FLAG_ERROR):
+        if not frame.is_extended_id or frame.flags & (FLAG_REMOTE | FLAG_ERROR):
             continue
-        aid = frame[1]
+        aid = frame.arbitration_id
         pf = (aid >> 16) & 0xFF
         if pf != PF_TP_CM and pf != PF_TP_DT:
             continue
-        data = frame[4]
+        data = frame.data
         key = (aid & 0xFF, (aid >> 8) & 0xFF)  # (sender, destination)
         if pf == PF_TP_CM:
             if len(data) < 8:
@@ -108,5 +108,5 @@ def reassemble(frames: Iterator[Frame], counts: TpCounts) -> Iterator[Frame]:
             frame_id = s.prio << 26 | (pgn & 0x3FF00) << 8 | ps << 8 | key[0]
             payload = bytes(s.data[: s.size])
             counts.reassembled += 1
-            yield (frame[0], frame_id, True, frame[3], payload, len(payload), frame[6], frame[7])
+            yield Frame(frame.t_s, frame_id, True, frame.flags, payload, len(payload), frame.channel, frame.pos)
     counts.incomplete += len(sessions)

@@ -107,11 +107,11 @@ def replay_to_bus(
                 break
             t0 = t_first + selection.start_s
             for frame in frames:
-                t = frame[0]
+                t = frame.t_s
                 if first_t is None:
                     first_t = t
                 last_t, n = t, n + 1
-                if frame[3] & FLAG_ERROR and not options.send_error_frames:
+                if frame.flags & FLAG_ERROR and not options.send_error_frames:
                     stats.error_frames_not_sent += 1
                     continue
                 deadline = origin_ns + round((t - t0) * inv_speed * 1e9)
@@ -121,17 +121,17 @@ def replay_to_bus(
                     bus.send(msg)
                 except can.CanError as e:
                     raise TransportError(
-                        f"{trace.path}: {trace.where(frame[7])}: sending {describe(frame)} failed: {e}"
+                        f"{trace.path}: {trace.where(frame.pos)}: sending {describe(frame)} failed: {e}"
                     ) from e
                 stats.lateness.add(clock.now_ns() - deadline)
                 stats.sent += 1
                 if (
                     lengths is not None
-                    and (known := lengths.get((frame[1], frame[2]))) is not None
-                    and len(frame[4]) != known[1]
-                    and not frame[3] & (FLAG_ERROR | FLAG_REMOTE)
+                    and (known := lengths.get((frame.arbitration_id, frame.is_extended_id))) is not None
+                    and len(frame.data) != known[1]
+                    and not frame.flags & (FLAG_ERROR | FLAG_REMOTE)
                 ):
-                    (stats.short if len(frame[4]) < known[1] else stats.long)[known[0]] += 1
+                    (stats.short if len(frame.data) < known[1] else stats.long)[known[0]] += 1
             if first_t is None or last_t is None:
                 break
             if k == 0:

@@ -163,14 +163,14 @@ def _cycles(
     inbound: list[Frame] = []
     sent: dict[int, bytes] = {}
     for frame in frames:
-        fid = frame[1]
-        if frame[2] or frame[3] & (FLAG_REMOTE | FLAG_ERROR) or fid not in pc_ids:
+        fid = frame.arbitration_id
+        if frame.is_extended_id or frame.flags & (FLAG_REMOTE | FLAG_ERROR) or fid not in pc_ids:
             inbound.append(frame)
         elif fid == cmd_id:
             yield inbound, sent, frame
             inbound, sent = [], {}
         else:
-            sent[fid] = frame[4]
+            sent[fid] = frame.data
 
 
 def resimulate(
@@ -209,21 +209,21 @@ def resimulate(
     t_first: float | None = None
     for k, (inbound, sent, cmd_frame) in enumerate(_cycles(trace.frames(bad), cmd_info.frame_id, pc_ids)):
         if t_first is None:
-            t_first = inbound[0][0] if inbound else cmd_frame[0]
-        now_ns = round((cmd_frame[0] - t_first) * 1e6) * 1000  # µs-resolution trace times
+            t_first = inbound[0].t_s if inbound else cmd_frame.t_s
+        now_ns = round((cmd_frame.t_s - t_first) * 1e6) * 1000  # µs-resolution trace times
         for f in inbound:
             pc.on_frame(
-                f[1],
-                f[4],
-                round((f[0] - t_first) * 1e6) * 1000,
-                extended=f[2],
-                remote=bool(f[3] & FLAG_REMOTE),
-                error=bool(f[3] & FLAG_ERROR),
+                f.arbitration_id,
+                f.data,
+                round((f.t_s - t_first) * 1e6) * 1000,
+                extended=f.is_extended_id,
+                remote=bool(f.flags & FLAG_REMOTE),
+                error=bool(f.flags & FLAG_ERROR),
             )
-        cmd = decode_numbers(cmd_msg, cmd_frame[4])
+        cmd = decode_numbers(cmd_msg, cmd_frame.data)
         if int(cmd["Cycle"]) != k % 256:
             raise ReplayError(
-                f"{trace.path}: {trace.where(cmd_frame[7])}: {lay.TRAIN_CMD} of cycle "
+                f"{trace.path}: {trace.where(cmd_frame.pos)}: {lay.TRAIN_CMD} of cycle "
                 f"{int(cmd['Cycle'])} where cycle {k % 256} was expected (re-simulation needs the "
                 "whole session from its first cycle)"
             )

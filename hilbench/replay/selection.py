@@ -107,21 +107,21 @@ class Selection:
         )
         for frame in frames:
             counts.seen += 1
-            t = frame[0]
+            t = frame.t_s
             if t < t_start:
                 counts.outside_time += 1
                 continue
             if t_stop is not None and t > t_stop:
                 counts.outside_time += 1
                 return
-            if channels and str(frame[6]) not in channels:
+            if channels and str(frame.channel) not in channels:
                 counts.other_channel += 1
                 continue
-            aid = frame[1]
+            aid = frame.arbitration_id
             if (include and not any(r.matches(aid) for r in include)) or any(r.matches(aid) for r in exclude):
                 counts.id_filtered += 1
                 continue
-            if exclude_ids and (aid, frame[2]) in exclude_ids:
+            if exclude_ids and (aid, frame.is_extended_id) in exclude_ids:
                 counts.excluded_id += 1
                 continue
             yield frame

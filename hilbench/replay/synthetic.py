@@ -81,4 +81,6 @@ def big_trace_frames(n_frames: int, n_messages: int = N_MESSAGES, seed: int = 1)
     rng = random.Random(seed)
     pool = [rng.randbytes(8) for _ in range(997)]
     for i in range(n_frames):
-        yield (1.7e9 + i * 1e-4, 0x100 + i % n_messages, False, FLAG_RX, pool[i % 997], 8, "can0", 0)
+        yield tuple.__new__(
+            Frame, (1.7e9 + i * 1e-4, 0x100 + i % n_messages, False, FLAG_RX, pool[i % 997], 8, "can0", 0)
+        )

@@ -147,15 +147,15 @@ class Trace:
                 if (reason := _id_or_time_problem(frame)) is not None:
                     bad.bad(self.path, self.where(pos), "malformed frame", reason)
                     continue
-                if frame[0] < prev_t:
+                if frame.t_s < prev_t:
                     bad.bad(
                         self.path,
                         self.where(pos),
                         "timestamp backwards",
-                        f"{frame[0]:.6f} s is before the previous frame's {prev_t:.6f} s",
+                        f"{frame.t_s:.6f} s is before the previous frame's {prev_t:.6f} s",
                     )
                     continue
-                prev_t = frame[0]
+                prev_t = frame.t_s
                 yield frame
         except (ReplayError, EOFError, zlib.error, gzip.BadGzipFile):
             raise
@@ -181,10 +181,10 @@ _NAMES = {
 
 def _id_or_time_problem(frame: Frame) -> str | None:
     """What python-can's readers let through: non-finite timestamps, IDs beyond 29 (11) bits."""
-    t, aid = frame[0], frame[1]
+    t, aid = frame.t_s, frame.arbitration_id
     if t - t != 0.0:
         return f"timestamp {t} is not a finite number"
-    if aid > 0x1FFFFFFF and not frame[3] & FLAG_ERROR:
+    if aid > 0x1FFFFFFF and not frame.flags & FLAG_ERROR:
         return f"ID 0x{aid:X} is beyond 29 bits"
     return None
 

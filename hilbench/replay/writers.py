@@ -50,10 +50,11 @@ def write_trace(path: Path, frames: Iterable[Frame], *, channel: str = "can0") -
         raise ReplayError(f"{path}: cannot write trace format {suffix!r}")
     n = 0
     with can.Logger(path) as writer:
-        for frame in frames:
-            msg = to_message(frame, frame[0])
+        for items in frames:
+            frame = Frame._make(items)  # tests and tools may hand plain tuples
+            msg = to_message(frame, frame.t_s)
             msg.channel = 0
-            msg.is_rx = bool(frame[3] & FLAG_RX)
+            msg.is_rx = bool(frame.flags & FLAG_RX)
             writer.on_message_received(msg)
             n += 1
     return n

@@ -177,7 +177,7 @@ class _CandumpWriter:
             return
         t = self._time(msg.timestamp or 0.0)
         frame = self._frame(msg, 0)
-        self._write(self._format((t, *frame[1:]), self._channel(msg.channel)))
+        self._write(self._format(frame._replace(t_s=t), self._channel(msg.channel)))
 
     def stop(self) -> None:
         self.file.close()

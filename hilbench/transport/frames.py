@@ -1,9 +1,13 @@
 """The frame record every trace reader yields, and its conversion to ``can.Message``.
 
-A frame is a plain tuple (tuples are the cheapest record in CPython, and the
-decode path handles ~10^5 of them per second):
+A frame is a :class:`Frame` named tuple (a tuple, so it still compares equal to a
+plain tuple of the same items):
 
-``(t_s, arbitration_id, is_extended_id, flags, data, dlc, channel, pos)``
+``Frame(t_s, arbitration_id, is_extended_id, flags, data, dlc, channel, pos)``
+
+The per-frame readers build it with ``tuple.__new__(Frame, (...))``: the decode
+path handles ~10^5 frames per second, and that skips the keyword-argument
+``__new__`` a plain ``Frame(...)`` call goes through (about half the cost).
 
 - ``t_s``: timestamp in seconds as the trace gives it (epoch or relative).
 - ``flags``: bit set of ``FLAG_*`` below.
@@ -18,7 +22,7 @@ decode path handles ~10^5 of them per second):
 
 from __future__ import annotations
 
-from typing import Final, TypeAlias
+from typing import Final, NamedTuple, TypeAlias
 
 import can
 
@@ -39,7 +43,20 @@ FLAG_ERROR = 0x10
 FLAG_RX = 0x20
 
 Channel: TypeAlias = str | int | None
-Frame: TypeAlias = tuple[float, int, bool, int, bytes, int, Channel, int]
+
+
+class Frame(NamedTuple):
+    """One CAN frame of a trace; the ``*_`` index constants above are its field positions."""
+
+    t_s: float
+    arbitration_id: int
+    is_extended_id: bool
+    flags: int
+    data: bytes
+    dlc: int
+    channel: Channel
+    pos: int
+
 
 #: Valid CAN FD payload lengths.
 FD_LENGTHS = frozenset((0, 1, 2, 3, 4, 5, 6, 7, 8, 12, 16, 20, 24, 32, 48, 64))
@@ -56,41 +73,35 @@ def from_message(msg: can.Message, pos: int) -> Frame:
     )
     data = b"" if msg.is_remote_frame else bytes(msg.data)
     dlc = msg.dlc if msg.is_remote_frame else len(data)
-    return (
-        float(msg.timestamp),
-        msg.arbitration_id,
-        msg.is_extended_id,
-        flags,
-        data,
-        dlc,
-        msg.channel,  # type: ignore[return-value]  # python-can allows a sequence; no reader here yields one
-        pos,
+    channel: Channel = msg.channel  # type: ignore[assignment]  # python-can allows a sequence; no reader here yields one
+    return tuple.__new__(
+        Frame, (float(msg.timestamp), msg.arbitration_id, msg.is_extended_id, flags, data, dlc, channel, pos)
     )
 
 
 def to_message(frame: Frame, timestamp_s: float) -> can.Message:
     """A ``can.Message`` for sending ``frame``, stamped ``timestamp_s``."""
-    flags = frame[FLAGS]
+    flags = frame.flags
     remote = bool(flags & FLAG_REMOTE)
     return can.Message(
         timestamp=timestamp_s,
-        arbitration_id=frame[ARB_ID],
-        is_extended_id=frame[IS_EXT],
+        arbitration_id=frame.arbitration_id,
+        is_extended_id=frame.is_extended_id,
         is_remote_frame=remote,
         is_error_frame=bool(flags & FLAG_ERROR),
         is_fd=bool(flags & FLAG_FD),
         bitrate_switch=bool(flags & FLAG_BRS),
         error_state_indicator=bool(flags & FLAG_ESI),
         is_rx=False,
-        dlc=frame[DLC],
-        data=None if remote else frame[DATA],
+        dlc=frame.dlc,
+        data=None if remote else frame.data,
         check=False,
     )
 
 
 def describe(frame: Frame) -> str:
     """``0x123``/``0x1ABCDEF0x`` style ID text used in messages and summaries."""
-    return id_text(frame[ARB_ID], frame[IS_EXT])
+    return id_text(frame.arbitration_id, frame.is_extended_id)
 
 
 def id_text(arbitration_id: int, is_extended: bool) -> str:
