@@ -47,27 +47,79 @@ Y_VALVE_STATE          enum   VS_* state of the valve controller
 
 from __future__ import annotations
 
+from enum import IntEnum
+
 # --- modes, valve-test valves, WSP states, valve-controller states, faults ---------------
-MODE_RELEASE = 0
-MODE_SERVICE = 1
-MODE_EMERGENCY = 2
-MODE_VALVE_TEST = 3
+# Each family is declared once as an IntEnum (names on the Python side: ``Mode(n).name``);
+# the kernels read the plain module-level ints below, derived from it (numba takes module
+# ints as compile-time constants).
 
-PWM_VALVE_NONE = 0
-PWM_VALVE_INLET = 1
-PWM_VALVE_EXHAUST = 2
 
-WSP_IDLE = 0
-WSP_HOLD = 1
-WSP_DUMP = 2
-WSP_REAPPLY = 3
-WSP_TIMEOUT = 4
+class Mode(IntEnum):
+    """Train command / effective mode (``U_MODE``, ``Y_MODE``)."""
 
-VS_LAP = 0
-VS_PULSE_FILL = 1  # inlet pulse, then lap (settle) until the period ends
-VS_PULSE_VENT = 2
-VS_RELEASE_VENT = 3  # full release: exhaust open to near atmosphere (+ tail)
-VS_SETTLE = 4  # reported in y while a pulse period is in its lap part
+    RELEASE = 0
+    SERVICE = 1
+    EMERGENCY = 2
+    VALVE_TEST = 3
+
+
+class PwmValve(IntEnum):
+    """Valve driven by the PWM valve test (``U_PWM_VALVE``)."""
+
+    NONE = 0
+    INLET = 1
+    EXHAUST = 2
+
+
+class WspState(IntEnum):
+    """Wheel-slide protection state (``Y_WSP_STATE``)."""
+
+    IDLE = 0
+    HOLD = 1
+    DUMP = 2
+    REAPPLY = 3
+    TIMEOUT = 4
+
+
+class ValveState(IntEnum):
+    """Valve-controller state (``Y_VALVE_STATE``)."""
+
+    LAP = 0
+    PULSE_FILL = 1  # inlet pulse, then lap (settle) until the period ends
+    PULSE_VENT = 2
+    RELEASE_VENT = 3  # full release: exhaust open to near atmosphere (+ tail)
+    SETTLE = 4  # reported in y while a pulse period is in its lap part
+
+
+MODE_RELEASE = int(Mode.RELEASE)
+MODE_SERVICE = int(Mode.SERVICE)
+MODE_EMERGENCY = int(Mode.EMERGENCY)
+MODE_VALVE_TEST = int(Mode.VALVE_TEST)
+
+PWM_VALVE_NONE = int(PwmValve.NONE)
+PWM_VALVE_INLET = int(PwmValve.INLET)
+PWM_VALVE_EXHAUST = int(PwmValve.EXHAUST)
+
+WSP_IDLE = int(WspState.IDLE)
+WSP_HOLD = int(WspState.HOLD)
+WSP_DUMP = int(WspState.DUMP)
+WSP_REAPPLY = int(WspState.REAPPLY)
+WSP_TIMEOUT = int(WspState.TIMEOUT)
+
+VS_LAP = int(ValveState.LAP)
+VS_PULSE_FILL = int(ValveState.PULSE_FILL)
+VS_PULSE_VENT = int(ValveState.PULSE_VENT)
+VS_RELEASE_VENT = int(ValveState.RELEASE_VENT)
+VS_SETTLE = int(ValveState.SETTLE)
+
+#: (enum, prefix of its module-level int constants) for every family above
+INT_ENUMS: tuple[tuple[type[IntEnum], str], ...] = (
+    (Mode, "MODE_"),
+    (PwmValve, "PWM_VALVE_"),
+    (WspState, "WSP_"),
+    (ValveState, "VS_"),
+)
 
 FAULT_STALE_COMMAND = 1
 FAULT_BAD_COMMAND = 2

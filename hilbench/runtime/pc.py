@@ -25,6 +25,7 @@ from collections.abc import Callable
 import numpy as np
 
 from hilbench.control.inputs import N_TS, TS_AIR_SPRING_PA, TS_AXLE0_M_S, TS_AXLE1_M_S, TS_REF_M_S, train_signals
+from hilbench.control.layout import MODE_EMERGENCY, MODE_RELEASE, MODE_VALVE_TEST
 from hilbench.emulation.node import ep_cycle
 from hilbench.errors import RealtimeError
 from hilbench.jit import njit
@@ -55,9 +56,6 @@ __all__ = [
     "S_ECHO",
 ]
 
-MODE_RELEASE = 0
-MODE_EMERGENCY = 2
-MODE_VALVE_TEST = 3
 _KPA = 1000.0
 
 # BCUn_Status signal order (dbc/hilbench.dbc)

@@ -33,9 +33,9 @@ from typing import Any
 
 import numpy as np
 
-from hilbench.control.layout import PWM_VALVE_INLET, PWM_VALVE_NONE
+from hilbench.control.layout import MODE_VALVE_TEST, PWM_VALVE_INLET, PWM_VALVE_NONE
 from hilbench.runtime.bench import Bench
-from hilbench.runtime.pc import MODE_VALVE_TEST, S_BC, S_INLET, PcNode
+from hilbench.runtime.pc import S_BC, S_INLET, PcNode
 from hilbench.runtime.session import RunSpec
 from hilbench.sim import valve_test as vt
 from hilbench.sim.outputs import SUMMARY_JSON, write_summary_json

@@ -26,7 +26,9 @@ from hilbench.config.loader import param
 __all__ = ["DemandStep", "DriverDemand", "MODE_CODES"]
 
 MODE_CODES: dict[str, int] = {"release": 0, "service": 1, "emergency": 2}
-"""Driver modes → the controller's U_MODE codes (hilbench.control.layout MODE_*)."""
+"""Driver modes → the controller's U_MODE codes: ``Mode[name.upper()]`` of hilbench.control.layout
+(written out, not imported: importing hilbench.control loads the numba kernels, and scenario
+parsing stays light; tests/control/test_int_enums.py checks the two agree)."""
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
