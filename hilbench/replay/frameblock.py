@@ -40,15 +40,18 @@ class FrameBlock:
             return self.special[i]
         n = int(self.length[i])
         pos = -1 if self.pos is None else int(self.pos[i])
-        return Frame(
-            float(self.t[i]),
-            int(self.aid[i]),
-            bool(self.ext[i]),
-            int(self.flags[i]),
-            self.data[i, :n].tobytes(),
-            n,
-            "",
-            pos,
+        return tuple.__new__(
+            Frame,
+            (
+                float(self.t[i]),
+                int(self.aid[i]),
+                bool(self.ext[i]),
+                int(self.flags[i]),
+                self.data[i, :n].tobytes(),
+                n,
+                "",
+                pos,
+            ),
         )
 
     def select(self, rows: np.ndarray) -> FrameBlock:
