@@ -118,6 +118,11 @@ class Block:
         object.__setattr__(self, "length", end if self.size is None else self.size)
 
     @property
+    def view_function(self) -> str | None:
+        """Name of the generated view constructor (``BcuOutputView`` → ``bcu_output_view``)."""
+        return _snake(self.view) if self.view else None
+
+    @property
     def names(self) -> tuple[str, ...]:
         return tuple(f.name for f in self.fields)
 
@@ -172,9 +177,9 @@ def _slice(b: Block, f: Field) -> str:
 
 
 def render_view(b: Block) -> list[str]:
-    if b.view is None:
+    if b.view is None or b.view_function is None:
         raise ValueError(f"{b.name}: a view region needs Block(view=<class name>)")
-    fn = _snake(b.view)
+    fn = b.view_function
     args, shape = ("a: FloatArray, base: int, n: int", "n records at ``a[..., base + k·size]``")
     if not b.repeated:
         args, shape = ("a: FloatArray", "``a[..., i]``: a vector or rows of them")
@@ -225,6 +230,7 @@ def render_module(module: ModuleType) -> str:
     blocks = blocks_of(module)
     out: list[str] = []
     lines = path.read_text(encoding="utf-8").splitlines()
+    seen: set[tuple[str, str]] = set()
     i = 0
     while i < len(lines):
         out.append(lines[i])
@@ -242,7 +248,12 @@ def render_module(module: ModuleType) -> str:
             raise ValueError(f"{path}:{i}: no Block named {name} in {module.__name__}")
         out += [f"{indent}{x}" if x else "" for x in _RENDER[kind](blocks[name])]
         out.append(lines[j])
+        seen.add((kind, name))
         i = j + 1
+    for name, b in blocks.items():
+        for kind in ("constants", "view") if b.view else ("constants",):
+            if (kind, name) not in seen:
+                raise ValueError(f"{path}: Block {name} has no '# >>> {kind} {name}' region")
     return "\n".join(out) + "\n"
 
 

@@ -26,6 +26,7 @@ BENCHMARKS: dict[str, str] = {
     "cli.startup": "hilbench.benchmarks.replay_big:bench_startup",  # --help, 100-frame decode: CPU s, RSS
     "can.pc_cycle": "hilbench.benchmarks.can_session:bench_pc_cycle",  # PC CPU per 10 ms cycle, lock-step
     "control.cycle": "hilbench.benchmarks.control_cycle:bench_control_cycle",  # 6 BCUs + blending
+    "layout.views": "hilbench.benchmarks.layout_views:bench_layout_views",  # named views vs index constants
     "can.lockstep": "hilbench.benchmarks.can_session:bench_lockstep",  # 60 s, six emulated BCUs
     "sim.e2e": "hilbench.benchmarks.study:bench_sim_e2e",  # hilbench sim with/without report vs its kernel
     "study.kernel": "hilbench.benchmarks.study:bench_study_kernel",  # batched, µs per variant-step

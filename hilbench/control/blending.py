@@ -62,9 +62,7 @@ from hilbench.control.pack import (
     P_FADE_START_M_S,
     P_FILL_RATE_PA_S,
     P_N_CARS,
-    PB_AREA_M2,
-    PB_GAIN,
-    bogie_base,
+    bogie_params,
 )
 from hilbench.control.response_model import (
     channel_input,
@@ -109,8 +107,8 @@ def blend_init(p: np.ndarray) -> np.ndarray:
 @njit(cache=True, inline="always")
 def air_force_rate_n_s(p: np.ndarray, bogie: int) -> float:
     """Rise of the bogie's air force with the inlet open [N/s]: nominal fill rate × A_p × gain."""
-    b = bogie_base(p, bogie)
-    return p[P_FILL_RATE_PA_S] * p[b + PB_AREA_M2] * p[b + PB_GAIN]
+    b = bogie_params(p)
+    return p[P_FILL_RATE_PA_S] * b.area_m2[bogie] * b.gain[bogie]
 
 
 @njit(cache=True, inline="always")

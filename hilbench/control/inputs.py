@@ -14,6 +14,8 @@ slot takes which quantity).  Both are njit kernels, callable from Python too.
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
 
 from hilbench.control.layout import (
@@ -28,16 +30,67 @@ from hilbench.control.layout import (
     U_V1_PRESSURE_PA,
 )
 from hilbench.jit import njit
-from hilbench.physics.train_layout import N_AXLES, N_BOGIES, Y_AIR_SPRING_P0, Y_AXLE_SPEED0
+from hilbench.layout import Block, Field, FloatArray
+from hilbench.physics.train_layout import N_AXLES, N_BOGIES, train_output_view_jit
 
-__all__ = ["N_TS", "TS_AIR_SPRING_PA", "TS_AXLE0_M_S", "TS_AXLE1_M_S", "TS_REF_M_S", "train_signals", "write_inputs"]
+__all__ = [
+    "N_TS",
+    "TS_AIR_SPRING_PA",
+    "TS_AXLE0_M_S",
+    "TS_AXLE1_M_S",
+    "TS_REF_M_S",
+    "TRAIN_SIGNALS",
+    "TrainSignalView",
+    "train_signal_view",
+    "train_signals",
+    "write_inputs",
+]
 
-# columns of train_signals' output (one row per bogie)
-TS_AXLE0_M_S = 0  # surface speed Ω·Rw of the bogie's front axle, m/s
-TS_AXLE1_M_S = 1  # rear axle, m/s
-TS_REF_M_S = 2  # train reference speed: the highest axle surface speed of the train, m/s
-TS_AIR_SPRING_PA = 3  # air-spring (load-weighing) pressure of the bogie's car, Pa absolute
+#: columns of train_signals' output (one row per bogie)
+TRAIN_SIGNALS = Block(
+    "TRAIN_SIGNALS",
+    (
+        Field("axle0_m_s", "TS_AXLE0_M_S", unit="m/s", doc="surface speed Ω·Rw of the bogie's front axle"),
+        Field("axle1_m_s", "TS_AXLE1_M_S", unit="m/s", doc="surface speed of the rear axle"),
+        Field("ref_m_s", "TS_REF_M_S", unit="m/s", doc="train reference speed: the highest axle surface speed"),
+        Field("air_spring_pa", "TS_AIR_SPRING_PA", unit="Pa", doc="air-spring pressure of the bogie's car, absolute"),
+    ),
+    size_const="N_TS",
+    view="TrainSignalView",
+    jit=True,
+)
+
+# >>> constants TRAIN_SIGNALS
+TS_AXLE0_M_S = 0  # axle0_m_s m/s
+TS_AXLE1_M_S = 1  # axle1_m_s m/s
+TS_REF_M_S = 2  # ref_m_s m/s
+TS_AIR_SPRING_PA = 3  # air_spring_pa Pa
 N_TS = 4
+# <<< constants TRAIN_SIGNALS
+
+
+# >>> view TRAIN_SIGNALS
+class TrainSignalView(NamedTuple):
+    """Named views of ``TRAIN_SIGNALS`` (:func:`train_signal_view`)."""
+
+    axle0_m_s: FloatArray  # m/s surface speed Ω·Rw of the bogie's front axle
+    axle1_m_s: FloatArray  # m/s surface speed of the rear axle
+    ref_m_s: FloatArray  # m/s train reference speed: the highest axle surface speed
+    air_spring_pa: FloatArray  # Pa air-spring pressure of the bogie's car, absolute
+
+
+def train_signal_view(a: FloatArray) -> TrainSignalView:
+    """Views of the TRAIN_SIGNALS fields of ``a[..., i]``: a vector or rows of them."""
+    return TrainSignalView(
+        a[..., TS_AXLE0_M_S],
+        a[..., TS_AXLE1_M_S],
+        a[..., TS_REF_M_S],
+        a[..., TS_AIR_SPRING_PA],
+    )
+
+
+train_signal_view_jit = njit(cache=True, inline="always")(train_signal_view)
+# <<< view TRAIN_SIGNALS
 
 
 @njit(cache=True, inline="always")
@@ -45,14 +98,16 @@ def train_signals(y: np.ndarray, out: np.ndarray) -> float:
     """Fill ``out`` (N_BOGIES × N_TS) from the train outputs ``y``; returns the reference speed.
 
     Bogie b carries axles 2b, 2b+1 and belongs to car b // 2 (numbering front to rear)."""
+    train = train_output_view_jit(y)
+    bogie = train_signal_view_jit(out)  # its columns: one entry per bogie
     vref = 0.0
     for a in range(N_AXLES):
-        vref = max(vref, y[Y_AXLE_SPEED0 + a])
+        vref = max(vref, train.axle_speed_m_s[a])
     for b in range(N_BOGIES):
-        out[b, TS_AXLE0_M_S] = y[Y_AXLE_SPEED0 + 2 * b]
-        out[b, TS_AXLE1_M_S] = y[Y_AXLE_SPEED0 + 2 * b + 1]
-        out[b, TS_REF_M_S] = vref
-        out[b, TS_AIR_SPRING_PA] = y[Y_AIR_SPRING_P0 + b // 2]
+        bogie.axle0_m_s[b] = train.axle_speed_m_s[2 * b]
+        bogie.axle1_m_s[b] = train.axle_speed_m_s[2 * b + 1]
+        bogie.ref_m_s[b] = vref
+        bogie.air_spring_pa[b] = train.air_spring_pa[b // 2]
     return vref
 
 

@@ -99,15 +99,17 @@ PB_MU_V_NOM  4   m/s      mu_v_nom_m_s: speed of the nominal μ
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
 
 from hilbench.control.brake_chain import BrakeChain
 from hilbench.control.params import ControlParams
 from hilbench.jit import njit
-from hilbench.layout import Block, Field
+from hilbench.layout import Block, Field, FloatArray
 from hilbench.units import G_M_S2, P_ATM_PA, kmh_to_m_s
 
-__all__ = ["pack_control", "service_step_decel"]
+__all__ = ["pack_control", "service_step_decel", "car_params", "bogie_params"]
 
 CONTROL_P = Block(
     "CONTROL_P",
@@ -200,6 +202,7 @@ CONTROL_P_CAR = Block(
     size_const="NPC",
     view="ControlCarView",
     repeated=True,
+    jit=True,
 )
 
 CONTROL_P_BOGIE = Block(
@@ -214,6 +217,7 @@ CONTROL_P_BOGIE = Block(
     size_const="NPB",
     view="ControlBogieView",
     repeated=True,
+    jit=True,
 )
 
 # >>> constants CONTROL_P
@@ -299,6 +303,193 @@ NPB = 5
 # <<< constants CONTROL_P_BOGIE
 
 
+# >>> view CONTROL_P
+class ControlParamView(NamedTuple):
+    """Named views of ``CONTROL_P`` (:func:`control_param_view`)."""
+
+    cycle_s: FloatArray  # s controller cycle
+    service_decel_max_m_s2: FloatArray  # m/s² full-service deceleration
+    emergency_decel_m_s2: FloatArray  # m/s² emergency deceleration
+    jerk_max_m_s3: FloatArray  # m/s³ jerk limit
+    rho_trailer: FloatArray  # rotating-mass factor of a trailer car
+    rho_motor: FloatArray  # rotating-mass factor of a motor car
+    load_filter_s: FloatArray  # s load-signal filter time constant
+    load_margin_pa: FloatArray  # Pa implausible-load margin beyond AW0..AW3
+    load_fallback_aw3: FloatArray  # 0/1 implausible load: 1 = AW3, 0 = AW0
+    mu_design: FloatArray  # design adhesion
+    cover_trailer: FloatArray  # trailer demand share the motor cars cover electrically
+    fade_start_m_s: FloatArray  # m/s electric fade starts
+    fade_end_m_s: FloatArray  # m/s electric fade ends
+    prefill_lead_s: FloatArray  # s pre-fill lead time
+    prefill_margin_pa: FloatArray  # Pa pre-fill above the zero-force pressure
+    bc_max_pa: FloatArray  # Pa highest target BC pressure, absolute
+    lap_band_pa: FloatArray  # Pa ε_h: an approaching controller laps within it
+    error_band_pa: FloatArray  # Pa ε: a lapped controller acts beyond it
+    pulse_gain: FloatArray  # pulse length gain
+    pwm_period_k: FloatArray  # cycles PWM period
+    max_pulse_k: FloatArray  # cycles longest pulse
+    min_pulse_k: FloatArray  # cycles shortest pulse
+    settle_k: FloatArray  # cycles lap before V1 is read
+    release_band_pa: FloatArray  # Pa full release: V1 within this of atmosphere
+    wsp_dv_abs_m_s: FloatArray  # m/s WSP Δv criterion, absolute part
+    wsp_dv_rel: FloatArray  # WSP Δv criterion, relative part
+    wsp_slip_max: FloatArray  # WSP slip criterion
+    wsp_decel_max_m_s2: FloatArray  # m/s² WSP wheel-deceleration criterion
+    wsp_reaccel_m_s2: FloatArray  # m/s² re-acceleration that ends a dump
+    wsp_reapply_dv_m_s: FloatArray  # m/s every axle within this: re-apply
+    wsp_pulse_k: FloatArray  # cycles re-apply pulse
+    wsp_period_k: FloatArray  # cycles re-apply period
+    wsp_timer_s: FloatArray  # s WSP safety timer
+    wsp_min_speed_m_s: FloatArray  # m/s WSP idle below
+    wsp_ref_decel_m_s2: FloatArray  # m/s² reference speed slope limit, falling
+    wsp_ref_accel_m_s2: FloatArray  # m/s² reference speed slope limit, rising
+    wsp_decel_filter_s: FloatArray  # s wheel-deceleration filter
+    stale_hold_s: FloatArray  # s last valid command held this long
+    stale_emergency: FloatArray  # 0/1 stale command: emergency after the hold
+    latch_emergency: FloatArray  # 0/1 fallback emergency latched until a valid release
+    valve_test_max_speed_m_s: FloatArray  # m/s valve test refused above
+    n_cars: FloatArray  # cars (car blocks)
+    p_atm_pa: FloatArray  # Pa atmospheric pressure
+    g_m_s2: FloatArray  # m/s² gravity
+    fill_rate_pa_s: FloatArray  # Pa/s nominal BC fill rate
+    vent_rate_pa_s: FloatArray  # Pa/s nominal BC vent rate
+    valve_lag_s: FloatArray  # s valve opening/closing asymmetry
+    rate_adapt: FloatArray  # rate-estimate adaptation gain
+    settle_step_pa: FloatArray  # Pa V1 change per cycle that counts as settled
+    settle_max_k: FloatArray  # cycles longest wait for V1 to settle
+    release_tail_k: FloatArray  # cycles full release: venting tail
+    cmd_delay_k: FloatArray  # cycles train-command dead time
+    eb_dead_k: FloatArray  # cycles modelled TCU dead time
+    eb_lag_s: FloatArray  # s modelled TCU lag
+    air_horizon_k: FloatArray  # cycles prediction horizon of the electric force for the air
+    eb_rate_filter_s: FloatArray  # s availability rate filter
+    slack_fill_s: FloatArray  # s extra fill for the slack stroke
+    build_up_lag_s: FloatArray  # s build-up lag of the shaped electric demand
+    eb_rail_per_reported: FloatArray  # rail force per unit of the TCU's reported/requested force
+    air_credit: FloatArray  # share of the estimated air force the emergency hand-over counts on
+
+
+def control_param_view(a: FloatArray) -> ControlParamView:
+    """Views of the CONTROL_P fields of ``a[..., i]``: a vector or rows of them."""
+    return ControlParamView(
+        a[..., P_CYCLE_S],
+        a[..., P_A_SERVICE_MAX],
+        a[..., P_A_EMERGENCY],
+        a[..., P_JERK_MAX],
+        a[..., P_RHO_TRAILER],
+        a[..., P_RHO_MOTOR],
+        a[..., P_LOAD_FILTER_S],
+        a[..., P_LOAD_MARGIN_PA],
+        a[..., P_LOAD_FALLBACK_AW3],
+        a[..., P_MU_DESIGN],
+        a[..., P_COVER_TRAILER],
+        a[..., P_FADE_START_M_S],
+        a[..., P_FADE_END_M_S],
+        a[..., P_PREFILL_LEAD_S],
+        a[..., P_PREFILL_MARGIN_PA],
+        a[..., P_BC_MAX_PA],
+        a[..., P_LAP_BAND_PA],
+        a[..., P_ERROR_BAND_PA],
+        a[..., P_PULSE_GAIN],
+        a[..., P_PWM_PERIOD_K],
+        a[..., P_MAX_PULSE_K],
+        a[..., P_MIN_PULSE_K],
+        a[..., P_SETTLE_K],
+        a[..., P_RELEASE_BAND_PA],
+        a[..., P_WSP_DV_ABS_M_S],
+        a[..., P_WSP_DV_REL],
+        a[..., P_WSP_SLIP_MAX],
+        a[..., P_WSP_DECEL_MAX],
+        a[..., P_WSP_REACCEL],
+        a[..., P_WSP_REAPPLY_DV_M_S],
+        a[..., P_WSP_PULSE_K],
+        a[..., P_WSP_PERIOD_K],
+        a[..., P_WSP_TIMER_S],
+        a[..., P_WSP_MIN_SPEED_M_S],
+        a[..., P_WSP_REF_DECEL],
+        a[..., P_WSP_REF_ACCEL],
+        a[..., P_WSP_DECEL_FILTER_S],
+        a[..., P_STALE_HOLD_S],
+        a[..., P_STALE_EMERGENCY],
+        a[..., P_LATCH_EMERGENCY],
+        a[..., P_VT_MAX_SPEED_M_S],
+        a[..., P_N_CARS],
+        a[..., P_P_ATM],
+        a[..., P_G],
+        a[..., P_FILL_RATE_PA_S],
+        a[..., P_VENT_RATE_PA_S],
+        a[..., P_VALVE_LAG_S],
+        a[..., P_RATE_ADAPT],
+        a[..., P_SETTLE_STEP_PA],
+        a[..., P_SETTLE_MAX_K],
+        a[..., P_RELEASE_TAIL_K],
+        a[..., P_CMD_DELAY_K],
+        a[..., P_EB_DEAD_K],
+        a[..., P_EB_LAG_S],
+        a[..., P_AIR_HORIZON_K],
+        a[..., P_EB_RATE_FILTER_S],
+        a[..., P_SLACK_FILL_S],
+        a[..., P_BUILD_UP_LAG_S],
+        a[..., P_EB_RAIL_PER_REPORTED],
+        a[..., P_AIR_CREDIT],
+    )
+
+
+# <<< view CONTROL_P
+
+
+# >>> view CONTROL_P_CAR
+class ControlCarView(NamedTuple):
+    """Named views of ``CONTROL_P_CAR`` (:func:`control_car_view`)."""
+
+    is_motor: FloatArray  # 0/1 motor car
+    mass_aw0_kg: FloatArray  # kg car mass, empty (AW0)
+    mass_aw3_kg: FloatArray  # kg car mass, crush load (AW3)
+    spring_aw0_pa: FloatArray  # Pa air-spring pressure at AW0, absolute
+    spring_aw3_pa: FloatArray  # Pa air-spring pressure at AW3, absolute
+
+
+def control_car_view(a: FloatArray, base: int, n: int) -> ControlCarView:
+    """Views of the CONTROL_P_CAR fields of n records at ``a[..., base + k·size]``."""
+    return ControlCarView(
+        a[..., base + PC_IS_MOTOR : base + n * NPC : NPC],
+        a[..., base + PC_MASS_AW0 : base + n * NPC : NPC],
+        a[..., base + PC_MASS_AW3 : base + n * NPC : NPC],
+        a[..., base + PC_SPRING_AW0_PA : base + n * NPC : NPC],
+        a[..., base + PC_SPRING_AW3_PA : base + n * NPC : NPC],
+    )
+
+
+control_car_view_jit = njit(cache=True, inline="always")(control_car_view)
+# <<< view CONTROL_P_CAR
+
+
+# >>> view CONTROL_P_BOGIE
+class ControlBogieView(NamedTuple):
+    """Named views of ``CONTROL_P_BOGIE`` (:func:`control_bogie_view`)."""
+
+    area_m2: FloatArray  # m² piston area A_p of the bogie's cylinders
+    spring_n: FloatArray  # N return-spring force F_rs
+    gain: FloatArray  # rail force per piston force: n·μ_s·η_r·i_r·Rbr/Rw
+    mu_slope: FloatArray  # 1/(m/s) relative shoe-μ change per m/s above the nominal speed
+    mu_v_nom_m_s: FloatArray  # m/s speed of the nominal μ
+
+
+def control_bogie_view(a: FloatArray, base: int, n: int) -> ControlBogieView:
+    """Views of the CONTROL_P_BOGIE fields of n records at ``a[..., base + k·size]``."""
+    return ControlBogieView(
+        a[..., base + PB_AREA_M2 : base + n * NPB : NPB],
+        a[..., base + PB_SPRING_N : base + n * NPB : NPB],
+        a[..., base + PB_GAIN : base + n * NPB : NPB],
+        a[..., base + PB_MU_SLOPE : base + n * NPB : NPB],
+        a[..., base + PB_MU_V_NOM : base + n * NPB : NPB],
+    )
+
+
+control_bogie_view_jit = njit(cache=True, inline="always")(control_bogie_view)
+# <<< view CONTROL_P_BOGIE
+
+
 @njit(cache=True, inline="always")
 def car_base(p: np.ndarray, car: int) -> int:
     """Offset of car block ``car`` in ``p``."""
@@ -309,6 +500,19 @@ def car_base(p: np.ndarray, car: int) -> int:
 def bogie_base(p: np.ndarray, bogie: int) -> int:
     """Offset of bogie block ``bogie`` in ``p``."""
     return P_BLOCKS + int(p[P_N_CARS]) * NPC + bogie * NPB
+
+
+@njit(cache=True, inline="always")
+def car_params(p: np.ndarray) -> ControlCarView:
+    """The car blocks of ``p``, each field strided over the cars: ``car_params(p).mass_aw0_kg[k]``."""
+    return control_car_view_jit(p, P_BLOCKS, int(p[P_N_CARS]))
+
+
+@njit(cache=True, inline="always")
+def bogie_params(p: np.ndarray) -> ControlBogieView:
+    """The bogie blocks of ``p``, each field strided over the bogies: ``bogie_params(p).gain[b]``."""
+    n_cars = int(p[P_N_CARS])
+    return control_bogie_view_jit(p, P_BLOCKS + n_cars * NPC, 2 * n_cars)
 
 
 def _cycles(period_s: float, cycle_s: float) -> float:
@@ -385,20 +589,20 @@ def pack_control(params: ControlParams, rigging: BrakeChain) -> np.ndarray:
     }
     for i, value in scalars.items():
         p[i] = float(value)
+    cars = control_car_view(p, P_BLOCKS, n_cars)
     for k, car in enumerate(rigging.cars):
-        b = P_BLOCKS + k * NPC
-        p[b + PC_IS_MOTOR] = float(car.is_motor)
-        p[b + PC_MASS_AW0] = car.mass_aw0_kg
-        p[b + PC_MASS_AW3] = car.mass_aw3_kg
-        p[b + PC_SPRING_AW0_PA] = car.air_spring_aw0_pa
-        p[b + PC_SPRING_AW3_PA] = car.air_spring_aw3_pa
+        cars.is_motor[k] = float(car.is_motor)
+        cars.mass_aw0_kg[k] = car.mass_aw0_kg
+        cars.mass_aw3_kg[k] = car.mass_aw3_kg
+        cars.spring_aw0_pa[k] = car.air_spring_aw0_pa
+        cars.spring_aw3_pa[k] = car.air_spring_aw3_pa
+    bogies = control_bogie_view(p, P_BLOCKS + n_cars * NPC, 2 * n_cars)
     for j, bogie in enumerate(rigging.bogies):
-        b = P_BLOCKS + n_cars * NPC + j * NPB
-        p[b + PB_AREA_M2] = bogie.piston_area_m2
-        p[b + PB_SPRING_N] = bogie.return_spring_n
-        p[b + PB_GAIN] = bogie.force_gain
-        p[b + PB_MU_SLOPE] = kmh_to_m_s(1.0) ** -1 * bogie.shoe_mu_slope_per_kmh / bogie.shoe_mu
-        p[b + PB_MU_V_NOM] = kmh_to_m_s(bogie.shoe_mu_speed_kmh)
+        bogies.area_m2[j] = bogie.piston_area_m2
+        bogies.spring_n[j] = bogie.return_spring_n
+        bogies.gain[j] = bogie.force_gain
+        bogies.mu_slope[j] = kmh_to_m_s(1.0) ** -1 * bogie.shoe_mu_slope_per_kmh / bogie.shoe_mu
+        bogies.mu_v_nom_m_s[j] = kmh_to_m_s(bogie.shoe_mu_speed_kmh)
     return p
 
 

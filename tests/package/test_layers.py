@@ -16,7 +16,7 @@ PKG = Path(__file__).resolve().parents[2] / "hilbench"
 #: Bottom to top.  A unit (top-level module or subpackage of hilbench) may import units of
 #: strictly lower layers, and itself.  Units in one layer are independent of each other.
 LAYERS: list[set[str]] = [
-    {"errors", "units", "paths", "interrupt", "jit", "atomicio"},  # no hilbench imports at all
+    {"errors", "units", "paths", "interrupt", "jit", "atomicio", "layout"},  # no hilbench imports at all
     {"config", "folder_lock"},  # YAML loading, schema, resolved config; the --out folder lock
     {"physics"},  # train and EP brake models (numba kernels)
     {"control"},  # BCU logic: demand, blending, WSP, valve control
