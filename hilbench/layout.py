@@ -138,10 +138,24 @@ class Block:
             out[self.size_const] = self.length
         return out
 
-    def slots(self, f: Field, vector_len: int) -> list[int]:
-        """Indices of field ``f`` in a (non-repeated) vector of length ``vector_len``."""
-        at = self.offsets[f.name]
-        return list(range(at, at + f.count if f.count else vector_len))
+    def write(self, a: FloatArray, base: int = 0, /, **values: float | Sequence[float]) -> None:
+        """Set fields by their descriptive names: ``TRAIN_P.write(p, g_cos_m_s2=9.8)``, a record
+        at ``a[base:]``; a multi-slot field takes a sequence (its first ``len`` slots).
+
+        :raises KeyError: a name that is not a field of this block."""
+        by_name = {f.name: f for f in self.fields}
+        for name, value in values.items():
+            f = by_name.get(name)
+            if f is None:
+                raise KeyError(f"{self.name} has no field {name!r} (fields: {', '.join(by_name)})")
+            at = base + self.offsets[name]
+            if isinstance(value, (int, float)):
+                a[at] = value
+            else:
+                seq = np.asarray(value, dtype=np.float64)
+                if f.count and seq.shape[0] > f.count:
+                    raise ValueError(f"{self.name}.{name}: {seq.shape[0]} values for {f.count} slots")
+                a[at : at + seq.shape[0]] = seq
 
 
 # --- rendering ---------------------------------------------------------------------------------

@@ -12,91 +12,18 @@ import numpy as np
 import numpy.typing as npt
 
 from hilbench.physics.train_layout import (
-    C_AERO_SHARE,
-    C_AS_AREA,
-    C_BC_AREA,
-    C_BC_FRS,
-    C_BC_GAIN,
-    C_BC_UNITS,
-    C_CPX,
-    C_CPZ,
-    C_CSX,
-    C_CSZ,
-    C_E_ALPHA_NOM,
-    C_E_DEAD,
-    C_E_F0,
-    C_E_LAG,
-    C_E_ND_NOM,
-    C_E_P,
-    C_E_RAIL_PER_REP,
-    C_E_VF0,
-    C_E_VF1,
-    C_FPZ0,
-    C_FSZ0,
-    C_HB,
-    C_HBC1,
-    C_HBC2,
-    C_HC,
-    C_HCP,
-    C_INV_JB,
-    C_INV_JC,
-    C_INV_JW,
-    C_INV_MB,
-    C_INV_MC,
-    C_INV_MW,
-    C_INV_ROLL,
-    C_INV_RW,
-    C_JB,
-    C_JC,
-    C_JW,
-    C_KPX,
-    C_KPZ,
-    C_KSX,
-    C_KSZ,
-    C_LB,
-    C_LC,
-    C_MB,
-    C_MC,
-    C_MCAR,
-    C_MEFF,
-    C_MOTORED,
-    C_MU0,
-    C_MU_N,
-    C_MU_V0,
-    C_MW,
-    C_N_STATIC,
-    C_RBR,
-    C_REBR,
-    C_RES_SHARE,
-    C_RW,
-    D_XB,
-    D_XC,
-    DOF_PER_CAR,
     N_CARS,
-    P_ADH_FIXED,
-    P_ADH_SCALE,
-    P_C_CP,
     P_CAR0,
     P_CAR_STRIDE,
-    P_DAVIS_A,
-    P_DAVIS_B,
-    P_DAVIS_C,
-    P_G_COS,
-    P_G_SIN,
-    P_K_CP,
     P_LEN,
-    P_M_EFF_TOTAL,
-    P_M_TOTAL,
     P_N_X,
-    P_P_ATM,
-    P_POLACH_A,
-    P_POLACH_B,
-    P_RING_CAP,
-    P_STEP_NOM,
+    TRAIN_P,
+    TRAIN_P_CAR,
     X_QD0,
     X_RING0,
-    X_WOM0,
-    X_WV0,
+    car_dof_view,
+    train_car_param_view,
+    train_state_view,
 )
 from hilbench.physics.train_params import LOAD_CASES, CarTypeParams, Track, TrainParams
 from hilbench.units import G_M_S2, P_ATM_PA, kmh_to_m_s
@@ -143,60 +70,64 @@ def _pack_car(p: FloatArray, c: int, car: CarTypeParams, load_case: str, g_cos: 
     pri = car.primary
     br = car.brake
     m_car = car_mass_kg(car, load_case)
-    values = {
-        C_MOTORED: 1.0 if car.motored else 0.0,
-        C_MC: body.mass_kg,
-        C_JC: body.pitch_inertia_kg_m2,
-        C_HC: body.cg_height_m,
-        C_MB: bg.frame_mass_kg,
-        C_JB: bg.frame_pitch_inertia_kg_m2,
-        C_HB: bg.frame_cg_height_m,
-        C_MW: bg.wheelset_mass_kg,
-        C_JW: jw,
-        C_RW: rw,
-        C_LC: car.geometry.bogie_half_distance_m,
-        C_LB: bg.half_wheelbase_m,
-        C_HBC1: car.geometry.traction_link_height_front_m,
-        C_HBC2: car.geometry.traction_link_height_rear_m,
-        C_HCP: car.geometry.coupler_height_m,
-        C_KPX: pri.boxes_per_wheelset * pri.long_stiffness_n_m,
-        C_CPX: pri.boxes_per_wheelset * pri.long_damping_n_s_m,
-        C_KPZ: pri.boxes_per_wheelset * pri.vert_stiffness_n_m,
-        C_CPZ: pri.boxes_per_wheelset * pri.vert_damping_n_s_m,
-        C_KSX: sec.traction_rod_stiffness_n_m + sec.air_springs_per_bogie * sec.air_spring_shear_stiffness_n_m,
-        C_CSX: sec.traction_rod_damping_n_s_m,
-        C_KSZ: sec.air_springs_per_bogie * sec.air_spring_vert_stiffness_n_m,
-        C_CSZ: sec.vert_dampers_per_bogie * sec.vert_damping_n_s_m,
-        C_FSZ0: 0.5 * body.mass_kg * g_cos,
-        C_FPZ0: 0.5 * (0.5 * body.mass_kg + bg.frame_mass_kg) * g_cos,
-        C_N_STATIC: (0.25 * body.mass_kg + 0.5 * bg.frame_mass_kg + bg.wheelset_mass_kg) * g_cos,
-        C_AS_AREA: 2.0 * sec.air_springs_per_bogie * sec.air_spring_effective_area_m2,
-        C_BC_AREA: br.bc_piston_area_m2,
-        C_BC_FRS: br.return_spring_force_n,
-        C_BC_GAIN: br.lever_ratio * br.lever_efficiency,
-        C_BC_UNITS: float(br.units_per_wheelset),
-        C_RBR: br.friction_radius_m if br.friction_radius_m is not None else rw,
-        C_MCAR: m_car,
-        C_MEFF: m_car + 4.0 * jw / rw**2,
-        C_MU_N: float(len(br.friction_speed_kmh)),
-    }
-    for idx, val in values.items():
-        p[c + idx] = val
-    for i, (v_kmh, mu) in enumerate(zip(br.friction_speed_kmh, br.friction_coefficient)):
-        p[c + C_MU_V0 + i] = kmh_to_m_s(v_kmh)
-        p[c + C_MU0 + i] = mu * br.friction_level
+    TRAIN_P_CAR.write(
+        p,
+        c,
+        motored=1.0 if car.motored else 0.0,
+        body_mass_kg=body.mass_kg,
+        body_pitch_inertia_kg_m2=body.pitch_inertia_kg_m2,
+        body_h_m=body.cg_height_m,
+        frame_mass_kg=bg.frame_mass_kg,
+        frame_pitch_inertia_kg_m2=bg.frame_pitch_inertia_kg_m2,
+        frame_h_m=bg.frame_cg_height_m,
+        wheelset_mass_kg=bg.wheelset_mass_kg,
+        wheelset_inertia_kg_m2=jw,
+        wheel_radius_m=rw,
+        body_half_base_m=car.geometry.bogie_half_distance_m,
+        bogie_half_base_m=bg.half_wheelbase_m,
+        hbc_front_m=car.geometry.traction_link_height_front_m,
+        hbc_rear_m=car.geometry.traction_link_height_rear_m,
+        coupler_h_m=car.geometry.coupler_height_m,
+        primary_kx_n_m=pri.boxes_per_wheelset * pri.long_stiffness_n_m,
+        primary_cx_n_s_m=pri.boxes_per_wheelset * pri.long_damping_n_s_m,
+        primary_kz_n_m=pri.boxes_per_wheelset * pri.vert_stiffness_n_m,
+        primary_cz_n_s_m=pri.boxes_per_wheelset * pri.vert_damping_n_s_m,
+        secondary_kx_n_m=sec.traction_rod_stiffness_n_m
+        + sec.air_springs_per_bogie * sec.air_spring_shear_stiffness_n_m,
+        secondary_cx_n_s_m=sec.traction_rod_damping_n_s_m,
+        secondary_kz_n_m=sec.air_springs_per_bogie * sec.air_spring_vert_stiffness_n_m,
+        secondary_cz_n_s_m=sec.vert_dampers_per_bogie * sec.vert_damping_n_s_m,
+        secondary_load_n=0.5 * body.mass_kg * g_cos,
+        primary_load_n=0.5 * (0.5 * body.mass_kg + bg.frame_mass_kg) * g_cos,
+        axle_static_load_n=(0.25 * body.mass_kg + 0.5 * bg.frame_mass_kg + bg.wheelset_mass_kg) * g_cos,
+        air_spring_area_m2=2.0 * sec.air_springs_per_bogie * sec.air_spring_effective_area_m2,
+        bc_area_m2=br.bc_piston_area_m2,
+        bc_spring_n=br.return_spring_force_n,
+        bc_gain=br.lever_ratio * br.lever_efficiency,
+        bc_units=float(br.units_per_wheelset),
+        brake_radius_m=br.friction_radius_m if br.friction_radius_m is not None else rw,
+        car_mass_kg=m_car,
+        car_mass_eff_kg=m_car + 4.0 * jw / rw**2,
+        mu_points=float(len(br.friction_speed_kmh)),
+        mu_speed_m_s=[kmh_to_m_s(v_kmh) for v_kmh in br.friction_speed_kmh],
+        mu=[mu * br.friction_level for mu in br.friction_coefficient],
+    )
     eb = car.electric_brake
     if car.motored and eb is not None:
-        p[c + C_E_DEAD] = eb.dead_time_s
-        p[c + C_E_LAG] = eb.lag_s
-        p[c + C_E_F0] = eb.max_force_n
-        p[c + C_E_P] = eb.max_power_w
-        p[c + C_E_VF1] = kmh_to_m_s(eb.fade_start_speed_kmh)
-        p[c + C_E_VF0] = kmh_to_m_s(eb.fade_end_speed_kmh)
-        p[c + C_REBR] = eb.torque_radius_m if eb.torque_radius_m is not None else rw
-        p[c + C_E_RAIL_PER_REP] = eb.achieved_per_reported
+        TRAIN_P_CAR.write(
+            p,
+            c,
+            ebrake_dead_s=eb.dead_time_s,
+            ebrake_lag_s=eb.lag_s,
+            ebrake_f0_n=eb.max_force_n,
+            ebrake_power_w=eb.max_power_w,
+            ebrake_fade_v1_m_s=kmh_to_m_s(eb.fade_start_speed_kmh),
+            ebrake_fade_v0_m_s=kmh_to_m_s(eb.fade_end_speed_kmh),
+            ebrake_radius_m=eb.torque_radius_m if eb.torque_radius_m is not None else rw,
+            ebrake_rail_per_reported=eb.achieved_per_reported,
+        )
     else:
-        p[c + C_E_LAG] = 1.0
+        TRAIN_P_CAR.write(p, c, ebrake_lag_s=1.0)
 
 
 def pack_train(params: TrainParams, load_case: str, track: Track, *, step_s: float = 0.001) -> FloatArray:
@@ -214,23 +145,28 @@ def pack_train(params: TrainParams, load_case: str, track: Track, *, step_s: flo
     alpha = math.atan(track.gradient_permille / 1000.0)
     g_cos = G_M_S2 * math.cos(alpha)
     p = np.zeros(P_LEN, dtype=np.float64)
-    p[P_G_COS] = g_cos
-    p[P_G_SIN] = G_M_S2 * math.sin(alpha)
-    p[P_K_CP] = params.coupler.stiffness_n_m
-    p[P_C_CP] = params.coupler.damping_n_s_m
-    p[P_DAVIS_A] = params.resistance.davis_a_n
-    p[P_DAVIS_B] = params.resistance.davis_b_n_s_m
-    p[P_DAVIS_C] = params.resistance.davis_c_n_s2_m2
     adh = params.adhesion
     if isinstance(track.adhesion, str):
-        p[P_ADH_SCALE] = adh.dry_scale if track.adhesion == "dry" else adh.wet_scale
+        fixed, scale = 0.0, (adh.dry_scale if track.adhesion == "dry" else adh.wet_scale)
     else:
-        p[P_ADH_FIXED] = float(track.adhesion)
-        p[P_ADH_SCALE] = 1.0
-    p[P_POLACH_A] = adh.polach_a
-    p[P_POLACH_B] = adh.polach_b_s_m
-    p[P_P_ATM] = P_ATM_PA
-    p[P_STEP_NOM] = step_s
+        fixed, scale = float(track.adhesion), 1.0
+    TRAIN_P.write(
+        p,
+        0,
+        g_cos_m_s2=g_cos,
+        g_sin_m_s2=G_M_S2 * math.sin(alpha),
+        coupler_k_n_m=params.coupler.stiffness_n_m,
+        coupler_c_n_s_m=params.coupler.damping_n_s_m,
+        davis_a_n=params.resistance.davis_a_n,
+        davis_b_n_s_m=params.resistance.davis_b_n_s_m,
+        davis_c_n_s2_m2=params.resistance.davis_c_n_s2_m2,
+        adhesion_fixed=fixed,
+        adhesion_scale=scale,
+        polach_a=adh.polach_a,
+        polach_b_s_m=adh.polach_b_s_m,
+        p_atm_pa=P_ATM_PA,
+        step_nom_s=step_s,
+    )
     dead = 0.0
     for k in range(N_CARS):
         car = params.car(k)
@@ -238,15 +174,19 @@ def pack_train(params: TrainParams, load_case: str, track: Track, *, step_s: flo
         if car.motored and car.electric_brake is not None:
             dead = max(dead, car.electric_brake.dead_time_s)
     cap = int(round(dead / step_s)) + 1
-    p[P_RING_CAP] = float(cap)
-    p[P_N_X] = float(X_RING0 + N_CARS * cap)
     cars = [P_CAR0 + k * P_CAR_STRIDE for k in range(N_CARS)]
-    n_total = sum(4.0 * p[c + C_N_STATIC] for c in cars)
-    for c in cars:
-        p[c + C_RES_SHARE] = p[c + C_N_STATIC] / n_total
-        p[c + C_AERO_SHARE] = 1.0 / N_CARS
-    p[P_M_TOTAL] = sum(p[c + C_MCAR] for c in cars)
-    p[P_M_EFF_TOTAL] = sum(p[c + C_MEFF] for c in cars)
+    car = [train_car_param_view(p[c : c + P_CAR_STRIDE]) for c in cars]
+    n_total = sum(4.0 * float(v.axle_static_load_n) for v in car)
+    for c, v in zip(cars, car):
+        TRAIN_P_CAR.write(p, c, resistance_share=float(v.axle_static_load_n) / n_total, aero_share=1.0 / N_CARS)
+    TRAIN_P.write(
+        p,
+        0,
+        ring_cap=float(cap),
+        n_x=float(X_RING0 + N_CARS * cap),
+        mass_total_kg=sum(float(v.car_mass_kg) for v in car),
+        mass_eff_total_kg=sum(float(v.car_mass_eff_kg) for v in car),
+    )
     for c in cars:
         _pack_derived(p, c, step_s, cap)
     return p
@@ -255,19 +195,22 @@ def pack_train(params: TrainParams, load_case: str, track: Track, *, step_s: flo
 def _pack_derived(p: FloatArray, c: int, step_s: float, cap: int) -> None:
     """The car block's derived slots: reciprocals and the electric actuator's discretisation at
     the nominal step (what ``train_step`` would otherwise divide or exponentiate every step)."""
-    p[c + C_E_ALPHA_NOM] = 1.0 - math.exp(-step_s / p[c + C_E_LAG])
-    p[c + C_E_ND_NOM] = float(min(int(p[c + C_E_DEAD] / step_s + 0.5), cap - 1))
-    for inv, val in (
-        (C_INV_MC, C_MC),
-        (C_INV_JC, C_JC),
-        (C_INV_MB, C_MB),
-        (C_INV_JB, C_JB),
-        (C_INV_MW, C_MW),
-        (C_INV_JW, C_JW),
-        (C_INV_RW, C_RW),
-    ):
-        p[c + inv] = 1.0 / p[c + val]
-    p[c + C_INV_ROLL] = 1.0 / (p[c + C_JW] + p[c + C_MW] * p[c + C_RW] * p[c + C_RW])
+    v = train_car_param_view(p[c : c + P_CAR_STRIDE])
+    jw, mw, rw = float(v.wheelset_inertia_kg_m2), float(v.wheelset_mass_kg), float(v.wheel_radius_m)
+    TRAIN_P_CAR.write(
+        p,
+        c,
+        ebrake_alpha_nom=1.0 - math.exp(-step_s / float(v.ebrake_lag_s)),
+        ebrake_dead_steps=float(min(int(float(v.ebrake_dead_s) / step_s + 0.5), cap - 1)),
+        inv_body_mass=1.0 / float(v.body_mass_kg),
+        inv_body_pitch_inertia=1.0 / float(v.body_pitch_inertia_kg_m2),
+        inv_frame_mass=1.0 / float(v.frame_mass_kg),
+        inv_frame_pitch_inertia=1.0 / float(v.frame_pitch_inertia_kg_m2),
+        inv_wheelset_mass=1.0 / mw,
+        inv_wheelset_inertia=1.0 / jw,
+        inv_wheel_radius=1.0 / rw,
+        inv_roll=1.0 / (jw + mw * rw * rw),
+    )
 
 
 def train_initial_state(p: FloatArray, speed_m_s: float) -> FloatArray:
@@ -275,13 +218,13 @@ def train_initial_state(p: FloatArray, speed_m_s: float) -> FloatArray:
     if not speed_m_s >= 0.0:
         raise ValueError(f"speed_m_s: expected a value >= 0 m/s, got {speed_m_s!r}")
     x = np.zeros(int(p[P_N_X]), dtype=np.float64)
+    rates = car_dof_view(x, X_QD0, N_CARS)  # the rates of the body coordinates, per car
+    rates.body_x_m[:] = speed_m_s
+    rates.bogie0_x_m[:] = speed_m_s
+    rates.bogie1_x_m[:] = speed_m_s
+    state = train_state_view(x)
+    state.wheel_v_m_s[:] = speed_m_s
     for k in range(N_CARS):
-        c = P_CAR0 + k * P_CAR_STRIDE
-        base = X_QD0 + DOF_PER_CAR * k
-        x[base + D_XC] = speed_m_s
-        x[base + D_XB] = speed_m_s
-        x[base + D_XB + 3] = speed_m_s
-        for a in range(4 * k, 4 * k + 4):
-            x[X_WV0 + a] = speed_m_s
-            x[X_WOM0 + a] = speed_m_s / p[c + C_RW]
+        rw = float(train_car_param_view(p[P_CAR0 + k * P_CAR_STRIDE :]).wheel_radius_m)
+        state.wheel_omega_rad_s[4 * k : 4 * k + 4] = speed_m_s / rw
     return x

@@ -162,3 +162,19 @@ def test_bcu_names_are_the_declared_fields() -> None:
 def test_bad_declarations_are_refused(fields: tuple[Field, ...], kwargs: dict[str, Any], message: str) -> None:
     with pytest.raises(ValueError, match=message):
         Block("T", fields, **kwargs)
+
+
+def test_write_by_field_name_fills_the_constants_slots() -> None:
+    from hilbench.physics.train_layout import C_MC, C_MU0, C_MU_V0, P_CAR0, P_CAR_STRIDE, P_LEN, TRAIN_P_CAR
+
+    p = np.zeros(P_LEN)
+    c = P_CAR0 + 2 * P_CAR_STRIDE
+    TRAIN_P_CAR.write(p, c, body_mass_kg=31e3, mu_speed_m_s=[0.0, 10.0], mu=(0.4, 0.3, 0.25))
+    assert p[c + C_MC] == 31e3
+    assert list(p[c + C_MU_V0 : c + C_MU_V0 + 3]) == [0.0, 10.0, 0.0]
+    assert list(p[c + C_MU0 : c + C_MU0 + 3]) == [0.4, 0.3, 0.25]
+    assert np.count_nonzero(p) == 5
+    with pytest.raises(KeyError, match="no field 'body_mass'"):
+        TRAIN_P_CAR.write(p, c, body_mass=1.0)
+    with pytest.raises(ValueError, match="9 values for 8 slots"):
+        TRAIN_P_CAR.write(p, c, mu=[0.3] * 9)
