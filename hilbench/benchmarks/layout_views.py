@@ -71,7 +71,7 @@ def _target_by_index(p: np.ndarray, bogie: int, force_n: float, speed_m_s: float
     gain = p[b + PB_GAIN]
     if speed_m_s >= 0.0:
         gain *= min(1.3, max(0.7, 1.0 + p[b + PB_MU_SLOPE] * (speed_m_s - p[b + PB_MU_V_NOM])))
-    return p[P_P_ATM] + (force_n / gain + p[b + PB_SPRING_N]) / p[b + PB_AREA_M2]
+    return float(p[P_P_ATM] + (force_n / gain + p[b + PB_SPRING_N]) / p[b + PB_AREA_M2])
 
 
 @njit(cache=True)
@@ -113,14 +113,17 @@ def time_views(n: int, rounds: int = 5) -> dict[str, float]:
         raise RuntimeError(f"views and index constants disagree: {check}")
     best = {"signals_index": np.inf, "signals_view": np.inf, "target_index": np.inf, "target_view": np.inf}
     for _ in range(rounds):
-        for key, run, m in (
-            ("signals_index", lambda: _signals_by_index(y0.copy(), out, n), n),
-            ("signals_view", lambda: _signals_by_view(y0.copy(), out, n), n),
-            ("target_index", lambda: _targets_by_index(p, 10 * n), 10 * n),
-            ("target_view", lambda: _targets_by_view(p, 10 * n), 10 * n),
-        ):
+        for key, m in (("signals_index", n), ("signals_view", n), ("target_index", 10 * n), ("target_view", 10 * n)):
+            y = y0.copy()
             t0 = time.perf_counter()
-            run()
+            if key == "signals_index":
+                _signals_by_index(y, out, m)
+            elif key == "signals_view":
+                _signals_by_view(y, out, m)
+            elif key == "target_index":
+                _targets_by_index(p, m)
+            else:
+                _targets_by_view(p, m)
             best[key] = min(best[key], (time.perf_counter() - t0) / m * 1e9)
     return {"warmup_s": warmup_s, **best}
 

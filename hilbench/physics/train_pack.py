@@ -175,17 +175,17 @@ def pack_train(params: TrainParams, load_case: str, track: Track, *, step_s: flo
             dead = max(dead, car.electric_brake.dead_time_s)
     cap = int(round(dead / step_s)) + 1
     cars = [P_CAR0 + k * P_CAR_STRIDE for k in range(N_CARS)]
-    car = [train_car_param_view(p[c : c + P_CAR_STRIDE]) for c in cars]
-    n_total = sum(4.0 * float(v.axle_static_load_n) for v in car)
-    for c, v in zip(cars, car):
+    views = [train_car_param_view(p[c : c + P_CAR_STRIDE]) for c in cars]
+    n_total = sum(4.0 * float(v.axle_static_load_n) for v in views)
+    for c, v in zip(cars, views):
         TRAIN_P_CAR.write(p, c, resistance_share=float(v.axle_static_load_n) / n_total, aero_share=1.0 / N_CARS)
     TRAIN_P.write(
         p,
         0,
         ring_cap=float(cap),
         n_x=float(X_RING0 + N_CARS * cap),
-        mass_total_kg=sum(float(v.car_mass_kg) for v in car),
-        mass_eff_total_kg=sum(float(v.car_mass_eff_kg) for v in car),
+        mass_total_kg=sum(float(v.car_mass_kg) for v in views),
+        mass_eff_total_kg=sum(float(v.car_mass_eff_kg) for v in views),
     )
     for c in cars:
         _pack_derived(p, c, step_s, cap)
