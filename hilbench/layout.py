@@ -15,7 +15,10 @@ Generated from the declaration, into marked regions of the layout module, by
   ``a[..., i:i + n]``.  A *repeated* block (one record per unit at ``base + k·size``) takes
   ``(a, base, n)`` and gives each field strided across the n units;
   the ``..._jit`` twin of a constructor is the same function as an inline njit kernel, for
-  use inside kernels (numba builds the views once per call; scalar fields read as floats);
+  use inside kernels (scalar fields of a vector read as floats).  Building a view costs a slice
+  and a reference count per field (``hilbench benchmark --only layout.views``): build one per
+  kernel call that loops over the units or rows, not inside a per-element helper, where the
+  index constants stay;
 * **table**: an rst table of the fields for the module docstring.
 """
 

@@ -1,11 +1,14 @@
-"""Named views vs index constants inside the kernels (for ``hilbench bench``).
+"""Named njit views vs index constants inside the kernels (for ``hilbench bench``).
 
-The layouts' njit views (``train_output_view_jit(y).axle_speed_m_s``, ``bogie_params(p).gain``)
-replaced reads by offset arithmetic (``y[Y_AXLE_SPEED0 + 2 * b]``, ``p[bogie_base(p, b) +
-PB_GAIN]``).  This times both forms of the same two readers side by side, alternating, in one
-process: the train-signal wiring (``train_signals``, one call per control cycle) and the
-target-pressure inversion (``target_pressure_pa``, twice per BCU and cycle).  The by-index
-kernels below are the code the views replaced, kept here only as the reference.
+An njit view (``train_output_view_jit(y)``, ``bogie_params(p)``) is a NamedTuple of array
+views: building one costs a slice and a reference count per field.  This times both forms of
+two readers side by side, alternating, in one process:
+
+* the train-signal wiring ``train_signals`` (one call per control cycle, a loop over the
+  bogies): it reads ``train_output_view_jit(y)``; the reference is the by-index code it replaced;
+* the target-pressure inversion (``target_pressure_pa``, several calls per BCU and cycle, four
+  parameters each): the kernel keeps ``p[bogie_base(p, b) + PB_GAIN]``; the reference here reads
+  ``bogie_params(p).gain[b]`` — the cost that keeps views out of per-element helpers.
 """
 
 from __future__ import annotations
@@ -17,16 +20,8 @@ import numpy as np
 
 from hilbench.control.inputs import N_TS, TS_AIR_SPRING_PA, TS_AXLE0_M_S, TS_AXLE1_M_S, TS_REF_M_S, train_signals
 from hilbench.control.pack import (
-    NPB,
-    NPC,
-    P_BLOCKS,
-    P_N_CARS,
     P_P_ATM,
-    PB_AREA_M2,
-    PB_GAIN,
-    PB_MU_SLOPE,
-    PB_MU_V_NOM,
-    PB_SPRING_N,
+    bogie_params,
     pack_control,
 )
 from hilbench.control.valves import target_pressure_pa
@@ -66,19 +61,19 @@ def _signals_by_view(y: np.ndarray, out: np.ndarray, n: int) -> float:
 
 
 @njit(cache=True)  # as target_pressure_pa: a call, not inlined
-def _target_by_index(p: np.ndarray, bogie: int, force_n: float, speed_m_s: float) -> float:
-    b = P_BLOCKS + int(p[P_N_CARS]) * NPC + bogie * NPB
-    gain = p[b + PB_GAIN]
+def _target_by_view(p: np.ndarray, bogie: int, force_n: float, speed_m_s: float) -> float:
+    b = bogie_params(p)
+    gain = b.gain[bogie]
     if speed_m_s >= 0.0:
-        gain *= min(1.3, max(0.7, 1.0 + p[b + PB_MU_SLOPE] * (speed_m_s - p[b + PB_MU_V_NOM])))
-    return float(p[P_P_ATM] + (force_n / gain + p[b + PB_SPRING_N]) / p[b + PB_AREA_M2])
+        gain *= min(1.3, max(0.7, 1.0 + b.mu_slope[bogie] * (speed_m_s - b.mu_v_nom_m_s[bogie])))
+    return float(p[P_P_ATM] + (force_n / gain + b.spring_n[bogie]) / b.area_m2[bogie])
 
 
 @njit(cache=True)
 def _targets_by_index(p: np.ndarray, n: int) -> float:
     acc = 0.0
     for i in range(n):
-        acc += _target_by_index(p, i % 6, 1e3 + i % 997, 0.01 * (i % 3000))
+        acc += target_pressure_pa(p, i % 6, 1e3 + i % 997, 0.01 * (i % 3000))
     return acc
 
 
@@ -86,7 +81,7 @@ def _targets_by_index(p: np.ndarray, n: int) -> float:
 def _targets_by_view(p: np.ndarray, n: int) -> float:
     acc = 0.0
     for i in range(n):
-        acc += target_pressure_pa(p, i % 6, 1e3 + i % 997, 0.01 * (i % 3000))
+        acc += _target_by_view(p, i % 6, 1e3 + i % 997, 0.01 * (i % 3000))
     return acc
 
 

@@ -114,7 +114,12 @@ from hilbench.control.pack import (
     P_STALE_EMERGENCY,
     P_STALE_HOLD_S,
     P_VT_MAX_SPEED_M_S,
-    car_params,
+    PC_IS_MOTOR,
+    PC_MASS_AW0,
+    PC_MASS_AW3,
+    PC_SPRING_AW0_PA,
+    PC_SPRING_AW3_PA,
+    car_base,
 )
 from hilbench.control.valves import (
     target_pressure_pa,
@@ -145,15 +150,15 @@ def bcu_init(p: np.ndarray, bogie_index: int) -> np.ndarray:
 @njit(cache=True, inline="always")
 def rotating_mass_factor(p: np.ndarray, car: int) -> float:
     """ρ of car ``car`` (by its type)."""
-    return p[P_RHO_MOTOR] if car_params(p).is_motor[car] > 0.5 else p[P_RHO_TRAILER]
+    return p[P_RHO_MOTOR] if p[car_base(p, car) + PC_IS_MOTOR] > 0.5 else p[P_RHO_TRAILER]
 
 
 @njit(cache=True, inline="always")
 def load_weighed_mass_kg(p: np.ndarray, car: int, air_spring_pa: float) -> float:
     """Car mass from the air-spring pressure: linear AW0→AW3, clamped to [m_AW0, m_AW3]."""
-    c = car_params(p)
-    p0, p3 = c.spring_aw0_pa[car], c.spring_aw3_pa[car]
-    m0, m3 = c.mass_aw0_kg[car], c.mass_aw3_kg[car]
+    c = car_base(p, car)
+    p0, p3 = p[c + PC_SPRING_AW0_PA], p[c + PC_SPRING_AW3_PA]
+    m0, m3 = p[c + PC_MASS_AW0], p[c + PC_MASS_AW3]
     x = min(1.0, max(0.0, (air_spring_pa - p0) / (p3 - p0)))
     return m0 + x * (m3 - m0)
 
@@ -162,11 +167,11 @@ def load_weighed_mass_kg(p: np.ndarray, car: int, air_spring_pa: float) -> float
 def _load(s: np.ndarray, p: np.ndarray, u: np.ndarray, dt_s: float) -> int:
     """Filter the load signal, check plausibility, update S_MASS; returns fault bits."""
     car = int(s[S_CAR])
-    c = car_params(p)
+    c = car_base(p, car)
     raw = u[U_AIR_SPRING_PA]
     margin = p[P_LOAD_MARGIN_PA]
-    if not (c.spring_aw0_pa[car] - margin <= raw <= c.spring_aw3_pa[car] + margin):
-        s[S_MASS] = c.mass_aw3_kg[car] if p[P_LOAD_FALLBACK_AW3] > 0.5 else c.mass_aw0_kg[car]
+    if not (p[c + PC_SPRING_AW0_PA] - margin <= raw <= p[c + PC_SPRING_AW3_PA] + margin):
+        s[S_MASS] = p[c + PC_MASS_AW3] if p[P_LOAD_FALLBACK_AW3] > 0.5 else p[c + PC_MASS_AW0]
         return FAULT_LOAD_SIGNAL
     if s[S_INIT] == 0.0 or s[S_AIR_SPRING_F] <= 0.0:
         s[S_AIR_SPRING_F] = raw

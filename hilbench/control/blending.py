@@ -62,7 +62,9 @@ from hilbench.control.pack import (
     P_FADE_START_M_S,
     P_FILL_RATE_PA_S,
     P_N_CARS,
-    bogie_params,
+    PB_AREA_M2,
+    PB_GAIN,
+    bogie_base,
 )
 from hilbench.control.response_model import (
     channel_input,
@@ -107,8 +109,8 @@ def blend_init(p: np.ndarray) -> np.ndarray:
 @njit(cache=True, inline="always")
 def air_force_rate_n_s(p: np.ndarray, bogie: int) -> float:
     """Rise of the bogie's air force with the inlet open [N/s]: nominal fill rate × A_p × gain."""
-    b = bogie_params(p)
-    return p[P_FILL_RATE_PA_S] * b.area_m2[bogie] * b.gain[bogie]
+    b = bogie_base(p, bogie)
+    return p[P_FILL_RATE_PA_S] * p[b + PB_AREA_M2] * p[b + PB_GAIN]
 
 
 @njit(cache=True, inline="always")

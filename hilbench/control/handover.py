@@ -58,7 +58,10 @@ from hilbench.control.pack import (
     P_MU_DESIGN,
     P_N_CARS,
     P_P_ATM,
-    bogie_params,
+    PB_AREA_M2,
+    PB_GAIN,
+    PB_SPRING_N,
+    bogie_base,
 )
 from hilbench.jit import njit
 
@@ -142,8 +145,8 @@ def service_shadow(
 @njit(cache=True)
 def air_force_n(p: np.ndarray, bogie: int, bc_pa: float) -> float:
     """Rail force of bogie ``bogie`` (0-based) at BC pressure ``bc_pa`` (Pa abs), §1.6."""
-    b = bogie_params(p)
-    return b.gain[bogie] * max(0.0, (bc_pa - p[P_P_ATM]) * b.area_m2[bogie] - b.spring_n[bogie])
+    b = bogie_base(p, bogie)
+    return p[b + PB_GAIN] * max(0.0, (bc_pa - p[P_P_ATM]) * p[b + PB_AREA_M2] - p[b + PB_SPRING_N])
 
 
 @njit(cache=True)

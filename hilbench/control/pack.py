@@ -510,7 +510,8 @@ def car_params(p: np.ndarray) -> ControlCarView:
 
 @njit(cache=True, inline="always")
 def bogie_params(p: np.ndarray) -> ControlBogieView:
-    """The bogie blocks of ``p``, each field strided over the bogies: ``bogie_params(p).gain[b]``."""
+    """The bogie blocks of ``p``, each field strided over the bogies: ``bogie_params(p).gain[b]``
+    (five array views: for a loop over the bogies; per-element helpers read ``bogie_base`` + PB_*)."""
     n_cars = int(p[P_N_CARS])
     return control_bogie_view_jit(p, P_BLOCKS + n_cars * NPC, 2 * n_cars)
 

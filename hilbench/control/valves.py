@@ -64,7 +64,12 @@ from hilbench.control.pack import (
     P_SLACK_FILL_S,
     P_VALVE_LAG_S,
     P_VENT_RATE_PA_S,
-    bogie_params,
+    PB_AREA_M2,
+    PB_GAIN,
+    PB_MU_SLOPE,
+    PB_MU_V_NOM,
+    PB_SPRING_N,
+    bogie_base,
 )
 from hilbench.jit import njit
 
@@ -77,18 +82,18 @@ def target_pressure_pa(p: np.ndarray, bogie: int, force_n: float, speed_m_s: flo
 
     μ_s(v) = μ_nom·(1 + slope·(v − v_nom)), clamped to ±30 % of μ_nom; a negative speed
     (unknown) uses μ_nom."""
-    b = bogie_params(p)
-    gain = b.gain[bogie]
+    b = bogie_base(p, bogie)
+    gain = p[b + PB_GAIN]
     if speed_m_s >= 0.0:
-        gain *= min(1.3, max(0.7, 1.0 + b.mu_slope[bogie] * (speed_m_s - b.mu_v_nom_m_s[bogie])))
-    return p[P_P_ATM] + (force_n / gain + b.spring_n[bogie]) / b.area_m2[bogie]
+        gain *= min(1.3, max(0.7, 1.0 + p[b + PB_MU_SLOPE] * (speed_m_s - p[b + PB_MU_V_NOM])))
+    return p[P_P_ATM] + (force_n / gain + p[b + PB_SPRING_N]) / p[b + PB_AREA_M2]
 
 
 @njit(cache=True, inline="always")
 def zero_force_pressure_pa(p: np.ndarray, bogie: int) -> float:
     """Pressure at which the piston just overcomes the return spring [Pa abs]."""
-    b = bogie_params(p)
-    return p[P_P_ATM] + b.spring_n[bogie] / b.area_m2[bogie]
+    b = bogie_base(p, bogie)
+    return p[P_P_ATM] + p[b + PB_SPRING_N] / p[b + PB_AREA_M2]
 
 
 @njit(cache=True, inline="always")
