@@ -6,8 +6,14 @@ import numpy as np
 
 from hilbench.control.bcu import bcu_control, bcu_demand
 from hilbench.control.blending import blend
-from hilbench.control.layout import bcu_input_view_jit, bcu_output_view_jit
-from hilbench.control.pack import car_params
+from hilbench.control.layout import (
+    U_AIR_FORCE_N,
+    U_BLEND_VALID,
+    Y_ADHESION_CAP_N,
+    Y_ELECTRIC_OK,
+    Y_FORCE_DEMAND_N,
+)
+from hilbench.control.pack import PC_IS_MOTOR, car_base
 from hilbench.jit import njit
 
 __all__ = ["control_cycle", "control_cycle_into", "N_SCRATCH"]
@@ -67,19 +73,26 @@ def control_cycle_into(
     dt_s: float,
     scratch: np.ndarray,
 ) -> None:
-    """:func:`control_cycle` without allocating.
-
-    ``scratch`` (N_SCRATCH, n_bogies) is no longer written: blending reads the outputs' columns
-    in place (it stays in the signature for the callers that keep one per run)."""
+    """:func:`control_cycle` without allocating: ``scratch`` is a (N_SCRATCH, n_bogies) work
+    array (the closed-loop kernel keeps one per run)."""
     n_bogies = s.shape[0]
+    n_cars = n_bogies // 2
+    demand = scratch[0]
+    cap = scratch[1]
+    ok = scratch[2]
+    motor = scratch[3, :n_cars]
     for b in range(n_bogies):
         bcu_demand(s[b], p, u[b], y[b], dt_s)
-    outputs = bcu_output_view_jit(y)  # columns: one entry per bogie
+        demand[b] = y[b, Y_FORCE_DEMAND_N]
+        cap[b] = y[b, Y_ADHESION_CAP_N]
+        ok[b] = y[b, Y_ELECTRIC_OK]
+    for k in range(n_cars):
+        motor[k] = p[car_base(p, k) + PC_IS_MOTOR]
     blend(
-        outputs.force_demand_n,
-        outputs.adhesion_cap_n,
-        outputs.electric_ok,
-        car_params(p).is_motor,
+        demand,
+        cap,
+        ok,
+        motor,
         ebrake_available_n,
         ebrake_achieved_n,
         speed_m_s,
@@ -88,8 +101,7 @@ def control_cycle_into(
         out_air_force_n,
         out_ebrake_demand_n,
     )
-    inputs = bcu_input_view_jit(u)
-    inputs.air_force_n[:] = out_air_force_n
-    inputs.blend_valid[:] = 1.0
     for b in range(n_bogies):
+        u[b, U_AIR_FORCE_N] = out_air_force_n[b]
+        u[b, U_BLEND_VALID] = 1.0
         bcu_control(s[b], p, u[b], y[b], dt_s)
