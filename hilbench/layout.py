@@ -18,8 +18,13 @@ Generated from the declaration, into marked regions of the layout module, by
   use inside kernels (scalar fields of a vector read as floats).  Building a view costs a slice
   and a reference count per field (``hilbench benchmark --only layout.views``): build one per
   kernel call that loops over the units or rows, not inside a per-element helper, where the
-  index constants stay;
+  index constants stay.  A strided column passed on to a kernel that was written for
+  contiguous arrays compiles a strided twin of it (the BCU output columns passed to ``blend``
+  in place cost 13 % of the control cycle): copy such columns;
 * **table**: an rst table of the fields for the module docstring.
+
+The generator imports each layout module to read its declarations, so the module must import
+before it is regenerated: add a field, regenerate, then use its constant elsewhere.
 """
 
 from __future__ import annotations

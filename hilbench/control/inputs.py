@@ -31,7 +31,7 @@ from hilbench.control.layout import (
 )
 from hilbench.jit import njit
 from hilbench.layout import Block, Field, FloatArray
-from hilbench.physics.train_layout import N_AXLES, N_BOGIES, train_output_view_jit
+from hilbench.physics.train_layout import N_AXLES, N_BOGIES, train_output_view
 
 __all__ = [
     "N_TS",
@@ -91,6 +91,10 @@ def train_signal_view(a: FloatArray) -> TrainSignalView:
 
 train_signal_view_jit = njit(cache=True, inline="always")(train_signal_view)
 # <<< view TRAIN_SIGNALS
+
+
+#: the train outputs' named view inside the kernels
+train_output_view_jit = njit(cache=True, inline="always")(train_output_view)
 
 
 @njit(cache=True, inline="always")

@@ -504,7 +504,8 @@ def bogie_base(p: np.ndarray, bogie: int) -> int:
 
 @njit(cache=True, inline="always")
 def car_params(p: np.ndarray) -> ControlCarView:
-    """The car blocks of ``p``, each field strided over the cars: ``car_params(p).mass_aw0_kg[k]``."""
+    """The car blocks of ``p``, each field strided over the cars: ``car_params(p).mass_aw0_kg[k]``
+    (five array views: for a loop over the cars; per-element helpers read ``car_base`` + PC_*)."""
     return control_car_view_jit(p, P_BLOCKS, int(p[P_N_CARS]))
 
 

@@ -3,9 +3,9 @@
 Numbering (CONTRACTS.md): car k = 0..2, bogie b = 0..5 (car b//2), axle a = 0..11 (bogie a//2),
 front to rear.  Each array is declared once below as a :class:`~hilbench.layout.Block`; the
 index constants (module-level ints: compile-time constants inside numba kernels), the named
-views (``train_output_view(y).speed_m_s``, ``car_dof_view(x, X_Q0, N_CARS).body_x_m``;
-``..._jit`` inside kernels) and the tables below are generated from it by
-``python -m hilbench.layout``.
+views (``train_output_view(y).speed_m_s``, ``car_dof_view(x, X_Q0, N_CARS).body_x_m``) and
+the tables below are generated from it by ``python -m hilbench.layout`` (this module imports
+no numba: a kernel wraps a view in ``njit`` where it uses one, as ``control.inputs`` does).
 
 State ``x`` (length ``int(p[P_N_X])``); the body coordinates of car k are
 ``X_Q0 + DOF_PER_CAR·k + d`` (their rates at ``X_QD0 + ...``), d from ``CAR_DOF``
@@ -192,7 +192,6 @@ from __future__ import annotations
 
 from typing import NamedTuple
 
-from hilbench.jit import njit
 from hilbench.layout import Block, Field, FloatArray
 from hilbench.physics.train_params import MAX_MU_POINTS
 
@@ -374,7 +373,6 @@ TRAIN_Y = Block(
     ),
     size_const="N_Y",
     view="TrainOutputView",
-    jit=True,
 )
 
 # >>> constants CAR_DOF
@@ -861,5 +859,4 @@ def train_output_view(a: FloatArray) -> TrainOutputView:
     )
 
 
-train_output_view_jit = njit(cache=True, inline="always")(train_output_view)
 # <<< view TRAIN_Y
