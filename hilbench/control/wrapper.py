@@ -6,6 +6,7 @@ import numpy as np
 
 from hilbench.control.bcu import bcu_control, bcu_demand, bcu_init
 from hilbench.control.layout import (
+    BCU_U,
     N_U,
     N_Y,
     U_AIR_FORCE_N,
@@ -13,13 +14,11 @@ from hilbench.control.layout import (
     U_INPUTS_VALID,
     U_NAMES,
     Y_FORCE_DEMAND_N,
-    Y_NAMES,
+    bcu_output_view,
 )
 from hilbench.control.pack import P_CYCLE_S
 
 __all__ = ["Bcu"]
-
-_U_INDEX = {name: i for i, name in enumerate(U_NAMES)}
 
 
 class Bcu:
@@ -43,12 +42,12 @@ class Bcu:
         self.y = np.zeros(N_Y)
 
     def set_inputs(self, **values: float) -> None:
-        """Set inputs by their U_NAMES name (e.g. ``mode=1, demand_m_s2=0.8``)."""
-        for name, value in values.items():
-            try:
-                self.u[_U_INDEX[name]] = value
-            except KeyError:
-                raise KeyError(f"unknown BCU input {name!r} (expected one of: {', '.join(U_NAMES)})") from None
+        """Set inputs by their U_NAMES name (e.g. ``mode=1, demand_m_s2=0.8``); nothing is set
+        when a name is unknown."""
+        unknown = [name for name in values if name not in U_NAMES]
+        if unknown:
+            raise KeyError(f"unknown BCU input {unknown[0]!r} (expected one of: {', '.join(U_NAMES)})")
+        BCU_U.write(self.u, 0, **values)
 
     def demand(self) -> float:
         """Stage 1; returns this bogie's force demand [N] (what goes to the blending master)."""
@@ -69,4 +68,4 @@ class Bcu:
 
     def outputs(self) -> dict[str, float]:
         """Outputs by Y_NAMES name (for logging; index ``y`` directly on the hot path)."""
-        return {name: float(self.y[i]) for i, name in enumerate(Y_NAMES)}
+        return {name: float(v) for name, v in bcu_output_view(self.y)._asdict().items()}

@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 from hilbench.control.layout import N_Y, Y_FAULTS, Y_TARGET_PA, bcu_output_view_jit
-from hilbench.control.pack import NPC, P_BLOCKS, P_N_CARS, PC_MASS_AW3, car_params
+from hilbench.control.pack import NPC, P_BLOCKS, P_N_CARS, PC_MASS_AW3, car_params, pack_control
 from hilbench.jit import njit
 from hilbench.layout import MODULES, Block, Field, blocks_of, write_modules
 
@@ -178,3 +178,23 @@ def test_write_by_field_name_fills_the_constants_slots() -> None:
         TRAIN_P_CAR.write(p, c, body_mass=1.0)
     with pytest.raises(ValueError, match="9 values for 8 slots"):
         TRAIN_P_CAR.write(p, c, mu=[0.3] * 9)
+
+
+def test_bcu_wrapper_reads_and_writes_by_the_declared_names() -> None:
+    from hilbench.control import layout
+    from hilbench.control.wrapper import Bcu
+    from hilbench.paths import DEFAULT_CONFIG
+    from hilbench.system import brake_chain, load_system
+
+    system = load_system(DEFAULT_CONFIG)
+    bcu = Bcu(pack_control(system.control, brake_chain(system)), bogie_index=2)
+    bcu.set_inputs(mode=2, demand_m_s2=0.8, axle_speed1_m_s=12.5)
+    assert (bcu.u[layout.U_MODE], bcu.u[layout.U_DEMAND_M_S2], bcu.u[layout.U_AXLE_SPEED1_M_S]) == (2, 0.8, 12.5)
+    before = bcu.u.copy()
+    with pytest.raises(KeyError, match="unknown BCU input 'speed'"):
+        bcu.set_inputs(mode=1, speed=3.0)
+    np.testing.assert_array_equal(bcu.u, before)  # nothing set from a call with an unknown name
+    bcu.y[:] = np.arange(layout.N_Y) * 1.5
+    out = bcu.outputs()
+    assert out["target_pa"] == bcu.y[layout.Y_TARGET_PA] and out["valve_state"] == bcu.y[layout.Y_VALVE_STATE]
+    assert list(out) == list(layout.Y_NAMES)
