@@ -20,8 +20,9 @@ safe state (emergency) for the remaining BCUs.
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 
+import can
 import numpy as np
 
 from hilbench.control.inputs import N_TS, TS_AIR_SPRING_PA, TS_AXLE0_M_S, TS_AXLE1_M_S, TS_REF_M_S, train_signals
@@ -35,6 +36,7 @@ from hilbench.physics.ep_failsafe import fallback_bc_pa, fallback_target_pa
 from hilbench.physics.train_pack import pack_train, train_initial_state
 from hilbench.physics.train_params import LOAD_CASES, Track
 from hilbench.protocol import layout as lay
+from hilbench.protocol.batch_codec import RxBatch, TxBatch
 from hilbench.protocol.codec import RxFrame, RxTable, TxFrame
 from hilbench.protocol.e2e import frame_crc
 from hilbench.protocol.supervision import Supervisor
@@ -60,6 +62,8 @@ _KPA = 1000.0
 
 # BCUn_Status signal order (dbc/hilbench.dbc)
 S_V1, S_BC, S_TARGET, S_INLET, S_EXHAUST, S_WSP, S_FAULTS, S_ECHO = range(8)
+_TS_AXLE = np.array([TS_AXLE0_M_S, TS_AXLE1_M_S, TS_REF_M_S])
+"""Train-signal columns of PC_AxleSpeed_Bn's signals (Axle1Speed, Axle2Speed, RefSpeed)."""
 
 
 @njit(cache=True)  # composes train_step: cached, the cache folder is keyed on every kernel source (hilbench.jit)
@@ -177,18 +181,41 @@ class PcNode:
         if self.rx_command is not None:
             watched["DRV"] = [self.rx_command]
         self.supervisor = Supervisor(watched, cycle_ns=self.cycle_ns)
-        self.tx_names = {
-            tx.frame_id: tx.info.name
-            for tx in (
-                self.tx_cmd,
-                *self.tx_axle,
-                *self.tx_ebrake.values(),
-                *self.tx_load,
-                *self.tx_vt,
-                *self.tx_sim.values(),
-            )
-        }
+        # every frame the PC sends, encoded together each cycle (slot order = send order)
+        self._tx_all = [
+            *self.tx_axle,
+            *self.tx_ebrake.values(),
+            *self.tx_load,
+            *self.tx_vt,
+            *self.tx_sim.values(),
+            self.tx_cmd,
+        ]
+        self.tx_batch = TxBatch.build(self._tx_all)
+        n_ax, n_eb, n_ld, n_vt = len(self.tx_axle), len(self.tx_ebrake), len(self.tx_load), len(self.tx_vt)
+        self._slot_eb = list(range(n_ax, n_ax + n_eb))
+        self._slot_ld = list(range(n_ax + n_eb, n_ax + n_eb + n_ld))
+        self._slot_vt = list(range(n_ax + n_eb + n_ld, n_ax + n_eb + n_ld + n_vt))
+        self._slot_sim = dict(zip(self.tx_sim, range(n_ax + n_eb + n_ld + n_vt, len(self._tx_all) - 1)))
+        self._slot_cmd = len(self._tx_all) - 1
+        self._eb_y = np.array(
+            [[tr.Y_EBRAKE_ACHIEVED0 + c - 1, tr.Y_EBRAKE_AVAILABLE0 + c - 1] for c in self.tx_ebrake], np.int64
+        ).reshape(-1, 2)
+        self.tx_names = {tx.frame_id: tx.info.name for tx in self._tx_all}
         """IDs this PC sends: the same ID from another node is a second sender."""
+        # a drain's frames checked and decoded in one compiled call; usable status rows land in self.status
+        self.rx_batch = RxBatch.build(
+            self.table,
+            echo={rx.frame_id: S_ECHO for rx in self.rx_status},
+            sink=self._status_index,
+            sink_width=self.status.shape[1],
+        )
+        if self.rx_batch is not None and set(self.table.by_id) & set(self.tx_names):
+            self.rx_batch = None  # an ID both sent and received: on_frame's second-sender check on each frame
+        if self.rx_batch is not None:
+            self.rx_batch.sink[:] = self.status
+            self.status = self.rx_batch.sink
+        self._bc_live = np.array([b + 1 not in self.tx_sim for b in range(6)])
+        """Bogies whose BC pressure comes from their status (not simulated here, not lost)."""
         self.safe_state = False
         self.safe_state_t_s: float | None = None
         self.fail_safe = bench.ep.fail_safe
@@ -253,6 +280,26 @@ class PcNode:
             if int(rx.values[S_ECHO]) == self.expected_echo:
                 self.answered[i] = True
 
+    def on_frames(self, msgs: Sequence[can.Message], t_ns: int) -> None:
+        """Received python-can messages, oldest first: what :meth:`on_frame` does with each, in one
+        compiled pass for the session's messages (:class:`~hilbench.protocol.batch_codec.RxBatch`)."""
+        batch = self.rx_batch
+        if batch is None:
+            for m in msgs:
+                self._on_message(m, t_ns)
+            return
+        batch.feed(msgs, t_ns, self.expected_echo, self.max_lag, lambda m: self._on_message(m, t_ns))
+        touched = batch.touched
+        if touched.any():
+            upd = touched & self._bc_live
+            self.bc_now[upd] = self.status[upd, S_BC] * _KPA + P_ATM_PA
+            self.answered |= batch.answered
+
+    def _on_message(self, m: can.Message, t_ns: int) -> None:
+        self.on_frame(
+            m.arbitration_id, m.data, t_ns, extended=m.is_extended_id, remote=m.is_remote_frame, error=m.is_error_frame
+        )
+
     def pending(self, ignore: set[int]) -> list[int]:
         """0-based bogies that have not answered the current cycle (excluding ``ignore``)."""
         return [i for i in range(6) if not self.answered[i] and i not in ignore]
@@ -284,6 +331,7 @@ class PcNode:
         if self.fail_safe is None or bogie in self.lost:
             return
         self.lost[bogie] = (t_s if last_valid_t_s is None else last_valid_t_s, float(self.bc_now[bogie]))
+        self._bc_live[bogie] = False
 
     def _fail_safe_pressures(self) -> None:
         fs = self.fail_safe
@@ -330,6 +378,41 @@ class PcNode:
 
     def frames(self, k: int, command: Command) -> list[tuple[int, bytearray]]:
         """The PC's frames of cycle k, ``PC_TrainCmd`` last (each a fresh bytearray: the sender's to keep)."""
+        batch = self.tx_batch
+        if batch is None:
+            return self._frames_per_message(k, command)
+        y = self.y
+        t_s = float(self.x[tr.X_TIME])
+        train_signals(y, self._train_signals)  # what each bogie's BCU gets from the train, as in ``hilbench sim``
+        ts = self._train_signals
+        v = batch.values
+        v[:6, :3] = ts[:, _TS_AXLE]
+        slots = list(range(6))
+        if k % self.every_ebrake == 0 and self._slot_eb:
+            v[self._slot_eb, :2] = y[self._eb_y]
+            slots += self._slot_eb
+        if k % self.every_load == 0:  # car c's load: the air spring of its bogies 2c, 2c+1
+            v[self._slot_ld, 0] = (ts[0::2, TS_AIR_SPRING_PA] - P_ATM_PA) / _KPA
+            slots += self._slot_ld
+        mode, demand, blended = self.brake_command(command, t_s)
+        if self.valve_test is not None and k % self.every_vt == 0:
+            v[self._slot_vt, :3] = self.valve_test
+            slots += self._slot_vt
+        for b, m in self._slot_sim.items():
+            if b - 1 in self.lost:
+                continue
+            v[m, :2] = self._simulate(b)
+            slots.append(m)
+        self.note_initiation(t_s, mode, demand)
+        self.command = (mode, demand, blended)
+        self.expected_echo = k % 256
+        self.answered[:] = False
+        v[self._slot_cmd, :5] = (mode, float(LOAD_CASES.index(self.load_case)), demand, k % 256, blended)
+        slots.append(self._slot_cmd)
+        return batch.encode(slots)
+
+    def _frames_per_message(self, k: int, command: Command) -> list[tuple[int, bytearray]]:
+        """:meth:`frames` through each message's ``TxFrame.encode`` (a DBC whose messages need cantools)."""
         y = self.y
         t_s = float(self.x[tr.X_TIME])
         out: list[tuple[int, bytearray]] = []

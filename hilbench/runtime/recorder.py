@@ -20,6 +20,7 @@ from __future__ import annotations
 import io
 import logging
 import os
+from collections.abc import Sequence
 from pathlib import Path
 
 import can
@@ -76,6 +77,17 @@ class TraceRecorder(can.Listener):
                 )
             )
         self.frames += 1
+
+    def record_sent(self, t_s: float, frames: Sequence[tuple[int, bytes | bytearray]], *, channel: str) -> None:
+        """Classic 11-bit data frames sent together at ``t_s``: the lines :meth:`record` writes for
+        each (``.log``: the time and channel printed once for them all)."""
+        w = self._writer
+        if isinstance(w, _CandumpWriter):
+            w.sent_frames(t_s, frames, channel)
+            self.frames += len(frames)
+            return
+        for fid, data in frames:
+            self.record(t_s, fid, data, rx=False, channel=channel)
 
     def end_batch(self) -> bool:
         """End of one cycle; True when this one flushed the trace to the file."""
@@ -170,6 +182,22 @@ class _CandumpWriter:
             name = self._channel(channel)
         head = f"{arbitration_id:08X}#" if extended else f"{arbitration_id:03X}#"
         self._write(f"({t:.6f}) {name} {head}{data.hex().upper()}{' R' if rx else ' T'}\n")
+
+    def sent_frames(self, t: float, frames: Sequence[tuple[int, bytes | bytearray]], channel: object) -> None:
+        """:meth:`data_frame` of each (transmitted, standard IDs, one time), in one write."""
+        if not frames:
+            return
+        t = t or 0.0
+        last = self._last_t
+        if last is not None and t < last:
+            t = last
+        self._last_t = t
+        try:
+            name = self._names[channel]
+        except (KeyError, TypeError):
+            name = self._channel(channel)
+        head = f"({t:.6f}) {name} "
+        self._write("".join([f"{head}{fid:03X}#{data.hex().upper()} T\n" for fid, data in frames]))
 
     def on_message_received(self, msg: can.Message) -> None:
         if not (msg.is_fd or msg.is_remote_frame or msg.is_error_frame):

@@ -54,6 +54,7 @@ from hilbench.runtime.clock import Clock, MonotonicClock, VirtualClock
 from hilbench.runtime.live_link import LiveLink
 from hilbench.runtime.pc import MODE_EMERGENCY, S_EXHAUST, S_INLET, S_TARGET, S_V1, S_WSP, Command, PcNode
 from hilbench.runtime.recorder import TRACE_SUFFIX, TraceRecorder
+from hilbench.runtime.row_kernels import samples_row
 from hilbench.runtime.rtsetup import realtime_setup
 from hilbench.runtime.scheduler import Scheduler, TickLog, percentiles_us
 from hilbench.runtime.signal_rows import RowFormatter
@@ -74,7 +75,6 @@ from hilbench.transport.busmonitor import BusMonitor
 from hilbench.transport.config import BCU_NAMES
 from hilbench.transport.frame_io import FrameIO
 from hilbench.transport.guard import listen_before_send
-from hilbench.units import P_ATM_PA
 
 __all__ = ["RunSpec", "Session", "Samples", "TIMING_JSON", "OPERATOR_STOP", "build_emulators", "FaultPlan"]
 
@@ -150,15 +150,19 @@ class Samples:
             self.y = np.concatenate([self.y, np.zeros_like(self.y)])
             self.extra = np.concatenate([self.extra, np.zeros_like(self.extra)])
         i = self.n
-        self.y[i] = pc.y
-        e = self.extra[i]
-        st = pc.status
-        e[0:6] = (pc.bc_prev - P_ATM_PA) / 1e3
-        e[6:30] = st[:, _STATUS_BLOCKS].T.ravel()  # V1, target, inlet, exhaust: 6 bogies each
-        e[30:36] = (st[:, S_WSP] >= 1) & (st[:, S_WSP] <= 3)
-        e[36:39] = pc.ebrake_cmd / 1e3
         mode, demand, _ = pc.command
-        e[39] = emergency_decel if mode == MODE_EMERGENCY else demand
+        # y; then BC gauge kPa, V1, target, inlet, exhaust (6 bogies each), WSP active, e-brake kN, demand
+        samples_row(
+            self.y[i],
+            self.extra[i],
+            pc.y,
+            pc.bc_prev,
+            pc.status,
+            _STATUS_BLOCKS,
+            S_WSP,
+            pc.ebrake_cmd,
+            emergency_decel if mode == MODE_EMERGENCY else demand,
+        )
         self.n = i + 1
 
     def columns(self, start: int = 0) -> tuple[tuple[str, ...], np.ndarray]:
@@ -273,19 +277,19 @@ class Session:
         self._on_msgs((msg,), now_ns)
 
     def _on_msgs(self, msgs: Sequence[can.Message], now_ns: int) -> None:
-        """Received frames: trace, cycle times, bus monitor, then the PC (per frame, in order)."""
+        """Received frames: trace, cycle times, bus monitor of each, then the PC takes them all (in order)."""
         record = self._open_recorder().on_message_received
-        note_time, note_bus, on_frame = self.cycle_times.note, self.monitor.note, self.pc.on_frame
+        note_time, note_bus = self.cycle_times.note, self.monitor.note
         known = self._known_ids
         stamp = self._stamp(now_ns) if self.lockstep else None
         for msg in msgs:
             if stamp is not None:
                 msg.timestamp = stamp
             record(msg)
-            fid, ext, data = msg.arbitration_id, msg.is_extended_id, msg.data
+            fid = msg.arbitration_id
             note_time(fid, now_ns)
-            note_bus(len(data), not ext and fid in known)
-            on_frame(fid, data, now_ns, extended=ext, remote=msg.is_remote_frame, error=msg.is_error_frame)
+            note_bus(len(msg.data), not msg.is_extended_id and fid in known)
+        self.pc.on_frames(msgs, now_ns)
 
     def _drain(self, now_ns: int) -> int:
         if self.io is None:
@@ -303,6 +307,14 @@ class Session:
         note_time, note_bus = self.cycle_times.note, self.monitor.note
         channel = self.bench.bus.channel
         stamp = self._stamp(now_ns) if self.lockstep else None
+        if self.io.batched:  # python-can's virtual bus: the cycle's frames in one operation
+            ts = time.time() if stamp is None else stamp
+            self.io.send_all(frames, ts)
+            recorder.record_sent(ts, frames, channel=channel)
+            for fid, data in frames:
+                note_time(fid, now_ns)
+                note_bus(len(data), True)
+            return
         for fid, data in frames:
             ts = time.time() if stamp is None else stamp
             try:

@@ -5,7 +5,10 @@
 value — for each column's source, ``k`` and ``P``; the row is then computed with the same
 operations in the same order, so the line is identical to what ``columns`` gives.
 Formatting one row per cycle (instead of building every column every flush) keeps the
-loop's cost per cycle flat: tens of µs, no spike at each flush.
+loop's cost per cycle flat, no spike at each flush.  The line is printed by the compiled
+:func:`~hilbench.runtime.row_kernels.row_text` (the characters of ``%.9g``, a few µs a row
+instead of ≈ 45 µs for ``%`` over 117 columns); the rare row it refuses (a value next to a
+rounding tie or of extreme magnitude) by ``%`` in Python.
 """
 
 from __future__ import annotations
@@ -13,6 +16,8 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
+
+from hilbench.runtime.row_kernels import CELL_MAX, row_text
 
 __all__ = ["RowFormatter"]
 
@@ -40,8 +45,16 @@ class RowFormatter:
         self.scaled = self.k != 1.0
         self.samples = samples
         self._fmt = ",".join(["%.9g"] * len(self.names)) + "\n"
+        self._out = np.zeros(CELL_MAX * len(self.names), np.uint8)
+        self._digits = np.zeros(9, np.uint8)
 
     def line(self, i: int) -> str:
+        s = self.samples
+        n = row_text(s.y[i], s.extra[i], self.src, self.p, self.k, self._out, 0, self._digits)
+        return self._out[:n].tobytes().decode("ascii") if n >= 0 else self.py_line(i)
+
+    def py_line(self, i: int) -> str:
+        """:meth:`line` by ``%`` in Python (the reference; the rows the kernel refuses)."""
         s = self.samples
         x = np.concatenate((s.y[i], s.extra[i]))[self.src]
         row = (x - self.p) * self.k  # k is exactly 1.0 where not scaled: the same numbers as x - p there

@@ -19,6 +19,12 @@ those calls do, with the same result for every receiver:
   data, the send time (or the given timestamp with ``preserve_timestamps``), the channel id
   and ``is_rx`` set as ``VirtualBus.send`` sets them, put with ``Queue.put`` (a full queue
   → ``CanOperationError``, as there);
+* :meth:`FrameIO.send_all` (a cycle's frames): the same messages, put into each receiving
+  queue in one locked operation (``deque.extend``, the task count and one ``notify`` per
+  frame as ``Queue.put`` does them), when every queue is unbounded (python-can's are);
+  the messages are built without ``can.Message.__init__``'s argument checks (≈ 8 → 1.5 µs:
+  every slot is set, to the values ``__init__`` gives a classic data frame; tested
+  field by field against python-can's own delivery);
 * drain: everything queued, taken under the queue's lock in one operation (the receiver's
   messages are already its private copies), then python-can's software receive filter
   (``BusABC._matches_filters``) on each — where a ``recv(0)`` loop would stop at the first
@@ -31,6 +37,7 @@ from __future__ import annotations
 import logging
 import queue
 import time
+from collections.abc import Sequence
 from typing import Any
 
 import can
@@ -39,6 +46,27 @@ from can.interfaces.virtual import VirtualBus
 __all__ = ["FrameIO"]
 
 _RECV_LOG = logging.getLogger("can.bus")
+_Message = can.Message
+_new_message = can.Message.__new__
+
+
+def _data_frame(ts: float, arbitration_id: int, data: bytes | bytearray, channel: Any, is_rx: bool) -> can.Message:
+    """``can.Message(timestamp=ts, arbitration_id=…, is_extended_id=False, channel=…, dlc=len(data),
+    data=bytearray(data), is_rx=…)`` without the argument checks (every slot set)."""
+    m = _new_message(_Message)
+    m.timestamp = ts
+    m.arbitration_id = arbitration_id
+    m.is_extended_id = False
+    m.is_remote_frame = False
+    m.is_error_frame = False
+    m.channel = channel
+    m.dlc = len(data)
+    m.data = bytearray(data)
+    m.is_fd = False
+    m.is_rx = is_rx
+    m.bitrate_switch = False
+    m.error_state_indicator = False
+    return m
 
 
 class FrameIO:
@@ -82,6 +110,37 @@ class FrameIO:
             out.append(msg)
         return out
 
+    @property
+    def batched(self) -> bool:
+        """:meth:`send_all` is available: the virtual-bus path, every receiving queue unbounded."""
+        bus = self._vbus
+        return bus is not None and all(q.maxsize <= 0 for q in bus.channel)
+
+    def send_all(self, frames: Sequence[tuple[int, bytes | bytearray]], timestamp: float) -> None:
+        """Send classic 11-bit data frames as :meth:`send` does one by one, in one operation per
+        receiving queue (requires :attr:`batched`); ``timestamp`` is the sender's stamp of them all.
+
+        :raises can.CanOperationError: the bus is closed (nothing sent).
+        """
+        bus = self._vbus
+        if bus is None or not self.batched:
+            raise can.CanOperationError("send_all: only on the virtual bus with unbounded queues")
+        if not bus._open:
+            raise can.CanOperationError("Cannot operate on a closed bus")
+        own = bus.queue
+        ts = timestamp if bus.preserve_timestamps else time.time()
+        ch = bus.channel_id
+        n = len(frames)
+        for q in bus.channel:
+            if q is own and not bus.receive_own_messages:
+                continue
+            rx = q is not own
+            msgs = [_data_frame(ts, fid, data, ch, rx) for fid, data in frames]
+            with q.not_full:  # what n × Queue.put does on an unbounded queue, under one lock
+                q.queue.extend(msgs)
+                q.unfinished_tasks += n
+                q.not_empty.notify(n)
+
     def send(self, arbitration_id: int, data: bytes | bytearray, timestamp: float) -> None:
         """Send one classic 11-bit data frame; ``timestamp`` is the sender's stamp of it.
 
@@ -109,15 +168,7 @@ class FrameIO:
         for q in bus.channel:  # the channel's receive queues
             if q is own and not bus.receive_own_messages:
                 continue
-            msg = can.Message(
-                timestamp=ts,
-                arbitration_id=arbitration_id,
-                is_extended_id=False,
-                channel=ch,
-                dlc=len(data),
-                data=bytearray(data),
-                is_rx=q is not own,
-            )
+            msg = _data_frame(ts, arbitration_id, data, ch, q is not own)
             try:
                 q.put(msg, block=True, timeout=None)
             except queue.Full:  # as VirtualBus.send (a blocking put without timeout never raises it)

@@ -159,3 +159,27 @@ def test_record_reads_back_in_python_cans_formats(tmp_path, fmt):
     assert [(m.arbitration_id, bytes(m.data), m.is_rx) for m in back] == [
         (0x200 + i, bytes([i, 255 - i]), bool(i % 2)) for i in range(30)
     ]
+
+
+@pytest.mark.parametrize("fmt", ["log", "asc"])
+def test_record_sent_writes_what_record_writes_frame_by_frame(tmp_path, fmt):
+    """The batch of a cycle's sent frames gives the lines of one ``record`` per frame (incl. a clamped time)."""
+    batches = [
+        (10.0 + 0.01 * k - (0.5 if k == 3 else 0.0), [(0x100 + i, bytes(range(i))) for i in range(k % 9)])
+        for k in range(12)
+    ]
+    ref_path, got_path = tmp_path / f"ref.{fmt}", tmp_path / f"got.{fmt}"
+    ref, got = TraceRecorder(ref_path, fmt, channel="vcan0"), TraceRecorder(got_path, fmt, channel="vcan0")
+    for t, frames in batches:
+        for fid, data in frames:
+            ref.record(t, fid, data, rx=False, channel="vcan0")
+        got.record_sent(t, frames, channel="vcan0")
+    ref.stop()
+    got.stop()
+    assert got.frames == ref.frames == sum(len(f) for _, f in batches)
+    strip = (
+        (lambda text: [ln for ln in text.splitlines() if not ln.startswith("date ")])
+        if fmt == "asc"
+        else str.splitlines
+    )
+    assert strip(got_path.read_text()) == strip(ref_path.read_text())

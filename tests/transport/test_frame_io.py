@@ -166,3 +166,53 @@ def test_generic_path_sends_through_bus_send_with_stamp_and_channel():
         False,
         False,
     )
+
+
+def test_send_all_delivers_what_virtualbus_send_delivers_frame_by_frame(buses):
+    sender, peer_a, peer_b = buses(), buses(), buses()
+    io = FrameIO(sender)
+    assert io.batched
+    payloads = [(0x100 + i, bytearray(range(i))) for i in range(9)]
+    for fid, data in payloads:
+        sender.send(can.Message(arbitration_id=fid, data=data, is_extended_id=False, is_rx=False))
+    t0 = time.time()
+    io.send_all(payloads, 7.0)
+    t1 = time.time()
+    for peer in (peer_a, peer_b):
+        got = recv_all(peer)
+        ref, fast = got[: len(payloads)], got[len(payloads) :]
+        assert [key(m) for m in fast] == [key(m) for m in ref]
+        assert all(t0 <= m.timestamp <= t1 for m in fast)
+        for a, b in zip(fast, ref):  # every slot python-can's __init__ sets, and nothing shared
+            assert all(
+                getattr(a, f) == getattr(b, f) for f in can.Message.__slots__ if f != "__weakref__" and f != "timestamp"
+            )
+            assert type(a.data) is bytearray and a.data is not b.data
+    assert recv_all(sender) == []
+
+
+def test_send_all_wakes_a_blocked_receiver_and_keeps_the_task_count(buses):
+    import threading
+
+    sender, peer = buses(), buses()
+    got: list[can.Message] = []
+    t = threading.Thread(target=lambda: got.append(peer.recv(5.0)))
+    t.start()
+    time.sleep(0.05)
+    FrameIO(sender).send_all([(0x1, b"\x01"), (0x2, b"\x02")], 0.0)
+    t.join(2.0)
+    assert [m.arbitration_id for m in got] == [0x1] and peer.recv(0.0).arbitration_id == 0x2
+    assert peer.queue.unfinished_tasks == 2  # as after two Queue.put calls (nobody called task_done)
+
+
+def test_send_all_refuses_bounded_queues_and_closed_buses(buses):
+    sender, peer = buses(), buses()
+    peer.queue.maxsize = 4  # a bounded receiver: Queue.put's blocking/Full semantics, frame by frame
+    io = FrameIO(sender)
+    assert not io.batched
+    with pytest.raises(can.CanOperationError):
+        io.send_all([(1, b"")], 0.0)
+    peer.queue.maxsize = 0
+    sender.shutdown()
+    with pytest.raises(can.CanOperationError):
+        FrameIO(sender).send_all([(1, b"")], 0.0)
