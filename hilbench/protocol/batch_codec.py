@@ -11,10 +11,11 @@ range (NaN → the lower bound), ``round((v − offset) / scale)`` (half to even
 :meth:`~hilbench.protocol.e2e.E2eSender.protect` writes them — the bytes of
 ``TxFrame.encode`` (tested against it and against cantools on every bench message).
 
-The counters live in the batch (taken from each frame's
+The alive counters live in the batch (taken from each frame's
 :class:`~hilbench.protocol.e2e.E2eSender` when it is built; the frames are then encoded
-through the batch only) and are written back to the senders after every call.  A frame with an E2E disturbance injected (fault injection) is encoded by its
-``TxFrame.encode`` (the disturbance logic stays in one place).  Messages that need
+through the batch only).  While an E2E disturbance is injected on one of the frames (fault
+injection), every frame is encoded by its ``TxFrame.encode`` with the batch's counter
+handed to its sender and taken back (the disturbance logic stays in one place).  Messages that need
 cantools (big-endian, float or multiplexed signals, longer than 8 bytes) make
 :meth:`TxBatch.build` return None: the caller keeps the per-frame path.
 """
@@ -121,6 +122,9 @@ class TxBatch:
                 self.counter[m] = tx.e2e.counter
         self._ids = [tx.frame_id for tx in self.frames]
         self._dlcs = self.dlc.tolist()
+        self._senders = [tx.e2e for tx in self.frames if tx.e2e is not None]
+        self.sent = np.zeros(n, np.int64)
+        """Frames encoded per message (``TxFrame.sent`` counts only those its own ``encode`` made)."""
 
     @classmethod
     def build(cls, frames: Sequence[TxFrame]) -> TxBatch | None:
@@ -132,16 +136,12 @@ class TxBatch:
         return cls(frames)
 
     def encode(self, slots: Sequence[int]) -> list[tuple[int, bytearray]]:
-        """``(frame ID, bytes)`` of the messages ``slots`` from their rows of :attr:`values`, in that
-        order (each a fresh bytearray: the sender's to keep); counters advance as in ``TxFrame.encode``."""
-        frames = self.frames
+        """``(frame ID, bytes)`` of the messages ``slots`` (distinct) from their rows of :attr:`values`, in
+        that order (each a fresh bytearray: the sender's to keep); counters advance as in ``TxFrame.encode``."""
         counter = self.counter
-        disturbed = [m for m in slots if (e := frames[m].e2e) is not None and e._disturb is not None]
-        if disturbed:  # fault injection on one of them: the per-frame path for those, with its counters
-            for m in disturbed:
-                frames[m].e2e.counter = int(counter[m])  # type: ignore[union-attr]  # disturbed: has e2e
-        fast = [m for m in slots if m not in disturbed] if disturbed else slots
-        idx = np.asarray(fast, np.int64)
+        if any(e._disturb is not None for e in self._senders):  # fault injection: see _encode_disturbed
+            return self._encode_disturbed(slots)
+        idx = np.array(slots, np.int64)
         encode_frames(
             idx,
             self.values,
@@ -158,20 +158,42 @@ class TxBatch:
             CRC_TABLE,
             self.out,
         )
-        out, ids, dlcs = self.out, self._ids, self._dlcs
-        result = []
+        self.sent[idx] += 1
+        raw, ids, dlcs = self.out.tobytes(), self._ids, self._dlcs
+        return [(ids[m], bytearray(raw[8 * m : 8 * m + dlcs[m]])) for m in slots]
+
+    def warm_up(self) -> None:
+        """Compile/load :func:`encode_frames` (no frame encoded, no counter moved)."""
+        encode_frames(
+            np.zeros(0, np.int64),
+            self.values,
+            self.n_sig,
+            self.start,
+            self.length,
+            self.scale,
+            self.offset,
+            self.lo,
+            self.hi,
+            self.dlc,
+            self.seed,
+            self.counter,
+            CRC_TABLE,
+            self.out,
+        )
+
+    def _encode_disturbed(self, slots: Sequence[int]) -> list[tuple[int, bytearray]]:
+        """Each frame by its ``TxFrame.encode`` (its sender applies the disturbance), the counters
+        handed to the senders before and taken back after."""
+        out = []
         for m in slots:
-            tx = frames[m]
-            if disturbed and m in disturbed:
-                data = tx.encode(self.values[m, : self.n_sig[m]].tolist())
-                counter[m] = tx.e2e.counter  # type: ignore[union-attr]
-            else:
-                data = bytearray(out[m, : dlcs[m]])
-                tx.sent += 1
-                if tx.e2e is not None:
-                    tx.e2e.counter = int(counter[m])
-            result.append((ids[m], data))
-        return result
+            tx = self.frames[m]
+            if tx.e2e is not None:
+                tx.e2e.counter = int(self.counter[m])
+            out.append((tx.frame_id, tx.encode(self.values[m, : self.n_sig[m]].tolist())))
+            if tx.e2e is not None:
+                self.counter[m] = tx.e2e.counter
+            self.sent[m] += 1
+        return out
 
 
 # per-frame outcome of decode_frames (the E2eStatus values, then the batch's own)
@@ -329,7 +351,8 @@ class RxBatch:
         self.answered = np.zeros(self.sink.shape[0], np.bool_)
         self._stage = np.zeros((64, width))
         self._code = np.zeros(64, np.int64)
-        self._checkers: list[tuple[int, E2eChecker]] = []
+        self._checkers: list[E2eChecker] = []
+        checked: list[int] = []
         for m, rx in enumerate(self.rx):
             layout = rx._layout
             if layout is None:
@@ -349,11 +372,15 @@ class RxBatch:
             self.values[m, :k] = rx.values
             rx.values = self.values[m, :k]  # one array for both paths
             if rx.checker is not None:
-                self._checkers.append((m, rx.checker))
+                self._checkers.append(rx.checker)
+                checked.append(m)
             if rx.frame_id in echo:
                 self.echo_sig[m] = echo[rx.frame_id]
             if rx.frame_id in sink:
                 self.sink_row[m] = sink[rx.frame_id]
+        self._checked = np.array(checked, np.int64)
+        self._slot_list = self.slot_of_id.tolist()
+        self._n_sig_list = self.n_sig.tolist()
 
     @classmethod
     def build(
@@ -388,12 +415,56 @@ class RxBatch:
         lengths = np.array([len(d) for d in datas], np.int64)
         payload = np.frombuffer(b"".join(datas), np.uint8)
         lc, lost = self.last_counter, self.lost
-        for m, checker in self._checkers:  # a frame fed through RxFrame.accept since (RxTable.feed): its state
-            lc[m] = checker.last_counter
-            lost[m] = checker.lost
+        checkers = self._checkers  # a frame fed through RxTable.feed since the last call: their state
+        lc[self._checked] = [c.last_counter for c in checkers]
+        lost[self._checked] = [c.lost for c in checkers]
         self.touched[:] = False
         self.answered[:] = False
         code, stage = self._code, self._stage
+        self._decode(ids, other, lengths, payload, expected_echo, max_lag)
+        slot_of_id, rxs = self._slot_list, self.rx
+        lc_l, lost_l = lc.tolist(), lost.tolist()
+        for j, c in enumerate(code[:n].tolist()):
+            msg = msgs[j]
+            if c == RX_OTHER:
+                fallback(msg)
+                continue
+            m = slot_of_id[msg.arbitration_id]
+            rx = rxs[m]
+            rx.frames += 1
+            if c <= RX_INITIAL:
+                rx.usable += 1
+                rx.last_valid_ns = t_ns
+                rx.last_fault = None
+            else:
+                if c == RX_ECHO:
+                    text = rx.validator(stage[j, : self._n_sig_list[m]]) if rx.validator is not None else None
+                    if text is None:  # the validator and the compiled echo rule disagree: a bug, never silent
+                        raise RuntimeError(f"{rx.info.name}: echo check refused a frame its validator accepts")
+                    rx.rejected += 1
+                else:
+                    text = FAULT_TEXT[E2eStatus(c)]
+                rx.faults[text] += 1
+                rx.last_fault = text
+            checker = rx.checker
+            if checker is not None:
+                checker.last_counter = lc_l[m]
+                checker.lost = lost_l[m]
+
+    def warm_up(self) -> None:
+        """Compile/load :func:`decode_frames` (no frame: nothing changes)."""
+        none = np.zeros(0, np.int64)
+        self._decode(none, none, none, np.frombuffer(b"", np.uint8), -1, 0)  # read-only, as in feed
+
+    def _decode(
+        self,
+        ids: np.ndarray,
+        other: np.ndarray,
+        lengths: np.ndarray,
+        payload: np.ndarray,
+        expected_echo: int,
+        max_lag: int,
+    ) -> None:
         decode_frames(
             self.slot_of_id,
             ids,
@@ -416,38 +487,10 @@ class RxBatch:
             expected_echo,
             max_lag,
             self.values,
-            stage,
+            self._stage,
             self.sink_row,
             self.sink,
             self.touched,
             self.answered,
-            code,
+            self._code,
         )
-        slot_of_id, rxs = self.slot_of_id, self.rx
-        lc_l, lost_l = lc.tolist(), lost.tolist()
-        for j, c in enumerate(code[:n].tolist()):
-            msg = msgs[j]
-            if c == RX_OTHER:
-                fallback(msg)
-                continue
-            m = slot_of_id[msg.arbitration_id]
-            rx = rxs[m]
-            rx.frames += 1
-            if c <= RX_INITIAL:
-                rx.usable += 1
-                rx.last_valid_ns = t_ns
-                rx.last_fault = None
-            else:
-                if c == RX_ECHO:
-                    text = rx.validator(stage[j, : self.n_sig[m]]) if rx.validator is not None else None
-                    if text is None:  # the validator and the compiled echo rule disagree: a bug, never silent
-                        raise RuntimeError(f"{rx.info.name}: echo check refused a frame its validator accepts")
-                    rx.rejected += 1
-                else:
-                    text = FAULT_TEXT[E2eStatus(c)]
-                rx.faults[text] += 1
-                rx.last_fault = text
-            checker = rx.checker
-            if checker is not None:
-                checker.last_counter = lc_l[m]
-                checker.lost = lost_l[m]

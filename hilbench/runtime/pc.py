@@ -237,7 +237,7 @@ class PcNode:
         return None
 
     def warm_up(self) -> None:
-        """Compile/load the mechanics kernel on scratch copies (first real cycle on time)."""
+        """Compile/load the mechanics and codec kernels on scratch copies (first real cycle on time)."""
         pc_mechanics(
             self.x.copy(),
             self.train_p,
@@ -253,6 +253,9 @@ class PcNode:
         if self.co_bogies:
             b = self.co_bogies[0]
             ep_cycle(self.co_x[b].copy(), self.co_p, 1, *self._valve, 1, self.dt_s)
+        for batch in (self.tx_batch, self.rx_batch):
+            if batch is not None:
+                batch.warm_up()
 
     # --- receive ----------------------------------------------------------------------------
     def on_frame(

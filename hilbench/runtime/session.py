@@ -151,19 +151,17 @@ class Samples:
             self.extra = np.concatenate([self.extra, np.zeros_like(self.extra)])
         i = self.n
         mode, demand, _ = pc.command
-        # y; then BC gauge kPa, V1, target, inlet, exhaust (6 bogies each), WSP active, e-brake kN, demand
-        samples_row(
-            self.y[i],
-            self.extra[i],
-            pc.y,
-            pc.bc_prev,
-            pc.status,
-            _STATUS_BLOCKS,
-            S_WSP,
-            pc.ebrake_cmd,
-            emergency_decel if mode == MODE_EMERGENCY else demand,
-        )
+        self._row_into(self.y[i], self.extra[i], pc, emergency_decel if mode == MODE_EMERGENCY else demand)
         self.n = i + 1
+
+    def warm_up(self, pc: PcNode) -> None:
+        """Compile/load the row kernel (into scratch rows: nothing stored changes)."""
+        self._row_into(np.zeros_like(self.y[0]), np.zeros_like(self.extra[0]), pc, 0.0)
+
+    @staticmethod
+    def _row_into(y_row: np.ndarray, e_row: np.ndarray, pc: PcNode, brake_value: float) -> None:
+        # y; then BC gauge kPa, V1, target, inlet, exhaust (6 bogies each), WSP active, e-brake kN, demand
+        samples_row(y_row, e_row, pc.y, pc.bc_prev, pc.status, _STATUS_BLOCKS, S_WSP, pc.ebrake_cmd, brake_value)
 
     def columns(self, start: int = 0) -> tuple[tuple[str, ...], np.ndarray]:
         """Rows ``start`` .. ``n`` as signals.csv columns (names, data)."""
@@ -492,6 +490,8 @@ class Session:
                 flush_every=cfg.flush_every_cycles,
             )
             self.pc.warm_up()
+            self.samples.warm_up(self.pc)
+            self._rows.warm_up()
             for emu in self.emulators.values():
                 emu.warm_up()
             if self.bank is not None and not self.lockstep:

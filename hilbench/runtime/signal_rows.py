@@ -48,6 +48,11 @@ class RowFormatter:
         self._out = np.zeros(CELL_MAX * len(self.names), np.uint8)
         self._digits = np.zeros(9, np.uint8)
 
+    def warm_up(self) -> None:
+        """Compile/load the line kernel (on a zero row: nothing stored changes)."""
+        zero_y, zero_e = np.zeros_like(self.samples.y[0]), np.zeros_like(self.samples.extra[0])
+        row_text(zero_y, zero_e, self.src, self.p, self.k, self._out, 0, self._digits)
+
     def line(self, i: int) -> str:
         s = self.samples
         n = row_text(s.y[i], s.extra[i], self.src, self.p, self.k, self._out, 0, self._digits)

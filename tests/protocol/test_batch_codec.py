@@ -55,7 +55,7 @@ def test_batch_bytes_equal_cantools_and_txframe_on_every_message():
         for (_, data), m in zip(got, slots):
             assert isinstance(data, bytearray)
             assert data == ref[m].encode(rows[m]) == plain[m].encode(rows[m]), (NAMES[m], rows[m])
-            assert batch_frames[m].e2e is None or batch_frames[m].e2e.counter == ref[m].e2e.counter
+            assert ref[m].e2e is None or batch.counter[m] == ref[m].e2e.counter
 
 
 def test_batch_frames_pass_the_e2e_checker_in_sequence_and_wrap():
