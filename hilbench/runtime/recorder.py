@@ -59,6 +59,16 @@ class TraceRecorder(can.Listener):
         self._writer.on_message_received(msg)
         self.frames += 1
 
+    def on_messages_received(self, msgs: Sequence[can.Message]) -> None:
+        """:meth:`on_message_received` of each, in order (``.log``: one write for them all)."""
+        w = self._writer
+        if isinstance(w, _CandumpWriter):
+            w.messages(msgs)
+        else:
+            for msg in msgs:
+                w.on_message_received(msg)
+        self.frames += len(msgs)
+
     def record(self, t_s: float, arbitration_id: int, data: bytes | bytearray, *, rx: bool, channel: str) -> None:
         """One classic 11-bit data frame, written as :meth:`on_message_received` writes the
         ``can.Message`` of it (the loop's own sends: no message object for ``.log``)."""
@@ -198,6 +208,34 @@ class _CandumpWriter:
             name = self._channel(channel)
         head = f"({t:.6f}) {name} "
         self._write("".join([f"{head}{fid:03X}#{data.hex().upper()} T\n" for fid, data in frames]))
+
+    def messages(self, msgs: Sequence[can.Message]) -> None:
+        """:meth:`on_message_received` of each; the data frames' lines joined into one write."""
+        lines: list[str] = []
+        last = self._last_t
+        names = self._names
+        for msg in msgs:
+            if msg.is_fd or msg.is_remote_frame or msg.is_error_frame:
+                self._last_t = last
+                self._write("".join(lines))
+                lines = []
+                self.on_message_received(msg)
+                last = self._last_t
+                continue
+            t = msg.timestamp or 0.0
+            if last is not None and t < last:
+                t = last
+            last = t
+            ch = msg.channel
+            try:
+                name = names[ch]
+            except (KeyError, TypeError):
+                name = self._channel(ch)
+            fid = msg.arbitration_id
+            head = f"{fid:08X}#" if msg.is_extended_id else f"{fid:03X}#"
+            lines.append(f"({t:.6f}) {name} {head}{msg.data.hex().upper()}{' R' if msg.is_rx else ' T'}\n")
+        self._last_t = last
+        self._write("".join(lines))
 
     def on_message_received(self, msg: can.Message) -> None:
         if not (msg.is_fd or msg.is_remote_frame or msg.is_error_frame):

@@ -276,14 +276,15 @@ class Session:
 
     def _on_msgs(self, msgs: Sequence[can.Message], now_ns: int) -> None:
         """Received frames: trace, cycle times, bus monitor of each, then the PC takes them all (in order)."""
-        record = self._open_recorder().on_message_received
+        recorder = self._open_recorder()
         note_time, note_bus = self.cycle_times.note, self.monitor.note
         known = self._known_ids
-        stamp = self._stamp(now_ns) if self.lockstep else None
-        for msg in msgs:
-            if stamp is not None:
+        if self.lockstep:
+            stamp = self._stamp(now_ns)
+            for msg in msgs:
                 msg.timestamp = stamp
-            record(msg)
+        recorder.on_messages_received(msgs)
+        for msg in msgs:
             fid = msg.arbitration_id
             note_time(fid, now_ns)
             note_bus(len(msg.data), not msg.is_extended_id and fid in known)

@@ -145,6 +145,13 @@ def test_log_lines_of_the_data_frame_path_equal_the_frame_formatter(tmp_path):
             rec.on_message_received(m)
     rec.stop()
     assert path.read_text() == _reference_lines(msgs, "hilbench0")
+    # the same frames handed over in batches (a drain's worth each): the same lines
+    batched = tmp_path / "b.log"
+    rec = TraceRecorder(batched, "log", channel="hilbench0")
+    for i in range(0, len(msgs), 7):
+        rec.on_messages_received(msgs[i : i + 7])
+    rec.stop()
+    assert batched.read_text() == path.read_text() and rec.frames == len(msgs)
 
 
 @pytest.mark.parametrize("fmt", ["asc", "blf"])
