@@ -8,10 +8,10 @@
   stored value ``x`` as ``(x − P)·k`` (:class:`~hilbench.runtime.signal_rows.RowFormatter`'s
   row map), printed as Python's ``"%.9g" % v`` prints it — the same characters, tested
   against it.  The nine significant digits come from one correctly rounded float64
-  product (or quotient) by an exact power of ten, so they are exact unless the product
-  lies within 1e-6 of a rounding tie; there, and for magnitudes outside [1e-14, 1e30)
-  (the power of ten would not be exact), the kernel refuses the row (returns −1) and the
-  caller prints that row with ``%`` in Python.  nan/inf/−0 print as ``nan``/``inf``/``-0``.
+  product (or quotient) by one or two exact powers of ten, so they are exact unless the product
+  lies within 1e-6 of a rounding tie; there, and for magnitudes outside [1e-36, 1e52)
+  (more than two roundings), the kernel refuses the cell and the caller prints that cell
+  with ``%`` in Python.  nan/inf/−0 print as ``nan``/``inf``/``-0``.
 
 No clock or I/O here; the caller owns the buffer and writes it to the file.
 """
@@ -31,8 +31,8 @@ CELL_MAX = 17
 """Longest cell the kernel writes, separator included (``-1.23456789e+29,``)."""
 POW10 = np.array([10.0**n for n in range(23)])
 """Exact float64 powers of ten (10**22 is the last exact one)."""
-_LO, _HI = 1e-14, 1e30  # |v| range with an exact power of ten for 9 digits: 8 - X in [-21, 22]
-_TIE = 1e-6  # a product within this of .5 may round either way: Python decides
+_LO, _HI = 1e-36, 1e52  # |v| range scaled by at most two exact powers of ten: 8 - X in [-43, 44]
+_TIE = 1e-6  # two roundings move t < 1e9 by < 2.3e-7: a product this close to .5 may round either way
 _DIG3 = np.array([[48 + i // 100, 48 + i // 10 % 10, 48 + i % 10] for i in range(1000)], np.uint8)
 """ASCII digits of 000..999."""
 
@@ -77,6 +77,20 @@ def _put3(out: np.ndarray, pos: int, c0: int, c1: int, c2: int) -> int:
 
 
 @njit(cache=True, inline="always")
+def _scaled(a: float, k: int) -> float:
+    """``a · 10**k`` with at most two roundings (|k| ≤ 44: by exact powers of ten)."""
+    if k > 22:
+        t = (a * POW10[22]) * POW10[k - 22]
+    elif k >= 0:
+        t = a * POW10[k]
+    elif k >= -22:
+        t = a / POW10[-k]
+    else:
+        t = (a / POW10[22]) / POW10[-k - 22]
+    return float(t)
+
+
+@njit(cache=True, inline="always")
 def _g9(v: float, out: np.ndarray, pos: int, digits: np.ndarray) -> int:
     """``"%.9g" % v`` at ``out[pos:]``; the position after it, or −1 (Python must print it)."""
     if v != v:
@@ -95,16 +109,14 @@ def _g9(v: float, out: np.ndarray, pos: int, digits: np.ndarray) -> int:
         return -1
     x = int(math.floor(math.log10(a)))
     for _ in range(2):  # log10 may be off by one next to a power of ten
-        k = 8 - x
-        t = a * POW10[k] if k >= 0 else a / POW10[-k]
+        t = _scaled(a, 8 - x)
         if t < 1e8:
             x -= 1
         elif t >= 1e9:
             x += 1
         else:
             break
-    k = 8 - x
-    t = a * POW10[k] if k >= 0 else a / POW10[-k]
+    t = _scaled(a, 8 - x)
     if not (1e8 <= t < 1e9):
         return -1
     f = math.floor(t)
@@ -178,20 +190,29 @@ def row_text(
     out: np.ndarray,
     pos: int,
     digits: np.ndarray,
+    refused: np.ndarray,
 ) -> int:
     """Line of one sample row (``y``, ``extra``: its stored values) at ``out[pos:]``, comma-separated,
-    newline-terminated; the position after it, or −1 when a cell needs Python (nothing is kept).
+    newline-terminated; returns the position after it.
 
     Column ``c`` is ``(x − p[c]) · k[c]`` of ``x`` = stored value ``src[c]`` (``y`` then ``extra``).
-    ``out`` must hold ``CELL_MAX`` bytes per column from ``pos``."""
+    A cell the kernel refuses is left out: ``refused[0]`` counts them, ``refused[1 + 2r]`` is the
+    byte position its text belongs at and ``refused[2 + 2r]`` its column (the caller prints it).
+    ``out`` must hold ``CELL_MAX`` bytes per column from ``pos``; ``refused`` 1 + 2 per column."""
     ny = y.shape[0]
     n = src.shape[0]
+    refused[0] = 0
     for c in range(n):
         s = src[c]
         x = y[s] if s < ny else extra[s - ny]
-        pos = _g9((x - p[c]) * k[c], out, pos, digits)
-        if pos < 0:
-            return -1
+        end = _g9((x - p[c]) * k[c], out, pos, digits)
+        if end < 0:
+            r = refused[0]
+            refused[1 + 2 * r] = pos
+            refused[2 + 2 * r] = c
+            refused[0] = r + 1
+        else:
+            pos = end
         out[pos] = 44 if c < n - 1 else 10
         pos += 1
     return pos

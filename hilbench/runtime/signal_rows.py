@@ -7,8 +7,8 @@ operations in the same order, so the line is identical to what ``columns`` gives
 Formatting one row per cycle (instead of building every column every flush) keeps the
 loop's cost per cycle flat, no spike at each flush.  The line is printed by the compiled
 :func:`~hilbench.runtime.row_kernels.row_text` (the characters of ``%.9g``, a few µs a row
-instead of ≈ 45 µs for ``%`` over 117 columns); the rare row it refuses (a value next to a
-rounding tie or of extreme magnitude) by ``%`` in Python.
+instead of ≈ 45 µs for ``%`` over 117 columns); the rare cell it refuses (a value next to a
+rounding tie or of extreme magnitude) by ``%`` in Python, spliced in at its place.
 """
 
 from __future__ import annotations
@@ -47,16 +47,33 @@ class RowFormatter:
         self._fmt = ",".join(["%.9g"] * len(self.names)) + "\n"
         self._out = np.zeros(CELL_MAX * len(self.names), np.uint8)
         self._digits = np.zeros(9, np.uint8)
+        self._refused = np.zeros(1 + 2 * len(self.names), np.int64)
 
     def warm_up(self) -> None:
         """Compile/load the line kernel (on a zero row: nothing stored changes)."""
         zero_y, zero_e = np.zeros_like(self.samples.y[0]), np.zeros_like(self.samples.extra[0])
-        row_text(zero_y, zero_e, self.src, self.p, self.k, self._out, 0, self._digits)
+        row_text(zero_y, zero_e, self.src, self.p, self.k, self._out, 0, self._digits, self._refused)
 
     def line(self, i: int) -> str:
         s = self.samples
-        n = row_text(s.y[i], s.extra[i], self.src, self.p, self.k, self._out, 0, self._digits)
-        return self._out[:n].tobytes().decode("ascii") if n >= 0 else self.py_line(i)
+        y, e = s.y[i], s.extra[i]
+        n = row_text(y, e, self.src, self.p, self.k, self._out, 0, self._digits, self._refused)
+        text = self._out[:n].tobytes().decode("ascii")
+        count = int(self._refused[0])
+        if not count:
+            return text
+        # the cells the kernel left out (next to a rounding tie, extreme magnitudes): printed by %
+        ref = self._refused[1 : 1 + 2 * count].tolist()
+        ny = y.shape[0]
+        parts, at = [], 0
+        for r in range(count):
+            pos, c = ref[2 * r], ref[2 * r + 1]
+            src = int(self.src[c])
+            x = float(y[src]) if src < ny else float(e[src - ny])
+            parts += [text[at:pos], "%.9g" % ((x - float(self.p[c])) * float(self.k[c]))]
+            at = pos
+        parts.append(text[at:])
+        return "".join(parts)
 
     def py_line(self, i: int) -> str:
         """:meth:`line` by ``%`` in Python (the reference; the rows the kernel refuses)."""

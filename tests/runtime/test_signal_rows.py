@@ -38,12 +38,12 @@ def test_compiled_cells_print_what_percent_g_prints():
     rng = np.random.default_rng(11)
     vals = np.concatenate(
         [
-            10 ** rng.uniform(-13.9, 29.9, 40_000) * rng.choice([-1.0, 1.0], 40_000),
+            10 ** rng.uniform(-35.9, 51.9, 40_000) * rng.choice([-1.0, 1.0], 40_000),
             rng.integers(-(10**10), 10**10, 5_000).astype(float),
             rng.integers(-4000, 4000, 5_000) / 8.0,
             rng.normal(0.0, 1e5, 5_000),
             [0.0, -0.0, np.nan, np.inf, -np.inf, 1e-5, 1e-4, 99999999.95, 123456789.0, 1234567890.0, 0.1, 1e9],
-            [1e8, 9.999999995e-5, 101325.0, 5e-324, 1e300, -1e-300, 2.5e-14, 9.99999999e29],
+            [1e8, 9.999999995e-5, 101325.0, 5e-324, 1e300, -1e-300, 2.5e-14, 9.99999999e29, 1e-20, -3.3e-17],
         ]
     )
     refused = 0
@@ -54,19 +54,23 @@ def test_compiled_cells_print_what_percent_g_prints():
             continue
         assert text == "%.9g" % v, v  # noqa: UP031  # the printf form np.savetxt uses
     assert refused < 0.01 * vals.size  # the out-of-range edge values and true ties, not a fallback for all
+    assert _g9_text(1e-20) == "1e-20" and _g9_text(-3.3e-17) == "-3.3e-17"  # small residuals: compiled
 
 
 def test_refused_rows_are_printed_by_python():
-    """A row with a value the kernel refuses (a tie at the 10th digit, a tiny magnitude) still gives '%.9g' text."""
+    """Cells the kernel refuses (a tie at the 10th digit, extreme magnitudes; first, middle and last
+    column) are printed by Python at their place: the line is still the '%.9g' text."""
     s = Samples(16)
     s.y[:] = 1.0
     s.extra[:] = 2.0
     s.y[0, 0] = 1234567.125  # 10 significant digits ending in 5: a rounding tie at 9 digits
-    s.y[1, 0] = 1e-20
+    s.y[1, 0] = 1e-300
+    s.y[1, 5] = -1e60
+    s.extra[2, :] = 5e-324
     s.n = 3
     f = RowFormatter(s)
     names, data = s.columns()
-    assert _g9_text(1234567.125) is None and _g9_text(1e-20) is None
+    assert _g9_text(1234567.125) is None and _g9_text(1e-300) is None and _g9_text(5e-324) is None
     assert "".join(f.line(i) for i in range(s.n)) == csv_rows(data)
 
 
@@ -98,3 +102,22 @@ def test_samples_row_kernel_equals_the_numpy_expressions():
         assert np.array_equal(e[36:39], pc.ebrake_cmd / 1e3)
         assert e[39] == (1.3 if mode == MODE_EMERGENCY else 0.7)
     assert s.n == 3
+
+
+def test_a_sessions_streamed_signals_equal_the_whole_table_writer(tmp_path):
+    """signals.csv of a lock-step session (compiled lines, streamed per flush) is byte for byte what
+    the whole-table writer (np.savetxt '%.9g' of Samples.columns) gives for the same samples."""
+    import dataclasses
+
+    from hilbench.paths import DEFAULT_CONFIG, SCENARIO_DIR
+    from hilbench.runtime.bench import load_bench
+    from hilbench.runtime.command import load_run_spec
+    from hilbench.runtime.session import Session
+
+    bench = load_bench(DEFAULT_CONFIG)
+    spec = load_run_spec(SCENARIO_DIR / "ep_compound_45kmh.yaml", bench.control)
+    session = Session(bench, dataclasses.replace(spec, time_limit_s=1.5), lockstep=True, out_dir=tmp_path)
+    session.run()
+    names, data = session.samples.columns()
+    assert data.shape[0] == session.cycles > 100
+    assert (tmp_path / "signals.csv").read_text() == ",".join(names) + "\n" + csv_rows(data)
