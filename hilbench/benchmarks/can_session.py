@@ -11,7 +11,8 @@
   idles between cycles as in real time, with the same work and no emulator thread.  Paced
   lock-step costs what real time costs (measured 2026-12-23): the real-time surplus is the
   idle time itself — caches, TLB and branch predictors cold after other processes (and the
-  emulator thread) ran — not work that only real time does.
+  emulator thread) ran — not work that only real time does.  Busy-waiting instead of
+  sleeping does not remove it on a shared machine (measured 2026-12-23, README).
 * ``can.lockstep``: a 60 s lock-step session (80 km/h, blended service 0.36 m/s²: about a 60 s
   stop) with six emulated BCUs on the virtual bus; real-time factor on the wall clock and on
   the process CPU time.  Goal: ≥ 10× real time.

@@ -53,6 +53,7 @@ def encode_frames(
     dlc: np.ndarray,
     seed: np.ndarray,
     counter: np.ndarray,
+    sent: np.ndarray,
     table: np.ndarray,
     out: np.ndarray,
 ) -> None:
@@ -61,6 +62,7 @@ def encode_frames(
     ``seed[m] < 0``: not protected; else counter and CRC as ``E2eSender.protect`` (no disturbance)."""
     for j in range(slots.shape[0]):
         m = slots[j]
+        sent[m] += 1
         word = 0
         for i in range(n_sig[m]):
             v = values[m, i]
@@ -155,10 +157,10 @@ class TxBatch:
             self.dlc,
             self.seed,
             counter,
+            self.sent,
             CRC_TABLE,
             self.out,
         )
-        self.sent[idx] += 1
         raw, ids, dlcs = self.out.tobytes(), self._ids, self._dlcs
         return [(ids[m], bytearray(raw[8 * m : 8 * m + dlcs[m]])) for m in slots]
 
@@ -177,6 +179,7 @@ class TxBatch:
             self.dlc,
             self.seed,
             self.counter,
+            self.sent,
             CRC_TABLE,
             self.out,
         )

@@ -197,6 +197,8 @@ class PcNode:
         self._slot_vt = list(range(n_ax + n_eb + n_ld, n_ax + n_eb + n_ld + n_vt))
         self._slot_sim = dict(zip(self.tx_sim, range(n_ax + n_eb + n_ld + n_vt, len(self._tx_all) - 1)))
         self._slot_cmd = len(self._tx_all) - 1
+        a0 = int(_TS_AXLE[0])  # contiguous columns: a slice (a view), not a fancy-index copy
+        self._ts_axle = slice(a0, a0 + 3) if list(_TS_AXLE) == [a0, a0 + 1, a0 + 2] else _TS_AXLE
         self._eb_y = np.array(
             [[tr.Y_EBRAKE_ACHIEVED0 + c - 1, tr.Y_EBRAKE_AVAILABLE0 + c - 1] for c in self.tx_ebrake], np.int64
         ).reshape(-1, 2)
@@ -389,7 +391,7 @@ class PcNode:
         train_signals(y, self._train_signals)  # what each bogie's BCU gets from the train, as in ``hilbench sim``
         ts = self._train_signals
         v = batch.values
-        v[:6, :3] = ts[:, _TS_AXLE]
+        v[:6, :3] = ts[:, self._ts_axle]
         slots = list(range(6))
         if k % self.every_ebrake == 0 and self._slot_eb:
             v[self._slot_eb, :2] = y[self._eb_y]

@@ -43,8 +43,10 @@ def test_batch_bytes_equal_cantools_and_txframe_on_every_message():
     plain = [TxFrame(DBC, n, use_cantools=True) for n in NAMES]  # cantools encode(strict=False)
     batch = TxBatch.build(batch_frames)
     assert batch is not None  # every bench message is little-endian integers
+    sent = np.zeros(len(NAMES), np.int64)
     for case in range(60):
         slots = [m for m in range(len(NAMES)) if rng.random() < 0.7]
+        sent[slots] += 1
         rows = {}
         for m in slots:
             info = DBC.message(NAMES[m])
@@ -56,6 +58,7 @@ def test_batch_bytes_equal_cantools_and_txframe_on_every_message():
             assert isinstance(data, bytearray)
             assert data == ref[m].encode(rows[m]) == plain[m].encode(rows[m]), (NAMES[m], rows[m])
             assert ref[m].e2e is None or batch.counter[m] == ref[m].e2e.counter
+    assert batch.sent.tolist() == sent.tolist()
 
 
 def test_batch_frames_pass_the_e2e_checker_in_sequence_and_wrap():
