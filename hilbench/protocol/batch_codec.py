@@ -140,34 +140,19 @@ class TxBatch:
     def encode(self, slots: Sequence[int]) -> list[tuple[int, bytearray]]:
         """``(frame ID, bytes)`` of the messages ``slots`` (distinct) from their rows of :attr:`values`, in
         that order (each a fresh bytearray: the sender's to keep); counters advance as in ``TxFrame.encode``."""
-        counter = self.counter
         if any(e._disturb is not None for e in self._senders):  # fault injection: see _encode_disturbed
             return self._encode_disturbed(slots)
-        idx = np.array(slots, np.int64)
-        encode_frames(
-            idx,
-            self.values,
-            self.n_sig,
-            self.start,
-            self.length,
-            self.scale,
-            self.offset,
-            self.lo,
-            self.hi,
-            self.dlc,
-            self.seed,
-            counter,
-            self.sent,
-            CRC_TABLE,
-            self.out,
-        )
+        self._encode(np.array(slots, np.int64))
         raw, ids, dlcs = self.out.tobytes(), self._ids, self._dlcs
         return [(ids[m], bytearray(raw[8 * m : 8 * m + dlcs[m]])) for m in slots]
 
     def warm_up(self) -> None:
         """Compile/load :func:`encode_frames` (no frame encoded, no counter moved)."""
+        self._encode(np.zeros(0, np.int64))
+
+    def _encode(self, idx: np.ndarray) -> None:
         encode_frames(
-            np.zeros(0, np.int64),
+            idx,
             self.values,
             self.n_sig,
             self.start,

@@ -177,19 +177,23 @@ class _CandumpWriter:
         self._last_t = t
         return t
 
-    def data_frame(
-        self, t: float, arbitration_id: int, extended: bool, data: bytes | bytearray, rx: bool, channel: object
-    ) -> None:
-        """A classic data frame: the line :func:`format_frame` writes for it, without the frame record."""
+    def _line_start(self, t: float | None, channel: object) -> tuple[float, str]:
+        """A line's time (never before the previous line's) and interface name."""
         t = t or 0.0
         last = self._last_t
         if last is not None and t < last:
             t = last
         self._last_t = t
         try:
-            name = self._names[channel]
+            return t, self._names[channel]  # an unhashable channel: TypeError, handled
         except (KeyError, TypeError):
-            name = self._channel(channel)
+            return t, self._channel(channel)
+
+    def data_frame(
+        self, t: float, arbitration_id: int, extended: bool, data: bytes | bytearray, rx: bool, channel: object
+    ) -> None:
+        """A classic data frame: the line :func:`format_frame` writes for it, without the frame record."""
+        t, name = self._line_start(t, channel)
         head = f"{arbitration_id:08X}#" if extended else f"{arbitration_id:03X}#"
         self._write(f"({t:.6f}) {name} {head}{data.hex().upper()}{' R' if rx else ' T'}\n")
 
@@ -197,15 +201,7 @@ class _CandumpWriter:
         """:meth:`data_frame` of each (transmitted, standard IDs, one time), in one write."""
         if not frames:
             return
-        t = t or 0.0
-        last = self._last_t
-        if last is not None and t < last:
-            t = last
-        self._last_t = t
-        try:
-            name = self._names[channel]
-        except (KeyError, TypeError):
-            name = self._channel(channel)
+        t, name = self._line_start(t, channel)
         head = f"({t:.6f}) {name} "
         self._write("".join([f"{head}{fid:03X}#{data.hex().upper()} T\n" for fid, data in frames]))
 

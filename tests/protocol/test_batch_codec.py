@@ -171,6 +171,12 @@ def _stream(rng: np.random.Generator, n: int) -> list[tuple[int, _Msg]]:
     return out
 
 
+def _feed(table: RxTable, m: _Msg, t_ns: int) -> RxFrame | None:
+    return table.feed(
+        m.arbitration_id, m.data, t_ns, extended=m.is_extended_id, remote=m.is_remote_frame, error=m.is_error_frame
+    )
+
+
 def _state(node: _Node) -> object:
     rx = [
         (r.frames, r.usable, r.rejected, r.last_fault, r.last_valid_ns, dict(r.faults), r.checker.last_counter)
@@ -201,14 +207,7 @@ def test_batch_receive_leaves_what_per_frame_feed_leaves(max_lag):
         ref.expected = fast.expected = expected
         ref.answered[:] = fast.answered[:] = False
         for m in chunk:  # the reference: PcNode.on_frame's per-frame logic around RxTable.feed
-            rx = ref.table.feed(
-                m.arbitration_id,
-                m.data,
-                t_ns,
-                extended=m.is_extended_id,
-                remote=m.is_remote_frame,
-                error=m.is_error_frame,
-            )
+            rx = _feed(ref.table, m, t_ns)
             if rx is not None and rx.frame_id in index:
                 j = index[rx.frame_id]
                 ref.status[j] = rx.values
@@ -218,14 +217,7 @@ def test_batch_receive_leaves_what_per_frame_feed_leaves(max_lag):
 
         def fallback(m: _Msg, others: list[_Msg] = others, t_ns: int = t_ns) -> None:
             others.append(m)
-            fast.table.feed(
-                m.arbitration_id,
-                m.data,
-                t_ns,
-                extended=m.is_extended_id,
-                remote=m.is_remote_frame,
-                error=m.is_error_frame,
-            )
+            _feed(fast.table, m, t_ns)
 
         batch.feed(chunk, t_ns, expected, max_lag, fallback)
         fast.answered |= batch.answered
