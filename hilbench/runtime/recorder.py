@@ -20,6 +20,7 @@ from __future__ import annotations
 import io
 import logging
 import os
+from collections.abc import Sequence
 from pathlib import Path
 
 import can
@@ -58,6 +59,16 @@ class TraceRecorder(can.Listener):
         self._writer.on_message_received(msg)
         self.frames += 1
 
+    def on_messages_received(self, msgs: Sequence[can.Message]) -> None:
+        """:meth:`on_message_received` of each, in order (``.log``: one write for them all)."""
+        w = self._writer
+        if isinstance(w, _CandumpWriter):
+            w.messages(msgs)
+        else:
+            for msg in msgs:
+                w.on_message_received(msg)
+        self.frames += len(msgs)
+
     def record(self, t_s: float, arbitration_id: int, data: bytes | bytearray, *, rx: bool, channel: str) -> None:
         """One classic 11-bit data frame, written as :meth:`on_message_received` writes the
         ``can.Message`` of it (the loop's own sends: no message object for ``.log``)."""
@@ -76,6 +87,17 @@ class TraceRecorder(can.Listener):
                 )
             )
         self.frames += 1
+
+    def record_sent(self, t_s: float, frames: Sequence[tuple[int, bytes | bytearray]], *, channel: str) -> None:
+        """Classic 11-bit data frames sent together at ``t_s``: the lines :meth:`record` writes for
+        each (``.log``: the time and channel printed once for them all)."""
+        w = self._writer
+        if isinstance(w, _CandumpWriter):
+            w.sent_frames(t_s, frames, channel)
+            self.frames += len(frames)
+            return
+        for fid, data in frames:
+            self.record(t_s, fid, data, rx=False, channel=channel)
 
     def end_batch(self) -> bool:
         """End of one cycle; True when this one flushed the trace to the file."""
@@ -155,21 +177,61 @@ class _CandumpWriter:
         self._last_t = t
         return t
 
-    def data_frame(
-        self, t: float, arbitration_id: int, extended: bool, data: bytes | bytearray, rx: bool, channel: object
-    ) -> None:
-        """A classic data frame: the line :func:`format_frame` writes for it, without the frame record."""
+    def _line_start(self, t: float | None, channel: object) -> tuple[float, str]:
+        """A line's time (never before the previous line's) and interface name."""
         t = t or 0.0
         last = self._last_t
         if last is not None and t < last:
             t = last
         self._last_t = t
         try:
-            name = self._names[channel]
+            return t, self._names[channel]  # an unhashable channel: TypeError, handled
         except (KeyError, TypeError):
-            name = self._channel(channel)
+            return t, self._channel(channel)
+
+    def data_frame(
+        self, t: float, arbitration_id: int, extended: bool, data: bytes | bytearray, rx: bool, channel: object
+    ) -> None:
+        """A classic data frame: the line :func:`format_frame` writes for it, without the frame record."""
+        t, name = self._line_start(t, channel)
         head = f"{arbitration_id:08X}#" if extended else f"{arbitration_id:03X}#"
         self._write(f"({t:.6f}) {name} {head}{data.hex().upper()}{' R' if rx else ' T'}\n")
+
+    def sent_frames(self, t: float, frames: Sequence[tuple[int, bytes | bytearray]], channel: object) -> None:
+        """:meth:`data_frame` of each (transmitted, standard IDs, one time), in one write."""
+        if not frames:
+            return
+        t, name = self._line_start(t, channel)
+        head = f"({t:.6f}) {name} "
+        self._write("".join([f"{head}{fid:03X}#{data.hex().upper()} T\n" for fid, data in frames]))
+
+    def messages(self, msgs: Sequence[can.Message]) -> None:
+        """:meth:`on_message_received` of each; the data frames' lines joined into one write."""
+        lines: list[str] = []
+        last = self._last_t
+        names = self._names
+        for msg in msgs:
+            if msg.is_fd or msg.is_remote_frame or msg.is_error_frame:
+                self._last_t = last
+                self._write("".join(lines))
+                lines = []
+                self.on_message_received(msg)
+                last = self._last_t
+                continue
+            t = msg.timestamp or 0.0
+            if last is not None and t < last:
+                t = last
+            last = t
+            ch = msg.channel
+            try:
+                name = names[ch]
+            except (KeyError, TypeError):
+                name = self._channel(ch)
+            fid = msg.arbitration_id
+            head = f"{fid:08X}#" if msg.is_extended_id else f"{fid:03X}#"
+            lines.append(f"({t:.6f}) {name} {head}{msg.data.hex().upper()}{' R' if msg.is_rx else ' T'}\n")
+        self._last_t = last
+        self._write("".join(lines))
 
     def on_message_received(self, msg: can.Message) -> None:
         if not (msg.is_fd or msg.is_remote_frame or msg.is_error_frame):
