@@ -29,6 +29,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any, TypeVar, overload
 
 import numba
+import numba.core.compiler
 
 if TYPE_CHECKING:
     _F = TypeVar("_F", bound=Callable[..., Any])
@@ -55,7 +56,7 @@ else:
     from numba import njit, prange
     from numba.typed import List as typed_list
 
-__all__ = ["FAST", "njit", "prange", "typed_list", "cache_dir"]
+__all__ = ["FAST", "NOALIAS", "njit", "prange", "typed_list", "cache_dir"]
 
 FAST = {"arcp", "contract"}
 """LLVM fast-math flags of the hot step kernels: ``arcp`` (a division may become a multiplication
@@ -63,6 +64,23 @@ by the reciprocal, so several divisions by one value share one) and ``contract``
 one fused multiply-add).  Both only change rounding in the last bits; neither assumes finite
 values (no ``nnan``/``ninf``: ``isfinite`` checks and NaN propagation keep their meaning) nor
 reorders sums (no ``reassoc``)."""
+
+
+class _NoAliasCompiler(numba.core.compiler.Compiler):
+    """numba's default pipeline with ``flags.noalias``: every pointer argument ``noalias`` (C's
+    ``restrict``), the flag numba sets for its own parallel gufuncs."""
+
+    def define_pipelines(self) -> Any:
+        self.state.flags.noalias = True
+        return super().define_pipelines()  # type: ignore[no-untyped-call]  # numba is untyped
+
+
+NOALIAS: dict[str, Any] = {"pipeline_class": _NoAliasCompiler}
+"""``njit(**NOALIAS)``: a kernel whose array arguments never overlap, told so to LLVM.  numba
+cannot tell LLVM that two arrays do not share memory, so a loop that writes one array and
+reads others needs a run-time overlap check per pair before it can be vectorised, and LLVM
+gives up beyond a few ("too many memory checks needed").  Only for kernels whose callers
+never pass overlapping arrays of which one is written."""
 
 _PKG = Path(__file__).resolve().parent
 

@@ -6,7 +6,10 @@
     φ = φ(β_lam)·(1 − r)/(1 − β_lam) r > β_lam      (laminar, linear, matched at β_lam)
 
 Flow goes from the higher to the lower pressure; the upstream temperature is that of
-the higher-pressure side.  Only square roots: cheap in the sub-stepped kernels.
+the higher-pressure side.  Only square roots: cheap in the sub-stepped kernels.  Both are
+taken as ``math.sqrt(abs(·))`` (the same number for the non-negative arguments they have), so
+numba emits the ``llvm.sqrt`` instruction, not a libm call, and the batched EP kernel
+vectorises (:mod:`hilbench.physics.pneumatics_substep`).
 """
 
 from __future__ import annotations
@@ -60,13 +63,13 @@ def iso6358_flow(
         t_u = t_b
         sign = -1.0
     r = (p_b if sign > 0.0 else p_a) / p_u
-    g = k / math.sqrt(t_u)
+    g = k / math.sqrt(abs(t_u))
     if r <= b:
         phi = 1.0
         dphi = 0.0
     elif r <= beta_lam:
         z = (r - b) * inv_1mb
-        phi = math.sqrt(1.0 - z * z)
+        phi = math.sqrt(abs(1.0 - z * z))
         dphi = -z * inv_1mb / phi
     else:
         phi = lam_slope * (1.0 - r)

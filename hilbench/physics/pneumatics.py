@@ -24,7 +24,7 @@ import math
 import numpy as np
 
 from hilbench.errors import ConfigError
-from hilbench.jit import FAST, njit
+from hilbench.jit import njit
 from hilbench.physics import pneumatics_layout as _layout
 from hilbench.physics.orifice import orifice_consts
 from hilbench.physics.pneumatic_params import EpBrakeParams, OrificeParams
@@ -202,7 +202,7 @@ def ep_step_consts(p: np.ndarray, dt_s: float) -> EpConsts:
     )
 
 
-@njit(cache=True, _nrt=False, error_model="numpy", fastmath=FAST)  # no reference counting: allocates nothing
+@njit(cache=True, _nrt=False, error_model="numpy")  # allocates nothing; no fast-math (bitwise = the lanes)
 def ep_advance(
     x: np.ndarray,
     p: np.ndarray,
@@ -212,7 +212,11 @@ def ep_advance(
     dt_s: float,
     k: EpConsts,
 ) -> None:
-    """:func:`ep_step` with its constants ``k = ep_step_consts(p, dt_s)`` given."""
+    """:func:`ep_step` with its constants ``k = ep_step_consts(p, dt_s)`` given.
+
+    The sub-step functions in lane addressing with one lane (``w = 1``) on views of ``x``: the
+    accumulators are ``x[0:]`` itself, each unit and reservoir its block.  The batched kernel
+    :func:`hilbench.physics.ep_lanes.ep_advance_lanes` runs the same functions over lanes."""
     if n_units != int(p[P_N_UNITS]):
         raise ValueError("ep_step: n_units differs from the packed parameters")
     nsub, h, c1, kq1, kq2, kqr, a_in, a_ex, a_dump, grh, g1_v1, inv_area, cr, g1_vr = k
@@ -225,19 +229,25 @@ def ep_advance(
     for _ in range(nsub):
         for g in range(n_res):
             r = rb0 + g * RX_N
-            p_r = x[r + R_P]
-            t_r = x[r + R_T]
+            xr = x[r : r + RX_N]
+            p_r = xr[R_P]
+            t_r = xr[R_T]
             dm = 0.0
             de = 0.0
             for i in range(g * upr, min((g + 1) * upr, n_units)):
                 u = X_UNIT0 + i * UX_N
-                s_in = valve_update(x, u + U_IN_OPEN, inlet_cmd[i], h, dead_in, a_in)
-                s_ex = valve_update(x, u + U_EX_OPEN, exhaust_cmd[i], h, dead_ex, a_ex)
-                s_dump = valve_update(x, u + U_DUMP_OPEN, 1.0 if exhaust_cmd[i] >= 1.5 else 0.0, h, dead_dump, a_dump)
-                dmi, dei = unit_substep(x, p, u, p_r, t_r, s_in, s_ex, s_dump, h, c1, kq1, kq2, grh, g1_v1, inv_area)
+                xu = x[u : u + UX_N]
+                s_in = valve_update(xu, U_IN_OPEN, 1, 0, inlet_cmd[i], h, dead_in, a_in)
+                s_ex = valve_update(xu, U_EX_OPEN, 1, 0, exhaust_cmd[i], h, dead_ex, a_ex)
+                s_dump = valve_update(
+                    xu, U_DUMP_OPEN, 1, 0, 1.0 if exhaust_cmd[i] >= 1.5 else 0.0, h, dead_dump, a_dump
+                )
+                dmi, dei = unit_substep(
+                    xu, 1, 0, p, x, p_r, t_r, s_in, s_ex, s_dump, h, c1, kq1, kq2, grh, g1_v1, inv_area
+                )
                 dm += dmi
                 de += dei
-            reservoir_substep(x, p, r, dm, de, h, kqr, cr, g1_vr)
+            reservoir_substep(xr, 1, 0, p, x, dm, de, h, kqr, cr, g1_vr)
     x[X_TIME_S] += dt_s
 
 

@@ -4,6 +4,18 @@
 Every flow carries the enthalpy c_p·T_up of its upstream side and is applied to both of
 its chambers (conservative); wall heat is implicit; V1/V2 pressures are advanced with a
 linearly-implicit Euler step on the 2×2 system of each unit.
+
+**Lane addressing.**  Every function reads and writes its block through a 1-D array and a
+lane: slot ``s`` of lane ``l`` is ``a[s*w + l]``.  The 1-D state of one EP group
+(``ep_advance``) is the case ``w = 1, l = 0`` on views of ``x``; the batched kernel
+(:mod:`hilbench.physics.ep_lanes`) keeps ``w`` variants side by side (``w`` a compile-time
+constant) and loops over the lanes innermost, which LLVM turns into SIMD code.  For that
+the bodies store unconditionally (a branch only selects values; no early return skips a
+store) and take square roots of arguments LLVM can see are ≥ 0 (``math.sqrt(abs(·))``, which
+is the same number for the physical, non-negative arguments; numba lowers a plain
+``math.sqrt`` of an unknown sign to a libm call, which blocks vectorisation).  The step
+kernels are compiled without fast-math flags, so one lane of the batched kernel computes
+bit for bit what the 1-D kernel computes.
 """
 
 from __future__ import annotations
@@ -64,26 +76,32 @@ __all__ = ["valve_update", "wall_heat", "cylinder_pressure", "unit_substep", "re
 
 
 @njit(cache=True, inline="always")
-def valve_update(x: np.ndarray, v: int, cmd: float, h: float, dead_s: float, alpha: float) -> float:
+def valve_update(xu: np.ndarray, v: int, w: int, lane: int, cmd: float, h: float, dead_s: float, alpha: float) -> float:
     """Dead time + first-order area ramp; a command reverted within the dead time is lost
     (a pulse shorter than the pull-in time does not move the armature).
 
     Opening after a command edge at t0: s = 1 − exp(−(t − t0 − dead)/τ_v) on the sub-step
-    grid.  Slots at ``v``: OPEN, TARGET, PENDING, TIMER.  Returns the opening fraction.
+    grid.  Slots at ``v`` (lane addressing, module docstring): OPEN, TARGET, PENDING, TIMER.
+    Returns the opening fraction.
     """
+    i_open = v * w + lane
+    i_target = (v + 1) * w + lane
+    i_pending = (v + 2) * w + lane
+    i_timer = (v + 3) * w + lane
     c = 1.0 if cmd >= 0.5 else 0.0
-    if c != x[v + 2]:
-        x[v + 2] = c
-        x[v + 3] = 0.0
-    if x[v + 2] != x[v + 1]:
-        if x[v + 3] >= dead_s - 1e-12:  # the dead time ends at the start of this sub-step
-            x[v + 1] = x[v + 2]
-        x[v + 3] += h
-    target = x[v + 1]
-    s = x[v] + (target - x[v]) * alpha
-    if abs(target - s) < 1e-6:
-        s = target
-    x[v] = s
+    timer = 0.0 if c != xu[i_pending] else xu[i_timer]  # a new command restarts the dead time
+    target = xu[i_target]
+    moving = c != target
+    # the dead time ends at the start of this sub-step
+    target = c if moving and timer >= dead_s - 1e-12 else target
+    timer = timer + h if moving else timer
+    s0 = xu[i_open]
+    s = s0 + (target - s0) * alpha
+    s = target if abs(target - s) < 1e-6 else s
+    xu[i_pending] = c
+    xu[i_timer] = timer
+    xu[i_target] = target
+    xu[i_open] = s
     return s
 
 
@@ -99,35 +117,60 @@ def wall_heat(m: float, e: float, kq: float, t_w: float) -> tuple[float, float]:
 
 
 @njit(cache=True, inline="always")
-def cylinder_pressure(e_star: float, v_old: float, p: np.ndarray) -> tuple[float, float]:
+def cylinder_pressure(
+    e_star: float, v_old: float, vehicle: float, v_d: float, p_thr: float, p_c: float, v_max: float, kap: float
+) -> tuple[float, float]:
     """(p, V) of the cylinders after a sub-step, work −p·ΔV taken implicitly.
 
-    Solves p·(γ·V(p) − (γ−1)·V_old) = (γ−1)·E*, V(p) = quasi-static piston (§2.4).
+    Solves p·(γ·V(p) − (γ−1)·V_old) = (γ−1)·E*, V(p) = quasi-static piston (§2.4); a bench
+    cylinder (``vehicle`` = 0) is rigid at V = v_d.
     """
     gm1 = GAMMA - 1.0
     rhs = gm1 * e_star
-    v_d = p[P_V2_DEAD]
-    if p[P_VEHICLE] == 0.0:
-        return rhs / (GAMMA * v_d - gm1 * v_old), v_d
-    p_thr = p[P_P_THR]
-    p_c = p[P_P_CONTACT]
-    v_max = p[P_V2_MAX]
-    if rhs <= p_thr * (GAMMA * v_d - gm1 * v_old):
-        return rhs / (GAMMA * v_d - gm1 * v_old), v_d
-    if rhs >= p_c * (GAMMA * v_max - gm1 * v_old):
-        return rhs / (GAMMA * v_max - gm1 * v_old), v_max
-    kap = p[P_KAPPA]
+    den_d = GAMMA * v_d - gm1 * v_old
+    den_max = GAMMA * v_max - gm1 * v_old
     qa = GAMMA * kap
     qb = GAMMA * (v_d - kap * p_thr) - gm1 * v_old
-    pr = 2.0 * rhs / (qb + math.sqrt(qb * qb + 4.0 * qa * rhs))
-    return pr, v_d + kap * (pr - p_thr)
+    # the discriminant is ≥ 0 wherever this branch is taken (rhs > 0, qa ≥ 0)
+    pr = 2.0 * rhs / (qb + math.sqrt(abs(qb * qb + 4.0 * qa * rhs)))
+    p_out = pr
+    v_out = v_d + kap * (pr - p_thr)
+    if rhs >= p_c * den_max:
+        p_out = rhs / den_max
+        v_out = v_max
+    if vehicle == 0.0 or rhs <= p_thr * den_d:
+        p_out = rhs / den_d
+        v_out = v_d
+    return p_out, v_out
+
+
+@njit(cache=True, inline="always")
+def _orifice(
+    p: np.ndarray,
+    o: int,
+    w: int,
+    lane: int,
+    opening: float,
+    p_a: float,
+    t_a: float,
+    p_b: float,
+    t_b: float,
+    beta: float,
+) -> tuple[float, float, float]:
+    """:func:`iso6358_flow` through the restriction packed at ``p[o … o+3]`` (lane addressing)."""
+    return iso6358_flow(
+        p_a, t_a, p_b, t_b, p[o * w + lane] * opening, p[(o + 1) * w + lane], p[(o + 2) * w + lane], beta,
+        p[(o + 3) * w + lane],
+    )  # fmt: skip
 
 
 @njit(cache=True, inline="always")
 def unit_substep(
-    x: np.ndarray,
+    xu: np.ndarray,
+    w: int,
+    lane: int,
     p: np.ndarray,
-    u: int,
+    acc: np.ndarray,
     p_r: float,
     t_r: float,
     s_in: float,
@@ -142,33 +185,30 @@ def unit_substep(
     inv_area: float,
 ) -> tuple[float, float]:
     """Advance one unit by h; returns (mass, energy) taken from its reservoir.  ``s_dump``:
-    opening of the WSP dump valve (V2 → atmosphere at the cylinder).  Constants of the
-    sub-step (:func:`hilbench.physics.pneumatics.ep_step_consts`): c1 = γ·R·h/V1, kq = h·hA/c_v,
-    grh = γ·R·h, g1_v1 = (γ−1)/V1, inv_area = 1/(total piston area)."""
-    t_w = p[P_T_AMB]
-    beta = p[P_BETA_LAM]
-    p1 = x[u + U_P1]
-    t1 = x[u + U_T1]
-    p2 = x[u + U_P2]
-    t2 = x[u + U_T2]
-    mi, _, di1 = iso6358_flow(
-        p_r, t_r, p1, t1, p[P_ORI_IN] * s_in, p[P_ORI_IN + 1], p[P_ORI_IN + 2], beta, p[P_ORI_IN + 3]
-    )
-    mt, dt1, dt2 = iso6358_flow(
-        p1, t1, p2, t2, p[P_ORI_TUBE], p[P_ORI_TUBE + 1], p[P_ORI_TUBE + 2], beta, p[P_ORI_TUBE + 3]
-    )
-    me, de1, _ = iso6358_flow(
-        p1, t1, P_ATM_PA, t_w, p[P_ORI_EX] * s_ex, p[P_ORI_EX + 1], p[P_ORI_EX + 2], beta, p[P_ORI_EX + 3]
-    )
-    md, dd2, _ = iso6358_flow(
-        p2, t2, P_ATM_PA, t_w, p[P_ORI_DUMP] * s_dump, p[P_ORI_DUMP + 1], p[P_ORI_DUMP + 2], beta, p[P_ORI_DUMP + 3]
-    )
+    opening of the WSP dump valve (V2 → atmosphere at the cylinder).  Lane addressing (module
+    docstring): ``xu`` the unit's block, ``p`` the parameters, ``acc`` the accumulators
+    (``ACC_*``).  Constants of the sub-step (:func:`hilbench.physics.pneumatics.ep_step_consts`):
+    c1 = γ·R·h/V1, kq = h·hA/c_v, grh = γ·R·h, g1_v1 = (γ−1)/V1, inv_area = 1/(total piston area)."""
+    t_w = p[P_T_AMB * w + lane]
+    beta = p[P_BETA_LAM * w + lane]
+    kappa = p[P_KAPPA * w + lane]
+    p_thr = p[P_P_THR * w + lane]
+    p_c = p[P_P_CONTACT * w + lane]
+    v_d = p[P_V2_DEAD * w + lane]
+    p1 = xu[U_P1 * w + lane]
+    t1 = xu[U_T1 * w + lane]
+    p2 = xu[U_P2 * w + lane]
+    t2 = xu[U_T2 * w + lane]
+    mi, _, di1 = _orifice(p, P_ORI_IN, w, lane, s_in, p_r, t_r, p1, t1, beta)
+    mt, dt1, dt2 = _orifice(p, P_ORI_TUBE, w, lane, 1.0, p1, t1, p2, t2, beta)
+    me, de1, _ = _orifice(p, P_ORI_EX, w, lane, s_ex, p1, t1, P_ATM_PA, t_w, beta)
+    md, dd2, _ = _orifice(p, P_ORI_DUMP, w, lane, s_dump, p2, t2, P_ATM_PA, t_w, beta)
     ti = t_r if p_r >= p1 else t1
     tt = t1 if p1 >= p2 else t2
     te = t1 if p1 >= P_ATM_PA else t_w
     td = t2 if p2 >= P_ATM_PA else t_w
-    v2 = x[u + U_V2]
-    dvdp = p[P_KAPPA] if p[P_P_THR] < p2 < p[P_P_CONTACT] else 0.0
+    v2 = xu[U_V2 * w + lane]
+    dvdp = kappa if p_thr < p2 < p_c else 0.0
     c2 = grh / (v2 + GAMMA * p2 * dvdp)
     # linearly-implicit Euler: flows at the end-of-step pressures p + δ (T frozen)
     a11 = 1.0 - c1 * (ti * di1 - tt * dt1 - te * de1)
@@ -184,74 +224,76 @@ def unit_substep(
     mt += dt1 * d1 + dt2 * d2
     me += de1 * d1
     md += dd2 * d2
-    x[u + U_MDOT_IN] = mi
-    x[u + U_MDOT_DUMP] = md
-    x[u + U_MDOT_TUBE] = mt
-    x[u + U_MDOT_EX] = me
+    xu[U_MDOT_IN * w + lane] = mi
+    xu[U_MDOT_DUMP * w + lane] = md
+    xu[U_MDOT_TUBE * w + lane] = mt
+    xu[U_MDOT_EX * w + lane] = me
     # conservative update
-    m1 = x[u + U_M1] + h * (mi - mt - me)
-    e1 = x[u + U_E1] + h * CP * (ti * mi - tt * mt - te * me)
-    m2 = x[u + U_M2] + h * (mt - md)
-    e2 = x[u + U_E2] + h * CP * (tt * mt - td * md)
-    x[ACC_M_ATM] += h * (me + md)
-    x[ACC_H_ATM] += h * CP * (te * me + td * md)
+    m1 = xu[U_M1 * w + lane] + h * (mi - mt - me)
+    e1 = xu[U_E1 * w + lane] + h * CP * (ti * mi - tt * mt - te * me)
+    m2 = xu[U_M2 * w + lane] + h * (mt - md)
+    e2 = xu[U_E2 * w + lane] + h * CP * (tt * mt - td * md)
+    acc[ACC_M_ATM * w + lane] += h * (me + md)
+    acc[ACC_H_ATM * w + lane] += h * CP * (te * me + td * md)
     e1q, t1q = wall_heat(m1, e1, kq1, t_w)
     e2q, _ = wall_heat(m2, e2, kq2, t_w)
-    x[ACC_Q_WALL] += (e1q - e1) + (e2q - e2)
-    p2n, v2n = cylinder_pressure(e2q, v2, p)
+    acc[ACC_Q_WALL * w + lane] += (e1q - e1) + (e2q - e2)
+    p2n, v2n = cylinder_pressure(e2q, v2, p[P_VEHICLE * w + lane], v_d, p_thr, p_c, p[P_V2_MAX * w + lane], kappa)
     work = p2n * (v2n - v2)
     e2n = e2q - work
-    x[ACC_W_PISTON] += work
-    x[u + U_M1] = m1
-    x[u + U_E1] = e1q
-    x[u + U_P1] = g1_v1 * e1q
-    x[u + U_T1] = t1q
-    x[u + U_M2] = m2
-    x[u + U_E2] = e2n
-    x[u + U_P2] = p2n
-    x[u + U_T2] = e2n / (m2 * CV)
-    x[u + U_V2] = v2n
-    x[u + U_XP] = (v2n - p[P_V2_DEAD]) * inv_area
+    acc[ACC_W_PISTON * w + lane] += work
+    xu[U_M1 * w + lane] = m1
+    xu[U_E1 * w + lane] = e1q
+    xu[U_P1 * w + lane] = g1_v1 * e1q
+    xu[U_T1 * w + lane] = t1q
+    xu[U_M2 * w + lane] = m2
+    xu[U_E2 * w + lane] = e2n
+    xu[U_P2 * w + lane] = p2n
+    xu[U_T2 * w + lane] = e2n / (m2 * CV)
+    xu[U_V2 * w + lane] = v2n
+    xu[U_XP * w + lane] = (v2n - v_d) * inv_area
     return -h * mi, -h * CP * ti * mi
 
 
 @njit(cache=True, inline="always")
 def reservoir_substep(
-    x: np.ndarray, p: np.ndarray, r: int, dm: float, de: float, h: float, kq: float, cr: float, g1_vr: float
+    xr: np.ndarray,
+    w: int,
+    lane: int,
+    p: np.ndarray,
+    acc: np.ndarray,
+    dm: float,
+    de: float,
+    h: float,
+    kq: float,
+    cr: float,
+    g1_vr: float,
 ) -> None:
-    """Reservoir: units' draw (dm, de) + check-valve charging choke, or held fixed.
+    """Reservoir (block ``xr``, lane addressing): units' draw (dm, de) + check-valve charging
+    choke, or held fixed (``supply.mode: fixed``: the draw is booked as supplied).
     cr = γ·R·h·T_w/V_R (the choke's implicit factor), g1_vr = (γ−1)/V_R."""
-    if p[P_SUPPLY_FIXED] != 0.0:
-        x[ACC_M_SUPPLY] -= dm
-        x[ACC_H_SUPPLY] -= de
-        return
-    t_w = p[P_T_AMB]
-    pr = x[r + R_P]
-    mc, _, dcr = iso6358_flow(
-        p[P_PIPE_P],
-        t_w,
-        pr,
-        x[r + R_T],
-        p[P_ORI_CHOKE],
-        p[P_ORI_CHOKE + 1],
-        p[P_ORI_CHOKE + 2],
-        p[P_BETA_LAM],
-        p[P_ORI_CHOKE + 3],
-    )
-    if mc < 0.0:  # check valve
-        mc = 0.0
-        dcr = 0.0
+    t_w = p[P_T_AMB * w + lane]
+    pr = xr[R_P * w + lane]
+    mc, _, dcr = _orifice(p, P_ORI_CHOKE, w, lane, 1.0, p[P_PIPE_P * w + lane], t_w, pr, xr[R_T * w + lane],
+                          p[P_BETA_LAM * w + lane])  # fmt: skip
+    closed = mc < 0.0  # check valve
+    mc = 0.0 if closed else mc
+    dcr = 0.0 if closed else dcr
     mc = mc / (1.0 - cr * dcr)
-    m = x[r + R_M] + dm + h * mc
-    e = x[r + R_E] + de + h * CP * t_w * mc
-    x[ACC_M_SUPPLY] += h * mc
-    x[ACC_H_SUPPLY] += h * CP * t_w * mc
+    m = xr[R_M * w + lane] + dm + h * mc
+    e = xr[R_E * w + lane] + de + h * CP * t_w * mc
     eq, tq = wall_heat(m, e, kq, t_w)
-    x[ACC_Q_WALL] += eq - e
-    x[r + R_M] = m
-    x[r + R_E] = eq
-    x[r + R_P] = g1_vr * eq
-    x[r + R_T] = tq
+    # stored unconditionally (selects), so that the lane loop vectorises
+    fixed = p[P_SUPPLY_FIXED * w + lane] != 0.0
+    i_ms, i_hs, i_q = ACC_M_SUPPLY * w + lane, ACC_H_SUPPLY * w + lane, ACC_Q_WALL * w + lane
+    acc[i_ms] = acc[i_ms] - dm if fixed else acc[i_ms] + h * mc
+    acc[i_hs] = acc[i_hs] - de if fixed else acc[i_hs] + h * CP * t_w * mc
+    acc[i_q] = acc[i_q] if fixed else acc[i_q] + (eq - e)
+    i_m, i_e, i_p, i_t = R_M * w + lane, R_E * w + lane, R_P * w + lane, R_T * w + lane
+    xr[i_m] = xr[i_m] if fixed else m
+    xr[i_e] = xr[i_e] if fixed else eq
+    xr[i_p] = xr[i_p] if fixed else g1_vr * eq
+    xr[i_t] = xr[i_t] if fixed else tq
 
 
 @njit(cache=True)
