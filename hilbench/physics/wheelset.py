@@ -25,7 +25,6 @@ import numpy as np
 import numpy.typing as npt
 
 from hilbench.jit import njit
-from hilbench.physics.train_forces import slide_friction
 from hilbench.physics.train_layout import MODE_ROLL, MODE_SLIDE
 
 Arr = npt.NDArray[np.float64]
@@ -45,13 +44,13 @@ def _critical_force(fe: float, t: float, m: float, j: float, rw: float, inv_roll
 
 @njit(cache=True, inline="always")
 def wheelset_step(
-    p: Arr,
     xd: float,
     om: float,
     mode: float,
     fe: float,
     n: float,
     mu0: float,
+    decay: float,
     tb: float,
     te: float,
     tr: float,
@@ -61,7 +60,10 @@ def wheelset_step(
     dt: float,
     inv: tuple[float, float, float, float],
 ) -> Result:
-    """Advance one wheelset by ``dt`` (see module docstring); ``inv`` = (1/m, 1/J, 1/Rw, 1/(J + m·Rw²))."""
+    """Advance one wheelset by ``dt`` (see module docstring); ``inv`` = (1/m, 1/J, 1/Rw, 1/(J + m·Rw²)).
+
+    ``decay``: μ_k/μ0 at the slip on entry, ``slide_decay`` of ẋ_w − Rw·Ω (the slip either
+    sliding branch uses; computed by the caller, which keeps the ``exp`` out of the lanes' loop)."""
     inv_m, inv_j, inv_rw, inv_roll = inv
     fmax = mu0 * n
     if om != 0.0:
@@ -80,7 +82,7 @@ def wheelset_step(
             acc = (fe - fr) * inv_m
             alpha = acc * inv_rw
         else:
-            fr = sv * slide_friction(p, mu0, vs) * n
+            fr = sv * (mu0 * decay) * n
             acc = (fe - fr) * inv_m
             alpha = (rw * fr - t) * inv_j
         xd1 = xd + acc * dt
@@ -124,7 +126,7 @@ def wheelset_step(
     # sliding on the rail with Ω = 0
     vs = xd
     sv = _sign(vs) if vs != 0.0 else _sign(fe)
-    fr = sv * slide_friction(p, mu0, vs) * n
+    fr = sv * (mu0 * decay) * n
     t_req = rw * fr
     if abs(t_req) <= tb:
         th = t_req
