@@ -67,8 +67,9 @@ LANES = 4
 # rows of k: the fields of ``ep_step_consts``'s tuple, in its order
 K_NSUB, K_H, K_C1, K_KQ1, K_KQ2, K_KQR, K_A_IN, K_A_EX, K_A_DUMP, K_GRH, K_G1_V1, K_INV_AREA, K_CR, K_G1_VR = range(14)
 N_K = 14
-S_DM, S_DE = 0, 1  # scratch rows: a reservoir's draw in the current sub-step
-N_S = 2
+S_DM, S_DE = 0, 1  # scratch rows: a reservoir's draw in the current sub-step ...
+S_IN, S_EX, S_DUMP = 2, 3, 4  # ... and a unit's valve openings
+N_S = 5
 
 
 class EpLanes:
@@ -147,6 +148,44 @@ def lanes_v1_pressure_pa(xu, unit, lane):  # type: ignore[no-untyped-def]
     return xu[(unit * UX_N + U_P1) * LANES + lane]
 
 
+@njit(cache=True, inline="always")
+def _units(xui, xrg, p, k, xa, scratch, h, with_in, with_out, with_res):  # type: ignore[no-untyped-def]
+    """One unit's sub-step in every lane (valve openings in ``scratch``); ``with_in``/``with_out``:
+    compile-time constants, see :func:`~hilbench.physics.pneumatics_substep.unit_substep`;
+    ``with_res`` (the group's last unit): then its reservoir's sub-step, in the same lane loop
+    (a loop of its own is not vectorised: LLVM unrolls it, or with a run-time trip count finds
+    it "not beneficial")."""
+    w = LANES
+    for lane in range(w):
+        dmi, dei = unit_substep(
+            xui, w, lane, p, xa, xrg[R_P * w + lane], xrg[R_T * w + lane], scratch[S_IN * w + lane],
+            scratch[S_EX * w + lane], scratch[S_DUMP * w + lane], h, k[K_C1 * w + lane], k[K_KQ1 * w + lane],
+            k[K_KQ2 * w + lane], k[K_GRH * w + lane], k[K_G1_V1 * w + lane], k[K_INV_AREA * w + lane], with_in,
+            with_out,
+        )  # fmt: skip
+        scratch[S_DM * w + lane] += dmi
+        scratch[S_DE * w + lane] += dei
+        if with_res:
+            reservoir_substep(
+                xrg, w, lane, p, xa, scratch[S_DM * w + lane], scratch[S_DE * w + lane], h, k[K_KQR * w + lane],
+                k[K_CR * w + lane], k[K_G1_VR * w + lane],
+            )  # fmt: skip
+
+
+@njit(cache=True, inline="always")
+def _dispatch(xui, xrg, p, k, xa, scratch, h, any_in, any_out, with_res):  # type: ignore[no-untyped-def]
+    """:func:`_units` compiled for what is open in some lane (``with_res`` a compile-time constant)."""
+    if any_in:
+        if any_out:
+            _units(xui, xrg, p, k, xa, scratch, h, True, True, with_res)
+        else:
+            _units(xui, xrg, p, k, xa, scratch, h, True, False, with_res)
+    elif any_out:
+        _units(xui, xrg, p, k, xa, scratch, h, False, True, with_res)
+    else:
+        _units(xui, xrg, p, k, xa, scratch, h, False, False, with_res)
+
+
 @njit(cache=True, _nrt=False, error_model="numpy", **NOALIAS)
 def ep_advance_lanes(
     xa: np.ndarray,
@@ -175,8 +214,11 @@ def ep_advance_lanes(
             for lane in range(w):
                 scratch[S_DM * w + lane] = 0.0
                 scratch[S_DE * w + lane] = 0.0
-            for i in range(g * upr, min((g + 1) * upr, n_units)):
+            last = min((g + 1) * upr, n_units) - 1
+            for i in range(g * upr, last + 1):
                 xui = xu[i * UX_N * w : (i + 1) * UX_N * w]
+                any_in = False
+                any_out = False
                 for lane in range(w):
                     c_in = inlet_cmd[i * w + lane]
                     c_ex = exhaust_cmd[i * w + lane]
@@ -186,17 +228,15 @@ def ep_advance_lanes(
                         xui, U_DUMP_OPEN, w, lane, 1.0 if c_ex >= 1.5 else 0.0, h, p[P_DUMP_DEAD * w + lane],
                         k[K_A_DUMP * w + lane],
                     )  # fmt: skip
-                    dmi, dei = unit_substep(
-                        xui, w, lane, p, xa, xrg[R_P * w + lane], xrg[R_T * w + lane], s_in, s_ex, s_dump, h,
-                        k[K_C1 * w + lane], k[K_KQ1 * w + lane], k[K_KQ2 * w + lane], k[K_GRH * w + lane],
-                        k[K_G1_V1 * w + lane], k[K_INV_AREA * w + lane],
-                    )  # fmt: skip
-                    scratch[S_DM * w + lane] += dmi
-                    scratch[S_DE * w + lane] += dei
-            for lane in range(w):
-                reservoir_substep(
-                    xrg, w, lane, p, xa, scratch[S_DM * w + lane], scratch[S_DE * w + lane], h, k[K_KQR * w + lane],
-                    k[K_CR * w + lane], k[K_G1_VR * w + lane],
-                )  # fmt: skip
+                    scratch[S_IN * w + lane] = s_in
+                    scratch[S_EX * w + lane] = s_ex
+                    scratch[S_DUMP * w + lane] = s_dump
+                    any_in |= s_in != 0.0
+                    any_out |= (s_ex != 0.0) | (s_dump != 0.0)
+                # the flows of a valve closed in every lane are exactly 0: not computed
+                if i == last:
+                    _dispatch(xui, xrg, p, k, xa, scratch, h, any_in, any_out, True)
+                else:
+                    _dispatch(xui, xrg, p, k, xa, scratch, h, any_in, any_out, False)
     for lane in range(w):
         xa[X_TIME_S * w + lane] += dt_s

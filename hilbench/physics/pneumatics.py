@@ -243,7 +243,7 @@ def ep_advance(
                     xu, U_DUMP_OPEN, 1, 0, 1.0 if exhaust_cmd[i] >= 1.5 else 0.0, h, dead_dump, a_dump
                 )
                 dmi, dei = unit_substep(
-                    xu, 1, 0, p, x, p_r, t_r, s_in, s_ex, s_dump, h, c1, kq1, kq2, grh, g1_v1, inv_area
+                    xu, 1, 0, p, x, p_r, t_r, s_in, s_ex, s_dump, h, c1, kq1, kq2, grh, g1_v1, inv_area, True, True
                 )
                 dm += dmi
                 de += dei

@@ -89,18 +89,27 @@ def valve_update(xu: np.ndarray, v: int, w: int, lane: int, cmd: float, h: float
     i_pending = (v + 2) * w + lane
     i_timer = (v + 3) * w + lane
     c = 1.0 if cmd >= 0.5 else 0.0
-    timer = 0.0 if c != xu[i_pending] else xu[i_timer]  # a new command restarts the dead time
-    target = xu[i_target]
-    moving = c != target
-    # the dead time ends at the start of this sub-step
-    target = c if moving and timer >= dead_s - 1e-12 else target
-    timer = timer + h if moving else timer
+    if w == 1:  # one variant: store only what changes (w is a compile-time constant: one form is compiled)
+        if c != xu[i_pending]:
+            xu[i_pending] = c
+            xu[i_timer] = 0.0
+        if c != xu[i_target]:
+            if xu[i_timer] >= dead_s - 1e-12:  # the dead time ends at the start of this sub-step
+                xu[i_target] = c
+            xu[i_timer] += h
+        target = xu[i_target]
+    else:  # lanes: the same numbers, every slot stored (selects), so that the lane loop vectorises
+        timer = 0.0 if c != xu[i_pending] else xu[i_timer]  # a new command restarts the dead time
+        target = xu[i_target]
+        moving = c != target
+        target = c if moving and timer >= dead_s - 1e-12 else target
+        timer = timer + h if moving else timer
+        xu[i_pending] = c
+        xu[i_timer] = timer
+        xu[i_target] = target
     s0 = xu[i_open]
     s = s0 + (target - s0) * alpha
     s = target if abs(target - s) < 1e-6 else s
-    xu[i_pending] = c
-    xu[i_timer] = timer
-    xu[i_target] = target
     xu[i_open] = s
     return s
 
@@ -128,20 +137,15 @@ def cylinder_pressure(
     gm1 = GAMMA - 1.0
     rhs = gm1 * e_star
     den_d = GAMMA * v_d - gm1 * v_old
+    if vehicle == 0.0 or rhs <= p_thr * den_d:
+        return rhs / den_d, v_d
     den_max = GAMMA * v_max - gm1 * v_old
+    if rhs >= p_c * den_max:
+        return rhs / den_max, v_max
     qa = GAMMA * kap
     qb = GAMMA * (v_d - kap * p_thr) - gm1 * v_old
-    # the discriminant is ≥ 0 wherever this branch is taken (rhs > 0, qa ≥ 0)
-    pr = 2.0 * rhs / (qb + math.sqrt(abs(qb * qb + 4.0 * qa * rhs)))
-    p_out = pr
-    v_out = v_d + kap * (pr - p_thr)
-    if rhs >= p_c * den_max:
-        p_out = rhs / den_max
-        v_out = v_max
-    if vehicle == 0.0 or rhs <= p_thr * den_d:
-        p_out = rhs / den_d
-        v_out = v_d
-    return p_out, v_out
+    pr = 2.0 * rhs / (qb + math.sqrt(abs(qb * qb + 4.0 * qa * rhs)))  # discriminant ≥ 0 here
+    return pr, v_d + kap * (pr - p_thr)
 
 
 @njit(cache=True, inline="always")
@@ -183,12 +187,17 @@ def unit_substep(
     grh: float,
     g1_v1: float,
     inv_area: float,
+    with_in: bool,
+    with_out: bool,
 ) -> tuple[float, float]:
     """Advance one unit by h; returns (mass, energy) taken from its reservoir.  ``s_dump``:
     opening of the WSP dump valve (V2 → atmosphere at the cylinder).  Lane addressing (module
     docstring): ``xu`` the unit's block, ``p`` the parameters, ``acc`` the accumulators
     (``ACC_*``).  Constants of the sub-step (:func:`hilbench.physics.pneumatics.ep_step_consts`):
-    c1 = γ·R·h/V1, kq = h·hA/c_v, grh = γ·R·h, g1_v1 = (γ−1)/V1, inv_area = 1/(total piston area)."""
+    c1 = γ·R·h/V1, kq = h·hA/c_v, grh = γ·R·h, g1_v1 = (γ−1)/V1, inv_area = 1/(total piston area).
+    ``with_in`` / ``with_out`` False (compile-time constants): the inlet / the exhaust and dump
+    valves are known closed, their flows are not computed (they are exactly 0 then: a closed
+    restriction gives (0, 0, 0)); the lanes use it when no lane has the valve open."""
     t_w = p[P_T_AMB * w + lane]
     beta = p[P_BETA_LAM * w + lane]
     kappa = p[P_KAPPA * w + lane]
@@ -199,10 +208,14 @@ def unit_substep(
     t1 = xu[U_T1 * w + lane]
     p2 = xu[U_P2 * w + lane]
     t2 = xu[U_T2 * w + lane]
-    mi, _, di1 = _orifice(p, P_ORI_IN, w, lane, s_in, p_r, t_r, p1, t1, beta)
+    mi, di1 = 0.0, 0.0
+    if with_in:
+        mi, _, di1 = _orifice(p, P_ORI_IN, w, lane, s_in, p_r, t_r, p1, t1, beta)
     mt, dt1, dt2 = _orifice(p, P_ORI_TUBE, w, lane, 1.0, p1, t1, p2, t2, beta)
-    me, de1, _ = _orifice(p, P_ORI_EX, w, lane, s_ex, p1, t1, P_ATM_PA, t_w, beta)
-    md, dd2, _ = _orifice(p, P_ORI_DUMP, w, lane, s_dump, p2, t2, P_ATM_PA, t_w, beta)
+    me, de1, md, dd2 = 0.0, 0.0, 0.0, 0.0
+    if with_out:
+        me, de1, _ = _orifice(p, P_ORI_EX, w, lane, s_ex, p1, t1, P_ATM_PA, t_w, beta)
+        md, dd2, _ = _orifice(p, P_ORI_DUMP, w, lane, s_dump, p2, t2, P_ATM_PA, t_w, beta)
     ti = t_r if p_r >= p1 else t1
     tt = t1 if p1 >= p2 else t2
     te = t1 if p1 >= P_ATM_PA else t_w

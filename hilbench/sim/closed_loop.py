@@ -104,10 +104,10 @@ def _driver(t_rel, prof_t, prof_mode, prof_dem):
 
 
 @njit(cache=True, inline="always")
-def _bcu_inputs(y, xe, u, mode, demand, blended, v1, ts):
-    """Every BCU's inputs from the train outputs ``y`` and the EP units' V1 (``hilbench.control.inputs``,
-    the wiring the bench PC and the emulated BCUs use); returns the reference speed."""
-    ep_v1_pressures_pa(xe, NB, v1)
+def _bcu_inputs(y, u, mode, demand, blended, v1, ts):
+    """Every BCU's inputs from the train outputs ``y`` and the EP units' V1 pressures ``v1``
+    (``hilbench.control.inputs``, the wiring the bench PC and the emulated BCUs use); returns
+    the reference speed."""
     vref = train_signals(y, ts)
     for b in range(NB):
         write_inputs(
@@ -125,67 +125,98 @@ def _bcu_inputs(y, xe, u, mode, demand, blended, v1, ts):
     return vref
 
 
+@njit(cache=True, inline="always")
+def cycle_start(sy, st):
+    """The controller cycle at the start of a row (``st.v1`` filled from the EP state): driver
+    profile, brake-initiation event, BCU inputs, the six BCUs + blending, the valve commands
+    latched into ``st.inlet``/``st.exhaust`` for the row's mechanics steps.  Returns the
+    driver's (mode, demand) for the record."""
+    x, y, ev = st.x, st.y, st.ev
+    dt = sy.sched[SC_DT]
+    t_rel = x[tr.X_TIME] - sy.sched[SC_T_INIT]
+    mode, dem = _driver(t_rel, sy.prof_t, sy.prof_mode, sy.prof_dem)
+    if t_rel >= -0.5 * dt and ev[EV_INITIATED] == 0.0:
+        ev[EV_INITIATED] = 1.0
+        ev[EV_T_INIT] = x[tr.X_TIME]
+        ev[EV_V0] = x[tr.X_QD0 + tr.D_XC]
+        ev[EV_X_INIT] = x[tr.X_Q0 + tr.D_XC]
+    vref = _bcu_inputs(y, st.u, mode, dem, sy.sched[SC_BLENDED], st.v1, st.ts)
+    for k in range(NC):
+        st.avail[k] = y[tr.Y_EBRAKE_AVAILABLE0 + k]
+        st.ach[k] = y[tr.Y_EBRAKE_ACHIEVED0 + k]
+    control_cycle_into(
+        st.s, sy.p_control, st.u, st.yc, st.bs, st.avail, st.ach, vref, st.air_force, st.edem, sy.sched[SC_CYCLE],
+        st.cc,
+    )  # fmt: skip
+    for b in range(NB):
+        st.inlet[b] = st.yc[b, cl.Y_INLET]
+        st.exhaust[b] = st.yc[b, cl.Y_EXHAUST]
+    return mode, dem
+
+
+@njit(cache=True, inline="always")
+def standstill(ev, stopped, time_s, distance_m):
+    """The standstill event after a mechanics step (``stopped`` = the train's ``Y_STOPPED``):
+    True at the first standstill after brake initiation (the run ends there)."""
+    if ev[EV_INITIATED] == 1.0 and stopped == 1.0:
+        ev[EV_STOPPED] = 1.0
+        ev[EV_T_STOP] = time_s
+        ev[EV_X_STOP] = distance_m
+        return True
+    return False
+
+
+@njit(cache=True, inline="always")
+def mechanics_step(x, p, bc, edem, dt, y, ev):
+    """One mechanics step after the EP brakes advanced (``bc`` their cylinder pressures): the
+    train, then the standstill event.  Returns True at standstill after brake initiation."""
+    train_step(x, p, bc, edem, dt, y)
+    return standstill(ev, y[tr.Y_STOPPED], y[tr.Y_TIME], y[tr.Y_DISTANCE])
+
+
+@njit(cache=True, inline="always")
+def record_row(st, row, out_y, out_r, mode, dem):
+    """Row ``row`` of the record: the train outputs and the brake side (``R_*`` columns)."""
+    out_y[row, :] = st.y
+    r = out_r[row]
+    for b in range(NB):
+        r[R_V1 + b] = st.v1[b]
+        r[R_BC + b] = st.bc[b]
+        r[R_TARGET + b] = st.yc[b, cl.Y_TARGET_PA]
+        r[R_INLET + b] = st.inlet[b]
+        r[R_EXHAUST + b] = st.exhaust[b]
+        r[R_WSP + b] = st.yc[b, cl.Y_WSP_ACTIVE]
+        r[R_FDEM + b] = st.yc[b, cl.Y_FORCE_DEMAND_N]
+        r[R_FAIR + b] = st.air_force[b]
+    for k in range(NC):
+        r[R_EDEM + k] = st.edem[k]
+    r[R_DRIVER] = dem
+    r[R_MODE] = mode
+
+
 @njit(cache=True, error_model="numpy")
 def _run_rows(sy, st, row, row_end, out_y, out_r):
     """Simulate rows [row, row_end) of one controller cycle (``n_sub`` steps) each.
 
     ``sy``: the packed system (:class:`~hilbench.sim.cl_pack.ClSystem`), ``st``: the run's
-    state (:class:`~hilbench.sim.cl_pack.ClState`); the batched study kernel calls this same
-    function once per variant."""
-    p, pe, pc = sy.p_train, sy.p_ep, sy.p_control
-    prof_t, prof_mode, prof_dem = sy.prof_t, sy.prof_mode, sy.prof_dem
-    t_init, blended, dt = sy.sched[SC_T_INIT], sy.sched[SC_BLENDED], sy.sched[SC_DT]
-    cycle_s, n_sub = sy.sched[SC_CYCLE], int(sy.sched[SC_N_SUB])
-    x, y, xe, s, bs, u, yc = st.x, st.y, st.xe, st.s, st.bs, st.u, st.yc
-    inlet, exhaust, bc, v1, air_force, edem, ev = st.inlet, st.exhaust, st.bc, st.v1, st.air_force, st.edem, st.ev
-    avail, ach = st.avail, st.ach
+    state (:class:`~hilbench.sim.cl_pack.ClState`).  The batched study kernel
+    (:mod:`hilbench.study.kernel`) runs the same row — :func:`cycle_start`, ``n_sub`` × (EP
+    step, train step, :func:`standstill`), :func:`record_row` — with the EP brakes and the
+    trains of four variants in one SIMD call each (``ep_advance_lanes``, ``train_step_lanes``:
+    bit for bit ``ep_advance`` and ``train_step``)."""
+    pe, dt, n_sub = sy.p_ep, sy.sched[SC_DT], int(sy.sched[SC_N_SUB])
     ek = ep_step_consts(pe, dt)  # the EP sub-step constants, once per call instead of every step
-    mode, dem = 0.0, 0.0
     while row < row_end:
-        # --- controller cycle at the start of the row
-        t_rel = x[tr.X_TIME] - t_init
-        mode, dem = _driver(t_rel, prof_t, prof_mode, prof_dem)
-        if t_rel >= -0.5 * dt and ev[EV_INITIATED] == 0.0:
-            ev[EV_INITIATED] = 1.0
-            ev[EV_T_INIT] = x[tr.X_TIME]
-            ev[EV_V0] = x[tr.X_QD0 + tr.D_XC]
-            ev[EV_X_INIT] = x[tr.X_Q0 + tr.D_XC]
-        vref = _bcu_inputs(y, xe, u, mode, dem, blended, v1, st.ts)
-        for k in range(NC):
-            avail[k] = y[tr.Y_EBRAKE_AVAILABLE0 + k]
-            ach[k] = y[tr.Y_EBRAKE_ACHIEVED0 + k]
-        control_cycle_into(s, pc, u, yc, bs, avail, ach, vref, air_force, edem, cycle_s, st.cc)
-        for b in range(NB):
-            inlet[b] = yc[b, cl.Y_INLET]
-            exhaust[b] = yc[b, cl.Y_EXHAUST]
-        # --- mechanics + pneumatics for the cycle
+        ep_v1_pressures_pa(st.xe, NB, st.v1)
+        mode, dem = cycle_start(sy, st)
         stopped = False
         for _ in range(n_sub):
-            ep_advance(xe, pe, NB, inlet, exhaust, dt, ek)
-            ep_bc_pressures_pa(xe, NB, bc)
-            train_step(x, p, bc, edem, dt, y)
-            if ev[EV_INITIATED] == 1.0 and y[tr.Y_STOPPED] == 1.0:
-                ev[EV_STOPPED] = 1.0
-                ev[EV_T_STOP] = y[tr.Y_TIME]
-                ev[EV_X_STOP] = y[tr.Y_DISTANCE]
+            ep_advance(st.xe, pe, NB, st.inlet, st.exhaust, dt, ek)
+            ep_bc_pressures_pa(st.xe, NB, st.bc)
+            if mechanics_step(st.x, sy.p_train, st.bc, st.edem, dt, st.y, st.ev):
                 stopped = True
                 break
-        # --- record
-        out_y[row, :] = y
-        r = out_r[row]
-        for b in range(NB):
-            r[R_V1 + b] = v1[b]
-            r[R_BC + b] = bc[b]
-            r[R_TARGET + b] = yc[b, cl.Y_TARGET_PA]
-            r[R_INLET + b] = inlet[b]
-            r[R_EXHAUST + b] = exhaust[b]
-            r[R_WSP + b] = yc[b, cl.Y_WSP_ACTIVE]
-            r[R_FDEM + b] = yc[b, cl.Y_FORCE_DEMAND_N]
-            r[R_FAIR + b] = air_force[b]
-        for k in range(NC):
-            r[R_EDEM + k] = edem[k]
-        r[R_DRIVER] = dem
-        r[R_MODE] = mode
+        record_row(st, row, out_y, out_r, mode, dem)
         row += 1
         if stopped:
             return row

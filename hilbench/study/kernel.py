@@ -2,11 +2,18 @@
 
 Each variant's :class:`~hilbench.sim.cl_pack.ClSystem` and
 :class:`~hilbench.sim.cl_pack.ClState` arrays are stacked into 2-D/3-D arrays (one row per
-variant; train states padded to the longest); one compiled call then loops over the
-variants and runs each from its first row to standstill or its time limit through
-``hilbench.sim.closed_loop._run_rows`` — the kernel ``hilbench sim`` runs, so a variant's
-arithmetic is the same whether it runs alone or in a batch.  :func:`run_batch_parallel`
-spreads the variants over the cores (numba ``prange``); Dask workers use the serial one.
+variant; train states padded to the longest); one compiled call then runs every variant from
+its first row to standstill or its time limit.  The variants go through ``LANES`` (4) lanes:
+the lanes' rows advance together, each row being what ``hilbench sim``'s
+``hilbench.sim.closed_loop._run_rows`` does — :func:`~hilbench.sim.closed_loop.cycle_start`
+(the BCUs), ``n_sub`` × (EP step, :func:`~hilbench.sim.closed_loop.mechanics_step`),
+:func:`~hilbench.sim.closed_loop.record_row` — except that the EP brakes of the four lanes
+advance in one SIMD call (:func:`hilbench.physics.ep_lanes.ep_advance_lanes`, bit for bit
+``ep_advance`` per lane).  A lane whose variant stops or reaches its time limit takes the
+next variant.  So a variant's numbers are the same, bit for bit, whether it runs alone or in
+a batch.  Variants that cannot share a call (another step, controller cycle or EP sub-step
+count) go in separate calls.  ``parallel=True`` splits the variants over the cores (numba
+``prange``, each part its own lanes); Dask workers use the serial form.
 
 Each variant records into its runner's own (lazily zeroed) arrays, passed as a typed list;
 after the call the runner's state arrays are views into the stacks, so
@@ -18,16 +25,23 @@ from __future__ import annotations
 from collections.abc import Sequence
 from typing import Any
 
+import numba
 import numpy as np
 
 from hilbench.jit import njit, prange, typed_list
-from hilbench.sim.cl_pack import ClState, ClSystem
-from hilbench.sim.closed_loop import ClosedLoopRun, _run_rows
+from hilbench.physics import ep_lanes as el
+from hilbench.physics import train as tr
+from hilbench.physics import train_lanes as tl
+from hilbench.physics.ep_lanes import LANES
+from hilbench.physics.pneumatics import ep_step_consts
+from hilbench.sim.cl_pack import SC_DT, SC_N_SUB, ClState, ClSystem
+from hilbench.sim.closed_loop import NB, ClosedLoopRun, cycle_start, record_row, standstill
 
 __all__ = ["step_batch"]
 
 
-def _loop(
+def _lanes(
+    ids,
     sp,
     se,
     sc,
@@ -57,32 +71,126 @@ def _loop(
     rows,
     out_y,
     out_r,
+    ks,
 ):
-    for v in prange(sp.shape[0]):
-        sy = ClSystem(sp[v], se[v], sc[v], spt[v], spm[v], spd[v], ssc[v])
-        st = ClState(
-            x[v, : nx[v]],
-            y[v],
-            xe[v],
-            s[v],
-            bs[v],
-            u[v],
-            yc[v],
-            inl[v],
-            exh[v],
-            bc[v],
-            v1[v],
-            af[v],
-            ed[v],
-            ev[v],
-            av[v],
-            ac[v],
-            cc[v],
-            ts[v],
-        )
-        rows[v] = _run_rows(sy, st, rows[v], out_y[v].shape[0], out_y[v], out_r[v])
+    """Run the variants ``ids`` (equal step, cycle and EP sub-steps) through the lanes to their ends."""
+    w = LANES
+    n_units = NB
+    # the EP brakes' lanes ...
+    e_xa = np.zeros(el.X_UNIT0 * w)
+    e_xu = np.zeros(n_units * el.UX_N * w)
+    e_xr = np.zeros(int(se[ids[0], el.P_N_RES]) * el.RX_N * w)
+    e_p = np.zeros(el.P_N * w)
+    e_k = np.zeros(el.N_K * w)
+    e_scratch = np.zeros(el.N_S * w)
+    e_inl = np.zeros(n_units * w)
+    e_exh = np.zeros(n_units * w)
+    # ... and the trains'
+    stride = 1
+    for v in ids:
+        stride = max(stride, int(sp[v, tl.P_RING_CAP]))
+    t_xq = np.zeros(tl.XQ_N * w)
+    t_xw = np.zeros(tl.XW_N * w)
+    t_xa = np.zeros(tl.XA_N * w)
+    t_ring = np.zeros(w * tr.N_CARS * stride)
+    t_p = np.zeros(sp.shape[1] * w)
+    t_bc = np.zeros(tr.N_BOGIES * w)
+    t_eb = np.zeros(tr.N_CARS * w)
+    t_yt = np.zeros(tl.YT_N * w)
+    t_ya = np.zeros(tl.YA_N * w)
+    t_yc = np.zeros(tl.YC_N * w)
+    t_ycp = np.zeros(tl.YCP_N * w)
+    t_yg = np.zeros(tl.YG_N * w)
+    lane_v = np.full(w, -1, dtype=np.int64)
+    fresh = np.ones(w, dtype=np.bool_)  # no train step yet: y[v] is its first row's, the lane's y is not
+    stopped = np.zeros(w, dtype=np.bool_)
+    mode = np.zeros(w)
+    dem = np.zeros(w)
+    v0 = ids[0]
+    nxt = 0
+    for lane in range(w):  # every lane starts valid (a copy of the first variant), then takes its own
+        v = v0
+        if nxt < ids.shape[0]:
+            v = ids[nxt]
+            nxt += 1
+            lane_v[lane] = v
+        el.put_lane(xe[v], se[v], ks[v], lane, e_xa, e_xu, e_xr, e_p, e_k)
+        tl.put_lane(x[v, : nx[v]], sp[v], lane, t_xq, t_xw, t_xa, t_ring, t_p)
+    dt = ssc[v0, SC_DT]
+    n_sub = int(ssc[v0, SC_N_SUB])
+    active = min(w, ids.shape[0])
+    while active > 0:
+        for lane in range(w):
+            v = lane_v[lane]
+            if v < 0:
+                continue
+            st = ClState(x[v, : nx[v]], y[v], xe[v], s[v], bs[v], u[v], yc[v], inl[v], exh[v], bc[v], v1[v], af[v],
+                         ed[v], ev[v], av[v], ac[v], cc[v], ts[v])  # fmt: skip
+            tl.get_lane(t_xq, t_xw, t_xa, t_ring, t_p, lane, st.x)
+            if not fresh[lane]:
+                tl.get_lane_y(t_yt, t_ya, t_yc, t_ycp, t_yg, lane, st.y)
+            fresh[lane] = False
+            for b in range(n_units):
+                st.v1[b] = el.lanes_v1_pressure_pa(e_xu, b, lane)
+            mode[lane], dem[lane] = cycle_start(ClSystem(sp[v], se[v], sc[v], spt[v], spm[v], spd[v], ssc[v]), st)
+            for b in range(n_units):
+                e_inl[b * w + lane] = st.inlet[b]
+                e_exh[b * w + lane] = st.exhaust[b]
+            for k in range(tr.N_CARS):
+                t_eb[k * w + lane] = st.edem[k]
+            stopped[lane] = False
+        for _ in range(n_sub):
+            el.ep_advance_lanes(e_xa, e_xu, e_xr, e_p, e_k, e_scratch, n_units, e_inl, e_exh, dt)
+            for b in range(n_units):
+                for lane in range(w):
+                    t_bc[b * w + lane] = el.lanes_bc_pressure_pa(e_xu, b, lane)
+            tl.train_step_lanes(t_xq, t_xw, t_xa, t_ring, t_p, t_bc, t_eb, dt, t_yt, t_ya, t_yc, t_ycp, t_yg)
+            for lane in range(w):
+                v = lane_v[lane]
+                if v < 0 or stopped[lane]:
+                    continue
+                bcv = bc[v]
+                for b in range(n_units):
+                    bcv[b] = t_bc[b * w + lane]
+                if standstill(ev[v], t_yt[tr.Y_STOPPED * w + lane], t_yt[tr.Y_TIME * w + lane],
+                              t_yt[tr.Y_DISTANCE * w + lane]):  # fmt: skip
+                    stopped[lane] = True  # the states at the stop: the lane runs on, unrecorded
+                    el.get_lane(e_xa, e_xu, e_xr, lane, xe[v])
+                    tl.get_lane(t_xq, t_xw, t_xa, t_ring, t_p, lane, x[v, : nx[v]])
+                    tl.get_lane_y(t_yt, t_ya, t_yc, t_ycp, t_yg, lane, y[v])
+        for lane in range(w):
+            v = lane_v[lane]
+            if v < 0:
+                continue
+            st = ClState(x[v, : nx[v]], y[v], xe[v], s[v], bs[v], u[v], yc[v], inl[v], exh[v], bc[v], v1[v], af[v],
+                         ed[v], ev[v], av[v], ac[v], cc[v], ts[v])  # fmt: skip
+            if not stopped[lane]:
+                tl.get_lane_y(t_yt, t_ya, t_yc, t_ycp, t_yg, lane, st.y)
+            row = rows[v]
+            record_row(st, row, out_y[v], out_r[v], mode[lane], dem[lane])
+            rows[v] = row + 1
+            if stopped[lane] or row + 1 >= out_y[v].shape[0]:
+                if not stopped[lane]:
+                    el.get_lane(e_xa, e_xu, e_xr, lane, xe[v])
+                    tl.get_lane(t_xq, t_xw, t_xa, t_ring, t_p, lane, st.x)
+                if nxt < ids.shape[0]:
+                    v = ids[nxt]
+                    nxt += 1
+                    lane_v[lane] = v
+                    fresh[lane] = True
+                    el.put_lane(xe[v], se[v], ks[v], lane, e_xa, e_xu, e_xr, e_p, e_k)
+                    tl.put_lane(x[v, : nx[v]], sp[v], lane, t_xq, t_xw, t_xa, t_ring, t_p)
+                else:
+                    lane_v[lane] = -1
+                    active -= 1
 
 
+def _loop(parts, *args):
+    for i in prange(len(parts)):
+        _lanes_c(parts[i], *args)
+
+
+_lanes_c = njit(cache=True, error_model="numpy")(_lanes)
 _serial = njit(cache=True)(_loop)
 _parallel = njit(cache=True, parallel=True)(_loop)
 
@@ -93,6 +201,20 @@ def _stack(arrays: Sequence[np.ndarray], fill: float = 0.0) -> np.ndarray:
     for i, a in enumerate(arrays):
         out[i, : a.shape[0]] = a
     return out
+
+
+def _groups(runners: Sequence[ClosedLoopRun], ks: np.ndarray, parts_per_group: int) -> list[np.ndarray]:
+    """Indices of the runners that can share lanes (equal step, cycle, EP sub-steps), each
+    group split into up to ``parts_per_group`` parts."""
+    by_key: dict[tuple[float, ...], list[int]] = {}
+    for i, r in enumerate(runners):
+        key = (float(r.sys.sched[SC_DT]), float(r.sys.sched[SC_N_SUB]), *el.lane_key(r.pe, tuple(ks[i])))
+        by_key.setdefault(key, []).append(i)
+    parts = []
+    for ids in by_key.values():
+        n = max(1, min(parts_per_group, len(ids) // LANES))
+        parts += [np.array(ids[j::n], dtype=np.int64) for j in range(n)]
+    return parts
 
 
 def step_batch(runners: Sequence[ClosedLoopRun], *, parallel: bool = False) -> None:
@@ -108,12 +230,14 @@ def step_batch(runners: Sequence[ClosedLoopRun], *, parallel: bool = False) -> N
     st_fields = [_stack([getattr(r.st, f) for r in runners]) for f in ClState._fields]
     nx = np.array([r.st.x.shape[0] for r in runners], dtype=np.int64)
     rows = np.array([r.rows for r in runners], dtype=np.int64)
+    ks = np.array([ep_step_consts(r.pe, float(r.sys.sched[SC_DT])) for r in runners], dtype=np.float64)
     out_y, out_r = (
         typed_list([r.out_y for r in runners]),
         typed_list([r.out_r for r in runners]),
     )  # each runner's own record
+    parts = typed_list(_groups(runners, ks, numba.get_num_threads() if parallel else 1))
     kernel: Any = _parallel if parallel else _serial
-    kernel(*sys_fields, st_fields[0], nx, *st_fields[1:], rows, out_y, out_r)
+    kernel(parts, *sys_fields, st_fields[0], nx, *st_fields[1:], rows, out_y, out_r, ks)
     for i, r in enumerate(runners):
         r.sys = ClSystem(*(f[i] for f in sys_fields))
         r.st = ClState(st_fields[0][i, : nx[i]], *(f[i] for f in st_fields[1:]))

@@ -15,6 +15,7 @@ def test_registered_and_reports_per_step_cost() -> None:
         "µs per 1 ms step: PWM",
         "all valves closed",
         "PWM, constants once per run (as in the closed loop)",
+        "PWM over 4 lanes (the studies' batched kernel), per variant-step",
     ]
     assert all(f.value > 0.0 for f in r.figures)
     assert "µs per 1 ms step" in r.line()

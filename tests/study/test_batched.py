@@ -83,6 +83,47 @@ def test_batched_equals_one_at_a_time(scenario, tmp_path):
         assert fs["stopping_distance_m"] is not None
 
 
+@pytest.mark.parametrize("name", ["ep_compound_45kmh", "wsp_low_adhesion_60kmh"])
+def test_more_variants_than_lanes_bit_for_bit(name, tmp_path):
+    """Seven variants through the four lanes (lanes refilled as variants stop, stops at
+    different times, one variant with a longer e-brake dead time, i.e. another ring size):
+    every record and final state equal bit for bit to the variant run alone."""
+    spec = study_from_data(
+        {
+            "scenario": str(SCEN / f"{name}.yaml"),
+            "design": {"kind": "list"},
+            "metrics": METRICS,
+            "runs": [
+                {
+                    "ep_brake.inlet_valve.orifice.diameter_m": d,
+                    "scenario.initial_speed_kmh": v,
+                    "train.car_types.Mc.electric_brake.dead_time_s": td,
+                }
+                for d, v, td in ((0.0028, 40.0, 0.15), (0.0022, 30.0, 0.15), (0.0034, 25.0, 0.15),
+                                 (0.0030, 55.0, 0.35), (0.0025, 20.0, 0.15), (0.0031, 35.0, 0.15),
+                                 (0.0027, 45.0, 0.15))
+            ],
+        },
+        tmp_path / "s.yaml",
+    )  # fmt: skip
+    b = VariantBuilder(spec)
+    values = [tuple(r[p.text] for p in spec.params) for r in spec.runs]
+    batch = [ClosedLoopRun(*b.build(v)) for v in values]
+    step_batch(batch)
+    stop_rows = set()
+    for v, rb in zip(values, batch):
+        single = ClosedLoopRun(*b.build(v))
+        single.run()
+        assert rb.rows == single.rows
+        stop_rows.add(rb.rows)
+        np.testing.assert_array_equal(rb.out_y[: rb.rows], single.out_y[: single.rows])
+        np.testing.assert_array_equal(rb.out_r[: rb.rows], single.out_r[: single.rows])
+        np.testing.assert_array_equal(rb.events, single.events)
+        np.testing.assert_array_equal(rb.st.xe, single.st.xe)
+        np.testing.assert_array_equal(rb.st.x, single.st.x)
+    assert len(stop_rows) == len(values)  # every variant stopped at its own row
+
+
 def test_base_variant_is_the_hilbench_sim_run(tmp_path):
     """No parameter changed → the study's in-memory build is the scenario file's own run."""
     path = SCEN / "ep_compound_45kmh.yaml"
