@@ -59,8 +59,14 @@ def _loop(x: np.ndarray, p: np.ndarray, n_steps: int, dt_s: float, pwm: bool, ho
 
 @njit(cache=True)
 def _loop_lanes(
-    lanes_x: tuple, p: np.ndarray, k: np.ndarray, inl: np.ndarray, exh: np.ndarray, n_steps: int, dt_s: float
-) -> float:  # type: ignore[type-arg]
+    lanes_x: tuple[np.ndarray, ...],
+    p: np.ndarray,
+    k: np.ndarray,
+    inl: np.ndarray,
+    exh: np.ndarray,
+    n_steps: int,
+    dt_s: float,
+) -> float:
     """``n_steps`` steps of ``ep_advance_lanes``; lane l runs the PWM pattern shifted by 0.1 s·l."""
     xa, xu, xr, scratch = lanes_x
     w = el.LANES
@@ -76,7 +82,9 @@ def _loop_lanes(
 
 
 @njit(cache=True)
-def _fill_lanes(x: np.ndarray, p: np.ndarray, k: np.ndarray, lanes_x: tuple, pl: np.ndarray, kl: np.ndarray) -> None:  # type: ignore[type-arg]
+def _fill_lanes(
+    x: np.ndarray, p: np.ndarray, k: np.ndarray, lanes_x: tuple[np.ndarray, ...], pl: np.ndarray, kl: np.ndarray
+) -> None:
     xa, xu, xr, _ = lanes_x
     for lane in range(el.LANES):
         el.put_lane(x, p, k, lane, xa, xu, xr, pl, kl)

@@ -25,6 +25,7 @@ one-at-a-time results exactly.  The sub-step count and length must be equal in a
 from __future__ import annotations
 
 import numpy as np
+import numpy.typing as npt
 
 from hilbench.jit import NOALIAS, njit
 from hilbench.physics.pneumatics_layout import (
@@ -88,13 +89,23 @@ class EpLanes:
         self.exhaust = np.zeros(n_units * w)
 
 
-def lane_key(p: np.ndarray, k: tuple) -> tuple[int, int, int, float]:  # type: ignore[type-arg]
+def lane_key(p: np.ndarray, k: tuple[float, ...]) -> tuple[int, int, int, float]:
     """What must be equal in all lanes of one call: units, units per reservoir, sub-steps, sub-step length."""
     return int(p[P_N_UNITS]), int(p[P_UNITS_PER_RES]), int(k[K_NSUB]), float(k[K_H])
 
 
 @njit(cache=True, inline="always")
-def put_lane(x, p, k, lane, xa, xu, xr, pl, kl):  # type: ignore[no-untyped-def]
+def put_lane(
+    x: np.ndarray,
+    p: np.ndarray,
+    k: np.ndarray,
+    lane: int,
+    xa: np.ndarray,
+    xu: np.ndarray,
+    xr: np.ndarray,
+    pl: np.ndarray,
+    kl: np.ndarray,
+) -> None:
     """Copy one variant's 1-D EP state ``x``, parameters ``p`` and constants tuple ``k`` into ``lane``."""
     w = LANES
     for j in range(X_UNIT0):
@@ -124,7 +135,7 @@ def put_lane(x, p, k, lane, xa, xu, xr, pl, kl):  # type: ignore[no-untyped-def]
 
 
 @njit(cache=True, inline="always")
-def get_lane(xa, xu, xr, lane, x):  # type: ignore[no-untyped-def]
+def get_lane(xa: np.ndarray, xu: np.ndarray, xr: np.ndarray, lane: int, x: np.ndarray) -> None:
     """Copy ``lane``'s state back into a 1-D EP state ``x``."""
     w = LANES
     for j in range(X_UNIT0):
@@ -137,19 +148,30 @@ def get_lane(xa, xu, xr, lane, x):  # type: ignore[no-untyped-def]
 
 
 @njit(cache=True, inline="always")
-def lanes_bc_pressure_pa(xu, unit, lane):  # type: ignore[no-untyped-def]
+def lanes_bc_pressure_pa(xu: npt.NDArray[np.float64], unit: int, lane: int) -> float:
     """Brake-cylinder pressure of ``unit`` in ``lane`` [Pa abs]."""
     return xu[(unit * UX_N + U_P2) * LANES + lane]
 
 
 @njit(cache=True, inline="always")
-def lanes_v1_pressure_pa(xu, unit, lane):  # type: ignore[no-untyped-def]
+def lanes_v1_pressure_pa(xu: npt.NDArray[np.float64], unit: int, lane: int) -> float:
     """Output-chamber (sensor) pressure of ``unit`` in ``lane`` [Pa abs]."""
     return xu[(unit * UX_N + U_P1) * LANES + lane]
 
 
 @njit(cache=True, inline="always")
-def _units(xui, xrg, p, k, xa, scratch, h, with_in, with_out, with_res):  # type: ignore[no-untyped-def]
+def _units(
+    xui: np.ndarray,
+    xrg: np.ndarray,
+    p: np.ndarray,
+    k: np.ndarray,
+    xa: np.ndarray,
+    scratch: np.ndarray,
+    h: float,
+    with_in: bool,
+    with_out: bool,
+    with_res: bool,
+) -> None:
     """One unit's sub-step in every lane (valve openings in ``scratch``); ``with_in``/``with_out``:
     compile-time constants, see :func:`~hilbench.physics.pneumatics_substep.unit_substep`;
     ``with_res`` (the group's last unit): then its reservoir's sub-step, in the same lane loop
@@ -173,7 +195,18 @@ def _units(xui, xrg, p, k, xa, scratch, h, with_in, with_out, with_res):  # type
 
 
 @njit(cache=True, inline="always")
-def _dispatch(xui, xrg, p, k, xa, scratch, h, any_in, any_out, with_res):  # type: ignore[no-untyped-def]
+def _dispatch(
+    xui: np.ndarray,
+    xrg: np.ndarray,
+    p: np.ndarray,
+    k: np.ndarray,
+    xa: np.ndarray,
+    scratch: np.ndarray,
+    h: float,
+    any_in: bool,
+    any_out: bool,
+    with_res: bool,
+) -> None:
     """:func:`_units` compiled for what is open in some lane (``with_res`` a compile-time constant)."""
     if any_in:
         if any_out:

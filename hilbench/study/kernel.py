@@ -30,6 +30,7 @@ import numpy as np
 
 from hilbench.jit import njit, prange, typed_list
 from hilbench.physics import ep_lanes as el
+from hilbench.physics import pneumatics_layout as pl
 from hilbench.physics import train as tr
 from hilbench.physics import train_lanes as tl
 from hilbench.physics.ep_lanes import LANES
@@ -77,10 +78,10 @@ def _lanes(
     w = LANES
     n_units = NB
     # the EP brakes' lanes ...
-    e_xa = np.zeros(el.X_UNIT0 * w)
-    e_xu = np.zeros(n_units * el.UX_N * w)
-    e_xr = np.zeros(int(se[ids[0], el.P_N_RES]) * el.RX_N * w)
-    e_p = np.zeros(el.P_N * w)
+    e_xa = np.zeros(pl.X_UNIT0 * w)
+    e_xu = np.zeros(n_units * pl.UX_N * w)
+    e_xr = np.zeros(int(se[ids[0], pl.P_N_RES]) * pl.RX_N * w)
+    e_p = np.zeros(pl.P_N * w)
     e_k = np.zeros(el.N_K * w)
     e_scratch = np.zeros(el.N_S * w)
     e_inl = np.zeros(n_units * w)
@@ -88,19 +89,19 @@ def _lanes(
     # ... and the trains'
     stride = 1
     for v in ids:
-        stride = max(stride, int(sp[v, tl.P_RING_CAP]))
-    t_xq = np.zeros(tl.XQ_N * w)
-    t_xw = np.zeros(tl.XW_N * w)
-    t_xa = np.zeros(tl.XA_N * w)
+        stride = max(stride, int(sp[v, tr.P_RING_CAP]))
+    t_xq = np.zeros(tr.XQ_N * w)
+    t_xw = np.zeros(tr.XW_N * w)
+    t_xa = np.zeros(tr.XA_N * w)
     t_ring = np.zeros(w * tr.N_CARS * stride)
     t_p = np.zeros(sp.shape[1] * w)
     t_bc = np.zeros(tr.N_BOGIES * w)
     t_eb = np.zeros(tr.N_CARS * w)
-    t_yt = np.zeros(tl.YT_N * w)
-    t_ya = np.zeros(tl.YA_N * w)
-    t_yc = np.zeros(tl.YC_N * w)
-    t_ycp = np.zeros(tl.YCP_N * w)
-    t_yg = np.zeros(tl.YG_N * w)
+    t_yt = np.zeros(tr.YT_N * w)
+    t_ya = np.zeros(tr.YA_N * w)
+    t_yc = np.zeros(tr.YC_N * w)
+    t_ycp = np.zeros(tr.YCP_N * w)
+    t_yg = np.zeros(tr.YG_N * w)
     lane_v = np.full(w, -1, dtype=np.int64)
     fresh = np.ones(w, dtype=np.bool_)  # no train step yet: y[v] is its first row's, the lane's y is not
     stopped = np.zeros(w, dtype=np.bool_)
