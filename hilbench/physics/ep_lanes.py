@@ -150,13 +150,13 @@ def get_lane(xa: np.ndarray, xu: np.ndarray, xr: np.ndarray, lane: int, x: np.nd
 @njit(cache=True, inline="always")
 def lanes_bc_pressure_pa(xu: npt.NDArray[np.float64], unit: int, lane: int) -> float:
     """Brake-cylinder pressure of ``unit`` in ``lane`` [Pa abs]."""
-    return xu[(unit * UX_N + U_P2) * LANES + lane]
+    return float(xu[(unit * UX_N + U_P2) * LANES + lane])
 
 
 @njit(cache=True, inline="always")
 def lanes_v1_pressure_pa(xu: npt.NDArray[np.float64], unit: int, lane: int) -> float:
     """Output-chamber (sensor) pressure of ``unit`` in ``lane`` [Pa abs]."""
-    return xu[(unit * UX_N + U_P1) * LANES + lane]
+    return float(xu[(unit * UX_N + U_P1) * LANES + lane])
 
 
 @njit(cache=True, inline="always")
