@@ -103,7 +103,6 @@ def _lanes(
     t_ycp = np.zeros(tr.YCP_N * w)
     t_yg = np.zeros(tr.YG_N * w)
     lane_v = np.full(w, -1, dtype=np.int64)
-    fresh = np.ones(w, dtype=np.bool_)  # no train step yet: y[v] is its first row's, the lane's y is not
     stopped = np.zeros(w, dtype=np.bool_)
     mode = np.zeros(w)
     dem = np.zeros(w)
@@ -127,10 +126,11 @@ def _lanes(
                 continue
             st = ClState(x[v, : nx[v]], y[v], xe[v], s[v], bs[v], u[v], yc[v], inl[v], exh[v], bc[v], v1[v], af[v],
                          ed[v], ev[v], av[v], ac[v], cc[v], ts[v])  # fmt: skip
-            tl.get_lane(t_xq, t_xw, t_xa, t_ring, t_p, lane, st.x)
-            if not fresh[lane]:
-                tl.get_lane_y(t_yt, t_ya, t_yc, t_ycp, t_yg, lane, st.y)
-            fresh[lane] = False
+            # what the controller cycle reads of x (the whole state is copied out at the run's end);
+            # y[v] is current: the first row's, or the last record's (no train step since)
+            st.x[tr.X_TIME] = t_xa[(tr.X_TIME - tr.X_EF0) * w + lane]
+            st.x[tr.X_Q0 + tr.D_XC] = t_xq[(tr.X_Q0 + tr.D_XC) * w + lane]
+            st.x[tr.X_QD0 + tr.D_XC] = t_xq[(tr.X_QD0 + tr.D_XC) * w + lane]
             for b in range(n_units):
                 st.v1[b] = el.lanes_v1_pressure_pa(e_xu, b, lane)
             mode[lane], dem[lane] = cycle_start(ClSystem(sp[v], se[v], sc[v], spt[v], spm[v], spd[v], ssc[v]), st)
@@ -178,7 +178,6 @@ def _lanes(
                     v = ids[nxt]
                     nxt += 1
                     lane_v[lane] = v
-                    fresh[lane] = True
                     el.put_lane(xe[v], se[v], ks[v], lane, e_xa, e_xu, e_xr, e_p, e_k)
                     tl.put_lane(x[v, : nx[v]], sp[v], lane, t_xq, t_xw, t_xa, t_ring, t_p)
                 else:
