@@ -132,16 +132,28 @@ def _ebrake_actuators(
 
 
 @njit(cache=True, inline="always")
-def _axle_tables(xw: Arr, p: Arr, w: int, lane: int, ya: Arr) -> None:
-    """Per axle, from the state on entry: shoe μ_s(v) (a table search) and the slide-friction
-    decay (an exp), parked in the axle's brake-torque and slip outputs until its wheelset step
-    reads them (kept out of the car loop, which then has no inner loop and no libm call)."""
+def _axle_tables(xw: Arr, p: Arr, w: int, ya: Arr) -> None:
+    """Per axle, from the state on entry: shoe μ_s(v) (a table search, branch-free) and the
+    slide-friction decay (an exp: a scalar loop of its own), parked in the axle's brake-torque
+    and slip outputs until its wheelset step reads them (the car loop then has no inner loop
+    and no libm call).
+
+    The decay is taken at the slip on entry of a sliding or locked (Ω = 0) wheel, and at zero
+    slip for a rolling one (its slip is 0 ± rounding; it only enters if the wheel starts to slide
+    in this step), so a rolling wheel costs no exp."""
     for a in range(N_AXLES):
-        pc = p[(P_CAR0 + (a // 4) * P_CAR_STRIDE) * w :]
-        om = xw[(LW_OM + a) * w + lane]
-        rw = pc[C_RW * w + lane]
-        ya[(LY_BRAKE + a) * w + lane] = shoe_mu(pc, w, lane, abs(om) * rw)
-        ya[(LY_SLIP + a) * w + lane] = slide_decay(p, w, lane, xw[(LW_V + a) * w + lane] - rw * om)
+        pc = p[(P_CAR0 + (a // 4) * P_CAR_STRIDE) * w : (P_CAR0 + (a // 4 + 1) * P_CAR_STRIDE) * w]
+        om = xw[(LW_OM + a) * w : (LW_OM + a + 1) * w]
+        mu = ya[(LY_BRAKE + a) * w : (LY_BRAKE + a + 1) * w]
+        for lane in range(w):
+            mu[lane] = shoe_mu(pc, w, lane, abs(om[lane]) * pc[C_RW * w + lane])
+    for a in range(N_AXLES):
+        for lane in range(w):
+            om_l = xw[(LW_OM + a) * w + lane]
+            slides = xw[(LW_MODE + a) * w + lane] != MODE_ROLL or om_l == 0.0
+            rw = p[(P_CAR0 + (a // 4) * P_CAR_STRIDE + C_RW) * w + lane]
+            slip = xw[(LW_V + a) * w + lane] - rw * om_l
+            ya[(LY_SLIP + a) * w + lane] = slide_decay(p, w, lane, slip if slides else 0.0)
 
 
 @njit(cache=True, inline="always")
@@ -201,6 +213,7 @@ def _wheelset(
     gsin: float,
     gcos: float,
     dt: float,
+    inv_dt: float,
     yak: Arr,
 ) -> tuple[float, float, float, float, float, Sums, bool]:
     """Primary suspension, rail load and :func:`wheelset_step` of the car's axle ``j`` (0..3;
@@ -231,7 +244,7 @@ def _wheelset(
     tr = res_share * (p[P_DAVIS_A * w + lane] + p[P_DAVIS_B * w + lane] * vw) * rw  # rolling part, at the axle
     decay = yak[(LY_SLIP + j) * w + lane]  # parked by _axle_tables
     xd1, om1, mode1, fr, tba, tea, tra = wheelset_step(
-        xd, om, xwk[(LW_MODE + j) * w + lane], fe, n_pos, mu0, decay, tb_cap, te_axle, tr, mw, jw, rw, dt, wk
+        xd, om, xwk[(LW_MODE + j) * w + lane], fe, n_pos, mu0, decay, tb_cap, te_axle, tr, mw, jw, rw, dt, inv_dt, wk
     )
     # energy: the torques' work on the wheel; the rail contact takes the rest
     xdm = 0.5 * (xd + xd1)
@@ -257,7 +270,7 @@ def _wheelset(
     yak[(LY_BRAKE + j) * w + lane] = tba
     yak[(LY_ETORQUE + j) * w + lane] = tea
     yak[(LY_SLIDING + j) * w + lane] = mode1
-    sums = (pe, wd, ke, w_shoe, w_eb, w_slide, w_res, e_grav, mdv, (tba + tea) / rw, fr, mu0 * n_pos)
+    sums = (pe, wd, ke, w_shoe, w_eb, w_slide, w_res, e_grav, mdv, (tba + tea) * wk[2], fr, mu0 * n_pos)
     return fpx, fpz, tba, tea, tra, sums, moving
 
 
@@ -279,6 +292,7 @@ def _bogie(
     gsin: float,
     gcos: float,
     dt: float,
+    inv_dt: float,
     yak: Arr,
     ygk: Arr,
 ) -> tuple[float, float, float, Sums, bool]:
@@ -314,10 +328,10 @@ def _bogie(
     p_bc = bck[i * w + lane]
     frame = (xb, zb, tb, vxb, vzb, vtb)
     fpx0, fpz0, tba0, tea0, tra0, s0, mv0 = _wheelset(
-        2 * i, lb, w, lane, xwk, p, pc, frame, wp, wk, p_bc, te_axle, gsin, gcos, dt, yak
+        2 * i, lb, w, lane, xwk, p, pc, frame, wp, wk, p_bc, te_axle, gsin, gcos, dt, inv_dt, yak
     )
     fpx1, fpz1, tba1, tea1, tra1, s1, mv1 = _wheelset(
-        2 * i + 1, -lb, w, lane, xwk, p, pc, frame, wp, wk, p_bc, te_axle, gsin, gcos, dt, yak
+        2 * i + 1, -lb, w, lane, xwk, p, pc, frame, wp, wk, p_bc, te_axle, gsin, gcos, dt, inv_dt, yak
     )
     fxb += fpx0
     fzb += fpz0
@@ -375,6 +389,7 @@ def _car(
     bck: Arr,
     ycp: Arr,
     dt: float,
+    inv_dt: float,
     yt: Arr,
     yak: Arr,
     yck: Arr,
@@ -433,10 +448,10 @@ def _car(
     f_aero = pc[C_AERO_SHARE * w + lane] * p[P_DAVIS_C * w + lane] * vxc * abs(vxc)  # on the body, + rearward
     body = (xc, zc, tc, vxc, vzc, vtc)
     fsx0, fsz0, mts0, s0, mv0 = _bogie(
-        0, w, lane, xqk, xwk, p, pc, body, cp, wp, wk, bck, te_axle, gsin, gcos, dt, yak, ygk
+        0, w, lane, xqk, xwk, p, pc, body, cp, wp, wk, bck, te_axle, gsin, gcos, dt, inv_dt, yak, ygk
     )
     fsx1, fsz1, mts1, s1, mv1 = _bogie(
-        1, w, lane, xqk, xwk, p, pc, body, cp, wp, wk, bck, te_axle, gsin, gcos, dt, yak, ygk
+        1, w, lane, xqk, xwk, p, pc, body, cp, wp, wk, bck, te_axle, gsin, gcos, dt, inv_dt, yak, ygk
     )
     fxc = x_front + x_rear - mc * gsin - f_aero + fsx0 + fsx1
     fzc = fsz0 + fsz1
@@ -460,7 +475,7 @@ def _car(
     yck[LC_MASS * w + lane] = pc[C_MCAR * w + lane]
     accel = yt[Y_ACCEL * w + lane]
     stopped = yt[Y_STOPPED * w + lane]
-    yt[Y_ACCEL * w + lane] = (nvxc - vxc) / dt if k == 0 else accel
+    yt[Y_ACCEL * w + lane] = (nvxc - vxc) * inv_dt if k == 0 else accel
     yt[Y_STOPPED * w + lane] = 0.0 if mv0 | mv1 else stopped
     yt[Y_E_SPRING * w + lane] += s0[0] + s1[0]
     yt[Y_W_DAMPER * w + lane] += s0[1] + s1[1]
@@ -526,9 +541,10 @@ def step_body(
     work that does not vectorise (dead-time rings, μ_s(v) table, exp) runs first, in loops
     of its own; the car loop over the lanes is straight-line code on the car's blocks,
     sliced outside it, at constant offsets."""
+    inv_dt = 1.0 / dt
     for lane in range(w):
         _ebrake_actuators(xa, ring, ring_stride, xw, p, ebrake_cmd_n, dt, w, lane, yc)
-        _axle_tables(xw, p, w, lane, ya)
+    _axle_tables(xw, p, w, ya)
     for lane in range(w):
         _couplers(xq, p, dt, w, lane, yt, ycp)
     for k in range(N_CARS):
@@ -541,7 +557,7 @@ def step_body(
         pc = p[(P_CAR0 + k * P_CAR_STRIDE) * w : (P_CAR0 + (k + 1) * P_CAR_STRIDE) * w]
         bck = bc[2 * k * w : (2 * k + 2) * w]
         for lane in range(w):
-            _car(k, w, lane, xqk, xwk, xak, p, pc, bck, ycp, dt, yt, yak, yck, ygk)
+            _car(k, w, lane, xqk, xwk, xak, p, pc, bck, ycp, dt, inv_dt, yt, yak, yck, ygk)
     for lane in range(w):
         _finish(xq, xa, p, dt, w, lane, yt)
 

@@ -36,6 +36,7 @@ from hilbench.physics.train_layout import (
     P_POLACH_A,
     P_POLACH_B,
 )
+from hilbench.physics.train_params import MAX_MU_POINTS
 
 Arr = npt.NDArray[np.float64]
 
@@ -50,25 +51,45 @@ def adhesion_limit(p: Arr, w: int, lane: int, speed_m_s: float) -> float:
 
 @njit(cache=True, inline="always")
 def slide_decay(p: Arr, w: int, lane: int, slip_m_s: float) -> float:
-    """Polach-type decay of the sliding friction, μ_k/μ0 = (1−A)e^(−B|v_s|) + A (§1.5)."""
+    """Polach-type decay of the sliding friction, μ_k/μ0 = (1−A)e^(−B|v_s|) + A (§1.5); no exp at v_s = 0."""
     a = p[P_POLACH_A * w + lane]
-    return (1.0 - a) * math.exp(-p[P_POLACH_B * w + lane] * abs(slip_m_s)) + a
+    e = math.exp(-p[P_POLACH_B * w + lane] * abs(slip_m_s)) if slip_m_s != 0.0 else 1.0
+    return (1.0 - a) * e + a
 
 
 @njit(cache=True, inline="always")
 def shoe_mu(pc: Arr, w: int, lane: int, speed_m_s: float) -> float:
-    """Shoe/pad friction μ_s(v), piecewise linear in the car's table, flat beyond its ends."""
-    n = int(pc[C_MU_N * w + lane])
+    """Shoe/pad friction μ_s(v), piecewise linear in the car's table, flat beyond its ends.
+
+    Branch-free over the ``MAX_MU_POINTS`` slots (the loop over the lanes vectorises): the
+    segment is the first i < n with v ≤ v_i."""
+    n = pc[C_MU_N * w + lane]
     v = abs(speed_m_s)
-    if v <= pc[C_MU_V0 * w + lane]:
-        return pc[C_MU0 * w + lane]
-    for i in range(1, n):
-        v1 = pc[(C_MU_V0 + i) * w + lane]
-        if v <= v1:
-            v0 = pc[(C_MU_V0 + i - 1) * w + lane]
-            m0 = pc[(C_MU0 + i - 1) * w + lane]
-            return m0 + (pc[(C_MU0 + i) * w + lane] - m0) * (v - v0) / (v1 - v0)
-    return pc[(C_MU0 + n - 1) * w + lane]
+    v_lo = pc[C_MU_V0 * w + lane]
+    m_lo = pc[C_MU0 * w + lane]
+    below = v <= v_lo
+    v_hi = v_lo
+    m_hi = m_lo
+    last = m_lo
+    found = below
+    v_prev = v_lo
+    m_prev = m_lo
+    for i in range(1, MAX_MU_POINTS):
+        vi = pc[(C_MU_V0 + i) * w + lane]
+        mi = pc[(C_MU0 + i) * w + lane]
+        inside = i < n
+        hit = (v <= vi) & inside & (not found)
+        v_lo = v_prev if hit else v_lo
+        m_lo = m_prev if hit else m_lo
+        v_hi = vi if hit else v_hi
+        m_hi = mi if hit else m_hi
+        found = found | hit
+        last = mi if inside else last
+        v_prev = vi
+        m_prev = mi
+    interior = found & (not below)
+    ramp = (m_hi - m_lo) * (v - v_lo) / ((v_hi - v_lo) if interior else 1.0)
+    return m_lo if below else (m_lo + ramp if found else last)
 
 
 @njit(cache=True, inline="always")

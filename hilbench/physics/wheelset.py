@@ -58,12 +58,17 @@ def wheelset_step(
     j: float,
     rw: float,
     dt: float,
+    inv_dt: float,
     inv: tuple[float, float, float, float],
 ) -> Result:
-    """Advance one wheelset by ``dt`` (see module docstring); ``inv`` = (1/m, 1/J, 1/Rw, 1/(J + m·Rw²)).
+    """Advance one wheelset by ``dt`` (see module docstring); ``inv_dt`` = 1/dt, ``inv`` = (1/m, 1/J,
+    1/Rw, 1/(J + m·Rw²)): no division but the torque scale on landing (the loop over the lanes
+    computes every branch).
 
-    ``decay``: μ_k/μ0 at the slip on entry, ``slide_decay`` of ẋ_w − Rw·Ω (the slip either
-    sliding branch uses; computed by the caller, which keeps the ``exp`` out of the lanes' loop)."""
+    ``decay``: μ_k/μ0 = ``slide_decay`` at the slip on entry ẋ_w − Rw·Ω for a wheel that slides or
+    is locked on entry, at zero slip for a rolling one (its slip is 0 ± rounding; used if it
+    starts to slide in this step).  Computed by the caller, which keeps the ``exp`` out of the
+    loop over the lanes and skips it for rolling wheels."""
     inv_m, inv_j, inv_rw, inv_roll = inv
     fmax = mu0 * n
     if om != 0.0:
@@ -93,8 +98,8 @@ def wheelset_step(
             om1 = 0.0
             if mode == MODE_ROLL:
                 xd1 = 0.0
-                fr = fe + m * xd / dt
-            t_eff = rw * fr + j * om / dt
+                fr = fe + m * xd * inv_dt
+            t_eff = rw * fr + j * om * inv_dt
             scale = t_eff / t if t != 0.0 else 0.0
             if scale < 0.0:
                 scale = 0.0
@@ -103,10 +108,10 @@ def wheelset_step(
         elif mode == MODE_SLIDE:
             vs1 = xd1 - rw * om1
             if vs1 * vs <= 0.0 and abs(fcr) <= fmax:
-                vc = (m * xd1 + j * om1 / rw) / (m + j / (rw * rw))
-                fr += m * (xd1 - vc) / dt
+                vc = rw * (m * xd1 * rw + j * om1) * inv_roll  # (m·ẋ + J·Ω/Rw)/(m + J/Rw²)
+                fr += m * (xd1 - vc) * inv_dt
                 xd1 = vc
-                om1 = vc / rw
+                om1 = vc * inv_rw
                 mode = MODE_ROLL
         return xd1, om1, mode, fr, scale * s_om * tb, scale * te_on, scale * s_om * tr
     # ---------------- wheel at rest in rotation (locked or standing): the shoe holds up to tb
@@ -121,7 +126,7 @@ def wheelset_step(
             fcr = _critical_force(fe, th, m, j, rw, inv_roll)
             if abs(fcr) <= fmax:
                 acc = (fe - fcr) * inv_m
-                return xd + acc * dt, om + acc / rw * dt, MODE_ROLL, fcr, th, 0.0, 0.0
+                return xd + acc * dt, om + acc * inv_rw * dt, MODE_ROLL, fcr, th, 0.0, 0.0
             mode = MODE_SLIDE
     # sliding on the rail with Ω = 0
     vs = xd
@@ -141,11 +146,11 @@ def wheelset_step(
     if vs1 * vs <= 0.0 and vs != 0.0:
         if om1 == 0.0:
             # locked wheel stops sliding: the rail takes the remaining momentum
-            fr += m * xd1 / dt
+            fr += m * xd1 * inv_dt
             return 0.0, 0.0, MODE_ROLL, fr, th, 0.0, 0.0
         fcr = _critical_force(fe, th, m, j, rw, inv_roll)
         if abs(fcr) <= fmax:
-            vc = (m * xd1 + j * om1 / rw) / (m + j / (rw * rw))
-            fr += m * (xd1 - vc) / dt
-            return vc, vc / rw, MODE_ROLL, fr, th, 0.0, 0.0
+            vc = rw * (m * xd1 * rw + j * om1) * inv_roll  # (m·ẋ + J·Ω/Rw)/(m + J/Rw²)
+            fr += m * (xd1 - vc) * inv_dt
+            return vc, vc * inv_rw, MODE_ROLL, fr, th, 0.0, 0.0
     return xd1, om1, mode, fr, th, 0.0, 0.0
