@@ -99,7 +99,7 @@ class TrainLanes:
 
 
 @njit(cache=True, inline="always")
-def put_lane(x, p, lane, xq, xw, xa, ring, pl):  # type: ignore[no-untyped-def]
+def put_lane(x: Arr, p: Arr, lane: int, xq: Arr, xw: Arr, xa: Arr, ring: Arr, pl: Arr) -> None:
     """Copy one train's 1-D state ``x`` and packed parameters ``p`` into ``lane``.
 
     Its ring capacity ``p[P_RING_CAP]`` must not exceed the ring stride ``ring.shape[0] // (LANES*N_CARS)``."""
@@ -120,7 +120,7 @@ def put_lane(x, p, lane, xq, xw, xa, ring, pl):  # type: ignore[no-untyped-def]
 
 
 @njit(cache=True, inline="always")
-def get_lane(xq, xw, xa, ring, pl, lane, x):  # type: ignore[no-untyped-def]
+def get_lane(xq: Arr, xw: Arr, xa: Arr, ring: Arr, pl: Arr, lane: int, x: Arr) -> None:
     """Copy ``lane``'s state back into a 1-D train state ``x`` (of that lane's length, ``P_N_X``)."""
     w = LANES
     for j in range(XQ_N):
@@ -137,7 +137,7 @@ def get_lane(xq, xw, xa, ring, pl, lane, x):  # type: ignore[no-untyped-def]
 
 
 @njit(cache=True, inline="always")
-def get_lane_y(yt, ya, yc, ycp, yg, lane, y):  # type: ignore[no-untyped-def]
+def get_lane_y(yt: Arr, ya: Arr, yc: Arr, ycp: Arr, yg: Arr, lane: int, y: Arr) -> None:
     """Copy ``lane``'s outputs into a 1-D output vector ``y`` (``N_Y``)."""
     w = LANES
     for j in range(YT_N):
@@ -153,7 +153,7 @@ def get_lane_y(yt, ya, yc, ycp, yg, lane, y):  # type: ignore[no-untyped-def]
 
 
 @njit(cache=True, inline="always")
-def put_inputs(bc_pressure_pa, ebrake_cmd_n, lane, bc, eb):  # type: ignore[no-untyped-def]
+def put_inputs(bc_pressure_pa: Arr, ebrake_cmd_n: Arr, lane: int, bc: Arr, eb: Arr) -> None:
     """Copy one train's BC pressures [6] (Pa abs) and e-brake demands [3] (N) into ``lane``."""
     w = LANES
     for b in range(N_BOGIES):
