@@ -80,7 +80,9 @@ def bench_train_step(sim_seconds: float) -> BenchResult:
     n = max(1, int(round(sim_seconds / STEP_S)))
     wall = time_best(lambda: _loop(tr.train_initial_state(p, v0), p, bc, eb, STEP_S, n, y), REPEATS)
     wall_lanes = time_best(lambda: _loop_lanes(_lanes(ps, v0, bc, eb), STEP_S, n), REPEATS)
-    lanes = Figure(f"| over {tl.LANES} variants", wall_lanes / (n * tl.LANES) * 1e6, " µs per variant-step", ".2f")
+    lanes = Figure(
+        f"train_step_lanes over {tl.LANES} variants", wall_lanes / (n * tl.LANES) * 1e6, " µs per variant-step", ".2f"
+    )
     return BenchResult(
         "train.step",
         warm,

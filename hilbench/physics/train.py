@@ -219,7 +219,7 @@ def _wheelset(
     """Primary suspension, rail load and :func:`wheelset_step` of the car's axle ``j`` (0..3;
     ``eta`` = ±lb from its bogie centre); writes the wheelset state and the axle outputs.
     Returns the primary forces on the frame (x, z), the applied torques (brake, electric,
-    resistance), this wheelset's terms of the energies and sums (see :func:`_car`), and
+    resistance), this wheelset's terms of the energies and sums (see :func:`_car_bogie`), and
     whether it moves."""
     xb, zb, tb, vxb, vzb, vtb = frame
     rw, hb, kpx, cpx, kpz, cpz, mw, jw, res_share = wp
@@ -377,8 +377,9 @@ def _bogie(
 
 
 @njit(cache=True, inline="always")
-def _car(
+def _car_bogie(
     k: int,
+    i: int,
     w: int,
     lane: int,
     xqk: Arr,
@@ -392,22 +393,20 @@ def _car(
     inv_dt: float,
     yt: Arr,
     yak: Arr,
-    yck: Arr,
     ygk: Arr,
 ) -> None:
-    """Car ``k`` of ``lane``: body forces (couplers, aerodynamic drag, gravity), its two bogies,
-    the body update; adds the car's terms to the train's energies and sums parked in ``yt``.
+    """Bogie ``i`` of car ``k`` of ``lane`` (:func:`_bogie`): adds its forces on the body to the
+    car's generalized forces in ``ygk`` (bogie 0 starts them with the couplers, aerodynamic
+    drag and gravity) and its terms to the train's energies and sums parked in ``yt``.
 
     The arrays are the car's blocks (sliced by :func:`step_body`): ``xqk`` its coordinates
     (rates at ``X_QD0``), ``xwk``/``yak`` its four axles, ``ygk`` its generalized forces,
-    ``yck`` its car outputs, ``xak`` its e-brake force, ``pc`` its parameters, ``bck`` its bogies'
-    BC pressures; ``ycp`` the couplers."""
+    ``xak`` its e-brake force, ``pc`` its parameters, ``bck`` its bogies' BC pressures;
+    ``ycp`` the couplers.  One loop over the lanes per bogie: fewer live values than a whole
+    car (LLVM spills less)."""
     gsin = p[P_G_SIN * w + lane]
     gcos = p[P_G_COS * w + lane]
-    mc = pc[C_MC * w + lane]
-    jc = pc[C_JC * w + lane]
     hc = pc[C_HC * w + lane]
-    rw = pc[C_RW * w + lane]
     cp = (
         hc,
         pc[C_LC * w + lane],
@@ -422,7 +421,7 @@ def _car(
         pc[C_CSZ * w + lane],
     )
     wp = (
-        rw,
+        pc[C_RW * w + lane],
         pc[C_HB * w + lane],
         pc[C_KPX * w + lane],
         pc[C_CPX * w + lane],
@@ -434,31 +433,68 @@ def _car(
     )
     wk = (pc[C_INV_MW * w + lane], pc[C_INV_JW * w + lane], pc[C_INV_RW * w + lane], pc[C_INV_ROLL * w + lane])
     te_axle = xak[lane] * pc[C_E_RAIL_PER_REP * w + lane] * 0.25 * pc[C_REBR * w + lane]
-    xc = xqk[(X_Q0 + D_XC) * w + lane]
-    zc = xqk[(X_Q0 + D_ZC) * w + lane]
-    tc = xqk[(X_Q0 + D_TC) * w + lane]
     vxc = xqk[(X_QD0 + D_XC) * w + lane]
-    vzc = xqk[(X_QD0 + D_ZC) * w + lane]
-    vtc = xqk[(X_QD0 + D_TC) * w + lane]
+    body = (
+        xqk[(X_Q0 + D_XC) * w + lane],
+        xqk[(X_Q0 + D_ZC) * w + lane],
+        xqk[(X_Q0 + D_TC) * w + lane],
+        vxc,
+        xqk[(X_QD0 + D_ZC) * w + lane],
+        xqk[(X_QD0 + D_TC) * w + lane],
+    )
+    fsx, fsz, mts, sb, mv = _bogie(
+        i, w, lane, xqk, xwk, p, pc, body, cp, wp, wk, bck, te_axle, gsin, gcos, dt, inv_dt, yak, ygk
+    )
     # coupler forces: front (car k-1 to k) and rear; the indices stay inside ycp for the end cars
     cp_front = ycp[max(k - 1, 0) * w + lane]  # loaded unconditionally: the loop over the lanes has no branchy loads
     cp_rear = ycp[min(k, N_CARS - 2) * w + lane]
     x_front = cp_front if k > 0 else 0.0
     x_rear = -cp_rear if k < N_CARS - 1 else 0.0
     f_aero = pc[C_AERO_SHARE * w + lane] * p[P_DAVIS_C * w + lane] * vxc * abs(vxc)  # on the body, + rearward
-    body = (xc, zc, tc, vxc, vzc, vtc)
-    fsx0, fsz0, mts0, s0, mv0 = _bogie(
-        0, w, lane, xqk, xwk, p, pc, body, cp, wp, wk, bck, te_axle, gsin, gcos, dt, inv_dt, yak, ygk
-    )
-    fsx1, fsz1, mts1, s1, mv1 = _bogie(
-        1, w, lane, xqk, xwk, p, pc, body, cp, wp, wk, bck, te_axle, gsin, gcos, dt, inv_dt, yak, ygk
-    )
-    fxc = x_front + x_rear - mc * gsin - f_aero + fsx0 + fsx1
-    fzc = fsz0 + fsz1
-    mtc = (pc[C_HCP * w + lane] - hc) * (x_front + x_rear) + mts0 + mts1
-    ygk[D_XC * w + lane] = fxc
-    ygk[D_ZC * w + lane] = fzc
-    ygk[D_TC * w + lane] = mtc
+    fxc0 = x_front + x_rear - pc[C_MC * w + lane] * gsin - f_aero
+    mtc0 = (pc[C_HCP * w + lane] - hc) * (x_front + x_rear)
+    fxc = ygk[D_XC * w + lane]
+    fzc = ygk[D_ZC * w + lane]
+    mtc = ygk[D_TC * w + lane]
+    ygk[D_XC * w + lane] = (fxc0 if i == 0 else fxc) + fsx
+    ygk[D_ZC * w + lane] = (0.0 if i == 0 else fzc) + fsz
+    ygk[D_TC * w + lane] = (mtc0 if i == 0 else mtc) + mts
+    stopped = yt[Y_STOPPED * w + lane]
+    yt[Y_STOPPED * w + lane] = 0.0 if mv else stopped
+    yt[Y_E_SPRING * w + lane] += sb[0]
+    yt[Y_W_DAMPER * w + lane] += sb[1]
+    yt[Y_E_KINETIC * w + lane] += sb[2]
+    yt[Y_W_SHOE * w + lane] += sb[3]
+    yt[Y_W_EBRAKE * w + lane] += sb[4]
+    yt[Y_W_SLIDE * w + lane] += sb[5]
+    yt[Y_W_RESIST * w + lane] += sb[6]
+    yt[Y_E_GRAVITY * w + lane] += sb[7]
+    yt[Y_ACCEL_COM * w + lane] += sb[8]
+    yt[Y_BRAKE_FORCE * w + lane] += sb[9]
+    yt[Y_RAIL_FORCE * w + lane] += sb[10]
+    yt[Y_ADHESION_FORCE * w + lane] += sb[11]
+
+
+@njit(cache=True, inline="always")
+def _car_body(
+    k: int, w: int, lane: int, xqk: Arr, p: Arr, pc: Arr, dt: float, inv_dt: float, yt: Arr, yck: Arr, ygk: Arr
+) -> None:
+    """The body update of car ``k`` of ``lane`` from its generalized forces (summed by
+    :func:`_car_bogie`); its terms of the train's energies and sums; its car outputs."""
+    gsin = p[P_G_SIN * w + lane]
+    gcos = p[P_G_COS * w + lane]
+    mc = pc[C_MC * w + lane]
+    jc = pc[C_JC * w + lane]
+    xc = xqk[(X_Q0 + D_XC) * w + lane]
+    zc = xqk[(X_Q0 + D_ZC) * w + lane]
+    tc = xqk[(X_Q0 + D_TC) * w + lane]
+    vxc = xqk[(X_QD0 + D_XC) * w + lane]
+    vzc = xqk[(X_QD0 + D_ZC) * w + lane]
+    vtc = xqk[(X_QD0 + D_TC) * w + lane]
+    fxc = ygk[D_XC * w + lane]
+    fzc = ygk[D_ZC * w + lane]  # the secondary vertical forces on the body: its support
+    mtc = ygk[D_TC * w + lane]
+    f_aero = pc[C_AERO_SHARE * w + lane] * p[P_DAVIS_C * w + lane] * vxc * abs(vxc)
     ke = 0.5 * (mc * (vxc * vxc + vzc * vzc) + jc * vtc * vtc)
     nvxc = vxc + fxc * pc[C_INV_MC * w + lane] * dt
     nvzc = vzc + fzc * pc[C_INV_MC * w + lane] * dt
@@ -470,25 +506,14 @@ def _car(
     xqk[(X_Q0 + D_XC) * w + lane] = xc + nvxc * dt
     xqk[(X_Q0 + D_ZC) * w + lane] = zc + nvzc * dt
     xqk[(X_Q0 + D_TC) * w + lane] = tc + nvtc * dt
-    # support = fzc: the secondary vertical forces on the body
     yck[LC_AIR * w + lane] = p[P_P_ATM * w + lane] + (mc * gcos + fzc) / pc[C_AS_AREA * w + lane]
     yck[LC_MASS * w + lane] = pc[C_MCAR * w + lane]
     accel = yt[Y_ACCEL * w + lane]
-    stopped = yt[Y_STOPPED * w + lane]
     yt[Y_ACCEL * w + lane] = (nvxc - vxc) * inv_dt if k == 0 else accel
-    yt[Y_STOPPED * w + lane] = 0.0 if mv0 | mv1 else stopped
-    yt[Y_E_SPRING * w + lane] += s0[0] + s1[0]
-    yt[Y_W_DAMPER * w + lane] += s0[1] + s1[1]
-    yt[Y_E_KINETIC * w + lane] += s0[2] + s1[2] + ke
-    yt[Y_W_SHOE * w + lane] += s0[3] + s1[3]
-    yt[Y_W_EBRAKE * w + lane] += s0[4] + s1[4]
-    yt[Y_W_SLIDE * w + lane] += s0[5] + s1[5]
-    yt[Y_W_RESIST * w + lane] += s0[6] + s1[6] + f_aero * vxm
-    yt[Y_E_GRAVITY * w + lane] += s0[7] + s1[7] + mc * gsin * vxm
-    yt[Y_ACCEL_COM * w + lane] += s0[8] + s1[8] + mc * (nvxc - vxc)
-    yt[Y_BRAKE_FORCE * w + lane] += s0[9] + s1[9]
-    yt[Y_RAIL_FORCE * w + lane] += s0[10] + s1[10]
-    yt[Y_ADHESION_FORCE * w + lane] += s0[11] + s1[11]
+    yt[Y_E_KINETIC * w + lane] += ke
+    yt[Y_W_RESIST * w + lane] += f_aero * vxm
+    yt[Y_E_GRAVITY * w + lane] += mc * gsin * vxm
+    yt[Y_ACCEL_COM * w + lane] += mc * (nvxc - vxc)
 
 
 @njit(cache=True, inline="always")
@@ -539,8 +564,8 @@ def step_body(
     The train's energies and sums accumulate in their outputs in ``yt`` (the works as this
     step's increments, turned into the snapshot on entry by :func:`_finish`).  The per-lane
     work that does not vectorise (dead-time rings, μ_s(v) table, exp) runs first, in loops
-    of its own; the car loop over the lanes is straight-line code on the car's blocks,
-    sliced outside it, at constant offsets."""
+    of its own; the loops over the lanes per bogie and car body are straight-line code on
+    the car's blocks, sliced outside them, at constant offsets."""
     inv_dt = 1.0 / dt
     for lane in range(w):
         _ebrake_actuators(xa, ring, ring_stride, xw, p, ebrake_cmd_n, dt, w, lane, yc)
@@ -557,7 +582,11 @@ def step_body(
         pc = p[(P_CAR0 + k * P_CAR_STRIDE) * w : (P_CAR0 + (k + 1) * P_CAR_STRIDE) * w]
         bck = bc[2 * k * w : (2 * k + 2) * w]
         for lane in range(w):
-            _car(k, w, lane, xqk, xwk, xak, p, pc, bck, ycp, dt, inv_dt, yt, yak, yck, ygk)
+            _car_bogie(k, 0, w, lane, xqk, xwk, xak, p, pc, bck, ycp, dt, inv_dt, yt, yak, ygk)
+        for lane in range(w):
+            _car_bogie(k, 1, w, lane, xqk, xwk, xak, p, pc, bck, ycp, dt, inv_dt, yt, yak, ygk)
+        for lane in range(w):
+            _car_body(k, w, lane, xqk, p, pc, dt, inv_dt, yt, yck, ygk)
     for lane in range(w):
         _finish(xq, xa, p, dt, w, lane, yt)
 
