@@ -4,8 +4,10 @@ One call of :func:`train_step_lanes` advances ``LANES`` independent trains (each
 packed parameters, state, BC pressures and e-brake demands; one ``dt_s``) by one step with
 :func:`hilbench.physics.train.step_body` — the body :func:`~hilbench.physics.train.train_step`
 runs for one train (``w = 1`` over views of its ``x`` and ``y``) — with ``w = LANES`` and the
-lane loop innermost, compiled with ``noalias`` array arguments, so LLVM turns the car loop
-into SIMD code (the recipe of :mod:`hilbench.physics.ep_lanes`).  No fast-math flags here or
+lane loops innermost, compiled with ``noalias`` array arguments, so LLVM turns the loops per
+bogie and per car body (and the shoe μ(v) table) into SIMD code (the recipe of
+:mod:`hilbench.physics.ep_lanes`; the dead-time rings and the slide-friction ``exp`` of
+sliding wheels stay scalar, in loops of their own).  No fast-math flags here or
 in ``train_step``: every lane computes bit for bit what ``train_step`` computes for its
 variant (``tests/physics/test_train_lanes.py``).
 
