@@ -1,9 +1,7 @@
 """Train-model benchmarks for :data:`hilbench.benchmarks.BENCHMARKS`.
 
 * ``train.step``: the mechanics alone — an njit loop of ``train_step`` (1 ms steps, constant
-  150 kPa(g) on every bogie and 20 kN electric demand per motor car, from 100 km/h); beside it
-  the same loop of ``train_step_lanes`` over ``LANES`` variants (load cases AW0..AW3, same
-  inputs), µs per variant-step.
+  150 kPa(g) on every bogie and 20 kN electric demand per motor car, from 100 km/h).
 * ``train.sim``: the whole model-only run of ``configs/scenarios/axle_load_80kmh.yaml``
   (per-step brake-chain inversion, sampling every 10 ms, until standstill).
 """
@@ -21,7 +19,6 @@ from hilbench.config.loader import load_section
 from hilbench.jit import njit
 from hilbench.paths import DEFAULT_CONFIG, SCENARIO_DIR
 from hilbench.physics import train as tr
-from hilbench.physics import train_lanes as tl
 from hilbench.physics.train import train_step
 from hilbench.physics.train_params import Track, TrainParams
 from hilbench.sim.model_only import ModelOnlyRun
@@ -42,22 +39,6 @@ def _loop(x: Arr, p: Arr, bc: Arr, eb: Arr, dt: float, n: int, y: Arr) -> None:
         train_step(x, p, bc, eb, dt, y)
 
 
-@njit(cache=True)
-def _loop_lanes(lanes: tuple[Arr, ...], dt: float, n: int) -> None:
-    xq, xw, xa, ring, p, bc, eb, yt, ya, yc, ycp, yg = lanes
-    for _ in range(n):
-        tl.train_step_lanes(xq, xw, xa, ring, p, bc, eb, dt, yt, ya, yc, ycp, yg)
-
-
-def _lanes(ps: list[Arr], v0: float, bc: Arr, eb: Arr) -> tuple[Arr, ...]:
-    """Fresh lane arrays of the variants ``ps`` at ``v0`` with inputs ``bc``, ``eb``, as ``_loop_lanes`` takes them."""
-    ln = tl.TrainLanes(tl.ring_stride(ps))
-    for lane, p in enumerate(ps):
-        tl.put_lane(tr.train_initial_state(p, v0), p, lane, ln.xq, ln.xw, ln.xa, ln.ring, ln.p)
-        tl.put_inputs(bc, eb, lane, ln.bc, ln.eb)
-    return (ln.xq, ln.xw, ln.xa, ln.ring, ln.p, ln.bc, ln.eb, ln.yt, ln.ya, ln.yc, ln.ycp, ln.yg)
-
-
 def _rate_figures(sim_s: float, wall_s: float, steps: int) -> list[Figure]:
     return [
         Figure("real-time factor", sim_s / wall_s, "×", ".0f"),
@@ -74,20 +55,11 @@ def bench_train_step(sim_seconds: float) -> BenchResult:
     v0 = kmh_to_m_s(100.0)
     t0 = time.perf_counter()
     _loop(tr.train_initial_state(p, v0), p, bc, eb, STEP_S, 1, y)
-    ps = [tr.pack_train(params, lc, Track(), step_s=STEP_S) for lc in ("AW0", "AW1", "AW2", "AW3")[: tl.LANES]]
-    _loop_lanes(_lanes(ps, v0, bc, eb), STEP_S, 1)
     warm = time.perf_counter() - t0
     n = max(1, int(round(sim_seconds / STEP_S)))
     wall = time_best(lambda: _loop(tr.train_initial_state(p, v0), p, bc, eb, STEP_S, n, y), REPEATS)
-    wall_lanes = time_best(lambda: _loop_lanes(_lanes(ps, v0, bc, eb), STEP_S, n), REPEATS)
-    lanes = Figure(
-        f"train_step_lanes over {tl.LANES} variants", wall_lanes / (n * tl.LANES) * 1e6, " µs per variant-step", ".2f"
-    )
     return BenchResult(
-        "train.step",
-        warm,
-        f"{n * STEP_S:g} s simulated (best of {REPEATS})",
-        [*_rate_figures(n * STEP_S, wall, n), lanes],
+        "train.step", warm, f"{n * STEP_S:g} s simulated (best of {REPEATS})", _rate_figures(n * STEP_S, wall, n)
     )
 
 

@@ -25,6 +25,7 @@ import numpy as np
 import numpy.typing as npt
 
 from hilbench.jit import njit
+from hilbench.physics.train_forces import slide_friction
 from hilbench.physics.train_layout import MODE_ROLL, MODE_SLIDE
 
 Arr = npt.NDArray[np.float64]
@@ -44,13 +45,13 @@ def _critical_force(fe: float, t: float, m: float, j: float, rw: float, inv_roll
 
 @njit(cache=True, inline="always")
 def wheelset_step(
+    p: Arr,
     xd: float,
     om: float,
     mode: float,
     fe: float,
     n: float,
     mu0: float,
-    decay: float,
     tb: float,
     te: float,
     tr: float,
@@ -58,17 +59,9 @@ def wheelset_step(
     j: float,
     rw: float,
     dt: float,
-    inv_dt: float,
     inv: tuple[float, float, float, float],
 ) -> Result:
-    """Advance one wheelset by ``dt`` (see module docstring); ``inv_dt`` = 1/dt, ``inv`` = (1/m, 1/J,
-    1/Rw, 1/(J + m·Rw²)): no division but the torque scale on landing (the loop over the lanes
-    computes every branch).
-
-    ``decay``: μ_k/μ0 = ``slide_decay`` at the slip on entry ẋ_w − Rw·Ω for a wheel that slides or
-    is locked on entry, at zero slip for a rolling one (its slip is 0 ± rounding; used if it
-    starts to slide in this step).  Computed by the caller, which keeps the ``exp`` out of the
-    loop over the lanes and skips it for rolling wheels."""
+    """Advance one wheelset by ``dt`` (see module docstring); ``inv`` = (1/m, 1/J, 1/Rw, 1/(J + m·Rw²))."""
     inv_m, inv_j, inv_rw, inv_roll = inv
     fmax = mu0 * n
     if om != 0.0:
@@ -87,7 +80,7 @@ def wheelset_step(
             acc = (fe - fr) * inv_m
             alpha = acc * inv_rw
         else:
-            fr = sv * (mu0 * decay) * n
+            fr = sv * slide_friction(p, mu0, vs) * n
             acc = (fe - fr) * inv_m
             alpha = (rw * fr - t) * inv_j
         xd1 = xd + acc * dt
@@ -98,8 +91,8 @@ def wheelset_step(
             om1 = 0.0
             if mode == MODE_ROLL:
                 xd1 = 0.0
-                fr = fe + m * xd * inv_dt
-            t_eff = rw * fr + j * om * inv_dt
+                fr = fe + m * xd / dt
+            t_eff = rw * fr + j * om / dt
             scale = t_eff / t if t != 0.0 else 0.0
             if scale < 0.0:
                 scale = 0.0
@@ -108,10 +101,10 @@ def wheelset_step(
         elif mode == MODE_SLIDE:
             vs1 = xd1 - rw * om1
             if vs1 * vs <= 0.0 and abs(fcr) <= fmax:
-                vc = rw * (m * xd1 * rw + j * om1) * inv_roll  # (m·ẋ + J·Ω/Rw)/(m + J/Rw²)
-                fr += m * (xd1 - vc) * inv_dt
+                vc = (m * xd1 + j * om1 / rw) / (m + j / (rw * rw))
+                fr += m * (xd1 - vc) / dt
                 xd1 = vc
-                om1 = vc * inv_rw
+                om1 = vc / rw
                 mode = MODE_ROLL
         return xd1, om1, mode, fr, scale * s_om * tb, scale * te_on, scale * s_om * tr
     # ---------------- wheel at rest in rotation (locked or standing): the shoe holds up to tb
@@ -126,12 +119,12 @@ def wheelset_step(
             fcr = _critical_force(fe, th, m, j, rw, inv_roll)
             if abs(fcr) <= fmax:
                 acc = (fe - fcr) * inv_m
-                return xd + acc * dt, om + acc * inv_rw * dt, MODE_ROLL, fcr, th, 0.0, 0.0
+                return xd + acc * dt, om + acc / rw * dt, MODE_ROLL, fcr, th, 0.0, 0.0
             mode = MODE_SLIDE
     # sliding on the rail with Ω = 0
     vs = xd
     sv = _sign(vs) if vs != 0.0 else _sign(fe)
-    fr = sv * (mu0 * decay) * n
+    fr = sv * slide_friction(p, mu0, vs) * n
     t_req = rw * fr
     if abs(t_req) <= tb:
         th = t_req
@@ -146,11 +139,11 @@ def wheelset_step(
     if vs1 * vs <= 0.0 and vs != 0.0:
         if om1 == 0.0:
             # locked wheel stops sliding: the rail takes the remaining momentum
-            fr += m * xd1 * inv_dt
+            fr += m * xd1 / dt
             return 0.0, 0.0, MODE_ROLL, fr, th, 0.0, 0.0
         fcr = _critical_force(fe, th, m, j, rw, inv_roll)
         if abs(fcr) <= fmax:
-            vc = rw * (m * xd1 * rw + j * om1) * inv_roll  # (m·ẋ + J·Ω/Rw)/(m + J/Rw²)
-            fr += m * (xd1 - vc) * inv_dt
-            return vc, vc * inv_rw, MODE_ROLL, fr, th, 0.0, 0.0
+            vc = (m * xd1 + j * om1 / rw) / (m + j / (rw * rw))
+            fr += m * (xd1 - vc) / dt
+            return vc, vc / rw, MODE_ROLL, fr, th, 0.0, 0.0
     return xd1, om1, mode, fr, th, 0.0, 0.0

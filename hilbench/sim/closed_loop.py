@@ -201,9 +201,8 @@ def _run_rows(sy, st, row, row_end, out_y, out_r):
     ``sy``: the packed system (:class:`~hilbench.sim.cl_pack.ClSystem`), ``st``: the run's
     state (:class:`~hilbench.sim.cl_pack.ClState`).  The batched study kernel
     (:mod:`hilbench.study.kernel`) runs the same row — :func:`cycle_start`, ``n_sub`` × (EP
-    step, train step, :func:`standstill`), :func:`record_row` — with the EP brakes and the
-    trains of four variants in one SIMD call each (``ep_advance_lanes``, ``train_step_lanes``:
-    bit for bit ``ep_advance`` and ``train_step``)."""
+    step, :func:`mechanics_step`), :func:`record_row` — with the EP brakes of four variants in
+    one SIMD call (``ep_advance_lanes``, bit for bit ``ep_advance``)."""
     pe, dt, n_sub = sy.p_ep, sy.sched[SC_DT], int(sy.sched[SC_N_SUB])
     ek = ep_step_consts(pe, dt)  # the EP sub-step constants, once per call instead of every step
     while row < row_end:

@@ -9,7 +9,7 @@ the lanes' rows advance together, each row being what ``hilbench sim``'s
 (the BCUs), ``n_sub`` × (EP step, :func:`~hilbench.sim.closed_loop.mechanics_step`),
 :func:`~hilbench.sim.closed_loop.record_row` — except that the EP brakes of the four lanes
 advance in one SIMD call (:func:`hilbench.physics.ep_lanes.ep_advance_lanes`, bit for bit
-``ep_advance`` per lane).  A lane whose variant stops or reaches its time limit takes the
+``ep_advance`` per lane), the trains one by one (``train_step``).  A lane whose variant stops or reaches its time limit takes the
 next variant.  So a variant's numbers are the same, bit for bit, whether it runs alone or in
 a batch.  Variants that cannot share a call (another step, controller cycle or EP sub-step
 count) go in separate calls.  ``parallel=True`` splits the variants over the cores (numba
@@ -31,12 +31,10 @@ import numpy as np
 from hilbench.jit import njit, prange, typed_list
 from hilbench.physics import ep_lanes as el
 from hilbench.physics import pneumatics_layout as pl
-from hilbench.physics import train as tr
-from hilbench.physics import train_lanes as tl
 from hilbench.physics.ep_lanes import LANES
 from hilbench.physics.pneumatics import ep_step_consts
 from hilbench.sim.cl_pack import SC_DT, SC_N_SUB, ClState, ClSystem
-from hilbench.sim.closed_loop import NB, ClosedLoopRun, cycle_start, record_row, standstill
+from hilbench.sim.closed_loop import NB, ClosedLoopRun, cycle_start, mechanics_step, record_row
 
 __all__ = ["step_batch"]
 
@@ -86,22 +84,6 @@ def _lanes(
     e_scratch = np.zeros(el.N_S * w)
     e_inl = np.zeros(n_units * w)
     e_exh = np.zeros(n_units * w)
-    # ... and the trains'
-    stride = 1
-    for v in ids:
-        stride = max(stride, int(sp[v, tr.P_RING_CAP]))
-    t_xq = np.zeros(tr.XQ_N * w)
-    t_xw = np.zeros(tr.XW_N * w)
-    t_xa = np.zeros(tr.XA_N * w)
-    t_ring = np.zeros(w * tr.N_CARS * stride)
-    t_p = np.zeros(sp.shape[1] * w)
-    t_bc = np.zeros(tr.N_BOGIES * w)
-    t_eb = np.zeros(tr.N_CARS * w)
-    t_yt = np.zeros(tr.YT_N * w)
-    t_ya = np.zeros(tr.YA_N * w)
-    t_yc = np.zeros(tr.YC_N * w)
-    t_ycp = np.zeros(tr.YCP_N * w)
-    t_yg = np.zeros(tr.YG_N * w)
     lane_v = np.full(w, -1, dtype=np.int64)
     stopped = np.zeros(w, dtype=np.bool_)
     mode = np.zeros(w)
@@ -115,7 +97,6 @@ def _lanes(
             nxt += 1
             lane_v[lane] = v
         el.put_lane(xe[v], se[v], ks[v], lane, e_xa, e_xu, e_xr, e_p, e_k)
-        tl.put_lane(x[v, : nx[v]], sp[v], lane, t_xq, t_xw, t_xa, t_ring, t_p)
     dt = ssc[v0, SC_DT]
     n_sub = int(ssc[v0, SC_N_SUB])
     active = min(w, ids.shape[0])
@@ -126,60 +107,42 @@ def _lanes(
                 continue
             st = ClState(x[v, : nx[v]], y[v], xe[v], s[v], bs[v], u[v], yc[v], inl[v], exh[v], bc[v], v1[v], af[v],
                          ed[v], ev[v], av[v], ac[v], cc[v], ts[v])  # fmt: skip
-            # what the controller cycle reads of x (the whole state is copied out at the run's end);
-            # y[v] is current: the first row's, or the last record's (no train step since)
-            st.x[tr.X_TIME] = t_xa[(tr.X_TIME - tr.X_EF0) * w + lane]
-            st.x[tr.X_Q0 + tr.D_XC] = t_xq[(tr.X_Q0 + tr.D_XC) * w + lane]
-            st.x[tr.X_QD0 + tr.D_XC] = t_xq[(tr.X_QD0 + tr.D_XC) * w + lane]
             for b in range(n_units):
                 st.v1[b] = el.lanes_v1_pressure_pa(e_xu, b, lane)
             mode[lane], dem[lane] = cycle_start(ClSystem(sp[v], se[v], sc[v], spt[v], spm[v], spd[v], ssc[v]), st)
             for b in range(n_units):
                 e_inl[b * w + lane] = st.inlet[b]
                 e_exh[b * w + lane] = st.exhaust[b]
-            for k in range(tr.N_CARS):
-                t_eb[k * w + lane] = st.edem[k]
             stopped[lane] = False
         for _ in range(n_sub):
             el.ep_advance_lanes(e_xa, e_xu, e_xr, e_p, e_k, e_scratch, n_units, e_inl, e_exh, dt)
-            for b in range(n_units):
-                for lane in range(w):
-                    t_bc[b * w + lane] = el.lanes_bc_pressure_pa(e_xu, b, lane)
-            tl.train_step_lanes(t_xq, t_xw, t_xa, t_ring, t_p, t_bc, t_eb, dt, t_yt, t_ya, t_yc, t_ycp, t_yg)
-            for lane in range(w):
+            for lane in range(w):  # the trains one by one: hilbench sim's train step
                 v = lane_v[lane]
                 if v < 0 or stopped[lane]:
                     continue
                 bcv = bc[v]
                 for b in range(n_units):
-                    bcv[b] = t_bc[b * w + lane]
-                if standstill(ev[v], t_yt[tr.Y_STOPPED * w + lane], t_yt[tr.Y_TIME * w + lane],
-                              t_yt[tr.Y_DISTANCE * w + lane]):  # fmt: skip
-                    stopped[lane] = True  # the states at the stop: the lane runs on, unrecorded
+                    bcv[b] = el.lanes_bc_pressure_pa(e_xu, b, lane)
+                if mechanics_step(x[v, : nx[v]], sp[v], bcv, ed[v], dt, y[v], ev[v]):
+                    stopped[lane] = True  # the EP state at the stop: the lane runs on, unrecorded
                     el.get_lane(e_xa, e_xu, e_xr, lane, xe[v])
-                    tl.get_lane(t_xq, t_xw, t_xa, t_ring, t_p, lane, x[v, : nx[v]])
-                    tl.get_lane_y(t_yt, t_ya, t_yc, t_ycp, t_yg, lane, y[v])
         for lane in range(w):
             v = lane_v[lane]
             if v < 0:
                 continue
             st = ClState(x[v, : nx[v]], y[v], xe[v], s[v], bs[v], u[v], yc[v], inl[v], exh[v], bc[v], v1[v], af[v],
                          ed[v], ev[v], av[v], ac[v], cc[v], ts[v])  # fmt: skip
-            if not stopped[lane]:
-                tl.get_lane_y(t_yt, t_ya, t_yc, t_ycp, t_yg, lane, st.y)
             row = rows[v]
             record_row(st, row, out_y[v], out_r[v], mode[lane], dem[lane])
             rows[v] = row + 1
             if stopped[lane] or row + 1 >= out_y[v].shape[0]:
                 if not stopped[lane]:
                     el.get_lane(e_xa, e_xu, e_xr, lane, xe[v])
-                    tl.get_lane(t_xq, t_xw, t_xa, t_ring, t_p, lane, st.x)
                 if nxt < ids.shape[0]:
                     v = ids[nxt]
                     nxt += 1
                     lane_v[lane] = v
                     el.put_lane(xe[v], se[v], ks[v], lane, e_xa, e_xu, e_xr, e_p, e_k)
-                    tl.put_lane(x[v, : nx[v]], sp[v], lane, t_xq, t_xw, t_xa, t_ring, t_p)
                 else:
                     lane_v[lane] = -1
                     active -= 1

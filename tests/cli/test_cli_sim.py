@@ -132,8 +132,7 @@ def test_bench_prints_figures(capsys):
     assert lines[0].startswith("hilbench ") and " benchmark, " in lines[0]
     assert re.fullmatch(
         r"train\.step +warm-up \d+\.\d\d s \| 0\.2 s simulated \(best of 3\): "
-        r"real-time factor \d+×, \d+\.\d\d µs per 1 ms step, "
-        r"train_step_lanes over 4 variants \d+\.\d\d µs per variant-step",
+        r"real-time factor \d+×, \d+\.\d\d µs per 1 ms step",
         lines[1],
     )
 
