@@ -52,11 +52,13 @@ if TYPE_CHECKING:
 
     prange = range
     typed_list: Any
+
+    def get_num_threads() -> int: ...
 else:
-    from numba import njit, prange
+    from numba import get_num_threads, njit, prange
     from numba.typed import List as typed_list
 
-__all__ = ["FAST", "NOALIAS", "njit", "prange", "typed_list", "cache_dir"]
+__all__ = ["FAST", "NOALIAS", "get_num_threads", "njit", "prange", "typed_list", "cache_dir"]
 
 FAST = {"arcp", "contract"}
 """LLVM fast-math flags of the hot step kernels: ``arcp`` (a division may become a multiplication

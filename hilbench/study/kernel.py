@@ -25,10 +25,9 @@ from __future__ import annotations
 from collections.abc import Sequence
 from typing import Any
 
-import numba
 import numpy as np
 
-from hilbench.jit import njit, prange, typed_list
+from hilbench.jit import get_num_threads, njit, prange, typed_list
 from hilbench.physics import ep_lanes as el
 from hilbench.physics import pneumatics_layout as pl
 from hilbench.physics.ep_lanes import LANES
@@ -198,7 +197,7 @@ def step_batch(runners: Sequence[ClosedLoopRun], *, parallel: bool = False) -> N
         typed_list([r.out_y for r in runners]),
         typed_list([r.out_r for r in runners]),
     )  # each runner's own record
-    parts = typed_list(_groups(runners, ks, numba.get_num_threads() if parallel else 1))
+    parts = typed_list(_groups(runners, ks, get_num_threads() if parallel else 1))
     kernel: Any = _parallel if parallel else _serial
     kernel(parts, *sys_fields, st_fields[0], nx, *st_fields[1:], rows, out_y, out_r, ks)
     for i, r in enumerate(runners):
