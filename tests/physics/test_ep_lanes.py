@@ -62,17 +62,23 @@ def _variants() -> list[np.ndarray]:
     return ps
 
 
-def test_every_lane_equals_its_one_variant_kernel_bit_for_bit() -> None:
+def _simulate(n: int) -> tuple[list[np.ndarray], np.ndarray, np.ndarray, np.ndarray]:
+    """(parameters, initial states, 1-D runs, lane runs) of the variants over ``n`` steps."""
     ps = _variants()
     ks = [pn.ep_step_consts(p, DT_S) for p in ps]
     assert len({el.lane_key(p, k) for p, k in zip(ps, ks, strict=True)}) == 1
     xs = np.stack([pn.ep_initial_state(p, N_UNITS) for p in ps])
+    x0 = xs.copy()
     lanes = el.EpLanes(N_UNITS, int(ps[0][pn.P_N_RES]))
-    n = 3200
     single = np.zeros((n, W, xs.shape[1]))
     lane_out = np.zeros_like(single)
     _run_both(xs, np.stack(ps), tuple(ks), lanes.xa, lanes.xu, lanes.xr, lanes.p, lanes.k, lanes.scratch,
               lanes.inlet, lanes.exhaust, n, single, lane_out)  # fmt: skip
+    return ps, x0, single, lane_out
+
+
+def test_every_lane_equals_its_one_variant_kernel_bit_for_bit() -> None:
+    _, _, single, lane_out = _simulate(3200)
     assert np.array_equal(single, lane_out)
     # the run went through what it should: charged cylinders, a vented one, piston regimes, dumps
     p2 = single[:, :, pn.X_UNIT0 + pn.U_P2]
@@ -89,16 +95,8 @@ def test_every_lane_equals_its_one_variant_kernel_bit_for_bit() -> None:
 
 def test_lanes_conserve_mass_like_the_one_variant_kernel() -> None:
     """Mass inside − supplied + exhausted is constant in every lane (physics, not a copy)."""
-    ps = _variants()
-    ks = [pn.ep_step_consts(p, DT_S) for p in ps]
-    xs = np.stack([pn.ep_initial_state(p, N_UNITS) for p in ps])
-    m0 = [pn.ep_mass_inventory_kg(xs[j], ps[j], N_UNITS) for j in range(W)]
-    lanes = el.EpLanes(N_UNITS, int(ps[0][pn.P_N_RES]))
-    n = 1700
-    single = np.zeros((n, W, xs.shape[1]))
-    lane_out = np.zeros_like(single)
-    _run_both(xs, np.stack(ps), tuple(ks), lanes.xa, lanes.xu, lanes.xr, lanes.p, lanes.k, lanes.scratch,
-              lanes.inlet, lanes.exhaust, n, single, lane_out)  # fmt: skip
+    ps, x0, _, lane_out = _simulate(1700)
+    m0 = [pn.ep_mass_inventory_kg(x0[j], ps[j], N_UNITS) for j in range(W)]
     for j in range(W):
         inside, sup, atm = pn.ep_mass_inventory_kg(lane_out[-1, j].copy(), ps[j], N_UNITS)
         inside0 = m0[j][0]
