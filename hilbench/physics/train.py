@@ -27,7 +27,7 @@ import math
 import numpy as np
 import numpy.typing as npt
 
-from hilbench.jit import FAST, njit
+from hilbench.jit import FAST, NOALIAS, njit
 from hilbench.physics.train_forces import adhesion_limit, brake_torque_capacity, ebrake_available
 from hilbench.physics.train_layout import *  # noqa: F403  (the index constants are public API)
 from hilbench.physics.wheelset import wheelset_step
@@ -100,6 +100,16 @@ def train_step(x: Arr, p: Arr, bc_pressure_pa: Arr, ebrake_cmd_n: Arr, dt_s: flo
     ``bc_pressure_pa[6]``: brake-cylinder pressure per bogie (Pa abs); ``ebrake_cmd_n[3]``:
     electric brake force demand per car at the rail (N, ignored for trailers).
     """
+    train_advance(x, p, bc_pressure_pa, ebrake_cmd_n, dt_s, y, True)
+
+
+@njit(cache=True, _nrt=False, error_model="numpy", fastmath=FAST, **NOALIAS)
+def train_advance(x: Arr, p: Arr, bc_pressure_pa: Arr, ebrake_cmd_n: Arr, dt_s: float, y: Arr, full: bool) -> None:
+    """:func:`train_step`; with ``full`` False only the outputs a step between two reads of
+    ``y`` needs (``Y_TIME``, ``Y_DISTANCE``, ``Y_STOPPED``, the coupler forces, the e-brake
+    achieved/available): the state ``x`` is bit for bit the same either way (the energy
+    integrals included), the other outputs keep their last values.  The closed loop reads ``y`` once per controller cycle and steps the
+    others with ``full`` False (:func:`hilbench.sim.closed_loop.mechanics_step`)."""
     dt = dt_s
     gsin = p[P_G_SIN]
     gcos = p[P_G_COS]
@@ -178,7 +188,8 @@ def train_step(x: Arr, p: Arr, bc_pressure_pa: Arr, ebrake_cmd_n: Arr, dt_s: flo
             dz = (zc - xi * tc) - zb
             ddz = (vzc - xi * vtc) - vzb
             fsz = -ksz * dz - csz * ddz
-            pe += 0.5 * (ksx * dx * dx + ksz * dz * dz)
+            if full:
+                pe += 0.5 * (ksx * dx * dx + ksz * dz * dz)
             w_damp += (csx * ddx * ddx + csz * ddz * ddz) * dt
             fxc += fsx
             fzc += fsz
@@ -203,7 +214,8 @@ def train_step(x: Arr, p: Arr, bc_pressure_pa: Arr, ebrake_cmd_n: Arr, dt_s: flo
                 dpz = zb - eta * tb
                 ddpz = vzb - eta * vtb
                 fpz = -kpz * dpz - cpz * ddpz
-                pe += 0.5 * (kpx * dpx * dpx + kpz * dpz * dpz)
+                if full:
+                    pe += 0.5 * (kpx * dpx * dpx + kpz * dpz * dpz)
                 w_damp += (cpx * ddpx * ddpx + cpz * ddpz * ddpz) * dt
                 fxb += fpx
                 fzb += fpz
@@ -221,14 +233,12 @@ def train_step(x: Arr, p: Arr, bc_pressure_pa: Arr, ebrake_cmd_n: Arr, dt_s: flo
                 # energy: the torques' work on the wheel; the rail contact takes the rest
                 xdm = 0.5 * (xd + xd1)
                 omm = 0.5 * (om + om1)
-                ke += 0.5 * (mw * xd * xd + jw * om * om)
                 dke = 0.5 * (mw * (xd1 * xd1 - xd * xd) + jw * (om1 * om1 - om * om))
                 w_shoe += tba * omm * dt
                 w_eb += tea * omm * dt
                 w_res += tra * omm * dt
                 w_slide += (fe * xdm - (tba + tea + tra) * omm) * dt - dke
                 e_grav += mw * gsin * xdm * dt
-                sum_mdv += mw * (xd1 - xd)
                 t_frame_b += tba
                 t_frame_e += tea
                 t_frame_r += tra
@@ -238,23 +248,27 @@ def train_step(x: Arr, p: Arr, bc_pressure_pa: Arr, ebrake_cmd_n: Arr, dt_s: flo
                 x[X_WX0 + a] += xd1 * dt
                 if xd1 != 0.0 or om1 != 0.0:
                     stopped = 0.0
-                f_brake += (tba + tea) / rw
-                f_rail += fr
-                f_adh += mu0 * n_pos
-                y[Y_AXLE_SPEED0 + a] = om1 * rw
-                y[Y_AXLE_LOAD0 + a] = n_load
-                y[Y_SLIP0 + a] = (xd1 - om1 * rw) / xd1 if abs(xd1) > 1e-3 else 0.0
-                y[Y_RAIL_FORCE0 + a] = fr
-                y[Y_MU_LIMIT0 + a] = mu0
-                y[Y_BRAKE_TORQUE0 + a] = tba
-                y[Y_ETORQUE0 + a] = tea
-                y[Y_SLIDING0 + a] = mode1
+                if full:
+                    ke += 0.5 * (mw * xd * xd + jw * om * om)
+                    sum_mdv += mw * (xd1 - xd)
+                    f_brake += (tba + tea) / rw
+                    f_rail += fr
+                    f_adh += mu0 * n_pos
+                    y[Y_AXLE_SPEED0 + a] = om1 * rw
+                    y[Y_AXLE_LOAD0 + a] = n_load
+                    y[Y_SLIP0 + a] = (xd1 - om1 * rw) / xd1 if abs(xd1) > 1e-3 else 0.0
+                    y[Y_RAIL_FORCE0 + a] = fr
+                    y[Y_MU_LIMIT0 + a] = mu0
+                    y[Y_BRAKE_TORQUE0 + a] = tba
+                    y[Y_ETORQUE0 + a] = tea
+                    y[Y_SLIDING0 + a] = mode1
             # reaction of the brake, motor and rolling-resistance torques on the frame (+T, §1.4)
             mtb += t_frame_b + t_frame_e + t_frame_r
-            y[g + D_XB + ob] = fxb
-            y[g + D_ZB + ob] = fzb
-            y[g + D_TB + ob] = mtb
-            ke += 0.5 * (mb * (vxb * vxb + vzb * vzb) + jb * vtb * vtb)
+            if full:
+                y[g + D_XB + ob] = fxb
+                y[g + D_ZB + ob] = fzb
+                y[g + D_TB + ob] = mtb
+                ke += 0.5 * (mb * (vxb * vxb + vzb * vzb) + jb * vtb * vtb)
             nvxb = vxb + fxb * inv_mb * dt
             nvzb = vzb + fzb * inv_mb * dt
             nvtb = vtb + mtb * inv_jb * dt
@@ -262,42 +276,46 @@ def train_step(x: Arr, p: Arr, bc_pressure_pa: Arr, ebrake_cmd_n: Arr, dt_s: flo
             w_shoe -= t_frame_b * 0.5 * (vtb + nvtb) * dt
             w_eb -= t_frame_e * 0.5 * (vtb + nvtb) * dt
             w_res -= t_frame_r * 0.5 * (vtb + nvtb) * dt
-            sum_mdv += mb * (nvxb - vxb)
+            if full:
+                sum_mdv += mb * (nvxb - vxb)
             x[v + D_XB + ob] = nvxb
             x[v + D_ZB + ob] = nvzb
             x[v + D_TB + ob] = nvtb
             x[q + D_XB + ob] = xb + nvxb * dt
             x[q + D_ZB + ob] = zb + nvzb * dt
             x[q + D_TB + ob] = tb + nvtb * dt
-        y[g + D_XC] = fxc
-        y[g + D_ZC] = fzc
-        y[g + D_TC] = mtc
-        ke += 0.5 * (mc * (vxc * vxc + vzc * vzc) + jc * vtc * vtc)
+        if full:
+            y[g + D_XC] = fxc
+            y[g + D_ZC] = fzc
+            y[g + D_TC] = mtc
+            ke += 0.5 * (mc * (vxc * vxc + vzc * vzc) + jc * vtc * vtc)
         nvxc = vxc + fxc * inv_mc * dt
         nvzc = vzc + fzc * inv_mc * dt
         nvtc = vtc + mtc * inv_jc * dt
         e_grav += mc * gsin * 0.5 * (vxc + nvxc) * dt
         w_res += f_aero * 0.5 * (vxc + nvxc) * dt
-        sum_mdv += mc * (nvxc - vxc)
-        if k == 0:
-            lead_accel = (nvxc - vxc) / dt
+        if full:
+            sum_mdv += mc * (nvxc - vxc)
+            if k == 0:
+                lead_accel = (nvxc - vxc) / dt
         x[v + D_XC] = nvxc
         x[v + D_ZC] = nvzc
         x[v + D_TC] = nvtc
         x[q + D_XC] = xc + nvxc * dt
         x[q + D_ZC] = zc + nvzc * dt
         x[q + D_TC] = tc + nvtc * dt
-        y[Y_AIR_SPRING_P0 + k] = p[P_P_ATM] + (mc * gcos + support) / p[c + C_AS_AREA]
-        y[Y_CAR_MASS0 + k] = p[c + C_MCAR]
-    # energy snapshot on entry (before this step's increments), then accumulate
-    y[Y_E_KINETIC] = ke
-    y[Y_E_SPRING] = pe
-    y[Y_W_SHOE] = x[X_W_SHOE]
-    y[Y_W_EBRAKE] = x[X_W_EBRAKE]
-    y[Y_W_SLIDE] = x[X_W_SLIDE]
-    y[Y_W_DAMPER] = x[X_W_DAMPER]
-    y[Y_W_RESIST] = x[X_W_RESIST]
-    y[Y_E_GRAVITY] = x[X_E_GRAVITY]
+        if full:
+            y[Y_AIR_SPRING_P0 + k] = p[P_P_ATM] + (mc * gcos + support) / p[c + C_AS_AREA]
+            y[Y_CAR_MASS0 + k] = p[c + C_MCAR]
+    if full:  # energy snapshot on entry (before this step's increments), then accumulate
+        y[Y_E_KINETIC] = ke
+        y[Y_E_SPRING] = pe
+        y[Y_W_SHOE] = x[X_W_SHOE]
+        y[Y_W_EBRAKE] = x[X_W_EBRAKE]
+        y[Y_W_SLIDE] = x[X_W_SLIDE]
+        y[Y_W_DAMPER] = x[X_W_DAMPER]
+        y[Y_W_RESIST] = x[X_W_RESIST]
+        y[Y_E_GRAVITY] = x[X_E_GRAVITY]
     x[X_W_SHOE] += w_shoe
     x[X_W_EBRAKE] += w_eb
     x[X_W_SLIDE] += w_slide
@@ -305,15 +323,16 @@ def train_step(x: Arr, p: Arr, bc_pressure_pa: Arr, ebrake_cmd_n: Arr, dt_s: flo
     x[X_W_RESIST] += w_res
     x[X_E_GRAVITY] += e_grav
     x[X_TIME] += dt
-    y[Y_SPEED] = x[X_QD0 + D_XC]
-    y[Y_ACCEL] = lead_accel
     y[Y_DISTANCE] = x[X_Q0 + D_XC]
     y[Y_TIME] = x[X_TIME]
-    y[Y_ACCEL_COM] = sum_mdv / (p[P_M_TOTAL] * dt)
-    y[Y_BRAKE_FORCE] = f_brake
-    y[Y_RAIL_FORCE] = f_rail
-    y[Y_ADHESION_FORCE] = f_adh
     y[Y_STOPPED] = stopped
+    if full:
+        y[Y_SPEED] = x[X_QD0 + D_XC]
+        y[Y_ACCEL] = lead_accel
+        y[Y_ACCEL_COM] = sum_mdv / (p[P_M_TOTAL] * dt)
+        y[Y_BRAKE_FORCE] = f_brake
+        y[Y_RAIL_FORCE] = f_rail
+        y[Y_ADHESION_FORCE] = f_adh
 
 
 # re-exports below the kernels (train_pack imports this module's layout)

@@ -46,7 +46,7 @@ from hilbench.physics.pneumatics import (
     ep_step_consts,
     ep_v1_pressures_pa,
 )
-from hilbench.physics.train import train_initial_state, train_step
+from hilbench.physics.train import train_advance, train_initial_state, train_step
 from hilbench.sim.cl_pack import N_SC, SC_BLENDED, SC_CYCLE, SC_DT, SC_N_SUB, SC_T_INIT, ClState, ClSystem
 from hilbench.sim.columns import train_columns
 from hilbench.sim.driver_demand import MODE_CODES, DriverDemand
@@ -167,10 +167,26 @@ def standstill(ev, stopped, time_s, distance_m):
 
 
 @njit(cache=True, inline="always")
-def mechanics_step(x, p, bc, edem, dt, y, ev):
+def mechanics_step(x, p, bc, edem, dt, y, ev, full, xs):
     """One mechanics step after the EP brakes advanced (``bc`` their cylinder pressures): the
-    train, then the standstill event.  Returns True at standstill after brake initiation."""
-    train_step(x, p, bc, edem, dt, y)
+    train, then the standstill event.  Returns True at standstill after brake initiation.
+
+    ``full``: the step whose outputs are read (the row's last: the record and the next
+    controller cycle read ``y``); the others fill only the outputs the standstill check needs
+    (``train_advance``), the state is the same.  A step that is not ``full`` but ends the run
+    at standstill is redone from its entry state (kept in ``xs``, the ``X_RING0`` slots before
+    the e-brake rings, which a redo writes with the same values) with every output: the stop
+    row records that step, as ``hilbench sim`` always did."""
+    if full:
+        train_advance(x, p, bc, edem, dt, y, True)
+    else:
+        for i in range(tr.X_RING0):
+            xs[i] = x[i]
+        train_advance(x, p, bc, edem, dt, y, False)
+        if y[tr.Y_STOPPED] == 1.0 and ev[EV_INITIATED] == 1.0:
+            for i in range(tr.X_RING0):
+                x[i] = xs[i]
+            train_advance(x, p, bc, edem, dt, y, True)
     return standstill(ev, y[tr.Y_STOPPED], y[tr.Y_TIME], y[tr.Y_DISTANCE])
 
 
@@ -205,14 +221,15 @@ def _run_rows(sy, st, row, row_end, out_y, out_r):
     one SIMD call (``ep_advance_lanes``, bit for bit ``ep_advance``)."""
     pe, dt, n_sub = sy.p_ep, sy.sched[SC_DT], int(sy.sched[SC_N_SUB])
     ek = ep_step_consts(pe, dt)  # the EP sub-step constants, once per call instead of every step
+    xs = np.empty(tr.X_RING0)  # a mechanics step's entry state (see mechanics_step)
     while row < row_end:
         ep_v1_pressures_pa(st.xe, NB, st.v1)
         mode, dem = cycle_start(sy, st)
         stopped = False
-        for _ in range(n_sub):
+        for i in range(n_sub):
             ep_advance(st.xe, pe, NB, st.inlet, st.exhaust, dt, ek)
             ep_bc_pressures_pa(st.xe, NB, st.bc)
-            if mechanics_step(st.x, sy.p_train, st.bc, st.edem, dt, st.y, st.ev):
+            if mechanics_step(st.x, sy.p_train, st.bc, st.edem, dt, st.y, st.ev, i == n_sub - 1, xs):
                 stopped = True
                 break
         record_row(st, row, out_y, out_r, mode, dem)

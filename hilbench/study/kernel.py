@@ -32,6 +32,7 @@ from hilbench.physics import ep_lanes as el
 from hilbench.physics import pneumatics_layout as pl
 from hilbench.physics.ep_lanes import LANES
 from hilbench.physics.pneumatics import ep_step_consts
+from hilbench.physics.train_layout import X_RING0
 from hilbench.sim.cl_pack import SC_DT, SC_N_SUB, ClState, ClSystem
 from hilbench.sim.closed_loop import NB, ClosedLoopRun, cycle_start, mechanics_step, record_row
 
@@ -87,6 +88,7 @@ def _lanes(
     stopped = np.zeros(w, dtype=np.bool_)
     mode = np.zeros(w)
     dem = np.zeros(w)
+    xs = np.empty(X_RING0)  # a mechanics step's entry state (mechanics_step)
     v0 = ids[0]
     nxt = 0
     for lane in range(w):  # every lane starts valid (a copy of the first variant), then takes its own
@@ -113,7 +115,7 @@ def _lanes(
                 e_inl[b * w + lane] = st.inlet[b]
                 e_exh[b * w + lane] = st.exhaust[b]
             stopped[lane] = False
-        for _ in range(n_sub):
+        for i in range(n_sub):
             el.ep_advance_lanes(e_xa, e_xu, e_xr, e_p, e_k, e_scratch, n_units, e_inl, e_exh, dt)
             for lane in range(w):  # the trains one by one: hilbench sim's train step
                 v = lane_v[lane]
@@ -122,7 +124,7 @@ def _lanes(
                 bcv = bc[v]
                 for b in range(n_units):
                     bcv[b] = el.lanes_bc_pressure_pa(e_xu, b, lane)
-                if mechanics_step(x[v, : nx[v]], sp[v], bcv, ed[v], dt, y[v], ev[v]):
+                if mechanics_step(x[v, : nx[v]], sp[v], bcv, ed[v], dt, y[v], ev[v], i == n_sub - 1, xs):
                     stopped[lane] = True  # the EP state at the stop: the lane runs on, unrecorded
                     el.get_lane(e_xa, e_xu, e_xr, lane, xe[v])
         for lane in range(w):
