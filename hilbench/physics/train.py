@@ -93,23 +93,30 @@ def _couplers(x: Arr, p: Arr, dt: float, y: Arr) -> tuple[float, float]:
     return pe, wd
 
 
-@njit(cache=True, _nrt=False, error_model="numpy", fastmath=FAST)  # no reference counting: allocates nothing
+@njit(cache=True, _nrt=False, error_model="numpy", fastmath=FAST, **NOALIAS)  # allocates nothing
 def train_step(x: Arr, p: Arr, bc_pressure_pa: Arr, ebrake_cmd_n: Arr, dt_s: float, y: Arr) -> None:
     """Advance the train state ``x`` in place by ``dt_s`` and fill the outputs ``y``.
 
     ``bc_pressure_pa[6]``: brake-cylinder pressure per bogie (Pa abs); ``ebrake_cmd_n[3]``:
     electric brake force demand per car at the rail (N, ignored for trailers).
     """
-    train_advance(x, p, bc_pressure_pa, ebrake_cmd_n, dt_s, y, True)
+    _advance(x, p, bc_pressure_pa, ebrake_cmd_n, dt_s, y, True)
 
 
 @njit(cache=True, _nrt=False, error_model="numpy", fastmath=FAST, **NOALIAS)
-def train_advance(x: Arr, p: Arr, bc_pressure_pa: Arr, ebrake_cmd_n: Arr, dt_s: float, y: Arr, full: bool) -> None:
-    """:func:`train_step`; with ``full`` False only the outputs a step between two reads of
-    ``y`` needs (``Y_TIME``, ``Y_DISTANCE``, ``Y_STOPPED``, the coupler forces, the e-brake
-    achieved/available): the state ``x`` is bit for bit the same either way (the energy
-    integrals included), the other outputs keep their last values.  The closed loop reads ``y`` once per controller cycle and steps the
-    others with ``full`` False (:func:`hilbench.sim.closed_loop.mechanics_step`)."""
+def train_partial(x: Arr, p: Arr, bc_pressure_pa: Arr, ebrake_cmd_n: Arr, dt_s: float, y: Arr) -> None:
+    """:func:`train_step` filling only the outputs a step between two reads of ``y`` needs
+    (``Y_TIME``, ``Y_DISTANCE``, ``Y_STOPPED``, the coupler forces, the e-brake
+    achieved/available): the state ``x`` is bit for bit :func:`train_step`'s (the energy
+    integrals included), the other outputs keep their last values.  The closed loop reads ``y``
+    once per controller cycle and takes the other steps with this
+    (:func:`hilbench.sim.closed_loop.mechanics_step`)."""
+    _advance(x, p, bc_pressure_pa, ebrake_cmd_n, dt_s, y, False)
+
+
+@njit(cache=True, inline="always")
+def _advance(x: Arr, p: Arr, bc_pressure_pa: Arr, ebrake_cmd_n: Arr, dt_s: float, y: Arr, full: bool) -> None:
+    """The step; ``full`` is a constant of each caller, so each compiles without the other's branches."""
     dt = dt_s
     gsin = p[P_G_SIN]
     gcos = p[P_G_COS]

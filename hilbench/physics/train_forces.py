@@ -23,6 +23,7 @@ from hilbench.physics.train_layout import (
     C_E_VF1,
     C_MU0,
     C_MU_N,
+    C_MU_SLOPE,
     C_MU_V0,
     C_RBR,
     P_ADH_FIXED,
@@ -52,18 +53,16 @@ def slide_friction(p: Arr, mu0: float, slip_m_s: float) -> float:
 
 @njit(cache=True, inline="always")
 def shoe_mu(p: Arr, c: int, speed_m_s: float) -> float:
-    """Shoe/pad friction μ_s(v), piecewise linear in the car's table, flat beyond its ends."""
+    """Shoe/pad friction μ_s(v), piecewise linear in the car's table, flat beyond its ends:
+    μ_0 + Σ_i s_i·clamp(v − v_(i−1), 0, v_i − v_(i−1)) with the segment slopes s_i packed
+    (``C_MU_SLOPE``), so no search and no division per wheelset."""
     n = int(p[c + C_MU_N])
     v = abs(speed_m_s)
-    if v <= p[c + C_MU_V0]:
-        return p[c + C_MU0]
+    mu = p[c + C_MU0]
     for i in range(1, n):
-        v1 = p[c + C_MU_V0 + i]
-        if v <= v1:
-            v0 = p[c + C_MU_V0 + i - 1]
-            m0 = p[c + C_MU0 + i - 1]
-            return m0 + (p[c + C_MU0 + i] - m0) * (v - v0) / (v1 - v0)
-    return p[c + C_MU0 + n - 1]
+        v0 = p[c + C_MU_V0 + i - 1]
+        mu += p[c + C_MU_SLOPE + i] * min(max(v - v0, 0.0), p[c + C_MU_V0 + i] - v0)
+    return mu
 
 
 @njit(cache=True, inline="always")

@@ -83,9 +83,9 @@ P_M_EFF_TOTAL  16  kg       mass_eff_total_kg: total mass + Σ J_eff/Rw²
 .. <<< table TRAIN_P
 
 .. >>> table TRAIN_P_CAR
-================  ====  =========  ============================================================================
+================  ====  =========  ========================================================================================
 constant          at    unit       meaning
-================  ====  =========  ============================================================================
+================  ====  =========  ========================================================================================
 C_MOTORED         0     0/1        motored: motor car
 C_MC              1     kg         body_mass_kg: body mass
 C_JC              2     kg·m²      body_pitch_inertia_kg_m2: body pitch inertia
@@ -143,7 +143,8 @@ C_INV_MW          67    1/kg       inv_wheelset_mass: 1/wheelset mass
 C_INV_JW          68    1/(kg·m²)  inv_wheelset_inertia: 1/J_eff
 C_INV_RW          69    1/m        inv_wheel_radius: 1/Rw
 C_INV_ROLL        70               inv_roll: 1/(J_eff + m_w·Rw²): F_cr = (J·F_e + m·Rw·T)·this
-================  ====  =========  ============================================================================
+C_MU_SLOPE        71+8  s/m        mu_slope: slope of the μ_s(v) segment ending at point i (slot 0 and beyond the table: 0)
+================  ====  =========  ========================================================================================
 .. <<< table TRAIN_P_CAR
 
 Outputs ``y``; the energies (``e_kinetic_j`` to ``e_gravity_j``) are evaluated on entry (time
@@ -330,8 +331,15 @@ TRAIN_P_CAR = Block(
         Field("inv_wheelset_inertia", "C_INV_JW", unit="1/(kg·m²)", doc="1/J_eff"),
         Field("inv_wheel_radius", "C_INV_RW", unit="1/m", doc="1/Rw"),
         Field("inv_roll", "C_INV_ROLL", doc="1/(J_eff + m_w·Rw²): F_cr = (J·F_e + m·Rw·T)·this"),
+        Field(
+            "mu_slope",
+            "C_MU_SLOPE",
+            MAX_MU_POINTS,
+            "s/m",
+            "slope of the μ_s(v) segment ending at point i (slot 0 and beyond the table: 0)",
+        ),  # fmt: skip
     ),
-    size=72,
+    size=80,
     size_const="P_CAR_STRIDE",
     view="TrainCarParamView",
 )
@@ -486,7 +494,8 @@ C_INV_MW = 67  # inv_wheelset_mass 1/kg
 C_INV_JW = 68  # inv_wheelset_inertia 1/(kg·m²)
 C_INV_RW = 69  # inv_wheel_radius 1/m
 C_INV_ROLL = 70  # inv_roll
-P_CAR_STRIDE = 72
+C_MU_SLOPE = 71  # mu_slope [8] s/m
+P_CAR_STRIDE = 80
 # <<< constants TRAIN_P_CAR
 
 # >>> constants TRAIN_Y
@@ -717,6 +726,7 @@ class TrainCarParamView(NamedTuple):
     inv_wheelset_inertia: FloatArray  # 1/(kg·m²) 1/J_eff
     inv_wheel_radius: FloatArray  # 1/m 1/Rw
     inv_roll: FloatArray  # 1/(J_eff + m_w·Rw²): F_cr = (J·F_e + m·Rw·T)·this
+    mu_slope: FloatArray  # s/m slope of the μ_s(v) segment ending at point i (slot 0 and beyond the table: 0)
 
 
 def train_car_param_view(a: FloatArray) -> TrainCarParamView:
@@ -779,6 +789,7 @@ def train_car_param_view(a: FloatArray) -> TrainCarParamView:
         a[..., C_INV_JW],
         a[..., C_INV_RW],
         a[..., C_INV_ROLL],
+        a[..., C_MU_SLOPE : C_MU_SLOPE + 8],
     )
 
 

@@ -70,6 +70,8 @@ def _pack_car(p: FloatArray, c: int, car: CarTypeParams, load_case: str, g_cos: 
     pri = car.primary
     br = car.brake
     m_car = car_mass_kg(car, load_case)
+    speeds = [kmh_to_m_s(v_kmh) for v_kmh in br.friction_speed_kmh]
+    mus = [mu * br.friction_level for mu in br.friction_coefficient]
     TRAIN_P_CAR.write(
         p,
         c,
@@ -109,8 +111,9 @@ def _pack_car(p: FloatArray, c: int, car: CarTypeParams, load_case: str, g_cos: 
         car_mass_kg=m_car,
         car_mass_eff_kg=m_car + 4.0 * jw / rw**2,
         mu_points=float(len(br.friction_speed_kmh)),
-        mu_speed_m_s=[kmh_to_m_s(v_kmh) for v_kmh in br.friction_speed_kmh],
-        mu=[mu * br.friction_level for mu in br.friction_coefficient],
+        mu_speed_m_s=speeds,
+        mu=mus,
+        mu_slope=[0.0] + [(b - a) / (vb - va) for a, b, va, vb in zip(mus, mus[1:], speeds, speeds[1:])],
     )
     eb = car.electric_brake
     if car.motored and eb is not None:

@@ -46,7 +46,7 @@ from hilbench.physics.pneumatics import (
     ep_step_consts,
     ep_v1_pressures_pa,
 )
-from hilbench.physics.train import train_advance, train_initial_state, train_step
+from hilbench.physics.train import train_initial_state, train_partial, train_step
 from hilbench.sim.cl_pack import N_SC, SC_BLENDED, SC_CYCLE, SC_DT, SC_N_SUB, SC_T_INIT, ClState, ClSystem
 from hilbench.sim.columns import train_columns
 from hilbench.sim.driver_demand import MODE_CODES, DriverDemand
@@ -173,20 +173,20 @@ def mechanics_step(x, p, bc, edem, dt, y, ev, full, xs):
 
     ``full``: the step whose outputs are read (the row's last: the record and the next
     controller cycle read ``y``); the others fill only the outputs the standstill check needs
-    (``train_advance``), the state is the same.  A step that is not ``full`` but ends the run
+    (``train_partial``), the state is the same.  A step that is not ``full`` but ends the run
     at standstill is redone from its entry state (kept in ``xs``, the ``X_RING0`` slots before
     the e-brake rings, which a redo writes with the same values) with every output: the stop
     row records that step, as ``hilbench sim`` always did."""
     if full:
-        train_advance(x, p, bc, edem, dt, y, True)
+        train_step(x, p, bc, edem, dt, y)
     else:
         for i in range(tr.X_RING0):
             xs[i] = x[i]
-        train_advance(x, p, bc, edem, dt, y, False)
+        train_partial(x, p, bc, edem, dt, y)
         if y[tr.Y_STOPPED] == 1.0 and ev[EV_INITIATED] == 1.0:
             for i in range(tr.X_RING0):
                 x[i] = xs[i]
-            train_advance(x, p, bc, edem, dt, y, True)
+            train_step(x, p, bc, edem, dt, y)
     return standstill(ev, y[tr.Y_STOPPED], y[tr.Y_TIME], y[tr.Y_DISTANCE])
 
 

@@ -1,7 +1,7 @@
-"""Steps that fill only some outputs (``train_advance(..., full=False)``) change nothing else.
+"""Steps that fill only some outputs (``train_partial``) change nothing else.
 
 The closed loop and the batched studies read the train outputs once per controller cycle (the
-record and the BCUs' inputs) and step the mechanics in between with ``full`` False.  What must
+record and the BCUs' inputs) and take the mechanics steps in between with ``train_partial``.  What must
 hold, against ``train_step`` (every output, every step) run side by side from the same state:
 
 * the state after every step is bit for bit the same (the energy integrals included);
@@ -44,7 +44,7 @@ def test_partial_steps_keep_the_state_and_fill_every_output_on_full_steps() -> N
     for i in range(20000):
         full = i % 10 == 9
         tr.train_step(x_ref, p, bc, eb, 1e-3, y_ref)
-        tr.train_advance(x, p, bc, eb, 1e-3, y, full)
+        (tr.train_step if full else tr.train_partial)(x, p, bc, eb, 1e-3, y)
         assert np.array_equal(x, x_ref), f"state differs after step {i}"
         if full:
             assert np.array_equal(y, y_ref), f"outputs differ after full step {i}"
