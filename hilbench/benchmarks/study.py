@@ -41,6 +41,9 @@ STUDY = CONFIG_DIR / "studies" / "blended_45kmh_lhs.yaml"
 SMOKE_BELOW_S = 1.0
 """``sim_seconds`` below this (the smoke test's tiny size): study.e2e/study.dask run 4/8 variants."""
 SCENARIO = SCENARIO_DIR / "ep_compound_45kmh.yaml"
+KERNEL_ROUNDS = 5
+"""Batched calls per ``study.kernel`` figure (≈ 1.3 s each), the best kept: on this shared
+2-vCPU machine one call in two or three runs ±10 % slow."""
 
 
 def _single_kernel() -> tuple[float, float, int]:
@@ -87,7 +90,7 @@ def bench_study_kernel(sim_seconds: float) -> BenchResult:
         step_batch([ClosedLoopRun(*b.build(values[0]))])
         warm = time.perf_counter() - t0
         best, cpu, steps = float("inf"), float("inf"), 0
-        for _ in range(2):
+        for _ in range(KERNEL_ROUNDS):
             runners = [ClosedLoopRun(*b.build(v)) for v in values]
             for r in runners:
                 r.first_row()
@@ -101,7 +104,7 @@ def bench_study_kernel(sim_seconds: float) -> BenchResult:
         "study.kernel",
         warm,
         f"64 variants of {SCENARIO.stem} in one batched call (step_batch: stacking + kernel), one core "
-        "(best of 2); single run (ClosedLoopRun.run) in the same process; wall clock, then process CPU",
+        f"(best of {KERNEL_ROUNDS}); single run (ClosedLoopRun.run) in the same process; wall clock, then process CPU",
         [
             Figure("batched", best / steps * 1e6, " µs per variant-step", ".2f"),
             Figure("= per variant", steps * 1e-3 / best, "× real time", ".0f"),

@@ -122,12 +122,17 @@ def _advance(x: Arr, p: Arr, bc_pressure_pa: Arr, ebrake_cmd_n: Arr, dt_s: float
     gcos = p[P_G_COS]
     _ebrake_actuators(x, p, ebrake_cmd_n, dt, y)
     pe, w_damp = _couplers(x, p, dt, y)
+    # the step's work integrals are sums of power terms (midpoint velocities), each sum times dt
+    # once at the end: damper power, shoe/e-brake/resistance torque power, slide power, m·v on
+    # the gradient; the wheelsets' kinetic energy change is summed as m·Δv·v_mid
+    p_damp = 0.0
     ke = 0.0
-    w_shoe = 0.0
-    w_eb = 0.0
-    w_slide = 0.0
-    w_res = 0.0
-    e_grav = 0.0
+    pw_shoe = 0.0
+    pw_eb = 0.0
+    pw_slide = 0.0
+    pw_res = 0.0
+    mv_grav = 0.0  # Σ m·v_mid: × g·sin θ·dt, the potential energy gained
+    dke = 0.0  # the wheelsets' kinetic energy change
     sum_mdv = 0.0
     f_brake = 0.0
     f_rail = 0.0
@@ -197,7 +202,7 @@ def _advance(x: Arr, p: Arr, bc_pressure_pa: Arr, ebrake_cmd_n: Arr, dt_s: float
             fsz = -ksz * dz - csz * ddz
             if full:
                 pe += 0.5 * (ksx * dx * dx + ksz * dz * dz)
-            w_damp += (csx * ddx * ddx + csz * ddz * ddz) * dt
+            p_damp += csx * ddx * ddx + csz * ddz * ddz
             fxc += fsx
             fzc += fsz
             mtc += (hbc - hc) * fsx - xi * fsz
@@ -223,7 +228,7 @@ def _advance(x: Arr, p: Arr, bc_pressure_pa: Arr, ebrake_cmd_n: Arr, dt_s: float
                 fpz = -kpz * dpz - cpz * ddpz
                 if full:
                     pe += 0.5 * (kpx * dpx * dpx + kpz * dpz * dpz)
-                w_damp += (cpx * ddpx * ddpx + cpz * ddpz * ddpz) * dt
+                p_damp += cpx * ddpx * ddpx + cpz * ddpz * ddpz
                 fxb += fpx
                 fzb += fpz
                 mtb += (rw - hb) * fpx - eta * fpz
@@ -240,12 +245,15 @@ def _advance(x: Arr, p: Arr, bc_pressure_pa: Arr, ebrake_cmd_n: Arr, dt_s: float
                 # energy: the torques' work on the wheel; the rail contact takes the rest
                 xdm = 0.5 * (xd + xd1)
                 omm = 0.5 * (om + om1)
-                dke = 0.5 * (mw * (xd1 * xd1 - xd * xd) + jw * (om1 * om1 - om * om))
-                w_shoe += tba * omm * dt
-                w_eb += tea * omm * dt
-                w_res += tra * omm * dt
-                w_slide += (fe * xdm - (tba + tea + tra) * omm) * dt - dke
-                e_grav += mw * gsin * xdm * dt
+                pw_b = tba * omm
+                pw_e = tea * omm
+                pw_r = tra * omm
+                pw_shoe += pw_b
+                pw_eb += pw_e
+                pw_res += pw_r
+                pw_slide += fe * xdm - (pw_b + pw_e + pw_r)
+                dke += mw * (xd1 - xd) * xdm + jw * (om1 - om) * omm
+                mv_grav += mw * xdm
                 t_frame_b += tba
                 t_frame_e += tea
                 t_frame_r += tra
@@ -279,10 +287,11 @@ def _advance(x: Arr, p: Arr, bc_pressure_pa: Arr, ebrake_cmd_n: Arr, dt_s: float
             nvxb = vxb + fxb * inv_mb * dt
             nvzb = vzb + fzb * inv_mb * dt
             nvtb = vtb + mtb * inv_jb * dt
-            e_grav += mb * gsin * 0.5 * (vxb + nvxb) * dt
-            w_shoe -= t_frame_b * 0.5 * (vtb + nvtb) * dt
-            w_eb -= t_frame_e * 0.5 * (vtb + nvtb) * dt
-            w_res -= t_frame_r * 0.5 * (vtb + nvtb) * dt
+            mv_grav += mb * 0.5 * (vxb + nvxb)
+            vtm = 0.5 * (vtb + nvtb)
+            pw_shoe -= t_frame_b * vtm
+            pw_eb -= t_frame_e * vtm
+            pw_res -= t_frame_r * vtm
             if full:
                 sum_mdv += mb * (nvxb - vxb)
             x[v + D_XB + ob] = nvxb
@@ -299,8 +308,9 @@ def _advance(x: Arr, p: Arr, bc_pressure_pa: Arr, ebrake_cmd_n: Arr, dt_s: float
         nvxc = vxc + fxc * inv_mc * dt
         nvzc = vzc + fzc * inv_mc * dt
         nvtc = vtc + mtc * inv_jc * dt
-        e_grav += mc * gsin * 0.5 * (vxc + nvxc) * dt
-        w_res += f_aero * 0.5 * (vxc + nvxc) * dt
+        vxm = 0.5 * (vxc + nvxc)
+        mv_grav += mc * vxm
+        pw_res += f_aero * vxm
         if full:
             sum_mdv += mc * (nvxc - vxc)
             if k == 0:
@@ -323,12 +333,12 @@ def _advance(x: Arr, p: Arr, bc_pressure_pa: Arr, ebrake_cmd_n: Arr, dt_s: float
         y[Y_W_DAMPER] = x[X_W_DAMPER]
         y[Y_W_RESIST] = x[X_W_RESIST]
         y[Y_E_GRAVITY] = x[X_E_GRAVITY]
-    x[X_W_SHOE] += w_shoe
-    x[X_W_EBRAKE] += w_eb
-    x[X_W_SLIDE] += w_slide
-    x[X_W_DAMPER] += w_damp
-    x[X_W_RESIST] += w_res
-    x[X_E_GRAVITY] += e_grav
+    x[X_W_SHOE] += pw_shoe * dt
+    x[X_W_EBRAKE] += pw_eb * dt
+    x[X_W_SLIDE] += pw_slide * dt - dke
+    x[X_W_DAMPER] += w_damp + p_damp * dt
+    x[X_W_RESIST] += pw_res * dt
+    x[X_E_GRAVITY] += gsin * mv_grav * dt
     x[X_TIME] += dt
     y[Y_DISTANCE] = x[X_Q0 + D_XC]
     y[Y_TIME] = x[X_TIME]
