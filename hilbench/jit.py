@@ -54,11 +54,44 @@ if TYPE_CHECKING:
     typed_list: Any
 
     def get_num_threads() -> int: ...
+
+    def f64_rows(address: int, rows: int, cols: int) -> Any: ...
 else:
-    from numba import get_num_threads, njit, prange
+    from numba import get_num_threads, njit, prange, types
+    from numba.core import cgutils
+    from numba.extending import intrinsic
+    from numba.np.arrayobj import populate_array
     from numba.typed import List as typed_list
 
-__all__ = ["FAST", "NOALIAS", "get_num_threads", "njit", "prange", "typed_list", "cache_dir"]
+    _ROWS = types.Array(types.float64, 2, "C")
+
+    @intrinsic
+    def f64_rows(typingctx: Any, address: Any, rows: Any, cols: Any) -> Any:
+        """The C-contiguous float64 array ``(rows, cols)`` at ``address`` (``a.ctypes.data``), in
+        compiled code: a view without a reference count (no meminfo), for kernels compiled
+        ``_nrt=False`` that write into arrays they get by address.  The caller keeps the
+        arrays alive and checks their dtype, layout and shape."""
+        if not all(isinstance(t, types.Integer) for t in (address, rows, cols)):
+            return None
+
+        def codegen(context: Any, builder: Any, signature: Any, args: Any) -> Any:
+            addr, nr, nc = (context.cast(builder, v, t, types.intp) for v, t in zip(args, signature.args))
+            ary = context.make_array(_ROWS)(context, builder)
+            itemsize = context.get_constant(types.intp, 8)
+            populate_array(
+                ary,
+                data=builder.inttoptr(addr, context.get_value_type(types.CPointer(types.float64))),
+                shape=cgutils.pack_array(builder, [nr, nc]),
+                strides=cgutils.pack_array(builder, [builder.mul(nc, itemsize), itemsize]),
+                itemsize=itemsize,
+                meminfo=None,
+            )
+            return ary._getvalue()
+
+        return _ROWS(address, rows, cols), codegen
+
+
+__all__ = ["FAST", "NOALIAS", "f64_rows", "get_num_threads", "njit", "prange", "typed_list", "cache_dir"]
 
 FAST = {"arcp", "contract"}
 """LLVM fast-math flags of the hot step kernels: ``arcp`` (a division may become a multiplication

@@ -58,7 +58,7 @@ def control_cycle(
     )
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)  # allocates nothing: its row views are not reference-counted
 def control_cycle_into(
     s: np.ndarray,
     p: np.ndarray,

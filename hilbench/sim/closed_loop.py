@@ -193,7 +193,8 @@ def mechanics_step(x, p, bc, edem, dt, y, ev, full, xs):
 @njit(cache=True, inline="always")
 def record_row(st, row, out_y, out_r, mode, dem):
     """Row ``row`` of the record: the train outputs and the brake side (``R_*`` columns)."""
-    out_y[row, :] = st.y
+    for j in range(st.y.shape[0]):  # a loop: a slice assignment may allocate (no NRT here)
+        out_y[row, j] = st.y[j]
     r = out_r[row]
     for b in range(NB):
         r[R_V1 + b] = st.v1[b]
@@ -210,18 +211,18 @@ def record_row(st, row, out_y, out_r, mode, dem):
     r[R_MODE] = mode
 
 
-@njit(cache=True, error_model="numpy")
-def _run_rows(sy, st, row, row_end, out_y, out_r):
+@njit(cache=True, error_model="numpy", _nrt=False)  # allocates nothing: no reference counting of its views
+def _run_rows(sy, st, row, row_end, out_y, out_r, xs):
     """Simulate rows [row, row_end) of one controller cycle (``n_sub`` steps) each.
 
     ``sy``: the packed system (:class:`~hilbench.sim.cl_pack.ClSystem`), ``st``: the run's
     state (:class:`~hilbench.sim.cl_pack.ClState`).  The batched study kernel
     (:mod:`hilbench.study.kernel`) runs the same row — :func:`cycle_start`, ``n_sub`` × (EP
     step, :func:`mechanics_step`), :func:`record_row` — with the EP brakes of four variants in
-    one SIMD call (``ep_advance_lanes``, bit for bit ``ep_advance``)."""
+    one SIMD call (``ep_advance_lanes``, bit for bit ``ep_advance``).  ``xs``: ``X_RING0``
+    slots of scratch (a mechanics step's entry state, see :func:`mechanics_step`)."""
     pe, dt, n_sub = sy.p_ep, sy.sched[SC_DT], int(sy.sched[SC_N_SUB])
     ek = ep_step_consts(pe, dt)  # the EP sub-step constants, once per call instead of every step
-    xs = np.empty(tr.X_RING0)  # a mechanics step's entry state (see mechanics_step)
     while row < row_end:
         ep_v1_pressures_pa(st.xe, NB, st.v1)
         mode, dem = cycle_start(sy, st)
@@ -372,13 +373,14 @@ class ClosedLoopRun:
         """Run until standstill, the time limit, or ``stop()`` (checked every chunk)."""
         if self.rows == 0:
             self.first_row()
+        xs = np.empty(tr.X_RING0)
         self.rows = run_chunks(
             self.scenario.name,
             self.rows,
             self.out_y.shape[0],
             self.cycle_s,
             self.st.ev,
-            lambda row, end: _run_rows(self.sys, self.st, row, end, self.out_y, self.out_r),
+            lambda row, end: _run_rows(self.sys, self.st, row, end, self.out_y, self.out_r, xs),
             stop,
             lambda: float(self.st.x[tr.X_TIME]),
         )

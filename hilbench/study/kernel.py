@@ -27,14 +27,14 @@ from typing import Any
 
 import numpy as np
 
-from hilbench.jit import get_num_threads, njit, prange, typed_list
+from hilbench.jit import f64_rows, get_num_threads, njit, prange, typed_list
 from hilbench.physics import ep_lanes as el
 from hilbench.physics import pneumatics_layout as pl
 from hilbench.physics.ep_lanes import LANES
 from hilbench.physics.pneumatics import ep_step_consts
-from hilbench.physics.train_layout import X_RING0
+from hilbench.physics.train_layout import N_Y, X_RING0
 from hilbench.sim.cl_pack import SC_DT, SC_N_SUB, ClState, ClSystem
-from hilbench.sim.closed_loop import NB, ClosedLoopRun, cycle_start, mechanics_step, record_row
+from hilbench.sim.closed_loop import N_R, NB, ClosedLoopRun, cycle_start, mechanics_step, record_row
 
 __all__ = ["step_batch"]
 
@@ -68,27 +68,21 @@ def _lanes(
     cc,
     ts,
     rows,
-    out_y,
-    out_r,
+    ry,
+    rr,
+    cap,
     ks,
+    work,
 ):
-    """Run the variants ``ids`` (equal step, cycle and EP sub-steps) through the lanes to their ends."""
+    """Run the variants ``ids`` (equal step, cycle and EP sub-steps) through the lanes to their ends.
+
+    ``ry``, ``rr``: the addresses of each variant's record arrays (``cap`` rows of ``N_Y`` and
+    ``N_R`` columns); ``work``: the lanes' arrays (:func:`_work`)."""
     w = LANES
     n_units = NB
-    # the EP brakes' lanes ...
-    e_xa = np.zeros(pl.X_UNIT0 * w)
-    e_xu = np.zeros(n_units * pl.UX_N * w)
-    e_xr = np.zeros(int(se[ids[0], pl.P_N_RES]) * pl.RX_N * w)
-    e_p = np.zeros(pl.P_N * w)
-    e_k = np.zeros(el.N_K * w)
-    e_scratch = np.zeros(el.N_S * w)
-    e_inl = np.zeros(n_units * w)
-    e_exh = np.zeros(n_units * w)
-    lane_v = np.full(w, -1, dtype=np.int64)
-    stopped = np.zeros(w, dtype=np.bool_)
-    mode = np.zeros(w)
-    dem = np.zeros(w)
-    xs = np.empty(X_RING0)  # a mechanics step's entry state (mechanics_step)
+    e_xa, e_xu, e_xr, e_p, e_k, e_scratch, e_inl, e_exh, lane_v, stopped, mode, dem, xs = work
+    for lane in range(w):
+        lane_v[lane] = -1
     v0 = ids[0]
     nxt = 0
     for lane in range(w):  # every lane starts valid (a copy of the first variant), then takes its own
@@ -134,9 +128,9 @@ def _lanes(
             st = ClState(x[v, : nx[v]], y[v], xe[v], s[v], bs[v], u[v], yc[v], inl[v], exh[v], bc[v], v1[v], af[v],
                          ed[v], ev[v], av[v], ac[v], cc[v], ts[v])  # fmt: skip
             row = rows[v]
-            record_row(st, row, out_y[v], out_r[v], mode[lane], dem[lane])
+            record_row(st, row, f64_rows(ry[v], cap[v], N_Y), f64_rows(rr[v], cap[v], N_R), mode[lane], dem[lane])
             rows[v] = row + 1
-            if stopped[lane] or row + 1 >= out_y[v].shape[0]:
+            if stopped[lane] or row + 1 >= cap[v]:
                 if not stopped[lane]:
                     el.get_lane(e_xa, e_xu, e_xr, lane, xe[v])
                 if nxt < ids.shape[0]:
@@ -149,12 +143,38 @@ def _lanes(
                     active -= 1
 
 
-def _loop(parts, *args):
+def _work(n_res):
+    """The arrays of one set of lanes: the EP brakes' lane arrays (state, parameters,
+    constants, scratch, valve commands), the variant in each lane, its stop flag, the driver's
+    mode and demand of the row, a mechanics step's entry state (``mechanics_step``)."""
+    w = LANES
+    return (
+        np.zeros(pl.X_UNIT0 * w),
+        np.zeros(NB * pl.UX_N * w),
+        np.zeros(n_res * pl.RX_N * w),
+        np.zeros(pl.P_N * w),
+        np.zeros(el.N_K * w),
+        np.zeros(el.N_S * w),
+        np.zeros(NB * w),
+        np.zeros(NB * w),
+        np.full(w, -1, dtype=np.int64),
+        np.zeros(w, dtype=np.bool_),
+        np.zeros(w),
+        np.zeros(w),
+        np.empty(X_RING0),
+    )
+
+
+def _loop(parts, sp, se, *args):
     for i in prange(len(parts)):
-        _lanes_c(parts[i], *args)
+        ids = parts[i]
+        _lanes_c(ids, sp, se, *args, _work_c(int(se[ids[0], pl.P_N_RES])))
 
 
-_lanes_c = njit(cache=True, error_model="numpy")(_lanes)
+# no reference counting in the lanes (``_nrt=False``): every array they use is an argument or
+# a view (of the stacks, of the records by address), so none is counted per step or per row
+_lanes_c = njit(cache=True, error_model="numpy", _nrt=False)(_lanes)
+_work_c = njit(cache=True)(_work)
 _serial = njit(cache=True)(_loop)
 _parallel = njit(cache=True, parallel=True)(_loop)
 
@@ -195,13 +215,16 @@ def step_batch(runners: Sequence[ClosedLoopRun], *, parallel: bool = False) -> N
     nx = np.array([r.st.x.shape[0] for r in runners], dtype=np.int64)
     rows = np.array([r.rows for r in runners], dtype=np.int64)
     ks = np.array([ep_step_consts(r.pe, float(r.sys.sched[SC_DT])) for r in runners], dtype=np.float64)
-    out_y, out_r = (
-        typed_list([r.out_y for r in runners]),
-        typed_list([r.out_r for r in runners]),
-    )  # each runner's own record
+    for r in runners:  # each runner's own record, written in place by address
+        for a, cols in ((r.out_y, N_Y), (r.out_r, N_R)):
+            if a.dtype != np.float64 or a.ndim != 2 or a.shape[1] != cols or not a.flags.c_contiguous:
+                raise ValueError(f"step_batch: a record must be C-contiguous float64 (rows, {cols}), got {a.shape}")
+    ry = np.array([r.out_y.ctypes.data for r in runners], dtype=np.int64)
+    rr = np.array([r.out_r.ctypes.data for r in runners], dtype=np.int64)
+    cap = np.array([min(r.out_y.shape[0], r.out_r.shape[0]) for r in runners], dtype=np.int64)
     parts = typed_list(_groups(runners, ks, get_num_threads() if parallel else 1))
     kernel: Any = _parallel if parallel else _serial
-    kernel(parts, *sys_fields, st_fields[0], nx, *st_fields[1:], rows, out_y, out_r, ks)
+    kernel(parts, *sys_fields, st_fields[0], nx, *st_fields[1:], rows, ry, rr, cap, ks)
     for i, r in enumerate(runners):
         r.sys = ClSystem(*(f[i] for f in sys_fields))
         r.st = ClState(st_fields[0][i, : nx[i]], *(f[i] for f in st_fields[1:]))
