@@ -77,11 +77,13 @@ def _single_kernel_times() -> tuple[float, float, int, float]:
 def bench_study_kernel(sim_seconds: float) -> BenchResult:
     del sim_seconds
     from hilbench.sim.closed_loop import ClosedLoopRun
+    from hilbench.study.chunk import RecordPool
     from hilbench.study.design import design_values
     from hilbench.study.kernel import step_batch
     from hilbench.study.spec import load_study
     from hilbench.study.variants import VariantBuilder
 
+    pool = RecordPool()  # records reused from call to call, as the study's chunks do (run_chunk)
     with pinned_to_one_core():
         spec = load_study(STUDY)
         b = VariantBuilder(spec)
@@ -93,18 +95,21 @@ def bench_study_kernel(sim_seconds: float) -> BenchResult:
         for _ in range(KERNEL_ROUNDS):
             runners = [ClosedLoopRun(*b.build(v)) for v in values]
             for r in runners:
+                pool.lend(r)
                 r.first_row()
             t0, c0 = time.perf_counter(), time.process_time()
             step_batch(runners)  # stacking the 64 variants' arrays + the one compiled call
             best = min(best, time.perf_counter() - t0)
             cpu = min(cpu, time.process_time() - c0)
             steps = sum(int(round(float(r.x[_x_time()]) / r.scenario.step_s)) for r in runners)
+            for r in runners:
+                pool.give_back(r)
         single_s, single_sim, single_steps, single_cpu = _single_kernel_times()
     return BenchResult(
         "study.kernel",
         warm,
-        f"64 variants of {SCENARIO.stem} in one batched call (step_batch: stacking + kernel), one core "
-        f"(best of {KERNEL_ROUNDS}); single run (ClosedLoopRun.run) in the same process; wall clock, then process CPU",
+        f"64 variants of {SCENARIO.stem} in one batched call (step_batch: stacking + kernel; records reused "
+        f"from call to call, as a study's chunks do), one core (best of {KERNEL_ROUNDS}); single run (ClosedLoopRun.run) in the same process; wall clock, then process CPU",
         [
             Figure("batched", best / steps * 1e6, " µs per variant-step", ".2f"),
             Figure("= per variant", steps * 1e-3 / best, "× real time", ".0f"),

@@ -15,9 +15,12 @@ a batch.  Variants that cannot share a call (another step, controller cycle or E
 count) go in separate calls.  ``parallel=True`` splits the variants over the cores (numba
 ``prange``, each part its own lanes); Dask workers use the serial form.
 
-Each variant records into its runner's own (lazily zeroed) arrays, passed as a typed list;
-after the call the runner's state arrays are views into the stacks, so
-``runner.recording()`` and the metrics work as for a single run.
+Each variant records into its runner's own (lazily zeroed) arrays, passed by address
+(:func:`hilbench.jit.f64_rows`): the lanes are compiled without reference counting
+(``_nrt=False``), which a typed list of arrays needs; counting the views the lanes take per
+step and per row was ≈ 18 % of the kernel's time (perf, 2026-12-24).  After the call the
+runner's state arrays are views into the stacks, so ``runner.recording()`` and the metrics
+work as for a single run.
 """
 
 from __future__ import annotations
@@ -41,6 +44,7 @@ __all__ = ["step_batch"]
 
 def _lanes(
     ids,
+    work,
     sp,
     se,
     sc,
@@ -72,7 +76,6 @@ def _lanes(
     rr,
     cap,
     ks,
-    work,
 ):
     """Run the variants ``ids`` (equal step, cycle and EP sub-steps) through the lanes to their ends.
 
@@ -168,7 +171,7 @@ def _work(n_res):
 def _loop(parts, sp, se, *args):
     for i in prange(len(parts)):
         ids = parts[i]
-        _lanes_c(ids, sp, se, *args, _work_c(int(se[ids[0], pl.P_N_RES])))
+        _lanes_c(ids, _work_c(int(se[ids[0], pl.P_N_RES])), sp, se, *args)
 
 
 # no reference counting in the lanes (``_nrt=False``): every array they use is an argument or
