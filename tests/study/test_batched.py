@@ -9,6 +9,7 @@ import yaml
 
 from hilbench.sim.closed_loop import ClosedLoopRun
 from hilbench.sim.driver_demand import DriverDemand
+from hilbench.sim.recording import EV_STOPPED
 from hilbench.sim.scenario import load_scenario
 from hilbench.study.kernel import step_batch
 from hilbench.study.metrics import run_figures
@@ -144,3 +145,38 @@ def test_base_variant_is_the_hilbench_sim_run(tmp_path):
     assert rb.rows == ref.rows
     np.testing.assert_array_equal(rb.out_y[: rb.rows], ref.out_y[: ref.rows])
     np.testing.assert_array_equal(rb.out_r[: rb.rows], ref.out_r[: ref.rows])
+
+
+def _one_variant(tmp_path, **values):
+    spec = study_from_data(
+        {
+            "scenario": str(SCEN / "ep_compound_45kmh.yaml"),
+            "design": {"kind": "list"},
+            "metrics": METRICS,
+            "runs": [values],
+        },
+        tmp_path / "s.yaml",
+    )
+    return VariantBuilder(spec), tuple(values.values())
+
+
+def test_a_variant_at_its_time_limit_fills_its_record_and_stops_there(tmp_path):
+    """The lanes write each record in place up to its last row (the time limit), then end the
+    variant, as the single run does."""
+    b, v = _one_variant(tmp_path, **{"scenario.time_limit_s": 3.0})
+    [rb] = batch = [ClosedLoopRun(*b.build(v))]
+    step_batch(batch)
+    single = ClosedLoopRun(*b.build(v))
+    single.run()
+    assert rb.rows == single.rows == rb.out_y.shape[0]  # every row of the record, no stop before
+    assert rb.events[EV_STOPPED] == 0.0
+    np.testing.assert_array_equal(rb.out_y, single.out_y)
+    np.testing.assert_array_equal(rb.out_r, single.out_r)
+
+
+def test_a_record_the_lanes_cannot_write_in_place_is_refused(tmp_path):
+    b, v = _one_variant(tmp_path, **{"scenario.initial_speed_kmh": 30.0})
+    r = ClosedLoopRun(*b.build(v))
+    r.out_y = np.asfortranarray(r.out_y)
+    with pytest.raises(ValueError, match="C-contiguous float64"):
+        step_batch([r])
