@@ -225,6 +225,9 @@ def step_batch(runners: Sequence[ClosedLoopRun], *, parallel: bool = False) -> N
     ry = np.array([r.out_y.ctypes.data for r in runners], dtype=np.int64)
     rr = np.array([r.out_r.ctypes.data for r in runners], dtype=np.int64)
     cap = np.array([min(r.out_y.shape[0], r.out_r.shape[0]) for r in runners], dtype=np.int64)
+    for r, c in zip(runners, cap):
+        if r.rows >= c:  # the lanes write row r.rows first, unchecked
+            raise ValueError(f"step_batch: a runner's record is full ({r.rows} of {c} rows): nothing left to run")
     parts = typed_list(_groups(runners, ks, get_num_threads() if parallel else 1))
     kernel: Any = _parallel if parallel else _serial
     kernel(parts, *sys_fields, st_fields[0], nx, *st_fields[1:], rows, ry, rr, cap, ks)

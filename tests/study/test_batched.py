@@ -180,3 +180,15 @@ def test_a_record_the_lanes_cannot_write_in_place_is_refused(tmp_path):
     r.out_y = np.asfortranarray(r.out_y)
     with pytest.raises(ValueError, match="C-contiguous float64"):
         step_batch([r])
+
+
+def test_a_runner_whose_record_is_full_is_refused(tmp_path):
+    """The lanes write the next row unchecked: a runner at the end of its record is not passed in."""
+    b, v = _one_variant(tmp_path, **{"scenario.time_limit_s": 1.5})
+    r = ClosedLoopRun(*b.build(v))
+    step_batch([r])
+    assert r.rows == r.out_y.shape[0]
+    rows = r.rows
+    with pytest.raises(ValueError, match="record is full"):
+        step_batch([r])
+    assert r.rows == rows
