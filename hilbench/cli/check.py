@@ -76,7 +76,8 @@ def _handle(args: argparse.Namespace) -> int:
         f"motor cars {', '.join(map(str, bench.motor_cars))}; command source {cfg.command_source}; "
         f"safe state {cfg.safe_state}; stale after {cfg.stale_after_cycles} cycle times"
     )
-    for line in sheet_lines(load_system(args.config)):
+    system = load_system(args.config)
+    for line in sheet_lines(system) + fail_safe_lines(system):
         print(line)
     print(
         f"safe state electric brake: {cfg.safe_state_electric}; E2E max delta counter {cfg.e2e_max_delta_counter}; "
@@ -131,3 +132,62 @@ def sheet_lines(system: SystemParams) -> list[str]:
         f"  car mass AW0 plant/sheet: {masses}; electric rail force per reported unit plant "
         f"{plant.ebrake_rail_per_reported:.3f}, sheet {sheet.ebrake_rail_per_reported:.3f}",
     ]
+
+
+def emergency_targets_kpa_g(system: SystemParams, load: float) -> list[float]:
+    """Per bogie: the BCU's emergency target at load fraction ``load`` (0 = AW0, 1 = AW3, by the
+    sheet's load-weighing points), kPa(g): F = (1+ρ)·m·a_e/2 through the sheet's rigging at its
+    nominal shoe μ (speed unknown), p = (F/G + F_rs)/A_p, within ``pressure.bc_max_kpa_g``."""
+    from hilbench.system import brake_chain
+
+    ctl = system.control
+    chain = brake_chain(system)
+    out = []
+    for b, rig in enumerate(chain.bogies):
+        car = chain.cars[b // 2]
+        rho = ctl.load.rotating_mass_factor_motor if car.is_motor else ctl.load.rotating_mass_factor_trailer
+        m = car.mass_aw0_kg + load * (car.mass_aw3_kg - car.mass_aw0_kg)
+        f = (1.0 + rho) * m * ctl.demand.emergency_decel_m_s2 / 2.0
+        p = (f / rig.force_gain + rig.return_spring_n) / rig.piston_area_m2
+        out.append(min(p * 1e-3, ctl.pressure.bc_max_kpa_g))
+    return out
+
+
+def fail_safe_lines(system: SystemParams) -> list[str]:
+    """What a bogie brakes with when its BCU goes silent (``ep_brake.fail_safe``: the relay valve's
+    load-weighed pressure) against the BCU's own emergency target, AW0 and AW3; a line naming
+    every bogie and load where the fail-safe brakes less than emergency, with the shortfall in
+    brake force (the force above the return spring)."""
+    fs = system.ep_brake.fail_safe
+    if fs is None:
+        return ["fail-safe (BCU silent): none configured, the PC holds a silent BCU's last pressure"]
+    from hilbench.system import brake_chain
+
+    chain = brake_chain(system)
+    ends = [(0.0, fs.pressure_aw0_kpa_g), (1.0, fs.pressure_aw3_kpa_g)]
+    tgt = {x: emergency_targets_kpa_g(system, x) for x, _ in ends}
+    lines = [
+        "fail-safe (BCU silent: relay valve, load-weighed) vs the BCU's emergency target, kPa(g): "
+        + "; ".join(f"AW{3 * int(x)} {p:g} vs " + " ".join(f"B{b}={t:.0f}" for b, t in enumerate(tgt[x], 1))
+                    for x, p in ends)
+    ]  # fmt: skip
+    short = []
+    for n in range(101):  # both are linear in the load, the target capped: look along the load range
+        x = n / 100.0
+        p_fs = fs.pressure_aw0_kpa_g + x * (fs.pressure_aw3_kpa_g - fs.pressure_aw0_kpa_g)
+        for b, (t, rig) in enumerate(zip(emergency_targets_kpa_g(system, x), chain.bogies), 1):
+            if p_fs < t - 0.5:
+                net = max(p_fs * 1e3 * rig.piston_area_m2 - rig.return_spring_n, 0.0)
+                need = t * 1e3 * rig.piston_area_m2 - rig.return_spring_n
+                short.append((1.0 - net / need, b, x, p_fs, t))
+    if short:
+        worst = max(short)
+        bogies = sorted({b for _, b, _, _, _ in short})
+        loads = sorted({x for _, _, x, _, _ in short})
+        lines.append(
+            f"  WARNING: a silent BCU brakes its bogie less than emergency on B{', B'.join(map(str, bogies))} "
+            f"at load {loads[0] * 100:.0f}–{loads[-1] * 100:.0f} % of AW0→AW3; worst B{worst[1]} at "
+            f"{worst[2] * 100:.0f} %: {worst[3]:.0f} against {worst[4]:.0f} kPa(g), {worst[0] * 100:.0f} % less brake "
+            "force (ep_brake.fail_safe.pressure_aw0_kpa_g / pressure_aw3_kpa_g)"
+        )
+    return lines

@@ -52,3 +52,51 @@ def test_a_sheet_that_states_the_plant_reads_one(tmp_path: Path):
         f"control:\n  bcu_sheet:\n    car_types:\n      T: {sheet}\n      Mc: {sheet}\n"
     )
     assert _ratios(_check(cfg)) == pytest.approx([1.0] * 6, abs=0.0006)
+
+
+def _bcu_emergency_targets_kpa_g(config: Path, load_case: str) -> list[float]:
+    """The BCUs' own emergency target per bogie (their kernels on the packed sheet), kPa(g)."""
+    from hilbench.control.bcu import rotating_mass_factor
+    from hilbench.control.pack import P_A_EMERGENCY, P_BC_MAX_PA, PC_MASS_AW0, PC_MASS_AW3, car_base
+    from hilbench.control.valves import target_pressure_pa
+    from hilbench.physics.train_params import Track
+    from hilbench.system import pack_system
+    from hilbench.units import P_ATM_PA
+
+    pc = pack_system(load_system(config), load_case, Track(), 1e-3).p_control
+    out = []
+    for b in range(6):
+        c = car_base(pc, b // 2)
+        m = pc[c + (PC_MASS_AW0 if load_case == "AW0" else PC_MASS_AW3)]
+        f = (1.0 + rotating_mass_factor(pc, b // 2)) * m * pc[P_A_EMERGENCY] / 2.0
+        out.append((min(target_pressure_pa(pc, b, f, -1.0), pc[P_BC_MAX_PA]) - P_ATM_PA) * 1e-3)
+    return out
+
+
+def _fail_safe(out: str) -> tuple[str, list[str]]:
+    lines = out.splitlines()
+    i = next(i for i, ln in enumerate(lines) if ln.startswith("fail-safe (BCU silent"))
+    return lines[i], [ln for ln in lines[i + 1 :] if ln.startswith("  WARNING: a silent BCU")]
+
+
+def test_check_compares_the_fail_safe_pressure_with_the_bcus_emergency_target():
+    """configs/placeholders.yaml: the relay valve gives 300 kPa(g) at AW0, the BCUs' emergency
+    targets there are higher (their kernels, read here through the packed sheet): a bogie whose
+    BCU goes silent brakes less than in emergency, and check says so."""
+    line, warnings = _fail_safe(_check(CONFIG_DIR / "default.yaml"))
+    for case, fs_kpa in (("AW0", 300), ("AW3", 450)):
+        part = line.split(f"{case} {fs_kpa} vs ")[1].split(";")[0]
+        shown = [float(v) for v in re.findall(r"B\d=([0-9.]+)", part)]
+        assert shown == pytest.approx(_bcu_emergency_targets_kpa_g(CONFIG_DIR / "default.yaml", case), abs=0.5)
+    assert min(_bcu_emergency_targets_kpa_g(CONFIG_DIR / "default.yaml", "AW0")) > 300.0
+    assert len(warnings) == 1 and "B1, B2, B3, B4, B5, B6" in warnings[0]
+
+
+def test_a_fail_safe_at_the_pressure_ceiling_brakes_no_less_than_emergency(tmp_path: Path):
+    cfg = tmp_path / "fs.yaml"
+    cfg.write_text(
+        f"extends: {CONFIG_DIR / 'default.yaml'}\n"
+        "ep_brake:\n  fail_safe: {pressure_aw0_kpa_g: 450.0, pressure_aw3_kpa_g: 450.0}\n"
+    )
+    line, warnings = _fail_safe(_check(cfg))
+    assert line.count("AW0 450 vs") == 1 and warnings == []
