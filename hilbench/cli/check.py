@@ -7,6 +7,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from hilbench.paths import DEFAULT_CONFIG
+from hilbench.units import P_ATM_PA
 
 if TYPE_CHECKING:
     from hilbench.protocol import layout as lay
@@ -134,22 +135,25 @@ def sheet_lines(system: SystemParams) -> list[str]:
     ]
 
 
-def emergency_targets_kpa_g(system: SystemParams, load: float) -> list[float]:
-    """Per bogie: the BCU's emergency target at load fraction ``load`` (0 = AW0, 1 = AW3, by the
-    sheet's load-weighing points), kPa(g): F = (1+ρ)·m·a_e/2 through the sheet's rigging at its
-    nominal shoe μ (speed unknown), p = (F/G + F_rs)/A_p, within ``pressure.bc_max_kpa_g``."""
+def emergency_targets_kpa_g(system: SystemParams, loads: list[float]) -> list[list[float]]:
+    """Per load fraction (0 = AW0, 1 = AW3, by the sheet's load-weighing points), per bogie: the
+    BCU's emergency target, kPa(g), from its own kernel on its packed sheet at the nominal shoe μ
+    (speed unknown)."""
+    from hilbench.control.bcu import emergency_target_pa, load_weighed_mass_kg
+    from hilbench.control.pack import pack_control
     from hilbench.system import brake_chain
 
-    ctl = system.control
     chain = brake_chain(system)
+    pc = pack_control(system.control, chain)
     out = []
-    for b, rig in enumerate(chain.bogies):
-        car = chain.cars[b // 2]
-        rho = ctl.load.rotating_mass_factor_motor if car.is_motor else ctl.load.rotating_mass_factor_trailer
-        m = car.mass_aw0_kg + load * (car.mass_aw3_kg - car.mass_aw0_kg)
-        f = (1.0 + rho) * m * ctl.demand.emergency_decel_m_s2 / 2.0
-        p = (f / rig.force_gain + rig.return_spring_n) / rig.piston_area_m2
-        out.append(min(p * 1e-3, ctl.pressure.bc_max_kpa_g))
+    for x in loads:
+        row = []
+        for b in range(len(chain.bogies)):
+            car = chain.cars[b // 2]
+            air_pa = car.air_spring_aw0_pa + x * (car.air_spring_aw3_pa - car.air_spring_aw0_pa)
+            m = load_weighed_mass_kg(pc, b // 2, air_pa)
+            row.append((emergency_target_pa(pc, b, m, -1.0) - P_ATM_PA) * 1e-3)
+        out.append(row)
     return out
 
 
@@ -164,18 +168,19 @@ def fail_safe_lines(system: SystemParams) -> list[str]:
     from hilbench.system import brake_chain
 
     chain = brake_chain(system)
-    ends = [(0.0, fs.pressure_aw0_kpa_g), (1.0, fs.pressure_aw3_kpa_g)]
-    tgt = {x: emergency_targets_kpa_g(system, x) for x, _ in ends}
+    # both are linear in the load, the target capped: look along the load range
+    loads = [n / 100.0 for n in range(101)]
+    targets = emergency_targets_kpa_g(system, loads)
+    ends = ((0, fs.pressure_aw0_kpa_g, targets[0]), (3, fs.pressure_aw3_kpa_g, targets[-1]))
     lines = [
         "fail-safe (BCU silent: relay valve, load-weighed) vs the BCU's emergency target, kPa(g): "
-        + "; ".join(f"AW{3 * int(x)} {p:g} vs " + " ".join(f"B{b}={t:.0f}" for b, t in enumerate(tgt[x], 1))
-                    for x, p in ends)
+        + "; ".join(f"AW{aw} {p:g} vs " + " ".join(f"B{b}={t:.0f}" for b, t in enumerate(row, 1))
+                    for aw, p, row in ends)
     ]  # fmt: skip
     short = []
-    for n in range(101):  # both are linear in the load, the target capped: look along the load range
-        x = n / 100.0
+    for x, row in zip(loads, targets):
         p_fs = fs.pressure_aw0_kpa_g + x * (fs.pressure_aw3_kpa_g - fs.pressure_aw0_kpa_g)
-        for b, (t, rig) in enumerate(zip(emergency_targets_kpa_g(system, x), chain.bogies), 1):
+        for b, (t, rig) in enumerate(zip(row, chain.bogies), 1):
             if p_fs < t - 0.5:
                 net = max(p_fs * 1e3 * rig.piston_area_m2 - rig.return_spring_n, 0.0)
                 need = t * 1e3 * rig.piston_area_m2 - rig.return_spring_n
@@ -183,10 +188,10 @@ def fail_safe_lines(system: SystemParams) -> list[str]:
     if short:
         worst = max(short)
         bogies = sorted({b for _, b, _, _, _ in short})
-        loads = sorted({x for _, _, x, _, _ in short})
+        lo, hi = min(x for _, _, x, _, _ in short), max(x for _, _, x, _, _ in short)
         lines.append(
             f"  WARNING: a silent BCU brakes its bogie less than emergency on B{', B'.join(map(str, bogies))} "
-            f"at load {loads[0] * 100:.0f}–{loads[-1] * 100:.0f} % of AW0→AW3; worst B{worst[1]} at "
+            f"at load {lo * 100:.0f}–{hi * 100:.0f} % of AW0→AW3; worst B{worst[1]} at "
             f"{worst[2] * 100:.0f} %: {worst[3]:.0f} against {worst[4]:.0f} kPa(g), {worst[0] * 100:.0f} % less brake "
             "force (ep_brake.fail_safe.pressure_aw0_kpa_g / pressure_aw3_kpa_g)"
         )

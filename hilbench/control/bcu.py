@@ -131,7 +131,14 @@ from hilbench.control.valves import (
 from hilbench.control.wsp import wsp_detect, wsp_reference, wsp_valves
 from hilbench.jit import njit
 
-__all__ = ["bcu_init", "bcu_demand", "bcu_control", "load_weighed_mass_kg", "rotating_mass_factor"]
+__all__ = [
+    "bcu_init",
+    "bcu_demand",
+    "bcu_control",
+    "emergency_target_pa",
+    "load_weighed_mass_kg",
+    "rotating_mass_factor",
+]
 
 
 @njit(cache=True)
@@ -292,13 +299,21 @@ def _valve_test(s: np.ndarray, p: np.ndarray, u: np.ndarray) -> tuple[bool, bool
 
 
 @njit(cache=True, inline="always")
+def emergency_target_pa(p: np.ndarray, bogie: int, mass_kg: float, speed_m_s: float) -> float:
+    """The bogie's emergency target [Pa abs] for a weighed car mass: (1+ρ)·m·a_e/2 as a target
+    pressure (``speed_m_s`` < 0: unknown, nominal shoe μ), within the BC ceiling; also the
+    load's maximum of every target."""
+    f_emergency = (1.0 + rotating_mass_factor(p, bogie // 2)) * mass_kg * p[P_A_EMERGENCY] / 2.0
+    return min(target_pressure_pa(p, bogie, f_emergency, speed_m_s), p[P_BC_MAX_PA])
+
+
+@njit(cache=True, inline="always")
 def _target(s: np.ndarray, p: np.ndarray, force_n: float) -> tuple[float, bool, int]:
     """Air force → (target Pa abs, release?, fault bits); clamped to the load's emergency maximum."""
-    bogie, car = int(s[S_BOGIE]), int(s[S_CAR])
+    bogie = int(s[S_BOGIE])
     if force_n <= 0.0:
         return p[P_P_ATM], True, 0
-    f_emergency = (1.0 + rotating_mass_factor(p, car)) * s[S_MASS] * p[P_A_EMERGENCY] / 2.0
-    p_max = min(target_pressure_pa(p, bogie, f_emergency, s[S_VREF]), p[P_BC_MAX_PA])
+    p_max = emergency_target_pa(p, bogie, s[S_MASS], s[S_VREF])
     target = target_pressure_pa(p, bogie, force_n, s[S_VREF])
     if target > p_max * (1.0 + 1e-12):
         return p_max, False, FAULT_TARGET_CLAMPED

@@ -83,9 +83,7 @@ def _lanes(
     ``N_R`` columns); ``work``: the lanes' arrays (:func:`_work`)."""
     w = LANES
     n_units = NB
-    e_xa, e_xu, e_xr, e_p, e_k, e_scratch, e_inl, e_exh, lane_v, stopped, mode, dem, xs = work
-    for lane in range(w):
-        lane_v[lane] = -1
+    e_xa, e_xu, e_xr, e_p, e_k, e_scratch, e_inl, e_exh, lane_v, stopped, mode, dem, xs = work  # fresh (_work)
     v0 = ids[0]
     nxt = 0
     for lane in range(w):  # every lane starts valid (a copy of the first variant), then takes its own

@@ -54,22 +54,24 @@ def test_a_sheet_that_states_the_plant_reads_one(tmp_path: Path):
     assert _ratios(_check(cfg)) == pytest.approx([1.0] * 6, abs=0.0006)
 
 
-def _bcu_emergency_targets_kpa_g(config: Path, load_case: str) -> list[float]:
-    """The BCUs' own emergency target per bogie (their kernels on the packed sheet), kPa(g)."""
-    from hilbench.control.bcu import rotating_mass_factor
-    from hilbench.control.pack import P_A_EMERGENCY, P_BC_MAX_PA, PC_MASS_AW0, PC_MASS_AW3, car_base
-    from hilbench.control.valves import target_pressure_pa
-    from hilbench.physics.train_params import Track
-    from hilbench.system import pack_system
-    from hilbench.units import P_ATM_PA
+def _hand_emergency_targets_kpa_g(config: Path, load_case: str) -> list[float]:
+    """By hand from the sheet: F = (1+ρ)·m·a_e/2 per bogie, p = (F/G + F_rs)/A_p with the sheet's
+    force gain G = n·μ_s·i_r·η_r·Rbr/Rw, within the BC ceiling, kPa(g)."""
+    from hilbench.system import brake_chain
 
-    pc = pack_system(load_system(config), load_case, Track(), 1e-3).p_control
+    system = load_system(config)
+    ctl, chain = system.control, brake_chain(system)
     out = []
-    for b in range(6):
-        c = car_base(pc, b // 2)
-        m = pc[c + (PC_MASS_AW0 if load_case == "AW0" else PC_MASS_AW3)]
-        f = (1.0 + rotating_mass_factor(pc, b // 2)) * m * pc[P_A_EMERGENCY] / 2.0
-        out.append((min(target_pressure_pa(pc, b, f, -1.0), pc[P_BC_MAX_PA]) - P_ATM_PA) * 1e-3)
+    for b, rig in enumerate(chain.bogies):
+        car = chain.cars[b // 2]
+        rho = ctl.load.rotating_mass_factor_motor if car.is_motor else ctl.load.rotating_mass_factor_trailer
+        m = car.mass_aw0_kg if load_case == "AW0" else car.mass_aw3_kg
+        gain = (
+            rig.units_per_wheelset * rig.wheelsets * rig.shoe_mu * rig.lever_ratio * rig.lever_efficiency
+            * rig.brake_radius_m / rig.wheel_radius_m
+        )  # fmt: skip
+        p = ((1.0 + rho) * m * ctl.demand.emergency_decel_m_s2 / 2.0 / gain + rig.return_spring_n) / rig.piston_area_m2
+        out.append(min(p * 1e-3, ctl.pressure.bc_max_kpa_g))
     return out
 
 
@@ -81,14 +83,14 @@ def _fail_safe(out: str) -> tuple[str, list[str]]:
 
 def test_check_compares_the_fail_safe_pressure_with_the_bcus_emergency_target():
     """configs/placeholders.yaml: the relay valve gives 300 kPa(g) at AW0, the BCUs' emergency
-    targets there are higher (their kernels, read here through the packed sheet): a bogie whose
-    BCU goes silent brakes less than in emergency, and check says so."""
+    targets there (by hand from the sheet) are higher: a bogie whose BCU goes silent brakes less
+    than in emergency, and check says so."""
     line, warnings = _fail_safe(_check(CONFIG_DIR / "default.yaml"))
     for case, fs_kpa in (("AW0", 300), ("AW3", 450)):
         part = line.split(f"{case} {fs_kpa} vs ")[1].split(";")[0]
         shown = [float(v) for v in re.findall(r"B\d=([0-9.]+)", part)]
-        assert shown == pytest.approx(_bcu_emergency_targets_kpa_g(CONFIG_DIR / "default.yaml", case), abs=0.5)
-    assert min(_bcu_emergency_targets_kpa_g(CONFIG_DIR / "default.yaml", "AW0")) > 300.0
+        assert shown == pytest.approx(_hand_emergency_targets_kpa_g(CONFIG_DIR / "default.yaml", case), abs=0.5)
+    assert min(_hand_emergency_targets_kpa_g(CONFIG_DIR / "default.yaml", "AW0")) > 300.0
     assert len(warnings) == 1 and "B1, B2, B3, B4, B5, B6" in warnings[0]
 
 
